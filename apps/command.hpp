@@ -1,0 +1,44 @@
+#pragma once
+/// @file command.hpp
+/// Subcommands of the `balancebot` program register themselves here: each
+/// apps/cmd_*.cpp defines a setup function and registers it with
+/// BB_REGISTER_COMMAND. Options every subcommand takes (DESIGN.md): --config,
+/// --set, --json.
+
+#include "balancebot/io/config.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace bb::app {
+
+/// Options shared by every subcommand.
+struct CommonOptions {
+  std::string config_path;        ///< --config FILE; empty = built-in seed robot
+  std::vector<std::string> sets;  ///< --set key.path=value, repeatable
+  bool json = false;              ///< --json
+
+  /// Loads the configuration named by --config with the --set overrides.
+  /// @throws ConfigError
+  [[nodiscard]] Config load() const { return load_config(config_path, sets); }
+};
+
+/// Adds --config, --set and --json to `sub`.
+void add_common_options(CLI::App* sub, CommonOptions& opts);
+
+using CommandSetup = void (*)(CLI::App& root);
+bool register_command(const char* name, CommandSetup setup);
+const std::vector<std::pair<std::string, CommandSetup>>& registered_commands();
+
+/// Thrown by a command for a bad argument or input: printed to stderr, exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace bb::app
+
+#define BB_REGISTER_COMMAND(name, fn) \
+  static const bool bb_registered_##fn = ::bb::app::register_command(name, fn)

@@ -1,0 +1,117 @@
+# balancebot robot configuration (see docs/configuration.md)
+# Rigid-body and geometry parameters (report Table IV).
+robot:
+  # Mass of the body (everything but the wheels), m_b. [kg] (> 0)
+  body_mass_kg: 1.062
+  # Mass of both wheels together, m_w. [kg] (>= 0)
+  wheel_mass_kg: 0.022
+  # Body moment of inertia about its centre of mass, pitch axis (I_b). [kg m^2] (> 0)
+  body_pitch_inertia_kgm2: 0.00376
+  # Body moment of inertia about the vertical axis through its centre of mass (J_zz). [kg m^2] (> 0)
+  body_yaw_inertia_kgm2: 0.0005234
+  # Wheel radius r. [m] (> 0)
+  wheel_radius_m: 0.04025
+  # Distance L from the wheel axle to the body's centre of mass. [m] (> 0)
+  com_height_m: 0.14
+  # Distance between the two wheels' contact points (wheel base b). [m] (> 0)
+  baseline_m: 0.206
+  # Encoder counts per wheel revolution (after the gearbox). [counts] (> 0)
+  encoder_counts_per_rev: 979.62
+  # Gravitational acceleration g. [m/s^2] (> 0)
+  gravity_mps2: 9.81
+
+# Motor parameters per side, at the wheel shaft (report Table III).
+motors:
+  # Left motor (Table III, left column).
+  left:
+    # Coil resistance R. [ohm] (> 0)
+    resistance_ohm: 6.1
+    # Motor constant K at the wheel shaft (torque per amp = back-EMF volts per rad/s). [N m/A] (> 0)
+    torque_constant_nm_per_a: 0.278
+    # Viscous friction b at the wheel shaft. [N m s/rad] (>= 0)
+    friction_nms_per_rad: 2.82e-05
+    # Stall torque tau_s at the nominal voltage (K V / R). [N m] (> 0)
+    stall_torque_nm: 0.56
+    # No-load wheel speed omega_NL at the nominal voltage (K V / (K^2 + R b)). [rad/s] (> 0)
+    no_load_speed_radps: 42.76
+    # Voltage at which stall torque and no-load speed hold. [V] (> 0)
+    nominal_voltage_v: 12.0
+    # Inertia of wheel, gearbox and armature at the wheel shaft, I = tau_m (b + K^2/R). The model's wheel-side inertia I_w is the sum over both motors. [kg m^2] (> 0)
+    inertia_kgm2: 0.0012
+    # +1 or -1: sign from positive duty to forward wheel torque. (integer in [-1, 1])
+    motor_polarity: 1
+    # +1 or -1: sign from forward wheel rotation to encoder counts. (integer in [-1, 1])
+    encoder_polarity: 1
+  # Right motor (Table III, right column).
+  right:
+    # Coil resistance R. [ohm] (> 0)
+    resistance_ohm: 5.9
+    # Motor constant K at the wheel shaft (torque per amp = back-EMF volts per rad/s). [N m/A] (> 0)
+    torque_constant_nm_per_a: 0.281
+    # Viscous friction b at the wheel shaft. [N m s/rad] (>= 0)
+    friction_nms_per_rad: 2.79e-05
+    # Stall torque tau_s at the nominal voltage (K V / R). [N m] (> 0)
+    stall_torque_nm: 0.54
+    # No-load wheel speed omega_NL at the nominal voltage (K V / (K^2 + R b)). [rad/s] (> 0)
+    no_load_speed_radps: 42.56
+    # Voltage at which stall torque and no-load speed hold. [V] (> 0)
+    nominal_voltage_v: 12.0
+    # Inertia of wheel, gearbox and armature at the wheel shaft, I = tau_m (b + K^2/R). The model's wheel-side inertia I_w is the sum over both motors. [kg m^2] (> 0)
+    inertia_kgm2: 0.0012
+    # +1 or -1: sign from positive duty to forward wheel torque. (integer in [-1, 1])
+    motor_polarity: 1
+    # +1 or -1: sign from forward wheel rotation to encoder counts. (integer in [-1, 1])
+    encoder_polarity: 1
+
+# Control period, controllers and limits.
+control:
+  # Control period DT (report: 0.01 s, 100 Hz). [s] (in (0, 1])
+  dt_s: 0.01
+  # Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback). (pid | lqr)
+  controller: pid
+  # PID gains (report Table I).
+  pid:
+    # D1, inner loop: body-angle error (rad) to duty.
+    theta:
+      # Proportional gain K_P. (any finite value)
+      kp: 3.0
+      # Integral gain K_I. [1/s] (any finite value)
+      ki: 14.0
+      # Derivative gain K_D. [s] (any finite value)
+      kd: 0.05
+      # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+      tf_s: 0.02
+    # D2, outer loop: wheel-position error (rad) to body-angle reference (rad).
+    phi:
+      # Proportional gain K_P. (any finite value)
+      kp: 0.005
+      # Integral gain K_I. [1/s] (any finite value)
+      ki: 3e-04
+      # Derivative gain K_D. [s] (any finite value)
+      kd: 0.003
+      # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+      tf_s: 0.02
+    # D3: heading error (rad) to differential duty u3 (report eq. 31-32).
+    heading:
+      # Proportional gain K_P. (any finite value)
+      kp: 0.01
+      # Integral gain K_I. [1/s] (any finite value)
+      ki: 3e-04
+      # Derivative gain K_D. [s] (any finite value)
+      kd: 0.003
+      # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+      tf_s: 0.02
+    # Body-angle trim added to the reference (the report used 0.03 on its robot). [rad] (in [-0.3, 0.3])
+    theta_trim_rad: 0.0
+  # LQR weights (report eq. 28).
+  lqr:
+    # State weight Q, state order [theta, theta_dot, phi, phi_dot]: a list of 4 numbers (its diagonal) or 4 rows of 4; symmetric positive semi-definite.
+    q: [50.0, 10.0, 1000.0, 0.1]
+    # Input weight R on the duty cycle; positive. (> 0)
+    r: 500.0
+  # Actuator and safety limits.
+  limits:
+    # Duty-cycle saturation |u| <= duty_max. (in (0, 1])
+    duty_max: 1.0
+    # Body angle |theta| past which the robot is tipped over and the motors are disarmed. [rad] (in (0, 1.5])
+    tip_angle_rad: 0.85

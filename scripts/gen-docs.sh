@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Regenerates the files that are produced from the parameter declarations:
+# config/seed.yaml and docs/configuration.md. Run after changing a parameter.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${1:-build/balancebot}
+"$BIN" config > config/seed.yaml
+{ cat docs/configuration.md.in; "$BIN" config --reference; } > docs/configuration.md

@@ -1,0 +1,89 @@
+#pragma once
+/// @file control_params.hpp
+/// The `control` section: control period, controller choice, PID gains (report
+/// Table I), LQR weights (report eq. 28) and limits.
+
+#include "balancebot/io/param_visitor.hpp"
+
+namespace bb {
+
+enum class ControllerKind { pid, lqr };
+
+/// One PID with a first-order derivative filter, as MATLAB pid(Kp, Ki, Kd, Tf, Ts):
+/// C(s) = Kp + Ki/s + Kd s / (Tf s + 1).
+struct PidGains {
+  double kp = 0.0;
+  double ki = 0.0;
+  double kd = 0.0;
+  double tf_s = 0.02;  ///< derivative filter time constant
+
+  template <class V>
+  void visit(V& v) {
+    v.num("kp", kp, "", Range::any(), "Proportional gain K_P.");
+    v.num("ki", ki, "1/s", Range::any(), "Integral gain K_I.");
+    v.num("kd", kd, "s", Range::any(), "Derivative gain K_D.");
+    v.num("tf_s", tf_s, "s", Range::positive(), "Derivative filter time constant T_f; must be at least dt/2.");
+  }
+};
+
+/// `control.pid`: the cascade of report Fig. 1 and the heading loop (Table I).
+struct PidParams {
+  PidGains theta{3.0, 14.0, 0.05, 0.02};       ///< D1: body angle error (rad) -> duty
+  PidGains phi{0.005, 0.0003, 0.003, 0.02};    ///< D2: wheel position error (rad) -> body angle reference (rad)
+  PidGains heading{0.01, 0.0003, 0.003, 0.02}; ///< D3: heading error (rad) -> differential duty
+  double theta_trim_rad = 0.0;                 ///< constant body-angle offset added to the reference
+
+  template <class V>
+  void visit(V& v) {
+    v.section("theta", theta, "D1, inner loop: body-angle error (rad) to duty.");
+    v.section("phi", phi, "D2, outer loop: wheel-position error (rad) to body-angle reference (rad).");
+    v.section("heading", heading, "D3: heading error (rad) to differential duty u3 (report eq. 31-32).");
+    v.num("theta_trim_rad", theta_trim_rad, "rad", Range::closed(-0.3, 0.3),
+          "Body-angle trim added to the reference (the report used 0.03 on its robot).");
+  }
+};
+
+/// `control.lqr`: weights of J = sum x'Qx + u'Ru (report eq. 26-28).
+struct LqrParams {
+  Eigen::Matrix4d q = Eigen::Vector4d(50.0, 10.0, 1000.0, 0.1).asDiagonal();
+  double r = 500.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.matrix("q", q, "", "State weight Q, state order [theta, theta_dot, phi, phi_dot]: a list of 4 numbers (its diagonal) or 4 rows of 4; symmetric positive semi-definite.");
+    v.num("r", r, "", Range::positive(), "Input weight R on the duty cycle; positive.");
+  }
+};
+
+/// `control.limits`.
+struct LimitParams {
+  double duty_max = 1.0;        ///< |duty| saturation
+  double tip_angle_rad = 0.85;  ///< |theta| past which the robot counts as tipped over
+
+  template <class V>
+  void visit(V& v) {
+    v.num("duty_max", duty_max, "", Range::open_closed(0.0, 1.0), "Duty-cycle saturation |u| <= duty_max.");
+    v.num("tip_angle_rad", tip_angle_rad, "rad", Range::open_closed(0.0, 1.5),
+          "Body angle |theta| past which the robot is tipped over and the motors are disarmed.");
+  }
+};
+
+struct ControlParams {
+  double dt_s = 0.01;
+  ControllerKind controller = ControllerKind::pid;
+  PidParams pid;
+  LqrParams lqr;
+  LimitParams limits;
+
+  template <class V>
+  void visit(V& v) {
+    v.num("dt_s", dt_s, "s", Range::open_closed(0.0, 1.0), "Control period DT (report: 0.01 s, 100 Hz).");
+    v.choice("controller", controller, ChoiceList<ControllerKind>{{"pid", ControllerKind::pid}, {"lqr", ControllerKind::lqr}},
+             "Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback).");
+    v.section("pid", pid, "PID gains (report Table I).");
+    v.section("lqr", lqr, "LQR weights (report eq. 28).");
+    v.section("limits", limits, "Actuator and safety limits.");
+  }
+};
+
+}  // namespace bb

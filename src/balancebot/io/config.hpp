@@ -1,0 +1,68 @@
+#pragma once
+/// @file config.hpp
+/// The robot configuration: one YAML file (DESIGN.md). Loading validates every
+/// key before anything runs and refuses bad input with file, line, key and
+/// reason (ConfigError). The seed robot is the built-in default.
+///
+/// Adding a section: give it a struct with `template <class V> void visit(V&)`
+/// (see param_visitor.hpp), add a member to Config and one line to Config::visit.
+
+#include "balancebot/control/control_params.hpp"
+#include "balancebot/model/robot_params.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace bb {
+
+struct Config {
+  RobotParams robot;
+  MotorPair motors;
+  ControlParams control;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("robot", robot, "Rigid-body and geometry parameters (report Table IV).");
+    v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
+    v.section("control", control, "Control period, controllers and limits.");
+  }
+};
+
+/// One problem found in a configuration.
+struct ConfigIssue {
+  std::string source;  ///< file name, "--set" or "<built-in>"
+  int line = 0;        ///< 1-based; 0 when unknown
+  int column = 0;      ///< 1-based; 0 when unknown
+  std::string key;     ///< dotted path, e.g. "motors.left.resistance_ohm"
+  std::string reason;
+  [[nodiscard]] std::string str() const;  ///< "file:line:col: key: reason"
+};
+
+/// Thrown for any bad configuration; what() lists every issue, one per line.
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(std::vector<ConfigIssue> issues);
+  [[nodiscard]] const std::vector<ConfigIssue>& issues() const { return issues_; }
+
+ private:
+  std::vector<ConfigIssue> issues_;
+};
+
+/// Loads `path` (empty: the built-in seed robot), applies `overrides` of the form
+/// "key.path=value" (the value is read as YAML, so lists work: "control.lqr.q=[1,2,3,4]"),
+/// then checks every key and cross-key rule.
+/// @throws ConfigError listing every problem found.
+Config load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Same, from YAML text; `source_name` names it in messages.
+Config load_config_text(const std::string& yaml_text, const std::string& source_name,
+                        const std::vector<std::string>& overrides = {});
+
+/// The configuration as YAML, each key commented with unit and meaning.
+std::string dump_config_yaml(const Config& config);
+
+/// Markdown reference of every key: path, unit, valid range, default, meaning.
+std::string config_reference_markdown();
+
+}  // namespace bb

@@ -1,0 +1,72 @@
+#pragma once
+/// @file telemetry.hpp
+/// One telemetry row per control tick (DESIGN.md: telemetry.csv). Every column
+/// is a double-valued member of TelemetryRow, listed once in BB_TELEMETRY_COLUMNS
+/// with its unit; writers (CSV, MCAP) and readers use that list, so adding a
+/// column is one line. NaN means "not available this tick" (written as empty).
+
+#include <array>
+#include <cstddef>
+#include <string_view>
+
+namespace bb {
+
+// X(name, unit, description)
+#define BB_TELEMETRY_COLUMNS(X)                                                    \
+  X(t, "s", "time since start")                                                    \
+  X(theta, "rad", "estimated body pitch, + leaning forward")                       \
+  X(theta_dot, "rad/s", "estimated pitch rate")                                    \
+  X(phi, "rad", "estimated wheel angle in the world frame")                        \
+  X(phi_dot, "rad/s", "estimated wheel rate")                                      \
+  X(x, "m", "odometry x (model in use)")                                           \
+  X(y, "m", "odometry y (model in use)")                                           \
+  X(psi, "rad", "odometry heading (model in use), + counter-clockwise")            \
+  X(u_left, "", "left duty sent to the motor driver")                              \
+  X(u_right, "", "right duty sent to the motor driver")                            \
+  X(enc_left, "counts", "left encoder")                                            \
+  X(enc_right, "counts", "right encoder")                                          \
+  X(gyro_x, "rad/s", "gyro x")                                                     \
+  X(gyro_y, "rad/s", "gyro y")                                                     \
+  X(gyro_z, "rad/s", "gyro z")                                                     \
+  X(accel_x, "m/s^2", "accelerometer x")                                           \
+  X(accel_y, "m/s^2", "accelerometer y")                                           \
+  X(accel_z, "m/s^2", "accelerometer z")                                           \
+  X(battery_v, "V", "battery voltage")                                             \
+  X(mode, "", "safety state (numeric code, see docs/telemetry.md)")                \
+  X(armed, "", "1 when the motors are armed")                                      \
+  X(reason, "", "code of the last safety transition's reason")                     \
+  X(ref_theta, "rad", "body-angle reference")                                      \
+  X(ref_phi, "rad", "wheel-angle reference")                                       \
+  X(ref_psi, "rad", "heading reference")                                           \
+  X(ref_v, "m/s", "forward velocity reference")                                    \
+  X(ref_x, "m", "reference path point x")                                          \
+  X(ref_y, "m", "reference path point y")                                          \
+  X(true_x, "m", "ground truth x")                                                 \
+  X(true_y, "m", "ground truth y")                                                 \
+  X(true_psi, "rad", "ground truth heading")                                       \
+  X(true_theta, "rad", "ground truth pitch")                                       \
+  X(true_phi, "rad", "ground truth mean wheel angle")                              \
+  X(fault, "", "bit mask of injected simulator faults active this tick")
+
+/// One tick of telemetry; members default to NaN (not available).
+struct TelemetryRow {
+#define BB_TELEMETRY_MEMBER(name, unit, doc) double name = kNaN;
+  static constexpr double kNaN = __builtin_nan("");
+  BB_TELEMETRY_COLUMNS(BB_TELEMETRY_MEMBER)
+#undef BB_TELEMETRY_MEMBER
+};
+
+struct TelemetryColumn {
+  std::string_view name;
+  std::string_view unit;
+  std::string_view doc;
+  double TelemetryRow::*member;
+};
+
+#define BB_TELEMETRY_ENTRY(name, unit, doc) TelemetryColumn{#name, unit, doc, &TelemetryRow::name},
+inline constexpr std::array kTelemetryColumns{BB_TELEMETRY_COLUMNS(BB_TELEMETRY_ENTRY)};
+#undef BB_TELEMETRY_ENTRY
+
+inline constexpr std::size_t kTelemetryColumnCount = kTelemetryColumns.size();
+
+}  // namespace bb

@@ -1,0 +1,68 @@
+#include "balancebot/model/planar_model.hpp"
+
+#include <cmath>
+
+namespace bb {
+
+PlanarCoefficients planar_coefficients(const Config& cfg) {
+  const auto& r = cfg.robot;
+  const double wheel_inertia = cfg.motors.left.inertia_kgm2 + cfg.motors.right.inertia_kgm2;
+  PlanarCoefficients k;
+  k.a = wheel_inertia + (r.wheel_mass_kg + r.body_mass_kg) * r.wheel_radius_m * r.wheel_radius_m;
+  k.c = r.body_mass_kg * r.wheel_radius_m * r.com_height_m;
+  k.d = r.body_pitch_inertia_kgm2 + r.body_mass_kg * r.com_height_m * r.com_height_m;
+  k.mgl = r.body_mass_kg * r.gravity_mps2 * r.com_height_m;
+  for (const MotorParams* m : {&cfg.motors.left, &cfg.motors.right}) {
+    k.torque_gain += m->stall_torque_nm / m->nominal_voltage_v;
+    k.damping += m->stall_torque_nm / m->no_load_speed_radps;
+  }
+  return k;
+}
+
+double planar_motor_torque(const PlanarCoefficients& k, double u, double battery_v, double relative_speed_radps) {
+  return k.torque_gain * u * battery_v - k.damping * relative_speed_radps;
+}
+
+State4 planar_dynamics(const PlanarCoefficients& k, const State4& x, double u, double battery_v) {
+  const double th = x[kTheta], thd = x[kThetaDot], phd = x[kPhiDot];
+  const double tau = planar_motor_torque(k, u, battery_v, phd - thd);
+  const double cth = std::cos(th), sth = std::sin(th);
+  // Mass matrix [[a, c cos], [c cos, d]] acting on [phi_dd, theta_dd].
+  const double m11 = k.a, m12 = k.c * cth, m22 = k.d;
+  const double rhs1 = tau + k.c * sth * thd * thd;
+  const double rhs2 = -tau + k.mgl * sth;
+  const double det = m11 * m22 - m12 * m12;
+  const double phi_dd = (m22 * rhs1 - m12 * rhs2) / det;
+  const double theta_dd = (-m12 * rhs1 + m11 * rhs2) / det;
+  return {thd, theta_dd, phd, phi_dd};
+}
+
+double nominal_voltage(const Config& cfg) {
+  return 0.5 * (cfg.motors.left.nominal_voltage_v + cfg.motors.right.nominal_voltage_v);
+}
+
+LinearModel linearize_upright(const PlanarCoefficients& k, double battery_v) {
+  // At theta = 0: [phi_dd; theta_dd] = M0^-1 [tau; -tau + mgl theta],
+  // M0^-1 = [[d, -c], [-c, a]] / (a d - c^2), tau = g u - beta (phi_d - theta_d).
+  const double det = k.a * k.d - k.c * k.c;
+  const double g = k.torque_gain * battery_v;
+  const double beta = k.damping;
+  LinearModel m;
+  m.A.setZero();
+  m.B.setZero();
+  m.A(kTheta, kThetaDot) = 1.0;
+  m.A(kThetaDot, kTheta) = k.a * k.mgl / det;
+  m.A(kThetaDot, kThetaDot) = -(k.a + k.c) * beta / det;
+  m.A(kThetaDot, kPhiDot) = (k.a + k.c) * beta / det;
+  m.B(kThetaDot) = -(k.a + k.c) * g / det;
+  m.A(kPhi, kPhiDot) = 1.0;
+  m.A(kPhiDot, kTheta) = -k.c * k.mgl / det;
+  m.A(kPhiDot, kThetaDot) = (k.d + k.c) * beta / det;
+  m.A(kPhiDot, kPhiDot) = -(k.d + k.c) * beta / det;
+  m.B(kPhiDot) = (k.d + k.c) * g / det;
+  return m;
+}
+
+LinearModel linearize_upright(const Config& cfg) { return linearize_upright(planar_coefficients(cfg), nominal_voltage(cfg)); }
+
+}  // namespace bb

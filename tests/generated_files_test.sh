@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# config/seed.yaml and docs/configuration.md must match what the program
+# generates from its parameter declarations (scripts/gen-docs.sh).
+set -euo pipefail
+BIN=$1
+fail=0
+if ! diff -u config/seed.yaml <("$BIN" config); then
+  echo "config/seed.yaml is stale: run scripts/gen-docs.sh"; fail=1
+fi
+if ! diff -u docs/configuration.md <(cat docs/configuration.md.in; "$BIN" config --reference); then
+  echo "docs/configuration.md is stale: run scripts/gen-docs.sh"; fail=1
+fi
+# The shipped file loads and equals the built-in default.
+diff -u <("$BIN" config) <("$BIN" config --config config/seed.yaml) || fail=1
+exit $fail
