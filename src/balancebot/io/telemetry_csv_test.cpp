@@ -1,0 +1,62 @@
+#include "balancebot/io/telemetry_csv.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+namespace bb {
+namespace {
+
+std::string temp_path(const char* name) { return ::testing::TempDir() + name; }
+
+TEST(TelemetryCsv, RoundTripsEveryColumnAndNaN) {
+  const std::string path = temp_path("rt.csv");
+  {
+    CsvTelemetryWriter w(path);
+    for (int i = 0; i < 3; ++i) {
+      TelemetryRow r;
+      r.t = 0.01 * i;
+      r.theta = 0.1 / 3.0 * i;
+      r.enc_left = -1234567.0 + i;
+      w.write(r);
+    }
+    w.close();
+  }
+  const TelemetryLog log = read_telemetry_csv(path);
+  EXPECT_FALSE(log.stopped_early) << log.problem;
+  ASSERT_EQ(log.rows.size(), 3u);
+  EXPECT_EQ(log.columns.size(), kTelemetryColumnCount);
+  EXPECT_EQ(log.rows[2].theta, 0.1 / 3.0 * 2);  // shortest round-trip form is exact
+  EXPECT_EQ(log.rows[1].enc_left, -1234566.0);
+  EXPECT_TRUE(std::isnan(log.rows[0].psi));
+}
+
+TEST(TelemetryCsv, TruncatedFileReadsUpToTheLastCompleteRow) {
+  const std::string path = temp_path("cut.csv");
+  {
+    CsvTelemetryWriter w(path);
+    TelemetryRow r;
+    r.t = 1.0;
+    w.write(r);
+    w.write(r);
+    w.close();
+  }
+  { std::ofstream(path, std::ios::app) << "2.5,0.1"; }  // half a row, no newline
+  const TelemetryLog log = read_telemetry_csv(path);
+  EXPECT_EQ(log.rows.size(), 2u);
+  EXPECT_TRUE(log.stopped_early);
+  EXPECT_NE(log.problem.find(":4:"), std::string::npos) << log.problem;
+}
+
+TEST(TelemetryCsv, CorruptedFieldStopsWithLineAndColumn) {
+  const std::string path = temp_path("bad.csv");
+  { std::ofstream(path) << "t,theta\n0,1\n0.01,zz\n0.02,3\n"; }
+  const TelemetryLog log = read_telemetry_csv(path);
+  EXPECT_EQ(log.rows.size(), 1u);
+  EXPECT_NE(log.problem.find(":3: column theta"), std::string::npos) << log.problem;
+}
+
+}  // namespace
+}  // namespace bb
