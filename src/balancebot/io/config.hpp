@@ -8,6 +8,7 @@
 /// (see param_visitor.hpp), add a member to Config and one line to Config::visit.
 
 #include "balancebot/control/control_params.hpp"
+#include "balancebot/estimation/odometry_params.hpp"
 #include "balancebot/model/robot_params.hpp"
 
 #include <stdexcept>
@@ -20,12 +21,15 @@ struct Config {
   RobotParams robot;
   MotorPair motors;
   ControlParams control;
+  OdometryParams odometry;
 
   template <class V>
   void visit(V& v) {
     v.section("robot", robot, "Rigid-body and geometry parameters (report Table IV).");
     v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
     v.section("control", control, "Control period, controllers and limits.");
+    v.section("odometry", odometry, "Odometry model in use and calibrated wheel geometry (report §II.C).",
+              Presence::optional);
   }
 };
 
