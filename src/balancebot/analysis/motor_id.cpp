@@ -1,0 +1,518 @@
+#include "balancebot/analysis/motor_id.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace bb {
+
+bool Estimate::known() const { return std::isfinite(value); }
+
+double Estimate::relative_error() const {
+  if (!known() || value == 0.0) return std::numeric_limits<double>::quiet_NaN();
+  return std_error / std::abs(value);
+}
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+/// Weighted linear least squares y ~ X beta with per-row standard errors sigma.
+/// The covariance is scaled by chi^2/dof when that exceeds 1 (scatter larger
+/// than the stated errors explain).
+struct Lsq {
+  Eigen::VectorXd beta;
+  Eigen::MatrixXd cov;
+  Eigen::VectorXd residual;  ///< y - X beta (unweighted)
+  double chi2 = 0.0;
+  int dof = 0;
+};
+
+Lsq weighted_lsq(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, Eigen::VectorXd sigma) {
+  const double scale = std::max(y.cwiseAbs().maxCoeff(), 1e-300);
+  for (Eigen::Index k = 0; k < sigma.size(); ++k) sigma[k] = std::max(sigma[k], 1e-9 * scale);
+  const Eigen::VectorXd w = sigma.cwiseInverse();
+  const Eigen::MatrixXd Xw = w.asDiagonal() * X;
+  const Eigen::VectorXd yw = w.cwiseProduct(y);
+  Lsq r;
+  r.beta = Xw.colPivHouseholderQr().solve(yw);
+  r.residual = y - X * r.beta;
+  r.chi2 = (yw - Xw * r.beta).squaredNorm();
+  r.dof = static_cast<int>(X.rows() - X.cols());
+  r.cov = (Xw.transpose() * Xw).inverse();
+  if (r.dof > 0 && r.chi2 / r.dof > 1.0) r.cov *= r.chi2 / r.dof;
+  return r;
+}
+
+double rms(const Eigen::VectorXd& v) { return v.size() ? std::sqrt(v.squaredNorm() / static_cast<double>(v.size())) : 0.0; }
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// Mean and its standard error.
+Estimate mean_estimate(const std::vector<double>& x, std::size_t a, std::size_t b) {
+  const double n = static_cast<double>(b - a);
+  double m = 0.0;
+  for (std::size_t k = a; k < b; ++k) m += x[k];
+  m /= n;
+  double ss = 0.0;
+  for (std::size_t k = a; k < b; ++k) ss += (x[k] - m) * (x[k] - m);
+  return {m, n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0};
+}
+
+/// Straight-line fit theta = a + omega t over rows [a, b): slope and its standard error.
+Estimate slope_estimate(const std::vector<double>& t, const std::vector<double>& y, std::size_t a, std::size_t b,
+                        double& rms_resid) {
+  const double n = static_cast<double>(b - a);
+  double tm = 0.0, ym = 0.0;
+  for (std::size_t k = a; k < b; ++k) tm += t[k], ym += y[k];
+  tm /= n;
+  ym /= n;
+  double stt = 0.0, sty = 0.0;
+  for (std::size_t k = a; k < b; ++k) stt += (t[k] - tm) * (t[k] - tm), sty += (t[k] - tm) * (y[k] - ym);
+  const double slope = sty / stt;
+  double ss = 0.0;
+  for (std::size_t k = a; k < b; ++k) {
+    const double r = y[k] - ym - slope * (t[k] - tm);
+    ss += r * r;
+  }
+  rms_resid = std::sqrt(ss / n);
+  return {slope, n > 2 ? std::sqrt(ss / (n - 2) / stt) : 0.0};
+}
+
+std::string rows_text(const MotorLog& log, std::size_t a, std::size_t b) {
+  return log.source + ":" + std::to_string(log.line[a]) + "-" + std::to_string(log.line[b]) + " (t = " + num(log.t_s[a]) +
+         " to " + num(log.t_s[b]) + " s, duty " + num(log.duty[a]) + ")";
+}
+
+void require_positive(double v, const char* what) {
+  if (!std::isfinite(v) || v <= 0.0)
+    throw std::invalid_argument(std::string(what) + " must be a finite number > 0, got " + num(v));
+}
+
+}  // namespace
+
+void check_motor_log(const MotorLog& log) {
+  const std::size_t n = log.t_s.size();
+  if (log.duty.size() != n || log.voltage_v.size() != n || log.current_a.size() != n || log.encoder_counts.size() != n ||
+      log.line.size() != n)
+    throw MeasurementError(log.source + ": columns of different lengths");
+  constexpr std::size_t kMinRows = 10;
+  if (n < kMinRows)
+    throw MeasurementError(log.source + ": too few samples: " + std::to_string(n) + " rows, need at least " +
+                           std::to_string(kMinRows) + " (and enough for steady segments and steps)");
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::string where = log.source + ":" + std::to_string(log.line[k]) + ": ";
+    const double vals[] = {log.t_s[k], log.duty[k], log.voltage_v[k], log.current_a[k], log.encoder_counts[k]};
+    const char* names[] = {"t", "duty", "voltage", "current", "encoder"};
+    for (int c = 0; c < 5; ++c)
+      if (!std::isfinite(vals[c])) throw MeasurementError(where + "column '" + names[c] + "': not a finite number");
+    if (k > 0 && !(log.t_s[k] > log.t_s[k - 1]))
+      throw MeasurementError(where + "time t = " + num(log.t_s[k]) + " s does not increase (previous row: " +
+                             num(log.t_s[k - 1]) + " s)");
+    if (std::abs(log.duty[k]) > 1.0)
+      throw MeasurementError(where + "duty " + num(log.duty[k]) + " is outside [-1, 1]");
+    if (!(log.voltage_v[k] > 0.0))
+      throw MeasurementError(where + "battery voltage " + num(log.voltage_v[k]) + " V must be > 0");
+  }
+}
+
+MotorLog read_motor_log(const std::string& path) {
+  const NumericColumns c = read_numeric_csv(path, {"t", "duty", "voltage", "current", "encoder"});
+  MotorLog log;
+  log.source = path;
+  log.t_s = c.col("t");
+  log.duty = c.col("duty");
+  log.voltage_v = c.col("voltage");
+  log.current_a = c.col("current");
+  log.encoder_counts = c.col("encoder");
+  log.line = c.line;
+  check_motor_log(log);
+  return log;
+}
+
+MotorDerived motor_derived(double K, double R, double b, double V) {
+  require_positive(K, "K");
+  require_positive(R, "R");
+  require_positive(V, "V");
+  if (!std::isfinite(b) || b < 0.0) throw std::invalid_argument("b must be a finite number >= 0, got " + num(b));
+  MotorDerived d;
+  d.stall_torque_nm = K * V / R;                // eq. 12
+  d.no_load_speed_radps = K * V / (K * K + R * b);  // eq. 13
+  d.damping_nms_per_rad = b + K * K / R;
+  return d;
+}
+
+double inertia_from_time_constant(double tau_m_s, double K, double R, double b) {
+  require_positive(tau_m_s, "tau_m");
+  return tau_m_s * motor_derived(K, R, b, 1.0).damping_nms_per_rad;
+}
+
+FirstOrderFit fit_first_order_step(const std::vector<double>& t_s, const std::vector<double>& theta_rad, double t_step_s,
+                                   double tau_min_s, double tau_max_s) {
+  const std::size_t n = t_s.size();
+  if (theta_rad.size() != n) throw std::invalid_argument("fit_first_order_step: t and theta differ in length");
+  if (!(tau_min_s > 0.0) || !(tau_max_s > tau_min_s))
+    throw std::invalid_argument("fit_first_order_step: need 0 < tau_min < tau_max");
+  std::size_t after = 0;
+  for (double t : t_s) after += t >= t_step_s ? 1 : 0;
+  if (after < 6 || n < 7) throw std::invalid_argument("fit_first_order_step: too few samples after the step");
+
+  // Angles relative to the first sample keep the numbers small.
+  Eigen::VectorXd y(static_cast<Eigen::Index>(n));
+  for (std::size_t k = 0; k < n; ++k) y[static_cast<Eigen::Index>(k)] = theta_rad[k] - theta_rad[0];
+
+  auto basis = [&](double tau) {
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(n), 3);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto i = static_cast<Eigen::Index>(k);
+      const double s = t_s[k] - t_step_s;
+      if (s < 0.0) {
+        X(i, 0) = 1.0, X(i, 1) = s, X(i, 2) = 0.0;
+      } else {
+        const double g = tau * -std::expm1(-s / tau);  // tau (1 - e^{-s/tau})
+        X(i, 0) = 1.0, X(i, 1) = g, X(i, 2) = s - g;
+      }
+    }
+    return X;
+  };
+  auto ssr = [&](double tau, Eigen::Vector3d* p = nullptr) {
+    const Eigen::MatrixXd X = basis(tau);
+    const Eigen::Vector3d c = X.colPivHouseholderQr().solve(y);
+    if (p) *p = c;
+    return (y - X * c).squaredNorm();
+  };
+
+  // Coarse log grid, then golden section around the best grid point.
+  constexpr int kGrid = 48;
+  const double la = std::log(tau_min_s), lb = std::log(tau_max_s);
+  int best = 0;
+  double best_v = std::numeric_limits<double>::infinity();
+  for (int g = 0; g <= kGrid; ++g) {
+    const double v = ssr(std::exp(la + (lb - la) * g / kGrid));
+    if (v < best_v) best_v = v, best = g;
+  }
+  double a = la + (lb - la) * std::max(best - 1, 0) / kGrid;
+  double b = la + (lb - la) * std::min(best + 1, kGrid) / kGrid;
+  const double phi = (std::sqrt(5.0) - 1.0) / 2.0;
+  double c1 = b - phi * (b - a), c2 = a + phi * (b - a);
+  double f1 = ssr(std::exp(c1)), f2 = ssr(std::exp(c2));
+  for (int it = 0; it < 80 && b - a > 1e-10; ++it) {
+    if (f1 < f2) {
+      b = c2, c2 = c1, f2 = f1, c1 = b - phi * (b - a), f1 = ssr(std::exp(c1));
+    } else {
+      a = c1, c1 = c2, f1 = f2, c2 = a + phi * (b - a), f2 = ssr(std::exp(c2));
+    }
+  }
+  const double tau = std::exp(0.5 * (a + b));
+  Eigen::Vector3d p;
+  const double s2sum = ssr(tau, &p);
+
+  // Gauss-Newton covariance of (theta0, omega_before, omega_after, tau).
+  Eigen::MatrixXd J(static_cast<Eigen::Index>(n), 4);
+  J.leftCols(3) = basis(tau);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double s = t_s[k] - t_step_s;
+    const double e = s < 0.0 ? 1.0 : std::exp(-s / tau);
+    J(static_cast<Eigen::Index>(k), 3) = s < 0.0 ? 0.0 : (p[1] - p[2]) * ((1.0 - e) - (s / tau) * e);
+  }
+  const double s2 = s2sum / static_cast<double>(n - 4);
+  const Eigen::Matrix4d cov = s2 * (J.transpose() * J).inverse();
+
+  FirstOrderFit f;
+  f.theta0_rad = p[0] + theta_rad[0];
+  f.omega_before = p[1];
+  f.omega_after = p[2];
+  f.tau_s = {tau, std::sqrt(std::max(cov(3, 3), 0.0))};
+  f.rms_residual_rad = std::sqrt(s2sum / static_cast<double>(n));
+  return f;
+}
+
+MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
+  require_positive(opt.resistance_ohm, "resistance (R)");
+  require_positive(opt.counts_per_rev, "counts per revolution");
+  require_positive(opt.nominal_voltage_v, "nominal voltage");
+  if (std::isfinite(opt.settle_time_s) && opt.settle_time_s < 0.0)
+    throw std::invalid_argument("settle time must be >= 0, got " + num(opt.settle_time_s));
+  if (!(opt.duty_tolerance >= 0.0)) throw std::invalid_argument("duty tolerance must be >= 0");
+  check_motor_log(log);
+
+  const std::size_t n = log.size();
+  const double R = opt.resistance_ohm;
+  const double rad_per_count = 2.0 * std::numbers::pi / opt.counts_per_rev;
+  std::vector<double> theta(n), v_app(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    theta[k] = log.encoder_counts[k] * rad_per_count;
+    v_app[k] = log.duty[k] * log.voltage_v[k];
+  }
+  std::vector<double> dts;
+  for (std::size_t k = 1; k < n; ++k) dts.push_back(log.t_s[k] - log.t_s[k - 1]);
+  const double dt = median(dts);
+
+  MotorIdResult r;
+  r.resistance_ohm = R;
+  r.nominal_voltage_v = opt.nominal_voltage_v;
+  r.counts_per_rev = opt.counts_per_rev;
+
+  // 1. Segments of constant duty.
+  for (std::size_t k = 0; k < n;) {
+    std::size_t e = k;
+    while (e + 1 < n && std::abs(log.duty[e + 1] - log.duty[k]) <= opt.duty_tolerance) ++e;
+    MotorSegment s;
+    s.first = k;
+    s.last = e;
+    s.duty = log.duty[k];
+    r.segments.push_back(s);
+    k = e + 1;
+  }
+  const std::size_t nseg = r.segments.size();
+  auto seg_t0 = [&](std::size_t s) { return log.t_s[r.segments[s].first]; };
+  auto seg_t1 = [&](std::size_t s) { return log.t_s[r.segments[s].last]; };
+
+  // 2. Step fits. Pass 1 (tau unknown): half the previous segment and all of the
+  // new one. Pass 2: windows scaled by the typical tau, previous part settled.
+  auto fit_step = [&](std::size_t s, std::size_t pre_first, std::size_t post_last) {
+    std::vector<double> tt(log.t_s.begin() + static_cast<std::ptrdiff_t>(pre_first),
+                           log.t_s.begin() + static_cast<std::ptrdiff_t>(post_last + 1));
+    std::vector<double> th(theta.begin() + static_cast<std::ptrdiff_t>(pre_first),
+                           theta.begin() + static_cast<std::ptrdiff_t>(post_last + 1));
+    const double t_step = seg_t0(s);
+    const double span = log.t_s[post_last] - t_step;
+    return fit_first_order_step(tt, th, t_step, std::max(dt / 5.0, 1e-6), std::max(span, 2.0 * dt));
+  };
+  std::vector<double> tau_pass1;
+  for (std::size_t s = 1; s < nseg; ++s) {
+    const auto& prev = r.segments[s - 1];
+    const auto& cur = r.segments[s];
+    if (cur.last - cur.first + 1 < 6) continue;
+    const std::size_t pre_first = prev.first + (prev.last - prev.first) / 2;
+    try {
+      const FirstOrderFit f = fit_step(s, pre_first, cur.last);
+      const bool interior = f.tau_s.value > 2.0 * dt / 5.0 && f.tau_s.value < 0.5 * (seg_t1(s) - seg_t0(s));
+      if (interior && f.omega_before * f.omega_after >= 0.0 && f.omega_after != 0.0) tau_pass1.push_back(f.tau_s.value);
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  const double tau_typ = median(tau_pass1);
+  if (std::isfinite(opt.settle_time_s)) {
+    r.settle_time_s = opt.settle_time_s;
+  } else if (std::isfinite(tau_typ)) {
+    r.settle_time_s = 10.0 * tau_typ;
+  } else {
+    r.settle_time_s = 0.5;
+    r.warnings.push_back("no usable duty step to estimate tau_m: settle time 0.5 s assumed (set it with --settle)");
+  }
+
+  // 3. Steady parts of the non-zero segments.
+  std::vector<std::size_t> level_segments;
+  double longest = 0.0;
+  for (std::size_t s = 0; s < nseg; ++s) {
+    MotorSegment& seg = r.segments[s];
+    longest = std::max(longest, seg_t1(s) - seg_t0(s));
+    std::size_t k = seg.first;
+    while (k <= seg.last && log.t_s[k] < seg_t0(s) + r.settle_time_s) ++k;
+    seg.steady_first = k;
+    seg.steady_samples = k <= seg.last ? seg.last - k + 1 : 0;
+    if (std::abs(seg.duty) <= opt.duty_tolerance) continue;  // at rest: a step origin, not a level
+    if (seg.steady_samples < static_cast<std::size_t>(std::max(opt.min_steady_samples, 3))) continue;
+    const std::size_t a = seg.steady_first, b = seg.last + 1;
+    const double dcounts = log.encoder_counts[seg.last] - log.encoder_counts[a];
+    if (std::abs(dcounts) < 3.0)
+      throw MeasurementError(rows_text(log, seg.first, seg.last) + ": the wheel does not turn (encoder changes by " +
+                             num(dcounts) +
+                             " counts over the steady part); every non-zero duty level must turn the wheel: raise the "
+                             "duty above the dead band, check the encoder, or remove the segment");
+    seg.speed_radps = slope_estimate(log.t_s, theta, a, b, seg.speed_fit_rms_counts);
+    seg.speed_fit_rms_counts /= rad_per_count;
+    seg.voltage_v = mean_estimate(v_app, a, b);
+    seg.current_a = mean_estimate(log.current_a, a, b);
+    seg.steady = true;
+    level_segments.push_back(s);
+  }
+  if (level_segments.empty()) {
+    std::string why = "no steady segment in " + log.source + ": " + std::to_string(nseg) +
+                      " constant-duty segment(s), the longest lasts " + num(longest) + " s; a level needs its duty held non-zero for the settle time (" +
+                      num(r.settle_time_s) + " s) plus at least " + std::to_string(opt.min_steady_samples) + " samples";
+    bool any_nonzero = false;
+    for (const auto& seg : r.segments) any_nonzero = any_nonzero || std::abs(seg.duty) > opt.duty_tolerance;
+    if (!any_nonzero) why += " (every row has duty 0)";
+    throw MeasurementError(why);
+  }
+
+  // Direction: speeds must have the sign of the applied voltage.
+  double dot = 0.0;
+  for (std::size_t s : level_segments) dot += r.segments[s].voltage_v.value * r.segments[s].speed_radps.value;
+  r.encoder_sign = dot < 0.0 ? -1 : 1;
+  if (r.encoder_sign < 0) {
+    r.warnings.push_back("encoder counts decrease for positive duty: speeds negated (in the robot configuration, "
+                         "motor_polarity x encoder_polarity must then be -1 for this side)");
+    for (std::size_t s : level_segments) r.segments[s].speed_radps.value = -r.segments[s].speed_radps.value;
+  }
+  for (std::size_t s : level_segments) {
+    const auto& seg = r.segments[s];
+    if (seg.speed_radps.value * seg.voltage_v.value <= 0.0)
+      throw MeasurementError(rows_text(log, seg.first, seg.last) + ": wheel speed " + num(seg.speed_radps.value) +
+                             " rad/s has the opposite sign to the applied voltage " + num(seg.voltage_v.value) +
+                             " V, unlike the other levels");
+  }
+  r.levels = level_segments.size();
+  const auto L = static_cast<Eigen::Index>(r.levels);
+
+  // 4a. K from V - R i = K omega (through the origin), errors in both V and omega.
+  Eigen::MatrixXd Xw(L, 1);
+  Eigen::VectorXd yk(L), sk(L);
+  for (Eigen::Index j = 0; j < L; ++j) {
+    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    Xw(j, 0) = seg.speed_radps.value;
+    yk[j] = seg.voltage_v.value - R * seg.current_a.value;
+  }
+  const double K0 = (Xw.col(0).dot(yk)) / Xw.col(0).squaredNorm();
+  for (Eigen::Index j = 0; j < L; ++j) {
+    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    sk[j] = std::sqrt(std::pow(seg.voltage_v.std_error, 2) + std::pow(R * seg.current_a.std_error, 2) +
+                      std::pow(K0 * seg.speed_radps.std_error, 2));
+  }
+  const Lsq kfit = weighted_lsq(Xw, yk, sk);
+  const double K = kfit.beta[0];
+  r.K = {K, std::sqrt(kfit.cov(0, 0))};
+  r.K_residual_rms_v = rms(kfit.residual);
+  if (!(K > 0.0)) throw MeasurementError(log.source + ": fitted K = " + num(K) + " is not positive; check the columns");
+
+  // 4b. beta = b/K from i = beta omega [+ gamma sgn omega].
+  const Eigen::Index p = opt.coulomb ? 2 : 1;
+  Eigen::MatrixXd Xi(L, p);
+  Eigen::VectorXd yi(L), si(L);
+  for (Eigen::Index j = 0; j < L; ++j) {
+    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    Xi(j, 0) = seg.speed_radps.value;
+    if (opt.coulomb) Xi(j, 1) = seg.speed_radps.value > 0 ? 1.0 : -1.0;
+    yi[j] = seg.current_a.value;
+  }
+  if (opt.coulomb) {
+    Eigen::MatrixXd Xs = Xi;
+    Xs.col(0) /= Xs.col(0).cwiseAbs().maxCoeff();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Xs);
+    if (L < 2 || svd.singularValues()[1] < 1e-3 * svd.singularValues()[0])
+      throw MeasurementError(log.source + ": the Coulomb friction fit needs steady levels at two or more different speeds (" +
+                             std::to_string(r.levels) + " level(s))");
+  }
+  const Eigen::VectorXd beta_pass0 = Xi.colPivHouseholderQr().solve(yi);
+  for (Eigen::Index j = 0; j < L; ++j) {
+    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    si[j] = std::hypot(seg.current_a.std_error, beta_pass0[0] * seg.speed_radps.std_error);
+  }
+  const Lsq ifit = weighted_lsq(Xi, yi, si);
+  r.beta = {ifit.beta[0], std::sqrt(ifit.cov(0, 0))};
+  r.current_residual_rms_a = rms(ifit.residual);
+  // b = K beta with K and beta independent fits (errors add in quadrature).
+  r.b = {K * r.beta.value, std::hypot(r.beta.value * r.K.std_error, K * r.beta.std_error)};
+  if (opt.coulomb) {
+    r.coulomb_current_a = {ifit.beta[1], std::sqrt(ifit.cov(1, 1))};
+    r.coulomb_torque_nm = {K * ifit.beta[1], std::hypot(ifit.beta[1] * r.K.std_error, K * r.coulomb_current_a.std_error)};
+  }
+  if (r.b.value < 0.0)
+    r.warnings.push_back("fitted friction b = " + num(r.b.value) +
+                         " N m s/rad is negative (current noise or offset larger than the friction current); "
+                         "hold the levels longer or check the current sensor's zero");
+
+  // 5a. Step fits, pass 2.
+  const double tau_w = std::isfinite(tau_typ) ? tau_typ : r.settle_time_s / 10.0;
+  for (std::size_t s = 1; s < nseg; ++s) {
+    const auto& prev = r.segments[s - 1];
+    const auto& cur = r.segments[s];
+    StepFit sf;
+    sf.row = cur.first;
+    sf.t_step_s = seg_t0(s);
+    sf.duty_before = prev.duty;
+    sf.duty_after = cur.duty;
+    const bool prev_settled = prev.steady_samples >= 3;
+    std::size_t pre_first = prev.first + (prev.last - prev.first) / 2;
+    if (prev_settled) {
+      pre_first = prev.steady_first;
+      while (pre_first < prev.last && log.t_s[pre_first] < sf.t_step_s - 10.0 * tau_w) ++pre_first;
+    }
+    std::size_t post_last = cur.first;
+    while (post_last < cur.last && log.t_s[post_last + 1] <= sf.t_step_s + 30.0 * tau_w) ++post_last;
+    sf.samples = post_last - pre_first + 1;
+    if (post_last - cur.first + 1 < 6) {
+      sf.note = "segment too short to fit";
+      r.steps.push_back(sf);
+      continue;
+    }
+    const FirstOrderFit f = fit_step(s, pre_first, post_last);
+    sf.speed_before_radps = r.encoder_sign * f.omega_before;
+    sf.speed_after_radps = r.encoder_sign * f.omega_after;
+    sf.tau_s = f.tau_s;
+    sf.rms_residual_counts = f.rms_residual_rad / rad_per_count;
+    const double window = log.t_s[post_last] - sf.t_step_s;
+    const double dw = std::abs(f.omega_after - f.omega_before);
+    if (!prev_settled) {
+      sf.note = "previous segment too short to settle";
+    } else if (f.omega_before * f.omega_after < 0.0) {
+      sf.note = "speed reverses (friction and backlash are not first order)";
+    } else if (std::abs(cur.duty) <= opt.duty_tolerance) {
+      sf.note = "step to rest (friction decides the end of the decay)";
+    } else if (!(f.tau_s.value < 0.25 * window) || !(f.tau_s.value > dt / 2.0)) {
+      sf.note = "tau outside the fit window";
+    } else if (dw * f.tau_s.value < 20.0 * rad_per_count) {
+      sf.note = "step too small for the encoder resolution";
+    } else {
+      sf.used = true;
+    }
+    r.steps.push_back(sf);
+  }
+
+  // 5b. tau_m: weighted mean of the used steps.
+  double sw = 0.0, swx = 0.0;
+  std::vector<std::pair<double, double>> used;
+  for (const auto& sf : r.steps)
+    if (sf.used) {
+      const double se = std::max(sf.tau_s.std_error, 1e-9 * sf.tau_s.value);
+      used.emplace_back(sf.tau_s.value, se);
+      sw += 1.0 / (se * se);
+      swx += sf.tau_s.value / (se * se);
+    }
+  if (!used.empty()) {
+    const double m = swx / sw;
+    double var = 1.0 / sw;
+    if (used.size() > 1) {
+      double chi2 = 0.0;
+      for (const auto& [v, se] : used) chi2 += (v - m) * (v - m) / (se * se);
+      var *= std::max(1.0, chi2 / static_cast<double>(used.size() - 1));
+    }
+    r.tau_m_s = {m, std::sqrt(var)};
+    // I = tau_m K (beta + K/R): partial derivatives w.r.t. tau_m, K, beta.
+    const double beta = r.beta.value;
+    const double I = m * K * (beta + K / R);
+    const double dI_dtau = K * (beta + K / R);
+    const double dI_dK = m * (beta + 2.0 * K / R);
+    const double dI_dbeta = m * K;
+    r.inertia_kgm2 = {I, std::sqrt(std::pow(dI_dtau * r.tau_m_s.std_error, 2) + std::pow(dI_dK * r.K.std_error, 2) +
+                                   std::pow(dI_dbeta * r.beta.std_error, 2))};
+  } else {
+    r.warnings.push_back("no usable duty step between two turning levels of the same direction: inertia not determined");
+  }
+
+  // 5c. Stall torque and no-load speed at the nominal voltage (eq. 12-13);
+  // omega_NL = V / (K + R beta) keeps K and beta independent.
+  const double V = opt.nominal_voltage_v;
+  r.stall_torque_nm = {K * V / R, V / R * r.K.std_error};
+  const double den = K + R * r.beta.value;
+  r.no_load_speed_radps = {V / den, V / (den * den) * std::hypot(r.K.std_error, R * r.beta.std_error)};
+  return r;
+}
+
+}  // namespace bb
