@@ -115,3 +115,58 @@ control:
     duty_max: 1.0
     # Body angle |theta| past which the robot is tipped over and the motors are disarmed. [rad] (in (0, 1.5])
     tip_angle_rad: 0.85
+
+# The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
+sim:
+  # Rate of the fixed-step 4th-order Runge-Kutta integration; commands are held over each control period. [Hz] (in [10, 1e+06])
+  physics_rate_hz: 1000.0
+  # Body angle |theta| at which the body touches the ground: the run records the fall and the robot stays there. [rad] (in (0, 1.5707963267948966])
+  ground_contact_angle_rad: 1.45
+  # Body moment of inertia about its forward axis through the centre of mass (J_xx, report Table II); enters the yaw inertia when the body leans. [kg m^2] (> 0)
+  body_roll_inertia_kgm2: 0.0003755
+  # Battery seen by the motors and the voltage sensor. (optional section: keys left out keep these defaults)
+  battery:
+    # Open-circuit battery voltage at the start of a run. [V] (> 0)
+    voltage_v: 12.0
+    # Battery internal resistance: the motors see V - R_int I_batt (0 = ideal source). [ohm] (>= 0)
+    internal_resistance_ohm: 0.0
+    # Battery charge; the open-circuit voltage falls linearly to empty_voltage_v as it is used (0 = no discharge). [A h] (>= 0)
+    capacity_ah: 0.0
+    # Open-circuit voltage of an empty battery. [V] (> 0)
+    empty_voltage_v: 10.0
+    # White noise (standard deviation) of the battery-voltage reading. [V] (>= 0)
+    sensor_noise_v: 0.0
+  # Optional drive-train effects (all off by default). (optional section: keys left out keep these defaults)
+  drive:
+    # Coulomb (dry) friction torque of each gearbox at the wheel shaft, opposing the wheel's motion relative to the body (0 = off). [N m] (>= 0)
+    coulomb_friction_nm: 0.0
+    # Duty deadband: |duty| below this drives nothing, above it the duty is used as given (0 = off). (in [0, 0.5])
+    deadband_duty: 0.0
+  # IMU mounting point and error model (MPU-9250 defaults). (optional section: keys left out keep these defaults)
+  imu:
+    # IMU position from the axle midpoint along the body's forward axis. [m] (any finite value)
+    offset_x_m: 0.0
+    # IMU position from the axle midpoint along the body's left axis. [m] (any finite value)
+    offset_y_m: 0.0
+    # IMU position from the axle midpoint along the body's up axis. [m] (any finite value)
+    offset_z_m: 0.1
+    # Gyro white-noise density (MPU-9250: 0.01 deg/s/sqrt(Hz)); sigma per sample = density sqrt(bandwidth). [rad/s/sqrt(Hz)] (>= 0)
+    gyro_noise_density_radps_rthz: 0.0001745
+    # Constant gyro bias, applied as +b, -b, +b on x, y, z. [rad/s] (any finite value)
+    gyro_bias_radps: 0.0
+    # Gyro bias random walk: the bias changes by N(0, (q sqrt(dt))^2) each sample. [rad/s/sqrt(s)] (>= 0)
+    gyro_bias_walk_radps_rts: 0.0
+    # Gyro full scale: readings saturate at +-this (MPU-9250 at +-2000 deg/s). [rad/s] (> 0)
+    gyro_full_scale_radps: 34.9066
+    # Accelerometer white-noise density (MPU-9250: 300 ug/sqrt(Hz)). [m/s^2/sqrt(Hz)] (>= 0)
+    accel_noise_density_mps2_rthz: 0.00294
+    # Constant accelerometer bias, applied as +b, -b, +b on x, y, z. [m/s^2] (any finite value)
+    accel_bias_mps2: 0.0
+    # Accelerometer bias random walk density. [m/s^2/sqrt(s)] (>= 0)
+    accel_bias_walk_mps2_rts: 0.0
+    # Accelerometer full scale: readings saturate at +-this (MPU-9250 at +-4 g). [m/s^2] (> 0)
+    accel_full_scale_mps2: 39.2266
+    # Bandwidth that sets the per-sample noise from the densities; 0 = half the control rate. [Hz] (>= 0)
+    bandwidth_hz: 0.0
+    # Quantise readings to 16 bits over the full scale (LSB = full scale / 32768). (true or false)
+    quantize: true

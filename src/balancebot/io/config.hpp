@@ -9,6 +9,7 @@
 
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/model/robot_params.hpp"
+#include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -20,12 +21,14 @@ struct Config {
   RobotParams robot;
   MotorPair motors;
   ControlParams control;
+  SimParams sim;
 
   template <class V>
   void visit(V& v) {
     v.section("robot", robot, "Rigid-body and geometry parameters (report Table IV).");
     v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
     v.section("control", control, "Control period, controllers and limits.");
+    v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
   }
 };
 

@@ -46,7 +46,9 @@ namespace bb {
   X(true_psi, "rad", "ground truth heading")                                       \
   X(true_theta, "rad", "ground truth pitch")                                       \
   X(true_phi, "rad", "ground truth mean wheel angle")                              \
-  X(fault, "", "bit mask of injected simulator faults active this tick")
+  X(true_theta_dot, "rad/s", "ground truth pitch rate")                            \
+  X(true_phi_dot, "rad/s", "ground truth mean wheel rate")                         \
+  X(fault, "", "bit mask of injected simulator faults active this tick (bits: sim/faults.hpp)")
 
 /// One tick of telemetry; members default to NaN (not available).
 struct TelemetryRow {

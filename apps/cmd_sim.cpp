@@ -1,0 +1,99 @@
+/// `balancebot sim`: run a scenario on the simulated robot (DESIGN.md), writing
+/// DIR/telemetry.csv and DIR/summary.json.
+#include "command.hpp"
+
+#include "balancebot/sim/scenario.hpp"
+
+#include <iostream>
+#include <map>
+#include <memory>
+
+namespace bb::app {
+namespace {
+
+struct SimCliOptions {
+  CommonOptions common;
+  ScenarioOptions scenario;
+  std::string controller;
+  double duration = -1.0;
+  bool duration_given = false;
+  double step = 0.0;
+  double impulse = 0.0;
+  bool list = false;
+};
+
+void print_text(std::ostream& os, const nlohmann::json& s) {
+  os << "scenario " << s["scenario"].get<std::string>() << ", controller " << s["controller"].get<std::string>() << ", seed "
+     << s["seed"].get<std::uint64_t>() << "\n";
+  os << "simulated " << s["duration_s"].get<double>() << " s in " << s["ticks"].get<std::int64_t>() << " ticks";
+  if (s["fell"].get<bool>()) os << "; the body touched the ground at t = " << s["fall_time_s"].get<double>() << " s";
+  os << "\n";
+  const auto& t = s["final_truth"];
+  os << "final pose: x = " << t["x"].get<double>() << " m, y = " << t["y"].get<double>() << " m, psi = " << t["psi"].get<double>()
+     << " rad, theta = " << t["theta"].get<double>() << " rad\n";
+  if (s.contains("outputs")) {
+    os << "wrote " << s["outputs"]["telemetry_csv"].get<std::string>() << " and " << s["outputs"]["summary_json"].get<std::string>()
+       << "\n";
+  }
+}
+
+void setup_sim(CLI::App& root) {
+  auto o = std::make_shared<SimCliOptions>();
+  CLI::App* sub = root.add_subcommand("sim", "Run a scenario on the simulated robot: DIR/telemetry.csv and DIR/summary.json");
+  add_common_options(sub, o->common);
+  auto& s = o->scenario;
+  sub->add_option("--scenario", s.scenario, "Scenario to run (--list shows them)")->capture_default_str();
+  sub->add_option("--controller", o->controller, "Balance controller: pid or lqr (default: control.controller)")
+      ->check(CLI::IsMember({"pid", "lqr"}));
+  sub->add_option("--seed", s.seed, "Seed of every random draw (same seed, same telemetry.csv)")->capture_default_str();
+  sub->add_option("--duration", o->duration, "Simulated seconds (default: until the scenario's task is done)");
+  sub->add_option("--out", s.out_dir, "Output directory (created if missing)")->capture_default_str();
+  sub->add_option("--initial-tilt", s.initial_tilt_rad, "Initial body angle [rad]")->capture_default_str();
+  sub->add_option("--step", o->step, "Step size of the scenario's reference (scenario-defined unit)");
+  sub->add_option("--impulse", o->impulse, "Push on the body [N s] (scenario-defined time)");
+  sub->add_option("--rc-script", s.rc_script, "RC script: lines 't ch0..ch5 [valid]', held until the next line");
+  sub->add_option("--side", s.side_m, "square: side length [m]")->capture_default_str();
+  sub->add_option("--laps", s.laps, "square: number of laps")->capture_default_str();
+  sub->add_option("--direction", s.direction, "square: ccw or cw")->capture_default_str();
+  sub->add_flag("--mcap", s.mcap, "Also write DIR/telemetry.mcap");
+  sub->add_option("--plant", s.plant_path, "Configuration of the simulated robot (model mismatch; default: --config with --set)");
+  sub->add_option("--plant-set", s.plant_sets, "Override a key of the simulated robot only, e.g. --plant-set robot.body_mass_kg=1.2 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  sub->add_option("--fault", s.faults, "Schedule a fault KIND@T[:DURATION[:VALUE]] (repeatable; --list shows the kinds)")
+      ->type_name("KIND@T")
+      ->allow_extra_args(false);
+  sub->add_option("--duty", s.duty, "open-loop: duty on both wheels, forward + (in [-1, 1])")->capture_default_str();
+  sub->add_option("--turn-duty", s.turn_duty, "open-loop: added to the right wheel, taken from the left")->capture_default_str();
+  sub->add_flag("--list", o->list, "List the scenarios and fault kinds and exit");
+  sub->callback([o, sub] {
+    if (o->list) {
+      std::cout << "Scenarios:\n";
+      for (const auto& sc : scenarios()) std::cout << "  " << sc.name << ": " << sc.description << "\n";
+      std::cout << "\nFault kinds (--fault KIND@T[:DURATION[:VALUE]]):\n" << fault_table_markdown();
+      return;
+    }
+    ScenarioOptions opts = o->scenario;
+    opts.config_path = o->common.config_path;
+    opts.sets = o->common.sets;
+    if (!o->controller.empty()) opts.controller = o->controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
+    if (sub->count("--duration") > 0) opts.duration_s = o->duration;
+    if (sub->count("--step") > 0) opts.step = o->step;
+    if (sub->count("--impulse") > 0) opts.impulse_ns = o->impulse;
+    nlohmann::json summary;
+    try {
+      summary = run_scenario(opts);
+    } catch (const ScenarioOptionError& e) {
+      throw UsageError(e.what());
+    }
+    if (o->common.json) {
+      std::cout << summary.dump(2) << "\n";
+    } else {
+      print_text(std::cout, summary);
+    }
+  });
+}
+
+}  // namespace
+BB_REGISTER_COMMAND("sim", setup_sim);
+}  // namespace bb::app

@@ -1,0 +1,107 @@
+#include "balancebot/sim/faults.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+namespace bb {
+
+namespace {
+struct KindInfo {
+  FaultKind kind;
+  std::string_view name;
+  double default_value;
+  bool instant;
+  std::string_view value_doc;
+  std::string_view effect;
+};
+
+constexpr std::array<KindInfo, kFaultKindCount> kKinds{{
+    {FaultKind::push, "push", 0.2, true, "impulse N s (0.2)", "horizontal push on the body at the centre-of-mass height, + forward"},
+    {FaultKind::imu_dropout, "imu-dropout", 0.0, false, "-", "imu_valid = false, readings repeat the last good ones"},
+    {FaultKind::imu_nan, "imu-nan", 0.0, false, "-", "gyro and accel read NaN (imu_valid stays true)"},
+    {FaultKind::imu_stuck, "imu-stuck", 0.0, false, "-", "gyro and accel frozen at the value when the fault began"},
+    {FaultKind::enc_left_stuck, "enc-left-stuck", 0.0, false, "-", "left encoder count frozen"},
+    {FaultKind::enc_right_stuck, "enc-right-stuck", 0.0, false, "-", "right encoder count frozen"},
+    {FaultKind::enc_left_jump, "enc-left-jump", 100.0, true, "counts (100)", "left encoder count jumps by VALUE and stays offset"},
+    {FaultKind::enc_right_jump, "enc-right-jump", 100.0, true, "counts (100)", "right encoder count jumps by VALUE and stays offset"},
+    {FaultKind::motor_left_fail, "motor-left-fail", 0.0, false, "-", "left motor open circuit (no torque, no back-EMF)"},
+    {FaultKind::motor_right_fail, "motor-right-fail", 0.0, false, "-", "right motor open circuit"},
+    {FaultKind::motor_left_weak, "motor-left-weak", 0.5, false, "strength (0.5)", "left motor constant K scaled by VALUE"},
+    {FaultKind::motor_right_weak, "motor-right-weak", 0.5, false, "strength (0.5)", "right motor constant K scaled by VALUE"},
+    {FaultKind::battery_sag, "battery-sag", 2.0, false, "volts (2)", "battery open-circuit voltage lowered by VALUE"},
+    {FaultKind::rc_loss, "rc-loss", 0.0, false, "-", "RC link down: rc_valid = false, channels 0"},
+}};
+
+const KindInfo& info(FaultKind k) { return kKinds[static_cast<std::size_t>(k)]; }
+
+bool parse_double(std::string_view s, double& out) {
+  if (s.empty()) return false;
+  const char* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, out);
+  return ec == std::errc{} && p == end && std::isfinite(out);
+}
+}  // namespace
+
+std::string_view fault_name(FaultKind kind) { return info(kind).name; }
+
+std::optional<FaultKind> fault_kind_from_name(std::string_view name) {
+  for (const auto& k : kKinds)
+    if (k.name == name) return k.kind;
+  return std::nullopt;
+}
+
+double fault_default_value(FaultKind kind) { return info(kind).default_value; }
+bool fault_is_instant(FaultKind kind) { return info(kind).instant; }
+
+FaultEvent parse_fault(const std::string& text) {
+  auto fail = [&](const std::string& why) {
+    return std::invalid_argument("--fault " + text + ": " + why + " (expected KIND@T[:DURATION[:VALUE]])");
+  };
+  const auto at = text.find('@');
+  if (at == std::string::npos) throw fail("missing '@T'");
+  const std::string_view name(text.data(), at);
+  const auto kind = fault_kind_from_name(name);
+  if (!kind) {
+    std::string names;
+    for (const auto& k : kKinds) names += (names.empty() ? "" : ", ") + std::string(k.name);
+    throw fail("unknown fault kind '" + std::string(name) + "'; known: " + names);
+  }
+  std::string_view rest(text.data() + at + 1, text.size() - at - 1);
+  std::array<std::string_view, 3> parts{};
+  std::size_t n = 0;
+  while (true) {
+    const auto colon = rest.find(':');
+    if (n == parts.size()) throw fail("too many ':' fields");
+    parts[n++] = rest.substr(0, colon);
+    if (colon == std::string_view::npos) break;
+    rest.remove_prefix(colon + 1);
+  }
+  FaultEvent e;
+  e.kind = *kind;
+  if (!parse_double(parts[0], e.start_s)) throw fail("start time '" + std::string(parts[0]) + "' is not a number");
+  if (e.start_s < 0.0) throw fail("start time must be >= 0");
+  if (n > 1 && !parts[1].empty()) {
+    if (!parse_double(parts[1], e.duration_s)) throw fail("duration '" + std::string(parts[1]) + "' is not a number");
+    if (e.duration_s < 0.0) throw fail("duration must be >= 0");
+  }
+  e.value = fault_default_value(e.kind);
+  if (n > 2 && !parts[2].empty()) {
+    if (!parse_double(parts[2], e.value)) throw fail("value '" + std::string(parts[2]) + "' is not a number");
+  }
+  if ((e.kind == FaultKind::motor_left_weak || e.kind == FaultKind::motor_right_weak) && !(e.value >= 0.0 && e.value <= 1.0))
+    throw fail("motor strength must be in [0, 1]");
+  if (e.kind == FaultKind::battery_sag && e.value < 0.0) throw fail("battery sag must be >= 0 V");
+  return e;
+}
+
+std::string fault_table_markdown() {
+  std::string s = "| kind | bit | value (default) | effect |\n|---|---|---|---|\n";
+  for (const auto& k : kKinds)
+    s += "| `" + std::string(k.name) + "` | " + std::to_string(static_cast<int>(k.kind)) + " | " + std::string(k.value_doc) + " | " +
+         std::string(k.effect) + " |\n";
+  return s;
+}
+
+}  // namespace bb

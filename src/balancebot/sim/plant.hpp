@@ -1,0 +1,134 @@
+#pragma once
+/// @file plant.hpp
+/// Rigid-body dynamics of the two-wheeled robot on flat ground, with its two
+/// motors (DESIGN.md conventions; ERRATA.md for the planar model it reduces to).
+///
+/// Bodies: the body (mass m_b, centre of mass at height L above the axle along
+/// its own up axis, principal inertias J_xx roll, I_b pitch, J_zz yaw about its
+/// centre of mass); two wheels of mass m_w/2 each at +-b/2 on the axle, each
+/// with wheel-side inertia J_i about the axle (motors.<side>.inertia_kgm2: wheel,
+/// gearbox and reflected armature, treated as turning with the wheel, as the
+/// planar model does). Flat ground, rolling without slip, no lateral slip.
+///
+/// Frames: the heading frame H (e1 forward, e2 left, e3 up) turns with yaw psi;
+/// the body frame is H pitched by theta about e2 (theta + leaning forward).
+/// Wheel angles phi_L, phi_R are the wheels' rotation about the axle measured
+/// in H (world-frame sense of the planar model: + rolling forward).
+///
+/// Generalised speeds (Kane's method): forward speed of the axle midpoint
+/// v = r (phi_L_dot + phi_R_dot) / 2, yaw rate psi_dot = r (phi_R_dot - phi_L_dot) / b
+/// and pitch rate theta_dot. With s = sin(theta), c = cos(theta),
+/// J = J_L + J_R, dJ = J_R - J_L, tau = tau_L + tau_R (motor torques on the
+/// wheels, reaction on the body):
+///
+///   M(theta) [v_dot, psi_dd, theta_dd]' = f
+///   M11 = m_b + m_w + J / r^2          M12 = dJ b / (2 r^2)      M13 = m_b L c
+///   M22 = (J_xx + m_b L^2) s^2 + J_zz c^2 + m_w b^2 / 4 + J b^2 / (4 r^2)
+///   M33 = I_b + m_b L^2                M23 = 0
+///   f1 = tau / r + m_b L s (theta_d^2 + psi_d^2)
+///   f2 = b (tau_R - tau_L) / (2 r) - 2 (J_xx - J_zz + m_b L^2) s c theta_d psi_d - m_b L s v psi_d
+///   f3 = m_b g L s - tau + (J_xx - J_zz + m_b L^2) s c psi_d^2
+///
+/// M is the Hessian of the kinetic energy in (v, psi_dot, theta_dot), so
+/// E = 1/2 q' M q + m_b g L cos(theta) is conserved when tau = 0. With equal
+/// wheels (psi_dot = 0, dJ = 0) and v = r phi_dot, rows 1 and 3 times (r, 1)
+/// are exactly the planar model of ERRATA.md.
+///
+/// Motors (per side, at the wheel shaft; ERRATA notes on eq. 6-14): with the
+/// wheel's speed relative to the body w = phi_i_dot - theta_dot and the duty
+/// d (saturated to [-1, 1], polarity as configured, deadband applied),
+///   tau_e = k (tau_s / V_nom) d V - k^2 (tau_s / omega_NL - b) w    (electrical, driven)
+///   tau_i = tau_e - b w - tau_c tanh(w / w_c)
+/// where V is the voltage at the driver, k the motor's strength (1 = healthy,
+/// a weakened magnet scales K by k; 0 = failed open circuit) and tau_c the
+/// optional Coulomb friction (smoothed over w_c = 0.05 rad/s). Motors disabled
+/// (driver in standby, free spin) give tau_e = 0: only friction remains.
+/// tau_s / omega_NL = K^2/R + b, so the driven total damping is the planar
+/// model's tau_s / omega_NL.
+
+#include "balancebot/io/config.hpp"
+#include "balancebot/sim/sim_params.hpp"
+
+#include <array>
+
+namespace bb {
+
+/// Full mechanical state of the plant (SI units).
+struct PlantState {
+  double x_m = 0.0;                  ///< axle midpoint, world x
+  double y_m = 0.0;                  ///< axle midpoint, world y
+  double psi_rad = 0.0;              ///< heading, + counter-clockwise
+  double theta_rad = 0.0;            ///< body pitch, + leaning forward
+  double phi_left_rad = 0.0;         ///< left wheel angle about the axle, + rolling forward
+  double phi_right_rad = 0.0;        ///< right wheel angle
+  double theta_dot_radps = 0.0;
+  double phi_left_dot_radps = 0.0;
+  double phi_right_dot_radps = 0.0;
+};
+
+/// What reaches the motors during one integration step.
+struct DriveInput {
+  double duty_left = 0.0;    ///< duty as wired; saturated to [-1, 1] by the plant
+  double duty_right = 0.0;
+  bool enabled = false;      ///< false: driver in standby, wheels spin freely
+  double voltage_left_v = 12.0;   ///< voltage at each driver
+  double voltage_right_v = 12.0;
+  double strength_left = 1.0;     ///< 1 healthy, (0, 1) weakened, 0 failed
+  double strength_right = 1.0;
+};
+
+/// Accelerations and motor quantities at one state.
+struct PlantRates {
+  double v_mps = 0.0;          ///< forward speed of the axle midpoint
+  double psi_dot_radps = 0.0;  ///< yaw rate
+  double v_dot_mps2 = 0.0;
+  double psi_ddot_radps2 = 0.0;
+  double theta_ddot_radps2 = 0.0;
+  double tau_left_nm = 0.0;     ///< torque of each motor on its wheel (forward +)
+  double tau_right_nm = 0.0;
+  double current_left_a = 0.0;  ///< motor currents (driven motors; 0 in standby)
+  double current_right_a = 0.0;
+};
+
+class Plant {
+ public:
+  /// Uses the `robot`, `motors` and `sim` sections of `plant_config`.
+  explicit Plant(const Config& plant_config);
+
+  /// Accelerations and torques at state `s` with input `in`.
+  [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in) const;
+
+  /// Time derivative of every member of PlantState.
+  [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in) const;
+
+  /// One classical 4th-order Runge-Kutta step of length h_s, input held.
+  void rk4_step(PlantState& s, const DriveInput& in, double h_s) const;
+
+  /// Kinetic plus potential energy (potential zero at axle height) [J].
+  [[nodiscard]] double energy(const PlantState& s) const;
+
+  /// Forward torque of one motor on its wheel (side 0 left, 1 right) and its current.
+  [[nodiscard]] double motor_torque(int side, double duty, double relative_speed_radps, const DriveInput& in,
+                                    double* current_a = nullptr) const;
+
+  /// Applies a horizontal impulse (N s, + forward in the heading frame) at
+  /// height `height_m` above the axle on the body: the generalised speeds
+  /// jump by M^-1 J^T p (partial velocities of the point of application).
+  void apply_impulse(PlantState& s, double impulse_ns, double height_m) const;
+
+  [[nodiscard]] const Config& config() const { return cfg_; }
+  [[nodiscard]] double wheel_radius() const { return r_; }
+  [[nodiscard]] double baseline() const { return b_; }
+
+ private:
+  Config cfg_;
+  double mb_, mw_, r_, b_, L_, g_, Ixx_, Iyy_, Izz_, Jl_, Jr_;
+  std::array<double, 2> gain_{};      // tau_s / V_nom
+  std::array<double, 2> damp_e_{};    // tau_s / omega_NL - b (back-EMF part)
+  std::array<double, 2> visc_{};      // b
+  std::array<double, 2> kt_{};        // K
+  std::array<int, 2> pol_{};
+  double coulomb_ = 0.0, deadband_ = 0.0;
+};
+
+}  // namespace bb

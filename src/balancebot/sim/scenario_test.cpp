@@ -1,0 +1,115 @@
+#include "balancebot/sim/scenario.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace bb {
+namespace {
+
+using ::testing::HasSubstr;
+
+/// Keeps every row in memory.
+class MemorySink final : public TelemetrySink {
+ public:
+  void write(const TelemetryRow& row) override {
+    rows.push_back(row);
+    std::string line;
+    format_telemetry_csv_row(row, line);
+    text += line + "\n";
+  }
+  void flush() override {}
+  void close() override {}
+  std::vector<TelemetryRow> rows;
+  std::string text;
+};
+
+std::string option_error(const ScenarioOptions& o) {
+  try {
+    (void)make_context(o);
+  } catch (const ScenarioOptionError& e) {
+    return e.what();
+  } catch (const ConfigError& e) {
+    return std::string("config: ") + e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, BadOptionsAreRefusedWithAClearMessage) {
+  ScenarioOptions o;
+  o.scenario = "nosuch";
+  EXPECT_THAT(option_error(o), HasSubstr("--scenario nosuch: unknown scenario; known: fall"));
+  o = {};
+  o.duration_s = -1.0;
+  EXPECT_THAT(option_error(o), HasSubstr("--duration must be a non-negative"));
+  o = {};
+  o.duration_s = 2.0;
+  o.faults = {"imu-dropout@3"};
+  EXPECT_THAT(option_error(o), HasSubstr("after the end of the run"));
+  o = {};
+  o.faults = {"imu-dropout@-1"};
+  EXPECT_THAT(option_error(o), HasSubstr("start time must be >= 0"));
+  o = {};
+  o.faults = {"wobble@1"};
+  EXPECT_THAT(option_error(o), HasSubstr("unknown fault kind 'wobble'"));
+  o = {};
+  o.plant_sets = {"robot.body_mass_kg"};
+  EXPECT_THAT(option_error(o), HasSubstr("--plant-set robot.body_mass_kg"));
+  o = {};
+  o.plant_sets = {"robot.body_mass_kg=-2"};
+  EXPECT_THAT(option_error(o), HasSubstr("--plant-set robot.body_mass_kg=-2: robot.body_mass_kg: must be > 0"));
+  o = {};
+  o.plant_sets = {"robot.nosuch=1"};
+  EXPECT_THAT(option_error(o), HasSubstr("unknown key"));
+  o = {};
+  EXPECT_EQ(option_error(o), "");
+}
+
+TEST(Scenario, PlantOverridesChangeOnlyTheSimulatedRobot) {
+  ScenarioOptions o;
+  o.plant_sets = {"robot.body_mass_kg=1.5"};
+  o.sets = {"control.dt_s=0.005"};
+  const ScenarioContext ctx = make_context(o);
+  EXPECT_EQ(ctx.config.robot.body_mass_kg, Config{}.robot.body_mass_kg);
+  EXPECT_EQ(ctx.plant.robot.body_mass_kg, 1.5);
+  EXPECT_EQ(ctx.plant.control.dt_s, 0.005);  // without --plant the plant starts from --config + --set
+}
+
+TEST(Scenario, FallStopsOneTickAfterTouchingTheGround) {
+  ScenarioOptions o;
+  o.scenario = "fall";
+  MemorySink sink;
+  const nlohmann::json s = run_scenario(o, &sink);
+  ASSERT_TRUE(s["fell"].get<bool>());
+  const double tf = s["fall_time_s"].get<double>();
+  ASSERT_FALSE(sink.rows.empty());
+  const TelemetryRow& last = sink.rows.back();
+  EXPECT_GE(last.t, tf);
+  EXPECT_LT(last.t - 0.01, tf);
+  EXPECT_DOUBLE_EQ(last.true_theta, Config{}.sim.ground_contact_angle_rad);
+  EXPECT_EQ(s["controller"], "none");
+  EXPECT_EQ(s["scenario"], "fall");
+  EXPECT_EQ(sink.rows.front().true_theta, 0.1);
+  EXPECT_EQ(sink.rows.front().enc_left, 0.0);
+}
+
+TEST(Scenario, SameSeedSameBytesOtherSeedOtherBytes) {
+  ScenarioOptions o;
+  o.scenario = "open-loop";
+  o.duty = 0.2;
+  o.duration_s = 1.0;
+  MemorySink a, b, c;
+  o.seed = 42;
+  (void)run_scenario(o, &a);
+  (void)run_scenario(o, &b);
+  o.seed = 43;
+  (void)run_scenario(o, &c);
+  EXPECT_EQ(a.text, b.text);
+  EXPECT_NE(a.text, c.text);
+}
+
+}  // namespace
+}  // namespace bb

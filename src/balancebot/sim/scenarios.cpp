@@ -1,0 +1,70 @@
+/// The scenario table of `balancebot sim` and the simulator's own scenarios.
+/// To add a scenario, append one line to the table in scenarios() (see
+/// sim/scenario.hpp, "Adding a scenario").
+#include "balancebot/sim/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bb {
+
+namespace {
+
+/// `fall`: motors disabled (free spin), released at rest from --initial-tilt
+/// until the body touches the ground.
+ScenarioOutcome run_fall(ScenarioContext& ctx) {
+  Simulator sim = make_simulator(ctx);
+  PlantState init;
+  init.theta_rad = ctx.options.initial_tilt_rad;
+  init.phi_left_rad = init.phi_right_rad = init.theta_rad;  // wheels at rest relative to the body
+  sim.reset(init);
+  FixedCommandLoop loop(ActuatorCommand{0.0, 0.0, false});
+  ScenarioOutcome out;
+  out.run = run_loop(sim, loop, ctx, make_run_spec(ctx));
+  out.metrics["initial_tilt_rad"] = ctx.options.initial_tilt_rad;
+  out.metrics["ground_contact_angle_rad"] = ctx.plant.sim.ground_contact_angle_rad;
+  out.metrics["wheel_travel_m"] = out.run.final_truth.x_m;
+  return out;
+}
+
+/// `open-loop`: fixed duty --duty (forward +) with --turn-duty added to the
+/// right and taken from the left wheel, from upright at rest, until the run
+/// ends or the body touches the ground. Polarity from the controller's
+/// configuration maps forward duty to the duty as wired.
+ScenarioOutcome run_open_loop(ScenarioContext& ctx) {
+  Simulator sim = make_simulator(ctx);
+  sim.reset(PlantState{});
+  const double left = ctx.options.duty - ctx.options.turn_duty;
+  const double right = ctx.options.duty + ctx.options.turn_duty;
+  ActuatorCommand cmd;
+  cmd.duty_left = std::clamp(left, -1.0, 1.0) * ctx.config.motors.left.motor_polarity;
+  cmd.duty_right = std::clamp(right, -1.0, 1.0) * ctx.config.motors.right.motor_polarity;
+  cmd.motors_enabled = true;
+  FixedCommandLoop loop(cmd);
+  ScenarioOutcome out;
+  out.run = run_loop(sim, loop, ctx, make_run_spec(ctx));
+  const GroundTruth g = sim.truth();
+  out.metrics["duty"] = ctx.options.duty;
+  out.metrics["turn_duty"] = ctx.options.turn_duty;
+  out.metrics["final_speed_mps"] = g.v_mps;
+  out.metrics["final_yaw_rate_radps"] = g.psi_dot_radps;
+  out.metrics["distance_m"] = std::hypot(g.x_m, g.y_m);
+  return out;
+}
+
+}  // namespace
+
+const std::vector<ScenarioInfo>& scenarios() {
+  // name, description, uses_controller, default_duration_s, run
+  static const std::vector<ScenarioInfo> table = {
+      {"fall", "Motors disabled, released at rest from --initial-tilt (default 0.1 rad) until the body touches the ground.",
+       false, 60.0, run_fall},
+      {"open-loop", "Fixed duty --duty D on both wheels (plus --turn-duty T: right +T, left -T), no controller, from upright; 5 s or until it falls.",
+       false, 5.0, run_open_loop},
+      // Other issues: append one line here, e.g.
+      // {"balance", "...", true, 10.0, run_balance},
+  };
+  return table;
+}
+
+}  // namespace bb

@@ -1,0 +1,156 @@
+#pragma once
+/// @file simulator.hpp
+/// The simulated robot behind the hardware interface of hal/hal.hpp: a Plant
+/// (sim/plant.hpp) integrated with fixed-step RK4 at `sim.physics_rate_hz`,
+/// sensor models (encoders, IMU at its mounting point, battery voltage, RC),
+/// scheduled faults (sim/faults.hpp) and ground truth.
+///
+/// Use, once per control tick of length dt (the runner in sim/scenario.hpp does this):
+///
+///   bb::Simulator sim(plant_config, {.seed = 7, .control_dt_s = dt});
+///   sim.reset(initial_state);                 // optional; default: upright at rest
+///   for (...) {
+///     const bb::SensorSample s = sim.sample(); // sensors at time t
+///     sim.command(step(s));                    // held until the next command
+///     sim.advance(dt);                         // physics sub-steps over [t, t + dt)
+///   }
+///
+/// Sensors (body frame: x forward, y left, z up along the body; DESIGN.md):
+/// - encoders: counts = encoder_polarity * round((phi_i - theta) * cpr / 2 pi),
+///   zeroed at reset() (wheel angle relative to the body, report eq. 25);
+/// - gyro = (-sin(theta) psi_dot, theta_dot, cos(theta) psi_dot) (+ errors);
+/// - accel = specific force a - g at the IMU point p = axle + R_body offset,
+///   a = a_axle + alpha x p + omega x (omega x p) (+ errors); upright at rest
+///   it reads (0, 0, +g), leaning forward by theta at rest accel_x = -g sin(theta);
+/// - errors (sim.imu): white noise sigma = density sqrt(bandwidth), constant
+///   bias, bias random walk, saturation at the full scale, 16-bit quantisation;
+/// - battery voltage: open-circuit voltage minus internal-resistance drop, plus noise;
+/// - RC: whatever set_rc() last gave, or link down under an rc-loss fault.
+///
+/// Every random draw comes from one SimRandom seeded with `seed`, in a fixed
+/// order, so a run is reproducible bit for bit.
+///
+/// Fall-over: when |theta| reaches sim.ground_contact_angle_rad the body lies
+/// on the ground: the time is recorded (interpolated between sub-steps), theta
+/// is held at the contact angle and every speed is zero from then on; the
+/// sensors keep reporting that pose.
+
+#include "balancebot/hal/hal.hpp"
+#include "balancebot/io/config.hpp"
+#include "balancebot/sim/faults.hpp"
+#include "balancebot/sim/plant.hpp"
+#include "balancebot/sim/random.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace bb {
+
+/// What motion capture would report (report §III, OptiTrack).
+struct GroundTruth {
+  double t_s = 0.0;
+  double x_m = 0.0;            ///< axle midpoint, world frame
+  double y_m = 0.0;
+  double psi_rad = 0.0;        ///< heading, + counter-clockwise
+  double theta_rad = 0.0;      ///< body pitch, + leaning forward
+  double phi_rad = 0.0;        ///< mean wheel angle (phi_L + phi_R) / 2, world-frame sense
+  double theta_dot_radps = 0.0;
+  double phi_dot_radps = 0.0;
+  double v_mps = 0.0;          ///< forward speed of the axle midpoint
+  double psi_dot_radps = 0.0;
+  bool fallen = false;
+};
+
+struct SimOptions {
+  std::uint64_t seed = 1;       ///< seeds every random draw
+  double control_dt_s = 0.01;   ///< control period: sets the default IMU noise bandwidth (half the control rate)
+  bool sensor_errors = true;    ///< false: ideal IMU and battery readings (no noise, bias, saturation, quantisation)
+};
+
+class Simulator {
+ public:
+  /// @param plant_config the simulated robot: `robot`, `motors` and `sim` sections.
+  explicit Simulator(const Config& plant_config, const SimOptions& options = {});
+
+  /// Starts over at `initial` (time 0, encoders zeroed at this pose, faults kept).
+  void reset(const PlantState& initial);
+
+  /// All sensors at the current time (call once per control tick, before command()).
+  SensorSample sample();
+
+  /// Command held over the following advance() calls.
+  void command(const ActuatorCommand& cmd);
+
+  /// Integrates the physics over dt_s with round(dt_s * physics_rate_hz)
+  /// (at least 1) equal RK4 sub-steps, the command held.
+  void advance(double dt_s);
+
+  /// Ground truth now.
+  [[nodiscard]] GroundTruth truth() const;
+  [[nodiscard]] const PlantState& state() const { return state_; }
+  /// Replaces the mechanical state (encoders not re-zeroed).
+  void set_state(const PlantState& s) { state_ = s; }
+  [[nodiscard]] double time_s() const { return t_; }
+
+  /// Instantaneous horizontal push on the body (N s, + forward) at `height_m`
+  /// above the axle (default: the centre of mass).
+  void apply_impulse(double impulse_ns);
+  void apply_impulse(double impulse_ns, double height_m);
+
+  /// Schedules a fault (times relative to the run's start).
+  void schedule(const FaultEvent& event);
+  /// Bit mask (fault_bit) of the faults active at the current tick.
+  [[nodiscard]] std::uint32_t active_faults() const;
+
+  /// RC channels the next samples report (clamped to [-1, 1]) and the link state.
+  void set_rc(const std::array<double, kRcChannels>& channels, bool link_valid);
+
+  [[nodiscard]] bool fallen() const { return fallen_; }
+  /// Time at which the body touched the ground (NaN if it has not).
+  [[nodiscard]] double fall_time_s() const { return fall_time_s_; }
+  /// Battery voltage the motors see now (open circuit minus internal drop).
+  [[nodiscard]] double battery_voltage_v() const;
+  /// Energy of the mechanical state [J] (Plant::energy).
+  [[nodiscard]] double energy_j() const { return plant_.energy(state_); }
+  [[nodiscard]] const Plant& plant() const { return plant_; }
+  [[nodiscard]] const ActuatorCommand& last_command() const { return cmd_; }
+
+ private:
+  struct Scheduled {
+    FaultEvent event;
+    bool fired = false;
+  };
+  [[nodiscard]] bool active(const FaultEvent& e) const;
+  [[nodiscard]] DriveInput drive_input() const;
+  [[nodiscard]] double open_circuit_v() const;
+  void imu_reading(SensorSample& s);
+  double imu_channel(double truth, double sigma, double& bias, double walk_sigma, double full_scale);
+
+  Plant plant_;
+  SimParams sp_;
+  SimOptions opt_;
+  SimRandom rng_;
+  PlantState state_;
+  ActuatorCommand cmd_;
+  double t_ = 0.0;
+  double last_sample_t_ = 0.0;
+  bool sampled_ = false;
+  bool fallen_ = false;
+  double fall_time_s_ = __builtin_nan("");
+  std::array<double, 2> enc_zero_rad_{};
+  std::array<std::int64_t, 2> enc_jump_{};
+  std::array<std::int64_t, 2> enc_last_{};
+  std::array<double, 3> gyro_bias_{};
+  std::array<double, 3> accel_bias_{};
+  SensorSample last_good_{};
+  SensorSample stuck_{};
+  bool stuck_captured_ = false;
+  std::array<double, kRcChannels> rc_{};
+  bool rc_valid_ = false;
+  double charge_used_c_ = 0.0;
+  double battery_current_a_ = 0.0;
+  std::vector<Scheduled> faults_;
+};
+
+}  // namespace bb
