@@ -28,8 +28,8 @@ constexpr std::array<KindInfo, kFaultKindCount> kKinds{{
     {FaultKind::enc_right_jump, "enc-right-jump", 100.0, true, "counts (100)", "right encoder count jumps by VALUE and stays offset"},
     {FaultKind::motor_left_fail, "motor-left-fail", 0.0, false, "-", "left motor open circuit (no torque, no back-EMF)"},
     {FaultKind::motor_right_fail, "motor-right-fail", 0.0, false, "-", "right motor open circuit"},
-    {FaultKind::motor_left_weak, "motor-left-weak", 0.5, false, "strength (0.5)", "left motor constant K scaled by VALUE"},
-    {FaultKind::motor_right_weak, "motor-right-weak", 0.5, false, "strength (0.5)", "right motor constant K scaled by VALUE"},
+    {FaultKind::motor_left_weak, "motor-left-weak", 0.5, false, "strength (0.5)", "left motor weakened: circuit resistance R / VALUE (torque x VALUE, same no-load speed)"},
+    {FaultKind::motor_right_weak, "motor-right-weak", 0.5, false, "strength (0.5)", "right motor weakened like motor-left-weak"},
     {FaultKind::battery_sag, "battery-sag", 2.0, false, "volts (2)", "battery open-circuit voltage lowered by VALUE"},
     {FaultKind::rc_loss, "rc-loss", 0.0, false, "-", "RC link down: rc_valid = false, channels 0"},
 }};

@@ -22,8 +22,8 @@
 /// | enc-right-jump | 7 | counts (100) | right encoder count jumps by VALUE and stays offset |
 /// | motor-left-fail | 8 | - | left motor open circuit (no torque, no back-EMF) |
 /// | motor-right-fail | 9 | - | right motor open circuit |
-/// | motor-left-weak | 10 | strength (0.5) | left motor constant K scaled by VALUE |
-/// | motor-right-weak | 11 | strength (0.5) | right motor constant K scaled by VALUE |
+/// | motor-left-weak | 10 | strength (0.5) | left motor weakened: circuit resistance R / VALUE (torque x VALUE, same no-load speed) |
+/// | motor-right-weak | 11 | strength (0.5) | right motor weakened like motor-left-weak |
 /// | battery-sag | 12 | volts (2) | battery open-circuit voltage lowered by VALUE |
 /// | rc-loss | 13 | - | RC link down: rc_valid = false, channels 0 |
 

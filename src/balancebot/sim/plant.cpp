@@ -68,8 +68,8 @@ double Plant::motor_torque(int side, double duty, double w, const DriveInput& in
     double d = std::clamp(std::isfinite(duty) ? duty : 0.0, -1.0, 1.0);
     if (std::abs(d) < deadband_) d = 0.0;
     const double volts = side == 0 ? in.voltage_left_v : in.voltage_right_v;
-    tau_e = k * gain_[i] * pol_[i] * d * volts - k * k * damp_e_[i] * w;
-    current = tau_e / (k * kt_[i]);
+    tau_e = k * (gain_[i] * pol_[i] * d * volts - damp_e_[i] * w);
+    current = tau_e / kt_[i];
   }
   if (current_a) *current_a = current;
   double tau = tau_e - visc_[i] * w;

@@ -37,10 +37,12 @@
 /// Motors (per side, at the wheel shaft; ERRATA notes on eq. 6-14): with the
 /// wheel's speed relative to the body w = phi_i_dot - theta_dot and the duty
 /// d (saturated to [-1, 1], polarity as configured, deadband applied),
-///   tau_e = k (tau_s / V_nom) d V - k^2 (tau_s / omega_NL - b) w    (electrical, driven)
+///   tau_e = k ((tau_s / V_nom) d V - (tau_s / omega_NL - b) w)      (electrical, driven)
 ///   tau_i = tau_e - b w - tau_c tanh(w / w_c)
-/// where V is the voltage at the driver, k the motor's strength (1 = healthy,
-/// a weakened magnet scales K by k; 0 = failed open circuit) and tau_c the
+/// where V is the voltage at the driver, k the motor's strength (1 = healthy;
+/// a weakened motor or connection has its circuit resistance raised to R / k,
+/// so stall torque falls by k and the no-load speed stays; 0 = failed open
+/// circuit) and tau_c the
 /// optional Coulomb friction (smoothed over w_c = 0.05 rad/s). Motors disabled
 /// (driver in standby, free spin) give tau_e = 0: only friction remains.
 /// tau_s / omega_NL = K^2/R + b, so the driven total damping is the planar
