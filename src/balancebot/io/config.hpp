@@ -10,6 +10,7 @@
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/estimation/odometry_params.hpp"
 #include "balancebot/model/robot_params.hpp"
+#include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,7 @@ struct Config {
   MotorPair motors;
   ControlParams control;
   OdometryParams odometry;
+  SimParams sim;
 
   template <class V>
   void visit(V& v) {
@@ -30,6 +32,7 @@ struct Config {
     v.section("control", control, "Control period, controllers and limits.");
     v.section("odometry", odometry, "Odometry model in use and calibrated wheel geometry (report §II.C).",
               Presence::optional);
+    v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
   }
 };
 
