@@ -115,3 +115,64 @@ control:
     duty_max: 1.0
     # Body angle |theta| past which the robot is tipped over and the motors are disarmed. [rad] (in (0, 1.5])
     tip_angle_rad: 0.85
+
+# State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias. (optional section: keys left out keep these defaults)
+estimation:
+  # Crossover of the complementary body-angle filter: the accelerometer angle is trusted below it, the integrated gyro above it. [Hz] (> 0)
+  attitude_crossover_hz: 0.5
+  # Cut-off of the first-order low-pass on the gyro pitch rate (theta_dot). [Hz] (> 0)
+  theta_dot_cutoff_hz: 25.0
+  # Cut-off of the first-order low-pass on the differenced wheel angle (phi_dot); the report's remedy for LQR oscillation. [Hz] (> 0)
+  phi_dot_cutoff_hz: 10.0
+  # Heading psi from the wheel encoders (r (phi_R - phi_L) / b), the integrated gyro, or both fused by a complementary filter. (encoders | gyro | fused)
+  heading_source: fused
+  # Fused heading: encoders trusted below this frequency, gyro above. [Hz] (> 0)
+  heading_crossover_hz: 0.1
+  # Still time averaged into the gyro bias; arming waits until this much still time has been seen. [s] (> 0)
+  bias_time_s: 1.0
+  # The robot counts as still while every gyro axis reads less than this. [rad/s] (> 0)
+  still_gyro_radps: 0.2
+  # The robot counts as still while the accelerometer magnitude is within this of g. [m/s^2] (> 0)
+  still_accel_mps2: 0.5
+
+# Safety state machine: arming, soft start, fault detection and timeouts. (optional section: keys left out keep these defaults)
+safety:
+  # Pick-up to arm, step 1: |theta| above this counts as lying down. [rad] (in (0, 1.6])
+  pickup_lying_angle_rad: 0.6
+  # Pick-up to arm: time lying down. [s] (>= 0)
+  pickup_lying_time_s: 0.5
+  # Pick-up to arm, step 2 (and arm command): |theta| below this counts as upright. [rad] (in (0, 1])
+  pickup_upright_angle_rad: 0.1
+  # Pick-up to arm: time held upright. [s] (>= 0)
+  pickup_upright_time_s: 0.5
+  # After arming, the duty limit ramps from 0 to control.limits.duty_max over this time. [s] (>= 0)
+  soft_start_s: 0.3
+  # Disarm when the inner balance loop stays saturated longer than this. [s] (> 0)
+  saturation_time_s: 1.0
+  # Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this. [s] (> 0)
+  sensor_timeout_s: 0.05
+  # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise). [s] (> 0)
+  stuck_time_s: 0.25
+  # Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ... [rad] (> 0)
+  disagree_angle_rad: 0.35
+  # ... for longer than this. [s] (> 0)
+  disagree_time_s: 0.5
+  # RC link lost while driving by RC: hold position, then disarm after this time. [s] (> 0)
+  rc_timeout_s: 1.0
+  # Battery below this: warning flag while armed; arming is refused. [V] (> 0)
+  battery_low_v: 10.5
+  # Battery readings below this are implausible: a sensor fault (disarm). [V] (> 0)
+  battery_min_v: 5.0
+  # Battery readings above this are implausible: a sensor fault (disarm). [V] (> 0)
+  battery_max_v: 17.0
+
+# Driving references: RC sticks and speed limits. (optional section: keys left out keep these defaults)
+drive:
+  # RC stick dead zone: |channel| below it reads 0; the rest is rescaled to [-1, 1]. (in [0, 1))
+  rc_deadzone: 0.05
+  # Forward speed at full throttle stick. [m/s] (> 0)
+  max_speed_mps: 0.5
+  # Turn rate at full turn stick (+ counter-clockwise). [rad/s] (> 0)
+  max_turn_rate_radps: 2.0
+  # Limit of the body-angle reference the PID position loop D2 may ask for. [rad] (in (0, 0.8])
+  max_lean_rad: 0.25

@@ -203,26 +203,13 @@ DiscreteFilter first_order_highpass(double dt_s, double time_constant_s) {
 
 // ---------------------------------------------------------------- PID
 
-TransferFunction pid_transfer_function(const PidSpec& s, double dt_s) {
-  require_dt(dt_s);
-  require(std::isfinite(s.kp) && std::isfinite(s.ki) && std::isfinite(s.kd) && std::isfinite(s.tf_s),
-          "pid: gains and Tf must be finite");
-  require(s.tf_s >= dt_s / 2.0, "pid: Tf = " + std::to_string(s.tf_s) + " s is below Ts/2 = " + std::to_string(dt_s / 2.0) +
-                                    " s (the derivative filter would be unstable)");
-  // Common denominator (z - 1)(Tf z + Ts - Tf).
-  const double ts = dt_s, tf = s.tf_s;
-  const Polynomial zm1{1.0, -1.0};
-  const Polynomial dpole{tf, ts - tf};
-  const Polynomial den = poly_multiply(zm1, dpole);
-  Polynomial num = poly_scale(den, s.kp);
-  num = poly_add(num, poly_scale(dpole, s.ki * ts));
-  num = poly_add(num, poly_scale(poly_multiply(zm1, zm1), s.kd));
-  const double lead = den[0];
-  return {poly_scale(num, 1.0 / lead), poly_scale(den, 1.0 / lead)};
+DiscreteFilter pid_filter(const PidGains& gains, double dt_s) {
+  const DiscreteTf h = pid_discrete_tf(gains, dt_s);
+  return DiscreteFilter(h.num, h.den, dt_s);
 }
 
-Pid::Pid(const PidSpec& spec, double dt_s) : spec_(spec), dt_(dt_s) {
-  (void)pid_transfer_function(spec, dt_s);  // validates
+Pid::Pid(const PidGains& gains, double dt_s) : spec_(gains), dt_(dt_s) {
+  (void)pid_discrete_tf(gains, dt_s);  // validates: throws on a bad specification
 }
 
 double Pid::march(double e) noexcept {

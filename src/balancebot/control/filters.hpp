@@ -14,6 +14,7 @@
 /// never throws, never allocates and never reads a clock: it is safe in the
 /// 100 Hz control step.
 
+#include "balancebot/control/discrete_tf.hpp"
 #include "balancebot/model/linear_system.hpp"
 
 #include <array>
@@ -46,6 +47,8 @@ class OutputLimiter {
   [[nodiscard]] int saturated() const { return saturated_; }
   /// True while the soft start ramp is still below the full limits.
   [[nodiscard]] bool soft_starting() const { return step_ < ss_steps_; }
+  /// Ends a soft start now (full limits from the next apply()).
+  void skip_soft_start() noexcept { step_ = ss_steps_; }
   void restart() noexcept {
     step_ = 0;
     saturated_ = 0;
@@ -131,24 +134,16 @@ DiscreteFilter first_order_lowpass_cutoff(double dt_s, double cutoff_hz);
 /// @throws std::invalid_argument as first_order_lowpass.
 DiscreteFilter first_order_highpass(double dt_s, double time_constant_s);
 
-/// Gains of a PID with derivative filter (MATLAB pid(Kp, Ki, Kd, Tf, Ts)).
-struct PidSpec {
-  double kp = 0.0;
-  double ki = 0.0;   ///< [1/s]
-  double kd = 0.0;   ///< [s]
-  double tf_s = 0.0; ///< derivative filter time constant
-};
+/// The PID's transfer function is design's pid_discrete_tf (control/discrete_tf.hpp):
+/// MATLAB pid(Kp, Ki, Kd, Tf, Ts) with forward-Euler integrator and derivative,
+///   C(z) = Kp + Ki Ts / (z - 1) + Kd (z - 1) / (Tf z + Ts - Tf),
+/// refusing Tf < Ts/2 (the derivative pole z = 1 - Ts/Tf would leave the unit circle).
 
-/// The discrete transfer function of MATLAB pid(Kp, Ki, Kd, Tf, Ts) with the
-/// default forward-Euler integrator and derivative formulas:
-///   C(z) = Kp + Ki Ts / (z - 1) + Kd / (Tf + Ts / (z - 1))
-///        = Kp + Ki Ts / (z - 1) + Kd (z - 1) / (Tf z + Ts - Tf),
-/// as num/den in z, descending (order 2). The derivative pole z = 1 - Ts/Tf lies
-/// inside the unit circle only for Tf > Ts/2.
-/// @throws std::invalid_argument if a gain is non-finite, dt_s <= 0 or Tf < Ts/2.
-TransferFunction pid_transfer_function(const PidSpec& spec, double dt_s);
+/// A DiscreteFilter holding pid_discrete_tf(gains, dt_s).
+/// @throws std::invalid_argument as pid_discrete_tf.
+DiscreteFilter pid_filter(const PidGains& gains, double dt_s);
 
-/// A PID controller with the linear response of pid_transfer_function, computed
+/// A PID controller with the linear response of pid_discrete_tf, computed
 /// in parallel form so integration can be frozen in the saturated direction
 /// (anti-windup): with e the input (error),
 ///   P[k] = Kp e[k]
@@ -159,8 +154,8 @@ TransferFunction pid_transfer_function(const PidSpec& spec, double dt_s);
 class Pid {
  public:
   Pid() = default;  ///< all gains zero: output 0
-  /// @throws std::invalid_argument as pid_transfer_function.
-  Pid(const PidSpec& spec, double dt_s);
+  /// @throws std::invalid_argument as pid_discrete_tf (non-finite gains, dt_s <= 0, Tf < Ts/2).
+  Pid(const PidGains& gains, double dt_s);
 
   double march(double error) noexcept;
   void reset() noexcept;
@@ -168,12 +163,12 @@ class Pid {
   [[nodiscard]] const OutputLimiter& limiter() const { return lim_; }
   [[nodiscard]] int saturated() const { return lim_.saturated(); }
   [[nodiscard]] double integral() const { return i_; }
-  [[nodiscard]] const PidSpec& spec() const { return spec_; }
+  [[nodiscard]] const PidGains& gains() const { return spec_; }
   [[nodiscard]] double dt() const { return dt_; }
-  [[nodiscard]] TransferFunction transfer_function() const { return pid_transfer_function(spec_, dt_); }
+  [[nodiscard]] DiscreteTf transfer_function() const { return pid_discrete_tf(spec_, dt_); }
 
  private:
-  PidSpec spec_{};
+  PidGains spec_{0.0, 0.0, 0.0, 1.0};
   double dt_ = 1.0;
   double i_ = 0.0;       ///< integral term I[k] (already multiplied by Ki Ts)
   double d_ = 0.0;       ///< derivative term D[k-1]

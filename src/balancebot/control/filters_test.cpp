@@ -92,11 +92,10 @@ TEST(Pid, StepResponseMatchesTheForwardEulerCoefficients) {
   // MATLAB pid(Kp,Ki,Kd,Tf,Ts), forward Euler, unit step error from k = 0:
   //   y[k] = Kp + Ki Ts k + (Kd/Tf) (1 - Ts/Tf)^k.
   // Table I's D1 with Tf = 0.02, Ts = 0.01: y[0] = 3 + 0 + 2.5 = 5.5, y[1] = 3 + 0.14 + 1.25 = 4.39.
-  const PidSpec s{3.0, 14.0, 0.05, 0.02};
+  const PidGains s{3.0, 14.0, 0.05, 0.02};
   const double ts = 0.01;
   Pid pid(s, ts);
-  const TransferFunction tf = pid_transfer_function(s, ts);
-  DiscreteFilter f(tf.num, tf.den, ts);
+  DiscreteFilter f = pid_filter(s, ts);
   for (int k = 0; k < 60; ++k) {
     const double expected = s.kp + s.ki * ts * k + s.kd / s.tf_s * std::pow(1.0 - ts / s.tf_s, k);
     EXPECT_NEAR(pid.march(1.0), expected, 1e-12) << k;
@@ -105,10 +104,10 @@ TEST(Pid, StepResponseMatchesTheForwardEulerCoefficients) {
 }
 
 TEST(Pid, ParallelFormEqualsTheTransferFunctionForAnyInput) {
-  const PidSpec s{0.7, 2.0, 0.03, 0.013};
+  const PidGains s{0.7, 2.0, 0.03, 0.013};
   const double ts = 0.01;
   Pid pid(s, ts);
-  const TransferFunction tf = pid.transfer_function();
+  const DiscreteTf tf = pid.transfer_function();
   DiscreteFilter f(tf.num, tf.den, ts);
   for (int k = 0; k < 500; ++k) {
     const double e = std::sin(0.05 * k) + 0.3 * std::cos(0.9 * k);

@@ -436,6 +436,17 @@ void check_rules(const Config& c, Reporter& rep) {
       rep.add(key, "must be at least dt/2 = " + short_number(dt / 2.0) + " s (the discrete derivative filter is unstable otherwise), got " +
                        short_number(g->tf_s));
   }
+  const SafetyParams& sp = c.safety;
+  if (sp.pickup_upright_angle_rad >= sp.pickup_lying_angle_rad)
+    rep.add("safety.pickup_upright_angle_rad", "must be below safety.pickup_lying_angle_rad (" + short_number(sp.pickup_lying_angle_rad) + ")");
+  if (sp.pickup_upright_angle_rad >= c.control.limits.tip_angle_rad)
+    rep.add("safety.pickup_upright_angle_rad", "must be below control.limits.tip_angle_rad (" + short_number(c.control.limits.tip_angle_rad) + ")");
+  if (sp.battery_min_v >= sp.battery_max_v)
+    rep.add("safety.battery_min_v", "must be below safety.battery_max_v (" + short_number(sp.battery_max_v) + ")");
+  if (sp.battery_low_v <= sp.battery_min_v || sp.battery_low_v >= sp.battery_max_v)
+    rep.add("safety.battery_low_v", "must lie between safety.battery_min_v and safety.battery_max_v");
+  if (sp.sensor_timeout_s < dt)
+    rep.add("safety.sensor_timeout_s", "must be at least one control period (" + short_number(dt) + " s)");
   const std::pair<const char*, const MotorParams*> motors[] = {{"motors.left", &c.motors.left},
                                                                {"motors.right", &c.motors.right}};
   for (const auto& [key, m] : motors) {

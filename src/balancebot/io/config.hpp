@@ -8,6 +8,8 @@
 /// (see param_visitor.hpp), add a member to Config and one line to Config::visit.
 
 #include "balancebot/control/control_params.hpp"
+#include "balancebot/control/safety_params.hpp"
+#include "balancebot/estimation/estimation_params.hpp"
 #include "balancebot/model/robot_params.hpp"
 
 #include <stdexcept>
@@ -20,12 +22,19 @@ struct Config {
   RobotParams robot;
   MotorPair motors;
   ControlParams control;
+  EstimationParams estimation;
+  SafetyParams safety;
+  DriveParams drive;
 
   template <class V>
   void visit(V& v) {
     v.section("robot", robot, "Rigid-body and geometry parameters (report Table IV).");
     v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
     v.section("control", control, "Control period, controllers and limits.");
+    v.section("estimation", estimation, "State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias.",
+              Presence::optional);
+    v.section("safety", safety, "Safety state machine: arming, soft start, fault detection and timeouts.", Presence::optional);
+    v.section("drive", drive, "Driving references: RC sticks and speed limits.", Presence::optional);
   }
 };
 

@@ -23,6 +23,8 @@ namespace bb {
   X(psi, "rad", "odometry heading (model in use), + counter-clockwise")            \
   X(u_left, "", "left duty sent to the motor driver")                              \
   X(u_right, "", "right duty sent to the motor driver")                            \
+  X(u_balance, "", "balance command u1 (before mixing and battery compensation)")  \
+  X(u_turn, "", "heading command u3 (left = u1 - u3, right = u1 + u3)")             \
   X(enc_left, "counts", "left encoder")                                            \
   X(enc_right, "counts", "right encoder")                                          \
   X(gyro_x, "rad/s", "gyro x")                                                     \
@@ -31,10 +33,12 @@ namespace bb {
   X(accel_x, "m/s^2", "accelerometer x")                                           \
   X(accel_y, "m/s^2", "accelerometer y")                                           \
   X(accel_z, "m/s^2", "accelerometer z")                                           \
+  X(theta_accel, "rad", "body pitch from the accelerometer alone")                 \
   X(battery_v, "V", "battery voltage")                                             \
   X(mode, "", "safety state (numeric code, see docs/telemetry.md)")                \
   X(armed, "", "1 when the motors are armed")                                      \
   X(reason, "", "code of the last safety transition's reason")                     \
+  X(warn, "", "safety warning bits (1 battery low, 2 gyro bias not ready, 4 soft start)") \
   X(ref_theta, "rad", "body-angle reference")                                      \
   X(ref_phi, "rad", "wheel-angle reference")                                       \
   X(ref_psi, "rad", "heading reference")                                           \

@@ -1,0 +1,269 @@
+#include "balancebot/control/control_step.hpp"
+
+#include "balancebot/control/lqr_gain.hpp"
+#include "balancebot/io/config.hpp"
+#include "balancebot/model/planar_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace bb {
+
+ControlConstants make_control_constants(const Config& cfg) {
+  ControlConstants c;
+  c.dt_s = cfg.control.dt_s;
+  c.controller = cfg.control.controller;
+  c.estimator = make_estimator_constants(cfg);
+  c.safety = make_safety_constants(cfg);
+  c.duty_max = cfg.control.limits.duty_max;
+  c.turn_duty_max = 0.5 * c.duty_max;
+  c.max_lean_rad = cfg.drive.max_lean_rad;
+  c.theta_trim_rad = cfg.control.pid.theta_trim_rad;
+
+  c.d1 = Pid(cfg.control.pid.theta, c.dt_s);
+  c.d1.limiter().set_limits(-c.duty_max, c.duty_max);
+  c.d2 = Pid(cfg.control.pid.phi, c.dt_s);
+  c.d2.limiter().set_limits(-c.max_lean_rad, c.max_lean_rad);
+  c.d3 = Pid(cfg.control.pid.heading, c.dt_s);
+  c.d3.limiter().set_limits(-c.turn_duty_max, c.turn_duty_max);
+
+  const LqrGain lqr = lqr_gain(cfg);
+  for (int i = 0; i < 4; ++i) c.lqr_k[static_cast<std::size_t>(i)] = lqr.k[i];
+  c.lqr_nbar = lqr.nbar;
+
+  const PlanarCoefficients pc = planar_coefficients(cfg);
+  c.v_nominal = nominal_voltage(cfg);
+  c.velocity_ff = pc.damping / (pc.torque_gain * c.v_nominal);
+  c.motor_polarity_left = cfg.motors.left.motor_polarity;
+  c.motor_polarity_right = cfg.motors.right.motor_polarity;
+  c.wheel_radius_m = cfg.robot.wheel_radius_m;
+  c.rc_deadzone = cfg.drive.rc_deadzone;
+  c.max_speed_mps = cfg.drive.max_speed_mps;
+  c.max_turn_rate_radps = cfg.drive.max_turn_rate_radps;
+  c.accel_angle_lp = first_order_lowpass(c.dt_s, 0.2);
+  return c;
+}
+
+ControlState make_control_state(const ControlConstants& c) {
+  ControlState s;
+  s.est = make_estimator_state(c.estimator);
+  s.d1 = c.d1;
+  s.d2 = c.d2;
+  s.d3 = c.d3;
+  s.balance_limit.set_limits(-c.duty_max, c.duty_max);
+  s.balance_limit.set_soft_start(c.safety.soft_start_ticks * c.dt_s, c.dt_s);
+  s.accel_angle_lp = c.accel_angle_lp;
+  return s;
+}
+
+namespace {
+
+void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
+  s.d1.reset();
+  s.d2.reset();
+  s.d3.reset();
+  s.balance_limit.restart();
+  s.phi_ref_rad = s.est.est.phi_rad;
+  s.phi_dot_ref_radps = 0.0;
+  s.psi_ref_rad = s.est.est.psi_rad;
+  s.last_linear = LinearRef::hold;
+  s.last_turn = TurnRef::hold;
+  (void)c;
+}
+
+bool finite_sample(const SensorSample& in) noexcept {
+  bool ok = std::isfinite(in.t_s) && std::isfinite(in.battery_v);
+  for (double v : in.gyro_radps) ok = ok && std::isfinite(v);
+  for (double v : in.accel_mps2) ok = ok && std::isfinite(v);
+  return ok;
+}
+
+}  // namespace
+
+void force_armed(const ControlConstants& c, ControlState& s) noexcept {
+  s.safety.mode = SafetyMode::armed;
+  s.safety.reason = SafetyReason::arm_command;
+  s.est.bias_count = c.estimator.bias_samples;
+  s.balance_limit.restart();
+  s.balance_limit.skip_soft_start();
+  s.d1.reset();
+  s.d2.reset();
+  s.d3.reset();
+  s.phi_ref_rad = 0.0;
+  s.psi_ref_rad = 0.0;
+}
+
+double rc_stick(double x, double dz) noexcept {
+  if (!(x == x)) return 0.0;
+  const double a = std::abs(x);
+  if (a < dz) return 0.0;
+  const double y = (a - dz) / (1.0 - dz);
+  return std::copysign(std::min(y, 1.0), x);
+}
+
+ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
+                             const ControlReference& ref_in, TelemetryRow* tel) noexcept {
+  ++s.ticks;
+  // ---- estimation
+  const bool was_armed = is_armed(s.safety.mode);
+  estimator_update(c.estimator, s.est, in, !was_armed);
+  const Estimate& e = s.est.est;
+  const double accel_lp = s.accel_angle_lp.march(e.theta_accel_rad);
+
+  // ---- sensor health, for safety
+  const bool all_finite = finite_sample(in);
+  const bool imu_fresh = in.imu_valid && in.t_s > s.last_imu_t_s;
+  bool repeated = false;
+  if (in.imu_valid) {
+    repeated = s.have_last_imu && std::memcmp(in.gyro_radps.data(), s.last_gyro.data(), sizeof(s.last_gyro)) == 0 &&
+               std::memcmp(in.accel_mps2.data(), s.last_accel.data(), sizeof(s.last_accel)) == 0;
+    s.last_gyro = in.gyro_radps;
+    s.last_accel = in.accel_mps2;
+    s.have_last_imu = true;
+  }
+  if (imu_fresh) s.last_imu_t_s = in.t_s;
+
+  // ---- references
+  ControlReference ref = ref_in;
+  bool arm_request = ref.arm, disarm_request = ref.disarm;
+  if (ref.use_rc) {
+    ref.linear = LinearRef::velocity;
+    ref.turn = TurnRef::rate;
+    if (in.rc_valid) {
+      ref.velocity_mps = rc_stick(in.rc[kRcThrottle], c.rc_deadzone) * c.max_speed_mps;
+      ref.turn_rate_radps = rc_stick(in.rc[kRcTurn], c.rc_deadzone) * c.max_turn_rate_radps;
+      arm_request = arm_request || in.rc[kRcArm] > 0.5;
+    } else {
+      ref.velocity_mps = 0.0;
+      ref.turn_rate_radps = 0.0;
+    }
+  }
+
+  // ---- safety (uses last tick's saturation of the balance loop)
+  SafetyInputs si;
+  si.imu_fresh = imu_fresh;
+  si.all_finite = all_finite;
+  si.imu_repeated = repeated;
+  si.theta_rad = e.theta_rad;
+  si.theta_accel_rad = accel_lp;
+  si.inner_saturated = std::abs(s.u1) >= c.duty_max * (1.0 - 1e-9);
+  si.battery_v = in.battery_v;
+  si.rc_in_use = ref.use_rc;
+  si.rc_valid = in.rc_valid;
+  si.arm_request = arm_request;
+  si.disarm_request = disarm_request;
+  si.bias_ready = s.est.bias_ready(c.estimator);
+  const SafetyDecision sd = safety_update(c.safety, s.safety, si);
+  if (sd.just_armed) {
+    estimator_restart(s.est);
+    estimator_update(c.estimator, s.est, in, false);
+    restart_controllers(c, s);
+  }
+  if (sd.hold_position) {
+    ref.linear = LinearRef::hold;
+    ref.turn = TurnRef::hold;
+  }
+
+  ActuatorCommand cmd;
+  double u_left = 0.0, u_right = 0.0;
+  const double r = c.wheel_radius_m;
+  if (sd.motors_enabled) {
+    // ---- references -> phi_ref, psi_ref
+    if (ref.linear == LinearRef::hold && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
+    switch (ref.linear) {
+      case LinearRef::hold: s.phi_dot_ref_radps = 0.0; break;
+      case LinearRef::position: {
+        // Approach the target at no more than max_speed_mps (a step becomes a ramp):
+        // a raw 0.3 m step is a 7.5 rad wheel error, far past the duty limit.
+        const double target = ref.position_m / r;
+        const double max_step = c.max_speed_mps / r * c.dt_s;
+        const double d = std::clamp(target - s.phi_ref_rad, -max_step, max_step);
+        s.phi_ref_rad += d;
+        s.phi_dot_ref_radps = 0.0;
+        break;
+      }
+      case LinearRef::velocity:
+        if (s.last_linear != LinearRef::velocity && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
+        s.phi_dot_ref_radps = ref.velocity_mps / r;
+        s.phi_ref_rad += s.phi_dot_ref_radps * c.dt_s;
+        break;
+      case LinearRef::none:
+        s.phi_ref_rad = e.phi_rad;
+        s.phi_dot_ref_radps = 0.0;
+        break;
+    }
+    s.last_linear = ref.linear;
+    if (ref.turn == TurnRef::hold && s.last_turn != TurnRef::hold) s.psi_ref_rad = e.psi_rad;
+    if (ref.turn == TurnRef::heading) s.psi_ref_rad = ref.heading_rad;
+    if (ref.turn == TurnRef::rate) s.psi_ref_rad += ref.turn_rate_radps * c.dt_s;
+    s.last_turn = ref.turn;
+
+    // ---- balance controller u1
+    double u1 = 0.0;
+    if (c.controller == ControllerKind::pid) {
+      const double lean = ref.linear == LinearRef::none ? 0.0 : s.d2.march(s.phi_ref_rad - e.phi_rad);
+      s.theta_ref_rad = lean + c.theta_trim_rad + ref.theta_offset_rad;
+      u1 = s.d1.march(e.theta_rad - s.theta_ref_rad);
+    } else {
+      s.theta_ref_rad = ref.theta_offset_rad;
+      const bool pos = ref.linear != LinearRef::none;
+      const double x_err[4] = {e.theta_rad - s.theta_ref_rad, e.theta_dot_radps, pos ? e.phi_rad - s.phi_ref_rad : 0.0,
+                               pos ? e.phi_dot_radps - s.phi_dot_ref_radps : 0.0};
+      for (std::size_t i = 0; i < 4; ++i) u1 -= c.lqr_k[i] * x_err[i];
+      u1 += c.velocity_ff * s.phi_dot_ref_radps;
+    }
+    u1 = s.balance_limit.apply(u1);
+
+    // ---- heading u3 and mixing (eq. 32), battery compensation
+    const double u3 = s.d3.march(s.psi_ref_rad - e.psi_rad);
+    const double comp = c.v_nominal / in.battery_v;  // plausible here: safety checked the range
+    s.u1 = u1;
+    s.u3 = u3;
+    u_left = std::clamp((u1 - u3) * comp, -c.duty_max, c.duty_max);
+    u_right = std::clamp((u1 + u3) * comp, -c.duty_max, c.duty_max);
+    if (!(u_left == u_left) || !(u_right == u_right)) u_left = u_right = 0.0;
+    cmd.duty_left = c.motor_polarity_left * u_left;
+    cmd.duty_right = c.motor_polarity_right * u_right;
+    cmd.motors_enabled = true;
+  } else {
+    s.u1 = s.u3 = 0.0;
+    s.phi_ref_rad = e.phi_rad;
+    s.psi_ref_rad = e.psi_rad;
+    s.theta_ref_rad = 0.0;
+  }
+
+  if (tel) {
+    tel->t = in.t_s;
+    tel->theta = e.theta_rad;
+    tel->theta_dot = e.theta_dot_radps;
+    tel->phi = e.phi_rad;
+    tel->phi_dot = e.phi_dot_radps;
+    tel->psi = e.psi_rad;
+    tel->u_left = cmd.duty_left;
+    tel->u_right = cmd.duty_right;
+    tel->u_balance = s.u1;
+    tel->u_turn = s.u3;
+    tel->enc_left = static_cast<double>(in.enc_left);
+    tel->enc_right = static_cast<double>(in.enc_right);
+    tel->gyro_x = in.gyro_radps[0];
+    tel->gyro_y = in.gyro_radps[1];
+    tel->gyro_z = in.gyro_radps[2];
+    tel->accel_x = in.accel_mps2[0];
+    tel->accel_y = in.accel_mps2[1];
+    tel->accel_z = in.accel_mps2[2];
+    tel->battery_v = in.battery_v;
+    tel->theta_accel = e.theta_accel_rad;
+    tel->mode = static_cast<double>(s.safety.mode);
+    tel->armed = is_armed(s.safety.mode) ? 1.0 : 0.0;
+    tel->reason = static_cast<double>(s.safety.reason);
+    tel->warn = static_cast<double>(s.safety.warnings);
+    tel->ref_theta = s.theta_ref_rad;
+    tel->ref_phi = s.phi_ref_rad;
+    tel->ref_psi = s.psi_ref_rad;
+    tel->ref_v = s.phi_dot_ref_radps * r;
+  }
+  return cmd;
+}
+
+}  // namespace bb

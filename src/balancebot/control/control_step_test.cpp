@@ -1,0 +1,208 @@
+#include "balancebot/control/control_step.hpp"
+
+#include "balancebot/io/config.hpp"
+#include "balancebot/model/planar_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <numbers>
+
+// GCC pairs the malloc in operator new with the free in operator delete across
+// inlining and flags them; they are a matched pair here by construction.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+// Allocation counter: every global operator new in this test binary counts.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace bb {
+namespace {
+
+/// The planar model of the reading notes (model/planar_model.hpp) integrated by
+/// RK4, with ideal sensors: an independent stand-in for the simulator, enough to
+/// close the loop on the pitch/wheel dynamics in a unit test.
+struct PlanarPlant {
+  explicit PlanarPlant(const Config& cfg) : k(planar_coefficients(cfg)), cfg_(cfg) {}
+  PlanarCoefficients k;
+  Config cfg_;
+  State4 x = State4::Zero();
+  double t = 0.0;
+  double battery_v = 12.0;
+
+  void step(double u, double dt) {
+    const int n = 10;
+    const double h = dt / n;
+    for (int i = 0; i < n; ++i) {
+      const State4 k1 = planar_dynamics(k, x, u, battery_v);
+      const State4 k2 = planar_dynamics(k, x + 0.5 * h * k1, u, battery_v);
+      const State4 k3 = planar_dynamics(k, x + 0.5 * h * k2, u, battery_v);
+      const State4 k4 = planar_dynamics(k, x + h * k3, u, battery_v);
+      x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    t += dt;
+  }
+  SensorSample sample() const {
+    SensorSample s;
+    s.t_s = t;
+    const double g = cfg_.robot.gravity_mps2;
+    s.gyro_radps = {1e-4 * std::sin(t * 37.0), x[kThetaDot], 1e-4 * std::cos(t * 41.0)};  // tiny "noise": never bit-identical
+    s.accel_mps2 = {-g * std::sin(x[kTheta]), 0.0, g * std::cos(x[kTheta])};
+    const double counts = (x[kPhi] - x[kTheta]) * cfg_.robot.encoder_counts_per_rev / (2 * std::numbers::pi);
+    s.enc_left = s.enc_right = static_cast<std::int64_t>(std::llround(counts));
+    s.battery_v = battery_v;
+    return s;
+  }
+};
+
+struct Loop {
+  explicit Loop(const Config& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
+  ControlConstants c;
+  ControlState s;
+  PlanarPlant plant;
+  TelemetryRow row;
+  ActuatorCommand cmd;
+  ControlReference ref;
+
+  void tick() {
+    cmd = control_step(c, s, plant.sample(), ref, &row);
+    const double u = cmd.motors_enabled ? 0.5 * (cmd.duty_left + cmd.duty_right) : 0.0;
+    plant.step(u, c.dt_s);
+  }
+  /// Holds the robot upright (plant frozen) until calibrated, then arms by command.
+  void arm() {
+    for (int i = 0; i < c.estimator.bias_samples + 2; ++i) {
+      cmd = control_step(c, s, plant.sample(), ref, &row);
+      plant.t += c.dt_s;
+    }
+    ref.arm = true;
+    tick();
+    ref.arm = false;
+  }
+};
+
+Config with_controller(ControllerKind k) {
+  Config cfg;
+  cfg.control.controller = k;
+  return cfg;
+}
+
+class BothControllers : public ::testing::TestWithParam<ControllerKind> {};
+
+TEST_P(BothControllers, BalancesAndHoldsPositionAfterASmallTilt) {
+  Loop loop(with_controller(GetParam()));
+  loop.arm();
+  ASSERT_EQ(loop.s.safety.mode, SafetyMode::soft_start);
+  loop.plant.x[kTheta] = 0.05;
+  double max_dx = 0.0;
+  for (int i = 0; i < 3000; ++i) {
+    loop.tick();
+    ASSERT_TRUE(is_armed(loop.s.safety.mode)) << "disarmed at tick " << i << ": " << to_string(loop.s.safety.reason);
+    if (i > 2000) max_dx = std::max(max_dx, std::abs(loop.plant.x[kPhi] * loop.c.wheel_radius_m));
+  }
+  EXPECT_EQ(loop.s.safety.mode, SafetyMode::armed);
+  EXPECT_LT(std::abs(loop.plant.x[kTheta]), 0.01);
+  EXPECT_LT(max_dx, 0.05);
+}
+
+TEST_P(BothControllers, PositionStepSettlesWithoutSteadyStateError) {
+  Loop loop(with_controller(GetParam()));
+  loop.arm();
+  loop.ref.linear = LinearRef::position;
+  loop.ref.position_m = 0.3;
+  for (int i = 0; i < 6000; ++i) loop.tick();
+  EXPECT_NEAR(loop.plant.x[kPhi] * loop.c.wheel_radius_m, 0.3, 0.003);
+}
+
+INSTANTIATE_TEST_SUITE_P(Control, BothControllers, ::testing::Values(ControllerKind::pid, ControllerKind::lqr),
+                         [](const auto& p) { return p.param == ControllerKind::pid ? "pid" : "lqr"; });
+
+TEST(ControlStep, MakesNoHeapAllocationAcrossThousandsOfSteps) {
+  for (ControllerKind kind : {ControllerKind::pid, ControllerKind::lqr}) {
+    Loop loop(with_controller(kind));
+    loop.arm();
+    loop.ref.use_rc = false;
+    SensorSample in = loop.plant.sample();
+    TelemetryRow row;
+    const long before = g_allocations.load();
+    for (int i = 0; i < 5000; ++i) {
+      in = loop.plant.sample();
+      in.rc_valid = (i / 700) % 2 == 0;
+      loop.ref.linear = (i / 1000) % 2 ? LinearRef::velocity : LinearRef::position;
+      loop.ref.turn = (i / 1500) % 2 ? TurnRef::rate : TurnRef::heading;
+      loop.ref.use_rc = i > 4000;
+      const ActuatorCommand cmd = control_step(loop.c, loop.s, in, loop.ref, &row);
+      loop.plant.step(cmd.motors_enabled ? 0.5 * (cmd.duty_left + cmd.duty_right) : 0.0, loop.c.dt_s);
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << (kind == ControllerKind::pid ? "pid" : "lqr");
+  }
+}
+
+TEST(ControlStep, StaysDisarmedWithMotorsOffUntilArmed) {
+  Loop loop(Config{});
+  for (int i = 0; i < 300; ++i) {
+    const ActuatorCommand cmd = control_step(loop.c, loop.s, loop.plant.sample(), loop.ref, &loop.row);
+    loop.plant.t += 0.01;
+    EXPECT_FALSE(cmd.motors_enabled);
+    EXPECT_EQ(cmd.duty_left, 0.0);
+    EXPECT_EQ(cmd.duty_right, 0.0);
+  }
+  EXPECT_EQ(loop.row.armed, 0.0);
+  EXPECT_EQ(loop.row.mode, static_cast<double>(SafetyMode::disarmed));
+}
+
+TEST(ControlStep, RcStickDeadZoneAndScaling) {
+  EXPECT_EQ(rc_stick(0.04, 0.05), 0.0);
+  EXPECT_NEAR(rc_stick(0.525, 0.05), 0.5, 1e-12);  // (0.525 - 0.05)/0.95 = 0.5
+  EXPECT_NEAR(rc_stick(-1.0, 0.05), -1.0, 1e-12);
+  EXPECT_EQ(rc_stick(3.0, 0.05), 1.0);
+  EXPECT_EQ(rc_stick(std::nan(""), 0.05), 0.0);
+}
+
+TEST(ControlStep, MixingTurnsCounterClockwiseForPositiveHeadingErrorAndCompensatesBattery) {
+  // Standing still armed, ask for heading +0.5 rad: u3 > 0, right duty above left.
+  Config cfg;
+  Loop loop(cfg);
+  loop.arm();
+  loop.ref.turn = TurnRef::heading;
+  loop.ref.heading_rad = 0.5;
+  loop.tick();
+  EXPECT_GT(loop.row.u_turn, 0.0);
+  EXPECT_GT(loop.cmd.duty_right - loop.cmd.duty_left, 0.0);
+  // eq. 32 and compensation: left = (u1 - u3) V_nom / V_batt.
+  EXPECT_NEAR(loop.cmd.duty_left, (loop.row.u_balance - loop.row.u_turn) * 12.0 / 12.0, 1e-12);
+  loop.plant.battery_v = 11.0;
+  loop.tick();
+  EXPECT_NEAR(loop.cmd.duty_right, (loop.row.u_balance + loop.row.u_turn) * 12.0 / 11.0, 1e-12);
+}
+
+TEST(ControlStep, MotorPolarityFlipsTheCommandSent) {
+  Config cfg;
+  cfg.motors.left.motor_polarity = -1;
+  Loop loop(cfg);
+  loop.arm();
+  loop.plant.x[kTheta] = 0.05;
+  loop.tick();
+  loop.tick();
+  EXPECT_NEAR(loop.cmd.duty_left, -(loop.row.u_balance - loop.row.u_turn), 1e-12);
+  EXPECT_NEAR(loop.cmd.duty_right, loop.row.u_balance + loop.row.u_turn, 1e-12);
+}
+
+}  // namespace
+}  // namespace bb

@@ -1,0 +1,167 @@
+#include "balancebot/control/safety.hpp"
+
+#include "balancebot/io/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bb {
+
+const char* to_string(SafetyMode m) noexcept {
+  switch (m) {
+    case SafetyMode::disarmed: return "disarmed";
+    case SafetyMode::soft_start: return "soft_start";
+    case SafetyMode::armed: return "armed";
+    case SafetyMode::rc_hold: return "rc_hold";
+  }
+  return "?";
+}
+
+const char* to_string(SafetyReason r) noexcept {
+  switch (r) {
+    case SafetyReason::startup: return "startup";
+    case SafetyReason::picked_up: return "picked_up";
+    case SafetyReason::arm_command: return "arm_command";
+    case SafetyReason::soft_start_done: return "soft_start_done";
+    case SafetyReason::tip_over: return "tip_over";
+    case SafetyReason::saturated: return "saturated";
+    case SafetyReason::imu_stale: return "imu_stale";
+    case SafetyReason::sensor_nonfinite: return "sensor_nonfinite";
+    case SafetyReason::imu_stuck: return "imu_stuck";
+    case SafetyReason::estimate_disagrees: return "estimate_disagrees";
+    case SafetyReason::rc_link_lost: return "rc_link_lost";
+    case SafetyReason::rc_timeout: return "rc_timeout";
+    case SafetyReason::rc_link_restored: return "rc_link_restored";
+    case SafetyReason::battery_low: return "battery_low";
+    case SafetyReason::battery_implausible: return "battery_implausible";
+    case SafetyReason::disarm_command: return "disarm_command";
+    case SafetyReason::bias_not_ready: return "bias_not_ready";
+    case SafetyReason::not_upright: return "not_upright";
+    case SafetyReason::fault_active: return "fault_active";
+  }
+  return "?";
+}
+
+namespace {
+int ticks(double seconds, double dt) { return std::max(1, static_cast<int>(std::lround(seconds / dt))); }
+}  // namespace
+
+SafetyConstants make_safety_constants(const Config& cfg) {
+  const SafetyParams& p = cfg.safety;
+  const double dt = cfg.control.dt_s;
+  SafetyConstants c;
+  c.tip_angle_rad = cfg.control.limits.tip_angle_rad;
+  c.lying_angle_rad = p.pickup_lying_angle_rad;
+  c.upright_angle_rad = p.pickup_upright_angle_rad;
+  c.disagree_angle_rad = p.disagree_angle_rad;
+  c.battery_low_v = p.battery_low_v;
+  c.battery_min_v = p.battery_min_v;
+  c.battery_max_v = p.battery_max_v;
+  c.lying_ticks = ticks(p.pickup_lying_time_s, dt);
+  c.upright_ticks = ticks(p.pickup_upright_time_s, dt);
+  c.soft_start_ticks = p.soft_start_s > 0.0 ? ticks(p.soft_start_s, dt) : 0;
+  c.saturation_ticks = ticks(p.saturation_time_s, dt);
+  c.stale_ticks = ticks(p.sensor_timeout_s, dt);
+  c.stuck_ticks = ticks(p.stuck_time_s, dt);
+  c.disagree_ticks = ticks(p.disagree_time_s, dt);
+  c.rc_timeout_ticks = ticks(p.rc_timeout_s, dt);
+  return c;
+}
+
+namespace {
+
+void enter(SafetyState& s, SafetyMode m, SafetyReason r) noexcept {
+  if (s.mode != m) ++s.transitions;
+  s.mode = m;
+  s.reason = r;
+}
+
+int count(int n, bool cond) noexcept { return cond ? std::min(n + 1, 1 << 30) : 0; }
+
+}  // namespace
+
+SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const SafetyInputs& in) noexcept {
+  SafetyDecision d;
+  const double th = std::abs(in.theta_rad);
+  const bool battery_plausible = in.battery_v >= c.battery_min_v && in.battery_v <= c.battery_max_v;
+
+  s.stale = count(s.stale, !in.imu_fresh);
+  s.stuck = count(s.stuck, in.imu_repeated);
+  s.disagree = count(s.disagree, std::abs(in.theta_rad - in.theta_accel_rad) > c.disagree_angle_rad);
+  const bool armed = is_armed(s.mode);
+  s.sat = count(s.sat, armed && in.inner_saturated);
+  s.rc_lost = count(s.rc_lost, armed && in.rc_in_use && !in.rc_valid);
+
+  s.warnings = 0;
+  if (battery_plausible && in.battery_v < c.battery_low_v) s.warnings |= kWarnBatteryLow;
+  if (!in.bias_ready) s.warnings |= kWarnBiasNotReady;
+
+  // The first fault present, if any (in the documented order).
+  SafetyReason fault = SafetyReason::startup;
+  bool faulted = true;
+  if (!in.all_finite) fault = SafetyReason::sensor_nonfinite;
+  else if (!battery_plausible) fault = SafetyReason::battery_implausible;
+  else if (s.stale > c.stale_ticks) fault = SafetyReason::imu_stale;
+  else if (s.stuck > c.stuck_ticks) fault = SafetyReason::imu_stuck;
+  else if (th > c.tip_angle_rad) fault = SafetyReason::tip_over;
+  else if (s.sat > c.saturation_ticks) fault = SafetyReason::saturated;
+  else if (s.disagree > c.disagree_ticks) fault = SafetyReason::estimate_disagrees;
+  else faulted = false;
+
+  const bool arm_edge = in.arm_request && !s.arm_prev;
+  s.arm_prev = in.arm_request;
+
+  if (armed) {
+    if (faulted) {
+      enter(s, SafetyMode::disarmed, fault);
+    } else if (in.disarm_request) {
+      enter(s, SafetyMode::disarmed, SafetyReason::disarm_command);
+    } else if (s.rc_lost > c.rc_timeout_ticks) {
+      enter(s, SafetyMode::disarmed, SafetyReason::rc_timeout);
+    } else if (s.rc_lost > 0) {
+      if (s.mode != SafetyMode::rc_hold) enter(s, SafetyMode::rc_hold, SafetyReason::rc_link_lost);
+    } else if (s.mode == SafetyMode::rc_hold) {
+      enter(s, SafetyMode::armed, SafetyReason::rc_link_restored);
+    } else if (s.mode == SafetyMode::soft_start) {
+      if (++s.soft >= c.soft_start_ticks) enter(s, SafetyMode::armed, SafetyReason::soft_start_done);
+    }
+    if (!is_armed(s.mode)) {
+      // Start the pick-up sequence over.
+      s.lying_seen = false;
+      s.lying = s.upright = 0;
+    }
+  } else {
+    // Pick-up sequence (rc_balance): lying down for a while, then upright for a while.
+    s.lying = count(s.lying, th > c.lying_angle_rad);
+    if (s.lying >= c.lying_ticks) s.lying_seen = true;
+    s.upright = count(s.upright, s.lying_seen && th < c.upright_angle_rad);
+    const bool picked_up = s.lying_seen && s.upright >= c.upright_ticks;
+    if (picked_up || arm_edge) {
+      SafetyReason refuse = SafetyReason::startup;
+      bool refused = true;
+      if (faulted && fault != SafetyReason::tip_over) refuse = SafetyReason::fault_active;
+      else if (th >= c.upright_angle_rad) refuse = SafetyReason::not_upright;
+      else if (in.battery_v < c.battery_low_v) refuse = SafetyReason::battery_low;
+      else if (!in.bias_ready) refuse = SafetyReason::bias_not_ready;
+      else refused = false;
+      if (refused) {
+        s.reason = refuse;  // stays disarmed; a pick-up keeps trying while held upright
+      } else {
+        enter(s, c.soft_start_ticks > 0 ? SafetyMode::soft_start : SafetyMode::armed,
+              picked_up ? SafetyReason::picked_up : SafetyReason::arm_command);
+        s.soft = 0;
+        s.sat = s.rc_lost = 0;
+        s.lying_seen = false;
+        s.lying = s.upright = 0;
+        d.just_armed = true;
+      }
+    }
+  }
+
+  if (s.mode == SafetyMode::soft_start) s.warnings |= kWarnSoftStart;
+  d.motors_enabled = is_armed(s.mode);
+  d.hold_position = s.mode == SafetyMode::rc_hold;
+  return d;
+}
+
+}  // namespace bb
