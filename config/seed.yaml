@@ -131,6 +131,29 @@ odometry:
   # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
   gyro_bias_window_s: 0.5
 
+# Limits and tolerances of rotate-translate-rotate waypoint following. (optional section: keys left out keep these defaults)
+planning:
+  # Cruise speed of a translation. [m/s] (in (0, 5])
+  max_speed_mps: 0.2
+  # Peak forward acceleration of a translation (sinusoidal ramps: continuous acceleration). [m/s^2] (in (0, 10])
+  max_accel_mps2: 0.2
+  # Cruise yaw rate of a rotation. [rad/s] (in (0, 20])
+  max_yaw_rate_radps: 1.0
+  # Peak yaw acceleration of a rotation. [rad/s^2] (in (0, 100])
+  max_yaw_accel_radps2: 2.0
+  # Travelled-distance error under which a translation counts as arrived. [m] (> 0)
+  position_tolerance_m: 0.005
+  # Heading error under which a rotation counts as arrived. [rad] (> 0)
+  heading_tolerance_rad: 0.005
+  # Time a segment's error must stay within tolerance before the next segment starts. [s] (>= 0)
+  settle_time_s: 0.5
+  # Time after a profile ends after which the next segment starts even if not within tolerance. [s] (> 0)
+  segment_timeout_s: 5.0
+  # While translating, the heading reference turns back toward the line by this much per metre of lateral offset (odometry); 0 = pure rotate-translate-rotate. [rad/m] (>= 0)
+  cross_track_gain_radpm: 2.0
+  # Bound on the cross-track heading correction. [rad] (in [0, 1])
+  max_cross_track_correction_rad: 0.2
+
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:
   # Rate of the fixed-step 4th-order Runge-Kutta integration; commands are held over each control period. [Hz] (in [10, 1e+06])

@@ -10,6 +10,7 @@
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/estimation/odometry_params.hpp"
 #include "balancebot/model/robot_params.hpp"
+#include "balancebot/planning/planning_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
@@ -23,6 +24,7 @@ struct Config {
   MotorPair motors;
   ControlParams control;
   OdometryParams odometry;
+  PlanningParams planning;
   SimParams sim;
 
   template <class V>
@@ -31,6 +33,8 @@ struct Config {
     v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
     v.section("control", control, "Control period, controllers and limits.");
     v.section("odometry", odometry, "Odometry model in use and calibrated wheel geometry (report §II.C).",
+              Presence::optional);
+    v.section("planning", planning, "Limits and tolerances of rotate-translate-rotate waypoint following.",
               Presence::optional);
     v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
   }

@@ -1,0 +1,49 @@
+#pragma once
+/// @file planning_params.hpp
+/// The optional `planning` section: limits and tolerances of rotate-translate-
+/// rotate waypoint following (planning/rtr.hpp). The limits keep the balance
+/// loop inside its envelope: a forward acceleration a needs a lean of about
+/// atan(a/g), and a short, smooth move keeps the wheel-position loop near its
+/// linear range.
+
+#include "balancebot/io/param_visitor.hpp"
+
+namespace bb {
+
+struct PlanningParams {
+  double max_speed_mps = 0.2;          ///< cruise speed of a translation
+  double max_accel_mps2 = 0.2;         ///< peak forward acceleration (sinusoidal ramps)
+  double max_yaw_rate_radps = 1.0;     ///< cruise yaw rate of a rotation
+  double max_yaw_accel_radps2 = 2.0;   ///< peak yaw acceleration
+  double position_tolerance_m = 0.005; ///< |distance error| that ends a translation
+  double heading_tolerance_rad = 0.005;  ///< |heading error| that ends a rotation
+  double settle_time_s = 0.5;          ///< time within tolerance before the next segment
+  double segment_timeout_s = 5.0;      ///< extra time after a profile ends before moving on regardless
+  double cross_track_gain_radpm = 2.0; ///< heading correction per metre of lateral offset while translating
+  double max_cross_track_correction_rad = 0.2;  ///< bound on that correction
+
+  template <class V>
+  void visit(V& v) {
+    v.num("max_speed_mps", max_speed_mps, "m/s", Range::open_closed(0.0, 5.0), "Cruise speed of a translation.");
+    v.num("max_accel_mps2", max_accel_mps2, "m/s^2", Range::open_closed(0.0, 10.0),
+          "Peak forward acceleration of a translation (sinusoidal ramps: continuous acceleration).");
+    v.num("max_yaw_rate_radps", max_yaw_rate_radps, "rad/s", Range::open_closed(0.0, 20.0), "Cruise yaw rate of a rotation.");
+    v.num("max_yaw_accel_radps2", max_yaw_accel_radps2, "rad/s^2", Range::open_closed(0.0, 100.0),
+          "Peak yaw acceleration of a rotation.");
+    v.num("position_tolerance_m", position_tolerance_m, "m", Range::positive(),
+          "Travelled-distance error under which a translation counts as arrived.");
+    v.num("heading_tolerance_rad", heading_tolerance_rad, "rad", Range::positive(),
+          "Heading error under which a rotation counts as arrived.");
+    v.num("settle_time_s", settle_time_s, "s", Range::non_negative(),
+          "Time a segment's error must stay within tolerance before the next segment starts.");
+    v.num("segment_timeout_s", segment_timeout_s, "s", Range::positive(),
+          "Time after a profile ends after which the next segment starts even if not within tolerance.");
+    v.num("cross_track_gain_radpm", cross_track_gain_radpm, "rad/m", Range::non_negative(),
+          "While translating, the heading reference turns back toward the line by this much per metre of lateral offset "
+          "(odometry); 0 = pure rotate-translate-rotate.");
+    v.num("max_cross_track_correction_rad", max_cross_track_correction_rad, "rad", Range::closed(0.0, 1.0),
+          "Bound on the cross-track heading correction.");
+  }
+};
+
+}  // namespace bb

@@ -1,0 +1,293 @@
+#include "balancebot/planning/rtr.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace bb {
+
+RtrPlanner::RtrPlanner(const PlanningParams& params, std::vector<Waypoint> waypoints)
+    : p_(params), waypoints_(std::move(waypoints)) {}
+
+void RtrPlanner::start(const Pose2& pose, double distance_m, double t_s) {
+  started_ = true;
+  index_ = 0;
+  hold_heading_ = pose.psi_rad;
+  hold_distance_ = distance_m;
+  x0_ = pose.x_m;
+  y0_ = pose.y_m;
+  if (waypoints_.empty()) {
+    kind_ = SegmentKind::finished;
+    return;
+  }
+  begin_segment(SegmentKind::face, pose, distance_m, t_s);
+}
+
+void RtrPlanner::begin_segment(SegmentKind kind, const Pose2& pose, double distance_m, double t_s) {
+  // Skip segments with nothing to do; the loop ends at a segment that moves or at the end.
+  while (true) {
+    if (index_ >= waypoints_.size()) {
+      kind_ = SegmentKind::finished;
+      return;
+    }
+    const Waypoint& w = waypoints_[index_];
+    const double dx = w.x_m - pose.x_m, dy = w.y_m - pose.y_m;
+    const double dist = std::hypot(dx, dy);
+    kind_ = kind;
+    t0_ = t_s;
+    distance0_ = distance_m;
+    settled_since_ = -1.0;
+    if (kind == SegmentKind::face || kind == SegmentKind::translate) {
+      if (dist < p_.position_tolerance_m) {  // already there: straight to the final heading
+        kind = SegmentKind::final_heading;
+        continue;
+      }
+      const double bearing = pose.psi_rad + wrap_angle(std::atan2(dy, dx) - pose.psi_rad);
+      if (kind == SegmentKind::face) {
+        if (std::abs(bearing - pose.psi_rad) < p_.heading_tolerance_rad) {  // already facing it
+          kind = SegmentKind::translate;
+          continue;
+        }
+        heading0_ = pose.psi_rad;
+        profile_ = SmoothProfile(bearing - pose.psi_rad, p_.max_yaw_rate_radps, p_.max_yaw_accel_radps2);
+        hold_heading_ = bearing;
+        hold_distance_ = distance_m;
+      } else {
+        heading0_ = pose.psi_rad + wrap_angle(std::atan2(dy, dx) - pose.psi_rad);
+        x0_ = pose.x_m;
+        y0_ = pose.y_m;
+        profile_ = SmoothProfile(dist, p_.max_speed_mps, p_.max_accel_mps2);
+        hold_heading_ = heading0_;
+        hold_distance_ = distance_m + dist;
+      }
+      return;
+    }
+    if (kind == SegmentKind::final_heading) {
+      if (!std::isfinite(w.heading_rad)) {
+        ++index_;
+        kind = SegmentKind::face;
+        continue;
+      }
+      const double target = pose.psi_rad + wrap_angle(w.heading_rad - pose.psi_rad);
+      if (std::abs(target - pose.psi_rad) < p_.heading_tolerance_rad) {  // already at the heading
+        ++index_;
+        kind = SegmentKind::face;
+        continue;
+      }
+      heading0_ = pose.psi_rad;
+      profile_ = SmoothProfile(target - pose.psi_rad, p_.max_yaw_rate_radps, p_.max_yaw_accel_radps2);
+      hold_heading_ = target;
+      hold_distance_ = distance_m;
+      return;
+    }
+    return;  // finished
+  }
+}
+
+void RtrPlanner::advance(const Pose2& pose, double distance_m, double t_s) {
+  switch (kind_) {
+    case SegmentKind::face: begin_segment(SegmentKind::translate, pose, distance_m, t_s); break;
+    case SegmentKind::translate: begin_segment(SegmentKind::final_heading, pose, distance_m, t_s); break;
+    case SegmentKind::final_heading:
+      ++index_;
+      begin_segment(SegmentKind::face, pose, distance_m, t_s);
+      break;
+    case SegmentKind::finished: break;
+  }
+}
+
+MotionReference RtrPlanner::update(const Pose2& pose, double distance_m, double t_s) {
+  if (!started_) start(pose, distance_m, t_s);
+  MotionReference r;
+  r.heading_rad = hold_heading_;
+  r.distance_m = hold_distance_;
+  r.path_x_m = x0_;
+  r.path_y_m = y0_;
+  if (kind_ == SegmentKind::finished) {
+    r.done = true;
+    return r;
+  }
+  const double tau = t_s - t0_;
+  const ProfileSample s = profile_.at(tau);
+  const bool profile_over = tau >= profile_.duration();
+  if (kind_ == SegmentKind::translate) {
+    const double c = std::cos(heading0_), sn = std::sin(heading0_);
+    r.distance_m = distance0_ + s.position;
+    r.velocity_mps = s.velocity;
+    r.path_x_m = x0_ + c * s.position;
+    r.path_y_m = y0_ + sn * s.position;
+    const double e_lat = -sn * (pose.x_m - x0_) + c * (pose.y_m - y0_);
+    const double corr = std::clamp(std::atan(p_.cross_track_gain_radpm * e_lat), -p_.max_cross_track_correction_rad,
+                                   p_.max_cross_track_correction_rad);
+    r.heading_rad = heading0_ - corr;
+  } else {
+    r.heading_rad = heading0_ + s.position;
+    r.yaw_rate_radps = s.velocity;
+    r.distance_m = distance0_;
+    const Waypoint& w = waypoints_[index_];
+    if (kind_ == SegmentKind::final_heading) {
+      r.path_x_m = w.x_m;
+      r.path_y_m = w.y_m;
+    }
+  }
+  if (profile_over) {
+    const bool within = kind_ == SegmentKind::translate
+                            ? std::abs(distance_m - hold_distance_) < p_.position_tolerance_m
+                            : std::abs(pose.psi_rad - hold_heading_) < p_.heading_tolerance_rad;
+    if (!within) {
+      settled_since_ = -1.0;
+    } else if (settled_since_ < 0.0) {
+      settled_since_ = t_s;
+    }
+    const bool settled = settled_since_ >= 0.0 && t_s - settled_since_ >= p_.settle_time_s - 1e-9;
+    const bool timed_out = tau - profile_.duration() >= p_.segment_timeout_s;
+    if (settled || timed_out) {
+      advance(pose, distance_m, t_s);
+      if (kind_ == SegmentKind::finished) r.done = true;
+    }
+  }
+  return r;
+}
+
+std::vector<Waypoint> square_waypoints(double side_m, int laps, bool ccw) {
+  if (!(side_m > 0.0) || !std::isfinite(side_m)) throw std::invalid_argument("square: the side must be > 0");
+  if (laps < 1) throw std::invalid_argument("square: laps must be >= 1");
+  const double s = ccw ? 1.0 : -1.0;
+  std::vector<Waypoint> w;
+  for (int lap = 0; lap < laps; ++lap) {
+    w.push_back({side_m, 0.0});
+    w.push_back({side_m, s * side_m});
+    w.push_back({0.0, s * side_m});
+    w.push_back({0.0, 0.0});
+  }
+  w.back().heading_rad = 0.0;
+  return w;
+}
+
+std::vector<Waypoint> square_corners(double side_m, bool ccw) {
+  const double s = ccw ? 1.0 : -1.0;
+  return {{0.0, 0.0}, {side_m, 0.0}, {side_m, s * side_m}, {0.0, s * side_m}, {0.0, 0.0}};
+}
+
+namespace {
+
+std::runtime_error file_error(const std::string& path, int line, const std::string& reason) {
+  return std::runtime_error(path + (line > 0 ? ":" + std::to_string(line) : "") + ": " + reason);
+}
+
+bool parse_number(const std::string& text, double& out) {
+  std::size_t pos = 0;
+  std::string t = text;
+  t.erase(0, t.find_first_not_of(" \t\r"));
+  t.erase(t.find_last_not_of(" \t\r") + 1);
+  if (t.empty()) return false;
+  try {
+    out = std::stod(t, &pos);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return pos == t.size();
+}
+
+std::vector<Waypoint> load_yaml_waypoints(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw file_error(path, 0, "cannot open the waypoint file");
+  } catch (const YAML::ParserException& e) {
+    throw file_error(path, e.mark.line + 1, "malformed YAML: " + e.msg);
+  }
+  if (!root.IsSequence()) throw file_error(path, root.Mark().line + 1, "expected a list of waypoints");
+  std::vector<Waypoint> out;
+  for (const YAML::Node& item : root) {
+    const int line = item.Mark().line + 1;
+    auto num = [&](const YAML::Node& n, const char* what) {
+      double v = 0.0;
+      if (!n || !n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v))
+        throw file_error(path, n ? n.Mark().line + 1 : line, std::string(what) + ": expected a finite number");
+      return v;
+    };
+    Waypoint w;
+    if (item.IsSequence()) {
+      if (item.size() < 2 || item.size() > 3)
+        throw file_error(path, line, "a waypoint is [x, y] or [x, y, heading], got " + std::to_string(item.size()) + " items");
+      w.x_m = num(item[0], "x");
+      w.y_m = num(item[1], "y");
+      if (item.size() == 3) w.heading_rad = num(item[2], "heading");
+    } else if (item.IsMap()) {
+      for (const auto& kv : item) {
+        const std::string k = kv.first.as<std::string>();
+        if (k != "x" && k != "y" && k != "heading")
+          throw file_error(path, kv.first.Mark().line + 1, "unknown key '" + k + "' (expected x, y, heading)");
+      }
+      w.x_m = num(item["x"], "x");
+      w.y_m = num(item["y"], "y");
+      if (item["heading"]) w.heading_rad = num(item["heading"], "heading");
+    } else {
+      throw file_error(path, line, "a waypoint is [x, y], [x, y, heading] or {x:, y:, heading:}");
+    }
+    out.push_back(w);
+  }
+  if (out.empty()) throw file_error(path, 0, "no waypoints");
+  return out;
+}
+
+}  // namespace
+
+std::vector<Waypoint> load_waypoints(const std::string& path) {
+  const auto ends_with = [&](const char* suffix) {
+    const std::string s(suffix);
+    return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
+  };
+  if (ends_with(".yaml") || ends_with(".yml")) return load_yaml_waypoints(path);
+  std::ifstream in(path);
+  if (!in) throw file_error(path, 0, "cannot open the waypoint file");
+  std::vector<Waypoint> out;
+  std::string line;
+  int n = 0;
+  bool seen_data = false;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) fields.push_back(f);
+    std::vector<double> v;
+    bool numeric = true;
+    for (const auto& field : fields) {
+      double x = 0.0;
+      if (!parse_number(field, x)) {
+        numeric = false;
+        break;
+      }
+      v.push_back(x);
+    }
+    if (!numeric) {
+      if (!seen_data && out.empty()) {  // a header line of names
+        seen_data = true;
+        continue;
+      }
+      throw file_error(path, n, "expected numbers x_m,y_m[,heading_rad], got '" + line + "'");
+    }
+    seen_data = true;
+    if (v.size() < 2 || v.size() > 3)
+      throw file_error(path, n, "expected 2 or 3 values (x_m,y_m[,heading_rad]), got " + std::to_string(v.size()));
+    for (double x : v)
+      if (!std::isfinite(x)) throw file_error(path, n, "values must be finite");
+    Waypoint w{v[0], v[1]};
+    if (v.size() == 3) w.heading_rad = v[2];
+    out.push_back(w);
+  }
+  if (out.empty()) throw file_error(path, 0, "no waypoints");
+  return out;
+}
+
+}  // namespace bb
