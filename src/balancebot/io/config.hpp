@@ -11,6 +11,7 @@
 #include "balancebot/control/safety_params.hpp"
 #include "balancebot/estimation/estimation_params.hpp"
 #include "balancebot/model/robot_params.hpp"
+#include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,7 @@ struct Config {
   EstimationParams estimation;
   SafetyParams safety;
   DriveParams drive;
+  SimParams sim;
 
   template <class V>
   void visit(V& v) {
@@ -35,6 +37,7 @@ struct Config {
               Presence::optional);
     v.section("safety", safety, "Safety state machine: arming, soft start, fault detection and timeouts.", Presence::optional);
     v.section("drive", drive, "Driving references: RC sticks and speed limits.", Presence::optional);
+    v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
   }
 };
 
