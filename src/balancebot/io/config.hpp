@@ -8,10 +8,11 @@
 /// (see param_visitor.hpp), add a member to Config and one line to Config::visit.
 
 #include "balancebot/control/control_params.hpp"
-#include "balancebot/estimation/odometry_params.hpp"
 #include "balancebot/control/safety_params.hpp"
 #include "balancebot/estimation/estimation_params.hpp"
+#include "balancebot/estimation/odometry_params.hpp"
 #include "balancebot/model/robot_params.hpp"
+#include "balancebot/planning/planning_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
@@ -28,6 +29,7 @@ struct Config {
   SafetyParams safety;
   DriveParams drive;
   OdometryParams odometry;
+  PlanningParams planning;
   SimParams sim;
 
   template <class V>
@@ -40,6 +42,8 @@ struct Config {
     v.section("safety", safety, "Safety state machine: arming, soft start, fault detection and timeouts.", Presence::optional);
     v.section("drive", drive, "Driving references: RC sticks and speed limits.", Presence::optional);
     v.section("odometry", odometry, "Odometry model in use and calibrated wheel geometry (report §II.C).",
+              Presence::optional);
+    v.section("planning", planning, "Limits and tolerances of rotate-translate-rotate waypoint following.",
               Presence::optional);
     v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
   }
