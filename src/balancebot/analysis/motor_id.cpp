@@ -275,6 +275,8 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     s.first = k;
     s.last = e;
     s.duty = log.duty[k];
+    s.t_first_s = log.t_s[k];
+    s.t_last_s = log.t_s[e];
     r.segments.push_back(s);
     k = e + 1;
   }
@@ -326,6 +328,7 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     while (k <= seg.last && log.t_s[k] < seg_t0(s) + r.settle_time_s) ++k;
     seg.steady_first = k;
     seg.steady_samples = k <= seg.last ? seg.last - k + 1 : 0;
+    seg.t_steady_s = k <= seg.last ? log.t_s[k] : seg.t_last_s;
     if (std::abs(seg.duty) <= opt.duty_tolerance) continue;  // at rest: a step origin, not a level
     if (seg.steady_samples < static_cast<std::size_t>(std::max(opt.min_steady_samples, 3))) continue;
     const std::size_t a = seg.steady_first, b = seg.last + 1;

@@ -82,10 +82,12 @@ struct MotorIdOptions {
 /// One constant-duty segment of the log.
 struct MotorSegment {
   std::size_t first = 0, last = 0;    ///< row range [first, last] (inclusive)
+  double t_first_s = 0.0, t_last_s = 0.0;  ///< times of the first and last row
   double duty = 0.0;
   bool steady = false;                ///< has a steady part used in the K, b fits
   std::size_t steady_first = 0;       ///< first row of the steady part
   std::size_t steady_samples = 0;
+  double t_steady_s = 0.0;            ///< time of the first steady row
   Estimate speed_radps;               ///< steady wheel speed (sign: as the duty)
   Estimate voltage_v;                 ///< mean applied voltage u V_batt
   Estimate current_a;                 ///< mean current

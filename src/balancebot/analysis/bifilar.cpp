@@ -1,0 +1,221 @@
+#include "balancebot/analysis/bifilar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace bb {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+void require_positive(double v, const char* what) {
+  if (!std::isfinite(v) || v <= 0.0)
+    throw std::invalid_argument(std::string(what) + " must be a finite number > 0, got " + num(v));
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+struct Crossings {
+  std::vector<double> t;     ///< zero-crossing times
+  std::vector<double> peak;  ///< signed peak rate of the half cycle after crossing j (size t.size() - 1)
+};
+
+/// Zero crossings of x (bias already removed), with hysteresis h, each placed by
+/// a straight-line fit of the samples with |x| < band around it.
+Crossings find_crossings(const std::vector<double>& t, const std::vector<double>& x, double h, double a0) {
+  Crossings c;
+  const std::size_t n = t.size();
+  int state = 0;            // -1 below -h, +1 above +h
+  std::size_t last_out = 0;  // last index outside the band on the current side
+  double a_loc = a0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int s = x[k] > h ? 1 : (x[k] < -h ? -1 : 0);
+    if (s == 0) continue;
+    if (state != 0 && s != state) {
+      const double band = std::max(0.3 * a_loc, 2.0 * h);
+      std::size_t lo = last_out, hi = k;
+      while (lo > 0 && std::abs(x[lo - 1]) < band && (x[lo - 1] > 0) == (x[lo] > 0)) --lo;
+      while (lo < last_out && std::abs(x[lo]) >= band) ++lo;
+      while (hi + 1 < n && std::abs(x[hi + 1]) < band && (x[hi + 1] > 0) == (x[hi] > 0)) ++hi;
+      while (hi > k && std::abs(x[hi]) >= band) --hi;
+      // Straight line through (t, x) on [lo, hi]; its root is the crossing.
+      double tm = 0.0, xm = 0.0;
+      const double m = static_cast<double>(hi - lo + 1);
+      for (std::size_t i = lo; i <= hi; ++i) tm += t[i], xm += x[i];
+      tm /= m, xm /= m;
+      double stt = 0.0, stx = 0.0;
+      for (std::size_t i = lo; i <= hi; ++i) stt += (t[i] - tm) * (t[i] - tm), stx += (t[i] - tm) * (x[i] - xm);
+      double tc = stt > 0.0 && stx != 0.0 ? tm - xm * stt / stx : 0.5 * (t[last_out] + t[k]);
+      if (!(tc >= t[lo] && tc <= t[hi])) {  // fall back to interpolation between the two outside samples
+        tc = t[last_out] + (t[k] - t[last_out]) * (-x[last_out]) / (x[k] - x[last_out]);
+      }
+      if (!c.t.empty()) {
+        // Peak of the half cycle just finished: least-squares half-sine.
+        const double t0 = c.t.back(), t1 = tc;
+        double sxs = 0.0, sss = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (t[i] <= t0 || t[i] >= t1) continue;
+          const double sn = std::sin(std::numbers::pi * (t[i] - t0) / (t1 - t0));
+          sxs += x[i] * sn, sss += sn * sn;
+        }
+        const double p = sss > 0.0 ? sxs / sss : 0.0;
+        c.peak.push_back(p);
+        a_loc = std::max(std::abs(p), 2.0 * h);
+      }
+      c.t.push_back(tc);
+    }
+    state = s;
+    last_out = k;
+  }
+  return c;
+}
+
+/// Complete elliptic integral of the first kind, modulus k in [0, 1).
+double ellip_k(double k) { return std::comp_ellint_1(k); }
+
+}  // namespace
+
+double bifilar_inertia(const BifilarGeometry& g, double period_s) {
+  require_positive(g.mass_kg, "mass");
+  require_positive(g.string_length_m, "string length");
+  require_positive(g.separation_m, "string separation");
+  require_positive(g.gravity_mps2, "gravity");
+  require_positive(period_s, "period");
+  const double pi = std::numbers::pi;
+  return g.mass_kg * g.gravity_mps2 * g.separation_m * g.separation_m * period_s * period_s /
+         (16.0 * pi * pi * g.string_length_m);
+}
+
+Estimate bifilar_inertia(const BifilarGeometry& g, const Estimate& period_s) {
+  const double I = bifilar_inertia(g, period_s.value);
+  return {I, 2.0 * I * period_s.std_error / period_s.value};
+}
+
+double small_amplitude_period(double period_s, double amplitude_rad) {
+  require_positive(period_s, "period");
+  if (!std::isfinite(amplitude_rad) || amplitude_rad < 0.0 || amplitude_rad >= std::numbers::pi)
+    throw std::invalid_argument("amplitude must be in [0, pi) rad, got " + num(amplitude_rad));
+  return period_s * std::numbers::pi / (2.0 * ellip_k(std::sin(amplitude_rad / 2.0)));
+}
+
+BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vector<double>& gyro,
+                                  const std::string& source) {
+  const std::size_t n = t.size();
+  if (gyro.size() != n) throw MeasurementError(source + ": time and gyro columns differ in length");
+  if (n < 20) throw MeasurementError(source + ": too few samples: " + std::to_string(n) + " (need at least 20)");
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(t[k]) || !std::isfinite(gyro[k]))
+      throw MeasurementError(source + ": sample " + std::to_string(k + 1) + " is not a finite number");
+    if (k > 0 && !(t[k] > t[k - 1]))
+      throw MeasurementError(source + ": time does not increase at sample " + std::to_string(k + 1) + " (t = " + num(t[k]) +
+                             " s)");
+  }
+
+  // Noise from second differences (robust: median absolute value).
+  std::vector<double> d2;
+  for (std::size_t k = 1; k + 1 < n; ++k) d2.push_back(std::abs(gyro[k + 1] - 2.0 * gyro[k] + gyro[k - 1]));
+  const double sigma = 1.4826 * median_of(d2) / std::sqrt(6.0);
+
+  BifilarTraceFit fit;
+  fit.noise_radps = sigma;
+  double bias = median_of(gyro);
+  std::vector<double> x(n);
+  Crossings c;
+  double h = 0.0;
+  for (int pass = 0; pass < 3; ++pass) {
+    double a0 = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      x[k] = gyro[k] - bias;
+      a0 = std::max(a0, std::abs(x[k]));
+    }
+    h = std::max(4.0 * sigma, 0.02 * a0);
+    c = find_crossings(t, x, h, a0);
+    // Keep the half cycles whose peak stands well above the noise.
+    std::size_t keep = 0;
+    while (keep < c.peak.size() && std::abs(c.peak[keep]) >= std::max(20.0 * sigma, 3.0 * h)) ++keep;
+    c.peak.resize(keep);
+    c.t.resize(keep > 0 ? keep + 1 : std::min<std::size_t>(c.t.size(), 1));
+    if (c.peak.size() < 4) break;
+    // Mean over whole cycles is the remaining bias.
+    const std::size_t last = c.t.size() - 1 - ((c.t.size() - 1) % 2);
+    double s = 0.0;
+    std::size_t m = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (t[k] >= c.t[0] && t[k] < c.t[last]) s += x[k], ++m;
+    if (m > 0) bias += s / static_cast<double>(m);
+  }
+  fit.gyro_bias_radps = bias;
+  if (c.peak.size() < 4) {
+    double a0 = 0.0;
+    for (double v : x) a0 = std::max(a0, std::abs(v));
+    throw MeasurementError(source + ": found " + std::to_string(c.t.size()) +
+                           " usable zero crossing(s) of the rate (amplitude " + num(a0) + " rad/s, noise " + num(sigma) +
+                           " rad/s): need at least 2 full cycles of oscillation well above the noise");
+  }
+
+  // Decay rate sigma_d from the peaks: ln|P| = c - sigma_d t.
+  {
+    double tm = 0.0, lm = 0.0;
+    const double m = static_cast<double>(c.peak.size());
+    for (std::size_t j = 0; j < c.peak.size(); ++j) tm += 0.5 * (c.t[j] + c.t[j + 1]), lm += std::log(std::abs(c.peak[j]));
+    tm /= m, lm /= m;
+    double stt = 0.0, stl = 0.0;
+    for (std::size_t j = 0; j < c.peak.size(); ++j) {
+      const double tj = 0.5 * (c.t[j] + c.t[j + 1]) - tm;
+      stt += tj * tj, stl += tj * (std::log(std::abs(c.peak[j])) - lm);
+    }
+    fit.damping_ratio = stt > 0.0 ? -stl / stt : 0.0;  // sigma_d for now
+  }
+  const double sigma_d = std::max(fit.damping_ratio, 0.0);
+
+  // Per full cycle (non-overlapping): omega_0 from T = (4/omega_0) K(Omega/(2 omega_0)).
+  std::vector<double> t0s, tms, amps;
+  for (std::size_t j = 0; j + 1 < c.peak.size(); j += 2) {
+    const double T = c.t[j + 2] - c.t[j];
+    const double Omega = 0.5 * (std::abs(c.peak[j]) + std::abs(c.peak[j + 1]));
+    double w0 = 2.0 * std::numbers::pi / T;
+    for (int it = 0; it < 100; ++it) {
+      const double k = std::min(Omega / (2.0 * w0), 0.999);
+      const double w_new = 4.0 * ellip_k(k) / T;
+      if (std::abs(w_new - w0) < 1e-14 * w0) break;
+      w0 = w_new;
+    }
+    const double w0d = std::sqrt(w0 * w0 + sigma_d * sigma_d);
+    t0s.push_back(2.0 * std::numbers::pi / w0d);
+    tms.push_back(T);
+    amps.push_back(2.0 * std::asin(std::min(Omega / (2.0 * w0), 1.0)));
+  }
+  auto mean_se = [](const std::vector<double>& v) {
+    const double m = static_cast<double>(v.size());
+    double s = 0.0;
+    for (double a : v) s += a;
+    const double mean = s / m;
+    double ss = 0.0;
+    for (double a : v) ss += (a - mean) * (a - mean);
+    return Estimate{mean, v.size() > 1 ? std::sqrt(ss / (m - 1) / m) : std::numeric_limits<double>::quiet_NaN()};
+  };
+  fit.period_s = mean_se(t0s);
+  fit.measured_period_s = mean_se(tms);
+  fit.amplitude_rad = mean_se(amps).value;
+  fit.first_amplitude_rad = amps.front();
+  fit.last_amplitude_rad = amps.back();
+  fit.cycles = static_cast<int>(t0s.size());
+  fit.damping_ratio = sigma_d * fit.period_s.value / (2.0 * std::numbers::pi);
+  fit.t_first_s = c.t.front();
+  fit.t_last_s = c.t[2 * t0s.size()];
+  return fit;
+}
+
+}  // namespace bb
