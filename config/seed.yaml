@@ -170,3 +170,40 @@ sim:
     bandwidth_hz: 0.0
     # Quantise readings to 16 bits over the full scale (LSB = full scale / 32768). (true or false)
     quantize: true
+
+# Simulated identification experiments: motor bench run and bifilar pendulum (scenarios motor-test, bifilar). (optional section: keys left out keep these defaults)
+bench:
+  # Motor bench run of scenario motor-test (wheels off the ground). (optional section: keys left out keep these defaults)
+  motor:
+    # Logging period of the simulated bench run. [s] (in (0, 0.1])
+    sample_period_s: 0.001
+    # Duty levels per direction, max_duty k/levels for k = 1..levels, each stepped up from the last, then one step down to max_duty/2. (integer in [1, 20])
+    levels: 4
+    # Largest |duty| of the bench run. (in (0, 1])
+    max_duty: 1.0
+    # How long each duty level is held (long levels average the current noise down). [s] (> 0)
+    hold_s: 15.0
+    # Duty 0 (brake) at the start, between the two directions and at the end. [s] (>= 0)
+    rest_s: 1.0
+    # Coil inductance of the simulated motor (0 = none). [H] (>= 0)
+    inductance_h: 5e-04
+    # White noise (standard deviation) of the motor-current reading. [A] (>= 0)
+    current_noise_a: 0.005
+    # Quantisation step of the motor-current reading (0 = none). [A] (>= 0)
+    current_resolution_a: 0.001
+  # Bifilar pendulum of scenario bifilar. (optional section: keys left out keep these defaults)
+  bifilar:
+    # Body axis made vertical: pitch (true inertia robot.body_pitch_inertia_kgm2, gyro y), roll (sim.body_roll_inertia_kgm2, gyro x) or yaw (robot.body_yaw_inertia_kgm2, gyro z). (pitch | roll | yaw)
+    axis: pitch
+    # Hung mass; 0 = robot.body_mass_kg. [kg] (>= 0)
+    mass_kg: 0.0
+    # Length L of each string. [m] (> 0)
+    string_length_m: 0.8
+    # Distance d between the two strings (less than L). [m] (> 0)
+    separation_m: 0.15
+    # Initial twist, released at rest. [rad] (in (0, 1.5])
+    amplitude_rad: 0.35
+    # Viscous damping ratio of the swing (air drag, string twist). (in [0, 0.5])
+    damping_ratio: 0.005
+    # Gyro logging period. [s] (in (0, 0.1])
+    sample_period_s: 0.01

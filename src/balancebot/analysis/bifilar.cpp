@@ -148,13 +148,27 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
     c.peak.resize(keep);
     c.t.resize(keep > 0 ? keep + 1 : std::min<std::size_t>(c.t.size(), 1));
     if (c.peak.size() < 4) break;
-    // Mean over whole cycles is the remaining bias.
+    // Remaining bias: the mean rate over whole cycles, less the true mean rate
+    // (psi(end) - psi(start)) / duration. The rate's zero crossings are the
+    // swing's turning points, psi = +-(peak rate)/omega there; with damping
+    // they shrink, so the true mean rate over whole cycles is not zero.
     const std::size_t last = c.t.size() - 1 - ((c.t.size() - 1) % 2);
     double s = 0.0;
     std::size_t m = 0;
     for (std::size_t k = 0; k < n; ++k)
       if (t[k] >= c.t[0] && t[k] < c.t[last]) s += x[k], ++m;
-    if (m > 0) bias += s / static_cast<double>(m);
+    const double omega = std::numbers::pi * static_cast<double>(last) / (c.t[last] - c.t[0]);
+    // psi at crossing j: the lobe after it has the sign of the rate, so psi is
+    // at the opposite turning point: psi_j = -sign(P_j) |P|/omega.
+    auto turning = [&](std::size_t j) {
+      const double p_after = j < c.peak.size() ? c.peak[j] : -c.peak[j - 1];
+      const double mag = j == 0 ? std::abs(c.peak[0])
+                                : (j < c.peak.size() ? 0.5 * (std::abs(c.peak[j - 1]) + std::abs(c.peak[j]))
+                                                     : std::abs(c.peak[j - 1]));
+      return -(p_after > 0 ? 1.0 : -1.0) * mag / omega;
+    };
+    const double true_mean = (turning(last) - turning(0)) / (c.t[last] - c.t[0]);
+    if (m > 0) bias += s / static_cast<double>(m) - true_mean;
   }
   fit.gyro_bias_radps = bias;
   if (c.peak.size() < 4) {

@@ -66,7 +66,7 @@ TEST_P(BifilarTrace, RecoversInertiaFromNoisyNonlinearTrace) {
   const BifilarTraceFit f = fit_bifilar_trace(t, rate);
   const Estimate I = bifilar_inertia(BifilarGeometry{p.mass_kg, p.string_length_m, p.separation_m, 9.81}, f.period_s);
   EXPECT_NEAR(I.value / p.inertia_kgm2, 1.0, 0.005) << "amplitude " << tc.amplitude_rad;
-  EXPECT_NEAR(f.gyro_bias_radps, tc.bias, 0.01 + 3 * tc.noise / std::sqrt(static_cast<double>(rate.size())));
+  EXPECT_NEAR(f.gyro_bias_radps, tc.bias, 5e-4 + 5 * tc.noise / std::sqrt(static_cast<double>(rate.size())));
   // The first full cycle is centred ~0.75 T after release: the damping has taken
   // ~exp(-2 pi zeta 0.75) off the amplitude by then.
   EXPECT_NEAR(f.first_amplitude_rad, tc.amplitude_rad * std::exp(-2 * std::numbers::pi * tc.damping * 0.75),

@@ -462,12 +462,16 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     sf.rms_residual_counts = f.rms_residual_rad / rad_per_count;
     const double window = log.t_s[post_last] - sf.t_step_s;
     const double dw = std::abs(f.omega_after - f.omega_before);
+    // A start from rest fits omega_before ~ 0 of either sign: not a reversal.
+    const double still = 0.02 * std::max(std::abs(f.omega_before), std::abs(f.omega_after));
+    const bool reverses = f.omega_before * f.omega_after < 0.0 && std::abs(f.omega_before) > still &&
+                          std::abs(f.omega_after) > still;
     if (!prev_settled) {
       sf.note = "previous segment too short to settle";
-    } else if (f.omega_before * f.omega_after < 0.0) {
-      sf.note = "speed reverses (friction and backlash are not first order)";
     } else if (std::abs(cur.duty) <= opt.duty_tolerance) {
       sf.note = "step to rest (friction decides the end of the decay)";
+    } else if (reverses) {
+      sf.note = "speed reverses (friction and backlash are not first order)";
     } else if (!(f.tau_s.value < 0.25 * window) || !(f.tau_s.value > dt / 2.0)) {
       sf.note = "tau outside the fit window";
     } else if (dw * f.tau_s.value < 20.0 * rad_per_count) {
@@ -516,6 +520,37 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
   const double den = K + R * r.beta.value;
   r.no_load_speed_radps = {V / den, V / (den * den) * std::hypot(r.K.std_error, R * r.beta.std_error)};
   return r;
+}
+
+}  // namespace bb
+
+#include <charconv>
+#include <fstream>
+
+namespace bb {
+
+void write_motor_log_csv(const std::string& path, const MotorLog& log) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error("cannot create " + path);
+  out << "t,duty,voltage,current,encoder\n";
+  std::string line;
+  char buf[64];
+  auto put = [&](double v, char sep) {
+    const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    line.append(buf, ec == std::errc() ? end : buf);
+    line.push_back(sep);
+  };
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    line.clear();
+    put(log.t_s[k], ',');
+    put(log.duty[k], ',');
+    put(log.voltage_v[k], ',');
+    put(log.current_a[k], ',');
+    put(log.encoder_counts[k], '\n');
+    out << line;
+  }
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path);
 }
 
 }  // namespace bb

@@ -165,3 +165,10 @@ FirstOrderFit fit_first_order_step(const std::vector<double>& t_s, const std::ve
                                    double t_step_s, double tau_min_s, double tau_max_s);
 
 }  // namespace bb
+
+namespace bb {
+/// Writes `log` as the CSV read_motor_log reads (header t,duty,voltage,current,encoder;
+/// numbers in shortest round-trip form).
+/// @throws std::runtime_error if the file cannot be written.
+void write_motor_log_csv(const std::string& path, const MotorLog& log);
+}  // namespace bb

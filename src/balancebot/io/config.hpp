@@ -9,6 +9,7 @@
 
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/model/robot_params.hpp"
+#include "balancebot/sim/bench_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
@@ -22,6 +23,7 @@ struct Config {
   MotorPair motors;
   ControlParams control;
   SimParams sim;
+  BenchParams bench;
 
   template <class V>
   void visit(V& v) {
@@ -29,6 +31,7 @@ struct Config {
     v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
     v.section("control", control, "Control period, controllers and limits.");
     v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
+    v.section("bench", bench, "Simulated identification experiments: motor bench run and bifilar pendulum (scenarios motor-test, bifilar).", Presence::optional);
   }
 };
 

@@ -3,6 +3,8 @@
 /// sim/scenario.hpp, "Adding a scenario").
 #include "balancebot/sim/scenario.hpp"
 
+#include "balancebot/sim/bench.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -61,6 +63,10 @@ const std::vector<ScenarioInfo>& scenarios() {
        false, 60.0, run_fall},
       {"open-loop", "Fixed duty --duty D on both wheels (plus --turn-duty T: right +T, left -T), no controller, from upright; 5 s or until it falls.",
        false, 5.0, run_open_loop},
+      {"motor-test", "Bench run of each motor, wheel off the ground (bench.motor): duty levels held and stepped; writes DIR/motor_left.csv and DIR/motor_right.csv for motor-id.",
+       false, 600.0, run_motor_test},
+      {"bifilar", "Body hung from two strings (bench.bifilar), released from a twist; writes the gyro trace DIR/bifilar.csv for inertia (default 60 s).",
+       false, 60.0, run_bifilar},
       // Other issues: append one line here, e.g.
       // {"balance", "...", true, 10.0, run_balance},
   };
