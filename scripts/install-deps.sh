@@ -10,6 +10,7 @@ PACKAGES=(
   nlohmann-json3-dev     # summary.json, --json output, MCAP messages
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev       # benchmarks
+  jq                     # command-line tests read --json output and summary.json
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -83,7 +83,11 @@ TEST_P(BifilarTrace, RecoversInertiaFromNoisyNonlinearTrace) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, BifilarTrace,
                          ::testing::Values(TraceCase{0.1, 0.0, 0.0, 0.0}, TraceCase{0.5, 0.0, 0.002, 0.01},
-                                           TraceCase{0.35, 0.01, 0.005, -0.02}, TraceCase{0.7, 0.005, 0.003, 0.0}));
+                                           TraceCase{0.35, 0.01, 0.005, -0.02}, TraceCase{0.7, 0.005, 0.003, 0.0}),
+                         [](const ::testing::TestParamInfo<TraceCase>& i) {
+                           return "amplitude_mrad_" + std::to_string(static_cast<int>(i.param.amplitude_rad * 1000)) +
+                                  "_case" + std::to_string(i.index);
+                         });
 
 TEST(Bifilar, TooFewCyclesIsRefused) {
   std::vector<double> t, g;

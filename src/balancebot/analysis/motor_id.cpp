@@ -426,6 +426,13 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     r.coulomb_current_a = {ifit.beta[1], std::sqrt(ifit.cov(1, 1))};
     r.coulomb_torque_nm = {K * ifit.beta[1], std::hypot(ifit.beta[1] * r.K.std_error, K * r.coulomb_current_a.std_error)};
   }
+  if (ifit.dof > 0 && ifit.chi2 / ifit.dof > 9.0)
+    r.warnings.push_back("the current fit's scatter is " + num(std::sqrt(ifit.chi2 / ifit.dof)) +
+                         "x what the current noise explains: the friction is not purely viscous" +
+                         (opt.coulomb ? std::string() : std::string(" (try --coulomb for a constant friction torque)")));
+  if (kfit.dof > 0 && kfit.chi2 / kfit.dof > 9.0)
+    r.warnings.push_back("the K fit's scatter is " + num(std::sqrt(kfit.chi2 / kfit.dof)) +
+                         "x what the noise explains: V - R i is not proportional to the speed (wrong R? a driver voltage drop?)");
   if (r.b.value < 0.0)
     r.warnings.push_back("fitted friction b = " + num(r.b.value) +
                          " N m s/rad is negative (current noise or offset larger than the friction current); "
