@@ -483,10 +483,21 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
       sf.note = "tau outside the fit window";
     } else if (dw * f.tau_s.value < 20.0 * rad_per_count) {
       sf.note = "step too small for the encoder resolution";
+    } else if (std::abs(prev.duty) <= opt.duty_tolerance) {
+      // At standstill static friction holds the wheel and the encoder's count
+      // sits at an arbitrary fraction of a count: a start from rest is less
+      // clean than a step between two turning levels.
+      sf.note = "start from rest (used only when no step between turning levels is)";
     } else {
       sf.used = true;
     }
     r.steps.push_back(sf);
+  }
+  if (std::none_of(r.steps.begin(), r.steps.end(), [](const StepFit& s) { return s.used; })) {
+    for (auto& sf : r.steps)
+      if (sf.note.rfind("start from rest", 0) == 0) sf.used = true, sf.note.clear();
+    if (std::any_of(r.steps.begin(), r.steps.end(), [](const StepFit& s) { return s.used; }))
+      r.warnings.push_back("tau_m from starts from rest only: add steps between two turning levels for a cleaner fit");
   }
 
   // 5b. tau_m: weighted mean of the used steps.

@@ -78,7 +78,7 @@ MotorLog simulate_motor_bench(const Config& plant, int side, SimRandom& rng, dou
       const double volts = u_eff * v_term;
       const double i_now = with_l ? x[2] : (volts - K * x[1]) / R;
       double i_meas = i_now + rng.normal(p.current_noise_a);
-      if (p.current_resolution_a > 0.0) i_meas = std::round(i_meas / p.current_resolution_a) * p.current_resolution_a;
+      if (p.current_resolution_a > 0.0) i_meas = std::round(i_meas / p.current_resolution_a) * p.current_resolution_a + 0.0;  // no -0
       log.t_s.push_back(t);
       log.duty.push_back(duty);
       log.voltage_v.push_back(v_term + rng.normal(batt.sensor_noise_v));
