@@ -21,6 +21,7 @@ struct InertiaCli {
   std::string column = "gyro";
   double period_s = std::nan("");
   double amplitude_rad = 0.0;
+  double period_error_s = 0.0;
   double mass_kg = std::nan("");
   double length_m = std::nan("");
   double separation_m = std::nan("");
@@ -44,6 +45,7 @@ void setup_inertia(CLI::App& root) {
   sub->add_option("--column", o->column, "Name of the rate column in --input (default gyro; e.g. gyro_y in a telemetry.csv)");
   auto* per = sub->add_option("--period", o->period_s, "Measured oscillation period, s (instead of --input)");
   in->excludes(per);
+  sub->add_option("--period-error", o->period_error_s, "Standard error of --period, s (e.g. stopwatch error / number of cycles timed; default 0)");
   sub->add_option("--amplitude", o->amplitude_rad, "Swing amplitude of the --period measurement, rad (large-amplitude correction; default 0)");
   sub->add_option("--mass", o->mass_kg, "Mass of everything that hangs, kg")->required();
   sub->add_option("--length", o->length_m, "String length L, m")->required();
@@ -95,7 +97,10 @@ void setup_inertia(CLI::App& root) {
         positive(o->period_s, "--period");
         if (!(o->amplitude_rad >= 0.0 && o->amplitude_rad < 1.5))
           throw UsageError("--amplitude: must be in [0, 1.5) rad, got " + g(o->amplitude_rad));
-        period = {small_amplitude_period(o->period_s, o->amplitude_rad), 0.0};
+        if (!(o->period_error_s >= 0.0 && std::isfinite(o->period_error_s)))
+          throw UsageError("--period-error: must be a finite number >= 0, got " + g(o->period_error_s));
+        const double T0 = small_amplitude_period(o->period_s, o->amplitude_rad);
+        period = {T0, o->period_error_s * T0 / o->period_s};
         j["measured_period_s"] = o->period_s;
         j["amplitude_rad"] = o->amplitude_rad;
       }
