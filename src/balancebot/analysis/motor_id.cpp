@@ -38,8 +38,12 @@ struct Lsq {
 };
 
 Lsq weighted_lsq(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, Eigen::VectorXd sigma) {
-  const double scale = std::max(y.cwiseAbs().maxCoeff(), 1e-300);
-  for (Eigen::Index k = 0; k < sigma.size(); ++k) sigma[k] = std::max(sigma[k], 1e-9 * scale);
+  // Floor the errors (noise-free data would give infinite weights); all-zero
+  // data and errors fall back to equal weights.
+  double floor = 1e-9 * y.cwiseAbs().maxCoeff();
+  if (!(floor > 0.0)) floor = sigma.maxCoeff();
+  if (!(floor > 0.0)) floor = 1.0;
+  for (Eigen::Index k = 0; k < sigma.size(); ++k) sigma[k] = std::max(sigma[k], floor);
   const Eigen::VectorXd w = sigma.cwiseInverse();
   const Eigen::MatrixXd Xw = w.asDiagonal() * X;
   const Eigen::VectorXd yw = w.cwiseProduct(y);
@@ -426,6 +430,8 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     r.coulomb_current_a = {ifit.beta[1], std::sqrt(ifit.cov(1, 1))};
     r.coulomb_torque_nm = {K * ifit.beta[1], std::hypot(ifit.beta[1] * r.K.std_error, K * r.coulomb_current_a.std_error)};
   }
+  if (std::all_of(log.current_a.begin(), log.current_a.end(), [](double i) { return i == 0.0; }))
+    r.warnings.push_back("the current column is zero throughout: b cannot be measured (reported as 0) and K assumes no R i drop");
   if (ifit.dof > 0 && ifit.chi2 / ifit.dof > 9.0)
     r.warnings.push_back("the current fit's scatter is " + num(std::sqrt(ifit.chi2 / ifit.dof)) +
                          "x what the current noise explains: the friction is not purely viscous" +
@@ -440,6 +446,7 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
 
   // 5a. Step fits, pass 2.
   const double tau_w = std::isfinite(tau_typ) ? tau_typ : r.settle_time_s / 10.0;
+  std::size_t short_segments = 0;
   for (std::size_t s = 1; s < nseg; ++s) {
     const auto& prev = r.segments[s - 1];
     const auto& cur = r.segments[s];
@@ -458,8 +465,7 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     while (post_last < cur.last && log.t_s[post_last + 1] <= sf.t_step_s + 30.0 * tau_w) ++post_last;
     sf.samples = post_last - pre_first + 1;
     if (post_last - cur.first + 1 < 6) {
-      sf.note = "segment too short to fit";
-      r.steps.push_back(sf);
+      ++short_segments;
       continue;
     }
     const FirstOrderFit f = fit_step(s, pre_first, post_last);
@@ -493,6 +499,8 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     }
     r.steps.push_back(sf);
   }
+  if (short_segments > 0)
+    r.warnings.push_back(std::to_string(short_segments) + " duty change(s) into segments shorter than 6 samples were not fitted");
   if (std::none_of(r.steps.begin(), r.steps.end(), [](const StepFit& s) { return s.used; })) {
     for (auto& sf : r.steps)
       if (sf.note.rfind("start from rest", 0) == 0) sf.used = true, sf.note.clear();

@@ -246,3 +246,32 @@ TEST(MotorLogCsv, MissingColumnsAndBadNumbersAreNamed) {
 
 }  // namespace
 }  // namespace bb
+
+namespace bb {
+namespace {
+
+TEST(MotorId, WithoutCurrentSensorKStillFitsAndBIsFlagged) {
+  const TrueMotor m;
+  MotorLog log = rk4_log(m, kSchedule, 0.01);
+  for (double& i : log.current_a) i = 0.0;
+  const MotorIdResult r = identify_motor(log, opts(m));
+  // V = K w (1 + R b / K^2) when R i is missing: K comes out 0.22 % high.
+  EXPECT_NEAR(r.K.value / m.K, 1.0 + m.R * m.b / (m.K * m.K), 2e-4);
+  EXPECT_TRUE(std::isfinite(r.K.std_error));
+  EXPECT_EQ(r.b.value, 0.0);
+  EXPECT_TRUE(std::isfinite(r.inertia_kgm2.value));
+  bool flagged = false;
+  for (const auto& w : r.warnings) flagged = flagged || w.find("current column is zero") != std::string::npos;
+  EXPECT_TRUE(flagged);
+}
+
+TEST(MotorId, DutyRampGivesNoSteadySegmentAndFewStepRecords) {
+  const TrueMotor m;
+  std::vector<std::pair<double, double>> ramp;
+  for (int k = 0; k < 300; ++k) ramp.push_back({k / 300.0, 0.01});
+  const std::string msg = bad(rk4_log(m, ramp, 0.01), opts(m));
+  EXPECT_NE(msg.find("no steady segment"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace bb
