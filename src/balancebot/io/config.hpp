@@ -13,6 +13,7 @@
 #include "balancebot/estimation/odometry_params.hpp"
 #include "balancebot/model/robot_params.hpp"
 #include "balancebot/planning/planning_params.hpp"
+#include "balancebot/sim/bench_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
@@ -31,6 +32,7 @@ struct Config {
   OdometryParams odometry;
   PlanningParams planning;
   SimParams sim;
+  BenchParams bench;
 
   template <class V>
   void visit(V& v) {
@@ -46,6 +48,7 @@ struct Config {
     v.section("planning", planning, "Limits and tolerances of rotate-translate-rotate waypoint following.",
               Presence::optional);
     v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
+    v.section("bench", bench, "Simulated identification experiments: motor bench run and bifilar pendulum (scenarios motor-test, bifilar).", Presence::optional);
   }
 };
 
