@@ -46,6 +46,31 @@ target_compile_definitions(balancebot_core PUBLIC
 target_link_libraries(balancebot_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
   Threads::Threads)
 
+# The HTML report's web files (web/report/: template, script, style, and the
+# uPlot library that `npm ci` installs there) are compiled into the library so
+# the program writes reports without the source tree.
+set(BB_WEB_DIR ${CMAKE_SOURCE_DIR}/web/report)
+set(BB_WEB_FILES template.html report.js report.css
+    node_modules/uplot/dist/uPlot.iife.min.js node_modules/uplot/dist/uPlot.min.css)
+if(NOT EXISTS ${BB_WEB_DIR}/node_modules/uplot/dist/uPlot.iife.min.js)
+  find_program(NPM_PROGRAM npm)
+  if(NPM_PROGRAM)
+    message(STATUS "web/report/node_modules missing: running npm ci")
+    execute_process(COMMAND ${NPM_PROGRAM} ci --no-audit --no-fund WORKING_DIRECTORY ${BB_WEB_DIR})
+  endif()
+  if(NOT EXISTS ${BB_WEB_DIR}/node_modules/uplot/dist/uPlot.iife.min.js)
+    message(FATAL_ERROR "web/report/node_modules/uplot is missing: run scripts/install-deps.sh (npm ci in web/report)")
+  endif()
+endif()
+list(TRANSFORM BB_WEB_FILES PREPEND ${BB_WEB_DIR}/ OUTPUT_VARIABLE BB_WEB_PATHS)
+string(REPLACE ";" "|" BB_WEB_FILES_ARG "${BB_WEB_FILES}")
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp
+  COMMAND ${CMAKE_COMMAND} -DDIR=${BB_WEB_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/embedded_files.cpp
+          -DFILES=${BB_WEB_FILES_ARG} -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${BB_WEB_PATHS} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the report's web files" VERBATIM)
+target_sources(balancebot_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp)
+
 # The command-line program: build/balancebot
 file(GLOB BB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(balancebot ${BB_APP_SOURCES})

@@ -1,0 +1,188 @@
+#include "balancebot/io/report.hpp"
+
+#include "balancebot/io/embedded_files.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace bb {
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void flatten_yaml(const YAML::Node& n, const std::string& prefix, nlohmann::json& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) flatten_yaml(kv.second, prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>(), out);
+  } else if (n.IsSequence()) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      if (i) s += ", ";
+      s += n[i].IsScalar() ? n[i].as<std::string>() : YAML::Dump(n[i]);
+    }
+    out.push_back({prefix, s + "]"});
+  } else if (n.IsScalar()) {
+    out.push_back({prefix, n.as<std::string>()});
+  }
+}
+
+template <class T>
+std::string encode_column(const std::vector<TelemetryRow>& rows, double TelemetryRow::*m) {
+  std::string bytes(rows.size() * sizeof(T), '\0');
+  char* p = bytes.data();
+  for (const auto& r : rows) {
+    const T v = static_cast<T>(r.*m);
+    std::memcpy(p, &v, sizeof(T));  // little-endian on every target we build for
+    p += sizeof(T);
+  }
+  return base64_encode(bytes);
+}
+
+void replace_once(std::string& s, std::string_view placeholder, std::string_view with) {
+  const auto at = s.find(placeholder);
+  if (at == std::string::npos) throw std::logic_error("report template lacks " + std::string(placeholder));
+  s.replace(at, placeholder.size(), with);
+}
+
+std::string_view asset(std::string_view name) {
+  const auto a = embedded_file(name);
+  if (a.empty()) throw std::logic_error("report asset missing from the build: " + std::string(name));
+  return a;
+}
+
+}  // namespace
+
+std::string base64_encode(std::string_view in) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.resize((in.size() + 2) / 3 * 4);
+  std::size_t o = 0, i = 0;
+  const auto* b = reinterpret_cast<const unsigned char*>(in.data());
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (unsigned{b[i]} << 16) | (unsigned{b[i + 1]} << 8) | b[i + 2];
+    out[o++] = kAlphabet[(v >> 18) & 63];
+    out[o++] = kAlphabet[(v >> 12) & 63];
+    out[o++] = kAlphabet[(v >> 6) & 63];
+    out[o++] = kAlphabet[v & 63];
+  }
+  if (i < in.size()) {
+    const unsigned v = (unsigned{b[i]} << 16) | (i + 1 < in.size() ? unsigned{b[i + 1]} << 8 : 0u);
+    out[o++] = kAlphabet[(v >> 18) & 63];
+    out[o++] = kAlphabet[(v >> 12) & 63];
+    out[o++] = i + 1 < in.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out[o++] = '=';
+  }
+  return out;
+}
+
+ReportRun load_report_run(const std::string& dir, const Config& fallback_config, const std::string& fallback_source) {
+  namespace fs = std::filesystem;
+  ReportRun run;
+  const fs::path d(dir);
+  run.label = fs::path(dir).lexically_normal().filename().string();
+  if (run.label.empty() || run.label == ".") run.label = fs::absolute(d).lexically_normal().parent_path().filename().string();
+  const fs::path csv = d / "telemetry.csv";
+  if (!fs::exists(csv)) throw std::runtime_error(csv.string() + ": no such file (is " + dir + " a run directory?)");
+  run.log = read_telemetry_csv(csv.string());
+  const fs::path summary = d / "summary.json";
+  if (fs::exists(summary)) {
+    try {
+      run.summary = nlohmann::json::parse(read_text(summary.string()));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw std::runtime_error(summary.string() + ": not valid JSON: " + e.what());
+    }
+  }
+  const fs::path cfg = d / "config.yaml";
+  if (fs::exists(cfg)) {
+    run.config = load_config(cfg.string());
+    run.config_source = cfg.string();
+  } else {
+    run.config = fallback_config;
+    run.config_source = fallback_source + " (no config.yaml in " + dir + ")";
+  }
+  return run;
+}
+
+std::string render_report_html(const std::vector<ReportRun>& runs, const std::string& title) {
+  nlohmann::json doc;
+  doc["title"] = title;
+  doc["generator"] = std::string("balancebot ") + BB_VERSION;
+  nlohmann::json units = nlohmann::json::object(), docs = nlohmann::json::object();
+  for (const auto& c : kTelemetryColumns) {
+    units[std::string(c.name)] = c.unit;
+    docs[std::string(c.name)] = c.doc;
+  }
+  doc["units"] = units;
+  doc["docs"] = docs;
+  doc["runs"] = nlohmann::json::array();
+  std::unordered_map<std::string, double TelemetryRow::*> member;
+  for (const auto& c : kTelemetryColumns) member.emplace(std::string(c.name), c.member);
+  for (const auto& run : runs) {
+    nlohmann::json r;
+    r["label"] = run.label;
+    r["summary"] = run.summary.is_object() ? run.summary : nlohmann::json::object();
+    r["config_source"] = run.config_source;
+    nlohmann::json flat = nlohmann::json::array();
+    flatten_yaml(YAML::Load(dump_config_yaml(run.config)), "", flat);
+    r["config_flat"] = flat;
+    r["geometry"] = {{"wheel_radius_m", run.config.robot.wheel_radius_m},
+                     {"com_height_m", run.config.robot.com_height_m},
+                     {"baseline_m", run.config.robot.baseline_m}};
+    r["problem"] = run.log.stopped_early ? run.log.problem : "";
+    r["t"] = encode_column<double>(run.log.rows, &TelemetryRow::t);
+    nlohmann::json data = nlohmann::json::object();
+    for (const auto& name : run.log.columns) {
+      auto it = member.find(name);
+      if (it == member.end() || name == "t" || data.contains(name)) continue;
+      bool any = false;
+      for (const auto& row : run.log.rows)
+        if (std::isfinite(row.*(it->second))) {
+          any = true;
+          break;
+        }
+      if (any) data[name] = encode_column<float>(run.log.rows, it->second);
+    }
+    r["data"] = data;
+    nlohmann::json preds = nlohmann::json::array();
+    for (const auto& p : run.predictions) preds.push_back({{"label", p.label}, {"column", p.column}, {"t", p.t_s}, {"y", p.value}});
+    r["predictions"] = preds;
+    doc["runs"].push_back(std::move(r));
+  }
+  std::string json = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  // Inside <script>, "</" could end the element: JSON allows "<\/" for it.
+  for (std::size_t at = 0; (at = json.find("</", at)) != std::string::npos; at += 3) json.replace(at, 2, "<\\/");
+
+  std::string html(asset("template.html"));
+  replace_once(html, "/*@BB_UPLOT_CSS@*/", asset("node_modules/uplot/dist/uPlot.min.css"));
+  replace_once(html, "/*@BB_REPORT_CSS@*/", asset("report.css"));
+  // The data goes in last so that no placeholder text inside it is ever replaced.
+  replace_once(html, "/*@BB_UPLOT_JS@*/", asset("node_modules/uplot/dist/uPlot.iife.min.js"));
+  replace_once(html, "/*@BB_REPORT_JS@*/", asset("report.js"));
+  replace_once(html, "/*@BB_DATA@*/", json);
+  return html;
+}
+
+void write_report_html(const std::string& path, const std::vector<ReportRun>& runs, const std::string& title) {
+  const std::string html = render_report_html(runs, title);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
+  out.write(html.data(), static_cast<std::streamsize>(html.size()));
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+}  // namespace bb

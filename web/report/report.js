@@ -1,0 +1,758 @@
+// balancebot run report: reads the data embedded in the page (script#bb-data),
+// draws the tables, time-series plots (uPlot), step response, top view and an
+// animated replay. Runs offline: no network access of any kind.
+/* global uPlot */
+(function () {
+  "use strict";
+
+  const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"];
+  const DASHES = [[], [6, 4], [2, 3], [10, 3, 2, 3]];
+  const bb = (window.__bb = { plots: [], ready: false, errors: [] });
+
+  // ---------- data ----------
+  function b64bytes(s) {
+    const bin = atob(s);
+    const u = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) u[i] = bin.charCodeAt(i);
+    return u;
+  }
+  function decodeRun(r) {
+    const cols = {};
+    cols.t = new Float64Array(b64bytes(r.t).buffer);
+    for (const [name, enc] of Object.entries(r.data)) cols[name] = new Float32Array(b64bytes(enc).buffer);
+    r.cols = cols;
+    r.n = cols.t.length;
+    for (const p of r.predictions || []) {
+      p.t = Float64Array.from(p.t);
+      p.y = Float64Array.from(p.y);
+    }
+    return r;
+  }
+  const DATA = JSON.parse(document.getElementById("bb-data").textContent);
+  const runs = DATA.runs.map(decodeRun);
+  const multi = runs.length > 1;
+  const has = (r, c) => Object.prototype.hasOwnProperty.call(r.cols, c);
+  const unitOf = (c) => (DATA.units && DATA.units[c]) || "";
+  const docOf = (c) => (DATA.docs && DATA.docs[c]) || "";
+
+  function lowerBound(a, x) {
+    let lo = 0, hi = a.length;
+    while (lo < hi) {
+      const m = (lo + hi) >> 1;
+      if (a[m] < x) lo = m + 1; else hi = m;
+    }
+    return lo;
+  }
+  function el(tag, attrs, ...kids) {
+    const e = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) {
+      if (k === "class") e.className = v;
+      else if (k === "text") e.textContent = v;
+      else e.setAttribute(k, v);
+    }
+    for (const k of kids) if (k != null) e.append(k);
+    return e;
+  }
+  function fmt(v) {
+    if (typeof v === "number") {
+      if (!isFinite(v)) return String(v);
+      if (Number.isInteger(v)) return String(v);
+      const a = Math.abs(v);
+      return a !== 0 && (a < 1e-3 || a >= 1e6) ? v.toExponential(4) : String(+v.toPrecision(5));
+    }
+    if (typeof v === "boolean") return v ? "true" : "false";
+    if (v === null || v === undefined) return "–";
+    if (Array.isArray(v)) return "[" + v.map(fmt).join(", ") + "]";
+    return String(v);
+  }
+  function flatten(obj, prefix, out) {
+    for (const [k, v] of Object.entries(obj || {})) {
+      const key = prefix ? prefix + "." + k : k;
+      if (v && typeof v === "object" && !Array.isArray(v)) flatten(v, key, out);
+      else out.set(key, v);
+    }
+    return out;
+  }
+
+  // ---------- header and tables ----------
+  function buildHeader() {
+    document.title = DATA.title;
+    const h = document.getElementById("hdr");
+    h.append(el("h1", { text: DATA.title }));
+    const meta = el("p", { class: "meta" });
+    meta.textContent = `${DATA.generator} · ${runs.length} run${multi ? "s" : ""} · ` +
+      runs.map((r) => `${r.label}: ${r.n} rows, ${r.n ? fmt(r.cols.t[r.n - 1] - r.cols.t[0]) : 0} s`).join(" · ");
+    h.append(meta);
+    for (const r of runs)
+      if (r.problem) h.append(el("p", { class: "warn", text: `${r.label}: ${r.problem}` }));
+  }
+
+  function table(headers, rows) {
+    const t = el("table");
+    const thead = el("tr");
+    for (const hd of headers) thead.append(el("th", { text: hd }));
+    t.append(el("thead", {}, thead));
+    const tb = el("tbody");
+    for (const row of rows) {
+      const tr = el("tr");
+      row.forEach((c, i) => tr.append(el(i === 0 ? "th" : "td", { text: c })));
+      tb.append(tr);
+    }
+    t.append(tb);
+    return t;
+  }
+
+  function buildTables() {
+    const sec = document.getElementById("summary");
+    const sums = runs.map((r) => flatten(r.summary, "", new Map()));
+    const keys = [];
+    for (const m of sums) for (const k of m.keys()) if (!keys.includes(k)) keys.push(k);
+    sec.append(el("h2", { text: "Scenario and metrics" }));
+    if (keys.length === 0) sec.append(el("p", { class: "note", text: "No summary.json was found for this run." }));
+    else sec.append(table(["", ...runs.map((r) => r.label)], keys.map((k) => [k, ...sums.map((m) => fmt(m.get(k)))])));
+
+    const cfgs = runs.map((r) => new Map(r.config_flat || []));
+    const ckeys = [];
+    for (const m of cfgs) for (const k of m.keys()) if (!ckeys.includes(k)) ckeys.push(k);
+    const det = el("details", { id: "config" });
+    det.append(el("summary", { text: `Configuration (${ckeys.length} keys; ${runs.map((r) => r.config_source).join(", ")})` }));
+    const differ = (k) => new Set(cfgs.map((m) => m.get(k))).size > 1;
+    const t = table(["key", ...runs.map((r) => r.label)], ckeys.map((k) => [k, ...cfgs.map((m) => m.get(k) ?? "–")]));
+    if (multi) ckeys.forEach((k, i) => { if (differ(k)) t.tBodies[0].rows[i].classList.add("differs"); });
+    det.append(t);
+    sec.append(el("h2", { text: "Configuration" }), det);
+  }
+
+  // ---------- time series with decimation ----------
+  const MAX_BUCKETS = () => Math.max(200, Math.round(window.innerWidth));
+
+  // Min/max decimation of series sharing x over [i0, i1): every bucket keeps
+  // its first and last x with, per series, the min and the max in order.
+  function decimate(x, ys, i0, i1, buckets) {
+    const n = i1 - i0;
+    const outX = [];
+    const outY = ys.map(() => []);
+    if (n <= 2 * buckets) {
+      for (let i = i0; i < i1; i++) {
+        outX.push(x[i]);
+        ys.forEach((y, s) => { const v = y[i]; outY[s].push(Number.isFinite(v) ? v : null); });
+      }
+      return [outX, ...outY];
+    }
+    const step = n / buckets;
+    for (let b = 0; b < buckets; b++) {
+      const a = i0 + Math.floor(b * step), e = Math.min(i1, i0 + Math.floor((b + 1) * step));
+      if (e <= a) continue;
+      outX.push(x[a], x[e - 1]);
+      ys.forEach((y, s) => {
+        let mn = Infinity, mx = -Infinity, imn = -1, imx = -1;
+        for (let i = a; i < e; i++) {
+          const v = y[i];
+          if (!Number.isFinite(v)) continue;
+          if (v < mn) { mn = v; imn = i; }
+          if (v > mx) { mx = v; imx = i; }
+        }
+        if (imn < 0) { outY[s].push(null, null); return; }
+        if (imn <= imx) outY[s].push(mn, mx); else outY[s].push(mx, mn);
+      });
+    }
+    return [outX, ...outY];
+  }
+
+  // Joins series of several runs (each with its own t) onto one sorted x.
+  function joinRuns(parts) {
+    if (parts.length === 1) return parts[0];
+    const xs = new Set();
+    for (const p of parts) for (const v of p.x) xs.add(v);
+    const x = Float64Array.from(xs).sort();
+    const ys = [];
+    for (const p of parts) {
+      for (const y of p.ys) {
+        const out = new Float32Array(x.length).fill(NaN);
+        let j = 0;
+        for (let i = 0; i < p.x.length; i++) {
+          while (x[j] < p.x[i]) j++;
+          out[j] = y[i];
+        }
+        ys.push(out);
+      }
+    }
+    return { x, ys };
+  }
+
+  function plotWidth(container) {
+    return Math.max(300, container.clientWidth - 8);
+  }
+
+  // series: [{label, y (typed array over x), color, dash, width, points}]
+  function timePlot(container, title, x, series, opts) {
+    opts = opts || {};
+    const wrap = el("div", { class: "plot" });
+    container.append(wrap);
+    const full = { x, ys: series.map((s) => s.y) };
+    let shown = [NaN, NaN];
+    const dataFor = (min, max) => {
+      const i0 = Math.max(0, lowerBound(x, min) - 1), i1 = Math.min(x.length, lowerBound(x, max) + 1);
+      return decimate(full.x, full.ys, i0, i1, MAX_BUCKETS());
+    };
+    const x0 = x[0], x1 = x[x.length - 1];
+    let busy = false;
+    const u = new uPlot({
+      title,
+      width: plotWidth(container),
+      height: opts.height || 260,
+      scales: { x: { time: false } },
+      axes: [{ label: "t [s]" }, { label: opts.ylabel || "", size: 60 }],
+      legend: { live: true },
+      cursor: {
+        drag: { x: true, y: false },
+        bind: {
+          dblclick: (self) => () => { resetZoom(self); return null; },
+        },
+      },
+      series: [{ label: "t" }, ...series.map((s, i) => ({
+        label: s.label,
+        stroke: s.color || COLORS[i % COLORS.length],
+        dash: s.dash || [],
+        width: s.width || 1.5,
+        spanGaps: !!s.spanGaps,
+        points: s.points || { show: false },
+        value: (self, v) => (v == null ? "–" : fmt(v)),
+      }))],
+      hooks: {
+        setScale: [(self, key) => {
+          if (key !== "x" || busy) return;
+          const { min, max } = self.scales.x;
+          if (min === shown[0] && max === shown[1]) return;
+          busy = true;
+          shown = [min, max];
+          self.setData(dataFor(min, max), false);
+          self.setScale("x", { min, max });
+          busy = false;
+        }],
+        draw: (opts.draw ? [opts.draw] : []),
+      },
+    }, dataFor(x0, x1), wrap);
+    shown = [x0, x1];
+    function resetZoom(self) {
+      busy = true;
+      shown = [x0, x1];
+      self.setData(dataFor(x0, x1), false);
+      self.setScale("x", { min: x0, max: x1 });
+      busy = false;
+    }
+    let finite = 0;
+    for (const y of full.ys) for (let i = 0; i < y.length; i++) if (Number.isFinite(y[i])) finite++;
+    bb.plots.push({ title, kind: "uplot", points: finite, el: wrap });
+    plots.push(u);
+    u._bbContainer = container;
+    return u;
+  }
+  const plots = [];
+  window.addEventListener("resize", () => {
+    for (const u of plots) u.setSize({ width: plotWidth(u._bbContainer), height: u.height });
+  });
+
+  // Plots of the states, references and commands; any column with data that no
+  // group names gets a plot of its own in "Other columns".
+  const GROUPS = [
+    { title: "Body pitch θ", unit: "rad", cols: ["theta", "ref_theta", "true_theta"] },
+    { title: "Pitch rate θ̇", unit: "rad/s", cols: ["theta_dot"] },
+    { title: "Wheel angle φ", unit: "rad", cols: ["phi", "ref_phi", "true_phi"] },
+    { title: "Wheel rate φ̇", unit: "rad/s", cols: ["phi_dot"] },
+    { title: "Heading ψ", unit: "rad", cols: ["psi", "ref_psi", "true_psi"], extra: /^odo_.*_psi$/ },
+    { title: "Position", unit: "m", cols: ["x", "y", "ref_x", "ref_y", "true_x", "true_y"], extra: /^odo_.*_[xy]$/ },
+    { title: "Motor commands", unit: "duty", cols: ["u_left", "u_right"] },
+    { title: "Forward velocity reference", unit: "m/s", cols: ["ref_v"] },
+    { title: "Safety state", unit: "", cols: ["mode", "armed", "reason", "fault"] },
+    { title: "Encoders", unit: "counts", cols: ["enc_left", "enc_right"] },
+    { title: "Gyro", unit: "rad/s", cols: ["gyro_x", "gyro_y", "gyro_z"] },
+    { title: "Accelerometer", unit: "m/s²", cols: ["accel_x", "accel_y", "accel_z"] },
+    { title: "Battery", unit: "V", cols: ["battery_v"] },
+  ];
+
+  function colsOfGroup(g) {
+    const cols = g.cols.slice();
+    if (g.extra) for (const r of runs) for (const c of Object.keys(r.cols)) if (g.extra.test(c) && !cols.includes(c)) cols.push(c);
+    return cols;
+  }
+
+  function styleFor(col, i) {
+    if (col.startsWith("ref_")) return { dash: [6, 4], width: 1.5 };
+    if (col.startsWith("true_")) return { dash: [2, 2], width: 2 };
+    return { dash: DASHES[Math.floor(i / COLORS.length) % DASHES.length], width: 1.5 };
+  }
+
+  function groupPlot(container, title, unit, cols) {
+    const parts = [];
+    const series = [];
+    let k = 0;
+    runs.forEach((r, ri) => {
+      const present = cols.filter((c) => has(r, c));
+      if (!present.length || !r.n) return;
+      parts.push({ x: r.cols.t, ys: present.map((c) => r.cols[c]) });
+      for (const c of present) {
+        const st = styleFor(c, k);
+        series.push({
+          label: multi ? `${r.label}: ${c}` : c,
+          color: COLORS[(multi ? ri * 3 + cols.indexOf(c) : k) % COLORS.length],
+          dash: multi ? DASHES[ri % DASHES.length] : st.dash,
+          width: st.width,
+          spanGaps: multi,
+        });
+        k++;
+      }
+    });
+    if (!parts.length) return null;
+    const joined = joinRuns(parts);
+    joined.ys.forEach((y, i) => (series[i].y = y));
+    return timePlot(container, title, joined.x, series, { ylabel: unit });
+  }
+
+  function buildTimeSeries() {
+    const sec = document.getElementById("timeseries");
+    sec.append(el("h2", { text: "Time series" }));
+    sec.append(el("p", { class: "note", text: "Drag across a plot to zoom in time, double-click to zoom out. Dashed: reference; dotted: ground truth. Plots draw a min/max envelope of at most ~2 points per pixel from the full-rate data." }));
+    const grid = el("div", { class: "grid" });
+    sec.append(grid);
+    const named = new Set(["t"]);
+    for (const g of GROUPS) {
+      const cols = colsOfGroup(g);
+      cols.forEach((c) => named.add(c));
+      const cell = el("div", { class: "cell" });
+      grid.append(cell);
+      if (!groupPlot(cell, g.title, g.unit, cols)) cell.remove();
+    }
+    const others = [];
+    for (const r of runs) for (const c of Object.keys(r.cols)) if (!named.has(c) && !others.includes(c)) others.push(c);
+    if (others.length) {
+      sec.append(el("h3", { text: "Other columns" }));
+      const g2 = el("div", { class: "grid" });
+      sec.append(g2);
+      for (const c of others) {
+        const cell = el("div", { class: "cell" });
+        g2.append(cell);
+        groupPlot(cell, `${c}${docOf(c) ? " — " + docOf(c) : ""}`, unitOf(c), [c]);
+      }
+    }
+  }
+
+  // ---------- step response ----------
+  // MATLAB stepinfo definitions: 10-90 % rise time, 2 % settling time, percent
+  // overshoot, measured from the step instant.
+  function stepInfo(t, y, i0) {
+    let y0 = y[Math.max(0, i0 - 1)];
+    if (!Number.isFinite(y0)) y0 = 0;
+    let last = y.length - 1;
+    while (last > i0 && !Number.isFinite(y[last])) last--;
+    const yf = y[last];
+    const d = yf - y0;
+    const res = { t0: t[i0], y0, yf, delta: d };
+    if (!(Math.abs(d) > 1e-12)) return res;
+    const s = Math.sign(d);
+    let t10 = NaN, t90 = NaN, peak = -Infinity, tpeak = NaN, tset = t[i0];
+    for (let i = i0; i <= last; i++) {
+      const f = (y[i] - y0) / d;
+      if (!Number.isFinite(f)) continue;
+      if (isNaN(t10) && f >= 0.1) t10 = t[i];
+      if (isNaN(t90) && f >= 0.9) t90 = t[i];
+      if (s * (y[i] - y0) > peak) { peak = s * (y[i] - y0); tpeak = t[i]; }
+      if (Math.abs(y[i] - yf) > 0.02 * Math.abs(d)) tset = i < last ? t[i + 1] : t[i];
+    }
+    Object.assign(res, {
+      t10, t90, rise: t90 - t10, tset, settling: tset - t[i0],
+      tpeak, ypeak: y0 + s * peak, overshoot: Math.max(0, 100 * (peak - Math.abs(d)) / Math.abs(d)),
+    });
+    return res;
+  }
+
+  const STEP_PAIRS = [["ref_phi", "phi", "true_phi"], ["ref_theta", "theta", "true_theta"], ["ref_psi", "psi", "true_psi"]];
+  function findStep(r) {
+    for (const [ref, est, tru] of STEP_PAIRS) {
+      if (!has(r, ref) || !(has(r, est) || has(r, tru))) continue;
+      const a = r.cols[ref];
+      let first = 0;
+      while (first < r.n && !Number.isFinite(a[first])) first++;
+      for (let i = first + 1; i < r.n; i++)
+        if (Number.isFinite(a[i]) && Math.abs(a[i] - a[first]) > 1e-9) return { ref, est, tru, i0: i };
+    }
+    return null;
+  }
+  function isStepRun(r) {
+    const sc = String((r.summary && r.summary.scenario) || "");
+    return /step/i.test(sc) || (r.predictions && r.predictions.length > 0);
+  }
+
+  function buildStep() {
+    const sec = document.getElementById("step");
+    const stepRuns = runs.filter((r) => isStepRun(r) && findStep(r));
+    if (!stepRuns.length) { sec.remove(); return; }
+    sec.append(el("h2", { text: "Step response" }));
+    sec.append(el("p", { class: "note", text: "Simulated response against the linear model's prediction (the report's Figures 3–11 pair simulated and measured steps). Markers: 10 % and 90 % crossings (rise), peak (overshoot), 2 % band and settling instant, as MATLAB stepinfo defines them." }));
+    const rows = [];
+    for (const r of stepRuns) {
+      const st = findStep(r);
+      const col = has(r, st.tru) ? st.tru : st.est;
+      const y = r.cols[col];
+      const info = stepInfo(r.cols.t, y, st.i0);
+      const pred = (r.predictions || []).filter((p) => p.t.length);
+      // the plot: response, reference and predictions on the run's own t
+      const t = r.cols.t;
+      const series = [
+        { label: `${multi ? r.label + ": " : ""}${col}`, y, color: COLORS[0], width: 2 },
+        { label: st.ref, y: r.cols[st.ref], color: COLORS[8], dash: [6, 4] },
+      ];
+      if (col !== st.est && has(r, st.est)) series.push({ label: st.est + " (estimate)", y: r.cols[st.est], color: COLORS[2], width: 1 });
+      pred.forEach((p, k) => {
+        const yy = new Float32Array(r.n).fill(NaN);
+        // the prediction is sampled at its own times: place it on the nearest rows
+        for (let i = 0; i < p.t.length; i++) {
+          const j = lowerBound(t, p.t[i] - 1e-9);
+          if (j < r.n) yy[j] = p.y[i];
+        }
+        series.push({ label: p.label, y: yy, color: COLORS[(3 + k) % COLORS.length], dash: [3, 2], width: 2, spanGaps: true });
+      });
+      const marks = (u) => drawStepMarks(u, info);
+      const cell = el("div", { class: "cell wide" });
+      sec.append(cell);
+      timePlot(cell, `Step response: ${col} (${r.label})`, t, series, { ylabel: unitOf(col), height: 320, draw: marks });
+      const summ = flatten(r.summary, "", new Map());
+      const pick = (re) => { for (const [k, v] of summ) if (re.test(k) && typeof v === "number") return v; return undefined; };
+      rows.push([r.label + " (from the plot data)", fmt(info.rise), fmt(info.settling), fmt(info.overshoot), fmt(info.yf)]);
+      if (pick(/rise/i) !== undefined)
+        rows.push([r.label + " (summary.json)", fmt(pick(/rise/i)), fmt(pick(/settl/i)), fmt(pick(/overshoot/i)), "–"]);
+      for (const p of pred) {
+        const pi = stepInfo(p.t, p.y, Math.max(0, lowerBound(p.t, info.t0)));
+        rows.push([p.label, fmt(pi.rise), fmt(pi.settling), fmt(pi.overshoot), fmt(pi.yf)]);
+      }
+    }
+    sec.append(table(["", "rise time 10–90 % [s]", "settling time 2 % [s]", "overshoot [%]", "final value"], rows));
+  }
+
+  function drawStepMarks(u, info) {
+    if (!Number.isFinite(info.rise)) return;
+    const ctx = u.ctx;
+    const X = (v) => u.valToPos(v, "x", true), Y = (v) => u.valToPos(v, "y", true);
+    const { left, top, width, height } = u.bbox;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(left, top, width, height);
+    ctx.clip();
+    ctx.lineWidth = 1 * devicePixelRatio;
+    // 2 % band
+    ctx.fillStyle = "rgba(44,160,44,0.12)";
+    const b = 0.02 * Math.abs(info.delta);
+    const ya = Y(info.yf + b), yb = Y(info.yf - b);
+    ctx.fillRect(left, Math.min(ya, yb), width, Math.abs(yb - ya));
+    const vline = (tx, color, label) => {
+      if (!Number.isFinite(tx)) return;
+      ctx.strokeStyle = color;
+      ctx.setLineDash([4 * devicePixelRatio, 3 * devicePixelRatio]);
+      ctx.beginPath();
+      ctx.moveTo(X(tx), top);
+      ctx.lineTo(X(tx), top + height);
+      ctx.stroke();
+      ctx.setLineDash([]);
+      ctx.fillStyle = color;
+      ctx.font = `${11 * devicePixelRatio}px sans-serif`;
+      ctx.fillText(label, X(tx) + 3 * devicePixelRatio, top + 12 * devicePixelRatio);
+    };
+    vline(info.t10, "#555", "10 %");
+    vline(info.t90, "#555", `90 % (rise ${fmt(info.rise)} s)`);
+    vline(info.tset, "#2ca02c", `settled ${fmt(info.settling)} s`);
+    if (Number.isFinite(info.tpeak)) {
+      ctx.fillStyle = "#d62728";
+      ctx.beginPath();
+      ctx.arc(X(info.tpeak), Y(info.ypeak), 4 * devicePixelRatio, 0, 2 * Math.PI);
+      ctx.fill();
+      ctx.fillText(`overshoot ${fmt(info.overshoot)} %`, X(info.tpeak) + 6 * devicePixelRatio, Y(info.ypeak) - 6 * devicePixelRatio);
+    }
+    ctx.restore();
+  }
+
+  // ---------- top view (Figures 12-15) ----------
+  function pathsOf(r) {
+    const out = [];
+    const add = (label, px, kind) => {
+      if (has(r, px + "x") && has(r, px + "y")) out.push({ label, x: r.cols[px + "x"], y: r.cols[px + "y"], kind });
+    };
+    add("reference", "ref_", "ref");
+    add("true path", "true_", "true");
+    add("odometry (in use)", "", "odo");
+    for (const c of Object.keys(r.cols)) {
+      const m = /^odo_(.+)_x$/.exec(c);
+      if (m) add(`odometry: ${m[1]}`, `odo_${m[1]}_`, "odo");
+    }
+    return out;
+  }
+  function extentOf(paths) {
+    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+    for (const p of paths)
+      for (let i = 0; i < p.x.length; i++) {
+        const a = p.x[i], b = p.y[i];
+        if (!Number.isFinite(a) || !Number.isFinite(b)) continue;
+        if (a < x0) x0 = a; if (a > x1) x1 = a; if (b < y0) y0 = b; if (b > y1) y1 = b;
+      }
+    return { x0, x1, y0, y1 };
+  }
+  function isDrivingRun(r) {
+    const sc = String((r.summary && r.summary.scenario) || "");
+    if (/square|drive|path|waypoint|rtr/i.test(sc)) return true;
+    const e = extentOf(pathsOf(r).filter((p) => p.kind !== "ref"));
+    return Math.max(e.x1 - e.x0, e.y1 - e.y0) > 0.25;
+  }
+
+  // Equal-aspect x-y view in world coordinates (x forward/up the page is
+  // drawn to the right, y left is drawn up: the REP-103 top view).
+  function makeView(canvas, ext, pad) {
+    const dpr = window.devicePixelRatio || 1;
+    const w = canvas.clientWidth, h = canvas.clientHeight;
+    canvas.width = Math.round(w * dpr);
+    canvas.height = Math.round(h * dpr);
+    const ctx = canvas.getContext("2d");
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const spanX = Math.max(ext.x1 - ext.x0, 0.2), spanY = Math.max(ext.y1 - ext.y0, 0.2);
+    const cx = (ext.x0 + ext.x1) / 2, cy = (ext.y0 + ext.y1) / 2;
+    const s = Math.min((w - 2 * pad) / spanX, (h - 2 * pad) / spanY);
+    return { ctx, w, h, s, X: (x) => w / 2 + (x - cx) * s, Y: (y) => h / 2 - (y - cy) * s, inv: (px, py) => [cx + (px - w / 2) / s, cy - (h / 2 - py) / s] };
+  }
+  function niceStep(span) {
+    const raw = span / 6, p = Math.pow(10, Math.floor(Math.log10(raw)));
+    return [1, 2, 5, 10].map((m) => m * p).find((v) => v >= raw);
+  }
+  function drawGrid(v) {
+    const { ctx, w, h } = v;
+    const [wx0, wy0] = v.inv(0, h), [wx1, wy1] = v.inv(w, 0);
+    const st = niceStep(Math.max(wx1 - wx0, wy1 - wy0));
+    ctx.strokeStyle = "#e4e4e4";
+    ctx.fillStyle = "#777";
+    ctx.lineWidth = 1;
+    ctx.font = "11px sans-serif";
+    for (let gx = Math.ceil(wx0 / st) * st; gx <= wx1; gx += st) {
+      ctx.beginPath(); ctx.moveTo(v.X(gx), 0); ctx.lineTo(v.X(gx), h); ctx.stroke();
+      ctx.fillText(`${+gx.toFixed(3)}`, v.X(gx) + 2, h - 4);
+    }
+    for (let gy = Math.ceil(wy0 / st) * st; gy <= wy1; gy += st) {
+      ctx.beginPath(); ctx.moveTo(0, v.Y(gy)); ctx.lineTo(w, v.Y(gy)); ctx.stroke();
+      ctx.fillText(`${+gy.toFixed(3)}`, 2, v.Y(gy) - 2);
+    }
+    ctx.fillText("x [m] →", w - 50, h - 16);
+    ctx.fillText("↑ y [m]", 4, 12);
+  }
+  function drawPath(v, p, color, dash, width, maxPts) {
+    const { ctx } = v;
+    const n = p.x.length, step = Math.max(1, Math.floor(n / maxPts));
+    ctx.strokeStyle = color;
+    ctx.lineWidth = width;
+    ctx.setLineDash(dash);
+    ctx.beginPath();
+    let pen = false, drawn = 0;
+    for (let i = 0; i < n; i += step) {
+      const a = p.x[i], b = p.y[i];
+      if (!Number.isFinite(a) || !Number.isFinite(b)) { pen = false; continue; }
+      if (pen) ctx.lineTo(v.X(a), v.Y(b)); else ctx.moveTo(v.X(a), v.Y(b));
+      pen = true;
+      drawn++;
+    }
+    ctx.stroke();
+    ctx.setLineDash([]);
+    return drawn;
+  }
+  function pathStyle(p, i) {
+    if (p.kind === "ref") return ["#444", [6, 4], 1.5];
+    if (p.kind === "true") return [COLORS[0], [], 2.5];
+    return [COLORS[(i + 1) % COLORS.length], [], 1.5];
+  }
+
+  function buildTopView() {
+    const sec = document.getElementById("path");
+    const driving = runs.filter((r) => isDrivingRun(r));
+    if (!driving.length) { sec.remove(); return; }
+    sec.append(el("h2", { text: "Top view: true path, odometry estimates and reference" }));
+    sec.append(el("p", { class: "note", text: "As the report's Figures 12–15. World frame, x forward, y left; equal scale on both axes. A circle marks the start, a square the end." }));
+    for (const r of driving) {
+      const paths = pathsOf(r);
+      const cell = el("div", { class: "cell wide topview" });
+      const canvas = el("canvas", { class: "xy", "data-title": `top view ${r.label}` });
+      const legend = el("div", { class: "legend" });
+      cell.append(el("h3", { text: `${r.label}` }), canvas, legend);
+      sec.append(cell);
+      paths.forEach((p, i) => {
+        const [c, d] = pathStyle(p, i);
+        const sw = el("span", { class: "swatch" });
+        sw.style.borderTop = `3px ${d.length ? "dashed" : "solid"} ${c}`;
+        legend.append(el("span", { class: "item" }, sw, p.label));
+      });
+      const entry = { title: `top view ${r.label}`, kind: "canvas", points: 0, el: canvas };
+      bb.plots.push(entry);
+      const draw = () => {
+        const v = makeView(canvas, extentOf(paths), 30);
+        v.ctx.clearRect(0, 0, v.w, v.h);
+        drawGrid(v);
+        let pts = 0;
+        paths.forEach((p, i) => {
+          const [c, d, w] = pathStyle(p, i);
+          pts += drawPath(v, p, c, d, w, 20000);
+          const first = p.x.findIndex((a, k) => Number.isFinite(a) && Number.isFinite(p.y[k]));
+          let last = p.x.length - 1;
+          while (last >= 0 && !(Number.isFinite(p.x[last]) && Number.isFinite(p.y[last]))) last--;
+          if (first >= 0) {
+            v.ctx.fillStyle = c;
+            v.ctx.beginPath(); v.ctx.arc(v.X(p.x[first]), v.Y(p.y[first]), 4, 0, 2 * Math.PI); v.ctx.fill();
+            v.ctx.fillRect(v.X(p.x[last]) - 4, v.Y(p.y[last]) - 4, 8, 8);
+          }
+        });
+        entry.points = pts;
+      };
+      draw();
+      window.addEventListener("resize", draw);
+    }
+  }
+
+  // ---------- replay ----------
+  function buildReplay() {
+    const sec = document.getElementById("replay");
+    const r = runs.find((q) => q.n > 1);
+    if (!r) { sec.remove(); return; }
+    const pick = (...cs) => { for (const c of cs) if (has(r, c)) return r.cols[c]; return null; };
+    const T = r.cols.t, n = r.n;
+    const theta = pick("true_theta", "theta"), phi = pick("true_phi", "phi");
+    const px = pick("true_x", "x"), py = pick("true_y", "y"), ppsi = pick("true_psi", "psi");
+    const uL = pick("u_left"), uR = pick("u_right");
+    const g = r.geometry || { wheel_radius_m: 0.04, com_height_m: 0.14, baseline_m: 0.2 };
+    sec.append(el("h2", { text: `Replay${multi ? " (" + r.label + ")" : ""}` }));
+    const play = el("button", { id: "play", type: "button", text: "▶ Play" });
+    const slider = el("input", { id: "slider", type: "range", min: "0", max: String(n - 1), step: "1", value: "0" });
+    const speed = el("select", { id: "speed" });
+    for (const s of [0.25, 0.5, 1, 2, 5, 10]) speed.append(el("option", { value: String(s), text: `${s}×` }));
+    speed.value = "1";
+    const label = el("span", { id: "replay-time", class: "mono" });
+    sec.append(el("div", { class: "controls" }, play, slider, speed, label));
+    const side = el("canvas", { class: "replay", id: "side", "data-title": "replay side view" });
+    const top = el("canvas", { class: "replay", id: "top", "data-title": "replay top view" });
+    sec.append(el("div", { class: "replay-views" }, el("div", {}, el("h3", { text: "Side view (pitch θ, wheel angle φ)" }), side), el("div", {}, el("h3", { text: "Top view (x, y, ψ)" }), top)));
+    const pathAll = pathsOf(r);
+    const ext = extentOf(pathAll);
+    const hasPose = px && py;
+    let idx = 0, playing = false, simT = T[0], lastWall = 0;
+    const val = (a, i, d) => (a && Number.isFinite(a[i]) ? a[i] : d);
+
+    function drawSide() {
+      const dpr = window.devicePixelRatio || 1;
+      const w = side.clientWidth, h = side.clientHeight;
+      side.width = Math.round(w * dpr); side.height = Math.round(h * dpr);
+      const ctx = side.getContext("2d");
+      ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+      ctx.clearRect(0, 0, w, h);
+      const R = g.wheel_radius_m, L = g.com_height_m;
+      const s = (h * 0.75) / (2 * L + 2 * R);  // px per m
+      const dist = val(phi, idx, 0) * R;       // distance rolled, m
+      const groundY = h - 20, axleX = w / 2, axleY = groundY - R * s;
+      // ground with ticks every 0.1 m, moving under the robot
+      ctx.strokeStyle = "#888"; ctx.lineWidth = 1;
+      ctx.beginPath(); ctx.moveTo(0, groundY); ctx.lineTo(w, groundY); ctx.stroke();
+      ctx.fillStyle = "#888"; ctx.font = "10px sans-serif";
+      const first = Math.floor((dist - w / 2 / s) / 0.1), lastT = Math.ceil((dist + w / 2 / s) / 0.1);
+      for (let k = first; k <= lastT; k++) {
+        const gx = axleX + (k * 0.1 - dist) * s;
+        ctx.beginPath(); ctx.moveTo(gx, groundY); ctx.lineTo(gx, groundY + (k % 10 === 0 ? 10 : 5)); ctx.stroke();
+        if (k % 10 === 0) ctx.fillText(`${(k * 0.1).toFixed(0)} m`, gx + 2, groundY + 16);
+      }
+      // body: a bar from the axle, tilted by theta (+ leaning forward = to the right)
+      const th = val(theta, idx, 0);
+      const topX = axleX + 2 * L * s * Math.sin(th), topY = axleY - 2 * L * s * Math.cos(th);
+      ctx.strokeStyle = "#1f77b4"; ctx.lineWidth = Math.max(6, 0.05 * s); ctx.lineCap = "round";
+      ctx.beginPath(); ctx.moveTo(axleX, axleY); ctx.lineTo(topX, topY); ctx.stroke();
+      ctx.fillStyle = "#d62728";
+      ctx.beginPath(); ctx.arc(axleX + L * s * Math.sin(th), axleY - L * s * Math.cos(th), 5, 0, 2 * Math.PI); ctx.fill();
+      // wheel with a spoke showing phi
+      ctx.lineWidth = 3; ctx.strokeStyle = "#333"; ctx.fillStyle = "#ddd";
+      ctx.beginPath(); ctx.arc(axleX, axleY, R * s, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+      const ph = val(phi, idx, 0);
+      ctx.beginPath(); ctx.moveTo(axleX, axleY); ctx.lineTo(axleX + R * s * Math.sin(ph), axleY - R * s * Math.cos(ph)); ctx.stroke();
+      ctx.fillStyle = "#222"; ctx.font = "12px monospace";
+      ctx.fillText(`θ = ${(th * 180 / Math.PI).toFixed(2)}°   φ = ${ph.toFixed(2)} rad   rolled ${dist.toFixed(3)} m`, 8, 16);
+      if (uL || uR) ctx.fillText(`u_left = ${val(uL, idx, NaN).toFixed(3)}   u_right = ${val(uR, idx, NaN).toFixed(3)}`, 8, 32);
+    }
+
+    function drawTop() {
+      const e = hasPose ? ext : { x0: -0.5, x1: 0.5, y0: -0.5, y1: 0.5 };
+      const v = makeView(top, { x0: e.x0 - 0.15, x1: e.x1 + 0.15, y0: e.y0 - 0.15, y1: e.y1 + 0.15 }, 16);
+      v.ctx.clearRect(0, 0, v.w, v.h);
+      drawGrid(v);
+      pathAll.forEach((p, i) => { const [c, d] = pathStyle(p, i); drawPath(v, p, c, d, 1, 4000); });
+      if (!hasPose) return;
+      // trail of the pose so far
+      const trail = { x: px.subarray(0, idx + 1), y: py.subarray(0, idx + 1) };
+      drawPath(v, trail, "#ff7f0e", [], 2.5, 4000);
+      const x = val(px, idx, 0), y = val(py, idx, 0), psi = val(ppsi, idx, 0);
+      const b = g.baseline_m, c = Math.cos(psi), sn = Math.sin(psi);
+      const pt = (fx, fy) => [v.X(x + fx * c - fy * sn), v.Y(y + fx * sn + fy * c)];
+      const ctx = v.ctx;
+      ctx.fillStyle = "rgba(31,119,180,0.85)";
+      ctx.beginPath();
+      for (const [fx, fy] of [[0.09, 0], [-0.05, b / 2], [-0.05, -b / 2]]) ctx.lineTo(...pt(fx, fy));
+      ctx.closePath(); ctx.fill();
+      ctx.strokeStyle = "#222"; ctx.lineWidth = 4;
+      for (const sy of [1, -1]) {
+        ctx.beginPath(); ctx.moveTo(...pt(-g.wheel_radius_m, sy * b / 2)); ctx.lineTo(...pt(g.wheel_radius_m, sy * b / 2)); ctx.stroke();
+      }
+      ctx.fillStyle = "#222"; ctx.font = "12px monospace";
+      ctx.fillText(`x = ${x.toFixed(3)} m  y = ${y.toFixed(3)} m  ψ = ${(psi * 180 / Math.PI).toFixed(1)}°`, 8, 16);
+    }
+
+    function show(i) {
+      idx = Math.max(0, Math.min(n - 1, i));
+      slider.value = String(idx);
+      label.textContent = `t = ${T[idx].toFixed(2)} s / ${T[n - 1].toFixed(2)} s`;
+      drawSide();
+      drawTop();
+    }
+    function frame(wall) {
+      if (!playing) return;
+      const dt = lastWall ? (wall - lastWall) / 1000 : 0;
+      lastWall = wall;
+      simT += dt * Number(speed.value);
+      if (simT >= T[n - 1]) { simT = T[n - 1]; show(n - 1); setPlaying(false); return; }
+      show(Math.max(0, lowerBound(T, simT) - (T[lowerBound(T, simT)] > simT ? 1 : 0)));
+      requestAnimationFrame(frame);
+    }
+    function setPlaying(p) {
+      playing = p;
+      play.textContent = p ? "❚❚ Pause" : "▶ Play";
+      if (p) {
+        if (idx >= n - 1) { idx = 0; }
+        simT = T[idx];
+        lastWall = 0;
+        requestAnimationFrame(frame);
+      }
+    }
+    play.addEventListener("click", () => setPlaying(!playing));
+    slider.addEventListener("input", () => { show(Number(slider.value)); simT = T[idx]; });
+    window.addEventListener("resize", () => show(idx));
+    bb.plots.push({ title: "replay side view", kind: "canvas", points: n, el: side });
+    bb.plots.push({ title: "replay top view", kind: "canvas", points: hasPose ? n : 0, el: top });
+    bb.replay = { time: () => T[idx], index: () => idx, playing: () => playing };
+    show(0);
+  }
+
+  function main() {
+    buildHeader();
+    buildTables();
+    buildStep();
+    buildTopView();
+    buildTimeSeries();
+    buildReplay();
+    bb.ready = true;
+  }
+  try {
+    main();
+  } catch (e) {
+    bb.errors.push(String(e && e.stack || e));
+    const p = document.createElement("pre");
+    p.className = "warn";
+    p.textContent = "The report could not be drawn: " + e;
+    document.body.prepend(p);
+    throw e;
+  }
+})();
