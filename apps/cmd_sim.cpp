@@ -1,9 +1,13 @@
 /// `balancebot sim`: run a scenario on the simulated robot (DESIGN.md), writing
-/// DIR/telemetry.csv and DIR/summary.json.
+/// DIR/telemetry.csv, DIR/summary.json, DIR/config.yaml and DIR/report.html
+/// (and DIR/telemetry.mcap with --mcap).
 #include "command.hpp"
+#include "run_outputs.hpp"
 
 #include "balancebot/sim/scenario.hpp"
 
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -32,9 +36,30 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
   os << "final pose: x = " << t["x"].get<double>() << " m, y = " << t["y"].get<double>() << " m, psi = " << t["psi"].get<double>()
      << " rad, theta = " << t["theta"].get<double>() << " rad\n";
   if (s.contains("outputs")) {
-    os << "wrote " << s["outputs"]["telemetry_csv"].get<std::string>() << " and " << s["outputs"]["summary_json"].get<std::string>()
-       << "\n";
+    os << "wrote";
+    for (const auto& [k, v] : s["outputs"].items()) os << " " << v.get<std::string>();
+    os << "\n";
+    if (s.value("telemetry_dropped_rows", 0) > 0) os << "warning: " << s["telemetry_dropped_rows"] << " telemetry rows dropped (writer fell behind)\n";
   }
+}
+
+// report.html (always) and telemetry.mcap (--mcap) from the run's files;
+// their paths are added to summary.json's "outputs".
+void write_sim_outputs(const ScenarioOptions& opts, nlohmann::json& summary) {
+  const std::filesystem::path dir(opts.out_dir);
+  const std::string report = (dir / "report.html").string();
+  summary["outputs"]["report_html"] = report;
+  if (opts.mcap) summary["outputs"]["telemetry_mcap"] = (dir / "telemetry.mcap").string();
+  // summary.json first, so that the report shows it as `balancebot report` will.
+  const std::string path = summary["outputs"]["summary_json"].get<std::string>();
+  {
+    std::ofstream out(path);
+    out << summary.dump(2) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + path);
+  }
+  const ReportRun run = load_run_for_report(opts.out_dir, Config{}, "built-in seed robot");
+  write_report_html(report, {run}, report_title(run));
+  if (opts.mcap) write_run_mcap(opts.out_dir, run);
 }
 
 void setup_sim(CLI::App& root) {
@@ -56,6 +81,7 @@ void setup_sim(CLI::App& root) {
   sub->add_option("--laps", s.laps, "square: number of laps")->capture_default_str();
   sub->add_option("--direction", s.direction, "square: ccw or cw")->capture_default_str();
   sub->add_flag("--mcap", s.mcap, "Also write DIR/telemetry.mcap");
+  sub->add_flag("--realtime", s.realtime, "Pace the loop to the wall clock, one tick per control period (as on the robot)");
   sub->add_option("--plant", s.plant_path, "Configuration of the simulated robot (model mismatch; default: --config with --set)");
   sub->add_option("--plant-set", s.plant_sets, "Override a key of the simulated robot only, e.g. --plant-set robot.body_mass_kg=1.2 (repeatable)")
       ->type_name("KEY=VALUE")
@@ -86,6 +112,7 @@ void setup_sim(CLI::App& root) {
     } catch (const ScenarioOptionError& e) {
       throw UsageError(e.what());
     }
+    write_sim_outputs(opts, summary);
     if (o->common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {

@@ -677,7 +677,10 @@
 
     function drawTop() {
       const e = hasPose ? ext : { x0: -0.5, x1: 0.5, y0: -0.5, y1: 0.5 };
-      const v = makeView(top, { x0: e.x0 - 0.15, x1: e.x1 + 0.15, y0: e.y0 - 0.15, y1: e.y1 + 0.15 }, 16);
+      // at least 0.8 m across so that the robot (about 0.2 m) keeps its scale
+      const cx = (e.x0 + e.x1) / 2, cy = (e.y0 + e.y1) / 2;
+      const hw = Math.max(0.4, (e.x1 - e.x0) / 2 + 0.15), hh = Math.max(0.4, (e.y1 - e.y0) / 2 + 0.15);
+      const v = makeView(top, { x0: cx - hw, x1: cx + hw, y0: cy - hh, y1: cy + hh }, 16);
       v.ctx.clearRect(0, 0, v.w, v.h);
       drawGrid(v);
       pathAll.forEach((p, i) => { const [c, d] = pathStyle(p, i); drawPath(v, p, c, d, 1, 4000); });

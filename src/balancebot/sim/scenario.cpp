@@ -1,11 +1,15 @@
 #include "balancebot/sim/scenario.hpp"
 
+#include "balancebot/io/telemetry_writer.hpp"
+
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace bb {
 
@@ -141,6 +145,37 @@ RunSpec make_run_spec(const ScenarioContext& ctx) {
   return spec;
 }
 
+namespace {
+
+/// Forwards rows to `next`, first sleeping until the row's t has passed on the
+/// wall clock (measured from the first row): the simulated loop then runs at
+/// the robot's pace, as --realtime asks.
+class RealtimePacer final : public TelemetrySink {
+ public:
+  explicit RealtimePacer(TelemetrySink& next) : next_(next) {}
+  void write(const TelemetryRow& row) override {
+    const auto now = std::chrono::steady_clock::now();
+    if (!started_) {
+      started_ = true;
+      t0_ = row.t;
+      wall0_ = now;
+    }
+    std::this_thread::sleep_until(wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(row.t - t0_)));
+    next_.write(row);
+  }
+  void flush() override { next_.flush(); }
+  void close() override { next_.close(); }
+
+ private:
+  TelemetrySink& next_;
+  bool started_ = false;
+  double t0_ = 0.0;
+  std::chrono::steady_clock::time_point wall0_;
+};
+
+}  // namespace
+
 nlohmann::json base_summary(const ScenarioContext& ctx, const RunResult& r, bool uses_controller) {
   nlohmann::json j;
   j["scenario"] = ctx.options.scenario;
@@ -262,16 +297,31 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) throw std::runtime_error("cannot create the output directory " + options.out_dir + ": " + ec.message());
   const std::string csv_path = (std::filesystem::path(options.out_dir) / "telemetry.csv").string();
+  // The configuration beside the telemetry, so the run can be re-reported.
+  const std::string config_path = (std::filesystem::path(options.out_dir) / "config.yaml").string();
+  {
+    std::ofstream cfg_out(config_path);
+    cfg_out << dump_config_yaml(ctx.config);
+    if (!cfg_out) throw std::runtime_error("cannot write " + config_path);
+  }
   nlohmann::json summary;
   {
-    CsvTelemetryWriter writer(csv_path);
-    ctx.sink = &writer;
+    // Rows leave the control loop through a ring drained by a writer thread
+    // (crash-safe, see io/telemetry_writer.hpp). Faster than real time every
+    // row is kept (write() waits for room); paced to the wall clock the loop
+    // never waits and a full ring drops rows, counted in the summary.
+    AsyncTelemetryOptions wopt;
+    wopt.overflow = options.realtime ? AsyncTelemetryOptions::Overflow::drop : AsyncTelemetryOptions::Overflow::wait;
+    AsyncTelemetryWriter writer(csv_path, wopt);
+    RealtimePacer pacer(writer);
+    ctx.sink = options.realtime ? static_cast<TelemetrySink*>(&pacer) : &writer;
     const ScenarioOutcome out = info->run(ctx);
     writer.close();
     summary = base_summary(ctx, out.run, info->uses_controller);
     for (const auto& [k, v] : out.metrics.items()) summary[k] = v;
+    summary["telemetry_dropped_rows"] = writer.dropped_rows();
   }
-  summary["outputs"] = {{"telemetry_csv", csv_path}};
+  summary["outputs"] = {{"telemetry_csv", csv_path}, {"config_yaml", config_path}};
   const std::string summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
   summary["outputs"]["summary_json"] = summary_path;
   std::ofstream out(summary_path);

@@ -92,6 +92,7 @@ struct ScenarioOptions {
   int laps = 1;                               ///< --laps N (square)
   std::string direction = "ccw";              ///< --direction ccw|cw (square)
   bool mcap = false;                          ///< --mcap
+  bool realtime = false;                      ///< --realtime: pace the loop to the wall clock (one tick per control period)
   std::string config_path;                    ///< --config FILE (controller's belief; empty = seed robot)
   std::vector<std::string> sets;              ///< --set k=v (controller's configuration; also the plant's without --plant)
   std::string plant_path;                     ///< --plant FILE (simulated robot)

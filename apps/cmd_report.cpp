@@ -1,0 +1,114 @@
+/// `balancebot report DIR` rebuilds a run's report.html (and with --mcap its
+/// telemetry.mcap) from the run's files; `balancebot compare DIR... --out DIR`
+/// overlays several runs in one report.
+#include "command.hpp"
+#include "run_outputs.hpp"
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+namespace bb::app {
+namespace {
+
+struct ReportCliOptions {
+  CommonOptions common;
+  std::string dir;
+  std::string out;
+  std::string title;
+  bool mcap = false;
+};
+
+std::string fallback_source(const CommonOptions& c) {
+  return c.config_path.empty() ? std::string("built-in seed robot") : "--config " + c.config_path;
+}
+
+nlohmann::json run_json(const ReportRun& r) {
+  return {{"label", r.label},
+          {"rows", r.log.rows.size()},
+          {"stopped_early", r.log.stopped_early},
+          {"problem", r.log.problem},
+          {"config_source", r.config_source}};
+}
+
+void setup_report(CLI::App& root) {
+  auto o = std::make_shared<ReportCliOptions>();
+  CLI::App* sub = root.add_subcommand("report", "Rebuild a run's report.html from DIR/telemetry.csv, summary.json and config.yaml");
+  add_common_options(sub, o->common);
+  sub->add_option("DIR", o->dir, "Run directory (as written by balancebot sim)")->required();
+  sub->add_option("--out", o->out, "Report file (default: DIR/report.html)");
+  sub->add_option("--title", o->title, "Page title (default: from summary.json)");
+  sub->add_flag("--mcap", o->mcap, "Also write DIR/telemetry.mcap from DIR/telemetry.csv");
+  sub->callback([o] {
+    if (!std::filesystem::is_directory(o->dir)) throw UsageError("report: " + o->dir + " is not a directory");
+    const Config fallback = o->common.load();
+    ReportRun run = load_run_for_report(o->dir, fallback, fallback_source(o->common));
+    const std::string out = o->out.empty() ? (std::filesystem::path(o->dir) / "report.html").string() : o->out;
+    write_report_html(out, {run}, o->title.empty() ? report_title(run) : o->title);
+    nlohmann::json j = {{"report_html", out}, {"run", run_json(run)}};
+    if (o->mcap) j["telemetry_mcap"] = write_run_mcap(o->dir, run);
+    if (run.log.stopped_early) std::cerr << "balancebot: warning: " << run.log.problem << "\n";
+    if (o->common.json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << "wrote " << out << " (" << run.log.rows.size() << " rows)\n";
+      if (o->mcap) std::cout << "wrote " << j["telemetry_mcap"]["path"].get<std::string>() << "\n";
+    }
+  });
+}
+
+struct CompareCliOptions {
+  CommonOptions common;
+  std::vector<std::string> dirs;
+  std::vector<std::string> labels;
+  std::string out;
+  std::string title = "balancebot: comparison";
+};
+
+void setup_compare(CLI::App& root) {
+  auto o = std::make_shared<CompareCliOptions>();
+  CLI::App* sub = root.add_subcommand("compare", "Overlay several runs in one report: OUT/report.html");
+  add_common_options(sub, o->common);
+  sub->add_option("DIRS", o->dirs, "Run directories (at least two)")->required()->expected(2, 1 << 20);
+  sub->add_option("--out", o->out, "Output directory (created if missing)")->required();
+  sub->add_option("--label", o->labels, "Legend label of each run, in order (repeatable; default: the directory names)")
+      ->allow_extra_args(false);
+  sub->add_option("--title", o->title, "Page title")->capture_default_str();
+  sub->callback([o] {
+    if (!o->labels.empty() && o->labels.size() != o->dirs.size())
+      throw UsageError("compare: " + std::to_string(o->labels.size()) + " --label given for " + std::to_string(o->dirs.size()) +
+                       " directories");
+    const Config fallback = o->common.load();
+    std::vector<ReportRun> runs;
+    for (std::size_t i = 0; i < o->dirs.size(); ++i) {
+      if (!std::filesystem::is_directory(o->dirs[i])) throw UsageError("compare: " + o->dirs[i] + " is not a directory");
+      runs.push_back(load_run_for_report(o->dirs[i], fallback, fallback_source(o->common)));
+      if (!o->labels.empty()) runs.back().label = o->labels[i];
+      if (runs.back().log.stopped_early) std::cerr << "balancebot: warning: " << runs.back().log.problem << "\n";
+    }
+    // Same directory names (a/run, b/run): tell them apart by their parents.
+    for (std::size_t i = 0; i < runs.size() && o->labels.empty(); ++i)
+      for (std::size_t j = 0; j < runs.size(); ++j)
+        if (i != j && runs[i].label == runs[j].label) {
+          for (std::size_t k = 0; k < runs.size(); ++k) runs[k].label = std::filesystem::path(o->dirs[k]).lexically_normal().string();
+          break;
+        }
+    std::error_code ec;
+    std::filesystem::create_directories(o->out, ec);
+    if (ec) throw std::runtime_error("cannot create " + o->out + ": " + ec.message());
+    const std::string out = (std::filesystem::path(o->out) / "report.html").string();
+    write_report_html(out, runs, o->title);
+    nlohmann::json j = {{"report_html", out}, {"runs", nlohmann::json::array()}};
+    for (const auto& r : runs) j["runs"].push_back(run_json(r));
+    if (o->common.json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << "wrote " << out << " (" << runs.size() << " runs)\n";
+    }
+  });
+}
+
+}  // namespace
+BB_REGISTER_COMMAND("report", setup_report);
+BB_REGISTER_COMMAND("compare", setup_compare);
+}  // namespace bb::app

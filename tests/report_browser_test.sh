@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# End-to-end: generate reports with the simulator and `balancebot compare`,
+# open them in headless Chromium (Debian's package, driven by playwright-core
+# from web/report/node_modules) and check: no console errors, no network
+# requests, every plot drawn with data, the replay moves after Play, and the
+# step response / top view where the scenario has them. Screenshots are kept in
+# build/test-artifacts/ for a person to look at.
+set -euo pipefail
+BIN=${1:?usage: report_browser_test.sh path/to/balancebot}
+BIN=$(realpath "$BIN")
+ROOT=$(pwd)
+CHECK="$ROOT/web/report/tests/browser_check.mjs"
+command -v node >/dev/null || { echo "node is missing: run scripts/install-deps.sh"; exit 1; }
+[[ -x /usr/bin/chromium ]] || { echo "/usr/bin/chromium is missing: run scripts/install-deps.sh"; exit 1; }
+[[ -d "$ROOT/web/report/node_modules/playwright-core" ]] || { echo "playwright-core is missing: run scripts/install-deps.sh"; exit 1; }
+ART="$ROOT/build/test-artifacts"
+mkdir -p "$ART"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+export HOME="$TMP"  # Chromium writes caches under HOME; keep them out of the user's
+
+scenarios=$("$BIN" sim --list)
+has() { grep -qE "^  $1:" <<<"$scenarios"; }
+
+# A long, quiet run (the replay needs several seconds to move through).
+"$BIN" sim --scenario open-loop --duty 0 --duration 20 --out "$TMP/quiet" >/dev/null
+node "$CHECK" "$TMP/quiet/report.html" "$ART/report_quiet.png"
+
+if has step; then
+  "$BIN" sim --scenario step --out "$TMP/step" >/dev/null
+  node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step
+fi
+if has square; then
+  "$BIN" sim --scenario square --out "$TMP/square" >/dev/null
+  node "$CHECK" "$TMP/square/report.html" "$ART/report_square.png" --expect-path
+fi
+
+# Driving open loop (a curve until it falls) against the quiet run, in one report.
+"$BIN" sim --scenario open-loop --duty 0.2 --turn-duty 0.1 --duration 5 --out "$TMP/curve" >/dev/null
+"$BIN" compare "$TMP/quiet" "$TMP/curve" --out "$TMP/cmp" >/dev/null
+node "$CHECK" "$TMP/cmp/report.html" "$ART/report_compare.png" --runs 2
+
+# `balancebot report` rebuilds the same page from the files alone.
+cp "$TMP/quiet/report.html" "$TMP/first.html"
+rm "$TMP/quiet/report.html"
+"$BIN" report "$TMP/quiet" >/dev/null
+cmp -s "$TMP/first.html" "$TMP/quiet/report.html" || { echo "FAIL: balancebot report did not rebuild the same report.html"; exit 1; }
+echo "report browser test passed"

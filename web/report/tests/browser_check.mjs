@@ -1,0 +1,109 @@
+// Opens a balancebot report in headless Chromium (Debian's /usr/bin/chromium,
+// never a downloaded browser) and checks it the way a person would look at it:
+// no console errors, no network requests, every plot drawn with data, the
+// replay moves after Play. Saves a screenshot.
+// usage: node browser_check.mjs REPORT.html SCREENSHOT.png [--expect-step] [--expect-path]
+import { chromium } from "playwright-core";
+import { mkdtempSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join, resolve } from "node:path";
+import { pathToFileURL } from "node:url";
+
+const [report, shot, ...flags] = process.argv.slice(2);
+if (!report || !shot) {
+  console.error("usage: node browser_check.mjs REPORT.html SCREENSHOT.png [--expect-step] [--expect-path] [--runs N]");
+  process.exit(2);
+}
+const executablePath = process.env.BB_CHROMIUM || "/usr/bin/chromium";
+const userDataDir = mkdtempSync(join(tmpdir(), "bb-chromium-"));
+const failures = [];
+const fail = (m) => { failures.push(m); console.error("FAIL: " + m); };
+
+const context = await chromium.launchPersistentContext(userDataDir, {
+  executablePath,
+  headless: true,
+  viewport: { width: 1400, height: 900 },
+  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+});
+try {
+  const page = context.pages()[0] || (await context.newPage());
+  const url = pathToFileURL(resolve(report)).href;
+  const consoleErrors = [];
+  const requests = [];
+  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
+  page.on("pageerror", (e) => consoleErrors.push(String(e)));
+  page.on("request", (r) => { if (r.url() !== url) requests.push(r.url()); });
+  const t0 = Date.now();
+  await page.goto(url, { waitUntil: "load" });
+  await page.waitForFunction(() => window.__bb && window.__bb.ready, null, { timeout: 60000 });
+  const loadMs = Date.now() - t0;
+
+  const plots = await page.evaluate(() => window.__bb.plots.map((p) => ({ title: p.title, kind: p.kind, points: p.points })));
+  if (plots.length === 0) fail("no plots on the page");
+  for (const p of plots) if (!(p.points > 0)) fail(`plot "${p.title}" has no data`);
+  // Every canvas actually has drawn pixels (not blank): count non-white pixels.
+  const blank = await page.evaluate(() => {
+    const out = [];
+    for (const p of window.__bb.plots) {
+      const c = p.el.tagName === "CANVAS" ? p.el : p.el.querySelector("canvas");
+      if (!c) { out.push(p.title + " (no canvas)"); continue; }
+      const ctx = c.getContext("2d");
+      const d = ctx.getImageData(0, 0, c.width, c.height).data;
+      let ink = 0;
+      for (let i = 0; i < d.length; i += 16) if (d[i + 3] > 0 && (d[i] < 200 || d[i + 1] < 200 || d[i + 2] < 200)) ink++;
+      if (ink < 50) out.push(`${p.title} (${ink} dark samples)`);
+    }
+    return out;
+  });
+  for (const b of blank) fail(`plot looks empty: ${b}`);
+  const titles = plots.map((p) => p.title);
+  if (flags.includes("--expect-step") && !titles.some((t) => t.startsWith("Step response"))) fail("no step response plot");
+  if (flags.includes("--expect-path") && !titles.some((t) => t.startsWith("top view"))) fail("no top view of the path");
+  const ri = flags.indexOf("--runs");
+  if (ri >= 0) {
+    const n = await page.evaluate(() => document.querySelector("#summary table").tHead.rows[0].cells.length - 1);
+    if (n !== Number(flags[ri + 1])) fail(`summary table shows ${n} runs, expected ${flags[ri + 1]}`);
+  }
+
+  // Replay: Play, wait, the time and the slider have moved; Pause stops it.
+  const before = await page.evaluate(() => ({ t: window.__bb.replay.time(), s: document.getElementById("slider").value }));
+  await page.selectOption("#speed", "5");
+  await page.click("#play");
+  await page.waitForTimeout(1200);
+  const during = await page.evaluate(() => ({ t: window.__bb.replay.time(), s: document.getElementById("slider").value, label: document.getElementById("replay-time").textContent }));
+  if (!(during.t > before.t)) fail(`replay did not move: t ${before.t} -> ${during.t}`);
+  if (during.s === before.s) fail("replay slider did not move");
+  await page.click("#play");  // pause
+  const paused = await page.evaluate(() => window.__bb.replay.time());
+  await page.waitForTimeout(400);
+  if ((await page.evaluate(() => window.__bb.replay.time())) !== paused) fail("pause did not stop the replay");
+  // The slider drives the replay too.
+  await page.evaluate(() => { const s = document.getElementById("slider"); s.value = String(Math.floor(Number(s.max) / 2)); s.dispatchEvent(new Event("input")); });
+  const mid = await page.evaluate(() => window.__bb.replay.index());
+  const max = await page.evaluate(() => Number(document.getElementById("slider").max));
+  if (mid !== Math.floor(max / 2)) fail(`slider set index ${Math.floor(max / 2)}, replay shows ${mid}`);
+
+  // Zoom one time plot: drag across it; it must still show data.
+  const u = await page.$(".plot .u-over");
+  if (u) {
+    const box = await u.boundingBox();
+    await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width * 0.5, box.y + box.height / 2, { steps: 5 });
+    await page.mouse.up();
+    await page.waitForTimeout(200);
+  }
+  await page.screenshot({ path: shot, fullPage: true });
+  for (const e of consoleErrors) fail("console error: " + e);
+  for (const r of requests) fail("network request: " + r);
+  console.log(JSON.stringify({ report, loadMs, plots: plots.length, replay: during.label, consoleErrors: consoleErrors.length, requests: requests.length }));
+} finally {
+  await context.close();
+  rmSync(userDataDir, { recursive: true, force: true });
+}
+if (failures.length) {
+  console.error(`${failures.length} check(s) failed`);
+  process.exit(1);
+}
+console.log("browser checks passed");
