@@ -86,7 +86,7 @@ TEST(Mcap, TelemetryExportWritesOnePoseMessagePerRowWithAPose) {
   std::map<std::string, std::uint64_t> counts(res.topic_messages.begin(), res.topic_messages.end());
   EXPECT_EQ(counts.at("/telemetry"), 10u);
   EXPECT_EQ(counts.at("/pose/truth"), 5u);
-  EXPECT_EQ(counts.at("/pose/odometry"), 0u);
+  EXPECT_EQ(counts.count("/pose/odometry"), 0u);  // no estimates in the log: no topic
   EXPECT_TRUE(nlohmann::json::parse(telemetry_json_schema()).at("properties").contains("theta"));
 }
 

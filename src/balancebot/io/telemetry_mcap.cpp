@@ -68,10 +68,20 @@ std::string pose_in_frame_json_schema() {
 
 std::vector<McapPoseTopic> mcap_pose_topics(const TelemetryLog& log) {
   std::vector<McapPoseTopic> out;
-  auto has = [&](const std::string& c) { return log.has_column(c); };
+  std::unordered_map<std::string, double TelemetryRow::*> member;
+  for (const auto& c : kTelemetryColumns) member.emplace(std::string(c.name), c.member);
+  auto has = [&](const std::string& c) { return log.has_column(c) && member.count(c) > 0; };
+  // A topic exists when its columns do and at least one row has a whole pose.
   auto add = [&](std::string topic, const std::string& prefix, std::string theta) {
-    if (has(prefix + "x") && has(prefix + "y") && has(prefix + "psi"))
-      out.push_back({std::move(topic), prefix + "x", prefix + "y", prefix + "psi", has(theta) ? theta : std::string()});
+    if (!has(prefix + "x") || !has(prefix + "y") || !has(prefix + "psi")) return;
+    const auto mx = member.at(prefix + "x"), my = member.at(prefix + "y"), mpsi = member.at(prefix + "psi");
+    bool any = false;
+    for (const auto& r : log.rows)
+      if (std::isfinite(r.*mx) && std::isfinite(r.*my) && std::isfinite(r.*mpsi)) {
+        any = true;
+        break;
+      }
+    if (any) out.push_back({std::move(topic), prefix + "x", prefix + "y", prefix + "psi", has(theta) ? theta : std::string()});
   };
   add("/pose/truth", "true_", "true_theta");
   add("/pose/odometry", "", "theta");

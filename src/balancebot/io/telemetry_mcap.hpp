@@ -11,7 +11,7 @@
 ///   orientation quaternion q = q_z(psi) * q_y(theta) (REP-103: yaw about z,
 ///   then pitch about the body y axis, theta + leaning forward). A pose message
 ///   is written for each row whose x, y and psi are all finite; the pitch is
-///   taken as 0 where it is not available.
+///   taken as 0 where it is not available. Topics without any such row are left out.
 ///
 /// Message log and publish times are the row's t in nanoseconds.
 
@@ -29,7 +29,8 @@ struct McapPoseTopic {
   std::string x, y, psi, theta;  ///< column names; theta may be empty
 };
 
-/// The pose topics a log supports, in export order.
+/// The pose topics a log supports, in export order: those whose columns exist
+/// and hold a whole pose (finite x, y, psi) in at least one row.
 std::vector<McapPoseTopic> mcap_pose_topics(const TelemetryLog& log);
 
 struct McapExportResult {
