@@ -26,6 +26,10 @@ has() { grep -qE "^  $1:" <<<"$scenarios"; }
 "$BIN" sim --scenario open-loop --duty 0 --duration 20 --out "$TMP/quiet" >/dev/null
 node "$CHECK" "$TMP/quiet/report.html" "$ART/report_quiet.png"
 
+# A 10-minute run at 100 Hz (60 001 rows): loads and zooms without stalling.
+"$BIN" sim --scenario open-loop --duty 0 --duration 600 --out "$TMP/long" >/dev/null
+node "$CHECK" "$TMP/long/report.html" "$ART/report_10min.png"
+
 if has step; then
   "$BIN" sim --scenario step --out "$TMP/step" >/dev/null
   node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step

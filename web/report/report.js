@@ -249,6 +249,7 @@
     return u;
   }
   const plots = [];
+  bb.uplots = plots;
   window.addEventListener("resize", () => {
     for (const u of plots) u.setSize({ width: plotWidth(u._bbContainer), height: u.height });
   });

@@ -94,10 +94,25 @@ try {
     await page.mouse.up();
     await page.waitForTimeout(200);
   }
+  // Responsiveness: zoom every time plot in to a tenth of the run and out
+  // again; each redraw decimates the full-rate data anew.
+  const zoomMs = await page.evaluate(async () => {
+    const us = window.__bb.uplots;
+    const frame = () => new Promise((r) => requestAnimationFrame(() => r()));
+    const t0 = performance.now();
+    for (const u of us) { const x = u.data[0]; u.setScale("x", { min: x[0], max: x[0] + (x[x.length - 1] - x[0]) / 10 }); }
+    await frame();
+    const t1 = performance.now();
+    for (const u of us) u.over.dispatchEvent(new MouseEvent("dblclick", { bubbles: true }));
+    await frame();
+    return { zoomIn: Math.round(t1 - t0), zoomOut: Math.round(performance.now() - t1), plots: us.length };
+  });
+  const stillDrawn = await page.evaluate(() => window.__bb.uplots.every((u) => u.data[0].length > 1));
+  if (!stillDrawn) fail("a plot lost its data after zooming");
   await page.screenshot({ path: shot, fullPage: true });
   for (const e of consoleErrors) fail("console error: " + e);
   for (const r of requests) fail("network request: " + r);
-  console.log(JSON.stringify({ report, loadMs, plots: plots.length, replay: during.label, consoleErrors: consoleErrors.length, requests: requests.length }));
+  console.log(JSON.stringify({ report, loadMs, zoomMs, plots: plots.length, replay: during.label, consoleErrors: consoleErrors.length, requests: requests.length }));
 } finally {
   await context.close();
   rmSync(userDataDir, { recursive: true, force: true });
