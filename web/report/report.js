@@ -257,15 +257,15 @@
   // Plots of the states, references and commands; any column with data that no
   // group names gets a plot of its own in "Other columns".
   const GROUPS = [
-    { title: "Body pitch θ", unit: "rad", cols: ["theta", "ref_theta", "true_theta"] },
-    { title: "Pitch rate θ̇", unit: "rad/s", cols: ["theta_dot"] },
+    { title: "Body pitch θ", unit: "rad", cols: ["theta", "ref_theta", "true_theta", "theta_accel"] },
+    { title: "Pitch rate θ̇", unit: "rad/s", cols: ["theta_dot", "true_theta_dot"] },
     { title: "Wheel angle φ", unit: "rad", cols: ["phi", "ref_phi", "true_phi"] },
-    { title: "Wheel rate φ̇", unit: "rad/s", cols: ["phi_dot"] },
+    { title: "Wheel rate φ̇", unit: "rad/s", cols: ["phi_dot", "true_phi_dot"] },
     { title: "Heading ψ", unit: "rad", cols: ["psi", "ref_psi", "true_psi"], extra: /^odo_.*_psi$/ },
     { title: "Position", unit: "m", cols: ["x", "y", "ref_x", "ref_y", "true_x", "true_y"], extra: /^odo_.*_[xy]$/ },
-    { title: "Motor commands", unit: "duty", cols: ["u_left", "u_right"] },
+    { title: "Motor commands", unit: "duty", cols: ["u_left", "u_right", "u_balance", "u_turn"] },
     { title: "Forward velocity reference", unit: "m/s", cols: ["ref_v"] },
-    { title: "Safety state", unit: "", cols: ["mode", "armed", "reason", "fault"] },
+    { title: "Safety state", unit: "", cols: ["mode", "armed", "reason", "warn", "fault"] },
     { title: "Encoders", unit: "counts", cols: ["enc_left", "enc_right"] },
     { title: "Gyro", unit: "rad/s", cols: ["gyro_x", "gyro_y", "gyro_z"] },
     { title: "Accelerometer", unit: "m/s²", cols: ["accel_x", "accel_y", "accel_z"] },

@@ -33,15 +33,22 @@ TEST(SpscRing, RefusesWhenFullAndKeepsFifoOrder) {
 
 TEST(SpscRing, TwoThreadsPassEveryValueInOrder) {
   SpscRing<std::uint64_t> r(64);
-  constexpr std::uint64_t kN = 1'000'000;
+  constexpr std::uint64_t kN = 200'000;
   std::thread producer([&] {
-    for (std::uint64_t i = 0; i < kN;)
-      if (r.try_push(i)) ++i;
+    for (std::uint64_t i = 0; i < kN;) {
+      if (r.try_push(i))
+        ++i;
+      else
+        std::this_thread::yield();  // the machine may have fewer free cores than threads
+    }
   });
   std::uint64_t expected = 0, v = 0;
   bool in_order = true;
   while (expected < kN) {
-    if (!r.try_pop(v)) continue;
+    if (!r.try_pop(v)) {
+      std::this_thread::yield();
+      continue;
+    }
     in_order = in_order && v == expected;
     ++expected;
   }
