@@ -445,6 +445,7 @@
     const b = 0.02 * Math.abs(info.delta);
     const ya = Y(info.yf + b), yb = Y(info.yf - b);
     ctx.fillRect(left, Math.min(ya, yb), width, Math.abs(yb - ya));
+    let row = 0;
     const vline = (tx, color, label) => {
       if (!Number.isFinite(tx)) return;
       ctx.strokeStyle = color;
@@ -456,7 +457,7 @@
       ctx.setLineDash([]);
       ctx.fillStyle = color;
       ctx.font = `${11 * devicePixelRatio}px sans-serif`;
-      ctx.fillText(label, X(tx) + 3 * devicePixelRatio, top + 12 * devicePixelRatio);
+      ctx.fillText(label, X(tx) + 3 * devicePixelRatio, top + height - (6 + 14 * row++) * devicePixelRatio);  // staggered, at the bottom
     };
     vline(info.t10, "#555", "10 %");
     vline(info.t90, "#555", `90 % (rise ${fmt(info.rise)} s)`);
@@ -515,11 +516,19 @@
     const spanX = Math.max(ext.x1 - ext.x0, 0.2), spanY = Math.max(ext.y1 - ext.y0, 0.2);
     const cx = (ext.x0 + ext.x1) / 2, cy = (ext.y0 + ext.y1) / 2;
     const s = Math.min((w - 2 * pad) / spanX, (h - 2 * pad) / spanY);
-    return { ctx, w, h, s, X: (x) => w / 2 + (x - cx) * s, Y: (y) => h / 2 - (y - cy) * s, inv: (px, py) => [cx + (px - w / 2) / s, cy - (h / 2 - py) / s] };
+    return { ctx, w, h, s, X: (x) => w / 2 + (x - cx) * s, Y: (y) => h / 2 - (y - cy) * s, inv: (px, py) => [cx + (px - w / 2) / s, cy + (h / 2 - py) / s] };
   }
   function niceStep(span) {
     const raw = span / 6, p = Math.pow(10, Math.floor(Math.log10(raw)));
     return [1, 2, 5, 10].map((m) => m * p).find((v) => v >= raw);
+  }
+  function textBox(ctx, text, x, y) {
+    ctx.font = "12px monospace";
+    const w = ctx.measureText(text).width;
+    ctx.fillStyle = "rgba(255,255,255,0.85)";
+    ctx.fillRect(x - 3, y - 12, w + 6, 16);
+    ctx.fillStyle = "#222";
+    ctx.fillText(text, x, y);
   }
   function drawGrid(v) {
     const { ctx, w, h } = v;
@@ -671,9 +680,8 @@
       ctx.beginPath(); ctx.arc(axleX, axleY, R * s, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
       const ph = val(phi, idx, 0);
       ctx.beginPath(); ctx.moveTo(axleX, axleY); ctx.lineTo(axleX + R * s * Math.sin(ph), axleY - R * s * Math.cos(ph)); ctx.stroke();
-      ctx.fillStyle = "#222"; ctx.font = "12px monospace";
-      ctx.fillText(`θ = ${(th * 180 / Math.PI).toFixed(2)}°   φ = ${ph.toFixed(2)} rad   rolled ${dist.toFixed(3)} m`, 8, 16);
-      if (uL || uR) ctx.fillText(`u_left = ${val(uL, idx, NaN).toFixed(3)}   u_right = ${val(uR, idx, NaN).toFixed(3)}`, 8, 32);
+      textBox(ctx, `θ = ${(th * 180 / Math.PI).toFixed(2)}°   φ = ${ph.toFixed(2)} rad   rolled ${dist.toFixed(3)} m`, 8, 16);
+      if (uL || uR) textBox(ctx, `u_left = ${val(uL, idx, NaN).toFixed(3)}   u_right = ${val(uR, idx, NaN).toFixed(3)}`, 8, 34);
     }
 
     function drawTop() {
@@ -684,11 +692,13 @@
       const v = makeView(top, { x0: cx - hw, x1: cx + hw, y0: cy - hh, y1: cy + hh }, 16);
       v.ctx.clearRect(0, 0, v.w, v.h);
       drawGrid(v);
+      v.ctx.globalAlpha = 0.35;
       pathAll.forEach((p, i) => { const [c, d] = pathStyle(p, i); drawPath(v, p, c, d, 1, 4000); });
+      v.ctx.globalAlpha = 1;
       if (!hasPose) return;
-      // trail of the pose so far
+      // trail of the replayed pose so far
       const trail = { x: px.subarray(0, idx + 1), y: py.subarray(0, idx + 1) };
-      drawPath(v, trail, "#ff7f0e", [], 2.5, 4000);
+      drawPath(v, trail, "#1f77b4", [], 2.5, 4000);
       const x = val(px, idx, 0), y = val(py, idx, 0), psi = val(ppsi, idx, 0);
       const b = g.baseline_m, c = Math.cos(psi), sn = Math.sin(psi);
       const pt = (fx, fy) => [v.X(x + fx * c - fy * sn), v.Y(y + fx * sn + fy * c)];
@@ -701,8 +711,7 @@
       for (const sy of [1, -1]) {
         ctx.beginPath(); ctx.moveTo(...pt(-g.wheel_radius_m, sy * b / 2)); ctx.lineTo(...pt(g.wheel_radius_m, sy * b / 2)); ctx.stroke();
       }
-      ctx.fillStyle = "#222"; ctx.font = "12px monospace";
-      ctx.fillText(`x = ${x.toFixed(3)} m  y = ${y.toFixed(3)} m  ψ = ${(psi * 180 / Math.PI).toFixed(1)}°`, 8, 16);
+      textBox(ctx, `x = ${x.toFixed(3)} m  y = ${y.toFixed(3)} m  ψ = ${(psi * 180 / Math.PI).toFixed(1)}°`, 8, 16);
     }
 
     function show(i) {

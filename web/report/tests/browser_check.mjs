@@ -36,7 +36,9 @@ try {
   page.on("request", (r) => { if (r.url() !== url) requests.push(r.url()); });
   const t0 = Date.now();
   await page.goto(url, { waitUntil: "load" });
-  await page.waitForFunction(() => window.__bb && window.__bb.ready, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.__bb && (window.__bb.ready || window.__bb.errors.length), null, { timeout: 60000 });
+  const pageErrors = await page.evaluate(() => window.__bb.errors);
+  if (pageErrors.length) throw new Error("the report failed to draw: " + pageErrors.join("; ") + " " + consoleErrors.join("; "));
   const loadMs = Date.now() - t0;
 
   const plots = await page.evaluate(() => window.__bb.plots.map((p) => ({ title: p.title, kind: p.kind, points: p.points })));
