@@ -19,6 +19,13 @@ struct ReportCliOptions {
   bool mcap = false;
 };
 
+// A directory that is not a run is bad input (exit 2), not a failure.
+void require_run_dir(const char* cmd, const std::string& dir) {
+  if (!std::filesystem::is_directory(dir)) throw UsageError(std::string(cmd) + ": " + dir + " is not a directory");
+  if (!std::filesystem::exists(std::filesystem::path(dir) / "telemetry.csv"))
+    throw UsageError(std::string(cmd) + ": " + dir + " has no telemetry.csv (is it a run directory written by balancebot sim?)");
+}
+
 std::string fallback_source(const CommonOptions& c) {
   return c.config_path.empty() ? std::string("built-in seed robot") : "--config " + c.config_path;
 }
@@ -40,7 +47,7 @@ void setup_report(CLI::App& root) {
   sub->add_option("--title", o->title, "Page title (default: from summary.json)");
   sub->add_flag("--mcap", o->mcap, "Also write DIR/telemetry.mcap from DIR/telemetry.csv");
   sub->callback([o] {
-    if (!std::filesystem::is_directory(o->dir)) throw UsageError("report: " + o->dir + " is not a directory");
+    require_run_dir("report", o->dir);
     const Config fallback = o->common.load();
     ReportRun run = load_run_for_report(o->dir, fallback, fallback_source(o->common));
     const std::string out = o->out.empty() ? (std::filesystem::path(o->dir) / "report.html").string() : o->out;
@@ -81,7 +88,7 @@ void setup_compare(CLI::App& root) {
     const Config fallback = o->common.load();
     std::vector<ReportRun> runs;
     for (std::size_t i = 0; i < o->dirs.size(); ++i) {
-      if (!std::filesystem::is_directory(o->dirs[i])) throw UsageError("compare: " + o->dirs[i] + " is not a directory");
+      require_run_dir("compare", o->dirs[i]);
       runs.push_back(load_run_for_report(o->dirs[i], fallback, fallback_source(o->common)));
       if (!o->labels.empty()) runs.back().label = o->labels[i];
       if (runs.back().log.stopped_early) std::cerr << "balancebot: warning: " << runs.back().log.problem << "\n";
