@@ -180,6 +180,18 @@
     return { x, ys };
   }
 
+  // y range: the data with 5 % margins; a constant series gets a small band
+  // around its value (not uPlot's default 0..100).
+  function yRange(u, min, max) {
+    if (min == null || max == null || !Number.isFinite(min) || !Number.isFinite(max)) return [0, 1];
+    if (max - min <= 1e-12 * Math.max(1, Math.abs(max))) {
+      const d = min !== 0 ? Math.abs(min) * 0.05 : 1;
+      return [min - d, max + d];
+    }
+    const pad = 0.05 * (max - min);
+    return [min - pad, max + pad];
+  }
+
   function plotWidth(container) {
     return Math.max(300, container.clientWidth - 8);
   }
@@ -201,7 +213,7 @@
       title,
       width: plotWidth(container),
       height: opts.height || 260,
-      scales: { x: { time: false } },
+      scales: { x: { time: false }, y: { range: yRange } },
       axes: [{ label: "t [s]" }, { label: opts.ylabel || "", size: 60 }],
       legend: { live: true },
       cursor: {
