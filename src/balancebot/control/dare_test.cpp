@@ -145,6 +145,14 @@ TEST(DareErrors, NotStabilisable) {
   A << 1.0, 0.0, 0.0, 0.5;  // marginal mode z = 1, also uncontrollable
   EXPECT_EQ(failure_of(A, B, MatrixXd::Identity(2, 2), m1(1.0)), DareFailure::not_stabilisable);
   EXPECT_EQ(failure_of(m1(1.5), m1(0.0), m1(1.0), m1(1.0)), DareFailure::not_stabilisable);
+  // Repeated eigenvalue z = 1.5 (twice): one input cannot steer both copies (rank [0, B] = 1 < 2).
+  EXPECT_EQ(failure_of(MatrixXd::Identity(2, 2) * 1.5, MatrixXd::Ones(2, 1), MatrixXd::Identity(2, 2), m1(1.0)),
+            DareFailure::not_stabilisable);
+  EXPECT_NO_THROW(dlqr(MatrixXd::Identity(2, 2) * 1.5, MatrixXd::Identity(2, 2), MatrixXd::Identity(2, 2), MatrixXd::Identity(2, 2)));
+  // The 4-state, 1-input size (the robot's, solved on fixed-size matrices).
+  MatrixXd A4 = Eigen::Vector4d(2.0, 0.5, 0.3, 0.2).asDiagonal(), B4(4, 1);
+  B4 << 0.0, 1.0, 1.0, 1.0;
+  EXPECT_EQ(failure_of(A4, B4, MatrixXd::Identity(4, 4), m1(1.0)), DareFailure::not_stabilisable);
 }
 
 TEST(DareErrors, UnitCircleModeNotWeightedByQ) {
