@@ -109,11 +109,29 @@ void setup_inertia(CLI::App& root) {
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("inertia: ") + e.what());
     }
-    const Estimate I = bifilar_inertia(geo, period);
+    // Main result: the exact bifilar model inverted for I; also the
+    // simple-pendulum (elliptic) correction and no correction at all.
+    const Estimate I_simple = bifilar_inertia(geo, period);
+    Estimate I;
+    try {
+      if (trace) {
+        I = bifilar_inertia_exact(geo, fit);
+        if (!std::isfinite(I.std_error)) I.std_error = I_simple.std_error;
+      } else {
+        I = {bifilar_inertia_exact(geo, o->period_s, o->amplitude_rad), I_simple.std_error};
+      }
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("inertia: ") + e.what());
+    }
     const Estimate I_naive =
         bifilar_inertia(geo, Estimate{trace ? fit.measured_period_s.value : o->period_s, 0.0});
+    const double pi = 3.14159265358979323846;
+    period = {std::sqrt(16.0 * pi * pi * geo.string_length_m * I.value /
+                        (geo.mass_kg * geo.gravity_mps2 * geo.separation_m * geo.separation_m)),
+              0.5 * period.value * I.std_error / I.value};
     j["small_amplitude_period_s"] = {{"value", period.value}, {"std_error", period.std_error}};
     j["inertia_kgm2"] = {{"value", I.value}, {"std_error", I.std_error}};
+    j["simple_pendulum_inertia_kgm2"] = I_simple.value;
     j["uncorrected_inertia_kgm2"] = I_naive.value;
     const auto dot = key.find('.');
     const std::string yaml = "# balancebot inertia (" + o->axis + " axis)\n" + key.substr(0, dot) + ":\n  " +
@@ -135,10 +153,12 @@ void setup_inertia(CLI::App& root) {
     } else {
       std::cout << "  measured period " << g(o->period_s) << " s at amplitude " << g(o->amplitude_rad) << " rad\n";
     }
-    std::cout << "  small-amplitude period T0 = " << g(period.value) << " +- " << g(period.std_error, 2) << " s\n";
-    std::cout << "  I = m g d^2 T0^2 / (16 pi^2 L) = " << g(I.value) << " +- " << g(I.std_error, 2) << " kg m^2";
+    std::cout << "  I = " << g(I.value) << " +- " << g(I.std_error, 2) << " kg m^2";
     if (I.value > 0) std::cout << "  (" << g(100 * I.std_error / I.value, 2) << " %)";
-    std::cout << "\n  (uncorrected, from the measured period: " << g(I_naive.value) << " kg m^2)\n";
+    std::cout << "  [exact bifilar model at the measured amplitude]\n";
+    std::cout << "  small-amplitude period T0 = " << g(period.value) << " s, I = m g d^2 T0^2 / (16 pi^2 L)\n";
+    std::cout << "  (simple-pendulum amplitude correction only: " << g(I_simple.value) << " kg m^2; no correction: "
+              << g(I_naive.value) << " kg m^2)\n";
     std::cout << "\nSet " << key << " in the robot configuration:\n\n" << yaml;
   });
 }

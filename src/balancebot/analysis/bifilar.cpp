@@ -1,5 +1,7 @@
 #include "balancebot/analysis/bifilar.hpp"
 
+#include "balancebot/model/bifilar_pendulum.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -210,6 +212,9 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
     t0s.push_back(2.0 * std::numbers::pi / w0d);
     tms.push_back(T);
     amps.push_back(2.0 * std::asin(std::min(Omega / (2.0 * w0), 1.0)));
+    const double wd = 2.0 * std::numbers::pi / T;
+    fit.cycle_period_s.push_back(2.0 * std::numbers::pi / std::sqrt(wd * wd + sigma_d * sigma_d));
+    fit.cycle_amplitude_rad.push_back(amps.back());
   }
   auto mean_se = [](const std::vector<double>& v) {
     const double m = static_cast<double>(v.size());
@@ -230,6 +235,33 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
   fit.t_first_s = c.t.front();
   fit.t_last_s = c.t[2 * t0s.size()];
   return fit;
+}
+
+double bifilar_inertia_exact(const BifilarGeometry& g, double period_s, double amplitude_rad) {
+  if (amplitude_rad == 0.0) return bifilar_inertia(g, period_s);
+  double I = bifilar_inertia(g, small_amplitude_period(period_s, amplitude_rad));
+  BifilarPendulum p{g.mass_kg, I, g.string_length_m, g.separation_m, g.gravity_mps2, 0.0};
+  for (int it = 0; it < 30; ++it) {
+    p.inertia_kgm2 = I;
+    const double ratio = period_s / bifilar_exact_period(p, amplitude_rad);
+    I *= ratio * ratio;
+    if (std::abs(ratio - 1.0) < 1e-12) break;
+  }
+  return I;
+}
+
+Estimate bifilar_inertia_exact(const BifilarGeometry& g, const BifilarTraceFit& fit) {
+  const std::size_t n = fit.cycle_period_s.size();
+  if (n == 0 || fit.cycle_amplitude_rad.size() != n) throw std::invalid_argument("bifilar_inertia_exact: no cycles in the fit");
+  std::vector<double> v;
+  for (std::size_t j = 0; j < n; ++j) v.push_back(bifilar_inertia_exact(g, fit.cycle_period_s[j], fit.cycle_amplitude_rad[j]));
+  double m = 0.0;
+  for (double a : v) m += a;
+  m /= static_cast<double>(n);
+  double ss = 0.0;
+  for (double a : v) ss += (a - m) * (a - m);
+  const double se = n > 1 ? std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+  return {m, se};
 }
 
 }  // namespace bb

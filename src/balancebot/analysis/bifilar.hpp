@@ -59,6 +59,8 @@ struct BifilarTraceFit {
   double gyro_bias_radps = 0.0;  ///< estimated and removed
   double noise_radps = 0.0;   ///< estimated white noise of the trace (1 sigma)
   int cycles = 0;             ///< full cycles used
+  std::vector<double> cycle_period_s;     ///< per cycle: undamped period at that cycle's amplitude
+  std::vector<double> cycle_amplitude_rad;  ///< per cycle: swing amplitude psi_0
   double t_first_s = 0.0, t_last_s = 0.0;  ///< first and last zero crossing used
 };
 
@@ -78,5 +80,16 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t_s, const std::vec
 /// Inertia with its standard error from a period estimate (dI/I = 2 dT/T;
 /// geometry taken as exact).
 Estimate bifilar_inertia(const BifilarGeometry& geometry, const Estimate& period_s);
+
+/// The inertia for which the exact bifilar model (model/bifilar_pendulum.hpp:
+/// string geometry and the body's vertical motion, no small-angle or
+/// simple-pendulum approximation) swings with the undamped period `period_s`
+/// at `amplitude_rad`. Fixed point I <- I (T / T_exact(I))^2 from the
+/// elliptic-corrected formula; converges in a few steps.
+/// @throws std::invalid_argument for bad geometry or amplitude outside (0, pi/2] (0 gives the formula).
+double bifilar_inertia_exact(const BifilarGeometry& geometry, double period_s, double amplitude_rad);
+
+/// Same per cycle of a trace fit: mean and standard error over the cycles.
+Estimate bifilar_inertia_exact(const BifilarGeometry& geometry, const BifilarTraceFit& fit);
 
 }  // namespace bb

@@ -1,6 +1,6 @@
 #include "balancebot/analysis/bifilar.hpp"
 
-#include "balancebot/sim/bifilar_pendulum.hpp"
+#include "balancebot/model/bifilar_pendulum.hpp"
 
 #include <gtest/gtest.h>
 
@@ -34,6 +34,20 @@ TEST(Bifilar, LargeAmplitudeCorrectionMatchesSeries) {
   EXPECT_THROW(small_amplitude_period(2.0, 4.0), std::invalid_argument);
 }
 
+TEST(Bifilar, ExactPeriodInversion) {
+  // At small amplitude the exact model's period is the formula's T0.
+  const BifilarPendulum p{1.062, 0.00376, 0.8, 0.15, 9.81, 0.0};
+  const BifilarGeometry g{1.062, 0.8, 0.15, 9.81};
+  const double T0 = 2 * std::numbers::pi * std::sqrt(4 * 0.8 * 0.00376 / (1.062 * 9.81 * 0.0225));
+  EXPECT_NEAR(bifilar_exact_period(p, 1e-3) / T0, 1.0, 1e-6);
+  // At 0.5 rad it is close to the simple pendulum's (2/pi) K(sin 0.25) T0, and
+  // inverting it gives back the inertia.
+  const double T = bifilar_exact_period(p, 0.5);
+  EXPECT_NEAR(T / (T0 * 2 / std::numbers::pi * std::comp_ellint_1(std::sin(0.25))), 1.0, 2e-3);
+  EXPECT_NEAR(bifilar_inertia_exact(g, T, 0.5) / 0.00376, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(bifilar_inertia_exact(g, 2.0, 0.0), bifilar_inertia(g, 2.0));
+}
+
 TEST(Bifilar, NonlinearOdeSmallAngleFrequency) {
   // At small amplitude the ODE's stiffness is m g r^2 / L: check it by finite difference.
   const BifilarPendulum p{1.062, 0.00376, 1.0, 0.15, 9.81, 0.0};
@@ -64,8 +78,13 @@ TEST_P(BifilarTrace, RecoversInertiaFromNoisyNonlinearTrace) {
     rate[k] += tc.bias + tc.noise * nd(rng);
   }
   const BifilarTraceFit f = fit_bifilar_trace(t, rate);
-  const Estimate I = bifilar_inertia(BifilarGeometry{p.mass_kg, p.string_length_m, p.separation_m, 9.81}, f.period_s);
+  const BifilarGeometry geo{p.mass_kg, p.string_length_m, p.separation_m, 9.81};
+  const Estimate I = bifilar_inertia(geo, f.period_s);
   EXPECT_NEAR(I.value / p.inertia_kgm2, 1.0, 0.005) << "amplitude " << tc.amplitude_rad;
+  // Inverting the exact model removes what the simple-pendulum correction leaves.
+  const Estimate Ix = bifilar_inertia_exact(geo, f);
+  EXPECT_NEAR(Ix.value / p.inertia_kgm2, 1.0, 5e-4) << "amplitude " << tc.amplitude_rad;
+  EXPECT_LE(std::abs(Ix.value / p.inertia_kgm2 - 1.0), std::abs(I.value / p.inertia_kgm2 - 1.0) + 1e-4);
   EXPECT_NEAR(f.gyro_bias_radps, tc.bias, 5e-4 + 5 * tc.noise / std::sqrt(static_cast<double>(rate.size())));
   // The first full cycle is centred ~0.75 T after release: the damping has taken
   // ~exp(-2 pi zeta 0.75) off the amplitude by then.

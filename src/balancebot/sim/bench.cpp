@@ -1,7 +1,7 @@
 #include "balancebot/sim/bench.hpp"
 
 #include "balancebot/model/linear_system.hpp"
-#include "balancebot/sim/bifilar_pendulum.hpp"
+#include "balancebot/model/bifilar_pendulum.hpp"
 
 #include <Eigen/Core>
 

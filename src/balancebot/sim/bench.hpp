@@ -18,7 +18,7 @@
 ///   a step down to max_duty / 2, rest, the same backwards, rest.
 ///   Writes DIR/motor_left.csv and DIR/motor_right.csv (`motor-id` input).
 /// - `bifilar`: the body hung from two strings (bench.bifilar), released at
-///   rest from the amplitude; the nonlinear pendulum (sim/bifilar_pendulum.hpp)
+///   rest from the amplitude; the nonlinear pendulum (model/bifilar_pendulum.hpp)
 ///   seen by the gyro axis along the vertical with the sim.imu noise density
 ///   (bandwidth: half the logging rate unless sim.imu.bandwidth_hz), bias,
 ///   full scale and quantisation. Writes DIR/bifilar.csv (t,gyro; `inertia` input).

@@ -88,10 +88,11 @@ TEST(BifilarScenario, InertiaRecoversTheBodyInertiaWithinTwoPercent) {
     const NumericColumns c = read_numeric_csv(b["csv"].get<std::string>(), {"t", "gyro"});
     const BifilarTraceFit f = fit_bifilar_trace(c.col("t"), c.col("gyro"));
     const BifilarGeometry g{b["mass_kg"], b["string_length_m"], b["separation_m"], 9.81};
-    const double I = bifilar_inertia(g, f.period_s).value;
+    const double I = bifilar_inertia_exact(g, f).value;
     const double truth = b["true_inertia_kgm2"];
     EXPECT_NEAR(I / truth, 1.0, 0.02) << axis;
-    EXPECT_NEAR(I / truth, 1.0, 0.005) << axis;  // what it actually achieves
+    EXPECT_NEAR(I / truth, 1.0, 5e-4) << axis;  // what it actually achieves
+    EXPECT_NEAR(bifilar_inertia(g, f.period_s).value / truth, 1.0, 0.005) << axis;  // simple-pendulum correction
     EXPECT_NEAR(f.period_s.value / b["small_angle_period_s"].get<double>(), 1.0, 0.0025) << axis;
   }
 }

@@ -1,4 +1,4 @@
-#include "balancebot/sim/bifilar_pendulum.hpp"
+#include "balancebot/model/bifilar_pendulum.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -52,6 +52,36 @@ std::vector<double> bifilar_rate_trace(const BifilarPendulum& p, double amplitud
     }
   }
   return rate;
+}
+
+double bifilar_exact_period(const BifilarPendulum& p0, double amplitude_rad, int steps_per_half) {
+  BifilarPendulum p = p0;
+  p.damping_ratio = 0.0;
+  (void)bifilar_rate_trace(p, amplitude_rad, 1e-9, 1e-9, 1);  // validates the parameters
+  if (steps_per_half < 10) throw std::invalid_argument("bifilar: steps_per_half must be >= 10");
+  // Small-angle period, stretched by the simple-pendulum factor, sets the step.
+  const double r = 0.5 * p.separation_m;
+  const double t0 = 2.0 * std::numbers::pi *
+                    std::sqrt(p.inertia_kgm2 * p.string_length_m / (p.mass_kg * p.gravity_mps2 * r * r));
+  const double guess = t0 * 2.0 / std::numbers::pi * std::comp_ellint_1(std::sin(0.5 * amplitude_rad));
+  const double h = 0.5 * guess / steps_per_half;
+  double psi = amplitude_rad, w = 0.0, t = 0.0;
+  for (int k = 0; k < 4 * steps_per_half; ++k) {
+    const double a1 = bifilar_acceleration(p, psi, w);
+    const double a2 = bifilar_acceleration(p, psi + 0.5 * h * w, w + 0.5 * h * a1);
+    const double a3 = bifilar_acceleration(p, psi + 0.5 * h * (w + 0.5 * h * a1), w + 0.5 * h * a2);
+    const double a4 = bifilar_acceleration(p, psi + h * (w + 0.5 * h * a2), w + h * a3);
+    const double psi_n = psi + h * w + h * h / 6.0 * (a1 + a2 + a3);
+    const double w_n = w + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    if (k > 0 && w < 0.0 && w_n >= 0.0) {
+      // Turning point between t and t + h: the rate is nearly linear there
+      // (psi'' is at its extreme); a cubic Hermite root would add nothing visible.
+      const double frac = -w / (w_n - w);
+      return 2.0 * (t + frac * h);
+    }
+    psi = psi_n, w = w_n, t += h;
+  }
+  throw std::invalid_argument("bifilar: no turning point found (amplitude too large for the geometry?)");
 }
 
 }  // namespace bb

@@ -11,7 +11,8 @@
 /// with z' = r^2 sin(psi) / h and z'' = (r^2 cos(psi) + z'^2) / h, plus a light
 /// viscous damping c = 2 zeta sqrt(k I), k = m g r^2 / L the small-angle
 /// stiffness. No small-angle approximation: the analysis's large-amplitude
-/// correction is tested against this.
+/// correction is tested against this, and `balancebot inertia` inverts
+/// bifilar_exact_period for I.
 
 #include <vector>
 
@@ -35,5 +36,11 @@ std::vector<double> bifilar_rate_trace(const BifilarPendulum& p, double amplitud
 
 /// Twist acceleration psi'' of the model above (for tests).
 double bifilar_acceleration(const BifilarPendulum& p, double psi, double psi_dot);
+
+/// Period of the undamped swing (damping_ratio ignored) released at rest from
+/// `amplitude_rad`: twice the time to the opposite turning point, RK4 with
+/// `steps_per_half` steps per half period and the turning point interpolated.
+/// @throws std::invalid_argument as bifilar_rate_trace.
+double bifilar_exact_period(const BifilarPendulum& p, double amplitude_rad, int steps_per_half = 2000);
 
 }  // namespace bb
