@@ -116,6 +116,67 @@ control:
     # Body angle |theta| past which the robot is tipped over and the motors are disarmed. [rad] (in (0, 1.5])
     tip_angle_rad: 0.85
 
+# State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias. (optional section: keys left out keep these defaults)
+estimation:
+  # Crossover of the complementary body-angle filter: the accelerometer angle is trusted below it, the integrated gyro above it. [Hz] (> 0)
+  attitude_crossover_hz: 0.5
+  # Cut-off of the first-order low-pass on the gyro pitch rate (theta_dot). [Hz] (> 0)
+  theta_dot_cutoff_hz: 25.0
+  # Cut-off of the first-order low-pass on the differenced wheel angle (phi_dot); the report's remedy for LQR oscillation. [Hz] (> 0)
+  phi_dot_cutoff_hz: 10.0
+  # Heading psi from the wheel encoders (r (phi_R - phi_L) / b), the integrated gyro, or both fused by a complementary filter. (encoders | gyro | fused)
+  heading_source: fused
+  # Fused heading: encoders trusted below this frequency, gyro above. [Hz] (> 0)
+  heading_crossover_hz: 0.1
+  # Still time averaged into the gyro bias; arming waits until this much still time has been seen. [s] (> 0)
+  bias_time_s: 1.0
+  # The robot counts as still while every gyro axis reads less than this. [rad/s] (> 0)
+  still_gyro_radps: 0.2
+  # The robot counts as still while the accelerometer magnitude is within this of g. [m/s^2] (> 0)
+  still_accel_mps2: 0.5
+
+# Safety state machine: arming, soft start, fault detection and timeouts. (optional section: keys left out keep these defaults)
+safety:
+  # Pick-up to arm, step 1: |theta| above this counts as lying down. [rad] (in (0, 1.6])
+  pickup_lying_angle_rad: 0.6
+  # Pick-up to arm: time lying down. [s] (>= 0)
+  pickup_lying_time_s: 0.5
+  # Pick-up to arm, step 2 (and arm command): |theta| below this counts as upright. [rad] (in (0, 1])
+  pickup_upright_angle_rad: 0.1
+  # Pick-up to arm: time held upright. [s] (>= 0)
+  pickup_upright_time_s: 0.5
+  # After arming, the duty limit ramps from 0 to control.limits.duty_max over this time. [s] (>= 0)
+  soft_start_s: 0.3
+  # Disarm when the inner balance loop stays saturated longer than this. [s] (> 0)
+  saturation_time_s: 1.0
+  # Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this. [s] (> 0)
+  sensor_timeout_s: 0.05
+  # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise). [s] (> 0)
+  stuck_time_s: 0.25
+  # Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ... [rad] (> 0)
+  disagree_angle_rad: 0.35
+  # ... for longer than this. [s] (> 0)
+  disagree_time_s: 0.5
+  # RC link lost while driving by RC: hold position, then disarm after this time. [s] (> 0)
+  rc_timeout_s: 1.0
+  # Battery below this: warning flag while armed; arming is refused. [V] (> 0)
+  battery_low_v: 10.5
+  # Battery readings below this are implausible: a sensor fault (disarm). [V] (> 0)
+  battery_min_v: 5.0
+  # Battery readings above this are implausible: a sensor fault (disarm). [V] (> 0)
+  battery_max_v: 17.0
+
+# Driving references: RC sticks and speed limits. (optional section: keys left out keep these defaults)
+drive:
+  # RC stick dead zone: |channel| below it reads 0; the rest is rescaled to [-1, 1]. (in [0, 1))
+  rc_deadzone: 0.05
+  # Forward speed at full throttle stick. [m/s] (> 0)
+  max_speed_mps: 0.5
+  # Turn rate at full turn stick (+ counter-clockwise). [rad/s] (> 0)
+  max_turn_rate_radps: 2.0
+  # Limit of the body-angle reference the PID position loop D2 may ask for. [rad] (in (0, 0.8])
+  max_lean_rad: 0.25
+
 # Odometry model in use and calibrated wheel geometry (report §II.C). (optional section: keys left out keep these defaults)
 odometry:
   # Odometry model whose pose (x, y, psi) feeds the controller: arc (motion model, eq. 33-37), icr (velocity model, eq. 38-43) or gyro (turn rate from the gyro). All three are computed and logged. (arc | icr | gyro)
@@ -130,6 +191,29 @@ odometry:
   gyro_bias_radps: 0.0
   # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
   gyro_bias_window_s: 0.5
+
+# Limits and tolerances of rotate-translate-rotate waypoint following. (optional section: keys left out keep these defaults)
+planning:
+  # Cruise speed of a translation. [m/s] (in (0, 5])
+  max_speed_mps: 0.2
+  # Peak forward acceleration of a translation (sinusoidal ramps: continuous acceleration). [m/s^2] (in (0, 10])
+  max_accel_mps2: 0.2
+  # Cruise yaw rate of a rotation. [rad/s] (in (0, 20])
+  max_yaw_rate_radps: 1.0
+  # Peak yaw acceleration of a rotation. [rad/s^2] (in (0, 100])
+  max_yaw_accel_radps2: 2.0
+  # Travelled-distance error under which a translation counts as arrived. [m] (> 0)
+  position_tolerance_m: 0.005
+  # Heading error under which a rotation counts as arrived. [rad] (> 0)
+  heading_tolerance_rad: 0.005
+  # Time a segment's error must stay within tolerance before the next segment starts. [s] (>= 0)
+  settle_time_s: 0.5
+  # Time after a profile ends after which the next segment starts even if not within tolerance. [s] (> 0)
+  segment_timeout_s: 5.0
+  # While translating, the heading reference turns back toward the line by this much per metre of lateral offset (odometry); 0 = pure rotate-translate-rotate. [rad/m] (>= 0)
+  cross_track_gain_radpm: 2.0
+  # Bound on the cross-track heading correction. [rad] (in [0, 1])
+  max_cross_track_correction_rad: 0.2
 
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:
@@ -185,3 +269,40 @@ sim:
     bandwidth_hz: 0.0
     # Quantise readings to 16 bits over the full scale (LSB = full scale / 32768). (true or false)
     quantize: true
+
+# Simulated identification experiments: motor bench run and bifilar pendulum (scenarios motor-test, bifilar). (optional section: keys left out keep these defaults)
+bench:
+  # Motor bench run of scenario motor-test (wheels off the ground). (optional section: keys left out keep these defaults)
+  motor:
+    # Logging period of the simulated bench run. [s] (in (0, 0.1])
+    sample_period_s: 0.001
+    # Duty levels per direction, max_duty k/levels for k = 1..levels, each stepped up from the last, then one step down to max_duty/2. (integer in [1, 20])
+    levels: 4
+    # Largest |duty| of the bench run. (in (0, 1])
+    max_duty: 1.0
+    # How long each duty level is held (long levels average the current noise down). [s] (> 0)
+    hold_s: 15.0
+    # Duty 0 (brake) at the start, between the two directions and at the end. [s] (>= 0)
+    rest_s: 1.0
+    # Coil inductance of the simulated motor (0 = none). [H] (>= 0)
+    inductance_h: 5e-04
+    # White noise (standard deviation) of the motor-current reading. [A] (>= 0)
+    current_noise_a: 0.005
+    # Quantisation step of the motor-current reading (0 = none). [A] (>= 0)
+    current_resolution_a: 0.001
+  # Bifilar pendulum of scenario bifilar. (optional section: keys left out keep these defaults)
+  bifilar:
+    # Body axis made vertical: pitch (true inertia robot.body_pitch_inertia_kgm2, gyro y), roll (sim.body_roll_inertia_kgm2, gyro x) or yaw (robot.body_yaw_inertia_kgm2, gyro z). (pitch | roll | yaw)
+    axis: pitch
+    # Hung mass; 0 = robot.body_mass_kg. [kg] (>= 0)
+    mass_kg: 0.0
+    # Length L of each string. [m] (> 0)
+    string_length_m: 0.8
+    # Distance d between the two strings (less than L). [m] (> 0)
+    separation_m: 0.15
+    # Initial twist, released at rest. [rad] (in (0, 1.5])
+    amplitude_rad: 0.35
+    # Viscous damping ratio of the swing (air drag, string twist). (in [0, 0.5])
+    damping_ratio: 0.005
+    # Gyro logging period. [s] (in (0, 0.1])
+    sample_period_s: 0.01
