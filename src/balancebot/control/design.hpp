@@ -4,6 +4,9 @@
 /// model, its discretisation, transfer functions and the controllers the robot
 /// will run. Replaces the report's MATLAB design work (§II.B, Table IV).
 
+#include "balancebot/control/cascade.hpp"
+#include "balancebot/control/dare.hpp"
+#include "balancebot/control/discrete_tf.hpp"
 #include "balancebot/io/config.hpp"
 #include "balancebot/model/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
@@ -13,6 +16,25 @@
 
 namespace bb {
 
+/// The LQR the robot runs: u = -K x + Nbar phi_ref (report eq. 26-29, §II.B.2).
+struct LqrDesign {
+  Eigen::RowVector4d K = Eigen::RowVector4d::Zero();  ///< dlqr(Ad, Bd, Q, R), state order [theta, theta_dot, phi, phi_dot]
+  Eigen::Matrix4d S = Eigen::Matrix4d::Zero();        ///< Riccati solution
+  double nbar = 0.0;                                  ///< position precompensator (equals K[phi]: phi is a pure integrator)
+  std::vector<std::complex<double>> closed_loop_poles;  ///< eig(Ad - Bd K), discrete, descending modulus
+  int iterations = 0;
+  double relative_residual = 0.0;
+};
+
+/// The PID cascade of report Fig. 1 / Table I on the discrete model (signs: cascade.hpp).
+struct PidDesign {
+  PidParams gains;                 ///< the gains in use (control.pid)
+  DiscreteTf d1, d2, d3;           ///< pid(Kp, Ki, Kd, Tf, Ts) of theta, phi and heading
+  std::vector<std::complex<double>> closed_loop_poles;  ///< plant + D1 + D2, discrete, descending modulus
+  bool stable = false;             ///< all |z| < 1
+  LoopMargins inner;               ///< of L(z) = -D1(z) G1d(z)
+};
+
 struct DesignResult {
   double dt_s = 0.0;
   LinearModel continuous;                          ///< A, B about upright
@@ -20,10 +42,38 @@ struct DesignResult {
   std::vector<std::complex<double>> open_loop_poles;  ///< eigenvalues of A (continuous)
   TransferFunction g1;                             ///< theta / u
   TransferFunction g2;                             ///< phi / theta
+  LqrDesign lqr;
+  PidDesign pid;
 };
 
 /// Runs the whole design for `config`.
-/// @throws std::runtime_error when a design step fails (e.g. the LQR problem has no stabilising solution).
+/// @throws std::runtime_error when a design step fails: DareError (e.g. the LQR problem has
+///   no stabilising solution), std::invalid_argument for a PID filter with Tf < dt/2.
 DesignResult design(const Config& config);
+
+/// Reference of a linear step response.
+enum class StepTarget {
+  theta,  ///< body-angle reference offset [rad] (PID: added to D2's output; LQR: u = -K (x - r e_theta))
+  phi,    ///< wheel-position reference [rad] (PID: into D2; LQR: u = -K x + Nbar r)
+};
+
+/// One sample of the linear closed loop (the "linear model prediction").
+struct LinearStepSample {
+  double t_s = 0.0;
+  double theta_rad = 0.0;
+  double theta_dot_radps = 0.0;
+  double phi_rad = 0.0;
+  double phi_dot_radps = 0.0;
+  double u = 0.0;          ///< duty, unsaturated (linear model)
+  double reference = 0.0;  ///< the reference in use (the step starts at t = 0)
+};
+
+/// Step response of the discrete linear closed loop (ZOH model at control.dt_s with the
+/// chosen controller) to a reference step of `amplitude` at t = 0 from rest, sampled every
+/// dt for `duration_s` (inclusive of t = 0). Heading is not modelled (the planar model has no yaw).
+/// @throws std::invalid_argument if duration_s is not finite and > 0 or amplitude non-finite;
+///   std::runtime_error as design().
+std::vector<LinearStepSample> linear_step_response(const Config& config, ControllerKind controller, StepTarget target, double amplitude,
+                                                   double duration_s);
 
 }  // namespace bb

@@ -1,0 +1,126 @@
+#include "balancebot/control/cascade.hpp"
+#include "balancebot/control/design.hpp"
+
+#include <Eigen/LU>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace bb {
+namespace {
+
+TEST(Precompensator, EqualsKPhiBecausePhiIsAPureIntegrator) {
+  // The equilibrium x = [0, 0, r, 0] needs u = 0 = -K x + Nbar r, so Nbar = K[phi]; computed
+  // here from the closed-loop DC gain, independently of that argument.
+  const DesignResult d = design(Config{});
+  EXPECT_NEAR(d.lqr.nbar, d.lqr.K(kPhi), 1e-9 * std::abs(d.lqr.K(kPhi)));
+  const auto y = linear_step_response(Config{}, ControllerKind::lqr, StepTarget::phi, 0.5, 20.0);
+  EXPECT_NEAR(y.back().phi_rad, 0.5, 1e-6);
+  EXPECT_NEAR(y.back().theta_rad, 0.0, 1e-6);
+  EXPECT_NEAR(y.back().u, 0.0, 1e-6);
+}
+
+TEST(Realise, MatchesTheTransferFunction) {
+  const DiscreteTf h = pid_discrete_tf(PidGains{3.0, 14.0, 0.05, 0.02}, 0.01);
+  const DiscreteSs s = realise(h);
+  for (const std::complex<double> z : {std::complex<double>(0.3, 0.4), std::polar(1.0, 0.8)}) {
+    const Eigen::MatrixXcd M = z * Eigen::MatrixXcd::Identity(s.F.rows(), s.F.rows()) - s.F.cast<std::complex<double>>();
+    const std::complex<double> hz = (s.c.cast<std::complex<double>>() * M.inverse() * s.g.cast<std::complex<double>>())(0, 0) + s.d;
+    EXPECT_NEAR(std::abs(hz - evaluate(h, z)), 0.0, 1e-10);
+  }
+}
+
+/// The cascade simulated sample by sample with the PIDs written as forward-Euler recursions
+/// (independent of realise/cascade_closed_loop): theta_ref = D2(phi_ref - phi), u = D1(theta - theta_ref).
+struct EulerPid {
+  PidGains g;
+  double dt, integ = 0.0, deriv = 0.0, e_prev = 0.0;
+  double step(double e) {
+    deriv = ((g.tf_s - dt) * deriv + g.kd * (e - e_prev)) / g.tf_s;
+    const double y = g.kp * e + integ + deriv;
+    integ += g.ki * dt * e;
+    e_prev = e;
+    return y;
+  }
+};
+
+TEST(Cascade, StateSpaceMatchesASampleBySampleSimulation) {
+  Config cfg;
+  const DesignResult d = design(cfg);
+  const auto y = linear_step_response(cfg, ControllerKind::pid, StepTarget::phi, 1.0, 30.0);
+  EulerPid d1{cfg.control.pid.theta, cfg.control.dt_s}, d2{cfg.control.pid.phi, cfg.control.dt_s};
+  Eigen::Vector4d x = Eigen::Vector4d::Zero();
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const double theta_ref = d2.step(1.0 - x(kPhi));
+    const double u = d1.step(x(kTheta) - theta_ref);
+    ASSERT_NEAR(y[k].theta_rad, x(kTheta), 1e-9) << k;
+    ASSERT_NEAR(y[k].phi_rad, x(kPhi), 1e-9) << k;
+    ASSERT_NEAR(y[k].u, u, 1e-9) << k;
+    x = d.discrete.Ad * x + d.discrete.Bd * u;
+  }
+}
+
+TEST(Cascade, TableIGainsBalanceTheSeedModelSlowly) {
+  const DesignResult d = design(Config{});
+  ASSERT_EQ(d.pid.closed_loop_poles.size(), 8u);  // 4 plant + 2 (D1) + 2 (D2)
+  EXPECT_TRUE(d.pid.stable);
+  EXPECT_GT(std::abs(d.pid.closed_loop_poles.front()), 0.99);  // slow: a pole close to z = 1
+  // The verdict agrees with a simulation: the phi step settles on the reference.
+  const auto y = linear_step_response(Config{}, ControllerKind::pid, StepTarget::phi, 1.0, 120.0);
+  EXPECT_NEAR(y.back().phi_rad, 1.0, 1e-3);
+}
+
+TEST(Cascade, WrongSignInnerLoopIsUnstable) {
+  Config cfg;
+  cfg.control.pid.theta.kp = -3.0;
+  cfg.control.pid.theta.ki = -14.0;
+  cfg.control.pid.theta.kd = -0.05;
+  EXPECT_FALSE(design(cfg).pid.stable);
+}
+
+TEST(LoopMargins, ThirdOrderLagAnalytic) {
+  // L(jw) = 2 / (jw + 1)^3: arg L = -180 deg at w = sqrt(3), |L| = 2/8, GM = 4 (12.04 dB);
+  // |L| = 1 at w^2 = 2^(2/3) - 1, PM = 180 - 3 atan(w) deg.
+  const auto loop = [](double w) { return 2.0 / std::pow(std::complex<double>(1.0, w), 3); };
+  const LoopMargins m = loop_margins(loop, 0.01);
+  ASSERT_TRUE(m.gain_margin_abs && m.phase_margin_deg);
+  EXPECT_NEAR(*m.gain_margin_abs, 4.0, 1e-8);
+  EXPECT_NEAR(*m.gain_margin_db, 20.0 * std::log10(4.0), 1e-7);
+  EXPECT_NEAR(*m.phase_crossover_radps, std::sqrt(3.0), 1e-8);
+  const double wc = std::sqrt(std::pow(2.0, 2.0 / 3.0) - 1.0);
+  EXPECT_NEAR(*m.gain_crossover_radps, wc, 1e-8);
+  EXPECT_NEAR(*m.phase_margin_deg, 180.0 - 3.0 * std::atan(wc) * 180.0 / std::numbers::pi, 1e-6);
+}
+
+TEST(LoopMargins, InnerLoopOfTheSeedRobotHasFiniteMargins) {
+  const DesignResult d = design(Config{});
+  ASSERT_TRUE(d.pid.inner.gain_margin_abs.has_value());
+  ASSERT_TRUE(d.pid.inner.phase_margin_deg.has_value());
+  // At the reported crossings the loop really is at -1 / |L| = 1.
+  const auto L = [&](double w) { return -frequency_response(d.pid.d1, w) * theta_per_duty_response(d.discrete, w); };
+  const std::complex<double> lp = L(*d.pid.inner.phase_crossover_radps);
+  EXPECT_NEAR(lp.imag(), 0.0, 1e-6 * std::abs(lp));
+  EXPECT_LT(lp.real(), 0.0);
+  EXPECT_NEAR(std::abs(L(*d.pid.inner.gain_crossover_radps)), 1.0, 1e-8);
+  // Scaling D1 by the gain margin puts a closed-loop pole on the unit circle (the inner loop
+  // alone has the phi integrator, so check max |z| of plant + D1 only, theta_ref = 0).
+  Config cfg;
+  const double gm = *d.pid.inner.gain_margin_abs;
+  for (const double f : {0.98, 1.02}) {
+    cfg.control.pid.theta = Config{}.control.pid.theta;
+    cfg.control.pid.theta.kp *= gm * f;
+    cfg.control.pid.theta.ki *= gm * f;
+    cfg.control.pid.theta.kd *= gm * f;
+    const DesignResult df = design(cfg);
+    const DiscreteTf zero{{0.0}, {1.0}, df.dt_s};
+    const CascadeClosedLoop cl = cascade_closed_loop(df.discrete, df.pid.d1, zero);
+    double radius_theta = 0.0;  // ignore the marginal phi integrator at z = 1 (unobservable from theta)
+    for (auto z : eigenvalues_by_modulus(cl.A))
+      if (std::abs(z - 1.0) > 1e-6) radius_theta = std::max(radius_theta, std::abs(z));
+    if (f < 1.0) EXPECT_LT(radius_theta, 1.0); else EXPECT_GT(radius_theta, 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace bb
