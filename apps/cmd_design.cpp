@@ -5,9 +5,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace bb::app {
@@ -56,6 +58,51 @@ void print_matrix(std::ostream& os, const char* name, const Eigen::MatrixXd& m) 
   os << m.format(fmt) << "\n";
 }
 
+nlohmann::json dtf_json(const DiscreteTf& h) { return {{"num", h.num}, {"den", h.den}, {"dt", h.dt_s}}; }
+
+nlohmann::json gains_json(const PidGains& g) { return {{"kp", g.kp}, {"ki", g.ki}, {"kd", g.kd}, {"tf_s", g.tf_s}}; }
+
+nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json lqr_json(const LqrDesign& l) {
+  return {{"K", {l.K(0), l.K(1), l.K(2), l.K(3)}},
+          {"Nbar", l.nbar},
+          {"closed_loop_poles", complex_list_json(l.closed_loop_poles)},
+          {"riccati_iterations", l.iterations},
+          {"riccati_relative_residual", l.relative_residual}};
+}
+
+nlohmann::json pid_json(const PidDesign& p) {
+  const LoopMargins& m = p.inner;
+  return {{"gains", {{"theta", gains_json(p.gains.theta)}, {"phi", gains_json(p.gains.phi)}, {"heading", gains_json(p.gains.heading)},
+                     {"theta_trim_rad", p.gains.theta_trim_rad}}},
+          {"D1", dtf_json(p.d1)},
+          {"D2", dtf_json(p.d2)},
+          {"D3", dtf_json(p.d3)},
+          {"closed_loop_poles", complex_list_json(p.closed_loop_poles)},
+          {"stable", p.stable},
+          {"inner_loop_margins",
+           {{"gain_margin_abs", opt_json(m.gain_margin_abs)},
+            {"gain_margin_db", opt_json(m.gain_margin_db)},
+            {"phase_crossover_radps", opt_json(m.phase_crossover_radps)},
+            {"phase_margin_deg", opt_json(m.phase_margin_deg)},
+            {"gain_crossover_radps", opt_json(m.gain_crossover_radps)}}}};
+}
+
+std::string zpoly_text(const Polynomial& p) {
+  std::string s = poly_text(p);
+  for (auto& ch : s)
+    if (ch == 's') ch = 'z';
+  return s;
+}
+
+std::string opt_text(const std::optional<double>& v, const char* unit) {
+  if (!v) return "none";
+  std::ostringstream os;
+  os << std::setprecision(4) << *v << unit;
+  return os.str();
+}
+
 nlohmann::json design_json(const DesignResult& d) {
   return {{"dt", d.dt_s},
           {"A", matrix_json(d.continuous.A)},
@@ -64,7 +111,14 @@ nlohmann::json design_json(const DesignResult& d) {
           {"Bd", matrix_json(d.discrete.Bd)},
           {"open_loop_poles", complex_list_json(d.open_loop_poles)},
           {"G1", tf_json(d.g1)},
-          {"G2", tf_json(d.g2)}};
+          {"G2", tf_json(d.g2)},
+          {"lqr", lqr_json(d.lqr)},
+          {"pid", pid_json(d.pid)}};
+}
+
+void print_poles(std::ostream& os, const std::vector<std::complex<double>>& v) {
+  for (const auto& p : v) os << "  " << p.real() << (p.imag() >= 0 ? "+" : "") << p.imag() << "j";
+  os << "\n";
 }
 
 void print_design(std::ostream& os, const DesignResult& d) {
@@ -78,6 +132,24 @@ void print_design(std::ostream& os, const DesignResult& d) {
   for (const auto& p : d.open_loop_poles) os << "  " << p.real() << (p.imag() >= 0 ? "+" : "") << p.imag() << "j";
   os << "\nG1(s) = theta/u   = (" << poly_text(d.g1.num) << ") / (" << poly_text(d.g1.den) << ")\n";
   os << "G2(s) = phi/theta = (" << poly_text(d.g2.num) << ") / (" << poly_text(d.g2.den) << ")\n";
+  os << "\nLQR (u = -K x + Nbar phi_ref; Q, R from control.lqr)\n";
+  os << "K    = [" << d.lqr.K(0) << ", " << d.lqr.K(1) << ", " << d.lqr.K(2) << ", " << d.lqr.K(3) << "]\n";
+  os << "Nbar = " << d.lqr.nbar << "\n";
+  os << "Closed-loop poles (discrete, |z| < 1):";
+  print_poles(os, d.lqr.closed_loop_poles);
+  os << "Riccati: " << d.lqr.iterations << " doubling steps, relative residual " << d.lqr.relative_residual << "\n";
+  os << "\nPID cascade (u = D1 (theta - theta_ref), theta_ref = D2 (phi_ref - phi); pid(Kp,Ki,Kd,Tf,Ts) forward Euler)\n";
+  const std::pair<const char*, const DiscreteTf*> tfs[] = {{"D1(z) theta  ", &d.pid.d1}, {"D2(z) phi    ", &d.pid.d2}, {"D3(z) heading", &d.pid.d3}};
+  for (const auto& [name, h] : tfs) os << name << " = (" << zpoly_text(h->num) << ") / (" << zpoly_text(h->den) << ")\n";
+  os << "Closed-loop poles (discrete, plant + D1 + D2):";
+  print_poles(os, d.pid.closed_loop_poles);
+  double radius = 0.0;
+  for (const auto& z : d.pid.closed_loop_poles) radius = std::max(radius, std::abs(z));
+  os << "Verdict: " << (d.pid.stable ? "stable" : "UNSTABLE") << " (largest |z| = " << std::setprecision(6) << radius << ")\n";
+  const LoopMargins& m = d.pid.inner;
+  os << "Inner loop L(z) = -D1(z) G1d(z): gain margin " << opt_text(m.gain_margin_db, " dB") << " (x" << opt_text(m.gain_margin_abs, "")
+     << ") at " << opt_text(m.phase_crossover_radps, " rad/s") << ", phase margin " << opt_text(m.phase_margin_deg, " deg") << " at "
+     << opt_text(m.gain_crossover_radps, " rad/s") << "\n";
 }
 
 void setup_design(CLI::App& root) {

@@ -27,7 +27,7 @@ const char* to_string(DareFailure f) {
 }
 
 DareError::DareError(DareFailure failure, const std::string& message)
-    : std::runtime_error("Riccati equation (" + std::string(to_string(failure)) + "): " + message), failure_(failure) {}
+    : std::runtime_error("Riccati equation (" + std::string(to_string(failure)) + "): " + message), failure_(failure), detail_(message) {}
 
 namespace {
 

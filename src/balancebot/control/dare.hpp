@@ -51,9 +51,12 @@ class DareError : public std::runtime_error {
  public:
   DareError(DareFailure failure, const std::string& message);
   DareFailure failure() const noexcept { return failure_; }
+  /// The reason without the "Riccati equation (kind): " prefix.
+  const std::string& detail() const noexcept { return detail_; }
 
  private:
   DareFailure failure_;
+  std::string detail_;
 };
 
 struct DareOptions {

@@ -28,7 +28,12 @@ DesignResult design(const Config& config) {
   r.g1 = g1_theta_per_duty(r.continuous);
   r.g2 = g2_phi_per_theta(planar_coefficients(config));
 
-  const DlqrResult lq = dlqr(r.discrete.Ad, r.discrete.Bd, config.control.lqr.q, Eigen::MatrixXd::Constant(1, 1, config.control.lqr.r));
+  DlqrResult lq;
+  try {
+    lq = dlqr(r.discrete.Ad, r.discrete.Bd, config.control.lqr.q, Eigen::MatrixXd::Constant(1, 1, config.control.lqr.r));
+  } catch (const DareError& e) {
+    throw DareError(e.failure(), std::string("LQR design with control.lqr.q and control.lqr.r on the model at control.dt_s failed: ") + e.detail());
+  }
   r.lqr.K = lq.K.row(0);
   r.lqr.S = lq.S;
   r.lqr.closed_loop_poles.assign(lq.closed_loop_eigenvalues.data(), lq.closed_loop_eigenvalues.data() + lq.closed_loop_eigenvalues.size());
