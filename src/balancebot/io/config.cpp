@@ -7,6 +7,8 @@
 #include <array>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -114,6 +116,16 @@ class Reporter {
   std::map<std::string, YAML::Mark> marks_;
 };
 
+/// True for a numeric literal too large for a double (e.g. 1e400), which YAML decoding rejects
+/// as "not a number" although it is one.
+bool overflows_double(const std::string& text) {
+  if (text.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && errno == ERANGE && std::isinf(v);
+}
+
 /// Reads a YAML tree into a Config, checking types, presence, ranges and unknown keys.
 class Loader {
  public:
@@ -123,6 +135,10 @@ class Loader {
     YAML::Node n = child(key);
     if (!n) return;
     double v = 0.0;
+    if (n.IsScalar() && !is_bool_text(n.Scalar()) && overflows_double(n.Scalar())) {
+      rep_.add(path(key), n.Mark(), "must be a finite number (out of the range of a double), got " + scalar_text(n));
+      return;
+    }
     if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || is_bool_text(n.Scalar())) {
       rep_.add(path(key), n.Mark(), "expected a number, got " + scalar_text(n));
       return;

@@ -1,0 +1,192 @@
+/// One test per kind of bad configuration (issue 2, item 2): each checks that the message
+/// names the key and the reason, and the file and line where a file is involved.
+#include "balancebot/io/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+
+namespace bb {
+namespace {
+
+/// The issues of a load that must fail.
+std::vector<ConfigIssue> issues_of(const std::function<void()>& load) {
+  try {
+    load();
+  } catch (const ConfigError& e) {
+    EXPECT_FALSE(e.issues().empty());
+    return e.issues();
+  }
+  ADD_FAILURE() << "the configuration was accepted";
+  return {};
+}
+
+std::vector<ConfigIssue> set_issues(const std::string& override_text) {
+  return issues_of([&] { (void)load_config("", {override_text}); });
+}
+
+std::vector<ConfigIssue> text_issues(const std::string& yaml) {
+  return issues_of([&] { (void)load_config_text(yaml, "robot.yaml"); });
+}
+
+/// The seed robot's YAML with the line holding `needle` replaced by `replacement` (or removed).
+std::string seed_with(const std::string& needle, const std::string& replacement, int* line_out = nullptr) {
+  std::istringstream in(dump_config_yaml(Config{}));
+  std::string out, line;
+  int n = 0;
+  bool found = false;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!found && line.find(needle) != std::string::npos) {
+      found = true;
+      if (line_out) *line_out = n;
+      if (!replacement.empty()) out += replacement + "\n";
+      continue;
+    }
+    out += line + "\n";
+  }
+  EXPECT_TRUE(found) << needle;
+  return out;
+}
+
+/// Exactly one issue, on `key`, whose reason contains `reason`.
+void expect_one(const std::vector<ConfigIssue>& issues, const std::string& key, const std::string& reason) {
+  ASSERT_EQ(issues.size(), 1u) << (issues.empty() ? "" : issues[0].str());
+  EXPECT_EQ(issues[0].key, key) << issues[0].str();
+  EXPECT_NE(issues[0].reason.find(reason), std::string::npos) << issues[0].str();
+  // The full message carries both as well.
+  EXPECT_NE(issues[0].str().find(key), std::string::npos);
+}
+
+TEST(ConfigErrors, UnknownKeyInAFileNamesFileLineAndKey) {
+  int line = 0;
+  const std::string yaml = seed_with("wheel_mass_kg:", "  wheel_mass_kg: 0.022\n  wheel_colour: red", &line);
+  const auto issues = text_issues(yaml);
+  expect_one(issues, "robot.wheel_colour", "unknown key");
+  EXPECT_EQ(issues[0].source, "robot.yaml");
+  EXPECT_EQ(issues[0].line, line + 1);
+  EXPECT_NE(issues[0].str().find("robot.yaml:" + std::to_string(line + 1) + ":"), std::string::npos) << issues[0].str();
+}
+
+TEST(ConfigErrors, UnknownKeyWithSet) {
+  const auto issues = set_issues("robot.foo=1");
+  expect_one(issues, "robot.foo", "unknown key");
+  EXPECT_EQ(issues[0].source, "--set robot.foo=1");
+}
+
+TEST(ConfigErrors, MissingKey) {
+  const auto issues = text_issues(seed_with("body_mass_kg:", ""));
+  expect_one(issues, "robot.body_mass_kg", "missing key");
+  EXPECT_GT(issues[0].line, 0);
+}
+
+TEST(ConfigErrors, WrongType) {
+  int line = 0;
+  const auto issues = text_issues(seed_with("body_mass_kg:", "  body_mass_kg: heavy", &line));
+  expect_one(issues, "robot.body_mass_kg", "expected a number");
+  EXPECT_EQ(issues[0].line, line);
+  expect_one(set_issues("robot=3"), "robot", "expected a section");
+  expect_one(set_issues("motors.left.motor_polarity=0.5"), "motors.left.motor_polarity", "expected an integer");
+  expect_one(set_issues("control.controller=fast"), "control.controller", "must be one of pid, lqr");
+  expect_one(set_issues("control.lqr.q=abc"), "control.lqr.q", "expected a list of 4 numbers");
+}
+
+TEST(ConfigErrors, NonFinite) {
+  expect_one(set_issues("control.dt_s=.nan"), "control.dt_s", "finite");
+  expect_one(set_issues("robot.body_mass_kg=.inf"), "robot.body_mass_kg", "finite");
+  expect_one(set_issues("robot.body_mass_kg=1e400"), "robot.body_mass_kg", "finite");
+  expect_one(set_issues("control.lqr.q=[1,.nan,1,1]"), "control.lqr.q", "finite");
+  int line = 0;
+  const auto issues = text_issues(seed_with("com_height_m:", "  com_height_m: -.inf", &line));
+  expect_one(issues, "robot.com_height_m", "finite");
+  EXPECT_EQ(issues[0].line, line);
+}
+
+TEST(ConfigErrors, MassOutOfRange) {
+  expect_one(set_issues("robot.body_mass_kg=0"), "robot.body_mass_kg", "must be > 0, got 0");
+  expect_one(set_issues("robot.wheel_mass_kg=-0.1"), "robot.wheel_mass_kg", "must be >= 0");
+}
+
+TEST(ConfigErrors, LengthOutOfRange) {
+  expect_one(set_issues("robot.wheel_radius_m=0"), "robot.wheel_radius_m", "must be > 0");
+  expect_one(set_issues("robot.com_height_m=-1"), "robot.com_height_m", "must be > 0, got -1");
+  expect_one(set_issues("robot.baseline_m=0"), "robot.baseline_m", "must be > 0");
+}
+
+TEST(ConfigErrors, ResistanceOutOfRange) {
+  expect_one(set_issues("motors.left.resistance_ohm=0"), "motors.left.resistance_ohm", "must be > 0, got 0");
+  expect_one(set_issues("motors.right.resistance_ohm=-5.9"), "motors.right.resistance_ohm", "must be > 0");
+}
+
+TEST(ConfigErrors, DtOutOfRange) {
+  expect_one(set_issues("control.dt_s=0"), "control.dt_s", "must be in (0, 1], got 0");
+  expect_one(set_issues("control.dt_s=-0.01"), "control.dt_s", "must be in (0, 1]");
+  // dt larger than twice a derivative filter constant makes that filter unstable.
+  const auto issues = set_issues("control.dt_s=0.05");
+  ASSERT_EQ(issues.size(), 3u);
+  for (const auto& i : issues) EXPECT_NE(i.reason.find("at least dt/2"), std::string::npos) << i.str();
+}
+
+TEST(ConfigErrors, QNotPositiveSemiDefinite) {
+  expect_one(set_issues("control.lqr.q=[1,-1,1,1]"), "control.lqr.q", "positive semi-definite");
+  // Symmetric with a negative eigenvalue although every diagonal entry is positive.
+  expect_one(set_issues("control.lqr.q=[[1,2,0,0],[2,1,0,0],[0,0,1,0],[0,0,0,1]]"), "control.lqr.q", "positive semi-definite");
+}
+
+TEST(ConfigErrors, QNotSymmetric) {
+  expect_one(set_issues("control.lqr.q=[[1,0.5,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]"), "control.lqr.q", "symmetric");
+}
+
+TEST(ConfigErrors, RNotPositive) {
+  expect_one(set_issues("control.lqr.r=0"), "control.lqr.r", "must be > 0, got 0");
+  expect_one(set_issues("control.lqr.r=-500"), "control.lqr.r", "must be > 0");
+}
+
+TEST(ConfigErrors, MalformedYamlNamesFileAndLine) {
+  const auto issues = text_issues("robot:\n  body_mass_kg: [1\n");
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].source, "robot.yaml");
+  EXPECT_GT(issues[0].line, 0);
+  EXPECT_NE(issues[0].reason.find("malformed YAML"), std::string::npos) << issues[0].str();
+  // A malformed --set value names the key.
+  expect_one(set_issues("control.dt_s=[1"), "control.dt_s", "not valid YAML");
+}
+
+TEST(ConfigErrors, MissingFile) {
+  const std::string path = "/nonexistent/dir/robot.yaml";
+  const auto issues = issues_of([&] { (void)load_config(path); });
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].source, path);
+  EXPECT_NE(issues[0].reason.find("cannot open"), std::string::npos) << issues[0].str();
+  EXPECT_NE(issues[0].str().find(path), std::string::npos);
+}
+
+TEST(ConfigErrors, BadSetSyntax) {
+  for (const std::string bad : {"nodot", "=3"}) {
+    const auto issues = set_issues(bad);
+    ASSERT_EQ(issues.size(), 1u) << bad;
+    EXPECT_NE(issues[0].reason.find("expected key.path=value"), std::string::npos) << issues[0].str();
+    EXPECT_EQ(issues[0].source, "--set " + bad);
+  }
+  expect_one(set_issues("robot.=1"), "robot.", "empty part");
+  expect_one(set_issues("robot.body_mass_kg="), "robot.body_mass_kg", "no value");
+}
+
+TEST(ConfigErrors, EveryProblemIsListed) {
+  const auto issues = issues_of([] { (void)load_config("", {"robot.foo=1", "control.dt_s=-1", "control.lqr.r=0"}); });
+  EXPECT_EQ(issues.size(), 3u);
+}
+
+TEST(Config, SeedFileLoadsAndEqualsTheBuiltInDefault) {
+  const Config c = load_config(std::string(BB_SOURCE_DIR) + "/config/seed.yaml");
+  EXPECT_EQ(dump_config_yaml(c), dump_config_yaml(Config{}));
+  const Config o = load_config("", {"control.lqr.q=[1,2,3,4]", "control.dt_s=0.02"});
+  EXPECT_EQ(o.control.lqr.q(2, 2), 3.0);
+  EXPECT_EQ(o.control.dt_s, 0.02);
+}
+
+}  // namespace
+}  // namespace bb
