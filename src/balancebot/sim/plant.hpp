@@ -103,7 +103,21 @@ class Plant {
   /// Time derivative of every member of PlantState.
   [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in) const;
 
+  /// A DriveInput reduced to what the dynamics use, per motor:
+  /// torque = tau0 - damp w (- Coulomb friction), w = phi_i_dot - theta_dot.
+  struct Drive {
+    double tau0[2];    ///< k (tau_s / V_nom) d V  [N m]
+    double damp_e[2];  ///< k (tau_s / omega_NL - b): back-EMF part  [N m s/rad]
+    double damp[2];    ///< damp_e + b  [N m s/rad]
+  };
+  [[nodiscard]] Drive prepare(const DriveInput& in) const;
+  /// rk4_step with the input prepared once (for many steps with the same input).
+  void rk4_step(PlantState& s, const Drive& drive, double h_s) const;
+
   /// One classical 4th-order Runge-Kutta step of length h_s, input held.
+  /// The stages' sin/cos of theta and psi come from the step's start by the
+  /// angle-addition formulas with Taylor series of the (small) increments,
+  /// exact to rounding for increments below 0.2 rad (else computed directly).
   void rk4_step(PlantState& s, const DriveInput& in, double h_s) const;
 
   /// Kinetic plus potential energy (potential zero at axle height) [J].
@@ -123,6 +137,15 @@ class Plant {
   [[nodiscard]] double baseline() const { return b_; }
 
  private:
+  /// Sines and cosines of theta and psi at the state being evaluated.
+  struct Trig {
+    double s_th, c_th, s_psi, c_psi;
+  };
+  [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in, const Trig& t) const;
+  [[nodiscard]] PlantRates rates(const PlantState& s, const Drive& d, const Trig& t) const;
+  [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in, const Trig& t) const;
+  [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
+
   Config cfg_;
   double mb_, mw_, r_, b_, L_, g_, Ixx_, Iyy_, Izz_, Jl_, Jr_;
   std::array<double, 2> gain_{};      // tau_s / V_nom
@@ -131,6 +154,7 @@ class Plant {
   std::array<double, 2> kt_{};        // K
   std::array<int, 2> pol_{};
   double coulomb_ = 0.0, deadband_ = 0.0;
+  double inv_r_, r_over_b_, b_over_2r_, mbL_, mbgL_, lean_, m11_, m12_, m33_, m22_lean_, m22_const_;
 };
 
 }  // namespace bb

@@ -127,18 +127,21 @@ void Simulator::advance(double dt_s) {
   const int n = std::max(1, static_cast<int>(std::lround(dt_s * sp_.physics_rate_hz)));
   const double h = dt_s / n;
   const DriveInput base = drive_input();
+  const bool battery_dynamics = sp_.battery.internal_resistance_ohm > 0.0 || sp_.battery.capacity_ah > 0.0;
+  Plant::Drive prepared = plant_.prepare(base);
   const double contact = sp_.ground_contact_angle_rad;
   for (int i = 0; i < n; ++i) {
     const double t0 = t_ + h * i;
     if (fallen_) break;
     DriveInput in = base;
-    if (sp_.battery.internal_resistance_ohm > 0.0 || sp_.battery.capacity_ah > 0.0) {
+    if (battery_dynamics) {
       in.voltage_left_v = in.voltage_right_v = battery_voltage_v();
+      prepared = plant_.prepare(in);
     }
     const double theta0 = state_.theta_rad;
-    plant_.rk4_step(state_, in, h);
+    plant_.rk4_step(state_, prepared, h);
     // Battery current (PWM: duty times motor current), for the next sub-step.
-    if (sp_.battery.internal_resistance_ohm > 0.0 || sp_.battery.capacity_ah > 0.0) {
+    if (battery_dynamics) {
       const PlantRates r = plant_.rates(state_, in);
       const double dl = std::clamp(in.duty_left, -1.0, 1.0), dr = std::clamp(in.duty_right, -1.0, 1.0);
       battery_current_a_ = in.enabled ? dl * r.current_left_a + dr * r.current_right_a : 0.0;
