@@ -43,8 +43,7 @@ void setup_sim(CLI::App& root) {
   add_common_options(sub, o->common);
   auto& s = o->scenario;
   sub->add_option("--scenario", s.scenario, "Scenario to run (--list shows them)")->capture_default_str();
-  sub->add_option("--controller", o->controller, "Balance controller: pid or lqr (default: control.controller)")
-      ->check(CLI::IsMember({"pid", "lqr"}));
+  sub->add_option("--controller", o->controller, "Balance controller: pid or lqr (default: control.controller)");
   sub->add_option("--seed", s.seed, "Seed of every random draw (same seed, same telemetry.csv)")->capture_default_str();
   sub->add_option("--duration", o->duration, "Simulated seconds (default: until the scenario's task is done)");
   sub->add_option("--out", s.out_dir, "Output directory (created if missing)")->capture_default_str();
@@ -76,7 +75,11 @@ void setup_sim(CLI::App& root) {
     ScenarioOptions opts = o->scenario;
     opts.config_path = o->common.config_path;
     opts.sets = o->common.sets;
-    if (!o->controller.empty()) opts.controller = o->controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
+    if (!o->controller.empty()) {
+      if (o->controller != "pid" && o->controller != "lqr")
+        throw UsageError("--controller must be pid or lqr, got '" + o->controller + "'");
+      opts.controller = o->controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
+    }
     if (sub->count("--duration") > 0) opts.duration_s = o->duration;
     if (sub->count("--step") > 0) opts.step = o->step;
     if (sub->count("--impulse") > 0) opts.impulse_ns = o->impulse;

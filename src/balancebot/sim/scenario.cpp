@@ -222,6 +222,8 @@ ScenarioContext make_context(const ScenarioOptions& o) {
   if (!std::isfinite(o.duty) || std::abs(o.duty) > 1.0) throw ScenarioOptionError("--duty must be in [-1, 1]");
   if (!std::isfinite(o.turn_duty) || std::abs(o.turn_duty) > 1.0) throw ScenarioOptionError("--turn-duty must be in [-1, 1]");
 
+  if (o.mcap) throw ScenarioOptionError("--mcap: MCAP output is not available in this build (telemetry.csv is always written)");
+
   Config cfg = load_config(o.config_path, o.sets);
   if (o.controller) cfg.control.controller = *o.controller;
   Config plant = load_plant(o);

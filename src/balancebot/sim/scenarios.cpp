@@ -10,14 +10,20 @@ namespace bb {
 
 namespace {
 
+/// --impulse NS in the simulator's own scenarios: a push at t = 0.
+void schedule_impulse_at_start(const ScenarioContext& ctx, Simulator& sim) {
+  if (ctx.options.impulse_ns) sim.schedule(FaultEvent{FaultKind::push, 0.0, 0.0, *ctx.options.impulse_ns});
+}
+
 /// `fall`: motors disabled (free spin), released at rest from --initial-tilt
-/// until the body touches the ground.
+/// (with --impulse: pushed at t = 0) until the body touches the ground.
 ScenarioOutcome run_fall(ScenarioContext& ctx) {
   Simulator sim = make_simulator(ctx);
   PlantState init;
   init.theta_rad = ctx.options.initial_tilt_rad;
   init.phi_left_rad = init.phi_right_rad = init.theta_rad;  // wheels at rest relative to the body
   sim.reset(init);
+  schedule_impulse_at_start(ctx, sim);
   FixedCommandLoop loop(ActuatorCommand{0.0, 0.0, false});
   ScenarioOutcome out;
   out.run = run_loop(sim, loop, ctx, make_run_spec(ctx));
@@ -28,12 +34,14 @@ ScenarioOutcome run_fall(ScenarioContext& ctx) {
 }
 
 /// `open-loop`: fixed duty --duty (forward +) with --turn-duty added to the
-/// right and taken from the left wheel, from upright at rest, until the run
+/// right and taken from the left wheel, from upright at rest (with --impulse:
+/// pushed at t = 0), until the run
 /// ends or the body touches the ground. Polarity from the controller's
 /// configuration maps forward duty to the duty as wired.
 ScenarioOutcome run_open_loop(ScenarioContext& ctx) {
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});
+  schedule_impulse_at_start(ctx, sim);
   const double left = ctx.options.duty - ctx.options.turn_duty;
   const double right = ctx.options.duty + ctx.options.turn_duty;
   ActuatorCommand cmd;
