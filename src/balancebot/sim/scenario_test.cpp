@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,52 @@ TEST(Scenario, SameSeedSameBytesOtherSeedOtherBytes) {
   (void)run_scenario(o, &c);
   EXPECT_EQ(a.text, b.text);
   EXPECT_NE(a.text, c.text);
+}
+
+}  // namespace
+}  // namespace bb
+
+namespace bb {
+namespace {
+
+TEST(Scenario, ModelMismatchChangesTheSimulatedFallOnly) {
+  // A taller centre of mass falls more slowly (the pendulum's time constant
+  // grows with L); the controller's configuration is untouched.
+  ScenarioOptions o;
+  o.scenario = "fall";
+  const double base = run_scenario(o, nullptr)["fall_time_s"].get<double>();
+  o.plant_sets = {"robot.com_height_m=0.3"};
+  const nlohmann::json s = run_scenario(o, nullptr);
+  EXPECT_GT(s["fall_time_s"].get<double>(), base * 1.2);
+  EXPECT_TRUE(s["plant_differs"].get<bool>());
+}
+
+TEST(Scenario, RcScriptIsHeldFromEachLineToTheNext) {
+  const std::string path = ::testing::TempDir() + "rc_script_test.txt";
+  {
+    std::ofstream f(path);
+    f << "# t throttle turn arm mode aux1 aux2 valid\n0 0 0 1 0 0 0\n0.05, 0.5, -0.25, 1, 0, 0, 0\n0.1 0 0 0 0 0 0 0\n";
+  }
+  const auto script = load_rc_script(path);
+  ASSERT_EQ(script.size(), 3u);
+  Simulator sim(Config{}, SimOptions{});
+  auto hook = rc_script_hook(script);
+  std::vector<SensorSample> s;
+  for (int k = 0; k < 12; ++k) {
+    hook(sim, k * 0.01);
+    s.push_back(sim.sample());
+    sim.advance(0.01);
+  }
+  EXPECT_TRUE(s[0].rc_valid);
+  EXPECT_EQ(s[4].rc[kRcThrottle], 0.0);
+  EXPECT_EQ(s[5].rc[kRcThrottle], 0.5);
+  EXPECT_EQ(s[9].rc[kRcTurn], -0.25);
+  EXPECT_FALSE(s[10].rc_valid);
+  {
+    std::ofstream f(path);
+    f << "0 0 0 1 0 0\n";
+  }
+  EXPECT_THROW((void)load_rc_script(path), ScenarioOptionError);
 }
 
 }  // namespace
