@@ -19,17 +19,24 @@ void solve_mass(double m11, double m12, double m13, double m22, double m33, cons
   q[2] = (c13 * f[0] + c23 * f[1] + c33 * f[2]) / det;
 }
 
-/// sin and cos of a + d from sin a, cos a and Taylor series of sin d, cos d
-/// (to d^9 and d^8: relative error below 1e-16 for |d| < 0.2); direct otherwise.
+/// sin and cos of a + d from sin a, cos a and Taylor series of sin d, cos d:
+/// to d^5 and d^6 for |d| < 0.002 (truncation below 1e-21), to d^9 and d^8
+/// for |d| < 0.2 (below 1e-16); direct otherwise.
 void rotate(double sa, double ca, double d, double a_plus_d, double& s_out, double& c_out) {
-  if (std::abs(d) > 0.2) {
+  const double ad = std::abs(d);
+  double sd = 0.0, cd = 0.0;
+  const double d2 = d * d;
+  if (ad < 0.002) {
+    sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0)));
+    cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)));
+  } else if (ad < 0.2) {
+    sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0)))));
+    cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+  } else {
     s_out = std::sin(a_plus_d);
     c_out = std::cos(a_plus_d);
     return;
   }
-  const double d2 = d * d;
-  const double sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0)))));
-  const double cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
   s_out = sa * cd + ca * sd;
   c_out = ca * cd - sa * sd;
 }
@@ -197,8 +204,17 @@ PlantState Plant::derivative(const PlantState& s, const Drive& dr, const Trig& t
 
 void Plant::rk4_step(PlantState& s, const DriveInput& in, double h) const { rk4_step(s, prepare(in), h); }
 
+Plant::Trig Plant::trig_of(const PlantState& s) {
+  return Trig{std::sin(s.theta_rad), std::cos(s.theta_rad), std::sin(s.psi_rad), std::cos(s.psi_rad)};
+}
+
 void Plant::rk4_step(PlantState& s, const Drive& dr, double h) const {
-  const Trig t0{std::sin(s.theta_rad), std::cos(s.theta_rad), std::sin(s.psi_rad), std::cos(s.psi_rad)};
+  Trig t = trig_of(s);
+  rk4_step(s, dr, h, t);
+}
+
+void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const {
+  const Trig t0 = trig;
   auto at = [&](const PlantState& x) {
     Trig t;
     rotate(t0.s_th, t0.c_th, x.theta_rad - s.theta_rad, x.theta_rad, t.s_th, t.c_th);
@@ -213,7 +229,11 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h) const {
   const PlantState s4 = axpy(s, h, k3);
   const PlantState k4 = derivative(s4, dr, at(s4));
   PlantState sum = axpy(axpy(axpy(k1, 2.0, k2), 2.0, k3), 1.0, k4);
-  s = axpy(s, h / 6.0, sum);
+  const PlantState start = s;
+  s = axpy(s, h * (1.0 / 6.0), sum);
+  const PlantState& end = s;
+  rotate(t0.s_th, t0.c_th, end.theta_rad - start.theta_rad, end.theta_rad, trig.s_th, trig.c_th);
+  rotate(t0.s_psi, t0.c_psi, end.psi_rad - start.psi_rad, end.psi_rad, trig.s_psi, trig.c_psi);
 }
 
 double Plant::energy(const PlantState& s) const {

@@ -114,6 +114,18 @@ class Plant {
   /// rk4_step with the input prepared once (for many steps with the same input).
   void rk4_step(PlantState& s, const Drive& drive, double h_s) const;
 
+  /// Sines and cosines of theta and psi of a state.
+  struct Trig {
+    double s_th, c_th, s_psi, c_psi;
+  };
+  [[nodiscard]] static Trig trig_of(const PlantState& s);
+  /// rk4_step given the start state's Trig in `trig`, which is left holding
+  /// the end state's (by angle addition from the start: the caller refreshes
+  /// it with trig_of now and then to keep rounding from accumulating).
+  void rk4_step(PlantState& s, const Drive& drive, double h_s, Trig& trig) const;
+  /// rates() with the input prepared and the state's Trig known.
+  [[nodiscard]] PlantRates rates(const PlantState& s, const Drive& d, const Trig& t) const;
+
   /// One classical 4th-order Runge-Kutta step of length h_s, input held.
   /// The stages' sin/cos of theta and psi come from the step's start by the
   /// angle-addition formulas with Taylor series of the (small) increments,
@@ -137,12 +149,7 @@ class Plant {
   [[nodiscard]] double baseline() const { return b_; }
 
  private:
-  /// Sines and cosines of theta and psi at the state being evaluated.
-  struct Trig {
-    double s_th, c_th, s_psi, c_psi;
-  };
   [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in, const Trig& t) const;
-  [[nodiscard]] PlantRates rates(const PlantState& s, const Drive& d, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
 

@@ -28,6 +28,7 @@ Simulator::Simulator(const Config& plant_config, const SimOptions& options)
 
 void Simulator::reset(const PlantState& initial) {
   state_ = initial;
+  trig_age_ = kTrigRefresh;
   t_ = 0.0;
   last_sample_t_ = 0.0;
   sampled_ = false;
@@ -139,7 +140,12 @@ void Simulator::advance(double dt_s) {
       prepared = plant_.prepare(in);
     }
     const double theta0 = state_.theta_rad;
-    plant_.rk4_step(state_, prepared, h);
+    if (trig_age_ >= kTrigRefresh) {
+      trig_ = Plant::trig_of(state_);
+      trig_age_ = 0;
+    }
+    plant_.rk4_step(state_, prepared, h, trig_);
+    ++trig_age_;
     // Battery current (PWM: duty times motor current), for the next sub-step.
     if (battery_dynamics) {
       const PlantRates r = plant_.rates(state_, in);
@@ -153,6 +159,7 @@ void Simulator::advance(double dt_s) {
       fallen_ = true;
       fall_time_s_ = t0 + frac * h;
       state_.theta_rad = side * contact;
+      trig_age_ = kTrigRefresh;
       state_.theta_dot_radps = 0.0;
       state_.phi_left_dot_radps = 0.0;
       state_.phi_right_dot_radps = 0.0;
@@ -191,9 +198,12 @@ double Simulator::imu_channel(double truth, double sigma, double& bias, double w
 }
 
 void Simulator::imu_reading(SensorSample& s) {
-  const PlantRates k = plant_.rates(state_, drive_input());
-  const double th = state_.theta_rad;
-  const double sn = std::sin(th), cs = std::cos(th);
+  if (trig_age_ >= kTrigRefresh) {
+    trig_ = Plant::trig_of(state_);
+    trig_age_ = 0;
+  }
+  const PlantRates k = plant_.rates(state_, plant_.prepare(drive_input()), trig_);
+  const double sn = trig_.s_th, cs = trig_.c_th;
   const double thd = state_.theta_dot_radps;
   const double psid = k.psi_dot_radps;
   const double thdd = fallen_ ? 0.0 : k.theta_ddot_radps2;

@@ -90,7 +90,10 @@ class Simulator {
   [[nodiscard]] GroundTruth truth() const;
   [[nodiscard]] const PlantState& state() const { return state_; }
   /// Replaces the mechanical state (encoders not re-zeroed).
-  void set_state(const PlantState& s) { state_ = s; }
+  void set_state(const PlantState& s) {
+    state_ = s;
+    trig_age_ = kTrigRefresh;
+  }
   [[nodiscard]] double time_s() const { return t_; }
 
   /// Instantaneous horizontal push on the body (N s, + forward) at `height_m`
@@ -127,7 +130,11 @@ class Simulator {
   void imu_reading(SensorSample& s);
   double imu_channel(double truth, double sigma, double& bias, double walk_sigma, double full_scale);
 
+  static constexpr int kTrigRefresh = 32;  // sub-steps between exact sin/cos of theta, psi
+
   Plant plant_;
+  Plant::Trig trig_{};
+  int trig_age_ = kTrigRefresh;  // >= kTrigRefresh: trig_ must be recomputed
   SimParams sp_;
   SimOptions opt_;
   SimRandom rng_;
