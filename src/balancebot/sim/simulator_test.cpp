@@ -1,5 +1,6 @@
 #include "balancebot/sim/simulator.hpp"
 
+#include "balancebot/model/planar_model.hpp"
 #include "balancebot/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
@@ -68,6 +69,25 @@ TEST(SimulatorSensors, LyingOnTheGroundReadsTiltedGravity) {
   EXPECT_NEAR(s.accel_mps2[0], -kG * std::sin(th), 1e-12);
   EXPECT_NEAR(s.accel_mps2[2], kG * std::cos(th), 1e-12);
   EXPECT_EQ(s.gyro_radps[1], 0.0);
+}
+
+TEST(SimulatorSensors, ReleasedFromATiltTheImuFeelsTheBodysAngularAcceleration) {
+  // At rest at theta with the IMU z up the body from the axle, the specific
+  // force in the body frame is (cos(theta) v_dot + z theta_dd - g sin(theta),
+  // 0, sin(theta) v_dot + g cos(theta)), with v_dot = r phi_dd and theta_dd from
+  // the planar model of model/ (motors off: no torque at rest).
+  Config cfg;
+  const double z = cfg.sim.imu.offset_z_m, th = 0.3;
+  Simulator sim(cfg, ideal());
+  PlantState init;
+  init.theta_rad = th;
+  sim.reset(init);
+  const SensorSample s = sim.sample();
+  const State4 f = planar_dynamics(planar_coefficients(cfg), State4(th, 0.0, 0.0, 0.0), 0.0, 12.0);
+  const double vdot = cfg.robot.wheel_radius_m * f[kPhiDot], thdd = f[kThetaDot];
+  EXPECT_NEAR(s.accel_mps2[0], std::cos(th) * vdot + z * thdd - kG * std::sin(th), 1e-12);
+  EXPECT_NEAR(s.accel_mps2[1], 0.0, 1e-15);
+  EXPECT_NEAR(s.accel_mps2[2], std::sin(th) * vdot + kG * std::cos(th), 1e-12);
 }
 
 TEST(SimulatorSensors, TurningInPlaceTheImuFeelsCentripetalAcceleration) {
