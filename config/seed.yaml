@@ -157,6 +157,10 @@ sim:
     coulomb_friction_nm: 0.0
     # Duty deadband: |duty| below this drives nothing, above it the duty is used as given (0 = off). (in [0, 0.5])
     deadband_duty: 0.0
+    # Gearbox backlash (total play) at the wheel shaft: inside it the motor side turns without driving the wheel; the encoders, on the motor shaft, see the motor side (0 = rigid gearbox). [rad] (in [0, 0.5])
+    backlash_rad: 0.0
+    # With backlash: fraction of each motor's wheel-shaft inertia (reflected armature and gears) on the motor side of the play; the rest turns with the wheel. (in [0.01, 0.99])
+    backlash_motor_inertia_fraction: 0.9
   # IMU mounting point and error model (MPU-9250 defaults). (optional section: keys left out keep these defaults)
   imu:
     # IMU position from the axle midpoint along the body's forward axis. [m] (any finite value)

@@ -41,6 +41,7 @@ void rotate(double sa, double ca, double d, double a_plus_d, double& s_out, doub
   c_out = ca * cd - sa * sd;
 }
 
+template <bool Play = true>
 PlantState axpy(const PlantState& a, double h, const PlantState& d) {
   PlantState o;
   o.x_m = a.x_m + h * d.x_m;
@@ -52,6 +53,11 @@ PlantState axpy(const PlantState& a, double h, const PlantState& d) {
   o.theta_dot_radps = a.theta_dot_radps + h * d.theta_dot_radps;
   o.phi_left_dot_radps = a.phi_left_dot_radps + h * d.phi_left_dot_radps;
   o.phi_right_dot_radps = a.phi_right_dot_radps + h * d.phi_right_dot_radps;
+  if constexpr (!Play) return o;  // gear fields stay zero without backlash
+  o.gear_left_rad = a.gear_left_rad + h * d.gear_left_rad;
+  o.gear_right_rad = a.gear_right_rad + h * d.gear_right_rad;
+  o.gear_left_dot_radps = a.gear_left_dot_radps + h * d.gear_left_dot_radps;
+  o.gear_right_dot_radps = a.gear_right_dot_radps + h * d.gear_right_dot_radps;
   return o;
 }
 }  // namespace
@@ -79,6 +85,19 @@ Plant::Plant(const Config& c) : cfg_(c) {
   }
   coulomb_ = c.sim.drive.coulomb_friction_nm;
   deadband_ = c.sim.drive.deadband_duty;
+  if (c.sim.drive.backlash_rad > 0.0) {
+    backlash_half_ = 0.5 * c.sim.drive.backlash_rad;
+    const double frac = c.sim.drive.backlash_motor_inertia_fraction;
+    const double rate = c.sim.physics_rate_hz;
+    const double jtot[2] = {Jl_, Jr_};
+    for (std::size_t i = 0; i < 2; ++i) {
+      jm_[i] = frac * jtot[i];
+      kc_[i] = jm_[i] * (rate / 3.0) * (rate / 3.0);
+      cc_[i] = 2.0 * 0.7 * std::sqrt(kc_[i] * jm_[i]);
+    }
+    Jl_ = jtot[0] - jm_[0];
+    Jr_ = jtot[1] - jm_[1];
+  }
   const double J = Jl_ + Jr_, dJ = Jr_ - Jl_, r2 = r_ * r_;
   inv_r_ = 1.0 / r_;
   r_over_b_ = r_ / b_;
@@ -137,7 +156,8 @@ Plant::Drive Plant::prepare(const DriveInput& in) const {
 PlantRates Plant::rates(const PlantState& s, const DriveInput& in, const Trig& t) const {
   const Drive d = prepare(in);
   PlantRates o = rates(s, d, t);
-  const double w[2] = {s.phi_left_dot_radps - s.theta_dot_radps, s.phi_right_dot_radps - s.theta_dot_radps};
+  const double w[2] = {s.phi_left_dot_radps + s.gear_left_dot_radps - s.theta_dot_radps,
+                       s.phi_right_dot_radps + s.gear_right_dot_radps - s.theta_dot_radps};
   o.current_left_a = (d.tau0[0] - d.damp_e[0] * w[0]) / kt_[0];
   o.current_right_a = (d.tau0[1] - d.damp_e[1] * w[1]) / kt_[1];
   return o;
@@ -151,23 +171,32 @@ PlantRates Plant::rates(const PlantState& s, const Drive& d, const Trig& t) cons
   const double psid = r_over_b_ * (s.phi_right_dot_radps - s.phi_left_dot_radps);
   o.v_mps = v;
   o.psi_dot_radps = psid;
-  const double wl = s.phi_left_dot_radps - thd, wr = s.phi_right_dot_radps - thd;
-  double tl = d.tau0[0] - d.damp[0] * wl;
-  double tr = d.tau0[1] - d.damp[1] * wr;
+  const bool play = backlash_half_ > 0.0;
+  // Motor side speed relative to the body (the wheel's without backlash).
+  const double wl = play ? s.phi_left_dot_radps + s.gear_left_dot_radps - thd : s.phi_left_dot_radps - thd;
+  const double wr = play ? s.phi_right_dot_radps + s.gear_right_dot_radps - thd : s.phi_right_dot_radps - thd;
+  double ml = d.tau0[0] - d.damp[0] * wl;  // motor torques
+  double mr = d.tau0[1] - d.damp[1] * wr;
   if (coulomb_ > 0.0) {
-    tl -= coulomb_ * std::tanh(wl / kCoulombSmoothingRadps);
-    tr -= coulomb_ * std::tanh(wr / kCoulombSmoothingRadps);
+    ml -= coulomb_ * std::tanh(wl / kCoulombSmoothingRadps);
+    mr -= coulomb_ * std::tanh(wr / kCoulombSmoothingRadps);
+  }
+  double tl = ml, tr = mr;  // torques on the wheels
+  if (play) {
+    tl = gear_torque(s.gear_left_rad, s.gear_left_dot_radps, 0);
+    tr = gear_torque(s.gear_right_rad, s.gear_right_dot_radps, 1);
   }
   o.tau_left_nm = tl;
   o.tau_right_nm = tr;
-  const double tau = tl + tr;
+  const double tau = tl + tr;          // on the wheels
+  const double tau_body = -(ml + mr);  // reaction on the body
   // Mass matrix (see the header): constants precomputed in the constructor.
   const double m13 = mbL_ * cs;
   const double m22 = m22_lean_ * sn * sn + Izz_ * cs * cs + m22_const_;
   const double sc = sn * cs;
   const double f0 = tau * inv_r_ + mbL_ * sn * (thd * thd + psid * psid);
   const double f1 = b_over_2r_ * (tr - tl) - 2.0 * lean_ * sc * thd * psid - mbL_ * sn * v * psid;
-  const double f2 = mbgL_ * sn - tau + lean_ * sc * psid * psid;
+  const double f2 = mbgL_ * sn + tau_body + lean_ * sc * psid * psid;
   // Cramer's rule for M = [[m11, m12, m13], [m12, m22, 0], [m13, 0, m33]].
   const double m11 = m11_, m12 = m12_, m33 = m33_;
   const double c11 = m22 * m33, c12 = -m12 * m33, c13 = -m13 * m22;
@@ -176,7 +205,26 @@ PlantRates Plant::rates(const PlantState& s, const Drive& d, const Trig& t) cons
   o.v_dot_mps2 = (c11 * f0 + c12 * f1 + c13 * f2) * inv_det;
   o.psi_ddot_radps2 = (c12 * f0 + c22 * f1 + c23 * f2) * inv_det;
   o.theta_ddot_radps2 = (c13 * f0 + c23 * f1 + c33 * f2) * inv_det;
+  if (play) {
+    const double pl = (o.v_dot_mps2 - 0.5 * b_ * o.psi_ddot_radps2) * inv_r_;
+    const double pr = (o.v_dot_mps2 + 0.5 * b_ * o.psi_ddot_radps2) * inv_r_;
+    o.gear_left_ddot_radps2 = (ml - tl) / jm_[0] - pl;
+    o.gear_right_ddot_radps2 = (mr - tr) / jm_[1] - pr;
+  }
   return o;
+}
+
+double Plant::gear_torque(double delta, double delta_dot, std::size_t side) const {
+  double pen = 0.0;
+  if (delta > backlash_half_) {
+    pen = delta - backlash_half_;
+  } else if (delta < -backlash_half_) {
+    pen = delta + backlash_half_;
+  } else {
+    return 0.0;
+  }
+  const double t = kc_[side] * pen + cc_[side] * delta_dot;
+  return (t > 0.0) == (pen > 0.0) ? t : 0.0;  // contact pushes, never pulls
 }
 
 PlantState Plant::derivative(const PlantState& s, const DriveInput& in) const {
@@ -199,6 +247,12 @@ PlantState Plant::derivative(const PlantState& s, const Drive& dr, const Trig& t
   d.theta_dot_radps = k.theta_ddot_radps2;
   d.phi_left_dot_radps = (k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2) * inv_r_;
   d.phi_right_dot_radps = (k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2) * inv_r_;
+  if (backlash_half_ > 0.0) {
+    d.gear_left_rad = s.gear_left_dot_radps;
+    d.gear_right_rad = s.gear_right_dot_radps;
+    d.gear_left_dot_radps = k.gear_left_ddot_radps2;
+    d.gear_right_dot_radps = k.gear_right_ddot_radps2;
+  }
   return d;
 }
 
@@ -214,6 +268,15 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h) const {
 }
 
 void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const {
+  if (backlash_half_ > 0.0) {
+    rk4_impl<true>(s, dr, h, trig);
+  } else {
+    rk4_impl<false>(s, dr, h, trig);
+  }
+}
+
+template <bool Play>
+void Plant::rk4_impl(PlantState& s, const Drive& dr, double h, Trig& trig) const {
   const Trig t0 = trig;
   auto at = [&](const PlantState& x) {
     Trig t;
@@ -222,15 +285,15 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const
     return t;
   };
   const PlantState k1 = derivative(s, dr, t0);
-  const PlantState s2 = axpy(s, 0.5 * h, k1);
+  const PlantState s2 = axpy<Play>(s, 0.5 * h, k1);
   const PlantState k2 = derivative(s2, dr, at(s2));
-  const PlantState s3 = axpy(s, 0.5 * h, k2);
+  const PlantState s3 = axpy<Play>(s, 0.5 * h, k2);
   const PlantState k3 = derivative(s3, dr, at(s3));
-  const PlantState s4 = axpy(s, h, k3);
+  const PlantState s4 = axpy<Play>(s, h, k3);
   const PlantState k4 = derivative(s4, dr, at(s4));
-  PlantState sum = axpy(axpy(axpy(k1, 2.0, k2), 2.0, k3), 1.0, k4);
+  PlantState sum = axpy<Play>(axpy<Play>(axpy<Play>(k1, 2.0, k2), 2.0, k3), 1.0, k4);
   const PlantState start = s;
-  s = axpy(s, h * (1.0 / 6.0), sum);
+  s = axpy<Play>(s, h * (1.0 / 6.0), sum);
   const PlantState& end = s;
   rotate(t0.s_th, t0.c_th, end.theta_rad - start.theta_rad, end.theta_rad, trig.s_th, trig.c_th);
   rotate(t0.s_psi, t0.c_psi, end.psi_rad - start.psi_rad, end.psi_rad, trig.s_psi, trig.c_psi);
@@ -247,7 +310,17 @@ double Plant::energy(const PlantState& s) const {
   const double vl = v - 0.5 * b_ * psid, vr = v + 0.5 * b_ * psid;
   const double wheels = 0.25 * mw_ * (vl * vl + vr * vr) +
                         0.5 * (Jl_ * s.phi_left_dot_radps * s.phi_left_dot_radps + Jr_ * s.phi_right_dot_radps * s.phi_right_dot_radps);
-  return body + wheels + mb_ * g_ * L_ * cs;
+  double gears = 0.0;
+  if (backlash_half_ > 0.0) {
+    const double al = s.phi_left_dot_radps + s.gear_left_dot_radps, ar = s.phi_right_dot_radps + s.gear_right_dot_radps;
+    gears = 0.5 * (jm_[0] * al * al + jm_[1] * ar * ar);
+    const double d[2] = {s.gear_left_rad, s.gear_right_rad};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double pen = std::max(0.0, std::abs(d[i]) - backlash_half_);
+      gears += 0.5 * kc_[i] * pen * pen;
+    }
+  }
+  return body + wheels + gears + mb_ * g_ * L_ * cs;
 }
 
 void Plant::apply_impulse(PlantState& s, double p, double h) const {
@@ -263,8 +336,13 @@ void Plant::apply_impulse(PlantState& s, double p, double h) const {
   double dq[3];
   solve_mass(m11, m12, m13, m22, m33, f, dq);
   s.theta_dot_radps += dq[2];
-  s.phi_left_dot_radps += (dq[0] - 0.5 * b_ * dq[1]) / r_;
-  s.phi_right_dot_radps += (dq[0] + 0.5 * b_ * dq[1]) / r_;
+  const double dl = (dq[0] - 0.5 * b_ * dq[1]) / r_, dr = (dq[0] + 0.5 * b_ * dq[1]) / r_;
+  s.phi_left_dot_radps += dl;
+  s.phi_right_dot_radps += dr;
+  if (backlash_half_ > 0.0) {  // the push acts on the wheels' side of the play only
+    s.gear_left_dot_radps -= dl;
+    s.gear_right_dot_radps -= dr;
+  }
 }
 
 }  // namespace bb

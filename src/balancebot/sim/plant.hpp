@@ -47,6 +47,17 @@
 /// (driver in standby, free spin) give tau_e = 0: only friction remains.
 /// tau_s / omega_NL = K^2/R + b, so the driven total damping is the planar
 /// model's tau_s / omega_NL.
+///
+/// Gearbox backlash (sim.drive.backlash_rad = B > 0, off by default): each
+/// motor side (inertia J_m = fraction x J_i, angle alpha_i = phi_i + delta_i)
+/// is a separate body; the wheel keeps J_i - J_m. The motor torque tau_m (of
+/// w = alpha_i_dot - theta_dot) acts between body and motor side; the gear
+/// torque tau_g between motor side and wheel is zero while |delta| < B/2 and
+/// a stiff spring-damper beyond (stiffness J_m (physics rate / 3)^2, so
+/// RK4 resolves the contact over several sub-steps; damping ratio 0.7;
+/// never pulling). Then the wheel rows use tau_g, the pitch row
+/// -sum tau_m, and J_m (phi_dd + delta_dd) = tau_m - tau_g. Rigid contact
+/// gives back the model above. Encoders (on the motor shaft) see alpha.
 
 #include "balancebot/io/config.hpp"
 #include "balancebot/sim/sim_params.hpp"
@@ -66,6 +77,10 @@ struct PlantState {
   double theta_dot_radps = 0.0;
   double phi_left_dot_radps = 0.0;
   double phi_right_dot_radps = 0.0;
+  double gear_left_rad = 0.0;         ///< backlash: motor side minus wheel angle (0 without backlash)
+  double gear_right_rad = 0.0;
+  double gear_left_dot_radps = 0.0;
+  double gear_right_dot_radps = 0.0;
 };
 
 /// What reaches the motors during one integration step.
@@ -86,8 +101,10 @@ struct PlantRates {
   double v_dot_mps2 = 0.0;
   double psi_ddot_radps2 = 0.0;
   double theta_ddot_radps2 = 0.0;
-  double tau_left_nm = 0.0;     ///< torque of each motor on its wheel (forward +)
+  double tau_left_nm = 0.0;     ///< torque of each motor on its wheel (forward +; with backlash the gear torque)
   double tau_right_nm = 0.0;
+  double gear_left_ddot_radps2 = 0.0;   ///< backlash: acceleration of the motor side relative to the wheel
+  double gear_right_ddot_radps2 = 0.0;
   double current_left_a = 0.0;  ///< motor currents (driven motors; 0 in standby)
   double current_right_a = 0.0;
 };
@@ -145,12 +162,16 @@ class Plant {
   void apply_impulse(PlantState& s, double impulse_ns, double height_m) const;
 
   [[nodiscard]] const Config& config() const { return cfg_; }
+  [[nodiscard]] bool has_backlash() const { return backlash_half_ > 0.0; }
   [[nodiscard]] double wheel_radius() const { return r_; }
   [[nodiscard]] double baseline() const { return b_; }
 
  private:
   [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in, const Trig& t) const;
+  [[nodiscard]] double gear_torque(double delta, double delta_dot, std::size_t side) const;
+  template <bool Play>
+  void rk4_impl(PlantState& s, const Drive& drive, double h_s, Trig& trig) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
 
   Config cfg_;
@@ -161,6 +182,8 @@ class Plant {
   std::array<double, 2> kt_{};        // K
   std::array<int, 2> pol_{};
   double coulomb_ = 0.0, deadband_ = 0.0;
+  double backlash_half_ = 0.0;               // B / 2; 0 = rigid gearbox
+  std::array<double, 2> jm_{}, kc_{}, cc_{};  // motor-side inertia, contact stiffness and damping
   double inv_r_, r_over_b_, b_over_2r_, mbL_, mbgL_, lean_, m11_, m12_, m33_, m22_lean_, m22_const_;
 };
 

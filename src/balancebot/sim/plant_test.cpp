@@ -148,3 +148,97 @@ TEST(Plant, ImpulseChangesMomentumByTheImpulse) {
 
 }  // namespace
 }  // namespace bb
+
+namespace bb {
+namespace {
+
+Config with_backlash(double b) {
+  // Identical motors, so that turning in place keeps the body exactly upright.
+  return load_config("", {"sim.drive.backlash_rad=" + std::to_string(b), "motors.right.resistance_ohm=6.1",
+                          "motors.right.torque_constant_nm_per_a=0.278", "motors.right.friction_nms_per_rad=2.82e-5",
+                          "motors.right.stall_torque_nm=0.56", "motors.right.no_load_speed_radps=42.76"});
+}
+
+DriveInput turning(double u) {
+  DriveInput in;
+  in.enabled = true;
+  in.duty_left = -u;
+  in.duty_right = u;
+  return in;
+}
+
+TEST(PlantBacklash, TheMotorSidesCrossThePlayThenTurnTheRobotAtTheRigidRate) {
+  // Turning in place from rest (duty -0.3 left, +0.3 right), B = 0.06 rad:
+  // no torque reaches a wheel until its motor side has turned through half
+  // the play; then the steady yaw rate is the rigid gearbox's,
+  // psi_dot = 2 r u V omega_NL / (V_nom b), since the play stores no torque.
+  const double B = 0.06;
+  const Config cfg = with_backlash(B);
+  const Plant plant(cfg);
+  ASSERT_TRUE(plant.has_backlash());
+  PlantState s;
+  const DriveInput in = turning(0.3);
+  double first_motion_s = -1.0;  // end of the first step after which the robot turns
+  for (int i = 0; i < 5000; ++i) {
+    plant.rk4_step(s, in, 1e-3);
+    if (first_motion_s < 0.0 && plant.rates(s, in).psi_dot_radps != 0.0) first_motion_s = (i + 1) * 1e-3;
+    if (first_motion_s < 0.0) {
+      EXPECT_EQ(s.phi_right_dot_radps, 0.0);
+      EXPECT_LT(s.gear_right_rad, B / 2);
+    }
+  }
+  // The motor side (J_m = 0.9 x 0.0012 kg m^2) under 0.3 x 0.56 N m crosses
+  // 0.03 rad in about sqrt(2 x 0.03 J_m / 0.168) = 20 ms (back-EMF slows it a little).
+  EXPECT_GT(first_motion_s, 0.018);
+  EXPECT_LT(first_motion_s, 0.03);
+  const double want = 2.0 * cfg.robot.wheel_radius_m * 0.3 * 42.76 / cfg.robot.baseline_m;
+  EXPECT_NEAR(plant.rates(s, in).psi_dot_radps, want, 1e-6 * want);
+  EXPECT_EQ(s.theta_rad, 0.0);
+  // At steady speed the gear carries only the wheel's viscous loss: delta sits at the edge of the play.
+  EXPECT_NEAR(s.gear_right_rad, B / 2, 1e-3);
+  EXPECT_NEAR(s.gear_left_rad, -B / 2, 1e-3);
+}
+
+TEST(PlantBacklash, ReversingTheDutyTakesUpThePlayTheOtherWay) {
+  const double B = 0.04;
+  const Plant plant(with_backlash(B));
+  PlantState s;
+  for (int i = 0; i < 1000; ++i) plant.rk4_step(s, turning(0.3), 1e-3);
+  EXPECT_NEAR(s.gear_right_rad, B / 2, 1e-3);
+  for (int i = 0; i < 1000; ++i) plant.rk4_step(s, turning(-0.3), 1e-3);
+  EXPECT_NEAR(s.gear_right_rad, -B / 2, 1e-3);
+  EXPECT_NEAR(s.gear_left_rad, B / 2, 1e-3);
+}
+
+TEST(PlantBacklash, WithoutDriveTheGearContactOnlyDissipates) {
+  // Motors disconnected, no friction: the only non-conservative force is the
+  // contact damper, so the energy (with the contact spring's) does not rise
+  // beyond the fixed-step integration error of the non-smooth contact
+  // (measured: at most a few 1e-4 of the total per impact) and falls overall.
+  Config cfg = load_config("", {"sim.drive.backlash_rad=0.05", "motors.left.friction_nms_per_rad=0",
+                                "motors.right.friction_nms_per_rad=0"});
+  const Plant plant(cfg);
+  PlantState s;
+  s.theta_rad = 0.2;
+  s.phi_left_dot_radps = 2.0;
+  s.phi_right_dot_radps = -1.0;
+  s.gear_left_dot_radps = 3.0;  // motor sides moving relative to the wheels
+  s.gear_right_dot_radps = -2.0;
+  const DriveInput off;
+  const double e0 = plant.energy(s);
+  double e_prev = e0;
+  int contacts = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const bool was = std::abs(s.gear_left_rad) > 0.025;
+    plant.rk4_step(s, off, 1e-3);
+    const double e = plant.energy(s);
+    EXPECT_LT(e, e_prev + 1e-3 * std::abs(e0)) << i;
+    e_prev = e;
+    if (!was && std::abs(s.gear_left_rad) > 0.025) ++contacts;
+  }
+  EXPECT_GE(contacts, 1);
+  EXPECT_LT(e_prev, e0);
+}
+
+}  // namespace
+}  // namespace bb

@@ -4,12 +4,13 @@
 /// needs beyond the robot's `robot` and `motors` sections — integration rate,
 /// ground contact, the body's roll inertia, battery, IMU mounting and noise,
 /// and the optional (off by default) non-ideal effects of the drive train
-/// (Coulomb friction, deadband).
+/// (Coulomb friction, deadband, gearbox backlash).
 ///
 /// The simulator reads this section from the *plant* configuration (the robot
 /// being simulated; see sim/scenario.hpp for --plant / --plant-set). Defaults
 /// reproduce the seed robot and the planar model of ERRATA.md exactly: battery
-/// at the motors' nominal 12 V, no internal resistance, no Coulomb friction.
+/// at the motors' nominal 12 V, no internal resistance, no Coulomb friction,
+/// no backlash.
 
 #include "balancebot/io/param_visitor.hpp"
 
@@ -39,6 +40,8 @@ struct SimBatteryParams {
 struct SimDriveParams {
   double coulomb_friction_nm = 0.0;  ///< dry friction torque per wheel at the wheel shaft
   double deadband_duty = 0.0;        ///< |duty| below this gives no drive (driver/motor deadband)
+  double backlash_rad = 0.0;         ///< total gearbox play at the wheel shaft (0 = rigid)
+  double backlash_motor_inertia_fraction = 0.9;  ///< share of motors.<side>.inertia_kgm2 on the motor side of the play
 
   template <class V>
   void visit(V& v) {
@@ -46,6 +49,10 @@ struct SimDriveParams {
           "Coulomb (dry) friction torque of each gearbox at the wheel shaft, opposing the wheel's motion relative to the body (0 = off).");
     v.num("deadband_duty", deadband_duty, "", Range::closed(0.0, 0.5),
           "Duty deadband: |duty| below this drives nothing, above it the duty is used as given (0 = off).");
+    v.num("backlash_rad", backlash_rad, "rad", Range::closed(0.0, 0.5),
+          "Gearbox backlash (total play) at the wheel shaft: inside it the motor side turns without driving the wheel; the encoders, on the motor shaft, see the motor side (0 = rigid gearbox).");
+    v.num("backlash_motor_inertia_fraction", backlash_motor_inertia_fraction, "", Range::closed(0.01, 0.99),
+          "With backlash: fraction of each motor's wheel-shaft inertia (reflected armature and gears) on the motor side of the play; the rest turns with the wheel.");
   }
 };
 

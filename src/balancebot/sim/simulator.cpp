@@ -34,7 +34,8 @@ void Simulator::reset(const PlantState& initial) {
   sampled_ = false;
   fallen_ = false;
   fall_time_s_ = __builtin_nan("");
-  enc_zero_rad_ = {initial.phi_left_rad - initial.theta_rad, initial.phi_right_rad - initial.theta_rad};
+  enc_zero_rad_ = {initial.phi_left_rad + initial.gear_left_rad - initial.theta_rad,
+                   initial.phi_right_rad + initial.gear_right_rad - initial.theta_rad};
   enc_jump_ = {0, 0};
   enc_last_ = {0, 0};
   charge_used_c_ = 0.0;
@@ -163,6 +164,8 @@ void Simulator::advance(double dt_s) {
       state_.theta_dot_radps = 0.0;
       state_.phi_left_dot_radps = 0.0;
       state_.phi_right_dot_radps = 0.0;
+      state_.gear_left_dot_radps = 0.0;
+      state_.gear_right_dot_radps = 0.0;
       battery_current_a_ = 0.0;
     }
   }
@@ -247,8 +250,9 @@ SensorSample Simulator::sample() {
   const double cpr = plant_.config().robot.encoder_counts_per_rev;
   const double to_counts = cpr / (2.0 * std::numbers::pi);
   const int pol[2] = {plant_.config().motors.left.encoder_polarity, plant_.config().motors.right.encoder_polarity};
-  const double rel[2] = {state_.phi_left_rad - state_.theta_rad - enc_zero_rad_[0],
-                         state_.phi_right_rad - state_.theta_rad - enc_zero_rad_[1]};
+  // Encoders sit on the motor shafts: with backlash they see the motor side.
+  const double rel[2] = {state_.phi_left_rad + state_.gear_left_rad - state_.theta_rad - enc_zero_rad_[0],
+                         state_.phi_right_rad + state_.gear_right_rad - state_.theta_rad - enc_zero_rad_[1]};
   std::array<std::int64_t, 2> enc{};
   bool enc_stuck[2] = {false, false};
   bool imu_dropout = false, imu_nan = false, imu_stuck = false;
