@@ -47,6 +47,17 @@
 /// (driver in standby, free spin) give tau_e = 0: only friction remains.
 /// tau_s / omega_NL = K^2/R + b, so the driven total damping is the planar
 /// model's tau_s / omega_NL.
+///
+/// Gearbox backlash (sim.drive.backlash_rad = B > 0, off by default): each
+/// motor side (inertia J_m = fraction x J_i, angle alpha_i = phi_i + delta_i)
+/// is a separate body; the wheel keeps J_i - J_m. The motor torque tau_m (of
+/// w = alpha_i_dot - theta_dot) acts between body and motor side; the gear
+/// torque tau_g between motor side and wheel is zero while |delta| < B/2 and
+/// a stiff spring-damper beyond (stiffness J_m (physics rate / 3)^2, so
+/// RK4 resolves the contact over several sub-steps; damping ratio 0.7;
+/// never pulling). Then the wheel rows use tau_g, the pitch row
+/// -sum tau_m, and J_m (phi_dd + delta_dd) = tau_m - tau_g. Rigid contact
+/// gives back the model above. Encoders (on the motor shaft) see alpha.
 
 #include "balancebot/io/config.hpp"
 #include "balancebot/sim/sim_params.hpp"
@@ -66,6 +77,10 @@ struct PlantState {
   double theta_dot_radps = 0.0;
   double phi_left_dot_radps = 0.0;
   double phi_right_dot_radps = 0.0;
+  double gear_left_rad = 0.0;         ///< backlash: motor side minus wheel angle (0 without backlash)
+  double gear_right_rad = 0.0;
+  double gear_left_dot_radps = 0.0;
+  double gear_right_dot_radps = 0.0;
 };
 
 /// What reaches the motors during one integration step.
@@ -86,8 +101,10 @@ struct PlantRates {
   double v_dot_mps2 = 0.0;
   double psi_ddot_radps2 = 0.0;
   double theta_ddot_radps2 = 0.0;
-  double tau_left_nm = 0.0;     ///< torque of each motor on its wheel (forward +)
+  double tau_left_nm = 0.0;     ///< torque of each motor on its wheel (forward +; with backlash the gear torque)
   double tau_right_nm = 0.0;
+  double gear_left_ddot_radps2 = 0.0;   ///< backlash: acceleration of the motor side relative to the wheel
+  double gear_right_ddot_radps2 = 0.0;
   double current_left_a = 0.0;  ///< motor currents (driven motors; 0 in standby)
   double current_right_a = 0.0;
 };
@@ -103,7 +120,33 @@ class Plant {
   /// Time derivative of every member of PlantState.
   [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in) const;
 
+  /// A DriveInput reduced to what the dynamics use, per motor:
+  /// torque = tau0 - damp w (- Coulomb friction), w = phi_i_dot - theta_dot.
+  struct Drive {
+    double tau0[2];    ///< k (tau_s / V_nom) d V  [N m]
+    double damp_e[2];  ///< k (tau_s / omega_NL - b): back-EMF part  [N m s/rad]
+    double damp[2];    ///< damp_e + b  [N m s/rad]
+  };
+  [[nodiscard]] Drive prepare(const DriveInput& in) const;
+  /// rk4_step with the input prepared once (for many steps with the same input).
+  void rk4_step(PlantState& s, const Drive& drive, double h_s) const;
+
+  /// Sines and cosines of theta and psi of a state.
+  struct Trig {
+    double s_th, c_th, s_psi, c_psi;
+  };
+  [[nodiscard]] static Trig trig_of(const PlantState& s);
+  /// rk4_step given the start state's Trig in `trig`, which is left holding
+  /// the end state's (by angle addition from the start: the caller refreshes
+  /// it with trig_of now and then to keep rounding from accumulating).
+  void rk4_step(PlantState& s, const Drive& drive, double h_s, Trig& trig) const;
+  /// rates() with the input prepared and the state's Trig known.
+  [[nodiscard]] PlantRates rates(const PlantState& s, const Drive& d, const Trig& t) const;
+
   /// One classical 4th-order Runge-Kutta step of length h_s, input held.
+  /// The stages' sin/cos of theta and psi come from the step's start by the
+  /// angle-addition formulas with Taylor series of the (small) increments,
+  /// exact to rounding for increments below 0.2 rad (else computed directly).
   void rk4_step(PlantState& s, const DriveInput& in, double h_s) const;
 
   /// Kinetic plus potential energy (potential zero at axle height) [J].
@@ -119,10 +162,18 @@ class Plant {
   void apply_impulse(PlantState& s, double impulse_ns, double height_m) const;
 
   [[nodiscard]] const Config& config() const { return cfg_; }
+  [[nodiscard]] bool has_backlash() const { return backlash_half_ > 0.0; }
   [[nodiscard]] double wheel_radius() const { return r_; }
   [[nodiscard]] double baseline() const { return b_; }
 
  private:
+  [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in, const Trig& t) const;
+  [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in, const Trig& t) const;
+  [[nodiscard]] double gear_torque(double delta, double delta_dot, std::size_t side) const;
+  template <bool Play>
+  void rk4_impl(PlantState& s, const Drive& drive, double h_s, Trig& trig) const;
+  [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
+
   Config cfg_;
   double mb_, mw_, r_, b_, L_, g_, Ixx_, Iyy_, Izz_, Jl_, Jr_;
   std::array<double, 2> gain_{};      // tau_s / V_nom
@@ -131,6 +182,9 @@ class Plant {
   std::array<double, 2> kt_{};        // K
   std::array<int, 2> pol_{};
   double coulomb_ = 0.0, deadband_ = 0.0;
+  double backlash_half_ = 0.0;               // B / 2; 0 = rigid gearbox
+  std::array<double, 2> jm_{}, kc_{}, cc_{};  // motor-side inertia, contact stiffness and damping
+  double inv_r_, r_over_b_, b_over_2r_, mbL_, mbgL_, lean_, m11_, m12_, m33_, m22_lean_, m22_const_;
 };
 
 }  // namespace bb
