@@ -25,7 +25,7 @@
 ///   LQR: u1 = -K (x - x_ref) + u_ff, x_ref = [theta_offset, 0, phi_ref, phi_dot_ref],
 ///        u_ff = (damping / torque_gain V_nom) phi_dot_ref, the duty that holds a
 ///        constant wheel speed against the back-EMF. For a constant position
-///        reference this is N̄ r with N̄ = -K [0 0 1 0]' (design's lqr Nbar).
+///        reference this is N̄ r with N̄ = K [0 0 1 0]' (control/lqr_gain.hpp).
 
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/control/filters.hpp"

@@ -13,10 +13,10 @@ struct Config;
 
 struct LqrGain {
   Eigen::RowVector4d k = Eigen::RowVector4d::Zero();  ///< u = -K x, state [theta, theta_dot, phi, phi_dot]
-  double nbar = 0.0;  ///< precompensator for a wheel-angle reference r (rad): u = -K x + nbar r
+  double nbar = 0.0;  ///< precompensator for a wheel-angle reference r (rad): u = -K x + nbar r (= K_phi)
 };
 
-/// @throws std::runtime_error if the Riccati equation has no stabilising solution.
+/// @throws DareError (a std::runtime_error) if the Riccati equation has no stabilising solution, with the reason.
 LqrGain lqr_gain(const Config& config);
 
 }  // namespace bb

@@ -89,6 +89,7 @@ std::vector<RcScriptLine> load_rc_script(const std::string& path) {
     std::istringstream is(line);
     std::vector<double> v;
     std::string tok;
+    if (out.empty() && (line.find("throttle") != std::string::npos)) continue;  // header line t,throttle,turn[,arm]
     while (is >> tok) {
       double x = 0.0;
       auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), x);
@@ -97,8 +98,24 @@ std::vector<RcScriptLine> load_rc_script(const std::string& path) {
       v.push_back(x);
     }
     if (v.empty()) continue;
+    if (v.size() == 3 || v.size() == 4) {
+      // Short form t,throttle,turn[,arm] (link valid).
+      RcScriptLine l;
+      l.t_s = v[0];
+      l.channels[kRcThrottle] = v[1];
+      l.channels[kRcTurn] = v[2];
+      if (v.size() == 4) l.channels[kRcArm] = v[3];
+      for (std::size_t i = 1; i < v.size(); ++i)
+        if (std::abs(v[i]) > 1.0)
+          throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": channel value " + std::to_string(v[i]) +
+                                    " outside [-1, 1]");
+      if (!out.empty() && l.t_s <= out.back().t_s)
+        throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": times must increase");
+      out.push_back(l);
+      continue;
+    }
     if (v.size() != 1 + kRcChannels && v.size() != 2 + kRcChannels)
-      throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": expected t and " +
+      throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": expected t,throttle,turn[,arm] or t and " +
                                 std::to_string(kRcChannels) + " channels (and optionally valid), got " +
                                 std::to_string(v.size()) + " numbers");
     RcScriptLine l;

@@ -107,8 +107,10 @@ struct ScenarioOptionError : std::invalid_argument {
 };
 
 /// RC script (--rc-script FILE): text lines `t ch0 ch1 ch2 ch3 ch4 ch5 [valid]`
-/// (whitespace or commas; '#' starts a comment), times increasing; channels
-/// hold from each line's time until the next (valid defaults to 1).
+/// or the short form `t,throttle,turn[,arm]` (channels in [-1, 1], link valid;
+/// a first line naming the columns is skipped) (whitespace or commas; '#' starts
+/// a comment), times increasing; channels hold from each line's time until the
+/// next (valid defaults to 1).
 struct RcScriptLine {
   double t_s = 0.0;
   std::array<double, kRcChannels> channels{};

@@ -1,6 +1,7 @@
 /// The scenario table of `balancebot sim` and the simulator's own scenarios.
 /// To add a scenario, append one line to the table in scenarios() (see
 /// sim/scenario.hpp, "Adding a scenario").
+#include "balancebot/sim/balance_scenarios.hpp"
 #include "balancebot/sim/scenario.hpp"
 
 #include <algorithm>
@@ -61,6 +62,14 @@ const std::vector<ScenarioInfo>& scenarios() {
        false, 60.0, run_fall},
       {"open-loop", "Fixed duty --duty D on both wheels (plus --turn-duty T: right +T, left -T), no controller, from upright; 5 s or until it falls.",
        false, 5.0, run_open_loop},
+      {"balance", "Held upright to calibrate, armed, released; holds its position (60 s).", true, 62.0, run_balance},
+      {"step-theta", "Body-angle reference step --step RAD (default 0.1) with the position loop off; the robot runs off, so keep it short.", true, 4.0, run_step_theta},
+      {"step-position", "Wheel-position step --step M (default 0.3) at the event time; stepinfo of true x.", true, 12.0, run_step_position},
+      {"step-velocity", "Forward-velocity step --step M/S (default 0.3); stepinfo of the true speed.", true, 8.0, run_step_velocity},
+      {"step-heading", "Heading step --step RAD (default 1); stepinfo of the true heading.", true, 8.0, run_step_heading},
+      {"push", "Balancing, then a horizontal push --impulse N*S (default 0.2) at the centre of mass; recovery result.", true, 10.0, run_push},
+      {"tilt-recovery", "Calibrated upright, tilted by hand to --initial-tilt RAD, released armed; recovery result.", true, 6.0, run_tilt_recovery},
+      {"rc", "Driven by an RC script --rc-script FILE (lines t,throttle,turn[,arm]); link loss -> hold, then disarm.", true, 30.0, run_rc},
       // Other issues: append one line here, e.g.
       // {"balance", "...", true, 10.0, run_balance},
   };
