@@ -69,7 +69,7 @@ control:
   dt_s: 0.01
   # Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback). (pid | lqr)
   controller: pid
-  # PID gains (report Table I).
+  # PID gains: D1 is report Table I; D2 and D3 are tuned (Table I: phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).
   pid:
     # D1, inner loop: body-angle error (rad) to duty.
     theta:
@@ -86,19 +86,19 @@ control:
       # Proportional gain K_P. (any finite value)
       kp: 0.005
       # Integral gain K_I. [1/s] (any finite value)
-      ki: 3e-04
+      ki: 0.001
       # Derivative gain K_D. [s] (any finite value)
-      kd: 0.003
+      kd: 0.01
       # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
-      tf_s: 0.02
+      tf_s: 0.05
     # D3: heading error (rad) to differential duty u3 (report eq. 31-32).
     heading:
       # Proportional gain K_P. (any finite value)
-      kp: 0.01
+      kp: 0.4
       # Integral gain K_I. [1/s] (any finite value)
-      ki: 3e-04
+      ki: 0.0
       # Derivative gain K_D. [s] (any finite value)
-      kd: 0.003
+      kd: 0.03
       # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
       tf_s: 0.02
     # Body-angle trim added to the reference (the report used 0.03 on its robot). [rad] (in [-0.3, 0.3])
@@ -119,9 +119,9 @@ control:
 # State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias. (optional section: keys left out keep these defaults)
 estimation:
   # Crossover of the complementary body-angle filter: the accelerometer angle is trusted below it, the integrated gyro above it. [Hz] (> 0)
-  attitude_crossover_hz: 0.5
+  attitude_crossover_hz: 0.2
   # Cut-off of the first-order low-pass on the gyro pitch rate (theta_dot). [Hz] (> 0)
-  theta_dot_cutoff_hz: 25.0
+  theta_dot_cutoff_hz: 8.0
   # Cut-off of the first-order low-pass on the differenced wheel angle (phi_dot); the report's remedy for LQR oscillation. [Hz] (> 0)
   phi_dot_cutoff_hz: 10.0
   # Heading psi from the wheel encoders (r (phi_R - phi_L) / b), the integrated gyro, or both fused by a complementary filter. (encoders | gyro | fused)
@@ -174,6 +174,8 @@ drive:
   max_speed_mps: 0.5
   # Turn rate at full turn stick (+ counter-clockwise). [rad/s] (> 0)
   max_turn_rate_radps: 2.0
+  # Velocity references (RC throttle, velocity steps) ramp at this acceleration. [m/s^2] (> 0)
+  max_accel_mps2: 1.0
   # Limit of the body-angle reference the PID position loop D2 may ask for. [rad] (in (0, 0.8])
   max_lean_rad: 0.25
 

@@ -29,8 +29,12 @@ struct PidGains {
 /// `control.pid`: the cascade of report Fig. 1 and the heading loop (Table I).
 struct PidParams {
   PidGains theta{3.0, 14.0, 0.05, 0.02};       ///< D1: body angle error (rad) -> duty
-  PidGains phi{0.005, 0.0003, 0.003, 0.02};    ///< D2: wheel position error (rad) -> body angle reference (rad)
-  PidGains heading{0.01, 0.0003, 0.003, 0.02}; ///< D3: heading error (rad) -> differential duty
+  // Shipped D2 and D3 are tuned in the simulator (seed robot, sensor noise on);
+  // report Table I: D2 = {0.005, 0.0003, 0.003}, D3 = {0.01, 0.0003, 0.003}. With
+  // Table I's D2 a 0.3 m step rings for > 15 s (~5 s period); with Table I's D3 a
+  // 1 rad heading step takes ~4 s to rise (the report measured 3.5 s rise, 9.5 s settling).
+  PidGains phi{0.005, 0.001, 0.01, 0.05};      ///< D2: wheel position error (rad) -> body angle reference (rad)
+  PidGains heading{0.4, 0.0, 0.03, 0.02};      ///< D3: heading error (rad) -> differential duty
   double theta_trim_rad = 0.0;                 ///< constant body-angle offset added to the reference
 
   template <class V>
@@ -80,7 +84,7 @@ struct ControlParams {
     v.num("dt_s", dt_s, "s", Range::open_closed(0.0, 1.0), "Control period DT (report: 0.01 s, 100 Hz).");
     v.choice("controller", controller, ChoiceList<ControllerKind>{{"pid", ControllerKind::pid}, {"lqr", ControllerKind::lqr}},
              "Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback).");
-    v.section("pid", pid, "PID gains (report Table I).");
+    v.section("pid", pid, "PID gains: D1 is report Table I; D2 and D3 are tuned (Table I: phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).");
     v.section("lqr", lqr, "LQR weights (report eq. 28).");
     v.section("limits", limits, "Actuator and safety limits.");
   }

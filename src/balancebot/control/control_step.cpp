@@ -40,6 +40,7 @@ ControlConstants make_control_constants(const Config& cfg) {
   c.wheel_radius_m = cfg.robot.wheel_radius_m;
   c.rc_deadzone = cfg.drive.rc_deadzone;
   c.max_speed_mps = cfg.drive.max_speed_mps;
+  c.max_accel_mps2 = cfg.drive.max_accel_mps2;
   c.max_turn_rate_radps = cfg.drive.max_turn_rate_radps;
   c.accel_angle_lp = first_order_lowpass(c.dt_s, 0.2);
   return c;
@@ -183,11 +184,15 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
         s.phi_dot_ref_radps = 0.0;
         break;
       }
-      case LinearRef::velocity:
+      case LinearRef::velocity: {
         if (s.last_linear != LinearRef::velocity && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
-        s.phi_dot_ref_radps = ref.velocity_mps / r;
+        // Speed changes at no more than max_accel_mps2: a balancing robot must lean
+        // before it can accelerate, and a raw step asks for more than the motors have.
+        const double max_dv = c.max_accel_mps2 / r * c.dt_s;
+        s.phi_dot_ref_radps += std::clamp(ref.velocity_mps / r - s.phi_dot_ref_radps, -max_dv, max_dv);
         s.phi_ref_rad += s.phi_dot_ref_radps * c.dt_s;
         break;
+      }
       case LinearRef::none:
         s.phi_ref_rad = e.phi_rad;
         s.phi_dot_ref_radps = 0.0;

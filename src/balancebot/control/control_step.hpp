@@ -45,7 +45,7 @@ struct Config;
 enum class LinearRef : std::uint8_t {
   hold,      ///< stay where the robot was when this mode began (or when armed)
   position,  ///< wheel travel position_m = r phi (from where the encoders read 0), approached at drive.max_speed_mps
-  velocity,  ///< forward speed velocity_mps (phi_ref integrates it)
+  velocity,  ///< forward speed velocity_mps, reached at drive.max_accel_mps2 (phi_ref integrates it)
   none,      ///< no position loop: body-angle reference theta_offset_rad only (step-theta)
 };
 
@@ -89,6 +89,7 @@ struct ControlConstants {
   double wheel_radius_m = 0.04;
   double rc_deadzone = 0.05;
   double max_speed_mps = 0.5;
+  double max_accel_mps2 = 1.0;
   double max_turn_rate_radps = 2.0;
   DiscreteFilter accel_angle_lp;    ///< for the estimate-vs-accelerometer check
 };

@@ -53,12 +53,14 @@ struct DriveParams {
   double max_speed_mps = 0.5;        ///< full throttle stick
   double max_turn_rate_radps = 2.0;  ///< full turn stick, + counter-clockwise
   double max_lean_rad = 0.25;        ///< |theta_ref| limit of the PID outer loop
+  double max_accel_mps2 = 1.0;       ///< velocity references change at most this fast
 
   template <class V>
   void visit(V& v) {
     v.num("rc_deadzone", rc_deadzone, "", Range{0.0, 1.0, true, false}, "RC stick dead zone: |channel| below it reads 0; the rest is rescaled to [-1, 1].");
     v.num("max_speed_mps", max_speed_mps, "m/s", Range::positive(), "Forward speed at full throttle stick.");
     v.num("max_turn_rate_radps", max_turn_rate_radps, "rad/s", Range::positive(), "Turn rate at full turn stick (+ counter-clockwise).");
+    v.num("max_accel_mps2", max_accel_mps2, "m/s^2", Range::positive(), "Velocity references (RC throttle, velocity steps) ramp at this acceleration.");
     v.num("max_lean_rad", max_lean_rad, "rad", Range::open_closed(0.0, 0.8), "Limit of the body-angle reference the PID position loop D2 may ask for.");
   }
 };

@@ -11,8 +11,8 @@ namespace bb {
 enum class HeadingSource { encoders, gyro, fused };
 
 struct EstimationParams {
-  double attitude_crossover_hz = 0.5;  ///< complementary filter: accelerometer below, gyro above
-  double theta_dot_cutoff_hz = 25.0;   ///< low-pass on the gyro pitch rate
+  double attitude_crossover_hz = 0.2;  ///< complementary filter: accelerometer below, gyro above
+  double theta_dot_cutoff_hz = 8.0;    ///< low-pass on the gyro pitch rate
   double phi_dot_cutoff_hz = 10.0;     ///< low-pass on the differenced wheel angle
   HeadingSource heading_source = HeadingSource::fused;
   double heading_crossover_hz = 0.1;   ///< fused heading: encoders below, gyro above

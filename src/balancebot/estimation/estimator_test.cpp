@@ -36,7 +36,8 @@ TEST(Estimator, ComplementaryFilterFollowsTheGyroAboveCrossover) {
   // Gyro says 1 rad/s for 0.1 s while the accelerometer still reads 0 (e.g. a
   // fast tilt): with crossover 0.5 Hz (tau = 0.318 s) the estimate moves by
   // close to the integrated 0.1 rad: sum of a^(n-k) dt ~ tau (1 - exp(-0.1/tau)) = 0.0854 rad.
-  const Config cfg;
+  Config cfg;
+  cfg.estimation.attitude_crossover_hz = 0.5;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
   estimator_update(c, s, at_rest(0.0), false);
