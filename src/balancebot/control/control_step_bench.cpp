@@ -1,0 +1,68 @@
+// One control step (estimation, controller, safety, mixing, telemetry row) on a
+// recorded-like stream of samples: the robot standing armed with sensor noise.
+#include "balancebot/control/control_step.hpp"
+
+#include "balancebot/io/config.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::vector<bb::SensorSample> samples() {
+  std::vector<bb::SensorSample> v(1024);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double t = 0.01 * static_cast<double>(i);
+    const double th = 0.01 * std::sin(3.0 * t);
+    auto& s = v[i];
+    s.t_s = t;
+    s.gyro_radps = {1e-3 * std::sin(17.0 * t), 0.03 * std::cos(3.0 * t), 1e-3 * std::cos(13.0 * t)};
+    s.accel_mps2 = {-9.81 * std::sin(th), 0.01, 9.81 * std::cos(th)};
+    s.enc_left = static_cast<std::int64_t>(20.0 * std::sin(t));
+    s.enc_right = s.enc_left + 1;
+    s.battery_v = 12.1;
+    s.rc_valid = true;
+  }
+  return v;
+}
+
+void run(benchmark::State& state, bb::ControllerKind kind) {
+  bb::Config cfg;
+  cfg.control.controller = kind;
+  // The stream is open loop (the command does not move the robot), so a PID
+  // integrator may wind up to the limit: keep the saturation timer from disarming.
+  cfg.safety.saturation_time_s = 1e9;
+  const bb::ControlConstants c = bb::make_control_constants(cfg);
+  bb::ControlState s = bb::make_control_state(c);
+  bb::force_armed(c, s);
+  const std::vector<bb::SensorSample> in = samples();
+  bb::ControlReference ref;
+  ref.turn = bb::TurnRef::heading;
+  ref.heading_rad = 0.1;
+  bb::TelemetryRow row;
+  std::size_t i = 0;
+  double t_offset = 0.0;
+  for (auto _ : state) {
+    bb::SensorSample smp = in[i];
+    smp.t_s += t_offset;
+    benchmark::DoNotOptimize(bb::control_step(c, s, smp, ref, &row));
+    benchmark::ClobberMemory();
+    if (++i == in.size()) {
+      i = 0;
+      t_offset += 10.24;
+    }
+  }
+  if (!bb::is_armed(s.safety.mode)) state.SkipWithError((std::string("disarmed during the benchmark: ") + bb::to_string(s.safety.reason)).c_str());
+}
+
+void BM_ControlStepPid(benchmark::State& state) { run(state, bb::ControllerKind::pid); }
+void BM_ControlStepLqr(benchmark::State& state) { run(state, bb::ControllerKind::lqr); }
+
+}  // namespace
+
+BENCHMARK(BM_ControlStepPid)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ControlStepLqr)->Repetitions(5)->ReportAggregatesOnly(true);
