@@ -37,10 +37,12 @@
 /// Motors (per side, at the wheel shaft; ERRATA notes on eq. 6-14): with the
 /// wheel's speed relative to the body w = phi_i_dot - theta_dot and the duty
 /// d (saturated to [-1, 1], polarity as configured, deadband applied),
-///   tau_e = k (tau_s / V_nom) d V - k^2 (tau_s / omega_NL - b) w    (electrical, driven)
+///   tau_e = k ((tau_s / V_nom) d V - (tau_s / omega_NL - b) w)      (electrical, driven)
 ///   tau_i = tau_e - b w - tau_c tanh(w / w_c)
-/// where V is the voltage at the driver, k the motor's strength (1 = healthy,
-/// a weakened magnet scales K by k; 0 = failed open circuit) and tau_c the
+/// where V is the voltage at the driver, k the motor's strength (1 = healthy;
+/// a weakened motor or connection has its circuit resistance raised to R / k,
+/// so stall torque falls by k and the no-load speed stays; 0 = failed open
+/// circuit) and tau_c the
 /// optional Coulomb friction (smoothed over w_c = 0.05 rad/s). Motors disabled
 /// (driver in standby, free spin) give tau_e = 0: only friction remains.
 /// tau_s / omega_NL = K^2/R + b, so the driven total damping is the planar
@@ -101,7 +103,33 @@ class Plant {
   /// Time derivative of every member of PlantState.
   [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in) const;
 
+  /// A DriveInput reduced to what the dynamics use, per motor:
+  /// torque = tau0 - damp w (- Coulomb friction), w = phi_i_dot - theta_dot.
+  struct Drive {
+    double tau0[2];    ///< k (tau_s / V_nom) d V  [N m]
+    double damp_e[2];  ///< k (tau_s / omega_NL - b): back-EMF part  [N m s/rad]
+    double damp[2];    ///< damp_e + b  [N m s/rad]
+  };
+  [[nodiscard]] Drive prepare(const DriveInput& in) const;
+  /// rk4_step with the input prepared once (for many steps with the same input).
+  void rk4_step(PlantState& s, const Drive& drive, double h_s) const;
+
+  /// Sines and cosines of theta and psi of a state.
+  struct Trig {
+    double s_th, c_th, s_psi, c_psi;
+  };
+  [[nodiscard]] static Trig trig_of(const PlantState& s);
+  /// rk4_step given the start state's Trig in `trig`, which is left holding
+  /// the end state's (by angle addition from the start: the caller refreshes
+  /// it with trig_of now and then to keep rounding from accumulating).
+  void rk4_step(PlantState& s, const Drive& drive, double h_s, Trig& trig) const;
+  /// rates() with the input prepared and the state's Trig known.
+  [[nodiscard]] PlantRates rates(const PlantState& s, const Drive& d, const Trig& t) const;
+
   /// One classical 4th-order Runge-Kutta step of length h_s, input held.
+  /// The stages' sin/cos of theta and psi come from the step's start by the
+  /// angle-addition formulas with Taylor series of the (small) increments,
+  /// exact to rounding for increments below 0.2 rad (else computed directly).
   void rk4_step(PlantState& s, const DriveInput& in, double h_s) const;
 
   /// Kinetic plus potential energy (potential zero at axle height) [J].
@@ -121,6 +149,10 @@ class Plant {
   [[nodiscard]] double baseline() const { return b_; }
 
  private:
+  [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in, const Trig& t) const;
+  [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in, const Trig& t) const;
+  [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
+
   Config cfg_;
   double mb_, mw_, r_, b_, L_, g_, Ixx_, Iyy_, Izz_, Jl_, Jr_;
   std::array<double, 2> gain_{};      // tau_s / V_nom
@@ -129,6 +161,7 @@ class Plant {
   std::array<double, 2> kt_{};        // K
   std::array<int, 2> pol_{};
   double coulomb_ = 0.0, deadband_ = 0.0;
+  double inv_r_, r_over_b_, b_over_2r_, mbL_, mbgL_, lean_, m11_, m12_, m33_, m22_lean_, m22_const_;
 };
 
 }  // namespace bb

@@ -28,6 +28,7 @@ Simulator::Simulator(const Config& plant_config, const SimOptions& options)
 
 void Simulator::reset(const PlantState& initial) {
   state_ = initial;
+  trig_age_ = kTrigRefresh;
   t_ = 0.0;
   last_sample_t_ = 0.0;
   sampled_ = false;
@@ -127,18 +128,26 @@ void Simulator::advance(double dt_s) {
   const int n = std::max(1, static_cast<int>(std::lround(dt_s * sp_.physics_rate_hz)));
   const double h = dt_s / n;
   const DriveInput base = drive_input();
+  const bool battery_dynamics = sp_.battery.internal_resistance_ohm > 0.0 || sp_.battery.capacity_ah > 0.0;
+  Plant::Drive prepared = plant_.prepare(base);
   const double contact = sp_.ground_contact_angle_rad;
   for (int i = 0; i < n; ++i) {
     const double t0 = t_ + h * i;
     if (fallen_) break;
     DriveInput in = base;
-    if (sp_.battery.internal_resistance_ohm > 0.0 || sp_.battery.capacity_ah > 0.0) {
+    if (battery_dynamics) {
       in.voltage_left_v = in.voltage_right_v = battery_voltage_v();
+      prepared = plant_.prepare(in);
     }
     const double theta0 = state_.theta_rad;
-    plant_.rk4_step(state_, in, h);
+    if (trig_age_ >= kTrigRefresh) {
+      trig_ = Plant::trig_of(state_);
+      trig_age_ = 0;
+    }
+    plant_.rk4_step(state_, prepared, h, trig_);
+    ++trig_age_;
     // Battery current (PWM: duty times motor current), for the next sub-step.
-    if (sp_.battery.internal_resistance_ohm > 0.0 || sp_.battery.capacity_ah > 0.0) {
+    if (battery_dynamics) {
       const PlantRates r = plant_.rates(state_, in);
       const double dl = std::clamp(in.duty_left, -1.0, 1.0), dr = std::clamp(in.duty_right, -1.0, 1.0);
       battery_current_a_ = in.enabled ? dl * r.current_left_a + dr * r.current_right_a : 0.0;
@@ -150,6 +159,7 @@ void Simulator::advance(double dt_s) {
       fallen_ = true;
       fall_time_s_ = t0 + frac * h;
       state_.theta_rad = side * contact;
+      trig_age_ = kTrigRefresh;
       state_.theta_dot_radps = 0.0;
       state_.phi_left_dot_radps = 0.0;
       state_.phi_right_dot_radps = 0.0;
@@ -188,9 +198,12 @@ double Simulator::imu_channel(double truth, double sigma, double& bias, double w
 }
 
 void Simulator::imu_reading(SensorSample& s) {
-  const PlantRates k = plant_.rates(state_, drive_input());
-  const double th = state_.theta_rad;
-  const double sn = std::sin(th), cs = std::cos(th);
+  if (trig_age_ >= kTrigRefresh) {
+    trig_ = Plant::trig_of(state_);
+    trig_age_ = 0;
+  }
+  const PlantRates k = plant_.rates(state_, plant_.prepare(drive_input()), trig_);
+  const double sn = trig_.s_th, cs = trig_.c_th;
   const double thd = state_.theta_dot_radps;
   const double psid = k.psi_dot_radps;
   const double thdd = fallen_ ? 0.0 : k.theta_ddot_radps2;
