@@ -214,6 +214,18 @@ planning:
   cross_track_gain_radpm: 2.0
   # Bound on the cross-track heading correction. [rad] (in [0, 1])
   max_cross_track_correction_rad: 0.2
+  # Heading PID (odometry heading error, rad, to differential duty u3) used while following a path, in place of control.pid.heading. (optional section: keys left out keep these defaults)
+  heading:
+    # Proportional gain K_P. (any finite value)
+    kp: 0.3
+    # Integral gain K_I. [1/s] (any finite value)
+    ki: 0.3
+    # Derivative gain K_D. [s] (any finite value)
+    kd: 0.01
+    # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+    tf_s: 0.02
+  # While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF. (true or false)
+  yaw_rate_feedforward: true
 
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:
@@ -223,6 +235,10 @@ sim:
   ground_contact_angle_rad: 1.45
   # Body moment of inertia about its forward axis through the centre of mass (J_xx, report Table II); enters the yaw inertia when the body leans. [kg m^2] (> 0)
   body_roll_inertia_kgm2: 0.0003755
+  # True radius of the simulated left wheel (unequal wheels, for odometry calibration); 0 = robot.wheel_radius_m. [m] (>= 0)
+  wheel_radius_left_m: 0.0
+  # True radius of the simulated right wheel; 0 = robot.wheel_radius_m. [m] (>= 0)
+  wheel_radius_right_m: 0.0
   # Battery seen by the motors and the voltage sensor. (optional section: keys left out keep these defaults)
   battery:
     # Open-circuit battery voltage at the start of a run. [V] (> 0)

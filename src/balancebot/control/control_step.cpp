@@ -42,6 +42,15 @@ ControlConstants make_control_constants(const Config& cfg) {
   c.max_speed_mps = cfg.drive.max_speed_mps;
   c.max_turn_rate_radps = cfg.drive.max_turn_rate_radps;
   c.accel_angle_lp = first_order_lowpass(c.dt_s, 0.2);
+  c.odo_geometry = odometry_geometry(cfg);
+  c.odo_params = cfg.odometry;
+  c.odo_params.gyro_bias_window_s = 0.0;  // the estimator's gyro bias is removed before odometry
+  c.encoder_polarity_left = cfg.motors.left.encoder_polarity;
+  c.encoder_polarity_right = cfg.motors.right.encoder_polarity;
+  c.d3_path = Pid(cfg.planning.heading, c.dt_s);
+  c.d3_path.limiter().set_limits(-c.turn_duty_max, c.turn_duty_max);
+  // Each wheel must turn at +-psi_dot b / (2 r) rad/s; velocity_ff is the duty per rad/s.
+  c.yaw_ff = cfg.planning.yaw_rate_feedforward ? c.velocity_ff * cfg.robot.baseline_m / (2.0 * c.wheel_radius_m) : 0.0;
   return c;
 }
 
@@ -54,6 +63,8 @@ ControlState make_control_state(const ControlConstants& c) {
   s.balance_limit.set_limits(-c.duty_max, c.duty_max);
   s.balance_limit.set_soft_start(c.safety.soft_start_ticks * c.dt_s, c.dt_s);
   s.accel_angle_lp = c.accel_angle_lp;
+  s.odo = OdometryTracker(c.odo_geometry, c.odo_params);
+  s.d3_path = c.d3_path;
   return s;
 }
 
@@ -63,6 +74,7 @@ void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
   s.d1.reset();
   s.d2.reset();
   s.d3.reset();
+  s.d3_path.reset();
   s.balance_limit.restart();
   s.phi_ref_rad = s.est.est.phi_rad;
   s.phi_dot_ref_radps = 0.0;
@@ -90,6 +102,7 @@ void force_armed(const ControlConstants& c, ControlState& s) noexcept {
   s.d1.reset();
   s.d2.reset();
   s.d3.reset();
+  s.d3_path.reset();
   s.phi_ref_rad = 0.0;
   s.psi_ref_rad = 0.0;
 }
@@ -110,6 +123,19 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
   estimator_update(c.estimator, s.est, in, !was_armed);
   const Estimate& e = s.est.est;
   const double accel_lp = s.accel_angle_lp.march(e.theta_accel_rad);
+
+  // ---- odometry: the three models of report §II.C, every tick (estimator's gyro bias removed)
+  {
+    OdometryInput oi;
+    oi.enc_left = c.encoder_polarity_left * in.enc_left;
+    oi.enc_right = c.encoder_polarity_right * in.enc_right;
+    oi.gyro_x_radps = in.gyro_radps[0] - s.est.bias_radps[0];
+    oi.gyro_z_radps = in.gyro_radps[2] - s.est.bias_radps[2];
+    oi.theta_rad = e.theta_rad;
+    oi.dt_s = c.dt_s;
+    oi.gyro_valid = in.imu_valid;
+    s.odo.update(oi);
+  }
 
   // ---- sensor health, for safety
   const bool all_finite = finite_sample(in);
@@ -192,11 +218,17 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
         s.phi_ref_rad = e.phi_rad;
         s.phi_dot_ref_radps = 0.0;
         break;
+      case LinearRef::path:
+        // Outer loop on the travelled distance (§II.C.4): phi_ref - phi = (d_ref - d) / r.
+        s.phi_ref_rad = e.phi_rad + (ref.position_m - s.odo.distance_m()) / r;
+        s.phi_dot_ref_radps = ref.velocity_mps / r;
+        break;
     }
     s.last_linear = ref.linear;
     if (ref.turn == TurnRef::hold && s.last_turn != TurnRef::hold) s.psi_ref_rad = e.psi_rad;
     if (ref.turn == TurnRef::heading) s.psi_ref_rad = ref.heading_rad;
     if (ref.turn == TurnRef::rate) s.psi_ref_rad += ref.turn_rate_radps * c.dt_s;
+    if (ref.turn == TurnRef::path) s.psi_ref_rad = ref.heading_rad;  // odometry frame
     s.last_turn = ref.turn;
 
     // ---- balance controller u1
@@ -205,6 +237,10 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
       const double lean = ref.linear == LinearRef::none ? 0.0 : s.d2.march(s.phi_ref_rad - e.phi_rad);
       s.theta_ref_rad = lean + c.theta_trim_rad + ref.theta_offset_rad;
       u1 = s.d1.march(e.theta_rad - s.theta_ref_rad);
+      // Following a path: the duty that holds the planned wheel speed against the
+      // back-EMF (as the LQR's u_ff), so the cascade need not wind up its integrators
+      // to cruise.
+      if (ref.linear == LinearRef::path) u1 += c.velocity_ff * s.phi_dot_ref_radps;
     } else {
       s.theta_ref_rad = ref.theta_offset_rad;
       const bool pos = ref.linear != LinearRef::none;
@@ -216,7 +252,14 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
     u1 = s.balance_limit.apply(u1);
 
     // ---- heading u3 and mixing (eq. 32), battery compensation
-    const double u3 = s.d3.march(s.psi_ref_rad - e.psi_rad);
+    double u3 = 0.0;
+    if (ref.turn == TurnRef::path) {
+      // Heading loop on the odometry heading (§II.C.4) with the yaw-rate feedforward.
+      const double ff = c.yaw_ff * ref.turn_rate_radps;
+      u3 = std::clamp(s.d3_path.march(ref.heading_rad - s.odo.pose().psi_rad) + ff, -c.turn_duty_max, c.turn_duty_max);
+    } else {
+      u3 = s.d3.march(s.psi_ref_rad - e.psi_rad);
+    }
     const double comp = c.v_nominal / in.battery_v;  // plausible here: safety checked the range
     s.u1 = u1;
     s.u3 = u3;
@@ -239,7 +282,21 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
     tel->theta_dot = e.theta_dot_radps;
     tel->phi = e.phi_rad;
     tel->phi_dot = e.phi_dot_radps;
-    tel->psi = e.psi_rad;
+    const Pose2& po = s.odo.pose();
+    tel->x = po.x_m;
+    tel->y = po.y_m;
+    tel->psi = po.psi_rad;
+    tel->psi_est = e.psi_rad;
+    tel->odo_d = s.odo.distance_m();
+    tel->odo_arc_x = s.odo.arc().x_m;
+    tel->odo_arc_y = s.odo.arc().y_m;
+    tel->odo_arc_psi = s.odo.arc().psi_rad;
+    tel->odo_icr_x = s.odo.icr().x_m;
+    tel->odo_icr_y = s.odo.icr().y_m;
+    tel->odo_icr_psi = s.odo.icr().psi_rad;
+    tel->odo_gyro_x = s.odo.gyro().x_m;
+    tel->odo_gyro_y = s.odo.gyro().y_m;
+    tel->odo_gyro_psi = s.odo.gyro().psi_rad;
     tel->u_left = cmd.duty_left;
     tel->u_right = cmd.duty_right;
     tel->u_balance = s.u1;
@@ -262,6 +319,7 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
     tel->ref_phi = s.phi_ref_rad;
     tel->ref_psi = s.psi_ref_rad;
     tel->ref_v = s.phi_dot_ref_radps * r;
+    if (ref.linear == LinearRef::path) tel->ref_d = ref.position_m;
   }
   return cmd;
 }

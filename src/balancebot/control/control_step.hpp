@@ -31,6 +31,7 @@
 #include "balancebot/control/filters.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/estimation/estimator.hpp"
+#include "balancebot/estimation/odometry.hpp"
 #include "balancebot/hal/hal.hpp"
 #include "balancebot/io/telemetry.hpp"
 
@@ -47,6 +48,9 @@ enum class LinearRef : std::uint8_t {
   position,  ///< wheel travel position_m = r phi (from where the encoders read 0), approached at drive.max_speed_mps
   velocity,  ///< forward speed velocity_mps (phi_ref integrates it)
   none,      ///< no position loop: body-angle reference theta_offset_rad only (step-theta)
+  path,      ///< travelled distance d of odometry (report eq. 44, §II.C.4): position_m is the
+             ///< reference of d and velocity_mps its rate (a planner's profile); the outer loop
+             ///< acts on (position_m - d) / r in place of phi_ref - phi
 };
 
 /// How the heading channel is referenced.
@@ -54,6 +58,9 @@ enum class TurnRef : std::uint8_t {
   hold,     ///< keep the heading of when this mode began (or when armed)
   heading,  ///< heading_rad (estimator frame, 0 where the encoders read 0)
   rate,     ///< turn rate turn_rate_radps, + counter-clockwise
+  path,     ///< odometry heading (model odometry.model, eq. 45): heading_rad is the reference of
+            ///< the odometry heading and turn_rate_radps its rate; the loop is planning.heading
+            ///< (plus the yaw-rate feedforward) in place of D3 on the estimator's heading
 };
 
 /// What the robot is asked to do this tick (planning, RC or a scenario sets it).
@@ -91,6 +98,11 @@ struct ControlConstants {
   double max_speed_mps = 0.5;
   double max_turn_rate_radps = 2.0;
   DiscreteFilter accel_angle_lp;    ///< for the estimate-vs-accelerometer check
+  WheelGeometry odo_geometry;       ///< odometry's wheel geometry (odometry section)
+  OdometryParams odo_params;
+  int encoder_polarity_left = 1, encoder_polarity_right = 1;
+  Pid d3_path;                      ///< heading loop on the odometry heading (planning.heading)
+  double yaw_ff = 0.0;              ///< differential duty per rad/s of planned yaw rate (0 = off)
 };
 
 /// @throws ConfigError / std::invalid_argument / std::runtime_error if the
@@ -115,6 +127,8 @@ struct ControlState {
   bool have_last_imu = false;
   double u1 = 0.0, u3 = 0.0;
   std::uint64_t ticks = 0;
+  OdometryTracker odo;              ///< the three odometry models, all updated every tick
+  Pid d3_path;
 };
 
 ControlState make_control_state(const ControlConstants& c);

@@ -21,6 +21,17 @@ namespace bb {
   X(x, "m", "odometry x (model in use)")                                           \
   X(y, "m", "odometry y (model in use)")                                           \
   X(psi, "rad", "odometry heading (model in use), + counter-clockwise")            \
+  X(psi_est, "rad", "estimator heading (estimation.heading_source), used outside path following") \
+  X(odo_d, "m", "odometry travelled distance d (report eq. 44)")                   \
+  X(odo_arc_x, "m", "odometry x, motion (arc) model")                              \
+  X(odo_arc_y, "m", "odometry y, motion (arc) model")                              \
+  X(odo_arc_psi, "rad", "odometry heading, motion (arc) model")                    \
+  X(odo_icr_x, "m", "odometry x, velocity (instantaneous-centre) model")           \
+  X(odo_icr_y, "m", "odometry y, velocity (instantaneous-centre) model")           \
+  X(odo_icr_psi, "rad", "odometry heading, velocity (instantaneous-centre) model") \
+  X(odo_gyro_x, "m", "odometry x, gyro-fused model")                               \
+  X(odo_gyro_y, "m", "odometry y, gyro-fused model")                               \
+  X(odo_gyro_psi, "rad", "odometry heading, gyro-fused model")                     \
   X(u_left, "", "left duty sent to the motor driver")                              \
   X(u_right, "", "right duty sent to the motor driver")                            \
   X(u_balance, "", "balance command u1 (before mixing and battery compensation)")  \
@@ -43,6 +54,7 @@ namespace bb {
   X(ref_phi, "rad", "wheel-angle reference")                                       \
   X(ref_psi, "rad", "heading reference")                                           \
   X(ref_v, "m/s", "forward velocity reference")                                    \
+  X(ref_d, "m", "travelled-distance reference (path following)")                   \
   X(ref_x, "m", "reference path point x")                                          \
   X(ref_y, "m", "reference path point y")                                          \
   X(true_x, "m", "ground truth x")                                                 \

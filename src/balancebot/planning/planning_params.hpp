@@ -6,6 +6,7 @@
 /// atan(a/g), and a short, smooth move keeps the wheel-position loop near its
 /// linear range.
 
+#include "balancebot/control/control_params.hpp"
 #include "balancebot/io/param_visitor.hpp"
 
 namespace bb {
@@ -21,6 +22,13 @@ struct PlanningParams {
   double segment_timeout_s = 5.0;      ///< extra time after a profile ends before moving on regardless
   double cross_track_gain_radpm = 2.0; ///< heading correction per metre of lateral offset while translating
   double max_cross_track_correction_rad = 0.2;  ///< bound on that correction
+  /// Heading loop used while following a path (on the odometry heading), in place of
+  /// control.pid.heading: Table I's D3 (K_P = 0.01) turns the seed robot at ~0.2 rad/s
+  /// of bandwidth, too slow for a square. The yaw plant is about
+  /// psi/u3 = (2 r omega_NL / b) / (s (tau s + 1)) = 16.7 / (s (0.095 s + 1)); K_P = 0.3
+  /// puts the crossover near 5 rad/s with ~65 deg of phase margin.
+  PidGains heading{0.3, 0.3, 0.01, 0.02};
+  bool yaw_rate_feedforward = true;    ///< add the duty that holds the planned yaw rate
 
   template <class V>
   void visit(V& v) {
@@ -43,6 +51,12 @@ struct PlanningParams {
           "(odometry); 0 = pure rotate-translate-rotate.");
     v.num("max_cross_track_correction_rad", max_cross_track_correction_rad, "rad", Range::closed(0.0, 1.0),
           "Bound on the cross-track heading correction.");
+    v.section("heading", heading,
+              "Heading PID (odometry heading error, rad, to differential duty u3) used while following a path, in place of "
+              "control.pid.heading.",
+              Presence::optional);
+    v.flag("yaw_rate_feedforward", yaw_rate_feedforward,
+           "While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF.");
   }
 };
 

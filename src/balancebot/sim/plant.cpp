@@ -39,6 +39,8 @@ Plant::Plant(const Config& c) : cfg_(c) {
   mb_ = rb.body_mass_kg;
   mw_ = rb.wheel_mass_kg;
   r_ = rb.wheel_radius_m;
+  rl_ = c.sim.wheel_radius_left_m > 0.0 ? c.sim.wheel_radius_left_m : r_;
+  rr_ = c.sim.wheel_radius_right_m > 0.0 ? c.sim.wheel_radius_right_m : r_;
   b_ = rb.baseline_m;
   L_ = rb.com_height_m;
   g_ = rb.gravity_mps2;
@@ -81,22 +83,24 @@ PlantRates Plant::rates(const PlantState& s, const DriveInput& in) const {
   PlantRates o;
   const double th = s.theta_rad, thd = s.theta_dot_radps;
   const double sn = std::sin(th), cs = std::cos(th);
-  const double v = 0.5 * r_ * (s.phi_left_dot_radps + s.phi_right_dot_radps);
-  const double psid = r_ * (s.phi_right_dot_radps - s.phi_left_dot_radps) / b_;
+  const double v = 0.5 * (rl_ * s.phi_left_dot_radps + rr_ * s.phi_right_dot_radps);
+  const double psid = (rr_ * s.phi_right_dot_radps - rl_ * s.phi_left_dot_radps) / b_;
   o.v_mps = v;
   o.psi_dot_radps = psid;
   o.tau_left_nm = motor_torque(0, in.duty_left, s.phi_left_dot_radps - thd, in, &o.current_left_a);
   o.tau_right_nm = motor_torque(1, in.duty_right, s.phi_right_dot_radps - thd, in, &o.current_right_a);
   const double tau = o.tau_left_nm + o.tau_right_nm;
-  const double J = Jl_ + Jr_, dJ = Jr_ - Jl_, r2 = r_ * r_;
+  // Wheel inertia reflected to the axle per side, g_i = J_i / r_i^2 (equal radii: J / r^2).
+  const double gl = Jl_ / (rl_ * rl_), gr = Jr_ / (rr_ * rr_);
   const double lean = Ixx_ - Izz_ + mb_ * L_ * L_;
-  const double m11 = mb_ + mw_ + J / r2;
-  const double m12 = dJ * b_ / (2.0 * r2);
+  const double m11 = mb_ + mw_ + gl + gr;
+  const double m12 = (gr - gl) * b_ / 2.0;
   const double m13 = mb_ * L_ * cs;
-  const double m22 = (Ixx_ + mb_ * L_ * L_) * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0 + J * b_ * b_ / (4.0 * r2);
+  const double m22 = (Ixx_ + mb_ * L_ * L_) * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0 + (gl + gr) * b_ * b_ / 4.0;
   const double m33 = Iyy_ + mb_ * L_ * L_;
-  const double f[3] = {tau / r_ + mb_ * L_ * sn * (thd * thd + psid * psid),
-                       b_ * (o.tau_right_nm - o.tau_left_nm) / (2.0 * r_) - 2.0 * lean * sn * cs * thd * psid -
+  const double fl = o.tau_left_nm / rl_, fr = o.tau_right_nm / rr_;  // wheel torques as axle forces
+  const double f[3] = {fl + fr + mb_ * L_ * sn * (thd * thd + psid * psid),
+                       b_ * (fr - fl) / 2.0 - 2.0 * lean * sn * cs * thd * psid -
                            mb_ * L_ * sn * v * psid,
                        mb_ * g_ * L_ * sn - tau + lean * sn * cs * psid * psid};
   double q[3];
@@ -117,8 +121,8 @@ PlantState Plant::derivative(const PlantState& s, const DriveInput& in) const {
   d.phi_left_rad = s.phi_left_dot_radps;
   d.phi_right_rad = s.phi_right_dot_radps;
   d.theta_dot_radps = k.theta_ddot_radps2;
-  d.phi_left_dot_radps = (k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2) / r_;
-  d.phi_right_dot_radps = (k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2) / r_;
+  d.phi_left_dot_radps = (k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2) / rl_;
+  d.phi_right_dot_radps = (k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2) / rr_;
   return d;
 }
 
@@ -134,8 +138,8 @@ void Plant::rk4_step(PlantState& s, const DriveInput& in, double h) const {
 double Plant::energy(const PlantState& s) const {
   const double th = s.theta_rad, thd = s.theta_dot_radps;
   const double sn = std::sin(th), cs = std::cos(th);
-  const double v = 0.5 * r_ * (s.phi_left_dot_radps + s.phi_right_dot_radps);
-  const double psid = r_ * (s.phi_right_dot_radps - s.phi_left_dot_radps) / b_;
+  const double v = 0.5 * (rl_ * s.phi_left_dot_radps + rr_ * s.phi_right_dot_radps);
+  const double psid = (rr_ * s.phi_right_dot_radps - rl_ * s.phi_left_dot_radps) / b_;
   // Body: translation of the centre of mass and rotation; wheels: translation and spin.
   const double vg2 = v * v + 2.0 * v * L_ * cs * thd + L_ * L_ * thd * thd + L_ * L_ * sn * sn * psid * psid;
   const double body = 0.5 * mb_ * vg2 + 0.5 * (Ixx_ * sn * sn * psid * psid + Iyy_ * thd * thd + Izz_ * cs * cs * psid * psid);
@@ -148,18 +152,18 @@ double Plant::energy(const PlantState& s) const {
 void Plant::apply_impulse(PlantState& s, double p, double h) const {
   const double th = s.theta_rad;
   const double sn = std::sin(th), cs = std::cos(th);
-  const double J = Jl_ + Jr_, dJ = Jr_ - Jl_, r2 = r_ * r_;
-  const double m11 = mb_ + mw_ + J / r2;
-  const double m12 = dJ * b_ / (2.0 * r2);
+  const double gl = Jl_ / (rl_ * rl_), gr = Jr_ / (rr_ * rr_);
+  const double m11 = mb_ + mw_ + gl + gr;
+  const double m12 = (gr - gl) * b_ / 2.0;
   const double m13 = mb_ * L_ * cs;
-  const double m22 = (Ixx_ + mb_ * L_ * L_) * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0 + J * b_ * b_ / (4.0 * r2);
+  const double m22 = (Ixx_ + mb_ * L_ * L_) * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0 + (gl + gr) * b_ * b_ / 4.0;
   const double m33 = Iyy_ + mb_ * L_ * L_;
   const double f[3] = {p, 0.0, p * h * cs};
   double dq[3];
   solve_mass(m11, m12, m13, m22, m33, f, dq);
   s.theta_dot_radps += dq[2];
-  s.phi_left_dot_radps += (dq[0] - 0.5 * b_ * dq[1]) / r_;
-  s.phi_right_dot_radps += (dq[0] + 0.5 * b_ * dq[1]) / r_;
+  s.phi_left_dot_radps += (dq[0] - 0.5 * b_ * dq[1]) / rl_;
+  s.phi_right_dot_radps += (dq[0] + 0.5 * b_ * dq[1]) / rr_;
 }
 
 }  // namespace bb

@@ -9,6 +9,12 @@
 /// with wheel-side inertia J_i about the axle (motors.<side>.inertia_kgm2: wheel,
 /// gearbox and reflected armature, treated as turning with the wheel, as the
 /// planar model does). Flat ground, rolling without slip, no lateral slip.
+/// The wheels may differ in radius (sim.wheel_radius_left_m / _right_m, for
+/// odometry calibration): then v = (r_L phi_L_dot + r_R phi_R_dot) / 2,
+/// psi_dot = (r_R phi_R_dot - r_L phi_L_dot) / b, and below J / r^2 becomes
+/// J_L / r_L^2 + J_R / r_R^2, dJ / r^2 becomes J_R / r_R^2 - J_L / r_L^2, tau / r
+/// becomes tau_L / r_L + tau_R / r_R and (tau_R - tau_L) / r becomes
+/// tau_R / r_R - tau_L / r_L (the axle tilt of unequal wheels is neglected).
 ///
 /// Frames: the heading frame H (e1 forward, e2 left, e3 up) turns with yaw psi;
 /// the body frame is H pitched by theta about e2 (theta + leaning forward).
@@ -118,11 +124,13 @@ class Plant {
 
   [[nodiscard]] const Config& config() const { return cfg_; }
   [[nodiscard]] double wheel_radius() const { return r_; }
+  [[nodiscard]] double wheel_radius_left() const { return rl_; }
+  [[nodiscard]] double wheel_radius_right() const { return rr_; }
   [[nodiscard]] double baseline() const { return b_; }
 
  private:
   Config cfg_;
-  double mb_, mw_, r_, b_, L_, g_, Ixx_, Iyy_, Izz_, Jl_, Jr_;
+  double mb_, mw_, r_, rl_, rr_, b_, L_, g_, Ixx_, Iyy_, Izz_, Jl_, Jr_;
   std::array<double, 2> gain_{};      // tau_s / V_nom
   std::array<double, 2> damp_e_{};    // tau_s / omega_NL - b (back-EMF part)
   std::array<double, 2> visc_{};      // b

@@ -2,6 +2,7 @@
 /// To add a scenario, append one line to the table in scenarios() (see
 /// sim/scenario.hpp, "Adding a scenario").
 #include "balancebot/sim/scenario.hpp"
+#include "balancebot/sim/square_scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -61,6 +62,8 @@ const std::vector<ScenarioInfo>& scenarios() {
        false, 60.0, run_fall},
       {"open-loop", "Fixed duty --duty D on both wheels (plus --turn-duty T: right +T, left -T), no controller, from upright; 5 s or until it falls.",
        false, 5.0, run_open_loop},
+      {"square", "Rotate-translate-rotate around a square on odometry (--side M, default 1; --laps N, default 1; --direction ccw|cw), from the origin facing +x, until done.",
+       true, 300.0, run_square},
       // Other issues: append one line here, e.g.
       // {"balance", "...", true, 10.0, run_balance},
   };

@@ -97,6 +97,8 @@ struct SimParams {
   double physics_rate_hz = 1000.0;         ///< RK4 steps per second
   double ground_contact_angle_rad = 1.45;  ///< |theta| at which the body touches the ground
   double body_roll_inertia_kgm2 = 3.755e-4;  ///< J_xx about the centre of mass (report Table II)
+  double wheel_radius_left_m = 0.0;   ///< true left wheel radius; 0 = robot.wheel_radius_m
+  double wheel_radius_right_m = 0.0;  ///< true right wheel radius; 0 = robot.wheel_radius_m
   SimBatteryParams battery;
   SimDriveParams drive;
   SimImuParams imu;
@@ -109,6 +111,10 @@ struct SimParams {
           "Body angle |theta| at which the body touches the ground: the run records the fall and the robot stays there.");
     v.num("body_roll_inertia_kgm2", body_roll_inertia_kgm2, "kg m^2", Range::positive(),
           "Body moment of inertia about its forward axis through the centre of mass (J_xx, report Table II); enters the yaw inertia when the body leans.");
+    v.num("wheel_radius_left_m", wheel_radius_left_m, "m", Range::non_negative(),
+          "True radius of the simulated left wheel (unequal wheels, for odometry calibration); 0 = robot.wheel_radius_m.");
+    v.num("wheel_radius_right_m", wheel_radius_right_m, "m", Range::non_negative(),
+          "True radius of the simulated right wheel; 0 = robot.wheel_radius_m.");
     v.section("battery", battery, "Battery seen by the motors and the voltage sensor.", Presence::optional);
     v.section("drive", drive, "Optional drive-train effects (all off by default).", Presence::optional);
     v.section("imu", imu, "IMU mounting point and error model (MPU-9250 defaults).", Presence::optional);

@@ -161,7 +161,7 @@ void Simulator::advance(double dt_s) {
 
 GroundTruth Simulator::truth() const {
   GroundTruth g;
-  const double r = plant_.wheel_radius(), b = plant_.baseline();
+  const double b = plant_.baseline();
   g.t_s = t_;
   g.x_m = state_.x_m;
   g.y_m = state_.y_m;
@@ -170,8 +170,9 @@ GroundTruth Simulator::truth() const {
   g.phi_rad = 0.5 * (state_.phi_left_rad + state_.phi_right_rad);
   g.theta_dot_radps = state_.theta_dot_radps;
   g.phi_dot_radps = 0.5 * (state_.phi_left_dot_radps + state_.phi_right_dot_radps);
-  g.v_mps = r * g.phi_dot_radps;
-  g.psi_dot_radps = r * (state_.phi_right_dot_radps - state_.phi_left_dot_radps) / b;
+  const double rl = plant_.wheel_radius_left(), rr = plant_.wheel_radius_right();
+  g.v_mps = 0.5 * (rl * state_.phi_left_dot_radps + rr * state_.phi_right_dot_radps);
+  g.psi_dot_radps = (rr * state_.phi_right_dot_radps - rl * state_.phi_left_dot_radps) / b;
   g.fallen = fallen_;
   return g;
 }
