@@ -3,6 +3,7 @@
 /// sim/scenario.hpp, "Adding a scenario").
 #include "balancebot/sim/balance_scenarios.hpp"
 #include "balancebot/sim/scenario.hpp"
+#include "balancebot/sim/square_scenario.hpp"
 
 #include "balancebot/sim/bench.hpp"
 
@@ -84,6 +85,8 @@ const std::vector<ScenarioInfo>& scenarios() {
       {"push", "Balancing, then a horizontal push --impulse N*S (default 0.2) at the centre of mass; recovery result.", true, 10.0, run_push},
       {"tilt-recovery", "Calibrated upright, tilted by hand to --initial-tilt RAD, released armed; recovery result.", true, 6.0, run_tilt_recovery},
       {"rc", "Driven by an RC script --rc-script FILE (lines t,throttle,turn[,arm]); link loss -> hold, then disarm.", true, 30.0, run_rc},
+      {"square", "Rotate-translate-rotate around a square on odometry (--side M, default 1; --laps N, default 1; --direction ccw|cw), from the origin facing +x, until done.",
+       true, 300.0, run_square},
       // Other issues: append one line here, e.g.
       // {"balance", "...", true, 10.0, run_balance},
   };
