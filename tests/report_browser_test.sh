@@ -30,8 +30,8 @@ node "$CHECK" "$TMP/quiet/report.html" "$ART/report_quiet.png"
 "$BIN" sim --scenario open-loop --duty 0 --duration 600 --out "$TMP/long" >/dev/null
 node "$CHECK" "$TMP/long/report.html" "$ART/report_10min.png"
 
-if has step; then
-  "$BIN" sim --scenario step --out "$TMP/step" >/dev/null
+if has step-position; then
+  "$BIN" sim --scenario step-position --out "$TMP/step" >/dev/null
   node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step
 fi
 if has square; then
