@@ -1,13 +1,75 @@
 #include "run_outputs.hpp"
 
+#include "balancebot/control/design.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
+
+#include <cmath>
 
 #include <filesystem>
 
 namespace bb::app {
 
+namespace {
+
+double number_or(const nlohmann::json& j, const char* key, double fallback) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+}
+
+// The linear closed loop's response to the run's step (control/design.hpp,
+// linear_step_response), for step scenarios whose summary names the signal,
+// the step size and the event time. The planar model predicts body-angle and
+// wheel-position steps; x = r phi for a position step in metres. Velocity and
+// heading steps have no linear prediction (the model has no velocity
+// reference and no yaw).
+void add_linear_prediction(ReportRun& run) {
+  const auto& s = run.summary;
+  if (!s.is_object() || !s.contains("signal") || !s["signal"].is_string() || !s.contains("step") || !s["step"].is_number()) return;
+  const std::string signal = s["signal"].get<std::string>();
+  const std::string controller = s.value("controller", std::string());
+  if (controller != "pid" && controller != "lqr") return;
+  const double step = s["step"].get<double>();
+  const double t0 = number_or(s, "event_time_s", 0.0);
+  const double end = run.log.rows.empty() ? 0.0 : run.log.rows.back().t;
+  if (!(end > t0) || !std::isfinite(step)) return;
+  const double r = run.config.robot.wheel_radius_m;
+  StepTarget target{};
+  double amplitude = step, scale = 1.0;
+  bool use_theta = false;
+  if (signal == "true_theta" || signal == "theta") {
+    target = StepTarget::theta;
+    use_theta = true;
+  } else if (signal == "true_x" || signal == "x") {
+    target = StepTarget::phi;  // x = r phi: a step of `step` metres is step / r radians
+    amplitude = step / r;
+    scale = r;
+  } else if (signal == "true_phi" || signal == "phi") {
+    target = StepTarget::phi;
+  } else {
+    return;
+  }
+  const nlohmann::json info = s.value("stepinfo", nlohmann::json::object());
+  const double y0 = number_or(info, "initial_value", 0.0);
+  const auto samples = linear_step_response(run.config, controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid, target,
+                                            amplitude, end - t0);
+  ReportPrediction p;
+  p.label = "linear model (" + controller + ")";
+  p.column = signal;
+  for (const auto& q : samples) {
+    p.t_s.push_back(t0 + q.t_s);
+    p.value.push_back(y0 + scale * (use_theta ? q.theta_rad : q.phi_rad));
+  }
+  run.predictions.push_back(std::move(p));
+}
+
+}  // namespace
+
 ReportRun load_run_for_report(const std::string& dir, const Config& fallback_config, const std::string& fallback_source) {
   ReportRun run = load_report_run(dir, fallback_config, fallback_source);
+  try {
+    add_linear_prediction(run);
+  } catch (const std::exception& e) {  // no prediction (e.g. a design that fails): the report says so
+    run.summary["report_note"] = std::string("no linear model prediction: ") + e.what();
+  }
   return run;
 }
 

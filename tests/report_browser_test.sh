@@ -32,7 +32,10 @@ node "$CHECK" "$TMP/long/report.html" "$ART/report_10min.png"
 
 if has step-position; then
   "$BIN" sim --scenario step-position --out "$TMP/step" >/dev/null
-  node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step
+  node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step --expect-prediction
+  "$BIN" sim --scenario step-position --controller lqr --out "$TMP/step-lqr" >/dev/null
+  "$BIN" compare "$TMP/step" "$TMP/step-lqr" --label PID --label LQR --out "$TMP/step-cmp" >/dev/null
+  node "$CHECK" "$TMP/step-cmp/report.html" "$ART/report_step_compare.png" --expect-step --expect-prediction --runs 2
 fi
 if has square; then
   "$BIN" sim --scenario square --out "$TMP/square" >/dev/null

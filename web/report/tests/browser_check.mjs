@@ -61,6 +61,19 @@ try {
   for (const b of blank) fail(`plot looks empty: ${b}`);
   const titles = plots.map((p) => p.title);
   if (flags.includes("--expect-step") && !titles.some((t) => t.startsWith("Step response"))) fail("no step response plot");
+  if (flags.includes("--expect-prediction")) {
+    // the linear model's prediction is drawn on the step plot: it starts from
+    // the signal's initial value at the step instant and stays finite
+    const pred = await page.evaluate(() => {
+      const u = window.__bb.uplots.find((q) => q.series.some((s) => /^linear model/.test(s.label)));
+      if (!u) return null;
+      const k = u.series.findIndex((s) => /^linear model/.test(s.label));
+      const ys = u.data[k].filter((v) => v != null);
+      return { n: ys.length, finite: ys.every(Number.isFinite), label: u.series[k].label };
+    });
+    if (!pred) fail("no linear model prediction on the step plot");
+    else if (!(pred.n > 10 && pred.finite)) fail(`linear model prediction has ${pred.n} points (finite: ${pred.finite})`);
+  }
   if (flags.includes("--expect-path") && !titles.some((t) => t.startsWith("top view"))) fail("no top view of the path");
   const ri = flags.indexOf("--runs");
   if (ri >= 0) {
