@@ -116,6 +116,21 @@ control:
     # Body angle |theta| past which the robot is tipped over and the motors are disarmed. [rad] (in (0, 1.5])
     tip_angle_rad: 0.85
 
+# Odometry model in use and calibrated wheel geometry (report §II.C). (optional section: keys left out keep these defaults)
+odometry:
+  # Odometry model whose pose (x, y, psi) feeds the controller: arc (motion model, eq. 33-37), icr (velocity model, eq. 38-43) or gyro (turn rate from the gyro). All three are computed and logged. (arc | icr | gyro)
+  model: arc
+  # Effective left wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
+  left_wheel_radius_m: 0.0
+  # Effective right wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
+  right_wheel_radius_m: 0.0
+  # Effective wheel base used by odometry (UMBmark output); 0 = robot.baseline_m. [m] (>= 0)
+  baseline_m: 0.0
+  # Yaw-gyro bias known in advance; subtracted before the start-up estimate. [rad/s] (in [-1, 1])
+  gyro_bias_radps: 0.0
+  # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
+  gyro_bias_window_s: 0.5
+
 # State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias. (optional section: keys left out keep these defaults)
 estimation:
   # Crossover of the complementary body-angle filter: the accelerometer angle is trusted below it, the integrated gyro above it. [Hz] (> 0)
@@ -177,56 +192,6 @@ drive:
   # Limit of the body-angle reference the PID position loop D2 may ask for. [rad] (in (0, 0.8])
   max_lean_rad: 0.25
 
-# Odometry model in use and calibrated wheel geometry (report §II.C). (optional section: keys left out keep these defaults)
-odometry:
-  # Odometry model whose pose (x, y, psi) feeds the controller: arc (motion model, eq. 33-37), icr (velocity model, eq. 38-43) or gyro (turn rate from the gyro). All three are computed and logged. (arc | icr | gyro)
-  model: arc
-  # Effective left wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
-  left_wheel_radius_m: 0.0
-  # Effective right wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
-  right_wheel_radius_m: 0.0
-  # Effective wheel base used by odometry (UMBmark output); 0 = robot.baseline_m. [m] (>= 0)
-  baseline_m: 0.0
-  # Yaw-gyro bias known in advance; subtracted before the start-up estimate. [rad/s] (in [-1, 1])
-  gyro_bias_radps: 0.0
-  # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
-  gyro_bias_window_s: 0.5
-
-# Limits and tolerances of rotate-translate-rotate waypoint following. (optional section: keys left out keep these defaults)
-planning:
-  # Cruise speed of a translation. [m/s] (in (0, 5])
-  max_speed_mps: 0.2
-  # Peak forward acceleration of a translation (sinusoidal ramps: continuous acceleration). [m/s^2] (in (0, 10])
-  max_accel_mps2: 0.2
-  # Cruise yaw rate of a rotation. [rad/s] (in (0, 20])
-  max_yaw_rate_radps: 1.0
-  # Peak yaw acceleration of a rotation. [rad/s^2] (in (0, 100])
-  max_yaw_accel_radps2: 2.0
-  # Travelled-distance error under which a translation counts as arrived. [m] (> 0)
-  position_tolerance_m: 0.005
-  # Heading error under which a rotation counts as arrived. [rad] (> 0)
-  heading_tolerance_rad: 0.005
-  # Time a segment's error must stay within tolerance before the next segment starts. [s] (>= 0)
-  settle_time_s: 0.5
-  # Time after a profile ends after which the next segment starts even if not within tolerance. [s] (> 0)
-  segment_timeout_s: 5.0
-  # While translating, the heading reference turns back toward the line by this much per metre of lateral offset (odometry); 0 = pure rotate-translate-rotate. [rad/m] (>= 0)
-  cross_track_gain_radpm: 2.0
-  # Bound on the cross-track heading correction. [rad] (in [0, 1])
-  max_cross_track_correction_rad: 0.2
-  # Heading PID (odometry heading error, rad, to differential duty u3) used while following a path, in place of control.pid.heading. (optional section: keys left out keep these defaults)
-  heading:
-    # Proportional gain K_P. (any finite value)
-    kp: 0.3
-    # Integral gain K_I. [1/s] (any finite value)
-    ki: 0.3
-    # Derivative gain K_D. [s] (any finite value)
-    kd: 0.01
-    # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
-    tf_s: 0.02
-  # While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF. (true or false)
-  yaw_rate_feedforward: true
-
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:
   # Rate of the fixed-step 4th-order Runge-Kutta integration; commands are held over each control period. [Hz] (in [10, 1e+06])
@@ -235,10 +200,6 @@ sim:
   ground_contact_angle_rad: 1.45
   # Body moment of inertia about its forward axis through the centre of mass (J_xx, report Table II); enters the yaw inertia when the body leans. [kg m^2] (> 0)
   body_roll_inertia_kgm2: 0.0003755
-  # True radius of the simulated left wheel (unequal wheels, for odometry calibration); 0 = robot.wheel_radius_m. [m] (>= 0)
-  wheel_radius_left_m: 0.0
-  # True radius of the simulated right wheel; 0 = robot.wheel_radius_m. [m] (>= 0)
-  wheel_radius_right_m: 0.0
   # Battery seen by the motors and the voltage sensor. (optional section: keys left out keep these defaults)
   battery:
     # Open-circuit battery voltage at the start of a run. [V] (> 0)

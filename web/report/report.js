@@ -353,12 +353,13 @@
   // ---------- step response ----------
   // MATLAB stepinfo definitions: 10-90 % rise time, 2 % settling time, percent
   // overshoot, measured from the step instant.
-  function stepInfo(t, y, i0) {
+  // yfinal: the final value to measure against (MATLAB's yfinal); default the last sample.
+  function stepInfo(t, y, i0, yfinal) {
     let y0 = y[Math.max(0, i0 - 1)];
     if (!Number.isFinite(y0)) y0 = 0;
     let last = y.length - 1;
     while (last > i0 && !Number.isFinite(y[last])) last--;
-    const yf = y[last];
+    const yf = Number.isFinite(yfinal) ? yfinal : y[last];
     const d = yf - y0;
     const res = { t0: t[i0], y0, yf, delta: d };
     if (!(Math.abs(d) > 1e-12)) return res;
@@ -372,6 +373,7 @@
       if (s * (y[i] - y0) > peak) { peak = s * (y[i] - y0); tpeak = t[i]; }
       if (Math.abs(y[i] - yf) > 0.02 * Math.abs(d)) tset = i < last ? t[i + 1] : t[i];
     }
+    if (Math.abs(y[last] - yf) > 0.02 * Math.abs(d)) tset = NaN;  // still outside the band at the end: never settled
     Object.assign(res, {
       t10, t90, rise: t90 - t10, tset, settling: tset - t[i0],
       tpeak, ypeak: y0 + s * peak, overshoot: Math.max(0, 100 * (peak - Math.abs(d)) / Math.abs(d)),
@@ -379,17 +381,43 @@
     return res;
   }
 
-  const STEP_PAIRS = [["ref_phi", "phi", "true_phi"], ["ref_theta", "theta", "true_theta"], ["ref_psi", "psi", "true_psi"]];
+  const STEP_PAIRS = [["ref_phi", "phi", "true_phi"], ["ref_theta", "theta", "true_theta"], ["ref_psi", "psi", "true_psi"], ["ref_v", null, null]];
+  // The step of a run: summary.json's "signal" (the column its stepinfo is
+  // computed on) and "event_time_s" when the scenario says them, else the first
+  // change of a reference column and the state it commands.
   function findStep(r) {
-    for (const [ref, est, tru] of STEP_PAIRS) {
-      if (!has(r, ref) || !(has(r, est) || has(r, tru))) continue;
+    const s = r.summary || {};
+    const t = r.cols.t;
+    let refCol = null, i0 = -1;
+    for (const [ref] of STEP_PAIRS) {
+      if (!has(r, ref)) continue;
       const a = r.cols[ref];
       let first = 0;
       while (first < r.n && !Number.isFinite(a[first])) first++;
       for (let i = first + 1; i < r.n; i++)
-        if (Number.isFinite(a[i]) && Math.abs(a[i] - a[first]) > 1e-9) return { ref, est, tru, i0: i };
+        if (Number.isFinite(a[i]) && Math.abs(a[i] - a[first]) > 1e-9) { if (i0 < 0 || i < i0) { i0 = i; refCol = ref; } break; }
     }
-    return null;
+    if (Number.isFinite(s.event_time_s)) i0 = lowerBound(t, s.event_time_s - 1e-9);
+    let col = null, y = null, label = null;
+    if (typeof s.signal === "string") {
+      if (has(r, s.signal)) { col = s.signal; y = r.cols[col]; }
+      else if (s.signal === "true_v" && has(r, "true_phi_dot") && r.geometry) {
+        // forward speed of the wheel axle: r * phi_dot
+        col = "true_v";
+        y = r.cols.true_phi_dot.map((w) => w * r.geometry.wheel_radius_m);
+        label = "true_v = r · true_phi_dot";
+      }
+    }
+    if (!col && refCol) {
+      const pair = STEP_PAIRS.find((p) => p[0] === refCol);
+      col = pair[2] && has(r, pair[2]) ? pair[2] : pair[1] && has(r, pair[1]) ? pair[1] : null;
+      if (col) y = r.cols[col];
+    }
+    if (!col || i0 <= 0 || i0 >= r.n) return null;
+    const pair = STEP_PAIRS.find((p) => p[1] === col || p[2] === col);
+    const sameUnitRef = pair && has(r, pair[0]) ? pair[0] : null;
+    return { col, y, label: label || col, i0, ref: sameUnitRef, est: pair && pair[1] !== col && pair[1] && has(r, pair[1]) ? pair[1] : null,
+      step: Number.isFinite(s.step) ? s.step : null };
   }
   function isStepRun(r) {
     const sc = String((r.summary && r.summary.scenario) || "");
@@ -401,21 +429,24 @@
     const stepRuns = runs.filter((r) => isStepRun(r) && findStep(r));
     if (!stepRuns.length) { sec.remove(); return; }
     sec.append(el("h2", { text: "Step response" }));
-    sec.append(el("p", { class: "note", text: "Simulated response against the linear model's prediction (the report's Figures 3–11 pair simulated and measured steps). Markers: 10 % and 90 % crossings (rise), peak (overshoot), 2 % band and settling instant, as MATLAB stepinfo defines them." }));
+    sec.append(el("p", { class: "note", text: "Simulated response against the linear model's prediction (the report's Figures 3–11 pair simulated and measured steps). Markers: 10 % and 90 % crossings (rise), peak (overshoot), 2 % band and settling instant, as MATLAB stepinfo defines them, measured from the step instant." }));
     const rows = [];
     for (const r of stepRuns) {
       const st = findStep(r);
-      const col = has(r, st.tru) ? st.tru : st.est;
-      const y = r.cols[col];
-      const info = stepInfo(r.cols.t, y, st.i0);
-      const pred = (r.predictions || []).filter((p) => p.t.length);
-      // the plot: response, reference and predictions on the run's own t
       const t = r.cols.t;
-      const series = [
-        { label: `${multi ? r.label + ": " : ""}${col}`, y, color: COLORS[0], width: 2 },
-        { label: st.ref, y: r.cols[st.ref], color: COLORS[8], dash: [6, 4] },
-      ];
-      if (col !== st.est && has(r, st.est)) series.push({ label: st.est + " (estimate)", y: r.cols[st.est], color: COLORS[2], width: 1 });
+      const y = st.y;
+      const si = (r.summary && r.summary.stepinfo) || {};
+      const info = stepInfo(t, y, st.i0, st.col === (r.summary && r.summary.signal) ? si.final_value : undefined);
+      const pred = (r.predictions || []).filter((p) => p.t.length);
+      const series = [{ label: `${multi ? r.label + ": " : ""}${st.label}`, y, color: COLORS[0], width: 2 }];
+      if (st.ref) series.push({ label: st.ref, y: r.cols[st.ref], color: COLORS[8], dash: [6, 4] });
+      if (st.step !== null) {
+        // the commanded step in the signal's own units: initial value, then + step
+        const target = new Float32Array(r.n);
+        for (let i = 0; i < r.n; i++) target[i] = i < st.i0 ? info.y0 : info.y0 + st.step;
+        series.push({ label: `step target (+${fmt(st.step)})`, y: target, color: COLORS[8], dash: [2, 4] });
+      }
+      if (st.est) series.push({ label: st.est + " (estimate)", y: r.cols[st.est], color: COLORS[2], width: 1 });
       pred.forEach((p, k) => {
         const yy = new Float32Array(r.n).fill(NaN);
         // the prediction is sampled at its own times: place it on the nearest rows
@@ -428,14 +459,14 @@
       const marks = (u) => drawStepMarks(u, info);
       const cell = el("div", { class: "cell wide" });
       sec.append(cell);
-      timePlot(cell, `Step response: ${col} (${r.label})`, t, series, { ylabel: unitOf(col), height: 320, draw: marks });
+      timePlot(cell, `Step response: ${st.label} (${r.label})`, t, series, { ylabel: unitOf(st.col) || (st.col === "true_v" ? "m/s" : ""), height: 320, draw: marks });
       const summ = flatten(r.summary, "", new Map());
-      const pick = (re) => { for (const [k, v] of summ) if (re.test(k) && typeof v === "number") return v; return undefined; };
+      const pick = (re) => { for (const [k, v] of summ) if (re.test(k)) return v; return undefined; };
       rows.push([r.label + " (from the plot data)", fmt(info.rise), fmt(info.settling), fmt(info.overshoot), fmt(info.yf)]);
       if (pick(/rise/i) !== undefined)
-        rows.push([r.label + " (summary.json)", fmt(pick(/rise/i)), fmt(pick(/settl/i)), fmt(pick(/overshoot/i)), "–"]);
+        rows.push([r.label + " (summary.json)", fmt(pick(/rise/i)), fmt(pick(/settl/i)), fmt(pick(/overshoot/i)), fmt(pick(/final_value/i))]);
       for (const p of pred) {
-        const pi = stepInfo(p.t, p.y, Math.max(0, lowerBound(p.t, info.t0)));
+        const pi = stepInfo(p.t, p.y, Math.max(1, lowerBound(p.t, info.t0)));
         rows.push([p.label, fmt(pi.rise), fmt(pi.settling), fmt(pi.overshoot), fmt(pi.yf)]);
       }
     }
@@ -473,7 +504,8 @@
     };
     vline(info.t10, "#555", "10 %");
     vline(info.t90, "#555", `90 % (rise ${fmt(info.rise)} s)`);
-    vline(info.tset, "#2ca02c", `settled ${fmt(info.settling)} s`);
+    if (Number.isFinite(info.tset)) vline(info.tset, "#2ca02c", `settled ${fmt(info.settling)} s`);
+    else { ctx.fillStyle = "#2ca02c"; ctx.fillText("not settled within 2 % by the end of the run", left + width - 300 * devicePixelRatio, top + height - 6 * devicePixelRatio); }
     if (Number.isFinite(info.tpeak)) {
       ctx.fillStyle = "#d62728";
       ctx.beginPath();
