@@ -93,8 +93,25 @@ std::complex<double> theta_per_duty_response(const DiscreteSystem& plant, double
   return x(kTheta);
 }
 
+DiscreteTf theta_per_duty_tf(const DiscreteSystem& plant) {
+  if (plant.Ad.rows() != 4 || plant.Bd.rows() != 4) throw std::invalid_argument("theta_per_duty_tf: expects the 4-state model");
+  // phi enters no other state (its column of Ad is e_phi: the wheel angle is a pure integrator),
+  // so theta/u is that of the 3-state subsystem [theta, theta_dot, phi_dot]; dropping phi removes
+  // the pole at z = 1 exactly instead of cancelling it against a zero up to round-off.
+  const int keep[3] = {kTheta, kThetaDot, kPhiDot};
+  Eigen::Matrix3d A3;
+  Eigen::Vector3d B3;
+  for (int i = 0; i < 3; ++i) {
+    B3(i) = plant.Bd(keep[i], 0);
+    for (int j = 0; j < 3; ++j) A3(i, j) = plant.Ad(keep[i], keep[j]);
+  }
+  const TransferFunction tf = ss_to_tf(A3, B3, Eigen::RowVector3d(1.0, 0.0, 0.0));
+  return {tf.num, tf.den, plant.dt};
+}
+
 LoopMargins inner_loop_margins(const DiscreteSystem& plant, const DiscreteTf& d1) {
-  return loop_margins([&](double w) { return -frequency_response(d1, w) * theta_per_duty_response(plant, w); }, plant.dt);
+  const DiscreteTf loop = series(d1, theta_per_duty_tf(plant));
+  return loop_margins([&](double w) { return -frequency_response(loop, w); }, plant.dt);
 }
 
 std::vector<std::complex<double>> eigenvalues_by_modulus(const Eigen::MatrixXd& M) {

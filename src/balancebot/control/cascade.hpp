@@ -67,7 +67,11 @@ LoopMargins loop_margins(F&& loop, double dt_s);
 /// G1d(e^{j w dt}) = e_theta' (zI - Ad)^-1 Bd for the ZOH model.
 std::complex<double> theta_per_duty_response(const DiscreteSystem& plant, double omega_radps);
 
-/// Margins of the inner loop L(z) = -D1(z) G1d(z).
+/// G1d(z) = theta/u of the ZOH model as polynomials in z, from the subsystem without phi (phi is
+/// unobservable from theta, so its pole at z = 1 is not part of G1d; like G1 in continuous time).
+DiscreteTf theta_per_duty_tf(const DiscreteSystem& plant);
+
+/// Margins of the inner loop L(z) = -D1(z) G1d(z) (G1d from theta_per_duty_tf).
 LoopMargins inner_loop_margins(const DiscreteSystem& plant, const DiscreteTf& d1);
 
 /// Eigenvalues of a square matrix, sorted by modulus, descending.

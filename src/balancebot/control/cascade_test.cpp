@@ -93,6 +93,14 @@ TEST(LoopMargins, ThirdOrderLagAnalytic) {
   EXPECT_NEAR(*m.phase_margin_deg, 180.0 - 3.0 * std::atan(wc) * 180.0 / std::numbers::pi, 1e-6);
 }
 
+TEST(LoopMargins, G1dPolynomialsMatchTheResolvent) {
+  const DesignResult d = design(Config{});
+  const DiscreteTf g = theta_per_duty_tf(d.discrete);
+  for (const double w : {0.01, 1.0, 18.0, 88.0, 300.0})
+    EXPECT_NEAR(std::abs(frequency_response(g, w) - theta_per_duty_response(d.discrete, w)), 0.0,
+                1e-9 * std::abs(theta_per_duty_response(d.discrete, w))) << w;
+}
+
 TEST(LoopMargins, InnerLoopOfTheSeedRobotHasFiniteMargins) {
   const DesignResult d = design(Config{});
   ASSERT_TRUE(d.pid.inner.gain_margin_abs.has_value());
