@@ -76,7 +76,7 @@ void setup_inertia(CLI::App& root) {
                         {"string_length_m", geo.string_length_m},
                         {"separation_m", geo.separation_m},
                         {"gravity_mps2", geo.gravity_mps2}};
-    Estimate period;
+    MeasuredValue period;
     BifilarTraceFit fit;
     const bool trace = !o->input.empty();
     try {
@@ -111,8 +111,8 @@ void setup_inertia(CLI::App& root) {
     }
     // Main result: the exact bifilar model inverted for I; also the
     // simple-pendulum (elliptic) correction and no correction at all.
-    const Estimate I_simple = bifilar_inertia(geo, period);
-    Estimate I;
+    const MeasuredValue I_simple = bifilar_inertia(geo, period);
+    MeasuredValue I;
     try {
       if (trace) {
         I = bifilar_inertia_exact(geo, fit);
@@ -123,8 +123,8 @@ void setup_inertia(CLI::App& root) {
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("inertia: ") + e.what());
     }
-    const Estimate I_naive =
-        bifilar_inertia(geo, Estimate{trace ? fit.measured_period_s.value : o->period_s, 0.0});
+    const MeasuredValue I_naive =
+        bifilar_inertia(geo, MeasuredValue{trace ? fit.measured_period_s.value : o->period_s, 0.0});
     const double pi = 3.14159265358979323846;
     period = {std::sqrt(16.0 * pi * pi * geo.string_length_m * I.value /
                         (geo.mass_kg * geo.gravity_mps2 * geo.separation_m * geo.separation_m)),

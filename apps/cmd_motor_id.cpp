@@ -34,12 +34,12 @@ std::string g(double v, int digits = 6) {
   return buf;
 }
 
-nlohmann::json est_json(const Estimate& e) {
+nlohmann::json est_json(const MeasuredValue& e) {
   if (!e.known()) return nullptr;
   return {{"value", e.value}, {"std_error", e.std_error}};
 }
 
-std::string est_text(const Estimate& e, const char* unit) {
+std::string est_text(const MeasuredValue& e, const char* unit) {
   if (!e.known()) return "not determined";
   std::string s = g(e.value) + " +- " + g(e.std_error, 2) + " " + unit;
   if (e.value != 0.0) s += "  (" + g(100.0 * e.relative_error(), 2) + " %)";

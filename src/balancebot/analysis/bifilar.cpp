@@ -100,7 +100,7 @@ double bifilar_inertia(const BifilarGeometry& g, double period_s) {
          (16.0 * pi * pi * g.string_length_m);
 }
 
-Estimate bifilar_inertia(const BifilarGeometry& g, const Estimate& period_s) {
+MeasuredValue bifilar_inertia(const BifilarGeometry& g, const MeasuredValue& period_s) {
   const double I = bifilar_inertia(g, period_s.value);
   return {I, 2.0 * I * period_s.std_error / period_s.value};
 }
@@ -223,7 +223,7 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
     const double mean = s / m;
     double ss = 0.0;
     for (double a : v) ss += (a - mean) * (a - mean);
-    return Estimate{mean, v.size() > 1 ? std::sqrt(ss / (m - 1) / m) : std::numeric_limits<double>::quiet_NaN()};
+    return MeasuredValue{mean, v.size() > 1 ? std::sqrt(ss / (m - 1) / m) : std::numeric_limits<double>::quiet_NaN()};
   };
   fit.period_s = mean_se(t0s);
   fit.measured_period_s = mean_se(tms);
@@ -250,7 +250,7 @@ double bifilar_inertia_exact(const BifilarGeometry& g, double period_s, double a
   return I;
 }
 
-Estimate bifilar_inertia_exact(const BifilarGeometry& g, const BifilarTraceFit& fit) {
+MeasuredValue bifilar_inertia_exact(const BifilarGeometry& g, const BifilarTraceFit& fit) {
   const std::size_t n = fit.cycle_period_s.size();
   if (n == 0 || fit.cycle_amplitude_rad.size() != n) throw std::invalid_argument("bifilar_inertia_exact: no cycles in the fit");
   std::vector<double> v;

@@ -25,7 +25,7 @@
 /// sigma) lowers the observed frequency to omega_d = sqrt(omega_0^2 - sigma^2);
 /// the gyro-trace analysis corrects that too.
 
-#include "balancebot/analysis/motor_id.hpp"  // Estimate
+#include "balancebot/analysis/motor_id.hpp"  // MeasuredValue
 #include "balancebot/analysis/numeric_csv.hpp"
 
 #include <string>
@@ -51,8 +51,8 @@ double small_amplitude_period(double period_s, double amplitude_rad);
 
 /// Period analysis of a rate-gyro trace of the oscillation.
 struct BifilarTraceFit {
-  Estimate period_s;          ///< T_0: small-amplitude, undamped period
-  Estimate measured_period_s; ///< mean observed (damped, finite-amplitude) period
+  MeasuredValue period_s;          ///< T_0: small-amplitude, undamped period
+  MeasuredValue measured_period_s; ///< mean observed (damped, finite-amplitude) period
   double amplitude_rad = 0.0; ///< mean swing amplitude psi_0 over the cycles used
   double first_amplitude_rad = 0.0, last_amplitude_rad = 0.0;
   double damping_ratio = 0.0; ///< zeta = sigma / omega_0 from the decay of the peaks
@@ -79,7 +79,7 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t_s, const std::vec
 
 /// Inertia with its standard error from a period estimate (dI/I = 2 dT/T;
 /// geometry taken as exact).
-Estimate bifilar_inertia(const BifilarGeometry& geometry, const Estimate& period_s);
+MeasuredValue bifilar_inertia(const BifilarGeometry& geometry, const MeasuredValue& period_s);
 
 /// The inertia for which the exact bifilar model (model/bifilar_pendulum.hpp:
 /// string geometry and the body's vertical motion, no small-angle or
@@ -90,6 +90,6 @@ Estimate bifilar_inertia(const BifilarGeometry& geometry, const Estimate& period
 double bifilar_inertia_exact(const BifilarGeometry& geometry, double period_s, double amplitude_rad);
 
 /// Same per cycle of a trace fit: mean and standard error over the cycles.
-Estimate bifilar_inertia_exact(const BifilarGeometry& geometry, const BifilarTraceFit& fit);
+MeasuredValue bifilar_inertia_exact(const BifilarGeometry& geometry, const BifilarTraceFit& fit);
 
 }  // namespace bb

@@ -79,10 +79,10 @@ TEST_P(BifilarTrace, RecoversInertiaFromNoisyNonlinearTrace) {
   }
   const BifilarTraceFit f = fit_bifilar_trace(t, rate);
   const BifilarGeometry geo{p.mass_kg, p.string_length_m, p.separation_m, 9.81};
-  const Estimate I = bifilar_inertia(geo, f.period_s);
+  const MeasuredValue I = bifilar_inertia(geo, f.period_s);
   EXPECT_NEAR(I.value / p.inertia_kgm2, 1.0, 0.005) << "amplitude " << tc.amplitude_rad;
   // Inverting the exact model removes what the simple-pendulum correction leaves.
-  const Estimate Ix = bifilar_inertia_exact(geo, f);
+  const MeasuredValue Ix = bifilar_inertia_exact(geo, f);
   EXPECT_NEAR(Ix.value / p.inertia_kgm2, 1.0, 5e-4) << "amplitude " << tc.amplitude_rad;
   EXPECT_LE(std::abs(Ix.value / p.inertia_kgm2 - 1.0), std::abs(I.value / p.inertia_kgm2 - 1.0) + 1e-4);
   EXPECT_NEAR(f.gyro_bias_radps, tc.bias, 5e-4 + 5 * tc.noise / std::sqrt(static_cast<double>(rate.size())));

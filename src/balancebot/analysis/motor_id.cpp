@@ -10,9 +10,9 @@
 
 namespace bb {
 
-bool Estimate::known() const { return std::isfinite(value); }
+bool MeasuredValue::known() const { return std::isfinite(value); }
 
-double Estimate::relative_error() const {
+double MeasuredValue::relative_error() const {
   if (!known() || value == 0.0) return std::numeric_limits<double>::quiet_NaN();
   return std_error / std::abs(value);
 }
@@ -67,7 +67,7 @@ double median(std::vector<double> v) {
 }
 
 /// Mean and its standard error.
-Estimate mean_estimate(const std::vector<double>& x, std::size_t a, std::size_t b) {
+MeasuredValue mean_estimate(const std::vector<double>& x, std::size_t a, std::size_t b) {
   const double n = static_cast<double>(b - a);
   double m = 0.0;
   for (std::size_t k = a; k < b; ++k) m += x[k];
@@ -78,7 +78,7 @@ Estimate mean_estimate(const std::vector<double>& x, std::size_t a, std::size_t 
 }
 
 /// Straight-line fit theta = a + omega t over rows [a, b): slope and its standard error.
-Estimate slope_estimate(const std::vector<double>& t, const std::vector<double>& y, std::size_t a, std::size_t b,
+MeasuredValue slope_estimate(const std::vector<double>& t, const std::vector<double>& y, std::size_t a, std::size_t b,
                         double& rms_resid) {
   const double n = static_cast<double>(b - a);
   double tm = 0.0, ym = 0.0;

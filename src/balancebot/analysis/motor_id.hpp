@@ -41,7 +41,7 @@
 namespace bb {
 
 /// A value with its standard error (NaN value: not determined).
-struct Estimate {
+struct MeasuredValue {
   double value = std::numeric_limits<double>::quiet_NaN();
   double std_error = std::numeric_limits<double>::quiet_NaN();
   [[nodiscard]] bool known() const;
@@ -88,9 +88,9 @@ struct MotorSegment {
   std::size_t steady_first = 0;       ///< first row of the steady part
   std::size_t steady_samples = 0;
   double t_steady_s = 0.0;            ///< time of the first steady row
-  Estimate speed_radps;               ///< steady wheel speed (sign: as the duty)
-  Estimate voltage_v;                 ///< mean applied voltage u V_batt
-  Estimate current_a;                 ///< mean current
+  MeasuredValue speed_radps;               ///< steady wheel speed (sign: as the duty)
+  MeasuredValue voltage_v;                 ///< mean applied voltage u V_batt
+  MeasuredValue current_a;                 ///< mean current
   double speed_fit_rms_counts = 0.0;  ///< RMS residual of the angle's straight-line fit
 };
 
@@ -100,7 +100,7 @@ struct StepFit {
   double t_step_s = 0.0;
   double duty_before = 0.0, duty_after = 0.0;
   double speed_before_radps = 0.0, speed_after_radps = 0.0;  ///< fitted
-  Estimate tau_s;                     ///< mechanical time constant
+  MeasuredValue tau_s;                     ///< mechanical time constant
   double rms_residual_counts = 0.0;   ///< RMS residual of the angle fit
   std::size_t samples = 0;            ///< rows in the fit window
   bool used = false;                  ///< enters tau_m
@@ -114,17 +114,17 @@ struct MotorIdResult {
   double settle_time_s = 0.0;         ///< settle time used
   double resistance_ohm = 0.0, nominal_voltage_v = 0.0, counts_per_rev = 0.0;  ///< inputs, echoed
   std::size_t levels = 0;             ///< steady levels in the fits
-  Estimate K;                         ///< torque / back-EMF constant, N m/A = V s/rad
+  MeasuredValue K;                         ///< torque / back-EMF constant, N m/A = V s/rad
   double K_residual_rms_v = 0.0;      ///< RMS of V - R i - K omega over the levels
-  Estimate beta;                      ///< i / omega, A s/rad (= b / K)
-  Estimate coulomb_current_a;         ///< gamma (coulomb only)
+  MeasuredValue beta;                      ///< i / omega, A s/rad (= b / K)
+  MeasuredValue coulomb_current_a;         ///< gamma (coulomb only)
   double current_residual_rms_a = 0.0;  ///< RMS of i - beta omega [- gamma sgn omega]
-  Estimate b;                         ///< viscous friction b = K beta, N m s/rad
-  Estimate coulomb_torque_nm;         ///< tau_c = K gamma (coulomb only)
-  Estimate tau_m_s;                   ///< mechanical time constant (weighted mean of used steps)
-  Estimate inertia_kgm2;              ///< I = tau_m (b + K^2/R)
-  Estimate stall_torque_nm;           ///< K V / R at the nominal voltage
-  Estimate no_load_speed_radps;       ///< K V / (K^2 + R b) at the nominal voltage
+  MeasuredValue b;                         ///< viscous friction b = K beta, N m s/rad
+  MeasuredValue coulomb_torque_nm;         ///< tau_c = K gamma (coulomb only)
+  MeasuredValue tau_m_s;                   ///< mechanical time constant (weighted mean of used steps)
+  MeasuredValue inertia_kgm2;              ///< I = tau_m (b + K^2/R)
+  MeasuredValue stall_torque_nm;           ///< K V / R at the nominal voltage
+  MeasuredValue no_load_speed_radps;       ///< K V / (K^2 + R b) at the nominal voltage
   std::vector<std::string> warnings;
 };
 
@@ -151,7 +151,7 @@ double inertia_from_time_constant(double tau_m_s, double K, double R, double b);
 struct FirstOrderFit {
   double theta0_rad = 0.0;   ///< angle at the step
   double omega_before = 0.0, omega_after = 0.0;  ///< rad/s
-  Estimate tau_s;
+  MeasuredValue tau_s;
   double rms_residual_rad = 0.0;
 };
 /// Fits theta(t) = theta0 + omega_before s            (s = t - t_step < 0)

@@ -39,7 +39,7 @@ TEST(MotorTestScenario, MotorIdRecoversTheSimulatedMotorsWithinTwoPercent) {
     opt.resistance_ohm = tr["resistance_ohm"];
     opt.nominal_voltage_v = tr["nominal_voltage_v"];
     const MotorIdResult r = identify_motor(log, opt);
-    auto check = [&](const Estimate& e, const char* key) {
+    auto check = [&](const MeasuredValue& e, const char* key) {
       const double truth = tr[key].get<double>();
       EXPECT_NEAR(e.value / truth, 1.0, 0.02) << side << " " << key;
       // The stated uncertainty is honest: the error is within 4 standard errors.
