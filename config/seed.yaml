@@ -179,6 +179,21 @@ drive:
   # Limit of the body-angle reference the PID position loop D2 may ask for. [rad] (in (0, 0.8])
   max_lean_rad: 0.25
 
+# Odometry model in use and calibrated wheel geometry (report §II.C). (optional section: keys left out keep these defaults)
+odometry:
+  # Odometry model whose pose (x, y, psi) feeds the controller: arc (motion model, eq. 33-37), icr (velocity model, eq. 38-43) or gyro (turn rate from the gyro). All three are computed and logged. (arc | icr | gyro)
+  model: arc
+  # Effective left wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
+  left_wheel_radius_m: 0.0
+  # Effective right wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
+  right_wheel_radius_m: 0.0
+  # Effective wheel base used by odometry (UMBmark output); 0 = robot.baseline_m. [m] (>= 0)
+  baseline_m: 0.0
+  # Yaw-gyro bias known in advance; subtracted before the start-up estimate. [rad/s] (in [-1, 1])
+  gyro_bias_radps: 0.0
+  # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
+  gyro_bias_window_s: 0.5
+
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:
   # Rate of the fixed-step 4th-order Runge-Kutta integration; commands are held over each control period. [Hz] (in [10, 1e+06])

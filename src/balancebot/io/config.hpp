@@ -8,12 +8,9 @@
 /// (see param_visitor.hpp), add a member to Config and one line to Config::visit.
 
 #include "balancebot/control/control_params.hpp"
-<<<<<<< HEAD
 #include "balancebot/control/safety_params.hpp"
 #include "balancebot/estimation/estimation_params.hpp"
-=======
 #include "balancebot/estimation/odometry_params.hpp"
->>>>>>> sim
 #include "balancebot/model/robot_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
@@ -27,13 +24,10 @@ struct Config {
   RobotParams robot;
   MotorPair motors;
   ControlParams control;
-<<<<<<< HEAD
   EstimationParams estimation;
   SafetyParams safety;
   DriveParams drive;
-=======
   OdometryParams odometry;
->>>>>>> sim
   SimParams sim;
 
   template <class V>
@@ -41,15 +35,12 @@ struct Config {
     v.section("robot", robot, "Rigid-body and geometry parameters (report Table IV).");
     v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
     v.section("control", control, "Control period, controllers and limits.");
-<<<<<<< HEAD
     v.section("estimation", estimation, "State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias.",
               Presence::optional);
     v.section("safety", safety, "Safety state machine: arming, soft start, fault detection and timeouts.", Presence::optional);
     v.section("drive", drive, "Driving references: RC sticks and speed limits.", Presence::optional);
-=======
     v.section("odometry", odometry, "Odometry model in use and calibrated wheel geometry (report §II.C).",
               Presence::optional);
->>>>>>> sim
     v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
   }
 };

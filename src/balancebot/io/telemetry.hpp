@@ -23,8 +23,6 @@ namespace bb {
   X(psi, "rad", "odometry heading (model in use), + counter-clockwise")            \
   X(u_left, "", "left duty sent to the motor driver")                              \
   X(u_right, "", "right duty sent to the motor driver")                            \
-  X(u_balance, "", "balance command u1 (before mixing and battery compensation)")  \
-  X(u_turn, "", "heading command u3 (left = u1 - u3, right = u1 + u3)")             \
   X(enc_left, "counts", "left encoder")                                            \
   X(enc_right, "counts", "right encoder")                                          \
   X(gyro_x, "rad/s", "gyro x")                                                     \
@@ -34,6 +32,8 @@ namespace bb {
   X(accel_y, "m/s^2", "accelerometer y")                                           \
   X(accel_z, "m/s^2", "accelerometer z")                                           \
   X(theta_accel, "rad", "body pitch from the accelerometer alone")                 \
+  X(u_balance, "", "balance command u1 (before mixing and battery compensation)")  \
+  X(u_turn, "", "heading command u3 (left = u1 - u3, right = u1 + u3)")             \
   X(battery_v, "V", "battery voltage")                                             \
   X(mode, "", "safety state (numeric code, see docs/telemetry.md)")                \
   X(armed, "", "1 when the motors are armed")                                      \
