@@ -1,6 +1,6 @@
 #include "balancebot/sim/balance_scenarios.hpp"
 
-#include "balancebot/analysis/step_metrics.hpp"
+#include "balancebot/analysis/stepinfo.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -71,12 +71,34 @@ nlohmann::json safety_summary(const BalanceLoop& loop) {
           {"transitions", s.transitions}};
 }
 
-nlohmann::json metrics_json(const StepMetrics& m) {
-  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-  return {{"rise_time_s", num(m.rise_time_s)},           {"settling_time_s", num(m.settling_time_s)},
-          {"overshoot_pct", num(m.overshoot_pct)},       {"steady_state_error", num(m.steady_state_error)},
-          {"initial_value", num(m.initial_value)},       {"final_value", num(m.final_value)},
-          {"peak", num(m.peak)},                         {"peak_time_s", num(m.peak_time_s)}};
+/// design's stepinfo (MATLAB definitions) of the response after the step at
+/// t_step: y_init = the last sample before the step, y_final = the mean of the
+/// last 0.5 s (the final value, averaged against sensor noise); times from the step.
+nlohmann::json step_json(const std::vector<double>& t, const std::vector<double>& y, double t_step, double target) {
+  std::vector<double> ts, ys;
+  double y_init = y.empty() ? 0.0 : y.front();
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] < t_step - 1e-9) {
+      y_init = y[k];
+      continue;
+    }
+    ts.push_back(t[k] - t_step);
+    ys.push_back(y[k]);
+  }
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = ts.size(); k-- > 0 && (n == 0 || ts.back() - ts[k] <= 0.5);) {
+    sum += ys[k];
+    ++n;
+  }
+  const double y_final = n ? sum / n : y_init;
+  const StepInfo si = stepinfo(ts, ys, y_final, y_init);  // throws std::invalid_argument
+  auto opt = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
+  return {{"rise_time_s", opt(si.rise_time_s)},   {"settling_time_s", opt(si.settling_time_s)},
+          {"overshoot_pct", si.overshoot_pct},    {"undershoot_pct", si.undershoot_pct},
+          {"steady_state_error", target - y_final}, {"initial_value", y_init},
+          {"final_value", y_final},               {"peak", si.peak},
+          {"peak_time_s", si.peak_time_s}};
 }
 
 /// Common shape of the step scenarios.
@@ -104,7 +126,7 @@ ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* 
   out.metrics["signal"] = signal_name;
   out.metrics["event_time_s"] = tl.event_s;
   try {
-    out.metrics["stepinfo"] = metrics_json(step_metrics(t, y, tl.event_s, step));
+    out.metrics["stepinfo"] = step_json(t, y, tl.event_s, step);
   } catch (const std::invalid_argument& e) {
     out.metrics["stepinfo"] = nullptr;
     out.metrics["stepinfo_error"] = e.what();

@@ -9,7 +9,7 @@
 /// bias (estimation.bias_time_s), then an arm command, then released; the
 /// soft start and a settling pause follow before the scenario's event at
 /// `event time` = hold + 2 s (reported as `event_time_s` in summary.json).
-/// Step metrics use analysis/step_metrics.hpp on the ground truth.
+/// Step metrics use analysis/stepinfo.hpp on the ground truth.
 
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/sim/scenario.hpp"
