@@ -1,4 +1,5 @@
 #include "balancebot/control/control_step.hpp"
+#include "balancebot/control/lqr_gain.hpp"
 
 #include "balancebot/io/config.hpp"
 #include "balancebot/model/planar_model.hpp"
@@ -165,6 +166,20 @@ TEST(ControlStep, StaysDisarmedWithMotorsOffUntilArmed) {
   }
   EXPECT_EQ(loop.row.armed, 0.0);
   EXPECT_EQ(loop.row.mode, static_cast<double>(SafetyMode::disarmed));
+}
+
+TEST(LqrGain, ComesFromTheConfigurationAndNbarEqualsKphi) {
+  // Different weights give a different K (nothing hard-coded); N̄ = K_phi because
+  // phi is a pure integrator of the model (u = -K (x - [0 0 r 0]')).
+  Config cfg;
+  const LqrGain a = lqr_gain(cfg);
+  cfg.control.lqr.q(kPhi, kPhi) = 10.0;
+  const LqrGain b = lqr_gain(cfg);
+  EXPECT_GT(std::abs(a.k(kPhi) - b.k(kPhi)), 0.1);
+  EXPECT_NEAR(a.nbar, a.k(kPhi), 1e-9 * std::abs(a.k(kPhi)));
+  EXPECT_NEAR(b.nbar, b.k(kPhi), 1e-9 * std::abs(b.k(kPhi)));
+  // Sign: a forward lean (theta > 0) is caught by forward duty, u = -K x > 0.
+  EXPECT_LT(a.k(kTheta), 0.0);
 }
 
 TEST(ControlStep, RcStickDeadZoneAndScaling) {

@@ -1,5 +1,6 @@
 #include "balancebot/control/lqr_gain.hpp"
 
+#include "balancebot/control/cascade.hpp"
 #include "balancebot/control/dare.hpp"
 #include "balancebot/io/config.hpp"
 #include "balancebot/model/linear_system.hpp"
@@ -14,10 +15,10 @@ LqrGain lqr_gain(const Config& cfg) {
   const DlqrResult res = dlqr(d.Ad, d.Bd, cfg.control.lqr.q, R);  // throws DareError with the reason
   LqrGain g;
   g.k = res.K.row(0);
-  // A constant wheel-angle reference r: theta = theta_dot = phi_dot = 0, phi = r is an
-  // equilibrium of the model (phi enters only through the feedback), so
-  // u = -K (x - [0 0 r 0]') = -K x + K_phi r, i.e. N̄ = K_phi (report §II.B.2: "N̄ = K3").
-  g.nbar = g.k(kPhi);
+  // N̄ from design's position_precompensator (phi -> r in steady state). For this
+  // model theta = theta_dot = phi_dot = 0, phi = r is an equilibrium (phi enters only
+  // through the feedback), so N̄ = K_phi (report §II.B.2: "N̄ = K3"), checked in the test.
+  g.nbar = position_precompensator(d.Ad, d.Bd, res.K);
   return g;
 }
 
