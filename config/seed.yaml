@@ -69,7 +69,7 @@ control:
   dt_s: 0.01
   # Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback). (pid | lqr)
   controller: pid
-  # PID gains (report Table I).
+  # PID gains: D1 is report Table I; D2 and D3 are tuned (Table I: phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).
   pid:
     # D1, inner loop: body-angle error (rad) to duty.
     theta:
@@ -86,19 +86,19 @@ control:
       # Proportional gain K_P. (any finite value)
       kp: 0.005
       # Integral gain K_I. [1/s] (any finite value)
-      ki: 3e-04
+      ki: 0.001
       # Derivative gain K_D. [s] (any finite value)
-      kd: 0.003
+      kd: 0.01
       # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
-      tf_s: 0.02
+      tf_s: 0.05
     # D3: heading error (rad) to differential duty u3 (report eq. 31-32).
     heading:
       # Proportional gain K_P. (any finite value)
-      kp: 0.01
+      kp: 0.4
       # Integral gain K_I. [1/s] (any finite value)
-      ki: 3e-04
+      ki: 0.0
       # Derivative gain K_D. [s] (any finite value)
-      kd: 0.003
+      kd: 0.03
       # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
       tf_s: 0.02
     # Body-angle trim added to the reference (the report used 0.03 on its robot). [rad] (in [-0.3, 0.3])
@@ -116,27 +116,12 @@ control:
     # Body angle |theta| past which the robot is tipped over and the motors are disarmed. [rad] (in (0, 1.5])
     tip_angle_rad: 0.85
 
-# Odometry model in use and calibrated wheel geometry (report §II.C). (optional section: keys left out keep these defaults)
-odometry:
-  # Odometry model whose pose (x, y, psi) feeds the controller: arc (motion model, eq. 33-37), icr (velocity model, eq. 38-43) or gyro (turn rate from the gyro). All three are computed and logged. (arc | icr | gyro)
-  model: arc
-  # Effective left wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
-  left_wheel_radius_m: 0.0
-  # Effective right wheel radius used by odometry (UMBmark output); 0 = robot.wheel_radius_m. [m] (>= 0)
-  right_wheel_radius_m: 0.0
-  # Effective wheel base used by odometry (UMBmark output); 0 = robot.baseline_m. [m] (>= 0)
-  baseline_m: 0.0
-  # Yaw-gyro bias known in advance; subtracted before the start-up estimate. [rad/s] (in [-1, 1])
-  gyro_bias_radps: 0.0
-  # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
-  gyro_bias_window_s: 0.5
-
 # State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias. (optional section: keys left out keep these defaults)
 estimation:
   # Crossover of the complementary body-angle filter: the accelerometer angle is trusted below it, the integrated gyro above it. [Hz] (> 0)
-  attitude_crossover_hz: 0.5
+  attitude_crossover_hz: 0.2
   # Cut-off of the first-order low-pass on the gyro pitch rate (theta_dot). [Hz] (> 0)
-  theta_dot_cutoff_hz: 25.0
+  theta_dot_cutoff_hz: 8.0
   # Cut-off of the first-order low-pass on the differenced wheel angle (phi_dot); the report's remedy for LQR oscillation. [Hz] (> 0)
   phi_dot_cutoff_hz: 10.0
   # Heading psi from the wheel encoders (r (phi_R - phi_L) / b), the integrated gyro, or both fused by a complementary filter. (encoders | gyro | fused)
@@ -189,6 +174,8 @@ drive:
   max_speed_mps: 0.5
   # Turn rate at full turn stick (+ counter-clockwise). [rad/s] (> 0)
   max_turn_rate_radps: 2.0
+  # Velocity references (RC throttle, velocity steps) ramp at this acceleration. [m/s^2] (> 0)
+  max_accel_mps2: 1.0
   # Limit of the body-angle reference the PID position loop D2 may ask for. [rad] (in (0, 0.8])
   max_lean_rad: 0.25
 
@@ -207,6 +194,41 @@ odometry:
   # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
   gyro_bias_window_s: 0.5
 
+# Limits and tolerances of rotate-translate-rotate waypoint following. (optional section: keys left out keep these defaults)
+planning:
+  # Cruise speed of a translation. [m/s] (in (0, 5])
+  max_speed_mps: 0.2
+  # Peak forward acceleration of a translation (sinusoidal ramps: continuous acceleration). [m/s^2] (in (0, 10])
+  max_accel_mps2: 0.2
+  # Cruise yaw rate of a rotation. [rad/s] (in (0, 20])
+  max_yaw_rate_radps: 1.0
+  # Peak yaw acceleration of a rotation. [rad/s^2] (in (0, 100])
+  max_yaw_accel_radps2: 2.0
+  # Travelled-distance error under which a translation counts as arrived. [m] (> 0)
+  position_tolerance_m: 0.005
+  # Heading error under which a rotation counts as arrived. [rad] (> 0)
+  heading_tolerance_rad: 0.005
+  # Time a segment's error must stay within tolerance before the next segment starts. [s] (>= 0)
+  settle_time_s: 0.5
+  # Time after a profile ends after which the next segment starts even if not within tolerance. [s] (> 0)
+  segment_timeout_s: 5.0
+  # While translating, the heading reference turns back toward the line by this much per metre of lateral offset (odometry); 0 = pure rotate-translate-rotate. [rad/m] (>= 0)
+  cross_track_gain_radpm: 2.0
+  # Bound on the cross-track heading correction. [rad] (in [0, 1])
+  max_cross_track_correction_rad: 0.2
+  # Heading PID (odometry heading error, rad, to differential duty u3) used while following a path, in place of control.pid.heading. (optional section: keys left out keep these defaults)
+  heading:
+    # Proportional gain K_P. (any finite value)
+    kp: 0.3
+    # Integral gain K_I. [1/s] (any finite value)
+    ki: 0.3
+    # Derivative gain K_D. [s] (any finite value)
+    kd: 0.01
+    # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+    tf_s: 0.02
+  # While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF. (true or false)
+  yaw_rate_feedforward: true
+
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:
   # Rate of the fixed-step 4th-order Runge-Kutta integration; commands are held over each control period. [Hz] (in [10, 1e+06])
@@ -215,6 +237,10 @@ sim:
   ground_contact_angle_rad: 1.45
   # Body moment of inertia about its forward axis through the centre of mass (J_xx, report Table II); enters the yaw inertia when the body leans. [kg m^2] (> 0)
   body_roll_inertia_kgm2: 0.0003755
+  # True radius of the simulated left wheel (unequal wheels, for odometry calibration); 0 = robot.wheel_radius_m. [m] (>= 0)
+  wheel_radius_left_m: 0.0
+  # True radius of the simulated right wheel; 0 = robot.wheel_radius_m. [m] (>= 0)
+  wheel_radius_right_m: 0.0
   # Battery seen by the motors and the voltage sensor. (optional section: keys left out keep these defaults)
   battery:
     # Open-circuit battery voltage at the start of a run. [V] (> 0)
@@ -233,6 +259,10 @@ sim:
     coulomb_friction_nm: 0.0
     # Duty deadband: |duty| below this drives nothing, above it the duty is used as given (0 = off). (in [0, 0.5])
     deadband_duty: 0.0
+    # Gearbox backlash (total play) at the wheel shaft: inside it the motor side turns without driving the wheel; the encoders, on the motor shaft, see the motor side (0 = rigid gearbox). [rad] (in [0, 0.5])
+    backlash_rad: 0.0
+    # With backlash: fraction of each motor's wheel-shaft inertia (reflected armature and gears) on the motor side of the play; the rest turns with the wheel. (in [0.01, 0.99])
+    backlash_motor_inertia_fraction: 0.9
   # IMU mounting point and error model (MPU-9250 defaults). (optional section: keys left out keep these defaults)
   imu:
     # IMU position from the axle midpoint along the body's forward axis. [m] (any finite value)
@@ -261,3 +291,40 @@ sim:
     bandwidth_hz: 0.0
     # Quantise readings to 16 bits over the full scale (LSB = full scale / 32768). (true or false)
     quantize: true
+
+# Simulated identification experiments: motor bench run and bifilar pendulum (scenarios motor-test, bifilar). (optional section: keys left out keep these defaults)
+bench:
+  # Motor bench run of scenario motor-test (wheels off the ground). (optional section: keys left out keep these defaults)
+  motor:
+    # Logging period of the simulated bench run. [s] (in (0, 0.1])
+    sample_period_s: 0.001
+    # Duty levels per direction, max_duty k/levels for k = 1..levels, each stepped up from the last, then one step down to max_duty/2. (integer in [1, 20])
+    levels: 4
+    # Largest |duty| of the bench run. (in (0, 1])
+    max_duty: 1.0
+    # How long each duty level is held (long levels average the current noise down). [s] (> 0)
+    hold_s: 15.0
+    # Duty 0 (brake) at the start, between the two directions and at the end. [s] (>= 0)
+    rest_s: 1.0
+    # Coil inductance of the simulated motor (0 = none). [H] (>= 0)
+    inductance_h: 5e-04
+    # White noise (standard deviation) of the motor-current reading. [A] (>= 0)
+    current_noise_a: 0.005
+    # Quantisation step of the motor-current reading (0 = none). [A] (>= 0)
+    current_resolution_a: 0.001
+  # Bifilar pendulum of scenario bifilar. (optional section: keys left out keep these defaults)
+  bifilar:
+    # Body axis made vertical: pitch (true inertia robot.body_pitch_inertia_kgm2, gyro y), roll (sim.body_roll_inertia_kgm2, gyro x) or yaw (robot.body_yaw_inertia_kgm2, gyro z). (pitch | roll | yaw)
+    axis: pitch
+    # Hung mass; 0 = robot.body_mass_kg. [kg] (>= 0)
+    mass_kg: 0.0
+    # Length L of each string. [m] (> 0)
+    string_length_m: 0.8
+    # Distance d between the two strings (less than L). [m] (> 0)
+    separation_m: 0.15
+    # Initial twist, released at rest. [rad] (in (0, 1.5])
+    amplitude_rad: 0.35
+    # Viscous damping ratio of the swing (air drag, string twist). (in [0, 0.5])
+    damping_ratio: 0.005
+    # Gyro logging period. [s] (in (0, 0.1])
+    sample_period_s: 0.01
