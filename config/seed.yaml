@@ -224,6 +224,16 @@ planning:
     kd: 0.01
     # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
     tf_s: 0.02
+  # PID cascade only: wheel-travel error (travelled-distance error / r, rad) to body-angle reference (rad) used while following a path, in place of control.pid.phi. (optional section: keys left out keep these defaults)
+  distance:
+    # Proportional gain K_P. (any finite value)
+    kp: 0.02
+    # Integral gain K_I. [1/s] (any finite value)
+    ki: 3e-04
+    # Derivative gain K_D. [s] (any finite value)
+    kd: 0.01
+    # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+    tf_s: 0.02
   # While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF. (true or false)
   yaw_rate_feedforward: true
 

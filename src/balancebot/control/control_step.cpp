@@ -49,6 +49,8 @@ ControlConstants make_control_constants(const Config& cfg) {
   c.encoder_polarity_right = cfg.motors.right.encoder_polarity;
   c.d3_path = Pid(cfg.planning.heading, c.dt_s);
   c.d3_path.limiter().set_limits(-c.turn_duty_max, c.turn_duty_max);
+  c.d2_path = Pid(cfg.planning.distance, c.dt_s);
+  c.d2_path.limiter().set_limits(-c.max_lean_rad, c.max_lean_rad);
   // Each wheel must turn at +-psi_dot b / (2 r) rad/s; velocity_ff is the duty per rad/s.
   c.yaw_ff = cfg.planning.yaw_rate_feedforward ? c.velocity_ff * cfg.robot.baseline_m / (2.0 * c.wheel_radius_m) : 0.0;
   return c;
@@ -65,6 +67,7 @@ ControlState make_control_state(const ControlConstants& c) {
   s.accel_angle_lp = c.accel_angle_lp;
   s.odo = OdometryTracker(c.odo_geometry, c.odo_params);
   s.d3_path = c.d3_path;
+  s.d2_path = c.d2_path;
   return s;
 }
 
@@ -75,6 +78,7 @@ void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
   s.d2.reset();
   s.d3.reset();
   s.d3_path.reset();
+  s.d2_path.reset();
   s.balance_limit.restart();
   s.phi_ref_rad = s.est.est.phi_rad;
   s.phi_dot_ref_radps = 0.0;
@@ -103,6 +107,7 @@ void force_armed(const ControlConstants& c, ControlState& s) noexcept {
   s.d2.reset();
   s.d3.reset();
   s.d3_path.reset();
+  s.d2_path.reset();
   s.phi_ref_rad = 0.0;
   s.psi_ref_rad = 0.0;
 }
@@ -234,7 +239,9 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
     // ---- balance controller u1
     double u1 = 0.0;
     if (c.controller == ControllerKind::pid) {
-      const double lean = ref.linear == LinearRef::none ? 0.0 : s.d2.march(s.phi_ref_rad - e.phi_rad);
+      const double lean = ref.linear == LinearRef::none   ? 0.0
+                          : ref.linear == LinearRef::path ? s.d2_path.march(s.phi_ref_rad - e.phi_rad)
+                                                          : s.d2.march(s.phi_ref_rad - e.phi_rad);
       s.theta_ref_rad = lean + c.theta_trim_rad + ref.theta_offset_rad;
       u1 = s.d1.march(e.theta_rad - s.theta_ref_rad);
       // Following a path: the duty that holds the planned wheel speed against the

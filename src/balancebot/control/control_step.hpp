@@ -102,6 +102,7 @@ struct ControlConstants {
   OdometryParams odo_params;
   int encoder_polarity_left = 1, encoder_polarity_right = 1;
   Pid d3_path;                      ///< heading loop on the odometry heading (planning.heading)
+  Pid d2_path;                      ///< PID outer loop on the travelled distance (planning.distance)
   double yaw_ff = 0.0;              ///< differential duty per rad/s of planned yaw rate (0 = off)
 };
 
@@ -128,7 +129,7 @@ struct ControlState {
   double u1 = 0.0, u3 = 0.0;
   std::uint64_t ticks = 0;
   OdometryTracker odo;              ///< the three odometry models, all updated every tick
-  Pid d3_path;
+  Pid d3_path, d2_path;
 };
 
 ControlState make_control_state(const ControlConstants& c);

@@ -28,6 +28,11 @@ struct PlanningParams {
   /// psi/u3 = (2 r omega_NL / b) / (s (tau s + 1)) = 16.7 / (s (0.095 s + 1)); K_P = 0.3
   /// puts the crossover near 5 rad/s with ~65 deg of phase margin.
   PidGains heading{0.3, 0.3, 0.01, 0.02};
+  /// Wheel-travel loop (PID cascade only) used while following a path, in place of
+  /// control.pid.phi: with Table I's D2 the seed robot's position swings +-0.2 m around a
+  /// moving reference (period ~4 s); K_P = 0.02, K_D = 0.01 (a sweep in the simulator with
+  /// the 5 % plant mismatch) damps it. Same units as D2: wheel-angle error (rad) to lean (rad).
+  PidGains distance{0.02, 0.0003, 0.01, 0.02};
   bool yaw_rate_feedforward = true;    ///< add the duty that holds the planned yaw rate
 
   template <class V>
@@ -54,6 +59,10 @@ struct PlanningParams {
     v.section("heading", heading,
               "Heading PID (odometry heading error, rad, to differential duty u3) used while following a path, in place of "
               "control.pid.heading.",
+              Presence::optional);
+    v.section("distance", distance,
+              "PID cascade only: wheel-travel error (travelled-distance error / r, rad) to body-angle reference (rad) "
+              "used while following a path, in place of control.pid.phi.",
               Presence::optional);
     v.flag("yaw_rate_feedforward", yaw_rate_feedforward,
            "While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF.");
