@@ -190,7 +190,7 @@ odometry:
   # Yaw-gyro bias known in advance; subtracted before the start-up estimate. [rad/s] (in [-1, 1])
   gyro_bias_radps: 0.0
   # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
-  gyro_bias_window_s: 0.5
+  gyro_bias_window_s: 1.0
 
 # Limits and tolerances of rotate-translate-rotate waypoint following. (optional section: keys left out keep these defaults)
 planning:

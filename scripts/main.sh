@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
-# One command: install what is missing, build, run the main job.
+# One command: install what is missing, build, run the main job — the seed robot
+# driving the 1 m square in the simulator (rotate-translate-rotate on odometry).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
-./build/balancebot design
+OUT=${OUT:-out/square}
+./build/balancebot sim --scenario square --out "$OUT" "$@"
+echo
+echo "results: $OUT/summary.json (metrics), $OUT/telemetry.csv (one row per tick)"

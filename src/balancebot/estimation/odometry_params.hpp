@@ -23,7 +23,7 @@ struct OdometryParams {
   double right_wheel_radius_m = 0.0;  ///< effective right wheel radius; 0 = robot.wheel_radius_m
   double baseline_m = 0.0;            ///< effective wheel base; 0 = robot.baseline_m
   double gyro_bias_radps = 0.0;       ///< yaw-gyro bias known in advance, removed before the bias estimate
-  double gyro_bias_window_s = 0.5;    ///< time at the start, motors off, over which the bias is averaged
+  double gyro_bias_window_s = 1.0;    ///< time at the start, motors off, over which the bias is averaged
 
   template <class V>
   void visit(V& v) {
