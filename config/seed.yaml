@@ -192,7 +192,7 @@ odometry:
   # Yaw-gyro bias known in advance; subtracted before the start-up estimate. [rad/s] (in [-1, 1])
   gyro_bias_radps: 0.0
   # Start-up time (motors disarmed, robot still) over which the residual yaw-gyro bias is averaged; 0 = no estimate. [s] (in [0, 60])
-  gyro_bias_window_s: 0.5
+  gyro_bias_window_s: 1.0
 
 # Limits and tolerances of rotate-translate-rotate waypoint following. (optional section: keys left out keep these defaults)
 planning:
@@ -222,6 +222,16 @@ planning:
     kp: 0.3
     # Integral gain K_I. [1/s] (any finite value)
     ki: 0.3
+    # Derivative gain K_D. [s] (any finite value)
+    kd: 0.01
+    # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+    tf_s: 0.02
+  # PID cascade only: wheel-travel error (travelled-distance error / r, rad) to body-angle reference (rad) used while following a path, in place of control.pid.phi. (optional section: keys left out keep these defaults)
+  distance:
+    # Proportional gain K_P. (any finite value)
+    kp: 0.02
+    # Integral gain K_I. [1/s] (any finite value)
+    ki: 3e-04
     # Derivative gain K_D. [s] (any finite value)
     kd: 0.01
     # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
