@@ -41,9 +41,18 @@ void rotate(double sa, double ca, double d, double a_plus_d, double& s_out, doub
   c_out = ca * cd - sa * sd;
 }
 
-template <bool Play = true>
-PlantState axpy(const PlantState& a, double h, const PlantState& d) {
-  PlantState o;
+/// The nine rigid-body members of PlantState: what RK4 integrates without backlash.
+struct RigidState {
+  double x_m = 0.0, y_m = 0.0, psi_rad = 0.0, theta_rad = 0.0, phi_left_rad = 0.0, phi_right_rad = 0.0;
+  double theta_dot_radps = 0.0, phi_left_dot_radps = 0.0, phi_right_dot_radps = 0.0;
+};
+
+template <class S>
+constexpr bool kHasGear = requires(const S& s) { s.gear_left_rad; };
+
+template <class S>
+S axpy(const S& a, double h, const S& d) {
+  S o;
   o.x_m = a.x_m + h * d.x_m;
   o.y_m = a.y_m + h * d.y_m;
   o.psi_rad = a.psi_rad + h * d.psi_rad;
@@ -53,11 +62,12 @@ PlantState axpy(const PlantState& a, double h, const PlantState& d) {
   o.theta_dot_radps = a.theta_dot_radps + h * d.theta_dot_radps;
   o.phi_left_dot_radps = a.phi_left_dot_radps + h * d.phi_left_dot_radps;
   o.phi_right_dot_radps = a.phi_right_dot_radps + h * d.phi_right_dot_radps;
-  if constexpr (!Play) return o;  // gear fields stay zero without backlash
-  o.gear_left_rad = a.gear_left_rad + h * d.gear_left_rad;
-  o.gear_right_rad = a.gear_right_rad + h * d.gear_right_rad;
-  o.gear_left_dot_radps = a.gear_left_dot_radps + h * d.gear_left_dot_radps;
-  o.gear_right_dot_radps = a.gear_right_dot_radps + h * d.gear_right_dot_radps;
+  if constexpr (kHasGear<S>) {
+    o.gear_left_rad = a.gear_left_rad + h * d.gear_left_rad;
+    o.gear_right_rad = a.gear_right_rad + h * d.gear_right_rad;
+    o.gear_left_dot_radps = a.gear_left_dot_radps + h * d.gear_left_dot_radps;
+    o.gear_right_dot_radps = a.gear_right_dot_radps + h * d.gear_right_dot_radps;
+  }
   return o;
 }
 }  // namespace
@@ -163,7 +173,10 @@ PlantRates Plant::rates(const PlantState& s, const DriveInput& in, const Trig& t
   return o;
 }
 
-PlantRates Plant::rates(const PlantState& s, const Drive& d, const Trig& t) const {
+PlantRates Plant::rates(const PlantState& s, const Drive& d, const Trig& t) const { return rates_t(s, d, t); }
+
+template <class S>
+PlantRates Plant::rates_t(const S& s, const Drive& d, const Trig& t) const {
   PlantRates o;
   const double thd = s.theta_dot_radps;
   const double sn = t.s_th, cs = t.c_th;
@@ -171,10 +184,13 @@ PlantRates Plant::rates(const PlantState& s, const Drive& d, const Trig& t) cons
   const double psid = r_over_b_ * (s.phi_right_dot_radps - s.phi_left_dot_radps);
   o.v_mps = v;
   o.psi_dot_radps = psid;
-  const bool play = backlash_half_ > 0.0;
+  const bool play = kHasGear<S> && backlash_half_ > 0.0;
   // Motor side speed relative to the body (the wheel's without backlash).
-  const double wl = play ? s.phi_left_dot_radps + s.gear_left_dot_radps - thd : s.phi_left_dot_radps - thd;
-  const double wr = play ? s.phi_right_dot_radps + s.gear_right_dot_radps - thd : s.phi_right_dot_radps - thd;
+  double wl = s.phi_left_dot_radps - thd, wr = s.phi_right_dot_radps - thd;
+  if constexpr (kHasGear<S>) {
+    wl += s.gear_left_dot_radps;
+    wr += s.gear_right_dot_radps;
+  }
   double ml = d.tau0[0] - d.damp[0] * wl;  // motor torques
   double mr = d.tau0[1] - d.damp[1] * wr;
   if (coulomb_ > 0.0) {
@@ -182,9 +198,11 @@ PlantRates Plant::rates(const PlantState& s, const Drive& d, const Trig& t) cons
     mr -= coulomb_ * std::tanh(wr / kCoulombSmoothingRadps);
   }
   double tl = ml, tr = mr;  // torques on the wheels
-  if (play) {
-    tl = gear_torque(s.gear_left_rad, s.gear_left_dot_radps, 0);
-    tr = gear_torque(s.gear_right_rad, s.gear_right_dot_radps, 1);
+  if constexpr (kHasGear<S>) {
+    if (play) {
+      tl = gear_torque(s.gear_left_rad, s.gear_left_dot_radps, 0);
+      tr = gear_torque(s.gear_right_rad, s.gear_right_dot_radps, 1);
+    }
   }
   o.tau_left_nm = tl;
   o.tau_right_nm = tr;
@@ -235,9 +253,12 @@ PlantState Plant::derivative(const PlantState& s, const DriveInput& in, const Tr
   return derivative(s, prepare(in), t);
 }
 
-PlantState Plant::derivative(const PlantState& s, const Drive& dr, const Trig& t) const {
-  const PlantRates k = rates(s, dr, t);
-  PlantState d;
+PlantState Plant::derivative(const PlantState& s, const Drive& dr, const Trig& t) const { return derivative_t(s, dr, t); }
+
+template <class S>
+S Plant::derivative_t(const S& s, const Drive& dr, const Trig& t) const {
+  const PlantRates k = rates_t(s, dr, t);
+  S d;
   d.x_m = k.v_mps * t.c_psi;
   d.y_m = k.v_mps * t.s_psi;
   d.psi_rad = k.psi_dot_radps;
@@ -247,7 +268,7 @@ PlantState Plant::derivative(const PlantState& s, const Drive& dr, const Trig& t
   d.theta_dot_radps = k.theta_ddot_radps2;
   d.phi_left_dot_radps = (k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2) * inv_r_;
   d.phi_right_dot_radps = (k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2) * inv_r_;
-  if (backlash_half_ > 0.0) {
+  if constexpr (kHasGear<S>) {
     d.gear_left_rad = s.gear_left_dot_radps;
     d.gear_right_rad = s.gear_right_dot_radps;
     d.gear_left_dot_radps = k.gear_left_ddot_radps2;
@@ -269,32 +290,43 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h) const {
 
 void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const {
   if (backlash_half_ > 0.0) {
-    rk4_impl<true>(s, dr, h, trig);
-  } else {
-    rk4_impl<false>(s, dr, h, trig);
+    rk4_impl(s, dr, h, trig);
+    return;
   }
+  RigidState q{s.x_m, s.y_m, s.psi_rad, s.theta_rad, s.phi_left_rad, s.phi_right_rad,
+               s.theta_dot_radps, s.phi_left_dot_radps, s.phi_right_dot_radps};
+  rk4_impl(q, dr, h, trig);
+  s.x_m = q.x_m;
+  s.y_m = q.y_m;
+  s.psi_rad = q.psi_rad;
+  s.theta_rad = q.theta_rad;
+  s.phi_left_rad = q.phi_left_rad;
+  s.phi_right_rad = q.phi_right_rad;
+  s.theta_dot_radps = q.theta_dot_radps;
+  s.phi_left_dot_radps = q.phi_left_dot_radps;
+  s.phi_right_dot_radps = q.phi_right_dot_radps;
 }
 
-template <bool Play>
-void Plant::rk4_impl(PlantState& s, const Drive& dr, double h, Trig& trig) const {
+template <class S>
+void Plant::rk4_impl(S& s, const Drive& dr, double h, Trig& trig) const {
   const Trig t0 = trig;
-  auto at = [&](const PlantState& x) {
+  auto at = [&](const S& x) {
     Trig t;
     rotate(t0.s_th, t0.c_th, x.theta_rad - s.theta_rad, x.theta_rad, t.s_th, t.c_th);
     rotate(t0.s_psi, t0.c_psi, x.psi_rad - s.psi_rad, x.psi_rad, t.s_psi, t.c_psi);
     return t;
   };
-  const PlantState k1 = derivative(s, dr, t0);
-  const PlantState s2 = axpy<Play>(s, 0.5 * h, k1);
-  const PlantState k2 = derivative(s2, dr, at(s2));
-  const PlantState s3 = axpy<Play>(s, 0.5 * h, k2);
-  const PlantState k3 = derivative(s3, dr, at(s3));
-  const PlantState s4 = axpy<Play>(s, h, k3);
-  const PlantState k4 = derivative(s4, dr, at(s4));
-  PlantState sum = axpy<Play>(axpy<Play>(axpy<Play>(k1, 2.0, k2), 2.0, k3), 1.0, k4);
-  const PlantState start = s;
-  s = axpy<Play>(s, h * (1.0 / 6.0), sum);
-  const PlantState& end = s;
+  const S k1 = derivative_t(s, dr, t0);
+  const S s2 = axpy(s, 0.5 * h, k1);
+  const S k2 = derivative_t(s2, dr, at(s2));
+  const S s3 = axpy(s, 0.5 * h, k2);
+  const S k3 = derivative_t(s3, dr, at(s3));
+  const S s4 = axpy(s, h, k3);
+  const S k4 = derivative_t(s4, dr, at(s4));
+  S sum = axpy(axpy(axpy(k1, 2.0, k2), 2.0, k3), 1.0, k4);
+  const S start = s;
+  s = axpy(s, h * (1.0 / 6.0), sum);
+  const S& end = s;
   rotate(t0.s_th, t0.c_th, end.theta_rad - start.theta_rad, end.theta_rad, trig.s_th, trig.c_th);
   rotate(t0.s_psi, t0.c_psi, end.psi_rad - start.psi_rad, end.psi_rad, trig.s_psi, trig.c_psi);
 }

@@ -170,8 +170,14 @@ class Plant {
   [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in, const Trig& t) const;
   [[nodiscard]] double gear_torque(double delta, double delta_dot, std::size_t side) const;
-  template <bool Play>
-  void rk4_impl(PlantState& s, const Drive& drive, double h_s, Trig& trig) const;
+  // Templates over the integrated state (PlantState, or its nine rigid-body
+  // members when there is no backlash); defined and used in plant.cpp only.
+  template <class S>
+  void rk4_impl(S& s, const Drive& drive, double h_s, Trig& trig) const;
+  template <class S>
+  [[nodiscard]] PlantRates rates_t(const S& s, const Drive& d, const Trig& t) const;
+  template <class S>
+  [[nodiscard]] S derivative_t(const S& s, const Drive& d, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
 
   Config cfg_;
