@@ -38,8 +38,12 @@ struct Lsq {
 };
 
 Lsq weighted_lsq(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, Eigen::VectorXd sigma) {
-  const double scale = std::max(y.cwiseAbs().maxCoeff(), 1e-300);
-  for (Eigen::Index k = 0; k < sigma.size(); ++k) sigma[k] = std::max(sigma[k], 1e-9 * scale);
+  // Floor the errors (noise-free data would give infinite weights); all-zero
+  // data and errors fall back to equal weights.
+  double floor = 1e-9 * y.cwiseAbs().maxCoeff();
+  if (!(floor > 0.0)) floor = sigma.maxCoeff();
+  if (!(floor > 0.0)) floor = 1.0;
+  for (Eigen::Index k = 0; k < sigma.size(); ++k) sigma[k] = std::max(sigma[k], floor);
   const Eigen::VectorXd w = sigma.cwiseInverse();
   const Eigen::MatrixXd Xw = w.asDiagonal() * X;
   const Eigen::VectorXd yw = w.cwiseProduct(y);
@@ -275,6 +279,8 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     s.first = k;
     s.last = e;
     s.duty = log.duty[k];
+    s.t_first_s = log.t_s[k];
+    s.t_last_s = log.t_s[e];
     r.segments.push_back(s);
     k = e + 1;
   }
@@ -326,6 +332,7 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     while (k <= seg.last && log.t_s[k] < seg_t0(s) + r.settle_time_s) ++k;
     seg.steady_first = k;
     seg.steady_samples = k <= seg.last ? seg.last - k + 1 : 0;
+    seg.t_steady_s = k <= seg.last ? log.t_s[k] : seg.t_last_s;
     if (std::abs(seg.duty) <= opt.duty_tolerance) continue;  // at rest: a step origin, not a level
     if (seg.steady_samples < static_cast<std::size_t>(std::max(opt.min_steady_samples, 3))) continue;
     const std::size_t a = seg.steady_first, b = seg.last + 1;
@@ -423,6 +430,15 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     r.coulomb_current_a = {ifit.beta[1], std::sqrt(ifit.cov(1, 1))};
     r.coulomb_torque_nm = {K * ifit.beta[1], std::hypot(ifit.beta[1] * r.K.std_error, K * r.coulomb_current_a.std_error)};
   }
+  if (std::all_of(log.current_a.begin(), log.current_a.end(), [](double i) { return i == 0.0; }))
+    r.warnings.push_back("the current column is zero throughout: b cannot be measured (reported as 0) and K assumes no R i drop");
+  if (ifit.dof > 0 && ifit.chi2 / ifit.dof > 9.0)
+    r.warnings.push_back("the current fit's scatter is " + num(std::sqrt(ifit.chi2 / ifit.dof)) +
+                         "x what the current noise explains: the friction is not purely viscous" +
+                         (opt.coulomb ? std::string() : std::string(" (try --coulomb for a constant friction torque)")));
+  if (kfit.dof > 0 && kfit.chi2 / kfit.dof > 9.0)
+    r.warnings.push_back("the K fit's scatter is " + num(std::sqrt(kfit.chi2 / kfit.dof)) +
+                         "x what the noise explains: V - R i is not proportional to the speed (wrong R? a driver voltage drop?)");
   if (r.b.value < 0.0)
     r.warnings.push_back("fitted friction b = " + num(r.b.value) +
                          " N m s/rad is negative (current noise or offset larger than the friction current); "
@@ -430,6 +446,7 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
 
   // 5a. Step fits, pass 2.
   const double tau_w = std::isfinite(tau_typ) ? tau_typ : r.settle_time_s / 10.0;
+  std::size_t short_segments = 0;
   for (std::size_t s = 1; s < nseg; ++s) {
     const auto& prev = r.segments[s - 1];
     const auto& cur = r.segments[s];
@@ -448,8 +465,7 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     while (post_last < cur.last && log.t_s[post_last + 1] <= sf.t_step_s + 30.0 * tau_w) ++post_last;
     sf.samples = post_last - pre_first + 1;
     if (post_last - cur.first + 1 < 6) {
-      sf.note = "segment too short to fit";
-      r.steps.push_back(sf);
+      ++short_segments;
       continue;
     }
     const FirstOrderFit f = fit_step(s, pre_first, post_last);
@@ -459,20 +475,37 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     sf.rms_residual_counts = f.rms_residual_rad / rad_per_count;
     const double window = log.t_s[post_last] - sf.t_step_s;
     const double dw = std::abs(f.omega_after - f.omega_before);
+    // A start from rest fits omega_before ~ 0 of either sign: not a reversal.
+    const double still = 0.02 * std::max(std::abs(f.omega_before), std::abs(f.omega_after));
+    const bool reverses = f.omega_before * f.omega_after < 0.0 && std::abs(f.omega_before) > still &&
+                          std::abs(f.omega_after) > still;
     if (!prev_settled) {
       sf.note = "previous segment too short to settle";
-    } else if (f.omega_before * f.omega_after < 0.0) {
-      sf.note = "speed reverses (friction and backlash are not first order)";
     } else if (std::abs(cur.duty) <= opt.duty_tolerance) {
       sf.note = "step to rest (friction decides the end of the decay)";
+    } else if (reverses) {
+      sf.note = "speed reverses (friction and backlash are not first order)";
     } else if (!(f.tau_s.value < 0.25 * window) || !(f.tau_s.value > dt / 2.0)) {
       sf.note = "tau outside the fit window";
     } else if (dw * f.tau_s.value < 20.0 * rad_per_count) {
       sf.note = "step too small for the encoder resolution";
+    } else if (std::abs(prev.duty) <= opt.duty_tolerance) {
+      // At standstill static friction holds the wheel and the encoder's count
+      // sits at an arbitrary fraction of a count: a start from rest is less
+      // clean than a step between two turning levels.
+      sf.note = "start from rest (used only when no step between turning levels is)";
     } else {
       sf.used = true;
     }
     r.steps.push_back(sf);
+  }
+  if (short_segments > 0)
+    r.warnings.push_back(std::to_string(short_segments) + " duty change(s) into segments shorter than 6 samples were not fitted");
+  if (std::none_of(r.steps.begin(), r.steps.end(), [](const StepFit& s) { return s.used; })) {
+    for (auto& sf : r.steps)
+      if (sf.note.rfind("start from rest", 0) == 0) sf.used = true, sf.note.clear();
+    if (std::any_of(r.steps.begin(), r.steps.end(), [](const StepFit& s) { return s.used; }))
+      r.warnings.push_back("tau_m from starts from rest only: add steps between two turning levels for a cleaner fit");
   }
 
   // 5b. tau_m: weighted mean of the used steps.
@@ -513,6 +546,37 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
   const double den = K + R * r.beta.value;
   r.no_load_speed_radps = {V / den, V / (den * den) * std::hypot(r.K.std_error, R * r.beta.std_error)};
   return r;
+}
+
+}  // namespace bb
+
+#include <charconv>
+#include <fstream>
+
+namespace bb {
+
+void write_motor_log_csv(const std::string& path, const MotorLog& log) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error("cannot create " + path);
+  out << "t,duty,voltage,current,encoder\n";
+  std::string line;
+  char buf[64];
+  auto put = [&](double v, char sep) {
+    const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    line.append(buf, ec == std::errc() ? end : buf);
+    line.push_back(sep);
+  };
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    line.clear();
+    put(log.t_s[k], ',');
+    put(log.duty[k], ',');
+    put(log.voltage_v[k], ',');
+    put(log.current_a[k], ',');
+    put(log.encoder_counts[k], '\n');
+    out << line;
+  }
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path);
 }
 
 }  // namespace bb

@@ -82,10 +82,12 @@ struct MotorIdOptions {
 /// One constant-duty segment of the log.
 struct MotorSegment {
   std::size_t first = 0, last = 0;    ///< row range [first, last] (inclusive)
+  double t_first_s = 0.0, t_last_s = 0.0;  ///< times of the first and last row
   double duty = 0.0;
   bool steady = false;                ///< has a steady part used in the K, b fits
   std::size_t steady_first = 0;       ///< first row of the steady part
   std::size_t steady_samples = 0;
+  double t_steady_s = 0.0;            ///< time of the first steady row
   Estimate speed_radps;               ///< steady wheel speed (sign: as the duty)
   Estimate voltage_v;                 ///< mean applied voltage u V_batt
   Estimate current_a;                 ///< mean current
@@ -162,4 +164,11 @@ struct FirstOrderFit {
 FirstOrderFit fit_first_order_step(const std::vector<double>& t_s, const std::vector<double>& theta_rad,
                                    double t_step_s, double tau_min_s, double tau_max_s);
 
+}  // namespace bb
+
+namespace bb {
+/// Writes `log` as the CSV read_motor_log reads (header t,duty,voltage,current,encoder;
+/// numbers in shortest round-trip form).
+/// @throws std::runtime_error if the file cannot be written.
+void write_motor_log_csv(const std::string& path, const MotorLog& log);
 }  // namespace bb

@@ -7,6 +7,8 @@
 #include <array>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -114,6 +116,16 @@ class Reporter {
   std::map<std::string, YAML::Mark> marks_;
 };
 
+/// True for a numeric literal too large for a double (e.g. 1e400), which YAML decoding rejects
+/// as "not a number" although it is one.
+bool overflows_double(const std::string& text) {
+  if (text.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && errno == ERANGE && std::isinf(v);
+}
+
 /// Reads a YAML tree into a Config, checking types, presence, ranges and unknown keys.
 class Loader {
  public:
@@ -123,6 +135,10 @@ class Loader {
     YAML::Node n = child(key);
     if (!n) return;
     double v = 0.0;
+    if (n.IsScalar() && !is_bool_text(n.Scalar()) && overflows_double(n.Scalar())) {
+      rep_.add(path(key), n.Mark(), "must be a finite number (out of the range of a double), got " + scalar_text(n));
+      return;
+    }
     if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || is_bool_text(n.Scalar())) {
       rep_.add(path(key), n.Mark(), "expected a number, got " + scalar_text(n));
       return;
@@ -436,6 +452,17 @@ void check_rules(const Config& c, Reporter& rep) {
       rep.add(key, "must be at least dt/2 = " + short_number(dt / 2.0) + " s (the discrete derivative filter is unstable otherwise), got " +
                        short_number(g->tf_s));
   }
+  const SafetyParams& sp = c.safety;
+  if (sp.pickup_upright_angle_rad >= sp.pickup_lying_angle_rad)
+    rep.add("safety.pickup_upright_angle_rad", "must be below safety.pickup_lying_angle_rad (" + short_number(sp.pickup_lying_angle_rad) + ")");
+  if (sp.pickup_upright_angle_rad >= c.control.limits.tip_angle_rad)
+    rep.add("safety.pickup_upright_angle_rad", "must be below control.limits.tip_angle_rad (" + short_number(c.control.limits.tip_angle_rad) + ")");
+  if (sp.battery_min_v >= sp.battery_max_v)
+    rep.add("safety.battery_min_v", "must be below safety.battery_max_v (" + short_number(sp.battery_max_v) + ")");
+  if (sp.battery_low_v <= sp.battery_min_v || sp.battery_low_v >= sp.battery_max_v)
+    rep.add("safety.battery_low_v", "must lie between safety.battery_min_v and safety.battery_max_v");
+  if (sp.sensor_timeout_s < dt)
+    rep.add("safety.sensor_timeout_s", "must be at least one control period (" + short_number(dt) + " s)");
   const std::pair<const char*, const MotorParams*> motors[] = {{"motors.left", &c.motors.left},
                                                                {"motors.right", &c.motors.right}};
   for (const auto& [key, m] : motors) {

@@ -8,8 +8,12 @@
 /// (see param_visitor.hpp), add a member to Config and one line to Config::visit.
 
 #include "balancebot/control/control_params.hpp"
+#include "balancebot/control/safety_params.hpp"
+#include "balancebot/estimation/estimation_params.hpp"
 #include "balancebot/estimation/odometry_params.hpp"
 #include "balancebot/model/robot_params.hpp"
+#include "balancebot/planning/planning_params.hpp"
+#include "balancebot/sim/bench_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
@@ -22,17 +26,29 @@ struct Config {
   RobotParams robot;
   MotorPair motors;
   ControlParams control;
+  EstimationParams estimation;
+  SafetyParams safety;
+  DriveParams drive;
   OdometryParams odometry;
+  PlanningParams planning;
   SimParams sim;
+  BenchParams bench;
 
   template <class V>
   void visit(V& v) {
     v.section("robot", robot, "Rigid-body and geometry parameters (report Table IV).");
     v.section("motors", motors, "Motor parameters per side, at the wheel shaft (report Table III).");
     v.section("control", control, "Control period, controllers and limits.");
+    v.section("estimation", estimation, "State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias.",
+              Presence::optional);
+    v.section("safety", safety, "Safety state machine: arming, soft start, fault detection and timeouts.", Presence::optional);
+    v.section("drive", drive, "Driving references: RC sticks and speed limits.", Presence::optional);
     v.section("odometry", odometry, "Odometry model in use and calibrated wheel geometry (report §II.C).",
               Presence::optional);
+    v.section("planning", planning, "Limits and tolerances of rotate-translate-rotate waypoint following.",
+              Presence::optional);
     v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
+    v.section("bench", bench, "Simulated identification experiments: motor bench run and bifilar pendulum (scenarios motor-test, bifilar).", Presence::optional);
   }
 };
 

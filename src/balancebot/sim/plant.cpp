@@ -77,6 +77,8 @@ Plant::Plant(const Config& c) : cfg_(c) {
   mb_ = rb.body_mass_kg;
   mw_ = rb.wheel_mass_kg;
   r_ = rb.wheel_radius_m;
+  rl_ = c.sim.wheel_radius_left_m > 0.0 ? c.sim.wheel_radius_left_m : r_;
+  rr_ = c.sim.wheel_radius_right_m > 0.0 ? c.sim.wheel_radius_right_m : r_;
   b_ = rb.baseline_m;
   L_ = rb.com_height_m;
   g_ = rb.gravity_mps2;
@@ -108,18 +110,19 @@ Plant::Plant(const Config& c) : cfg_(c) {
     Jl_ = jtot[0] - jm_[0];
     Jr_ = jtot[1] - jm_[1];
   }
-  const double J = Jl_ + Jr_, dJ = Jr_ - Jl_, r2 = r_ * r_;
-  inv_r_ = 1.0 / r_;
-  r_over_b_ = r_ / b_;
-  b_over_2r_ = b_ / (2.0 * r_);
+  // Wheel inertia reflected to the axle per side, g_i = J_i / r_i^2 (equal radii: J / r^2).
+  const double gl = Jl_ / (rl_ * rl_), gr = Jr_ / (rr_ * rr_);
+  inv_b_ = 1.0 / b_;
+  inv_rl_ = 1.0 / rl_;
+  inv_rr_ = 1.0 / rr_;
   mbL_ = mb_ * L_;
   mbgL_ = mb_ * g_ * L_;
   lean_ = Ixx_ - Izz_ + mb_ * L_ * L_;
-  m11_ = mb_ + mw_ + J / r2;
-  m12_ = dJ * b_ / (2.0 * r2);
+  m11_ = mb_ + mw_ + gl + gr;
+  m12_ = (gr - gl) * b_ / 2.0;
   m33_ = Iyy_ + mb_ * L_ * L_;
   m22_lean_ = Ixx_ + mb_ * L_ * L_;
-  m22_const_ = mw_ * b_ * b_ / 4.0 + J * b_ * b_ / (4.0 * r2);
+  m22_const_ = mw_ * b_ * b_ / 4.0 + (gl + gr) * b_ * b_ / 4.0;
 }
 
 double Plant::motor_torque(int side, double duty, double w, const DriveInput& in, double* current_a) const {
@@ -180,8 +183,8 @@ PlantRates Plant::rates_t(const S& s, const Drive& d, const Trig& t) const {
   PlantRates o;
   const double thd = s.theta_dot_radps;
   const double sn = t.s_th, cs = t.c_th;
-  const double v = 0.5 * r_ * (s.phi_left_dot_radps + s.phi_right_dot_radps);
-  const double psid = r_over_b_ * (s.phi_right_dot_radps - s.phi_left_dot_radps);
+  const double v = 0.5 * (rl_ * s.phi_left_dot_radps + rr_ * s.phi_right_dot_radps);
+  const double psid = (rr_ * s.phi_right_dot_radps - rl_ * s.phi_left_dot_radps) * inv_b_;
   o.v_mps = v;
   o.psi_dot_radps = psid;
   const bool play = kHasGear<S> && backlash_half_ > 0.0;
@@ -206,14 +209,14 @@ PlantRates Plant::rates_t(const S& s, const Drive& d, const Trig& t) const {
   }
   o.tau_left_nm = tl;
   o.tau_right_nm = tr;
-  const double tau = tl + tr;          // on the wheels
   const double tau_body = -(ml + mr);  // reaction on the body
   // Mass matrix (see the header): constants precomputed in the constructor.
   const double m13 = mbL_ * cs;
   const double m22 = m22_lean_ * sn * sn + Izz_ * cs * cs + m22_const_;
   const double sc = sn * cs;
-  const double f0 = tau * inv_r_ + mbL_ * sn * (thd * thd + psid * psid);
-  const double f1 = b_over_2r_ * (tr - tl) - 2.0 * lean_ * sc * thd * psid - mbL_ * sn * v * psid;
+  const double fl = tl * inv_rl_, fr = tr * inv_rr_;  // wheel torques as axle forces
+  const double f0 = fl + fr + mbL_ * sn * (thd * thd + psid * psid);
+  const double f1 = 0.5 * b_ * (fr - fl) - 2.0 * lean_ * sc * thd * psid - mbL_ * sn * v * psid;
   const double f2 = mbgL_ * sn + tau_body + lean_ * sc * psid * psid;
   // Cramer's rule for M = [[m11, m12, m13], [m12, m22, 0], [m13, 0, m33]].
   const double m11 = m11_, m12 = m12_, m33 = m33_;
@@ -224,8 +227,8 @@ PlantRates Plant::rates_t(const S& s, const Drive& d, const Trig& t) const {
   o.psi_ddot_radps2 = (c12 * f0 + c22 * f1 + c23 * f2) * inv_det;
   o.theta_ddot_radps2 = (c13 * f0 + c23 * f1 + c33 * f2) * inv_det;
   if (play) {
-    const double pl = (o.v_dot_mps2 - 0.5 * b_ * o.psi_ddot_radps2) * inv_r_;
-    const double pr = (o.v_dot_mps2 + 0.5 * b_ * o.psi_ddot_radps2) * inv_r_;
+    const double pl = (o.v_dot_mps2 - 0.5 * b_ * o.psi_ddot_radps2) * inv_rl_;
+    const double pr = (o.v_dot_mps2 + 0.5 * b_ * o.psi_ddot_radps2) * inv_rr_;
     o.gear_left_ddot_radps2 = (ml - tl) / jm_[0] - pl;
     o.gear_right_ddot_radps2 = (mr - tr) / jm_[1] - pr;
   }
@@ -266,8 +269,8 @@ S Plant::derivative_t(const S& s, const Drive& dr, const Trig& t) const {
   d.phi_left_rad = s.phi_left_dot_radps;
   d.phi_right_rad = s.phi_right_dot_radps;
   d.theta_dot_radps = k.theta_ddot_radps2;
-  d.phi_left_dot_radps = (k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2) * inv_r_;
-  d.phi_right_dot_radps = (k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2) * inv_r_;
+  d.phi_left_dot_radps = (k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2) * inv_rl_;
+  d.phi_right_dot_radps = (k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2) * inv_rr_;
   if constexpr (kHasGear<S>) {
     d.gear_left_rad = s.gear_left_dot_radps;
     d.gear_right_rad = s.gear_right_dot_radps;
@@ -334,8 +337,8 @@ void Plant::rk4_impl(S& s, const Drive& dr, double h, Trig& trig) const {
 double Plant::energy(const PlantState& s) const {
   const double th = s.theta_rad, thd = s.theta_dot_radps;
   const double sn = std::sin(th), cs = std::cos(th);
-  const double v = 0.5 * r_ * (s.phi_left_dot_radps + s.phi_right_dot_radps);
-  const double psid = r_ * (s.phi_right_dot_radps - s.phi_left_dot_radps) / b_;
+  const double v = 0.5 * (rl_ * s.phi_left_dot_radps + rr_ * s.phi_right_dot_radps);
+  const double psid = (rr_ * s.phi_right_dot_radps - rl_ * s.phi_left_dot_radps) / b_;
   // Body: translation of the centre of mass and rotation; wheels: translation and spin.
   const double vg2 = v * v + 2.0 * v * L_ * cs * thd + L_ * L_ * thd * thd + L_ * L_ * sn * sn * psid * psid;
   const double body = 0.5 * mb_ * vg2 + 0.5 * (Ixx_ * sn * sn * psid * psid + Iyy_ * thd * thd + Izz_ * cs * cs * psid * psid);
@@ -358,17 +361,17 @@ double Plant::energy(const PlantState& s) const {
 void Plant::apply_impulse(PlantState& s, double p, double h) const {
   const double th = s.theta_rad;
   const double sn = std::sin(th), cs = std::cos(th);
-  const double J = Jl_ + Jr_, dJ = Jr_ - Jl_, r2 = r_ * r_;
-  const double m11 = mb_ + mw_ + J / r2;
-  const double m12 = dJ * b_ / (2.0 * r2);
+  const double gl = Jl_ / (rl_ * rl_), gr = Jr_ / (rr_ * rr_);
+  const double m11 = mb_ + mw_ + gl + gr;
+  const double m12 = (gr - gl) * b_ / 2.0;
   const double m13 = mb_ * L_ * cs;
-  const double m22 = (Ixx_ + mb_ * L_ * L_) * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0 + J * b_ * b_ / (4.0 * r2);
+  const double m22 = (Ixx_ + mb_ * L_ * L_) * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0 + (gl + gr) * b_ * b_ / 4.0;
   const double m33 = Iyy_ + mb_ * L_ * L_;
   const double f[3] = {p, 0.0, p * h * cs};
   double dq[3];
   solve_mass(m11, m12, m13, m22, m33, f, dq);
   s.theta_dot_radps += dq[2];
-  const double dl = (dq[0] - 0.5 * b_ * dq[1]) / r_, dr = (dq[0] + 0.5 * b_ * dq[1]) / r_;
+  const double dl = (dq[0] - 0.5 * b_ * dq[1]) / rl_, dr = (dq[0] + 0.5 * b_ * dq[1]) / rr_;
   s.phi_left_dot_radps += dl;
   s.phi_right_dot_radps += dr;
   if (backlash_half_ > 0.0) {  // the push acts on the wheels' side of the play only

@@ -1,11 +1,15 @@
 #include "balancebot/sim/scenario.hpp"
 
+#include "balancebot/io/telemetry_writer.hpp"
+
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace bb {
 
@@ -89,6 +93,7 @@ std::vector<RcScriptLine> load_rc_script(const std::string& path) {
     std::istringstream is(line);
     std::vector<double> v;
     std::string tok;
+    if (out.empty() && (line.find("throttle") != std::string::npos)) continue;  // header line t,throttle,turn[,arm]
     while (is >> tok) {
       double x = 0.0;
       auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), x);
@@ -97,8 +102,24 @@ std::vector<RcScriptLine> load_rc_script(const std::string& path) {
       v.push_back(x);
     }
     if (v.empty()) continue;
+    if (v.size() == 3 || v.size() == 4) {
+      // Short form t,throttle,turn[,arm] (link valid).
+      RcScriptLine l;
+      l.t_s = v[0];
+      l.channels[kRcThrottle] = v[1];
+      l.channels[kRcTurn] = v[2];
+      if (v.size() == 4) l.channels[kRcArm] = v[3];
+      for (std::size_t i = 1; i < v.size(); ++i)
+        if (std::abs(v[i]) > 1.0)
+          throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": channel value " + std::to_string(v[i]) +
+                                    " outside [-1, 1]");
+      if (!out.empty() && l.t_s <= out.back().t_s)
+        throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": times must increase");
+      out.push_back(l);
+      continue;
+    }
     if (v.size() != 1 + kRcChannels && v.size() != 2 + kRcChannels)
-      throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": expected t and " +
+      throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": expected t,throttle,turn[,arm] or t and " +
                                 std::to_string(kRcChannels) + " channels (and optionally valid), got " +
                                 std::to_string(v.size()) + " numbers");
     RcScriptLine l;
@@ -140,6 +161,37 @@ RunSpec make_run_spec(const ScenarioContext& ctx) {
   spec.before_tick = rc_script_hook(ctx.rc_script);
   return spec;
 }
+
+namespace {
+
+/// Forwards rows to `next`, first sleeping until the row's t has passed on the
+/// wall clock (measured from the first row): the simulated loop then runs at
+/// the robot's pace, as --realtime asks.
+class RealtimePacer final : public TelemetrySink {
+ public:
+  explicit RealtimePacer(TelemetrySink& next) : next_(next) {}
+  void write(const TelemetryRow& row) override {
+    const auto now = std::chrono::steady_clock::now();
+    if (!started_) {
+      started_ = true;
+      t0_ = row.t;
+      wall0_ = now;
+    }
+    std::this_thread::sleep_until(wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(row.t - t0_)));
+    next_.write(row);
+  }
+  void flush() override { next_.flush(); }
+  void close() override { next_.close(); }
+
+ private:
+  TelemetrySink& next_;
+  bool started_ = false;
+  double t0_ = 0.0;
+  std::chrono::steady_clock::time_point wall0_;
+};
+
+}  // namespace
 
 nlohmann::json base_summary(const ScenarioContext& ctx, const RunResult& r, bool uses_controller) {
   nlohmann::json j;
@@ -222,8 +274,6 @@ ScenarioContext make_context(const ScenarioOptions& o) {
   if (!std::isfinite(o.duty) || std::abs(o.duty) > 1.0) throw ScenarioOptionError("--duty must be in [-1, 1]");
   if (!std::isfinite(o.turn_duty) || std::abs(o.turn_duty) > 1.0) throw ScenarioOptionError("--turn-duty must be in [-1, 1]");
 
-  if (o.mcap) throw ScenarioOptionError("--mcap: MCAP output is not available in this build (telemetry.csv is always written)");
-
   Config cfg = load_config(o.config_path, o.sets);
   if (o.controller) cfg.control.controller = *o.controller;
   Config plant = load_plant(o);
@@ -264,16 +314,31 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) throw std::runtime_error("cannot create the output directory " + options.out_dir + ": " + ec.message());
   const std::string csv_path = (std::filesystem::path(options.out_dir) / "telemetry.csv").string();
+  // The configuration beside the telemetry, so the run can be re-reported.
+  const std::string config_path = (std::filesystem::path(options.out_dir) / "config.yaml").string();
+  {
+    std::ofstream cfg_out(config_path);
+    cfg_out << dump_config_yaml(ctx.config);
+    if (!cfg_out) throw std::runtime_error("cannot write " + config_path);
+  }
   nlohmann::json summary;
   {
-    CsvTelemetryWriter writer(csv_path);
-    ctx.sink = &writer;
+    // Rows leave the control loop through a ring drained by a writer thread
+    // (crash-safe, see io/telemetry_writer.hpp). Faster than real time every
+    // row is kept (write() waits for room); paced to the wall clock the loop
+    // never waits and a full ring drops rows, counted in the summary.
+    AsyncTelemetryOptions wopt;
+    wopt.overflow = options.realtime ? AsyncTelemetryOptions::Overflow::drop : AsyncTelemetryOptions::Overflow::wait;
+    AsyncTelemetryWriter writer(csv_path, wopt);
+    RealtimePacer pacer(writer);
+    ctx.sink = options.realtime ? static_cast<TelemetrySink*>(&pacer) : &writer;
     const ScenarioOutcome out = info->run(ctx);
     writer.close();
     summary = base_summary(ctx, out.run, info->uses_controller);
     for (const auto& [k, v] : out.metrics.items()) summary[k] = v;
+    summary["telemetry_dropped_rows"] = writer.dropped_rows();
   }
-  summary["outputs"] = {{"telemetry_csv", csv_path}};
+  summary["outputs"] = {{"telemetry_csv", csv_path}, {"config_yaml", config_path}};
   const std::string summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
   summary["outputs"]["summary_json"] = summary_path;
   std::ofstream out(summary_path);

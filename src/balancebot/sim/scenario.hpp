@@ -92,6 +92,7 @@ struct ScenarioOptions {
   int laps = 1;                               ///< --laps N (square)
   std::string direction = "ccw";              ///< --direction ccw|cw (square)
   bool mcap = false;                          ///< --mcap
+  bool realtime = false;                      ///< --realtime: pace the loop to the wall clock (one tick per control period)
   std::string config_path;                    ///< --config FILE (controller's belief; empty = seed robot)
   std::vector<std::string> sets;              ///< --set k=v (controller's configuration; also the plant's without --plant)
   std::string plant_path;                     ///< --plant FILE (simulated robot)
@@ -107,8 +108,10 @@ struct ScenarioOptionError : std::invalid_argument {
 };
 
 /// RC script (--rc-script FILE): text lines `t ch0 ch1 ch2 ch3 ch4 ch5 [valid]`
-/// (whitespace or commas; '#' starts a comment), times increasing; channels
-/// hold from each line's time until the next (valid defaults to 1).
+/// or the short form `t,throttle,turn[,arm]` (channels in [-1, 1], link valid;
+/// a first line naming the columns is skipped) (whitespace or commas; '#' starts
+/// a comment), times increasing; channels hold from each line's time until the
+/// next (valid defaults to 1).
 struct RcScriptLine {
   double t_s = 0.0;
   std::array<double, kRcChannels> channels{};
