@@ -125,10 +125,12 @@ TEST(ConfigErrors, DtOutOfRange) {
   expect_one(set_issues("control.dt_s=0"), "control.dt_s", "must be in (0, 1], got 0");
   expect_one(set_issues("control.dt_s=-0.01"), "control.dt_s", "must be in (0, 1]");
   // dt larger than twice a derivative filter constant makes that filter unstable
-  // (0.2 s: above twice every seed filter constant, 0.02-0.05 s).
+  // (0.2 s: above twice every seed filter constant, 0.02-0.05 s; other rules,
+  // such as safety.sensor_timeout_s >= dt, may add their own issues).
   const auto issues = set_issues("control.dt_s=0.2");
-  ASSERT_EQ(issues.size(), 3u);
-  for (const auto& i : issues) EXPECT_NE(i.reason.find("at least dt/2"), std::string::npos) << i.str();
+  std::size_t filters = 0;
+  for (const auto& i : issues) filters += i.reason.find("at least dt/2") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(filters, 3u);
 }
 
 TEST(ConfigErrors, QNotPositiveSemiDefinite) {
