@@ -13,7 +13,11 @@ check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
 check "fall exits 0" "[ $? -eq 0 ]"
 check "fall writes telemetry.csv" "[ -s $TMP/fall/telemetry.csv ]"
 check "fall writes summary.json" "[ -s $TMP/fall/summary.json ]"
-check "telemetry header" "head -1 $TMP/fall/telemetry.csv | grep -q '^t,theta,theta_dot,phi,phi_dot,x,y,psi,u_left,u_right,' && head -1 $TMP/fall/telemetry.csv | grep -q ',enc_left,enc_right,'"
+header=",$(head -1 "$TMP/fall/telemetry.csv"),"
+for c in t theta theta_dot phi phi_dot x y psi u_left u_right enc_left enc_right gyro_x gyro_y gyro_z accel_x accel_y accel_z \
+         mode armed true_x true_y true_psi true_theta true_phi fault; do
+  check "telemetry column $c" "[[ '$header' == *,$c,* ]]"
+done
 check "summary says it fell" "grep -q '\"fell\": true' $TMP/fall/summary.json"
 check "summary names scenario and seed" "grep -q '\"scenario\": \"fall\"' $TMP/fall/summary.json && grep -q '\"seed\": 1' $TMP/fall/summary.json"
 

@@ -2,10 +2,9 @@
 /// To add a scenario, append one line to the table in scenarios() (see
 /// sim/scenario.hpp, "Adding a scenario").
 #include "balancebot/sim/balance_scenarios.hpp"
+#include "balancebot/sim/bench.hpp"
 #include "balancebot/sim/scenario.hpp"
 #include "balancebot/sim/square_scenario.hpp"
-
-#include "balancebot/sim/bench.hpp"
 
 #include <algorithm>
 #include <cmath>
