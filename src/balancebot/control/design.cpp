@@ -19,6 +19,23 @@ std::vector<std::complex<double>> sorted_eigenvalues(const Eigen::MatrixXd& M) {
 }
 }  // namespace
 
+LqrDesign design_lqr(const DiscreteSystem& discrete, const Config& config) {
+  DlqrResult lq;
+  try {
+    lq = dlqr(discrete.Ad, discrete.Bd, config.control.lqr.q, Eigen::MatrixXd::Constant(1, 1, config.control.lqr.r));
+  } catch (const DareError& e) {
+    throw DareError(e.failure(), std::string("LQR design with control.lqr.q and control.lqr.r on the model at control.dt_s failed: ") + e.detail());
+  }
+  LqrDesign d;
+  d.K = lq.K.row(0);
+  d.S = lq.S;
+  d.closed_loop_poles.assign(lq.closed_loop_eigenvalues.data(), lq.closed_loop_eigenvalues.data() + lq.closed_loop_eigenvalues.size());
+  d.iterations = lq.iterations;
+  d.relative_residual = lq.relative_residual;
+  d.nbar = position_precompensator(discrete.Ad, discrete.Bd, lq.K);
+  return d;
+}
+
 DesignResult design(const Config& config) {
   DesignResult r;
   r.dt_s = config.control.dt_s;
@@ -28,18 +45,7 @@ DesignResult design(const Config& config) {
   r.g1 = g1_theta_per_duty(r.continuous);
   r.g2 = g2_phi_per_theta(planar_coefficients(config));
 
-  DlqrResult lq;
-  try {
-    lq = dlqr(r.discrete.Ad, r.discrete.Bd, config.control.lqr.q, Eigen::MatrixXd::Constant(1, 1, config.control.lqr.r));
-  } catch (const DareError& e) {
-    throw DareError(e.failure(), std::string("LQR design with control.lqr.q and control.lqr.r on the model at control.dt_s failed: ") + e.detail());
-  }
-  r.lqr.K = lq.K.row(0);
-  r.lqr.S = lq.S;
-  r.lqr.closed_loop_poles.assign(lq.closed_loop_eigenvalues.data(), lq.closed_loop_eigenvalues.data() + lq.closed_loop_eigenvalues.size());
-  r.lqr.iterations = lq.iterations;
-  r.lqr.relative_residual = lq.relative_residual;
-  r.lqr.nbar = position_precompensator(r.discrete.Ad, r.discrete.Bd, lq.K);
+  r.lqr = design_lqr(r.discrete, config);
 
   const PidParams& g = config.control.pid;
   r.pid.gains = g;

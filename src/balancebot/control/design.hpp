@@ -46,6 +46,10 @@ struct DesignResult {
   PidDesign pid;
 };
 
+/// The LQR of `config` (control.lqr.q, control.lqr.r) on the discrete model `discrete`.
+/// @throws DareError with the reason when the Riccati equation has no stabilising solution.
+LqrDesign design_lqr(const DiscreteSystem& discrete, const Config& config);
+
 /// Runs the whole design for `config`.
 /// @throws std::runtime_error when a design step fails: DareError (e.g. the LQR problem has
 ///   no stabilising solution), std::invalid_argument for a PID filter with Tf < dt/2.
