@@ -8,4 +8,4 @@ bash scripts/build.sh
 OUT=${OUT:-out/square}
 ./build/balancebot sim --scenario square --out "$OUT" "$@"
 echo
-echo "results: $OUT/summary.json (metrics), $OUT/telemetry.csv (one row per tick)"
+echo "results: $OUT/summary.json (metrics), $OUT/telemetry.csv (one row per tick), $OUT/report.html (open in a browser)"
