@@ -2,11 +2,33 @@
 /// reference of every key.
 #include "command.hpp"
 
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
 #include <iostream>
 #include <memory>
 
 namespace bb::app {
 namespace {
+
+/// The dumped configuration (maps of numbers, booleans, names and number lists) as JSON.
+nlohmann::json yaml_to_json(const YAML::Node& n) {
+  if (n.IsMap()) {
+    nlohmann::json o = nlohmann::json::object();
+    for (auto it = n.begin(); it != n.end(); ++it) o[it->first.Scalar()] = yaml_to_json(it->second);
+    return o;
+  }
+  if (n.IsSequence()) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& item : n) a.push_back(yaml_to_json(item));
+    return a;
+  }
+  bool b = false;
+  double d = 0.0;
+  if (n.Scalar() == "true" || n.Scalar() == "false") return YAML::convert<bool>::decode(n, b) && b;
+  if (YAML::convert<double>::decode(n, d)) return d;
+  return n.Scalar();
+}
 
 struct ConfigOptions {
   CommonOptions common;
@@ -15,7 +37,7 @@ struct ConfigOptions {
 
 void setup_config(CLI::App& root) {
   auto opts = std::make_shared<ConfigOptions>();
-  CLI::App* sub = root.add_subcommand("config", "Check a robot configuration and print it as YAML (with --set applied)");
+  CLI::App* sub = root.add_subcommand("config", "Check a robot configuration and print it as YAML, or JSON with --json (with --set applied)");
   add_common_options(sub, opts->common);
   sub->add_flag("--reference", opts->reference, "Print the Markdown reference of every configuration key instead");
   sub->callback([opts] {
@@ -24,7 +46,12 @@ void setup_config(CLI::App& root) {
       return;
     }
     const Config cfg = opts->common.load();
-    std::cout << dump_config_yaml(cfg);
+    const std::string yaml = dump_config_yaml(cfg);
+    if (opts->common.json) {
+      std::cout << nlohmann::json{{"valid", true}, {"config", yaml_to_json(YAML::Load(yaml))}}.dump(2) << "\n";
+    } else {
+      std::cout << yaml;
+    }
   });
 }
 

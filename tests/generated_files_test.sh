@@ -12,4 +12,8 @@ if ! diff -u docs/configuration.md <(cat docs/configuration.md.in; "$BIN" config
 fi
 # The shipped file loads and equals the built-in default.
 diff -u <("$BIN" config) <("$BIN" config --config config/seed.yaml) || fail=1
+# --json gives the same configuration as JSON, with --set applied.
+if ! "$BIN" config --json --set control.dt_s=0.005 | grep -q '"dt_s": 0.005'; then
+  echo "config --json does not show the --set value"; fail=1
+fi
 exit $fail
