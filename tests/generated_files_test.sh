@@ -13,7 +13,8 @@ fi
 # The shipped file loads and equals the built-in default.
 diff -u <("$BIN" config) <("$BIN" config --config config/seed.yaml) || fail=1
 # --json gives the same configuration as JSON, with --set applied.
-if ! "$BIN" config --json --set control.dt_s=0.005 | grep -q '"dt_s": 0.005'; then
+json=$("$BIN" config --json --set control.dt_s=0.005)
+if ! grep -q '"dt_s": 0.005' <<<"$json"; then
   echo "config --json does not show the --set value"; fail=1
 fi
 exit $fail

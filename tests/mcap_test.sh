@@ -15,10 +15,8 @@ node "$ROOT/web/report/tests/mcap_check.mjs" "$TMP/quiet"
 "$BIN" sim --scenario open-loop --duty 0.3 --turn-duty 0.1 --mcap --out "$TMP/curve" >/dev/null
 node "$ROOT/web/report/tests/mcap_check.mjs" "$TMP/curve"
 for sc in step-position square; do
-  if "$BIN" sim --list | grep -qE "^  $sc:"; then
-    "$BIN" sim --scenario "$sc" --mcap --out "$TMP/$sc" >/dev/null
-    node "$ROOT/web/report/tests/mcap_check.mjs" "$TMP/$sc"
-  fi
+  "$BIN" sim --scenario "$sc" --mcap --out "$TMP/$sc" >/dev/null
+  node "$ROOT/web/report/tests/mcap_check.mjs" "$TMP/$sc"
 done
 # `balancebot report --mcap` converts an existing log the same way.
 rm "$TMP/curve/telemetry.mcap"
