@@ -1,5 +1,7 @@
 #include "balancebot/analysis/bifilar.hpp"
 
+#include "balancebot/analysis/numeric_csv.hpp"
+
 #include "balancebot/model/bifilar_pendulum.hpp"
 
 #include <algorithm>
@@ -11,17 +13,7 @@
 namespace bb {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
-void require_positive(double v, const char* what) {
-  if (!std::isfinite(v) || v <= 0.0)
-    throw std::invalid_argument(std::string(what) + " must be a finite number > 0, got " + num(v));
-}
+std::string num(double v) { return measurement_number_text(v); }
 
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0.0;

@@ -19,12 +19,7 @@ double MeasuredValue::relative_error() const {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return measurement_number_text(v); }
 
 /// Weighted linear least squares y ~ X beta with per-row standard errors sigma.
 /// The covariance is scaled by chi^2/dof when that exceeds 1 (scatter larger
@@ -100,11 +95,6 @@ MeasuredValue slope_estimate(const std::vector<double>& t, const std::vector<dou
 std::string rows_text(const MotorLog& log, std::size_t a, std::size_t b) {
   return log.source + ":" + std::to_string(log.line[a]) + "-" + std::to_string(log.line[b]) + " (t = " + num(log.t_s[a]) +
          " to " + num(log.t_s[b]) + " s, duty " + num(log.duty[a]) + ")";
-}
-
-void require_positive(double v, const char* what) {
-  if (!std::isfinite(v) || v <= 0.0)
-    throw std::invalid_argument(std::string(what) + " must be a finite number > 0, got " + num(v));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 namespace bb {
 namespace {
@@ -101,6 +102,18 @@ NumericColumns read_numeric_csv(const std::string& path, const std::vector<std::
   std::ostringstream ss;
   ss << f.rdbuf();
   return parse_numeric_csv(ss.str(), path, required);
+}
+
+std::string measurement_number_text(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+void require_positive(double v, const char* what) {
+  if (!std::isfinite(v) || v <= 0.0)
+    throw std::invalid_argument(std::string(what) + " must be a finite number > 0, got " + measurement_number_text(v));
 }
 
 }  // namespace bb

@@ -37,6 +37,12 @@ struct NumericColumns {
 ///         ("FILE:LINE: column 'current': ...").
 NumericColumns read_numeric_csv(const std::string& path, const std::vector<std::string>& required);
 
+/// A number for a message: 6 significant digits.
+std::string measurement_number_text(double v);
+
+/// @throws std::invalid_argument "<what> must be a finite number > 0, got <v>" unless v is finite and > 0.
+void require_positive(double v, const char* what);
+
 /// Same, from text; `source_name` names it in messages.
 NumericColumns parse_numeric_csv(const std::string& text, const std::string& source_name,
                                  const std::vector<std::string>& required);
