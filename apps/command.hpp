@@ -5,7 +5,7 @@
 /// BB_REGISTER_COMMAND. Options every subcommand takes (DESIGN.md): --config,
 /// --set, --json.
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <CLI/CLI.hpp>
 

@@ -12,7 +12,7 @@
 ///  - overshoot: 100 max(0, max((y - y_init) / dy) - 1) %;  undershoot: 100 max(0, max(-(y - y_init) / dy)) %;
 ///  - peak: max |y - y_init| (MATLAB's max |y| when y_init = 0) and the first time it occurs.
 
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/linear_system.hpp"
 
 #include <optional>
 #include <span>

@@ -12,8 +12,8 @@
 ///  - inner-loop margins are those of L(z) = -D1(z) G1d(z), the loop broken at the duty in
 ///    the standard negative-feedback form 1 + L(z) = 0 (G1d = theta/u of the ZOH model).
 
-#include "balancebot/control/discrete_tf.hpp"
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/discrete_tf.hpp"
+#include "balancebot/core/linear_system.hpp"
 
 #include <Eigen/Core>
 

@@ -3,28 +3,12 @@
 /// The `control` section: control period, controller choice, PID gains (report
 /// Table I), LQR weights (report eq. 28) and limits.
 
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
+#include "balancebot/core/pid_gains.hpp"
 
 namespace bb {
 
 enum class ControllerKind { pid, lqr };
-
-/// One PID with a first-order derivative filter, as MATLAB pid(Kp, Ki, Kd, Tf, Ts):
-/// C(s) = Kp + Ki/s + Kd s / (Tf s + 1).
-struct PidGains {
-  double kp = 0.0;
-  double ki = 0.0;
-  double kd = 0.0;
-  double tf_s = 0.02;  ///< derivative filter time constant
-
-  template <class V>
-  void visit(V& v) {
-    v.num("kp", kp, "", Range::any(), "Proportional gain K_P.");
-    v.num("ki", ki, "1/s", Range::any(), "Integral gain K_I.");
-    v.num("kd", kd, "s", Range::any(), "Derivative gain K_D.");
-    v.num("tf_s", tf_s, "s", Range::positive(), "Derivative filter time constant T_f; must be at least dt/2.");
-  }
-};
 
 /// `control.pid`: the cascade of report Fig. 1 and the heading loop (Table I).
 struct PidParams {

@@ -28,7 +28,7 @@
 ///        reference this is N̄ r with N̄ = K [0 0 1 0]' (control/lqr_gain.hpp).
 
 #include "balancebot/control/control_params.hpp"
-#include "balancebot/control/filters.hpp"
+#include "balancebot/core/filters.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/estimation/estimator.hpp"
 #include "balancebot/estimation/odometry.hpp"

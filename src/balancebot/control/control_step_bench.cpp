@@ -2,7 +2,7 @@
 // recorded-like stream of samples: the robot standing armed with sensor noise.
 #include "balancebot/control/control_step.hpp"
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -1,7 +1,7 @@
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/control/lqr_gain.hpp"
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 #include "balancebot/control/dare.hpp"
 
-#include "balancebot/io/config.hpp"
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/config/config.hpp"
+#include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 #include <Eigen/Eigenvalues>

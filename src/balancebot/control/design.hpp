@@ -6,9 +6,9 @@
 
 #include "balancebot/control/cascade.hpp"
 #include "balancebot/control/dare.hpp"
-#include "balancebot/control/discrete_tf.hpp"
-#include "balancebot/io/config.hpp"
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/discrete_tf.hpp"
+#include "balancebot/config/config.hpp"
+#include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 #include <complex>

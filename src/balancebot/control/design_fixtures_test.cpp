@@ -1,8 +1,8 @@
 /// Model, ZOH discretisation and dlqr against scipy (tools/fixtures/make_design_fixtures.py:
 /// scipy.signal.cont2discrete(method='zoh'), scipy.linalg.solve_discrete_are).
 #include "balancebot/control/dare.hpp"
-#include "balancebot/io/config.hpp"
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/config/config.hpp"
+#include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 #include "balancebot/control/lqr_gain.hpp"
 
 #include "balancebot/control/design.hpp"
-#include "balancebot/io/config.hpp"
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/config/config.hpp"
+#include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 namespace bb {

@@ -1,6 +1,6 @@
 #include "balancebot/control/safety.hpp"
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <algorithm>
 #include <cmath>

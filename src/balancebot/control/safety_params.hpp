@@ -5,7 +5,7 @@
 /// limits of the safety state machine (control/safety.hpp). The tip-over angle
 /// and duty limit stay in `control.limits`.
 
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
 

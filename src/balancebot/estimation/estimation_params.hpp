@@ -4,7 +4,7 @@
 /// low-passes, heading fusion and gyro-bias calibration of the control step's
 /// state estimator (estimation/estimator.hpp).
 
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
 

@@ -22,7 +22,7 @@
 ///
 /// update() is noexcept, allocation-free and reads no clock.
 
-#include "balancebot/control/filters.hpp"
+#include "balancebot/core/filters.hpp"
 #include "balancebot/estimation/estimation_params.hpp"
 #include "balancebot/hal/hal.hpp"
 

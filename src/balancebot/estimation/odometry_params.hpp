@@ -6,7 +6,7 @@
 /// value of the robot section" (robot.wheel_radius_m, robot.baseline_m), so a
 /// file that leaves the section out uses the measured geometry unchanged.
 
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
 

@@ -1,6 +1,6 @@
 #include "balancebot/estimation/odometry.hpp"
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <gtest/gtest.h>
 

@@ -11,7 +11,7 @@
 /// each column as base64 of little-endian float32 (t as float64), full rate.
 /// It makes no network requests (its Content-Security-Policy forbids them).
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 
 #include <nlohmann/json.hpp>

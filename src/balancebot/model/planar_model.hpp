@@ -15,7 +15,7 @@
 /// with a = I_w + (m_w + m_b) r^2, c = m_b r L, d = I_b + m_b L^2 and I_w the sum
 /// of both motors' wheel-shaft inertia.
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <Eigen/Core>
 

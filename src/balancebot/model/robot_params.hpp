@@ -5,7 +5,7 @@
 /// and IV, with the corrections of the reading notes): they are the built-in
 /// configuration and are shipped as config/seed.yaml.
 
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
 

@@ -3,7 +3,7 @@
 /// The report's loop transfer functions, computed from the configured model
 /// (never hard-coded; reading notes on eq. 15, 16, 19, 20).
 
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 namespace bb {

@@ -7,7 +7,7 @@
 /// linear range.
 
 #include "balancebot/control/control_params.hpp"
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
 

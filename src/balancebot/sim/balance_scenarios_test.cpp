@@ -3,7 +3,7 @@
 // motors commanded to zero from then on.
 #include "balancebot/sim/balance_scenarios.hpp"
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #include "balancebot/sim/bench.hpp"
 
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/bifilar_pendulum.hpp"
 
 #include <Eigen/Core>

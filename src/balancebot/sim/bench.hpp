@@ -26,7 +26,7 @@
 /// summary.json gets the true values to compare with.
 
 #include "balancebot/analysis/motor_id.hpp"
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 #include "balancebot/sim/random.hpp"
 #include "balancebot/sim/scenario.hpp"
 

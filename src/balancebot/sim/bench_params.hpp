@@ -7,7 +7,7 @@
 /// the gyro's sim.imu.* noise density, bias, full scale and quantisation); the
 /// current sensor, which the robot itself does not have, is declared here.
 
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
 

@@ -65,7 +65,7 @@
 /// -sum tau_m, and J_m (phi_dd + delta_dd) = tau_m - tau_g. Rigid contact
 /// gives back the model above. Encoders (on the motor shaft) see alpha.
 
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <array>

@@ -59,7 +59,7 @@
 /// control loop ctx.plant.
 
 #include "balancebot/hal/hal.hpp"
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 #include "balancebot/io/telemetry.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 #include "balancebot/sim/faults.hpp"

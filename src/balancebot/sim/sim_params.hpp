@@ -12,7 +12,7 @@
 /// at the motors' nominal 12 V, no internal resistance, no Coulomb friction,
 /// no backlash.
 
-#include "balancebot/io/param_visitor.hpp"
+#include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
 

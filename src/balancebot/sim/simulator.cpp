@@ -187,6 +187,7 @@ GroundTruth Simulator::truth() const {
   g.v_mps = 0.5 * (rl * state_.phi_left_dot_radps + rr * state_.phi_right_dot_radps);
   g.psi_dot_radps = (rr * state_.phi_right_dot_radps - rl * state_.phi_left_dot_radps) / b;
   g.fallen = fallen_;
+  g.faults = active_faults();
   return g;
 }
 

@@ -35,8 +35,9 @@
 /// is held at the contact angle and every speed is zero from then on; the
 /// sensors keep reporting that pose.
 
+#include "balancebot/hal/backend.hpp"
 #include "balancebot/hal/hal.hpp"
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 #include "balancebot/sim/faults.hpp"
 #include "balancebot/sim/plant.hpp"
 #include "balancebot/sim/random.hpp"
@@ -46,21 +47,6 @@
 #include <vector>
 
 namespace bb {
-
-/// What motion capture would report (report §III, OptiTrack).
-struct GroundTruth {
-  double t_s = 0.0;
-  double x_m = 0.0;            ///< axle midpoint, world frame
-  double y_m = 0.0;
-  double psi_rad = 0.0;        ///< heading, + counter-clockwise
-  double theta_rad = 0.0;      ///< body pitch, + leaning forward
-  double phi_rad = 0.0;        ///< mean wheel angle (phi_L + phi_R) / 2, world-frame sense
-  double theta_dot_radps = 0.0;
-  double phi_dot_radps = 0.0;
-  double v_mps = 0.0;          ///< forward speed of the axle midpoint
-  double psi_dot_radps = 0.0;
-  bool fallen = false;
-};
 
 struct SimOptions {
   std::uint64_t seed = 1;       ///< seeds every random draw

@@ -1,4 +1,4 @@
-#include "balancebot/control/filters.hpp"
+#include "balancebot/core/filters.hpp"
 
 #include <algorithm>
 #include <cmath>

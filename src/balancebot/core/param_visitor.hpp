@@ -2,7 +2,7 @@
 /// @file param_visitor.hpp
 /// Parameters are declared once, with unit, valid range and documentation, in a
 /// `visit(V&)` member of each configuration section. The same declaration drives
-/// loading and validation (io/config.cpp), writing the seed YAML file, and the
+/// loading and validation (config/config.cpp), writing the seed YAML file, and the
 /// reference page docs/configuration.md. A visitor `V` provides:
 ///
 ///   v.num(key, double&, unit, Range, doc)        finite real number in Range

@@ -1,4 +1,4 @@
-#include "balancebot/control/discrete_tf.hpp"
+#include "balancebot/core/discrete_tf.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 /// One test per kind of bad configuration (issue 2, item 2): each checks that the message
 /// names the key and the reason, and the file and line where a file is involved.
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <gtest/gtest.h>
 

@@ -14,8 +14,8 @@
 /// never throws, never allocates and never reads a clock: it is safe in the
 /// 100 Hz control step.
 
-#include "balancebot/control/discrete_tf.hpp"
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/discrete_tf.hpp"
+#include "balancebot/core/linear_system.hpp"
 
 #include <array>
 #include <optional>
@@ -134,7 +134,7 @@ DiscreteFilter first_order_lowpass_cutoff(double dt_s, double cutoff_hz);
 /// @throws std::invalid_argument as first_order_lowpass.
 DiscreteFilter first_order_highpass(double dt_s, double time_constant_s);
 
-/// The PID's transfer function is design's pid_discrete_tf (control/discrete_tf.hpp):
+/// The PID's transfer function is design's pid_discrete_tf (core/discrete_tf.hpp):
 /// MATLAB pid(Kp, Ki, Kd, Tf, Ts) with forward-Euler integrator and derivative,
 ///   C(z) = Kp + Ki Ts / (z - 1) + Kd (z - 1) / (Tf z + Ts - Tf),
 /// refusing Tf < Ts/2 (the derivative pole z = 1 - Ts/Tf would leave the unit circle).

@@ -3,8 +3,8 @@
 /// Discrete-time SISO transfer functions in z and the discrete PID of the report's
 /// cascade (Table I, eq. 17-18, 21, 31), with MATLAB `pid(Kp, Ki, Kd, Tf, Ts)` semantics.
 
-#include "balancebot/control/control_params.hpp"
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/pid_gains.hpp"
+#include "balancebot/core/linear_system.hpp"
 
 #include <complex>
 

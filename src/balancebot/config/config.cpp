@@ -1,4 +1,4 @@
-#include "balancebot/io/config.hpp"
+#include "balancebot/config/config.hpp"
 
 #include <yaml-cpp/yaml.h>
 

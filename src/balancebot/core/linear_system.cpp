@@ -1,4 +1,4 @@
-#include "balancebot/model/linear_system.hpp"
+#include "balancebot/core/linear_system.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>

@@ -1,0 +1,74 @@
+#pragma once
+/// @file backend.hpp
+/// What every backend offers the runtime (runtime/), and nothing else: the
+/// simulator (sim/sim_backend.hpp), the robot (robot/) and scripted replay
+/// (hal/scripted_backend.hpp) all implement Backend, and the tick loop never
+/// knows which one it runs.
+///
+/// One control tick k, as the runtime's loop drives it:
+///
+///   SensorSample s = backend.read();   // robot: blocks until the IMU's data-ready
+///                                      // simulator: advances the physics to t = k dt
+///   ... control step ...
+///   backend.write(cmd);                // held until the next write()
+///
+/// halt() is the one call every error path makes: motors off, idempotent,
+/// never throws.
+
+#include "balancebot/hal/hal.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+
+namespace bb {
+
+/// What motion capture (or the simulator, which knows the truth) reports.
+struct GroundTruth {
+  double t_s = 0.0;
+  double x_m = 0.0;            ///< axle midpoint, world frame
+  double y_m = 0.0;
+  double psi_rad = 0.0;        ///< heading, + counter-clockwise
+  double theta_rad = 0.0;      ///< body pitch, + leaning forward
+  double phi_rad = 0.0;        ///< mean wheel angle (phi_L + phi_R) / 2, world-frame sense
+  double theta_dot_radps = 0.0;
+  double phi_dot_radps = 0.0;
+  double v_mps = 0.0;          ///< forward speed of the axle midpoint
+  double psi_dot_radps = 0.0;
+  bool fallen = false;         ///< the body lies on the ground
+  std::uint32_t faults = 0;    ///< bit mask of injected faults active now (simulator only; sim/faults.hpp)
+};
+
+/// A backend failure that ends the run (device gone, replay exhausted).
+struct BackendError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  Backend() = default;
+  Backend(const Backend&) = delete;
+  Backend& operator=(const Backend&) = delete;
+
+  /// Waits for this tick and returns its sample (the first call: tick 0).
+  /// A sensor that fails this tick is reported in the sample (imu_valid =
+  /// false, NaN values), not thrown.
+  /// @throws BackendError when no further tick can be had.
+  virtual SensorSample read() = 0;
+
+  /// Applies `cmd` until the next write(). Duties in [-1, 1], polarity as wired.
+  virtual void write(const ActuatorCommand& cmd) = 0;
+
+  /// Motors off now (duty 0, drivers disabled). Idempotent; never throws.
+  virtual void halt() noexcept = 0;
+
+  /// The backend's clock [s]: simulated time in the simulator, CLOCK_MONOTONIC
+  /// since start on the robot.
+  [[nodiscard]] virtual double now_s() const = 0;
+
+  /// Ground truth at the last read(), if this backend has any.
+  [[nodiscard]] virtual std::optional<GroundTruth> truth() const { return std::nullopt; }
+};
+
+}  // namespace bb
