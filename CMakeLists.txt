@@ -30,21 +30,33 @@ set(BB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-convers
 # Layout: library code under src/balancebot/<layer>/, each foo.cpp with its
 # foo_test.cpp (GoogleTest) and optionally foo_bench.cpp (Google Benchmark)
 # beside it. New files are picked up without editing this file.
-file(GLOB_RECURSE BB_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
-set(BB_LIB_SOURCES ${BB_ALL_SOURCES})
-list(FILTER BB_LIB_SOURCES EXCLUDE REGEX "_(test|bench)\\.cpp$")
-set(BB_TEST_SOURCES ${BB_ALL_SOURCES})
-list(FILTER BB_TEST_SOURCES INCLUDE REGEX "_test\\.cpp$")
-set(BB_BENCH_SOURCES ${BB_ALL_SOURCES})
-list(FILTER BB_BENCH_SOURCES INCLUDE REGEX "_bench\\.cpp$")
-
-add_library(balancebot_core STATIC ${BB_LIB_SOURCES})
-target_include_directories(balancebot_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_compile_options(balancebot_core PRIVATE ${BB_WARNINGS})
-target_compile_definitions(balancebot_core PUBLIC
-  BB_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(balancebot_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
-  Threads::Threads)
+#
+# One static library per layer (docs/architecture.md). A layer sees only its
+# own headers and those of the layers it declares below: each layer's headers
+# are reached through build/layers/<layer>/balancebot/<layer> (a link to
+# src/balancebot/<layer>), and a target's include path holds only its own and
+# its dependencies' roots. An #include against the layering does not compile —
+# in the layer's library, its tests and its benchmarks alike.
+include(cmake/layers.cmake)
+bb_layer(core      DEPS LIBS Eigen3::Eigen)
+bb_layer(hal       DEPS core)
+bb_layer(model     DEPS core)
+bb_layer(estimation DEPS core hal model)
+bb_layer(planning  DEPS core estimation)
+bb_layer(control   DEPS core hal model estimation planning)
+bb_layer(io        DEPS core LIBS nlohmann_json::nlohmann_json Threads::Threads)
+bb_layer(analysis  DEPS core model estimation io)
+bb_layer(sim       DEPS core hal model)
+bb_layer(runtime   DEPS core hal control planning estimation io LIBS nlohmann_json::nlohmann_json)
+bb_layer(config    DEPS core model control estimation planning runtime sim LIBS yaml-cpp)
+bb_layer(report    DEPS core io config control analysis LIBS yaml-cpp)
+bb_layer(scenarios DEPS core hal model estimation planning control io analysis sim runtime config)
+# Tests and benchmarks of a layer may use the layers above it only where said here.
+bb_layer_tests(sim EXTRA config)
+bb_layer_checks()
+add_library(balancebot_core INTERFACE)
+target_link_libraries(balancebot_core INTERFACE ${BB_LAYER_TARGETS})
+target_compile_definitions(balancebot_core INTERFACE BB_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BB_VERSION="${PROJECT_VERSION}")
 
 # The HTML report's web files (web/report/: template, script, style, and the
 # uPlot library that `npm ci` installs there) are compiled into the library so
@@ -69,7 +81,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp
           -DFILES=${BB_WEB_FILES_ARG} -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
   DEPENDS ${BB_WEB_PATHS} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
   COMMENT "Embedding the report's web files" VERBATIM)
-target_sources(balancebot_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp)
+target_sources(bb_report PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp)
 
 # The command-line program: build/balancebot
 file(GLOB BB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
@@ -80,10 +92,8 @@ set_target_properties(balancebot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BIN
 
 enable_testing()
 include(GoogleTest)
-add_executable(balancebot_tests ${BB_TEST_SOURCES})
-target_compile_options(balancebot_tests PRIVATE ${BB_WARNINGS})
+add_executable(balancebot_tests ${BB_TEST_OBJECTS})
 target_link_libraries(balancebot_tests PRIVATE balancebot_core GTest::gtest_main GTest::gmock)
-target_compile_definitions(balancebot_tests PRIVATE BB_BINARY="$<TARGET_FILE:balancebot>")
 add_dependencies(balancebot_tests balancebot)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
@@ -96,9 +106,8 @@ foreach(script ${BB_SCRIPT_TESTS})
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endforeach()
 
-if(BB_BENCH_SOURCES)
-  add_executable(balancebot_bench ${BB_BENCH_SOURCES})
-  target_compile_options(balancebot_bench PRIVATE ${BB_WARNINGS})
+if(BB_BENCH_OBJECTS)
+  add_executable(balancebot_bench ${BB_BENCH_OBJECTS})
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)
   add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2
                     DEPENDS balancebot_bench USES_TERMINAL)

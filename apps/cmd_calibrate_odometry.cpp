@@ -108,7 +108,7 @@ void setup_calibrate(CLI::App& root) {
       }
     }
     if (!std::isfinite(side_m)) side_m = 1.0;
-    const WheelGeometry before = odometry_geometry(cfg);
+    const WheelGeometry before = odometry_geometry(cfg.odometry, cfg.robot);
     UmbmarkResult u;
     try {
       u = umbmark(side_m, before.baseline_m, cw_err, ccw_err);

@@ -2,6 +2,8 @@
 /// reference of every key.
 #include "command.hpp"
 
+#include "balancebot/io/telemetry.hpp"
+
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -33,16 +35,33 @@ nlohmann::json yaml_to_json(const YAML::Node& n) {
 struct ConfigOptions {
   CommonOptions common;
   bool reference = false;
+  bool telemetry = false;
 };
+
+/// The Markdown table of every telemetry column, from the one column list.
+std::string telemetry_reference_markdown() {
+  std::string out = "| # | column | unit | meaning |\n|---|---|---|---|\n";
+  int i = 0;
+  for (const TelemetryColumn& c : kTelemetryColumns) {
+    out += "| " + std::to_string(++i) + " | `" + std::string(c.name) + "` | " + (c.unit.empty() ? std::string("—") : std::string(c.unit)) +
+           " | " + std::string(c.doc) + " |\n";
+  }
+  return out;
+}
 
 void setup_config(CLI::App& root) {
   auto opts = std::make_shared<ConfigOptions>();
   CLI::App* sub = root.add_subcommand("config", "Check a robot configuration and print it as YAML, or JSON with --json (with --set applied)");
   add_common_options(sub, opts->common);
   sub->add_flag("--reference", opts->reference, "Print the Markdown reference of every configuration key instead");
+  sub->add_flag("--telemetry", opts->telemetry, "Print the Markdown table of every telemetry column instead");
   sub->callback([opts] {
     if (opts->reference) {
       std::cout << config_reference_markdown();
+      return;
+    }
+    if (opts->telemetry) {
+      std::cout << telemetry_reference_markdown();
       return;
     }
     const Config cfg = opts->common.load();

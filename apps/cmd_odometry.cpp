@@ -35,7 +35,7 @@ void setup_odometry(CLI::App& root) {
     }
     OdometryReplay r;
     try {
-      r = replay_odometry(log, odometry_geometry(cfg), cfg.odometry, cfg.motors.left.encoder_polarity,
+      r = replay_odometry(log, odometry_geometry(cfg.odometry, cfg.robot), cfg.odometry, cfg.motors.left.encoder_polarity,
                           cfg.motors.right.encoder_polarity);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--input ") + path + ": " + e.what());

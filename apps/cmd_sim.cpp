@@ -4,7 +4,7 @@
 #include "command.hpp"
 #include "run_outputs.hpp"
 
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/scenarios/scenario.hpp"
 
 #include <filesystem>
 #include <fstream>

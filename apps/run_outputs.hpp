@@ -4,7 +4,7 @@
 /// from those files: report.html and, on request, telemetry.mcap. Shared by
 /// `balancebot sim`, `balancebot report` and `balancebot compare`.
 
-#include "balancebot/io/report.hpp"
+#include "balancebot/report/report.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -239,6 +239,11 @@ planning:
   # While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF. (true or false)
   yaw_rate_feedforward: true
 
+# The tick loop: deadline accounting. (optional section: keys left out keep these defaults)
+runtime:
+  # Consecutive control ticks whose duration exceeded the control period before the safety layer disarms (reason deadline_overrun); 0 turns the check off. The simulator's ticks take no simulated time, so only the robot and `sim --realtime` can overrun. (integer in [0, 1000])
+  max_consecutive_overruns: 5
+
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:
   # Rate of the fixed-step 4th-order Runge-Kutta integration; commands are held over each control period. [Hz] (in [10, 1e+06])

@@ -20,9 +20,16 @@ PACKAGES=(
 # npm and conflicts with Debian's npm package): ask apt only for what is missing.
 command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs)
 command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)
+# python3 runs the documents' example check (tests/docs_examples_test.sh) and the fixture scripts.
+command -v python3 >/dev/null 2>&1 || PACKAGES+=(python3)
+# A package counts as present only in the machine's own architecture (or
+# "all"): a cross-build's :armhf -dev package of the same name (one that is
+# not co-installable) does not serve the native build.
+native=$(dpkg --print-architecture)
 missing=()
 for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  dpkg-query -W -f='${Status} ${Architecture}\n' "$p" 2>/dev/null |
+    grep -Eq "^install ok installed ($native|all)$" || missing+=("$p:$native")
 done
 if ((${#missing[@]})); then
   echo "installing: ${missing[*]}"

@@ -10,6 +10,18 @@ fi
 if ! diff -u docs/configuration.md <(cat docs/configuration.md.in; "$BIN" config --reference); then
   echo "docs/configuration.md is stale: run scripts/gen-docs.sh"; fail=1
 fi
+if ! diff -u docs/telemetry.md <(cat docs/telemetry.md.in; "$BIN" config --telemetry); then
+  echo "docs/telemetry.md is stale: run scripts/gen-docs.sh"; fail=1
+fi
+# Every column of the program is in the document, each exactly once.
+out=$(mktemp -d)
+"$BIN" sim --scenario fall --initial-tilt 0.3 --out "$out" >/dev/null
+IFS=, read -ra header < "$out/telemetry.csv"
+for c in "${header[@]}"; do
+  n=$(sed -n '/^## Columns/,$p' docs/telemetry.md | grep -c "^| [0-9]* | \`$c\` |" || true)
+  if [[ "$n" != 1 ]]; then echo "telemetry column $c appears $n times in docs/telemetry.md"; fail=1; fi
+done
+rm -rf "$out"
 # The shipped file loads and equals the built-in default.
 diff -u <("$BIN" config) <("$BIN" config --config config/seed.yaml) || fail=1
 # --json gives the same configuration as JSON, with --set applied.

@@ -5,15 +5,13 @@
 /// reason (ConfigError). The seed robot is the built-in default.
 ///
 /// Adding a section: give it a struct with `template <class V> void visit(V&)`
-/// (see param_visitor.hpp), add a member to Config and one line to Config::visit.
+/// (see core/param_visitor.hpp), add a member to ControllerConfig (read by the
+/// controller) or to Config (the simulated world only) and one line to Config::visit.
 
-#include "balancebot/control/control_params.hpp"
-#include "balancebot/control/safety_params.hpp"
-#include "balancebot/estimation/estimation_params.hpp"
-#include "balancebot/estimation/odometry_params.hpp"
-#include "balancebot/model/robot_params.hpp"
-#include "balancebot/planning/planning_params.hpp"
+#include "balancebot/control/controller_config.hpp"
+#include "balancebot/runtime/runtime_params.hpp"
 #include "balancebot/sim/bench_params.hpp"
+#include "balancebot/sim/plant.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <stdexcept>
@@ -22,15 +20,10 @@
 
 namespace bb {
 
-struct Config {
-  RobotParams robot;
-  MotorPair motors;
-  ControlParams control;
-  EstimationParams estimation;
-  SafetyParams safety;
-  DriveParams drive;
-  OdometryParams odometry;
-  PlanningParams planning;
+/// Every section: the controller's (ControllerConfig, which is what the
+/// control layers are given) and the simulated world's.
+struct Config : ControllerConfig {
+  RuntimeParams runtime;
   SimParams sim;
   BenchParams bench;
 
@@ -47,10 +40,14 @@ struct Config {
               Presence::optional);
     v.section("planning", planning, "Limits and tolerances of rotate-translate-rotate waypoint following.",
               Presence::optional);
+    v.section("runtime", runtime, "The tick loop: deadline accounting.", Presence::optional);
     v.section("sim", sim, "The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration).", Presence::optional);
     v.section("bench", bench, "Simulated identification experiments: motor bench run and bifilar pendulum (scenarios motor-test, bifilar).", Presence::optional);
   }
 };
+
+/// The simulated robot's sections of `config` (the simulator's input).
+[[nodiscard]] inline PlantConfig plant_config(const Config& config) { return {config.robot, config.motors, config.sim}; }
 
 /// One problem found in a configuration.
 struct ConfigIssue {

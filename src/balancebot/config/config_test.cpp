@@ -191,5 +191,14 @@ TEST(Config, SeedFileLoadsAndEqualsTheBuiltInDefault) {
   EXPECT_EQ(o.control.dt_s, 0.02);
 }
 
+TEST(Config, OdometrySectionLoadsAndIsChecked) {
+  const Config c = load_config("", {"odometry.left_wheel_radius_m=0.0405", "odometry.baseline_m=0.21", "odometry.model=gyro"});
+  EXPECT_EQ(c.odometry.left_wheel_radius_m, 0.0405);
+  EXPECT_EQ(c.odometry.baseline_m, 0.21);
+  EXPECT_EQ(c.odometry.model, OdometryModel::gyro);
+  EXPECT_THROW(load_config("", {"odometry.baseline_m=-1"}), ConfigError);
+  EXPECT_THROW(load_config("", {"odometry.model=kalman"}), ConfigError);
+}
+
 }  // namespace
 }  // namespace bb

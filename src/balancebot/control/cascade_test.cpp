@@ -13,9 +13,9 @@ namespace {
 TEST(Precompensator, EqualsKPhiBecausePhiIsAPureIntegrator) {
   // The equilibrium x = [0, 0, r, 0] needs u = 0 = -K x + Nbar r, so Nbar = K[phi]; computed
   // here from the closed-loop DC gain, independently of that argument.
-  const DesignResult d = design(Config{});
+  const DesignResult d = design(ControllerConfig{});
   EXPECT_NEAR(d.lqr.nbar, d.lqr.K(kPhi), 1e-9 * std::abs(d.lqr.K(kPhi)));
-  const auto y = linear_step_response(Config{}, ControllerKind::lqr, StepTarget::phi, 0.5, 20.0);
+  const auto y = linear_step_response(ControllerConfig{}, ControllerKind::lqr, StepTarget::phi, 0.5, 20.0);
   EXPECT_NEAR(y.back().phi_rad, 0.5, 1e-6);
   EXPECT_NEAR(y.back().theta_rad, 0.0, 1e-6);
   EXPECT_NEAR(y.back().u, 0.0, 1e-6);
@@ -46,7 +46,7 @@ struct EulerPid {
 };
 
 TEST(Cascade, StateSpaceMatchesASampleBySampleSimulation) {
-  Config cfg;
+  ControllerConfig cfg;
   const DesignResult d = design(cfg);
   const auto y = linear_step_response(cfg, ControllerKind::pid, StepTarget::phi, 1.0, 30.0);
   EulerPid d1{cfg.control.pid.theta, cfg.control.dt_s}, d2{cfg.control.pid.phi, cfg.control.dt_s};
@@ -62,17 +62,17 @@ TEST(Cascade, StateSpaceMatchesASampleBySampleSimulation) {
 }
 
 TEST(Cascade, TableIGainsBalanceTheSeedModelSlowly) {
-  const DesignResult d = design(Config{});
+  const DesignResult d = design(ControllerConfig{});
   ASSERT_EQ(d.pid.closed_loop_poles.size(), 8u);  // 4 plant + 2 (D1) + 2 (D2)
   EXPECT_TRUE(d.pid.stable);
   EXPECT_GT(std::abs(d.pid.closed_loop_poles.front()), 0.99);  // slow: a pole close to z = 1
   // The verdict agrees with a simulation: the phi step settles on the reference.
-  const auto y = linear_step_response(Config{}, ControllerKind::pid, StepTarget::phi, 1.0, 120.0);
+  const auto y = linear_step_response(ControllerConfig{}, ControllerKind::pid, StepTarget::phi, 1.0, 120.0);
   EXPECT_NEAR(y.back().phi_rad, 1.0, 1e-3);
 }
 
 TEST(Cascade, WrongSignInnerLoopIsUnstable) {
-  Config cfg;
+  ControllerConfig cfg;
   cfg.control.pid.theta.kp = -3.0;
   cfg.control.pid.theta.ki = -14.0;
   cfg.control.pid.theta.kd = -0.05;
@@ -94,7 +94,7 @@ TEST(LoopMargins, ThirdOrderLagAnalytic) {
 }
 
 TEST(LoopMargins, G1dPolynomialsMatchTheResolvent) {
-  const DesignResult d = design(Config{});
+  const DesignResult d = design(ControllerConfig{});
   const DiscreteTf g = theta_per_duty_tf(d.discrete);
   for (const double w : {0.01, 1.0, 18.0, 88.0, 300.0})
     EXPECT_NEAR(std::abs(frequency_response(g, w) - theta_per_duty_response(d.discrete, w)), 0.0,
@@ -102,7 +102,7 @@ TEST(LoopMargins, G1dPolynomialsMatchTheResolvent) {
 }
 
 TEST(LoopMargins, InnerLoopOfTheSeedRobotHasFiniteMargins) {
-  const DesignResult d = design(Config{});
+  const DesignResult d = design(ControllerConfig{});
   ASSERT_TRUE(d.pid.inner.gain_margin_abs.has_value());
   ASSERT_TRUE(d.pid.inner.phase_margin_deg.has_value());
   // At the reported crossings the loop really is at -1 / |L| = 1.
@@ -113,10 +113,10 @@ TEST(LoopMargins, InnerLoopOfTheSeedRobotHasFiniteMargins) {
   EXPECT_NEAR(std::abs(L(*d.pid.inner.gain_crossover_radps)), 1.0, 1e-8);
   // Scaling D1 by the gain margin puts a closed-loop pole on the unit circle (the inner loop
   // alone has the phi integrator, so check max |z| of plant + D1 only, theta_ref = 0).
-  Config cfg;
+  ControllerConfig cfg;
   const double gm = *d.pid.inner.gain_margin_abs;
   for (const double f : {0.98, 1.02}) {
-    cfg.control.pid.theta = Config{}.control.pid.theta;
+    cfg.control.pid.theta = ControllerConfig{}.control.pid.theta;
     cfg.control.pid.theta.kp *= gm * f;
     cfg.control.pid.theta.ki *= gm * f;
     cfg.control.pid.theta.kd *= gm * f;

@@ -1,7 +1,6 @@
 #include "balancebot/control/control_step.hpp"
 
 #include "balancebot/control/lqr_gain.hpp"
-#include "balancebot/config/config.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 #include <algorithm>
@@ -10,12 +9,12 @@
 
 namespace bb {
 
-ControlConstants make_control_constants(const Config& cfg) {
+ControlConstants make_control_constants(const ControllerConfig& cfg) {
   ControlConstants c;
   c.dt_s = cfg.control.dt_s;
   c.controller = cfg.control.controller;
-  c.estimator = make_estimator_constants(cfg);
-  c.safety = make_safety_constants(cfg);
+  c.estimator = make_estimator_constants(cfg.estimation, cfg.robot, cfg.motors, cfg.control.dt_s);
+  c.safety = make_safety_constants(cfg.safety, cfg.control.limits, cfg.control.dt_s);
   c.duty_max = cfg.control.limits.duty_max;
   c.turn_duty_max = 0.5 * c.duty_max;
   c.max_lean_rad = cfg.drive.max_lean_rad;
@@ -28,12 +27,12 @@ ControlConstants make_control_constants(const Config& cfg) {
   c.d3 = Pid(cfg.control.pid.heading, c.dt_s);
   c.d3.limiter().set_limits(-c.turn_duty_max, c.turn_duty_max);
 
-  const LqrGain lqr = lqr_gain(cfg);
-  for (int i = 0; i < 4; ++i) c.lqr_k[static_cast<std::size_t>(i)] = lqr.k[i];
+  const LqrDesign lqr = upright_lqr(cfg.robot, cfg.motors, cfg.control);
+  for (int i = 0; i < 4; ++i) c.lqr_k[static_cast<std::size_t>(i)] = lqr.K[i];
   c.lqr_nbar = lqr.nbar;
 
-  const PlanarCoefficients pc = planar_coefficients(cfg);
-  c.v_nominal = nominal_voltage(cfg);
+  const PlanarCoefficients pc = planar_coefficients(cfg.robot, cfg.motors);
+  c.v_nominal = nominal_voltage(cfg.motors);
   c.velocity_ff = pc.damping / (pc.torque_gain * c.v_nominal);
   c.motor_polarity_left = cfg.motors.left.motor_polarity;
   c.motor_polarity_right = cfg.motors.right.motor_polarity;
@@ -43,7 +42,7 @@ ControlConstants make_control_constants(const Config& cfg) {
   c.max_accel_mps2 = cfg.drive.max_accel_mps2;
   c.max_turn_rate_radps = cfg.drive.max_turn_rate_radps;
   c.accel_angle_lp = first_order_lowpass(c.dt_s, 0.2);
-  c.odo_geometry = odometry_geometry(cfg);
+  c.odo_geometry = odometry_geometry(cfg.odometry, cfg.robot);
   c.odo_params = cfg.odometry;
   c.odo_params.gyro_bias_window_s = 0.0;  // the estimator's gyro bias is removed before odometry
   c.encoder_polarity_left = cfg.motors.left.encoder_polarity;
@@ -121,8 +120,8 @@ double rc_stick(double x, double dz) noexcept {
   return std::copysign(std::min(y, 1.0), x);
 }
 
-ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
-                             const ControlReference& ref_in, TelemetryRow* tel) noexcept {
+ControlOutputs control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
+                            const ControlReference& ref_in) noexcept {
   ++s.ticks;
   // ---- estimation
   const bool was_armed = is_armed(s.safety.mode);
@@ -186,6 +185,7 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
   si.arm_request = arm_request;
   si.disarm_request = disarm_request;
   si.bias_ready = s.est.bias_ready(c.estimator);
+  si.deadline_fault = ref.deadline_fault;
   const SafetyDecision sd = safety_update(c.safety, s.safety, si);
   if (sd.just_armed) {
     estimator_restart(s.est);
@@ -288,52 +288,25 @@ ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const S
     s.theta_ref_rad = 0.0;
   }
 
-  if (tel) {
-    tel->t = in.t_s;
-    tel->theta = e.theta_rad;
-    tel->theta_dot = e.theta_dot_radps;
-    tel->phi = e.phi_rad;
-    tel->phi_dot = e.phi_dot_radps;
-    const Pose2& po = s.odo.pose();
-    tel->x = po.x_m;
-    tel->y = po.y_m;
-    tel->psi = po.psi_rad;
-    tel->psi_est = e.psi_rad;
-    tel->odo_d = s.odo.distance_m();
-    tel->odo_arc_x = s.odo.arc().x_m;
-    tel->odo_arc_y = s.odo.arc().y_m;
-    tel->odo_arc_psi = s.odo.arc().psi_rad;
-    tel->odo_icr_x = s.odo.icr().x_m;
-    tel->odo_icr_y = s.odo.icr().y_m;
-    tel->odo_icr_psi = s.odo.icr().psi_rad;
-    tel->odo_gyro_x = s.odo.gyro().x_m;
-    tel->odo_gyro_y = s.odo.gyro().y_m;
-    tel->odo_gyro_psi = s.odo.gyro().psi_rad;
-    tel->u_left = cmd.duty_left;
-    tel->u_right = cmd.duty_right;
-    tel->u_balance = s.u1;
-    tel->u_turn = s.u3;
-    tel->enc_left = static_cast<double>(in.enc_left);
-    tel->enc_right = static_cast<double>(in.enc_right);
-    tel->gyro_x = in.gyro_radps[0];
-    tel->gyro_y = in.gyro_radps[1];
-    tel->gyro_z = in.gyro_radps[2];
-    tel->accel_x = in.accel_mps2[0];
-    tel->accel_y = in.accel_mps2[1];
-    tel->accel_z = in.accel_mps2[2];
-    tel->battery_v = in.battery_v;
-    tel->theta_accel = e.theta_accel_rad;
-    tel->mode = static_cast<double>(s.safety.mode);
-    tel->armed = is_armed(s.safety.mode) ? 1.0 : 0.0;
-    tel->reason = static_cast<double>(s.safety.reason);
-    tel->warn = static_cast<double>(s.safety.warnings);
-    tel->ref_theta = s.theta_ref_rad;
-    tel->ref_phi = s.phi_ref_rad;
-    tel->ref_psi = s.psi_ref_rad;
-    tel->ref_v = s.phi_dot_ref_radps * r;
-    if (ref.linear == LinearRef::path) tel->ref_d = ref.position_m;
-  }
-  return cmd;
+  ControlOutputs out;
+  out.command = cmd;
+  out.estimate = e;
+  out.pose = s.odo.pose();
+  out.distance_m = s.odo.distance_m();
+  out.arc = s.odo.arc();
+  out.icr = s.odo.icr();
+  out.gyro = s.odo.gyro();
+  out.u_balance = s.u1;
+  out.u_turn = s.u3;
+  out.mode = s.safety.mode;
+  out.reason = s.safety.reason;
+  out.warnings = s.safety.warnings;
+  out.ref_theta_rad = s.theta_ref_rad;
+  out.ref_phi_rad = s.phi_ref_rad;
+  out.ref_psi_rad = s.psi_ref_rad;
+  out.ref_v_mps = s.phi_dot_ref_radps * r;
+  if (ref.linear == LinearRef::path) out.ref_d_m = ref.position_m;
+  return out;
 }
 
 }  // namespace bb

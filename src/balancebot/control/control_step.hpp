@@ -28,19 +28,17 @@
 ///        reference this is N̄ r with N̄ = K [0 0 1 0]' (control/lqr_gain.hpp).
 
 #include "balancebot/control/control_params.hpp"
+#include "balancebot/control/controller_config.hpp"
 #include "balancebot/core/filters.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/estimation/estimator.hpp"
 #include "balancebot/estimation/odometry.hpp"
 #include "balancebot/hal/hal.hpp"
-#include "balancebot/io/telemetry.hpp"
 
 #include <array>
 #include <cstdint>
 
 namespace bb {
-
-struct Config;
 
 /// How the forward channel is referenced.
 enum class LinearRef : std::uint8_t {
@@ -75,6 +73,7 @@ struct ControlReference {
   bool use_rc = false;  ///< RC sticks give velocity and turn rate (overriding the above); link loss -> hold
   bool arm = false;     ///< arm command (level; acts on the rising edge)
   bool disarm = false;  ///< disarm command (level)
+  bool deadline_fault = false;  ///< the runtime saw too many consecutive overruns: disarm (reason deadline_overrun)
 };
 
 /// Everything derived once from the configuration.
@@ -107,9 +106,12 @@ struct ControlConstants {
   double yaw_ff = 0.0;              ///< differential duty per rad/s of planned yaw rate (0 = off)
 };
 
-/// @throws ConfigError / std::invalid_argument / std::runtime_error if the
+/// Everything derived from the controller's sections of the configuration:
+/// the estimator's (make_estimator_constants), the safety machine's, the
+/// filters and PIDs, and the LQR of upright_lqr() (control/lqr_gain.hpp).
+/// @throws std::invalid_argument / std::runtime_error (DareError) if the
 ///         configuration cannot give working filters or the LQR design fails.
-ControlConstants make_control_constants(const Config& config);
+ControlConstants make_control_constants(const ControllerConfig& config);
 
 /// All state of the control step.
 struct ControlState {
@@ -144,9 +146,28 @@ void force_armed(const ControlConstants& c, ControlState& s) noexcept;
 /// the sign of x, clamped to [-1, 1]; NaN reads 0.
 double rc_stick(double x, double deadzone) noexcept;
 
-/// One control tick. Fills `telemetry` (when not null) with the estimates,
-/// references, duties and safety columns; leaves the others untouched.
-ActuatorCommand control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
-                             const ControlReference& ref, TelemetryRow* telemetry) noexcept;
+/// What one tick computed: the command and everything the runtime logs
+/// (runtime/telemetry_map.hpp maps it to telemetry columns).
+struct ControlOutputs {
+  ActuatorCommand command;   ///< duties as wired (polarity applied); motors_enabled false when disarmed
+  Estimate estimate;         ///< the estimator's state after this tick
+  Pose2 pose;                ///< odometry, model in use (odometry.model)
+  double distance_m = 0.0;   ///< odometry travelled distance d (report eq. 44)
+  Pose2 arc, icr, gyro;      ///< odometry, each of the three models
+  double u_balance = 0.0;    ///< u1, before mixing and battery compensation
+  double u_turn = 0.0;       ///< u3 (left = u1 - u3, right = u1 + u3)
+  SafetyMode mode = SafetyMode::disarmed;
+  SafetyReason reason = SafetyReason::startup;
+  unsigned warnings = 0;     ///< SafetyWarning bits
+  double ref_theta_rad = 0.0;
+  double ref_phi_rad = 0.0;
+  double ref_psi_rad = 0.0;
+  double ref_v_mps = 0.0;
+  double ref_d_m = __builtin_nan("");  ///< travelled-distance reference; NaN unless following a path
+};
+
+/// One control tick.
+ControlOutputs control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
+                            const ControlReference& ref) noexcept;
 
 }  // namespace bb

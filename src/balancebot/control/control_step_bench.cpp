@@ -2,7 +2,7 @@
 // recorded-like stream of samples: the robot standing armed with sensor noise.
 #include "balancebot/control/control_step.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/control/controller_config.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -31,7 +31,7 @@ std::vector<bb::SensorSample> samples() {
 }
 
 void run(benchmark::State& state, bb::ControllerKind kind) {
-  bb::Config cfg;
+  bb::ControllerConfig cfg;
   cfg.control.controller = kind;
   // The stream is open loop (the command does not move the robot), so a PID
   // integrator may wind up to the limit: keep the saturation timer from disarming.
@@ -43,13 +43,12 @@ void run(benchmark::State& state, bb::ControllerKind kind) {
   bb::ControlReference ref;
   ref.turn = bb::TurnRef::heading;
   ref.heading_rad = 0.1;
-  bb::TelemetryRow row;
   std::size_t i = 0;
   double t_offset = 0.0;
   for (auto _ : state) {
     bb::SensorSample smp = in[i];
     smp.t_s += t_offset;
-    benchmark::DoNotOptimize(bb::control_step(c, s, smp, ref, &row));
+    benchmark::DoNotOptimize(bb::control_step(c, s, smp, ref));
     benchmark::ClobberMemory();
     if (++i == in.size()) {
       i = 0;

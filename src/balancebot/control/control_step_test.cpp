@@ -1,7 +1,7 @@
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/control/lqr_gain.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/control/controller_config.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 #include <gtest/gtest.h>
@@ -40,9 +40,9 @@ namespace {
 /// RK4, with ideal sensors: an independent stand-in for the simulator, enough to
 /// close the loop on the pitch/wheel dynamics in a unit test.
 struct PlanarPlant {
-  explicit PlanarPlant(const Config& cfg) : k(planar_coefficients(cfg)), cfg_(cfg) {}
+  explicit PlanarPlant(const ControllerConfig& cfg) : k(planar_coefficients(cfg.robot, cfg.motors)), cfg_(cfg) {}
   PlanarCoefficients k;
-  Config cfg_;
+  ControllerConfig cfg_;
   State4 x = State4::Zero();
   double t = 0.0;
   double battery_v = 12.0;
@@ -73,23 +73,25 @@ struct PlanarPlant {
 };
 
 struct Loop {
-  explicit Loop(const Config& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
+  explicit Loop(const ControllerConfig& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
   ControlConstants c;
   ControlState s;
   PlanarPlant plant;
-  TelemetryRow row;
+  ControlOutputs row;
   ActuatorCommand cmd;
   ControlReference ref;
 
   void tick() {
-    cmd = control_step(c, s, plant.sample(), ref, &row);
+    row = control_step(c, s, plant.sample(), ref);
+    cmd = row.command;
     const double u = cmd.motors_enabled ? 0.5 * (cmd.duty_left + cmd.duty_right) : 0.0;
     plant.step(u, c.dt_s);
   }
   /// Holds the robot upright (plant frozen) until calibrated, then arms by command.
   void arm() {
     for (int i = 0; i < c.estimator.bias_samples + 2; ++i) {
-      cmd = control_step(c, s, plant.sample(), ref, &row);
+      row = control_step(c, s, plant.sample(), ref);
+      cmd = row.command;
       plant.t += c.dt_s;
     }
     ref.arm = true;
@@ -98,8 +100,8 @@ struct Loop {
   }
 };
 
-Config with_controller(ControllerKind k) {
-  Config cfg;
+ControllerConfig with_controller(ControllerKind k) {
+  ControllerConfig cfg;
   cfg.control.controller = k;
   return cfg;
 }
@@ -140,7 +142,6 @@ TEST(ControlStep, MakesNoHeapAllocationAcrossThousandsOfSteps) {
     loop.arm();
     loop.ref.use_rc = false;
     SensorSample in = loop.plant.sample();
-    TelemetryRow row;
     const long before = g_allocations.load();
     for (int i = 0; i < 5000; ++i) {
       in = loop.plant.sample();
@@ -148,7 +149,7 @@ TEST(ControlStep, MakesNoHeapAllocationAcrossThousandsOfSteps) {
       loop.ref.linear = (i / 1000) % 2 ? LinearRef::velocity : LinearRef::position;
       loop.ref.turn = (i / 1500) % 2 ? TurnRef::rate : TurnRef::heading;
       loop.ref.use_rc = i > 4000;
-      const ActuatorCommand cmd = control_step(loop.c, loop.s, in, loop.ref, &row);
+      const ActuatorCommand cmd = control_step(loop.c, loop.s, in, loop.ref).command;
       loop.plant.step(cmd.motors_enabled ? 0.5 * (cmd.duty_left + cmd.duty_right) : 0.0, loop.c.dt_s);
     }
     EXPECT_EQ(g_allocations.load() - before, 0) << (kind == ControllerKind::pid ? "pid" : "lqr");
@@ -156,30 +157,34 @@ TEST(ControlStep, MakesNoHeapAllocationAcrossThousandsOfSteps) {
 }
 
 TEST(ControlStep, StaysDisarmedWithMotorsOffUntilArmed) {
-  Loop loop(Config{});
+  Loop loop(ControllerConfig{});
   for (int i = 0; i < 300; ++i) {
-    const ActuatorCommand cmd = control_step(loop.c, loop.s, loop.plant.sample(), loop.ref, &loop.row);
+    loop.row = control_step(loop.c, loop.s, loop.plant.sample(), loop.ref);
+    const ActuatorCommand cmd = loop.row.command;
     loop.plant.t += 0.01;
     EXPECT_FALSE(cmd.motors_enabled);
     EXPECT_EQ(cmd.duty_left, 0.0);
     EXPECT_EQ(cmd.duty_right, 0.0);
   }
-  EXPECT_EQ(loop.row.armed, 0.0);
-  EXPECT_EQ(loop.row.mode, static_cast<double>(SafetyMode::disarmed));
+  EXPECT_FALSE(is_armed(loop.row.mode));
+  EXPECT_EQ(loop.row.mode, SafetyMode::disarmed);
 }
 
 TEST(LqrGain, ComesFromTheConfigurationAndNbarEqualsKphi) {
   // Different weights give a different K (nothing hard-coded); N̄ = K_phi because
   // phi is a pure integrator of the model (u = -K (x - [0 0 r 0]')).
-  Config cfg;
-  const LqrGain a = lqr_gain(cfg);
+  ControllerConfig cfg;
+  const LqrDesign a = upright_lqr(cfg.robot, cfg.motors, cfg.control);
   cfg.control.lqr.q(kPhi, kPhi) = 10.0;
-  const LqrGain b = lqr_gain(cfg);
-  EXPECT_GT(std::abs(a.k(kPhi) - b.k(kPhi)), 0.1);
-  EXPECT_NEAR(a.nbar, a.k(kPhi), 1e-9 * std::abs(a.k(kPhi)));
-  EXPECT_NEAR(b.nbar, b.k(kPhi), 1e-9 * std::abs(b.k(kPhi)));
+  const LqrDesign b = upright_lqr(cfg.robot, cfg.motors, cfg.control);
+  EXPECT_GT(std::abs(a.K(kPhi) - b.K(kPhi)), 0.1);
+  EXPECT_NEAR(a.nbar, a.K(kPhi), 1e-9 * std::abs(a.K(kPhi)));
+  EXPECT_NEAR(b.nbar, b.K(kPhi), 1e-9 * std::abs(b.K(kPhi)));
   // Sign: a forward lean (theta > 0) is caught by forward duty, u = -K x > 0.
-  EXPECT_LT(a.k(kTheta), 0.0);
+  EXPECT_LT(a.K(kTheta), 0.0);
+  // The control step runs exactly this gain.
+  const ControlConstants c = make_control_constants(cfg);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(c.lqr_k[static_cast<std::size_t>(i)], b.K(i));
 }
 
 TEST(ControlStep, RcStickDeadZoneAndScaling) {
@@ -192,7 +197,7 @@ TEST(ControlStep, RcStickDeadZoneAndScaling) {
 
 TEST(ControlStep, MixingTurnsCounterClockwiseForPositiveHeadingErrorAndCompensatesBattery) {
   // Standing still armed, ask for heading +0.5 rad: u3 > 0, right duty above left.
-  Config cfg;
+  ControllerConfig cfg;
   Loop loop(cfg);
   loop.arm();
   loop.ref.turn = TurnRef::heading;
@@ -208,7 +213,7 @@ TEST(ControlStep, MixingTurnsCounterClockwiseForPositiveHeadingErrorAndCompensat
 }
 
 TEST(ControlStep, MotorPolarityFlipsTheCommandSent) {
-  Config cfg;
+  ControllerConfig cfg;
   cfg.motors.left.motor_polarity = -1;
   Loop loop(cfg);
   loop.arm();

@@ -1,6 +1,6 @@
 #include "balancebot/control/dare.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/control/controller_config.hpp"
 #include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
@@ -55,8 +55,8 @@ TEST(Dare, UnweightedUnstableModeIsMirroredInsideTheCircle) {
 }
 
 TEST(Dare, SeedRobotSatisfiesTheRiccatiEquationAndStabilises) {
-  const Config cfg;
-  const LinearModel lin = linearize_upright(cfg);
+  const ControllerConfig cfg;
+  const LinearModel lin = linearize_upright(cfg.robot, cfg.motors);
   const DiscreteSystem d = c2d_zoh(lin.A, lin.B, cfg.control.dt_s);
   const MatrixXd Q = cfg.control.lqr.q;
   const MatrixXd R = m1(cfg.control.lqr.r);

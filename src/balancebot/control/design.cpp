@@ -19,33 +19,16 @@ std::vector<std::complex<double>> sorted_eigenvalues(const Eigen::MatrixXd& M) {
 }
 }  // namespace
 
-LqrDesign design_lqr(const DiscreteSystem& discrete, const Config& config) {
-  DlqrResult lq;
-  try {
-    lq = dlqr(discrete.Ad, discrete.Bd, config.control.lqr.q, Eigen::MatrixXd::Constant(1, 1, config.control.lqr.r));
-  } catch (const DareError& e) {
-    throw DareError(e.failure(), std::string("LQR design with control.lqr.q and control.lqr.r on the model at control.dt_s failed: ") + e.detail());
-  }
-  LqrDesign d;
-  d.K = lq.K.row(0);
-  d.S = lq.S;
-  d.closed_loop_poles.assign(lq.closed_loop_eigenvalues.data(), lq.closed_loop_eigenvalues.data() + lq.closed_loop_eigenvalues.size());
-  d.iterations = lq.iterations;
-  d.relative_residual = lq.relative_residual;
-  d.nbar = position_precompensator(discrete.Ad, discrete.Bd, lq.K);
-  return d;
-}
-
-DesignResult design(const Config& config) {
+DesignResult design(const ControllerConfig& config) {
   DesignResult r;
   r.dt_s = config.control.dt_s;
-  r.continuous = linearize_upright(config);
+  r.continuous = linearize_upright(config.robot, config.motors);
   r.discrete = c2d_zoh(r.continuous.A, r.continuous.B, r.dt_s);
   r.open_loop_poles = sorted_eigenvalues(r.continuous.A);
   r.g1 = g1_theta_per_duty(r.continuous);
-  r.g2 = g2_phi_per_theta(planar_coefficients(config));
+  r.g2 = g2_phi_per_theta(planar_coefficients(config.robot, config.motors));
 
-  r.lqr = design_lqr(r.discrete, config);
+  r.lqr = design_lqr(r.discrete, config.control.lqr);
 
   const PidParams& g = config.control.pid;
   r.pid.gains = g;
@@ -59,7 +42,7 @@ DesignResult design(const Config& config) {
   return r;
 }
 
-std::vector<LinearStepSample> linear_step_response(const Config& config, ControllerKind controller, StepTarget target, double amplitude,
+std::vector<LinearStepSample> linear_step_response(const ControllerConfig& config, ControllerKind controller, StepTarget target, double amplitude,
                                                    double duration_s) {
   if (!std::isfinite(duration_s) || !(duration_s > 0.0)) throw std::invalid_argument("linear_step_response: duration must be finite and > 0");
   if (!std::isfinite(amplitude)) throw std::invalid_argument("linear_step_response: amplitude must be finite");

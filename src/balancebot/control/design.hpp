@@ -7,7 +7,8 @@
 #include "balancebot/control/cascade.hpp"
 #include "balancebot/control/dare.hpp"
 #include "balancebot/core/discrete_tf.hpp"
-#include "balancebot/config/config.hpp"
+#include "balancebot/control/controller_config.hpp"
+#include "balancebot/control/lqr_gain.hpp"
 #include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
@@ -15,16 +16,6 @@
 #include <vector>
 
 namespace bb {
-
-/// The LQR the robot runs: u = -K x + Nbar phi_ref (report eq. 26-29, §II.B.2).
-struct LqrDesign {
-  Eigen::RowVector4d K = Eigen::RowVector4d::Zero();  ///< dlqr(Ad, Bd, Q, R), state order [theta, theta_dot, phi, phi_dot]
-  Eigen::Matrix4d S = Eigen::Matrix4d::Zero();        ///< Riccati solution
-  double nbar = 0.0;                                  ///< position precompensator (equals K[phi]: phi is a pure integrator)
-  std::vector<std::complex<double>> closed_loop_poles;  ///< eig(Ad - Bd K), discrete, descending modulus
-  int iterations = 0;
-  double relative_residual = 0.0;
-};
 
 /// The PID cascade of report Fig. 1 / Table I on the discrete model (signs: cascade.hpp).
 struct PidDesign {
@@ -46,14 +37,10 @@ struct DesignResult {
   PidDesign pid;
 };
 
-/// The LQR of `config` (control.lqr.q, control.lqr.r) on the discrete model `discrete`.
-/// @throws DareError with the reason when the Riccati equation has no stabilising solution.
-LqrDesign design_lqr(const DiscreteSystem& discrete, const Config& config);
-
 /// Runs the whole design for `config`.
 /// @throws std::runtime_error when a design step fails: DareError (e.g. the LQR problem has
 ///   no stabilising solution), std::invalid_argument for a PID filter with Tf < dt/2.
-DesignResult design(const Config& config);
+DesignResult design(const ControllerConfig& config);
 
 /// Reference of a linear step response.
 enum class StepTarget {
@@ -77,7 +64,7 @@ struct LinearStepSample {
 /// dt for `duration_s` (inclusive of t = 0). Heading is not modelled (the planar model has no yaw).
 /// @throws std::invalid_argument if duration_s is not finite and > 0 or amplitude non-finite;
 ///   std::runtime_error as design().
-std::vector<LinearStepSample> linear_step_response(const Config& config, ControllerKind controller, StepTarget target, double amplitude,
+std::vector<LinearStepSample> linear_step_response(const ControllerConfig& config, ControllerKind controller, StepTarget target, double amplitude,
                                                    double duration_s);
 
 }  // namespace bb

@@ -1,7 +1,7 @@
 /// Model, ZOH discretisation and dlqr against scipy (tools/fixtures/make_design_fixtures.py:
 /// scipy.signal.cont2discrete(method='zoh'), scipy.linalg.solve_discrete_are).
 #include "balancebot/control/dare.hpp"
-#include "balancebot/config/config.hpp"
+#include "balancebot/control/controller_config.hpp"
 #include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/planar_model.hpp"
 
@@ -43,8 +43,8 @@ TEST(DesignFixtures, SeedRobotModelMatchesScipy) {
   const nlohmann::json doc = load_fixtures();
   const nlohmann::json& s = doc.at("systems").at(0);
   ASSERT_EQ(s.at("name"), "seed_robot");
-  const Config cfg;
-  const LinearModel lin = linearize_upright(cfg);
+  const ControllerConfig cfg;
+  const LinearModel lin = linearize_upright(cfg.robot, cfg.motors);
   EXPECT_LT(rel_err(lin.A, matrix(s.at("A"))), kModelTol);
   EXPECT_LT(rel_err(lin.B, matrix(s.at("B"))), kModelTol);
   EXPECT_EQ(cfg.control.dt_s, s.at("dt").get<double>());

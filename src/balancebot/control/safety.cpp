@@ -1,6 +1,7 @@
 #include "balancebot/control/safety.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/control/control_params.hpp"
+#include "balancebot/control/safety_params.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -38,6 +39,7 @@ const char* to_string(SafetyReason r) noexcept {
     case SafetyReason::bias_not_ready: return "bias_not_ready";
     case SafetyReason::not_upright: return "not_upright";
     case SafetyReason::fault_active: return "fault_active";
+    case SafetyReason::deadline_overrun: return "deadline_overrun";
   }
   return "?";
 }
@@ -46,11 +48,9 @@ namespace {
 int ticks(double seconds, double dt) { return std::max(1, static_cast<int>(std::lround(seconds / dt))); }
 }  // namespace
 
-SafetyConstants make_safety_constants(const Config& cfg) {
-  const SafetyParams& p = cfg.safety;
-  const double dt = cfg.control.dt_s;
+SafetyConstants make_safety_constants(const SafetyParams& p, const LimitParams& limits, double dt) {
   SafetyConstants c;
-  c.tip_angle_rad = cfg.control.limits.tip_angle_rad;
+  c.tip_angle_rad = limits.tip_angle_rad;
   c.lying_angle_rad = p.pickup_lying_angle_rad;
   c.upright_angle_rad = p.pickup_upright_angle_rad;
   c.disagree_angle_rad = p.disagree_angle_rad;
@@ -106,6 +106,7 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
   else if (th > c.tip_angle_rad) fault = SafetyReason::tip_over;
   else if (s.sat > c.saturation_ticks) fault = SafetyReason::saturated;
   else if (s.disagree > c.disagree_ticks) fault = SafetyReason::estimate_disagrees;
+  else if (in.deadline_fault) fault = SafetyReason::deadline_overrun;
   else faulted = false;
 
   const bool arm_edge = in.arm_request && !s.arm_prev;

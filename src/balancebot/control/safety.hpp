@@ -13,7 +13,9 @@
 /// implausible battery reading, no fresh IMU sample for sensor_timeout_s, IMU
 /// values bit-identical for stuck_time_s, |theta| > control.limits.tip_angle_rad,
 /// inner loop saturated for saturation_time_s, estimate disagreeing with the
-/// accelerometer for disagree_time_s, disarm command, RC lost for rc_timeout_s.
+/// accelerometer for disagree_time_s, deadline overruns (the runtime's count of
+/// consecutive ticks that overran their period reached its limit), disarm
+/// command, RC lost for rc_timeout_s.
 /// Arming is refused (reason recorded, still disarmed) while a fault is active,
 /// the battery is low, the gyro bias is not calibrated or the robot is not upright.
 /// After a disarm the pick-up sequence starts over: lie the robot down, then
@@ -26,7 +28,8 @@
 
 namespace bb {
 
-struct Config;
+struct SafetyParams;
+struct LimitParams;
 
 /// Telemetry `mode`.
 enum class SafetyMode : std::uint8_t { disarmed = 0, soft_start = 1, armed = 2, rc_hold = 3 };
@@ -52,6 +55,7 @@ enum class SafetyReason : std::uint8_t {
   bias_not_ready = 16,     ///< arming refused: gyro bias still being calibrated
   not_upright = 17,        ///< arming refused: |theta| not below safety.pickup_upright_angle_rad
   fault_active = 18,       ///< arming refused: a sensor fault is still present
+  deadline_overrun = 19,   ///< runtime.max_consecutive_overruns control ticks in a row overran their period
 };
 
 /// Bits of the telemetry `warn` column.
@@ -83,7 +87,7 @@ struct SafetyConstants {
   int rc_timeout_ticks = 100;
 };
 
-SafetyConstants make_safety_constants(const Config& config);
+SafetyConstants make_safety_constants(const SafetyParams& safety, const LimitParams& limits, double dt_s);
 
 /// What the control step observed this tick.
 struct SafetyInputs {
@@ -99,6 +103,7 @@ struct SafetyInputs {
   bool arm_request = false;      ///< level; arming acts on its rising edge
   bool disarm_request = false;   ///< level
   bool bias_ready = false;
+  bool deadline_fault = false;   ///< the runtime's consecutive-overrun limit was reached
 };
 
 struct SafetyState {

@@ -1,6 +1,6 @@
 #include "balancebot/estimation/estimator.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/model/robot_params.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -13,19 +13,19 @@ double pole_from_hz(double dt, double hz) { return std::exp(-dt * 2.0 * std::num
 bool finite3(const std::array<double, 3>& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 }  // namespace
 
-EstimatorConstants make_estimator_constants(const Config& cfg) {
-  const EstimationParams& p = cfg.estimation;
+EstimatorConstants make_estimator_constants(const EstimationParams& p, const RobotParams& robot, const MotorPair& motors,
+                                            double dt_s) {
   EstimatorConstants c;
-  c.dt_s = cfg.control.dt_s;
+  c.dt_s = dt_s;
   c.attitude_a = pole_from_hz(c.dt_s, p.attitude_crossover_hz);
   c.heading_a = pole_from_hz(c.dt_s, p.heading_crossover_hz);
   c.heading_source = p.heading_source;
-  const double cpr = cfg.robot.encoder_counts_per_rev;
-  c.rad_per_count_left = 2.0 * std::numbers::pi * cfg.motors.left.encoder_polarity / cpr;
-  c.rad_per_count_right = 2.0 * std::numbers::pi * cfg.motors.right.encoder_polarity / cpr;
-  c.wheel_radius_m = cfg.robot.wheel_radius_m;
-  c.baseline_m = cfg.robot.baseline_m;
-  c.gravity_mps2 = cfg.robot.gravity_mps2;
+  const double cpr = robot.encoder_counts_per_rev;
+  c.rad_per_count_left = 2.0 * std::numbers::pi * motors.left.encoder_polarity / cpr;
+  c.rad_per_count_right = 2.0 * std::numbers::pi * motors.right.encoder_polarity / cpr;
+  c.wheel_radius_m = robot.wheel_radius_m;
+  c.baseline_m = robot.baseline_m;
+  c.gravity_mps2 = robot.gravity_mps2;
   c.bias_samples = std::max(1, static_cast<int>(std::lround(p.bias_time_s / c.dt_s)));
   c.still_gyro_radps = p.still_gyro_radps;
   c.still_accel_mps2 = p.still_accel_mps2;

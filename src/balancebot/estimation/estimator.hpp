@@ -31,7 +31,8 @@
 
 namespace bb {
 
-struct Config;
+struct RobotParams;
+struct MotorPair;
 
 /// Numbers derived once from the configuration.
 struct EstimatorConstants {
@@ -52,7 +53,8 @@ struct EstimatorConstants {
 };
 
 /// @throws std::invalid_argument if the estimation section cannot give working filters.
-EstimatorConstants make_estimator_constants(const Config& config);
+EstimatorConstants make_estimator_constants(const EstimationParams& params, const RobotParams& robot, const MotorPair& motors,
+                                            double dt_s);
 
 /// The estimate for one tick.
 struct Estimate {

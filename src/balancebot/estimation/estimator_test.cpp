@@ -1,6 +1,6 @@
 #include "balancebot/estimation/estimator.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/model/robot_params.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +9,20 @@
 
 namespace bb {
 namespace {
+
+/// The sections the estimator is built from (seed robot by default).
+struct Sections {
+  EstimationParams estimation;
+  RobotParams robot;
+  MotorPair motors;
+  struct {
+    double dt_s = 0.01;
+  } control;
+};
+
+EstimatorConstants make_estimator_constants(const Sections& c) {
+  return bb::make_estimator_constants(c.estimation, c.robot, c.motors, c.control.dt_s);
+}
 
 SensorSample at_rest(double theta, double g = 9.81) {
   SensorSample s;
@@ -24,7 +38,7 @@ TEST(Estimator, AccelerometerPitchIsAtan2OfMinusXOverZ) {
 }
 
 TEST(Estimator, StartsAtTheAccelerometerAngleAndStaysThereAtRest) {
-  const Config cfg;
+  const Sections cfg;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
   for (int k = 0; k < 200; ++k) estimator_update(c, s, at_rest(0.1), true);
@@ -36,7 +50,7 @@ TEST(Estimator, ComplementaryFilterFollowsTheGyroAboveCrossover) {
   // Gyro says 1 rad/s for 0.1 s while the accelerometer still reads 0 (e.g. a
   // fast tilt): with crossover 0.5 Hz (tau = 0.318 s) the estimate moves by
   // close to the integrated 0.1 rad: sum of a^(n-k) dt ~ tau (1 - exp(-0.1/tau)) = 0.0854 rad.
-  Config cfg;
+  Sections cfg;
   cfg.estimation.attitude_crossover_hz = 0.5;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
@@ -52,7 +66,7 @@ TEST(Estimator, ComplementaryFilterFollowsTheGyroAboveCrossover) {
 }
 
 TEST(Estimator, GyroBiasIsLearnedWhileStillAndRemoved) {
-  Config cfg;
+  Sections cfg;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
   SensorSample in = at_rest(0.0);
@@ -70,7 +84,7 @@ TEST(Estimator, GyroBiasIsLearnedWhileStillAndRemoved) {
 }
 
 TEST(Estimator, NoBiasLearningWhenNotStillOrNotAllowed) {
-  const Config cfg;
+  const Sections cfg;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
   SensorSample in = at_rest(0.0);
@@ -84,7 +98,7 @@ TEST(Estimator, NoBiasLearningWhenNotStillOrNotAllowed) {
 
 TEST(Estimator, PhiIsEncoderAnglePlusTheta) {
   // eq. 25 with 979.62 counts per wheel revolution: 979.62/4 counts ~ pi/2 rad.
-  const Config cfg;
+  const Sections cfg;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
   SensorSample in = at_rest(0.05);
@@ -95,7 +109,7 @@ TEST(Estimator, PhiIsEncoderAnglePlusTheta) {
 }
 
 TEST(Estimator, EncoderPolarityComesFromConfiguration) {
-  Config cfg;
+  Sections cfg;
   cfg.motors.left.encoder_polarity = -1;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
@@ -110,7 +124,7 @@ TEST(Estimator, EncoderPolarityComesFromConfiguration) {
 TEST(Estimator, EncoderHeadingIsCounterClockwisePositive) {
   // Right wheel ahead of the left by 979.62 counts (one revolution, 2 pi r = 0.2529 m):
   // psi = r (2 pi) / b = 0.04025 * 2 pi / 0.206 = 1.2277 rad, counter-clockwise.
-  Config cfg;
+  Sections cfg;
   cfg.estimation.heading_source = HeadingSource::encoders;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
@@ -124,7 +138,7 @@ TEST(Estimator, EncoderHeadingIsCounterClockwisePositive) {
 
 TEST(Estimator, PhiDotIsTheLowPassedDifference) {
   // Constant wheel speed of 10 counts per tick: phi_dot -> 2 pi 10 / 979.62 / 0.01 = 6.414 rad/s.
-  const Config cfg;
+  const Sections cfg;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
   SensorSample in = at_rest(0.0);
@@ -136,7 +150,7 @@ TEST(Estimator, PhiDotIsTheLowPassedDifference) {
 }
 
 TEST(Estimator, ImuDropoutPropagatesInsteadOfJumping) {
-  const Config cfg;
+  const Sections cfg;
   const EstimatorConstants c = make_estimator_constants(cfg);
   EstimatorState s = make_estimator_state(c);
   for (int k = 0; k < 50; ++k) estimator_update(c, s, at_rest(0.1), false);

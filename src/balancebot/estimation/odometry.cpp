@@ -1,19 +1,18 @@
 #include "balancebot/estimation/odometry.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/model/robot_params.hpp"
 
 #include <cmath>
 #include <numbers>
 
 namespace bb {
 
-WheelGeometry odometry_geometry(const Config& config) {
-  const OdometryParams& o = config.odometry;
+WheelGeometry odometry_geometry(const OdometryParams& o, const RobotParams& robot) {
   WheelGeometry g;
-  g.left_radius_m = o.left_wheel_radius_m > 0.0 ? o.left_wheel_radius_m : config.robot.wheel_radius_m;
-  g.right_radius_m = o.right_wheel_radius_m > 0.0 ? o.right_wheel_radius_m : config.robot.wheel_radius_m;
-  g.baseline_m = o.baseline_m > 0.0 ? o.baseline_m : config.robot.baseline_m;
-  g.counts_per_rev = config.robot.encoder_counts_per_rev;
+  g.left_radius_m = o.left_wheel_radius_m > 0.0 ? o.left_wheel_radius_m : robot.wheel_radius_m;
+  g.right_radius_m = o.right_wheel_radius_m > 0.0 ? o.right_wheel_radius_m : robot.wheel_radius_m;
+  g.baseline_m = o.baseline_m > 0.0 ? o.baseline_m : robot.baseline_m;
+  g.counts_per_rev = robot.encoder_counts_per_rev;
   return g;
 }
 

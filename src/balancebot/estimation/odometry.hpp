@@ -24,7 +24,7 @@
 
 namespace bb {
 
-struct Config;
+struct RobotParams;
 
 /// A planar pose in the world frame.
 struct Pose2 {
@@ -43,7 +43,7 @@ struct WheelGeometry {
 
 /// The geometry odometry uses for `config`: odometry.* when set (non-zero),
 /// robot.wheel_radius_m / robot.baseline_m otherwise.
-WheelGeometry odometry_geometry(const Config& config);
+WheelGeometry odometry_geometry(const OdometryParams& odometry, const RobotParams& robot);
 
 /// |dpsi| below which the arc models use the straight-line branch (rad).
 inline constexpr double kStraightLineThresholdRad = 1e-6;

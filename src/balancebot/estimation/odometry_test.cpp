@@ -1,6 +1,6 @@
 #include "balancebot/estimation/odometry.hpp"
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/model/robot_params.hpp"
 
 #include <gtest/gtest.h>
 
@@ -265,20 +265,19 @@ TEST(OdometryTracker, GyroDropoutBorrowsTheEncoderTurn) {
 }
 
 TEST(Odometry, GeometryFromTheConfiguration) {
-  Config c;
-  WheelGeometry g = odometry_geometry(c);
-  EXPECT_EQ(g.left_radius_m, c.robot.wheel_radius_m);
-  EXPECT_EQ(g.right_radius_m, c.robot.wheel_radius_m);
-  EXPECT_EQ(g.baseline_m, c.robot.baseline_m);
-  EXPECT_EQ(g.counts_per_rev, c.robot.encoder_counts_per_rev);
-  c = load_config("", {"odometry.left_wheel_radius_m=0.0405", "odometry.baseline_m=0.21", "odometry.model=gyro"});
-  g = odometry_geometry(c);
+  RobotParams robot;
+  OdometryParams o;
+  WheelGeometry g = odometry_geometry(o, robot);
+  EXPECT_EQ(g.left_radius_m, robot.wheel_radius_m);
+  EXPECT_EQ(g.right_radius_m, robot.wheel_radius_m);
+  EXPECT_EQ(g.baseline_m, robot.baseline_m);
+  EXPECT_EQ(g.counts_per_rev, robot.encoder_counts_per_rev);
+  o.left_wheel_radius_m = 0.0405;
+  o.baseline_m = 0.21;
+  g = odometry_geometry(o, robot);
   EXPECT_EQ(g.left_radius_m, 0.0405);
-  EXPECT_EQ(g.right_radius_m, c.robot.wheel_radius_m);
+  EXPECT_EQ(g.right_radius_m, robot.wheel_radius_m);
   EXPECT_EQ(g.baseline_m, 0.21);
-  EXPECT_EQ(c.odometry.model, OdometryModel::gyro);
-  EXPECT_THROW(load_config("", {"odometry.baseline_m=-1"}), ConfigError);
-  EXPECT_THROW(load_config("", {"odometry.model=kalman"}), ConfigError);
 }
 
 TEST(Odometry, WrapAngle) {

@@ -64,7 +64,15 @@ namespace bb {
   X(true_phi, "rad", "ground truth mean wheel angle")                              \
   X(true_theta_dot, "rad/s", "ground truth pitch rate")                            \
   X(true_phi_dot, "rad/s", "ground truth mean wheel rate")                         \
-  X(fault, "", "bit mask of injected simulator faults active this tick (bits: sim/faults.hpp)")
+  X(fault, "", "bit mask of injected simulator faults active this tick (bits: sim/faults.hpp)") \
+  X(imu_valid, "", "1 when the IMU delivered this tick's sample")                  \
+  X(rc_valid, "", "1 while the radio link is up")                                  \
+  X(rc_throttle, "", "RC throttle stick in [-1, 1]")                               \
+  X(rc_turn, "", "RC turn stick in [-1, 1]")                                       \
+  X(rc_arm, "", "RC arm switch in [-1, 1]")                                        \
+  X(tick_start, "s", "backend clock when the tick's sample arrived")               \
+  X(tick_duration, "s", "backend clock from the sample to the command written")    \
+  X(overruns, "", "ticks so far whose duration exceeded the control period")
 
 /// One tick of telemetry; members default to NaN (not available).
 struct TelemetryRow {

@@ -4,15 +4,14 @@
 
 namespace bb {
 
-PlanarCoefficients planar_coefficients(const Config& cfg) {
-  const auto& r = cfg.robot;
-  const double wheel_inertia = cfg.motors.left.inertia_kgm2 + cfg.motors.right.inertia_kgm2;
+PlanarCoefficients planar_coefficients(const RobotParams& r, const MotorPair& motors) {
+  const double wheel_inertia = motors.left.inertia_kgm2 + motors.right.inertia_kgm2;
   PlanarCoefficients k;
   k.a = wheel_inertia + (r.wheel_mass_kg + r.body_mass_kg) * r.wheel_radius_m * r.wheel_radius_m;
   k.c = r.body_mass_kg * r.wheel_radius_m * r.com_height_m;
   k.d = r.body_pitch_inertia_kgm2 + r.body_mass_kg * r.com_height_m * r.com_height_m;
   k.mgl = r.body_mass_kg * r.gravity_mps2 * r.com_height_m;
-  for (const MotorParams* m : {&cfg.motors.left, &cfg.motors.right}) {
+  for (const MotorParams* m : {&motors.left, &motors.right}) {
     k.torque_gain += m->stall_torque_nm / m->nominal_voltage_v;
     k.damping += m->stall_torque_nm / m->no_load_speed_radps;
   }
@@ -37,8 +36,8 @@ State4 planar_dynamics(const PlanarCoefficients& k, const State4& x, double u, d
   return {thd, theta_dd, phd, phi_dd};
 }
 
-double nominal_voltage(const Config& cfg) {
-  return 0.5 * (cfg.motors.left.nominal_voltage_v + cfg.motors.right.nominal_voltage_v);
+double nominal_voltage(const MotorPair& motors) {
+  return 0.5 * (motors.left.nominal_voltage_v + motors.right.nominal_voltage_v);
 }
 
 LinearModel linearize_upright(const PlanarCoefficients& k, double battery_v) {
@@ -63,6 +62,8 @@ LinearModel linearize_upright(const PlanarCoefficients& k, double battery_v) {
   return m;
 }
 
-LinearModel linearize_upright(const Config& cfg) { return linearize_upright(planar_coefficients(cfg), nominal_voltage(cfg)); }
+LinearModel linearize_upright(const RobotParams& robot, const MotorPair& motors) {
+  return linearize_upright(planar_coefficients(robot, motors), nominal_voltage(motors));
+}
 
 }  // namespace bb

@@ -15,7 +15,7 @@
 /// with a = I_w + (m_w + m_b) r^2, c = m_b r L, d = I_b + m_b L^2 and I_w the sum
 /// of both motors' wheel-shaft inertia.
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/model/robot_params.hpp"
 
 #include <Eigen/Core>
 
@@ -26,7 +26,7 @@ using State4 = Eigen::Vector4d;
 /// Indices into State4.
 enum StateIndex : int { kTheta = 0, kThetaDot = 1, kPhi = 2, kPhiDot = 3 };
 
-/// Lumped coefficients of the planar model, derived from a Config.
+/// Lumped coefficients of the planar model, derived from the robot and its motors.
 struct PlanarCoefficients {
   double a = 0.0;           ///< I_w + (m_w + m_b) r^2            [kg m^2]
   double c = 0.0;           ///< m_b r L                           [kg m^2]
@@ -36,8 +36,8 @@ struct PlanarCoefficients {
   double damping = 0.0;     ///< sum tau_s / omega_NL: back-EMF + friction     [N m s/rad]
 };
 
-/// Coefficients of the planar model for `config` (left and right motors summed).
-PlanarCoefficients planar_coefficients(const Config& config);
+/// Coefficients of the planar model (left and right motors summed).
+PlanarCoefficients planar_coefficients(const RobotParams& robot, const MotorPair& motors);
 
 /// Wheel torque (both motors, N m) for duty u at battery voltage `battery_v`
 /// and relative wheel speed phi_dot - theta_dot.
@@ -54,10 +54,10 @@ struct LinearModel {
 
 /// Analytic linearisation of planar_dynamics about upright at `battery_v`
 /// (default: the motors' nominal voltage, so tau = sum tau_s u - damping (phi_d - theta_d)).
-LinearModel linearize_upright(const Config& config);
+LinearModel linearize_upright(const RobotParams& robot, const MotorPair& motors);
 LinearModel linearize_upright(const PlanarCoefficients& k, double battery_v);
 
 /// Nominal voltage of the motors (mean of left and right).
-double nominal_voltage(const Config& config);
+double nominal_voltage(const MotorPair& motors);
 
 }  // namespace bb

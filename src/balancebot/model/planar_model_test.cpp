@@ -7,18 +7,24 @@
 namespace bb {
 namespace {
 
+/// The sections the planar model is built from (seed robot by default).
+struct Sections {
+  RobotParams robot;
+  MotorPair motors;
+};
+
 /// The reading notes' check case: Table IV with r = 0.04 m and I_w = 0.0024 kg m^2,
 /// and the seed robot's per-side motors.
-Config table_iv() {
-  Config c;
+Sections table_iv() {
+  Sections c;
   c.robot.wheel_radius_m = 0.04;
   return c;
 }
 
 TEST(PlanarModel, AnalyticLinearisationMatchesFiniteDifferences) {
-  const Config cfg;
-  const PlanarCoefficients k = planar_coefficients(cfg);
-  const double v = nominal_voltage(cfg);
+  const Sections cfg;
+  const PlanarCoefficients k = planar_coefficients(cfg.robot, cfg.motors);
+  const double v = nominal_voltage(cfg.motors);
   const LinearModel lin = linearize_upright(k, v);
   const double h = 1e-6;
   for (int j = 0; j < 4; ++j) {
@@ -32,23 +38,23 @@ TEST(PlanarModel, AnalyticLinearisationMatchesFiniteDifferences) {
 }
 
 TEST(PlanarModel, UprightAtRestIsAnEquilibrium) {
-  const Config cfg;
-  const State4 f = planar_dynamics(planar_coefficients(cfg), State4::Zero(), 0.0, 12.0);
+  const Sections cfg;
+  const State4 f = planar_dynamics(planar_coefficients(cfg.robot, cfg.motors), State4::Zero(), 0.0, 12.0);
   EXPECT_EQ(f.norm(), 0.0);
 }
 
 TEST(PlanarModel, FallsForwardWhenLeaningForward) {
-  const Config cfg;
+  const Sections cfg;
   State4 x = State4::Zero();
   x[kTheta] = 0.1;
-  const State4 f = planar_dynamics(planar_coefficients(cfg), x, 0.0, 12.0);
+  const State4 f = planar_dynamics(planar_coefficients(cfg.robot, cfg.motors), x, 0.0, 12.0);
   EXPECT_GT(f[kThetaDot], 0.0);  // gravity tips it further
   EXPECT_LT(f[kPhiDot], 0.0);    // the wheels roll back under a falling body
 }
 
 TEST(PlanarModel, PositiveDutyDrivesTheWheelsForward) {
-  const Config cfg;
-  const State4 f = planar_dynamics(planar_coefficients(cfg), State4::Zero(), 0.5, 12.0);
+  const Sections cfg;
+  const State4 f = planar_dynamics(planar_coefficients(cfg.robot, cfg.motors), State4::Zero(), 0.5, 12.0);
   EXPECT_GT(f[kPhiDot], 0.0);
   EXPECT_LT(f[kThetaDot], 0.0);  // reaction torque pitches the body back
 }
@@ -57,13 +63,13 @@ TEST(TransferFunctions, G1MatchesTheReadingNotesForTableIV) {
   // Reading notes, eq. 16: -170.5 s / (s^3 + 16.06 s^2 - 91.04 s - 576.8), up to the sign of u.
   // Table III's motors (left tau_s 0.56, right 0.54) differ slightly from Table IV's
   // single motor; use Table IV's motor on both sides for this check.
-  Config c = table_iv();
+  Sections c = table_iv();
   for (MotorParams* m : {&c.motors.left, &c.motors.right}) {
     m->stall_torque_nm = 0.56;
     m->no_load_speed_radps = 42.76;
     m->nominal_voltage_v = 12.0;
   }
-  const TransferFunction g1 = g1_theta_per_duty(linearize_upright(c));
+  const TransferFunction g1 = g1_theta_per_duty(linearize_upright(c.robot, c.motors));
   ASSERT_EQ(g1.den.size(), 4u);
   ASSERT_EQ(g1.num.size(), 2u);
   EXPECT_NEAR(std::abs(g1.num[0]), 170.5, 0.5);
@@ -75,16 +81,16 @@ TEST(TransferFunctions, G1MatchesTheReadingNotesForTableIV) {
 
 TEST(TransferFunctions, G2MatchesReportEq20) {
   // Report eq. 20: G2 = (-3.03 s^2 + 144.8) / s^2.
-  const TransferFunction g2 = g2_phi_per_theta(planar_coefficients(table_iv()));
+  const TransferFunction g2 = g2_phi_per_theta(planar_coefficients(table_iv().robot, table_iv().motors));
   EXPECT_NEAR(g2.num[0], -3.03, 0.015);
   EXPECT_NEAR(g2.num[2], 144.8, 0.2);
 }
 
 TEST(TransferFunctions, G1TimesG2IsPhiPerDuty) {
-  const Config cfg;
-  const LinearModel lin = linearize_upright(cfg);
+  const Sections cfg;
+  const LinearModel lin = linearize_upright(cfg.robot, cfg.motors);
   const TransferFunction g1 = g1_theta_per_duty(lin);
-  const TransferFunction g2 = g2_phi_per_theta(planar_coefficients(cfg));
+  const TransferFunction g2 = g2_phi_per_theta(planar_coefficients(cfg.robot, cfg.motors));
   const TransferFunction pu = phi_per_duty(lin);
   for (double w : {0.3, 1.0, 7.0, 40.0}) {
     const std::complex<double> s(0.0, w);

@@ -6,7 +6,7 @@
 /// atan(a/g), and a short, smooth move keeps the wheel-position loop near its
 /// linear range.
 
-#include "balancebot/control/control_params.hpp"
+#include "balancebot/core/pid_gains.hpp"
 #include "balancebot/core/param_visitor.hpp"
 
 namespace bb {

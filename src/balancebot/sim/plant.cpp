@@ -72,7 +72,7 @@ S axpy(const S& a, double h, const S& d) {
 }
 }  // namespace
 
-Plant::Plant(const Config& c) : cfg_(c) {
+Plant::Plant(const PlantConfig& c) : cfg_(c) {
   const auto& rb = c.robot;
   mb_ = rb.body_mass_kg;
   mw_ = rb.wheel_mass_kg;

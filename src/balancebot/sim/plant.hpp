@@ -65,12 +65,21 @@
 /// -sum tau_m, and J_m (phi_dd + delta_dd) = tau_m - tau_g. Rigid contact
 /// gives back the model above. Encoders (on the motor shaft) see alpha.
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/model/robot_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
 
 #include <array>
 
 namespace bb {
+
+/// The simulated robot: its rigid body and geometry, its motors and the
+/// simulated world (config/config.hpp's plant_config() takes them from the
+/// `--plant` configuration).
+struct PlantConfig {
+  RobotParams robot;
+  MotorPair motors;
+  SimParams sim;
+};
 
 /// Full mechanical state of the plant (SI units).
 struct PlantState {
@@ -118,7 +127,7 @@ struct PlantRates {
 class Plant {
  public:
   /// Uses the `robot`, `motors` and `sim` sections of `plant_config`.
-  explicit Plant(const Config& plant_config);
+  explicit Plant(const PlantConfig& plant_config);
 
   /// Accelerations and torques at state `s` with input `in`.
   [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in) const;
@@ -167,7 +176,7 @@ class Plant {
   /// jump by M^-1 J^T p (partial velocities of the point of application).
   void apply_impulse(PlantState& s, double impulse_ns, double height_m) const;
 
-  [[nodiscard]] const Config& config() const { return cfg_; }
+  [[nodiscard]] const PlantConfig& config() const { return cfg_; }
   [[nodiscard]] bool has_backlash() const { return backlash_half_ > 0.0; }
   [[nodiscard]] double wheel_radius() const { return r_; }
   [[nodiscard]] double wheel_radius_left() const { return rl_; }
@@ -188,7 +197,7 @@ class Plant {
   [[nodiscard]] S derivative_t(const S& s, const Drive& d, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
 
-  Config cfg_;
+  PlantConfig cfg_;
   double mb_, mw_, r_, rl_, rr_, b_, L_, g_, Ixx_, Iyy_, Izz_, Jl_, Jr_;
   std::array<double, 2> gain_{};      // tau_s / V_nom
   std::array<double, 2> damp_e_{};    // tau_s / omega_NL - b (back-EMF part)

@@ -2,6 +2,8 @@
 
 #include "balancebot/model/planar_model.hpp"
 
+#include "balancebot/config/config.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,8 +39,8 @@ TEST(Plant, EqualWheelsReduceExactlyToThePlanarModel) {
   // Different motors on each side (Table III) but equal wheel inertia: the sum
   // of the torques drives pitch and forward motion as in ERRATA's planar model.
   const Config cfg;
-  const Plant plant(cfg);
-  const PlanarCoefficients k = planar_coefficients(cfg);
+  const Plant plant(plant_config(cfg));
+  const PlanarCoefficients k = planar_coefficients(cfg.robot, cfg.motors);
   const State4 states[] = {{0.3, -1.2, 2.0, 4.0}, {-0.8, 2.5, -1.0, -7.0}, {1.2, 0.1, 0.0, 0.5}};
   for (const State4& x : states) {
     for (double u : {-0.7, 0.0, 0.4}) {
@@ -53,9 +55,9 @@ TEST(Plant, LinearisationAboutUprightMatchesTheFoundationsAandB) {
   // Central finite differences of the 3D model with equal wheels, against
   // model/planar_model's analytic A and B at the nominal voltage.
   const Config cfg;
-  const Plant plant(cfg);
-  const LinearModel lin = linearize_upright(cfg);
-  const double v = nominal_voltage(cfg);
+  const Plant plant(plant_config(cfg));
+  const LinearModel lin = linearize_upright(cfg.robot, cfg.motors);
+  const double v = nominal_voltage(cfg.motors);
   const double h = 1e-6;
   for (int j = 0; j < 4; ++j) {
     State4 dx = State4::Zero();
@@ -75,7 +77,7 @@ TEST(Plant, EnergyIsConservedWithMotorsDisconnectedAndNoFriction) {
   // and lean gyroscopic terms). Different wheel inertias exercise M12.
   Config cfg = load_config("", {"motors.left.friction_nms_per_rad=0", "motors.right.friction_nms_per_rad=0",
                                 "motors.right.inertia_kgm2=0.0015"});
-  const Plant plant(cfg);
+  const Plant plant(plant_config(cfg));
   PlantState s;
   s.theta_rad = 0.4;
   s.theta_dot_radps = -0.5;
@@ -99,7 +101,7 @@ TEST(Plant, EqualDutyDrivesAStraightLineOppositeDutyTurnsInPlace) {
   Config cfg = load_config("", {"motors.right.resistance_ohm=6.1", "motors.right.torque_constant_nm_per_a=0.278",
                                 "motors.right.friction_nms_per_rad=2.82e-5", "motors.right.stall_torque_nm=0.56",
                                 "motors.right.no_load_speed_radps=42.76"});
-  const Plant plant(cfg);
+  const Plant plant(plant_config(cfg));
   {
     PlantState s;
     for (int i = 0; i < 300; ++i) plant.rk4_step(s, driven(0.3, 12.0), 1e-3);
@@ -131,7 +133,7 @@ TEST(Plant, ImpulseChangesMomentumByTheImpulse) {
   // A horizontal impulse p at height h above the axle changes the generalised
   // momentum M q by (p, 0, p h cos theta).
   const Config cfg;
-  const Plant plant(cfg);
+  const Plant plant(plant_config(cfg));
   PlantState s;
   s.theta_rad = 0.2;
   PlantState after = s;
@@ -174,7 +176,7 @@ TEST(PlantBacklash, TheMotorSidesCrossThePlayThenTurnTheRobotAtTheRigidRate) {
   // psi_dot = 2 r u V omega_NL / (V_nom b), since the play stores no torque.
   const double B = 0.06;
   const Config cfg = with_backlash(B);
-  const Plant plant(cfg);
+  const Plant plant(plant_config(cfg));
   ASSERT_TRUE(plant.has_backlash());
   PlantState s;
   const DriveInput in = turning(0.3);
@@ -201,7 +203,7 @@ TEST(PlantBacklash, TheMotorSidesCrossThePlayThenTurnTheRobotAtTheRigidRate) {
 
 TEST(PlantBacklash, ReversingTheDutyTakesUpThePlayTheOtherWay) {
   const double B = 0.04;
-  const Plant plant(with_backlash(B));
+  const Plant plant(plant_config(with_backlash(B)));
   PlantState s;
   for (int i = 0; i < 1000; ++i) plant.rk4_step(s, turning(0.3), 1e-3);
   EXPECT_NEAR(s.gear_right_rad, B / 2, 1e-3);
@@ -217,7 +219,7 @@ TEST(PlantBacklash, WithoutDriveTheGearContactOnlyDissipates) {
   // (measured: at most a few 1e-4 of the total per impact) and falls overall.
   Config cfg = load_config("", {"sim.drive.backlash_rad=0.05", "motors.left.friction_nms_per_rad=0",
                                 "motors.right.friction_nms_per_rad=0"});
-  const Plant plant(cfg);
+  const Plant plant(plant_config(cfg));
   PlantState s;
   s.theta_rad = 0.2;
   s.phi_left_dot_radps = 2.0;

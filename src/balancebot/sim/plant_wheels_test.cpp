@@ -2,6 +2,8 @@
 // check odometry calibration against a robot whose wheels differ.
 #include "balancebot/sim/plant.hpp"
 
+#include "balancebot/config/config.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +16,7 @@ TEST(PlantWheels, EnergyIsConservedWithUnequalWheels) {
   // mass matrix is the Hessian of T with J_i / r_i^2 per side).
   Config cfg = load_config("", {"motors.left.friction_nms_per_rad=0", "motors.right.friction_nms_per_rad=0",
                                 "sim.wheel_radius_left_m=0.0410", "sim.wheel_radius_right_m=0.0395"});
-  const Plant plant(cfg);
+  const Plant plant(plant_config(cfg));
   PlantState s;
   s.theta_rad = 0.3;
   s.phi_left_dot_radps = 4.0;
@@ -33,7 +35,7 @@ TEST(PlantWheels, EqualWheelSpeedsCurveTowardTheSmallerWheel) {
   // psi_dot = (r_R - r_L) 10 / b = (0.04025 - 0.0406525) * 10 / 0.206 = -0.01954 rad/s
   // (clockwise: the robot curves toward the smaller right wheel).
   Config cfg = load_config("", {"sim.wheel_radius_left_m=0.0406525"});
-  const Plant plant(cfg);
+  const Plant plant(plant_config(cfg));
   PlantState s;
   s.phi_left_dot_radps = s.phi_right_dot_radps = 10.0;
   const PlantState d = plant.derivative(s, DriveInput{});

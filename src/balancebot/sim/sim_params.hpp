@@ -7,7 +7,7 @@
 /// (Coulomb friction, deadband, gearbox backlash).
 ///
 /// The simulator reads this section from the *plant* configuration (the robot
-/// being simulated; see sim/scenario.hpp for --plant / --plant-set). Defaults
+/// being simulated; see scenarios/scenario.hpp for --plant / --plant-set). Defaults
 /// reproduce the seed robot and the planar model of ERRATA.md exactly: battery
 /// at the motors' nominal 12 V, no internal resistance, no Coulomb friction,
 /// no backlash.

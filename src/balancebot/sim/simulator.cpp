@@ -18,7 +18,7 @@ double quantize(double v, double full_scale) {
 std::int64_t round_counts(double x) { return static_cast<std::int64_t>(std::floor(x + 0.5)); }
 }  // namespace
 
-Simulator::Simulator(const Config& plant_config, const SimOptions& options)
+Simulator::Simulator(const PlantConfig& plant_config, const SimOptions& options)
     : plant_(plant_config), sp_(plant_config.sim), opt_(options), rng_(options.seed) {
   const double gb = sp_.imu.gyro_bias_radps, ab = sp_.imu.accel_bias_mps2;
   gyro_bias_ = {gb, -gb, gb};

@@ -5,7 +5,7 @@
 /// sensor models (encoders, IMU at its mounting point, battery voltage, RC),
 /// scheduled faults (sim/faults.hpp) and ground truth.
 ///
-/// Use, once per control tick of length dt (the runner in sim/scenario.hpp does this):
+/// Use, once per control tick of length dt (SimBackend, sim/sim_backend.hpp, does this for the runtime):
 ///
 ///   bb::Simulator sim(plant_config, {.seed = 7, .control_dt_s = dt});
 ///   sim.reset(initial_state);                 // optional; default: upright at rest
@@ -37,7 +37,6 @@
 
 #include "balancebot/hal/backend.hpp"
 #include "balancebot/hal/hal.hpp"
-#include "balancebot/config/config.hpp"
 #include "balancebot/sim/faults.hpp"
 #include "balancebot/sim/plant.hpp"
 #include "balancebot/sim/random.hpp"
@@ -57,7 +56,7 @@ struct SimOptions {
 class Simulator {
  public:
   /// @param plant_config the simulated robot: `robot`, `motors` and `sim` sections.
-  explicit Simulator(const Config& plant_config, const SimOptions& options = {});
+  explicit Simulator(const PlantConfig& plant_config, const SimOptions& options = {});
 
   /// Starts over at `initial` (time 0, encoders zeroed at this pose, faults kept).
   void reset(const PlantState& initial);

@@ -4,7 +4,7 @@
 // `sim_s_per_wall_s` is the speed-up over real time (target >= 5000).
 //
 //   cmake --build build --target balancebot_bench && build/balancebot_bench --benchmark_filter=Simulator
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/config/config.hpp"
 #include "balancebot/sim/simulator.hpp"
 
 #include <benchmark/benchmark.h>
@@ -18,7 +18,7 @@ void BM_SimulatorPlantAndSensors(benchmark::State& state) {
   const int ticks = 1000;  // 10 s per iteration
   double simulated = 0.0;
   for (auto _ : state) {
-    bb::Simulator sim(cfg, bb::SimOptions{});
+    bb::Simulator sim(plant_config(cfg), bb::SimOptions{});
     // Small duty so it rolls and tips slowly without reaching the ground in 10 s.
     sim.command({0.0, 0.0, true});
     std::int64_t sink = 0;
@@ -34,21 +34,5 @@ void BM_SimulatorPlantAndSensors(benchmark::State& state) {
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimulatorPlantAndSensors)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond);
-
-void BM_RunLoopFixedCommand(benchmark::State& state) {
-  // The runner loop (telemetry rows built, no sink) around the simulator.
-  bb::Config cfg;
-  double simulated = 0.0;
-  for (auto _ : state) {
-    bb::Simulator sim(cfg, bb::SimOptions{});
-    bb::FixedCommandLoop loop(bb::ActuatorCommand{0.0, 0.0, true});
-    bb::RunSpec spec;
-    spec.duration_s = 10.0;
-    const bb::RunResult r = bb::run_loop(sim, loop, nullptr, spec, cfg.control.dt_s);
-    simulated += r.end_time_s;
-  }
-  state.counters["sim_s_per_wall_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
-}
-BENCHMARK(BM_RunLoopFixedCommand)->Unit(benchmark::kMillisecond);
 
 }  // namespace

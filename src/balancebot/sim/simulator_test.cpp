@@ -1,7 +1,9 @@
 #include "balancebot/sim/simulator.hpp"
 
 #include "balancebot/model/planar_model.hpp"
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/sim/faults.hpp"
+
+#include "balancebot/config/config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,7 +44,7 @@ Stats stats(const std::vector<double>& v) {
 }
 
 TEST(SimulatorSensors, UprightAtRestReadsGravityOnZ) {
-  Simulator sim(Config{}, ideal());
+  Simulator sim(PlantConfig{}, ideal());
   const SensorSample s = sim.sample();
   EXPECT_EQ(s.gyro_radps[0], 0.0);
   EXPECT_EQ(s.gyro_radps[1], 0.0);
@@ -56,7 +58,7 @@ TEST(SimulatorSensors, UprightAtRestReadsGravityOnZ) {
 }
 
 TEST(SimulatorSensors, LyingOnTheGroundReadsTiltedGravity) {
-  Simulator sim(Config{}, ideal());
+  Simulator sim(PlantConfig{}, ideal());
   PlantState init;
   init.theta_rad = 0.5;
   sim.reset(init);
@@ -78,12 +80,12 @@ TEST(SimulatorSensors, ReleasedFromATiltTheImuFeelsTheBodysAngularAcceleration) 
   // the planar model of model/ (motors off: no torque at rest).
   Config cfg;
   const double z = cfg.sim.imu.offset_z_m, th = 0.3;
-  Simulator sim(cfg, ideal());
+  Simulator sim(plant_config(cfg), ideal());
   PlantState init;
   init.theta_rad = th;
   sim.reset(init);
   const SensorSample s = sim.sample();
-  const State4 f = planar_dynamics(planar_coefficients(cfg), State4(th, 0.0, 0.0, 0.0), 0.0, 12.0);
+  const State4 f = planar_dynamics(planar_coefficients(cfg.robot, cfg.motors), State4(th, 0.0, 0.0, 0.0), 0.0, 12.0);
   const double vdot = cfg.robot.wheel_radius_m * f[kPhiDot], thdd = f[kThetaDot];
   EXPECT_NEAR(s.accel_mps2[0], std::cos(th) * vdot + z * thdd - kG * std::sin(th), 1e-12);
   EXPECT_NEAR(s.accel_mps2[1], 0.0, 1e-15);
@@ -97,7 +99,7 @@ TEST(SimulatorSensors, TurningInPlaceTheImuFeelsCentripetalAcceleration) {
   Config cfg = seed_with(equal_motors());
   cfg.sim.imu.offset_x_m = 0.05;
   cfg.sim.imu.offset_z_m = 0.0;
-  Simulator turn(cfg, ideal());
+  Simulator turn(plant_config(cfg), ideal());
   turn.command({-0.5, 0.5, true});
   for (int i = 0; i < 1000; ++i) turn.advance(0.01);  // 10 s: steady
   const GroundTruth g = turn.truth();
@@ -111,7 +113,7 @@ TEST(SimulatorSensors, TurningInPlaceTheImuFeelsCentripetalAcceleration) {
 
 TEST(SimulatorSensors, EncodersCountWheelMinusBodyWithPolarity) {
   Config cfg = seed_with({"motors.left.encoder_polarity=-1"});
-  Simulator sim(cfg, ideal());
+  Simulator sim(plant_config(cfg), ideal());
   PlantState s;
   s.theta_rad = 0.2;
   s.phi_left_rad = 0.2 + 2.0 * std::numbers::pi;  // one revolution relative to the body
@@ -132,7 +134,7 @@ TEST(SimulatorSensors, NoiseStatisticsMatchTheConfiguration) {
   SimOptions o;
   o.seed = 11;
   o.control_dt_s = 0.01;
-  Simulator sim(cfg, o);
+  Simulator sim(plant_config(cfg), o);
   const int n = 20000;
   std::vector<double> gx, gy, az, vb;
   for (int i = 0; i < n; ++i) {
@@ -161,7 +163,7 @@ TEST(SimulatorSensors, NoiseStatisticsMatchTheConfiguration) {
 
 TEST(SimulatorSensors, QuantisationIsSixteenBitsOverTheFullScale) {
   Config cfg;
-  Simulator sim(cfg, SimOptions{});
+  Simulator sim(plant_config(cfg), SimOptions{});
   const double lsb_g = cfg.sim.imu.gyro_full_scale_radps / 32768.0;
   const double lsb_a = cfg.sim.imu.accel_full_scale_mps2 / 32768.0;
   std::vector<double> gx;
@@ -185,7 +187,7 @@ TEST(SimulatorSensors, ReadingsSaturateAtTheFullScale) {
   Config cfg = seed_with(equal_motors());
   cfg.sim.imu.gyro_full_scale_radps = 0.5;
   cfg.sim.imu.accel_full_scale_mps2 = 5.0;
-  Simulator sim(cfg, SimOptions{});
+  Simulator sim(plant_config(cfg), SimOptions{});
   sim.command({-0.5, 0.5, true});
   for (int i = 0; i < 300; ++i) sim.advance(0.01);
   ASSERT_GT(sim.truth().psi_dot_radps, 1.0);
@@ -208,7 +210,7 @@ TEST(SimulatorSensors, BiasRandomWalkGrowsWithTheSquareRootOfTime) {
   for (std::uint64_t seed = 1; seed <= 400; ++seed) {
     SimOptions o;
     o.seed = seed;
-    Simulator sim(cfg, o);
+    Simulator sim(plant_config(cfg), o);
     const double first = sim.sample().gyro_radps[1];
     for (int i = 0; i < 100; ++i) {
       sim.advance(0.01);
@@ -225,7 +227,7 @@ TEST(SimulatorFaults, EachFaultActsAndShowsItsBit) {
   Config cfg = seed_with(equal_motors());
   SimOptions o;
   o.sensor_errors = false;
-  Simulator sim(cfg, o);
+  Simulator sim(plant_config(cfg), o);
   sim.schedule(parse_fault("imu-dropout@0.10:0.05"));
   sim.schedule(parse_fault("imu-nan@0.20:0.02"));
   sim.schedule(parse_fault("imu-stuck@0.30:0.05"));
@@ -266,7 +268,7 @@ TEST(SimulatorFaults, EachFaultActsAndShowsItsBit) {
 
 TEST(SimulatorFaults, AFailedMotorTurnsTheRobotAWeakOneSlowsItsWheel) {
   auto run = [](const char* fault) {
-    Simulator sim(seed_with(equal_motors()), ideal());
+    Simulator sim(plant_config(seed_with(equal_motors())), ideal());
     if (fault) sim.schedule(parse_fault(fault));
     sim.command({0.2, 0.2, true});
     for (int i = 0; i < 20; ++i) sim.advance(0.01);
@@ -281,7 +283,7 @@ TEST(SimulatorFaults, AFailedMotorTurnsTheRobotAWeakOneSlowsItsWheel) {
 }
 
 TEST(SimulatorFaults, PushChangesThePitchRateAtItsTick) {
-  Simulator sim(Config{}, ideal());
+  Simulator sim(PlantConfig{}, ideal());
   sim.schedule(parse_fault("push@0.05::0.3"));
   for (int k = 0; k < 5; ++k) {
     (void)sim.sample();
@@ -302,7 +304,7 @@ TEST(SimulatorDrive, CoulombFrictionLowersTheSteadyTurnRate) {
   // g u V - beta w - tau_c tanh(w / 0.05) = 0, with w >> 0.05: w = (g u V - tau_c) / beta.
   Config cfg = seed_with(equal_motors());
   cfg.sim.drive.coulomb_friction_nm = 0.02;
-  Simulator sim(cfg, ideal());
+  Simulator sim(plant_config(cfg), ideal());
   sim.command({-0.5, 0.5, true});
   for (int i = 0; i < 2000; ++i) sim.advance(0.01);
   const double gain = 0.56 / 12.0, beta = 0.56 / 42.76;
@@ -314,7 +316,7 @@ TEST(SimulatorDrive, CoulombFrictionLowersTheSteadyTurnRate) {
 TEST(SimulatorDrive, DutyInsideTheDeadbandDoesNothing) {
   Config cfg = seed_with(equal_motors());
   cfg.sim.drive.deadband_duty = 0.1;
-  Simulator sim(cfg, ideal());
+  Simulator sim(plant_config(cfg), ideal());
   sim.command({0.05, -0.09, true});
   for (int i = 0; i < 100; ++i) sim.advance(0.01);
   EXPECT_EQ(sim.truth().x_m, 0.0);
@@ -326,7 +328,7 @@ TEST(SimulatorBattery, InternalResistanceSagsUnderLoadAndTheChargeRunsDown) {
   cfg.sim.battery.internal_resistance_ohm = 0.5;
   cfg.sim.battery.capacity_ah = 0.0005;  // 1.8 C
   cfg.sim.battery.empty_voltage_v = 9.0;
-  Simulator sim(cfg, ideal());
+  Simulator sim(plant_config(cfg), ideal());
   EXPECT_EQ(sim.sample().battery_v, 12.0);
   sim.command({-1.0, 1.0, true});  // stall current ~2 A per motor at first
   sim.advance(0.001);
@@ -356,7 +358,7 @@ TEST(SimulatorDeterminism, SameSeedSameSamples) {
   auto run = [&](std::uint64_t seed) {
     SimOptions o;
     o.seed = seed;
-    Simulator sim(cfg, o);
+    Simulator sim(plant_config(cfg), o);
     std::vector<double> v;
     sim.command({0.1, 0.1, true});
     for (int i = 0; i < 50; ++i) {

@@ -1,4 +1,4 @@
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/scenarios/scenario.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -138,7 +138,7 @@ TEST(Scenario, RcScriptIsHeldFromEachLineToTheNext) {
   }
   const auto script = load_rc_script(path);
   ASSERT_EQ(script.size(), 3u);
-  Simulator sim(Config{}, SimOptions{});
+  Simulator sim(PlantConfig{}, SimOptions{});
   auto hook = rc_script_hook(script);
   std::vector<SensorSample> s;
   for (int k = 0; k < 12; ++k) {

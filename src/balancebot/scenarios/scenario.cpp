@@ -1,15 +1,13 @@
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/scenarios/scenario.hpp"
 
 #include "balancebot/io/telemetry_writer.hpp"
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 namespace bb {
 
@@ -19,65 +17,6 @@ const ScenarioInfo* find_scenario(std::string_view name) {
   for (const auto& s : scenarios())
     if (s.name == name) return &s;
   return nullptr;
-}
-
-RunResult run_loop(Simulator& sim, ControlLoop& loop, const ScenarioContext& ctx, const RunSpec& spec) {
-  return run_loop(sim, loop, ctx.sink, spec, ctx.dt_s());
-}
-
-RunResult run_loop(Simulator& sim, ControlLoop& loop, TelemetrySink* sink, const RunSpec& spec, double dt) {
-  RunResult res;
-  const auto n_ticks = static_cast<std::int64_t>(std::floor(spec.duration_s / dt + 1e-9));
-  bool fall_seen = false;
-  for (std::int64_t k = 0; k <= n_ticks; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    if (spec.before_tick) spec.before_tick(sim, t);
-    const SensorSample s = sim.sample();
-    const GroundTruth g = sim.truth();
-    const std::uint32_t mask = sim.active_faults();
-    TelemetryRow row;
-    row.t = t;
-    row.enc_left = static_cast<double>(s.enc_left);
-    row.enc_right = static_cast<double>(s.enc_right);
-    row.gyro_x = s.gyro_radps[0];
-    row.gyro_y = s.gyro_radps[1];
-    row.gyro_z = s.gyro_radps[2];
-    row.accel_x = s.accel_mps2[0];
-    row.accel_y = s.accel_mps2[1];
-    row.accel_z = s.accel_mps2[2];
-    row.battery_v = s.battery_v;
-    row.true_x = g.x_m;
-    row.true_y = g.y_m;
-    row.true_psi = g.psi_rad;
-    row.true_theta = g.theta_rad;
-    row.true_phi = g.phi_rad;
-    row.true_theta_dot = g.theta_dot_radps;
-    row.true_phi_dot = g.phi_dot_radps;
-    row.fault = static_cast<double>(mask);
-    ActuatorCommand cmd = loop.step(s, row);
-    if (!std::isfinite(cmd.duty_left) || !std::isfinite(cmd.duty_right)) {
-      // Never integrate NaN: a non-finite command disables the motors.
-      cmd.duty_left = cmd.duty_right = 0.0;
-      cmd.motors_enabled = false;
-    }
-    sim.command(cmd);
-    row.u_left = cmd.motors_enabled ? std::clamp(cmd.duty_left, -1.0, 1.0) : 0.0;
-    row.u_right = cmd.motors_enabled ? std::clamp(cmd.duty_right, -1.0, 1.0) : 0.0;
-    if (sink) sink->write(row);
-    res.ticks += 1;
-    res.end_time_s = t;
-    res.faults_seen |= mask;
-    res.final_truth = g;
-    if (fall_seen && spec.stop_on_fall) break;
-    if (loop.done(s, g)) break;
-    if (k == n_ticks) break;
-    sim.advance(dt);
-    fall_seen = sim.fallen();
-  }
-  res.fell = sim.fallen();
-  res.fall_time_s = sim.fall_time_s();
-  if (sink) sink->flush();
-  return res;
 }
 
 std::vector<RcScriptLine> load_rc_script(const std::string& path) {
@@ -133,7 +72,7 @@ std::vector<RcScriptLine> load_rc_script(const std::string& path) {
   return out;
 }
 
-std::function<void(Simulator&, double)> rc_script_hook(std::vector<RcScriptLine> script) {
+SimBackend::Hook rc_script_hook(std::vector<RcScriptLine> script) {
   if (script.empty()) return {};
   return [script = std::move(script), idx = std::size_t{0}](Simulator& sim, double t) mutable {
     bool changed = false;
@@ -149,51 +88,33 @@ Simulator make_simulator(const ScenarioContext& ctx) {
   SimOptions o;
   o.seed = ctx.options.seed;
   o.control_dt_s = ctx.dt_s();
-  Simulator sim(ctx.plant, o);
+  Simulator sim(plant_config(ctx.plant), o);
   for (const auto& f : ctx.faults) sim.schedule(f);
   return sim;
 }
 
-RunSpec make_run_spec(const ScenarioContext& ctx) {
-  RunSpec spec;
-  spec.duration_s = ctx.duration_s();
-  spec.stop_on_fall = true;
-  spec.before_tick = rc_script_hook(ctx.rc_script);
-  return spec;
+RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<TelemetryRow>* record) {
+  RuntimeOptions ro;
+  ro.dt_s = ctx.dt_s();
+  ro.duration_s = ctx.duration_s();
+  ro.stop_on_fall = true;
+  ro.params = ctx.config.runtime;
+  ro.sink = ctx.sink;
+  ro.record = record;
+  return ro;
 }
 
-namespace {
+ScenarioOutcome run_on_sim(const ScenarioContext& ctx, SimBackend& backend, Mission& mission, const RuntimeOptions& options) {
+  const ControlConstants constants = make_control_constants(ctx.config);
+  ScenarioOutcome out;
+  out.run = run_mission(backend, mission, constants, options);
+  out.fall_time_s = backend.simulator().fall_time_s();
+  return out;
+}
 
-/// Forwards rows to `next`, first sleeping until the row's t has passed on the
-/// wall clock (measured from the first row): the simulated loop then runs at
-/// the robot's pace, as --realtime asks.
-class RealtimePacer final : public TelemetrySink {
- public:
-  explicit RealtimePacer(TelemetrySink& next) : next_(next) {}
-  void write(const TelemetryRow& row) override {
-    const auto now = std::chrono::steady_clock::now();
-    if (!started_) {
-      started_ = true;
-      t0_ = row.t;
-      wall0_ = now;
-    }
-    std::this_thread::sleep_until(wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                               std::chrono::duration<double>(row.t - t0_)));
-    next_.write(row);
-  }
-  void flush() override { next_.flush(); }
-  void close() override { next_.close(); }
-
- private:
-  TelemetrySink& next_;
-  bool started_ = false;
-  double t0_ = 0.0;
-  std::chrono::steady_clock::time_point wall0_;
-};
-
-}  // namespace
-
-nlohmann::json base_summary(const ScenarioContext& ctx, const RunResult& r, bool uses_controller) {
+nlohmann::json base_summary(const ScenarioContext& ctx, const ScenarioOutcome& out, bool uses_controller) {
+  const RunResult& r = out.run;
+  const GroundTruth g = r.final_truth.value_or(GroundTruth{});
   nlohmann::json j;
   j["scenario"] = ctx.options.scenario;
   j["controller"] = uses_controller ? std::string(controller_name(ctx.config.control.controller)) : std::string("none");
@@ -203,12 +124,8 @@ nlohmann::json base_summary(const ScenarioContext& ctx, const RunResult& r, bool
   j["control_dt_s"] = ctx.dt_s();
   j["physics_rate_hz"] = ctx.plant.sim.physics_rate_hz;
   j["fell"] = r.fell;
-  j["fall_time_s"] = std::isfinite(r.fall_time_s) ? nlohmann::json(r.fall_time_s) : nlohmann::json(nullptr);
-  j["final_truth"] = {{"x", r.final_truth.x_m},
-                      {"y", r.final_truth.y_m},
-                      {"psi", r.final_truth.psi_rad},
-                      {"theta", r.final_truth.theta_rad},
-                      {"phi", r.final_truth.phi_rad}};
+  j["fall_time_s"] = std::isfinite(out.fall_time_s) ? nlohmann::json(out.fall_time_s) : nlohmann::json(nullptr);
+  j["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"theta", g.theta_rad}, {"phi", g.phi_rad}};
   nlohmann::json faults = nlohmann::json::array();
   for (const auto& f : ctx.faults)
     faults.push_back({{"kind", std::string(fault_name(f.kind))},
@@ -219,6 +136,7 @@ nlohmann::json base_summary(const ScenarioContext& ctx, const RunResult& r, bool
   j["faults"] = faults;
   j["faults_seen_mask"] = r.faults_seen;
   j["plant_differs"] = !ctx.options.plant_path.empty() || !ctx.options.plant_sets.empty();
+  j["deadline"] = {{"overruns", r.overruns}, {"max_tick_duration_s", r.max_tick_duration_s}};
   return j;
 }
 
@@ -302,7 +220,7 @@ nlohmann::json run_scenario(const ScenarioOptions& options, TelemetrySink* sink)
   ctx.sink = sink;
   const ScenarioInfo* info = find_scenario(options.scenario);
   const ScenarioOutcome out = info->run(ctx);
-  nlohmann::json summary = base_summary(ctx, out.run, info->uses_controller);
+  nlohmann::json summary = base_summary(ctx, out, info->uses_controller);
   for (const auto& [k, v] : out.metrics.items()) summary[k] = v;
   return summary;
 }
@@ -330,11 +248,10 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
     AsyncTelemetryOptions wopt;
     wopt.overflow = options.realtime ? AsyncTelemetryOptions::Overflow::drop : AsyncTelemetryOptions::Overflow::wait;
     AsyncTelemetryWriter writer(csv_path, wopt);
-    RealtimePacer pacer(writer);
-    ctx.sink = options.realtime ? static_cast<TelemetrySink*>(&pacer) : &writer;
+    ctx.sink = &writer;
     const ScenarioOutcome out = info->run(ctx);
     writer.close();
-    summary = base_summary(ctx, out.run, info->uses_controller);
+    summary = base_summary(ctx, out, info->uses_controller);
     for (const auto& [k, v] : out.metrics.items()) summary[k] = v;
     summary["telemetry_dropped_rows"] = writer.dropped_rows();
   }

@@ -1,4 +1,4 @@
-#include "balancebot/sim/bench.hpp"
+#include "balancebot/scenarios/bench.hpp"
 
 #include "balancebot/core/linear_system.hpp"
 #include "balancebot/model/bifilar_pendulum.hpp"

@@ -1,68 +1,45 @@
 #pragma once
 /// @file scenario.hpp
-/// Scenarios of `balancebot sim` (DESIGN.md): a registry of named runs, the
-/// options every run takes, and the runner loop that ties a Simulator, a
-/// control loop and the telemetry together.
+/// Scenarios of `balancebot sim` (docs/commands.md): what only a simulator can
+/// do — a fall, open-loop duty, a push, a tilt by hand, scheduled faults, the
+/// motor bench and the bifilar pendulum, plant mismatch — each a set-up of the
+/// simulator backend (sim/sim_backend.hpp) plus a mission of the runtime
+/// (runtime/mission.hpp) run by the one tick loop (runtime/runtime.hpp). The
+/// metrics are computed afterwards from the run's telemetry (analysis/run_metrics.hpp).
 ///
-/// ## The runner loop (run_loop), once per control tick k, t = k dt
-///  1. `sample = sim.sample()`; the row gets `t`, the sensor columns (enc_*,
-///     gyro_*, accel_*, battery_v), the ground truth (true_*) and `fault`;
-///  2. `cmd = loop.step(sample, row)`: the control step fills its own columns
-///     (estimates theta..psi, mode, armed, reason, ref_*) and returns the command;
-///  3. `sim.command(cmd)`; the row gets u_left/u_right (the duty sent: 0 when
-///     the motors are disabled); the row goes to the TelemetrySink;
-///  4. `sim.advance(dt)`.
-/// It stops after the tick at which the duration is reached, `loop.done()`
-/// says the task is finished, or (RunSpec::stop_on_fall) one tick after the
-/// body touched the ground.
-///
-/// ## Adding a scenario (issues 4-7)
-///  1. Write `bb::ScenarioOutcome run_mything(bb::ScenarioContext& ctx)` in
-///     your own .cpp (any layer), declared in your header. Typically:
+/// ## Adding a scenario
+///  1. Write `bb::ScenarioOutcome run_mything(bb::ScenarioContext& ctx)` in a
+///     .cpp of scenarios/, declared in its header. Typically:
 ///
 ///        bb::ScenarioOutcome run_mything(bb::ScenarioContext& ctx) {
 ///          bb::Simulator sim = bb::make_simulator(ctx);   // plant, seed, --fault events
-///          bb::PlantState init;                           // upright at rest
-///          sim.reset(init);
-///          MyLoop loop(ctx.config);                       // : bb::ControlLoop
-///          bb::RunSpec spec = bb::make_run_spec(ctx);     // --duration (or default), --rc-script
-///          bb::ScenarioOutcome out;
-///          out.run = bb::run_loop(sim, loop, ctx, spec);
-///          out.metrics["my_metric"] = ...;                // merged into summary.json
+///          sim.reset(bb::PlantState{});                   // upright at rest
+///          bb::SimBackend backend(sim, ctx.dt_s(), bb::rc_script_hook(ctx.rc_script), ctx.options.realtime);
+///          bb::HoldMission mission;                       // or a step, RC, waypoints
+///          std::vector<bb::TelemetryRow> rows;
+///          bb::RuntimeOptions ro = bb::make_runtime_options(ctx, &rows);
+///          ro.startup.arm_at_s = 1.0;
+///          bb::ScenarioOutcome out = bb::run_on_sim(ctx, backend, mission, ro);
+///          out.metrics["my_metric"] = ...;                // from rows, merged into summary.json
 ///          return out;
 ///        }
 ///
-///  2. Append ONE line to the table in sim/scenarios.cpp (and include your
-///     header there):
+///  2. Append ONE line to the table in scenarios/scenarios.cpp:
 ///        {"mything", "what it does", /*uses_controller=*/true, /*default_duration_s=*/10.0, run_mything},
 ///     Registration is explicit on purpose: static initialisers in a static
 ///     library are dropped by the linker.
 ///
-/// ## Plugging in the control step
-/// The control step (a plain function of config, state, sample, reference)
-/// is wrapped in a ControlLoop that owns its state structs:
-///
-///     class BalanceLoop final : public bb::ControlLoop {
-///      public:
-///       explicit BalanceLoop(const bb::Config& c) : cfg_(c) {}
-///       bb::ActuatorCommand step(const bb::SensorSample& s, bb::TelemetryRow& row) override {
-///         const auto out = bb::control_step(cfg_, state_, s, ref_);   // issue 4's function
-///         row.theta = out.theta; ...                                  // estimate/mode/ref columns
-///         return out.command;
-///       }
-///      private:
-///       bb::Config cfg_; bb::ControlState state_; bb::Reference ref_;
-///     };
-///
 /// ctx.config is what the controller believes (--config, --set, --controller);
 /// ctx.plant is the simulated robot (--plant, --plant-set). Never give the
-/// control loop ctx.plant.
+/// controller ctx.plant.
 
 #include "balancebot/hal/hal.hpp"
 #include "balancebot/config/config.hpp"
 #include "balancebot/io/telemetry.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
+#include "balancebot/runtime/runtime.hpp"
 #include "balancebot/sim/faults.hpp"
+#include "balancebot/sim/sim_backend.hpp"
 #include "balancebot/sim/simulator.hpp"
 
 #include <nlohmann/json.hpp>
@@ -119,8 +96,8 @@ struct RcScriptLine {
 };
 /// @throws ScenarioOptionError naming the file, line and reason.
 std::vector<RcScriptLine> load_rc_script(const std::string& path);
-/// A before_tick hook that applies `script` (empty script: no-op hook).
-std::function<void(Simulator&, double)> rc_script_hook(std::vector<RcScriptLine> script);
+/// A simulator hook (SimBackend::Hook) that applies `script` (empty script: no hook).
+SimBackend::Hook rc_script_hook(std::vector<RcScriptLine> script);
 
 /// Everything a scenario function gets.
 struct ScenarioContext {
@@ -136,63 +113,29 @@ struct ScenarioContext {
   [[nodiscard]] double dt_s() const { return config.control.dt_s; }
 };
 
-/// The control step as the runner sees it.
-class ControlLoop {
- public:
-  virtual ~ControlLoop() = default;
-  /// One tick: fill this loop's telemetry columns of `row` and return the command.
-  virtual ActuatorCommand step(const SensorSample& sample, TelemetryRow& row) = 0;
-  /// True when the scenario's task is finished (the run stops after this tick).
-  virtual bool done(const SensorSample& /*sample*/, const GroundTruth& /*truth*/) { return false; }
-};
-
-/// A loop that sends a fixed command (motors off by default).
-class FixedCommandLoop final : public ControlLoop {
- public:
-  explicit FixedCommandLoop(ActuatorCommand cmd = {}) : cmd_(cmd) {}
-  ActuatorCommand step(const SensorSample&, TelemetryRow&) override { return cmd_; }
-
- private:
-  ActuatorCommand cmd_;
-};
-
-struct RunSpec {
-  double duration_s = 10.0;   ///< stop once t reaches this
-  bool stop_on_fall = true;   ///< stop one tick after the body touched the ground
-  /// Called at the start of every tick, before sample() (scenario events, RC scripts).
-  std::function<void(Simulator&, double t_s)> before_tick;
-};
-
-struct RunResult {
-  double end_time_s = 0.0;   ///< time of the last row
-  std::int64_t ticks = 0;    ///< rows written
-  bool fell = false;
-  double fall_time_s = __builtin_nan("");
-  GroundTruth final_truth;
-  std::uint32_t faults_seen = 0;  ///< OR of every tick's fault mask
-};
-
-/// The runner loop (see the file comment).
-RunResult run_loop(Simulator& sim, ControlLoop& loop, TelemetrySink* sink, const RunSpec& spec, double dt_s);
-/// Same with ctx's sink and control period.
-RunResult run_loop(Simulator& sim, ControlLoop& loop, const ScenarioContext& ctx, const RunSpec& spec);
-
 /// A Simulator of ctx.plant with the run's seed and control period and
 /// ctx.faults scheduled.
 Simulator make_simulator(const ScenarioContext& ctx);
-/// RunSpec with ctx.duration_s(), stop_on_fall and the --rc-script hook.
-RunSpec make_run_spec(const ScenarioContext& ctx);
-
-/// The summary.json fields every run has: scenario, controller, seed,
-/// duration_s, ticks, fell, fall_time_s, final_truth, faults, ...
-nlohmann::json base_summary(const ScenarioContext& ctx, const RunResult& r, bool uses_controller);
+/// RuntimeOptions of the run: control period, ctx.duration_s(), stop on fall,
+/// the `runtime` section, ctx.sink and `record` (rows kept for the metrics; may be null).
+RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<TelemetryRow>* record);
 
 /// What a scenario function returns: the run and the scenario's own metrics
 /// (top-level keys merged into summary.json after base_summary's).
 struct ScenarioOutcome {
   RunResult run;
+  double fall_time_s = __builtin_nan("");  ///< when the body touched the ground (NaN: it did not)
   nlohmann::json metrics = nlohmann::json::object();
 };
+
+/// run_mission() with the controller of ctx.config on `backend`, then the
+/// simulator's fall time.
+/// @throws as make_control_constants and run_mission.
+ScenarioOutcome run_on_sim(const ScenarioContext& ctx, SimBackend& backend, Mission& mission, const RuntimeOptions& options);
+
+/// The summary.json fields every run has: scenario, controller, seed,
+/// duration_s, ticks, fell, fall_time_s, final_truth, faults, ...
+nlohmann::json base_summary(const ScenarioContext& ctx, const ScenarioOutcome& out, bool uses_controller);
 
 using ScenarioFn = ScenarioOutcome (*)(ScenarioContext& ctx);
 
@@ -204,7 +147,7 @@ struct ScenarioInfo {
   ScenarioFn run = nullptr;
 };
 
-/// The registry (table in sim/scenarios.cpp).
+/// The registry (table in scenarios/scenarios.cpp).
 const std::vector<ScenarioInfo>& scenarios();
 /// nullptr for an unknown name.
 const ScenarioInfo* find_scenario(std::string_view name);

@@ -3,7 +3,7 @@
 /// extracting the period from a 60 s bifilar gyro trace.
 #include "balancebot/analysis/bifilar.hpp"
 #include "balancebot/analysis/motor_id.hpp"
-#include "balancebot/sim/bench.hpp"
+#include "balancebot/scenarios/bench.hpp"
 
 #include <benchmark/benchmark.h>
 

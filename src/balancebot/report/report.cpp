@@ -1,6 +1,6 @@
-#include "balancebot/io/report.hpp"
+#include "balancebot/report/report.hpp"
 
-#include "balancebot/io/embedded_files.hpp"
+#include "balancebot/report/embedded_files.hpp"
 
 #include <yaml-cpp/yaml.h>
 

@@ -1,4 +1,4 @@
-#include "balancebot/io/report.hpp"
+#include "balancebot/report/report.hpp"
 
 #include <gtest/gtest.h>
 

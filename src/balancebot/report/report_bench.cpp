@@ -1,7 +1,7 @@
 /// Report generation for a 10-minute run at 100 Hz (60 000 rows, every column
 /// filled): reading telemetry.csv back and rendering report.html, as
 /// `balancebot report DIR` does.
-#include "balancebot/io/report.hpp"
+#include "balancebot/report/report.hpp"
 
 #include <benchmark/benchmark.h>
 

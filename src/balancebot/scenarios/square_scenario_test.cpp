@@ -1,6 +1,6 @@
 // The square task end to end in the simulator (issue "Done when"), and UMBmark
 // calibration of a robot whose wheels differ.
-#include "balancebot/sim/square_scenario.hpp"
+#include "balancebot/scenarios/square_scenario.hpp"
 
 #include "balancebot/analysis/umbmark.hpp"
 

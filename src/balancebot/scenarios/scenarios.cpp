@@ -1,10 +1,10 @@
 /// The scenario table of `balancebot sim` and the simulator's own scenarios.
 /// To add a scenario, append one line to the table in scenarios() (see
-/// sim/scenario.hpp, "Adding a scenario").
-#include "balancebot/sim/balance_scenarios.hpp"
-#include "balancebot/sim/bench.hpp"
-#include "balancebot/sim/scenario.hpp"
-#include "balancebot/sim/square_scenario.hpp"
+/// scenarios/scenario.hpp, "Adding a scenario").
+#include "balancebot/scenarios/balance_scenarios.hpp"
+#include "balancebot/scenarios/bench.hpp"
+#include "balancebot/scenarios/scenario.hpp"
+#include "balancebot/scenarios/square_scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,12 +27,12 @@ ScenarioOutcome run_fall(ScenarioContext& ctx) {
   init.phi_left_rad = init.phi_right_rad = init.theta_rad;  // wheels at rest relative to the body
   sim.reset(init);
   schedule_impulse_at_start(ctx, sim);
-  FixedCommandLoop loop(ActuatorCommand{0.0, 0.0, false});
-  ScenarioOutcome out;
-  out.run = run_loop(sim, loop, ctx, make_run_spec(ctx));
+  SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
+  OpenLoopMission mission(ActuatorCommand{0.0, 0.0, false});
+  ScenarioOutcome out = run_on_sim(ctx, backend, mission, make_runtime_options(ctx, nullptr));
   out.metrics["initial_tilt_rad"] = ctx.options.initial_tilt_rad;
   out.metrics["ground_contact_angle_rad"] = ctx.plant.sim.ground_contact_angle_rad;
-  out.metrics["wheel_travel_m"] = out.run.final_truth.x_m;
+  out.metrics["wheel_travel_m"] = out.run.final_truth.value_or(GroundTruth{}).x_m;
   return out;
 }
 
@@ -51,9 +51,9 @@ ScenarioOutcome run_open_loop(ScenarioContext& ctx) {
   cmd.duty_left = std::clamp(left, -1.0, 1.0) * ctx.config.motors.left.motor_polarity;
   cmd.duty_right = std::clamp(right, -1.0, 1.0) * ctx.config.motors.right.motor_polarity;
   cmd.motors_enabled = true;
-  FixedCommandLoop loop(cmd);
-  ScenarioOutcome out;
-  out.run = run_loop(sim, loop, ctx, make_run_spec(ctx));
+  SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
+  OpenLoopMission mission(cmd);
+  ScenarioOutcome out = run_on_sim(ctx, backend, mission, make_runtime_options(ctx, nullptr));
   const GroundTruth g = sim.truth();
   out.metrics["duty"] = ctx.options.duty;
   out.metrics["turn_duty"] = ctx.options.turn_duty;

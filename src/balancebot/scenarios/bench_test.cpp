@@ -1,4 +1,4 @@
-#include "balancebot/sim/bench.hpp"
+#include "balancebot/scenarios/bench.hpp"
 
 #include "balancebot/analysis/bifilar.hpp"
 

@@ -1,9 +1,9 @@
 // Safety transitions of the control step against the simulator's faults: each
 // fault must give the expected reason within a stated number of ticks, with the
 // motors commanded to zero from then on.
-#include "balancebot/sim/balance_scenarios.hpp"
-
 #include "balancebot/config/config.hpp"
+#include "balancebot/control/control_step.hpp"
+#include "balancebot/sim/simulator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,24 +12,33 @@
 namespace bb {
 namespace {
 
+/// The control step (its constants and state) driving the simulator directly.
+struct StepLoop {
+  explicit StepLoop(const Config& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)) {}
+  ControlOutputs step(const SensorSample& in, const ControlReference& ref) { return control_step(c, s, in, ref); }
+  [[nodiscard]] const ControlState& state() const { return s; }
+  ControlConstants c;
+  ControlState s;
+};
+
 struct Bench {
-  explicit Bench(Config cfg = Config{}) : config(std::move(cfg)), sim(config, SimOptions{7, 0.01, true}),
-        loop(config, [this](double) { return ref; }) {
+  explicit Bench(Config cfg = Config{}) : config(std::move(cfg)), sim(plant_config(config), SimOptions{7, 0.01, true}),
+        loop(config) {
     sim.reset(PlantState{});
   }
   Config config;
   Simulator sim;
   ControlReference ref;
-  BalanceLoop loop;
-  TelemetryRow row;
+  StepLoop loop;
+  ControlOutputs row;
   ActuatorCommand cmd;
   bool hold = false;
   PlantState held;
 
   void tick() {
     if (hold) sim.set_state(held);
-    row = TelemetryRow{};
-    cmd = loop.step(sim.sample(), row);
+    row = loop.step(sim.sample(), ref);
+    cmd = row.command;
     sim.command(cmd);
     sim.advance(config.control.dt_s);
   }
@@ -179,7 +188,7 @@ TEST(SafetyWithSimulator, LowBatteryWarnsAndRefusesToArm) {
   b.tick();
   EXPECT_FALSE(b.armed());
   EXPECT_EQ(b.reason(), SafetyReason::battery_low);
-  EXPECT_TRUE(static_cast<unsigned>(b.row.warn) & kWarnBatteryLow);
+  EXPECT_TRUE(b.row.warnings & kWarnBatteryLow);
 }
 
 TEST(SafetyWithSimulator, RcLossHoldsPositionThenDisarmsAfterTheTimeout) {
@@ -219,7 +228,7 @@ TEST(SafetyWithSimulator, RcLinkRestoredReturnsToArmed) {
 
 // The state machine alone, for the transitions no simulator fault produces directly.
 TEST(SafetyStateMachine, SaturatedTooLongDisarms) {
-  const SafetyConstants c = make_safety_constants(Config{});
+  const SafetyConstants c = make_safety_constants(SafetyParams{}, LimitParams{}, 0.01);
   SafetyState s;
   s.mode = SafetyMode::armed;
   SafetyInputs in;
@@ -235,7 +244,7 @@ TEST(SafetyStateMachine, SaturatedTooLongDisarms) {
 }
 
 TEST(SafetyStateMachine, EstimateDisagreeingWithTheAccelerometerDisarms) {
-  const SafetyConstants c = make_safety_constants(Config{});
+  const SafetyConstants c = make_safety_constants(SafetyParams{}, LimitParams{}, 0.01);
   SafetyState s;
   s.mode = SafetyMode::armed;
   SafetyInputs in;
@@ -255,7 +264,7 @@ TEST(SafetyStateMachine, EstimateDisagreeingWithTheAccelerometerDisarms) {
 }
 
 TEST(SafetyStateMachine, PickUpNeedsLyingThenUpright) {
-  const SafetyConstants c = make_safety_constants(Config{});
+  const SafetyConstants c = make_safety_constants(SafetyParams{}, LimitParams{}, 0.01);
   SafetyState s;
   SafetyInputs in;
   in.bias_ready = true;
@@ -281,7 +290,7 @@ TEST(SafetyStateMachine, PickUpNeedsLyingThenUpright) {
 }
 
 TEST(SafetyStateMachine, DisarmCommand) {
-  const SafetyConstants c = make_safety_constants(Config{});
+  const SafetyConstants c = make_safety_constants(SafetyParams{}, LimitParams{}, 0.01);
   SafetyState s;
   s.mode = SafetyMode::armed;
   SafetyInputs in;

@@ -17,7 +17,7 @@
 ///   odometry.{arc,icr,gyro}: path (the model's own trajectory against the square),
 ///         end_error (goal minus the model's final pose), drift (model minus truth at the end)
 
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/scenarios/scenario.hpp"
 
 namespace bb {
 

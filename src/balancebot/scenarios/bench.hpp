@@ -28,7 +28,7 @@
 #include "balancebot/analysis/motor_id.hpp"
 #include "balancebot/config/config.hpp"
 #include "balancebot/sim/random.hpp"
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/scenarios/scenario.hpp"
 
 #include <utility>
 #include <vector>

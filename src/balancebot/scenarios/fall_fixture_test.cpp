@@ -1,7 +1,7 @@
 // The `fall` scenario against an independent integration of the planar model
 // (scipy solve_ivp, DOP853 at rtol = atol = 1e-12): tools/fixtures/make_fall_fixture.py
 // wrote tools/fixtures/fall_fixture.json from config/seed.yaml.
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/scenarios/scenario.hpp"
 
 #include <gtest/gtest.h>
 

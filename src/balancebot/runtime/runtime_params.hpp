@@ -1,0 +1,22 @@
+#pragma once
+/// @file runtime_params.hpp
+/// The optional `runtime` section: deadline accounting of the tick loop
+/// (runtime/runtime.hpp).
+
+#include "balancebot/core/param_visitor.hpp"
+
+namespace bb {
+
+struct RuntimeParams {
+  int max_consecutive_overruns = 5;  ///< this many ticks in a row over their period disarm (0: never)
+
+  template <class V>
+  void visit(V& v) {
+    v.integer("max_consecutive_overruns", max_consecutive_overruns, "", Range::closed(0, 1000),
+              "Consecutive control ticks whose duration exceeded the control period before the safety layer disarms "
+              "(reason deadline_overrun); 0 turns the check off. The simulator's ticks take no simulated time, so "
+              "only the robot and `sim --realtime` can overrun.");
+  }
+};
+
+}  // namespace bb

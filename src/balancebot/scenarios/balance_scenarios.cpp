@@ -1,0 +1,196 @@
+#include "balancebot/scenarios/balance_scenarios.hpp"
+
+#include "balancebot/analysis/run_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace bb {
+
+BalanceTimeline balance_timeline(const Config& cfg) {
+  BalanceTimeline tl;
+  const double dt = cfg.control.dt_s;
+  tl.arm_s = std::ceil((cfg.estimation.bias_time_s + 0.1) / dt) * dt;
+  tl.release_s = tl.arm_s + 0.05;
+  tl.event_s = tl.release_s + 2.0;
+  return tl;
+}
+
+namespace {
+
+using Timeline = BalanceTimeline;
+Timeline timeline(const Config& cfg) { return balance_timeline(cfg); }
+
+/// A simulator hook holding the robot at `held` until `release_s`, then the
+/// RC script and `extra`.
+SimBackend::Hook held_until(const ScenarioContext& ctx, const PlantState& held, double release_s, SimBackend::Hook extra = {}) {
+  SimBackend::Hook rc = rc_script_hook(ctx.rc_script);
+  return [rc, extra = std::move(extra), held, release_s](Simulator& s, double t) {
+    if (t < release_s - 1e-9) s.set_state(held);
+    if (rc) rc(s, t);
+    if (extra) extra(s, t);
+  };
+}
+
+/// Runs `mission` on a simulator started upright at rest, held until the
+/// release and armed by command at the arm time.
+ScenarioOutcome run_held_mission(ScenarioContext& ctx, Mission& mission, const Timeline& tl, TelemetryRows& rows,
+                                 SimBackend::Hook extra = {}) {
+  Simulator sim = make_simulator(ctx);
+  sim.reset(PlantState{});
+  SimBackend backend(sim, ctx.dt_s(), held_until(ctx, PlantState{}, tl.release_s, std::move(extra)), ctx.options.realtime);
+  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  ro.startup.arm_at_s = tl.arm_s;
+  return run_on_sim(ctx, backend, mission, ro);
+}
+
+nlohmann::json safety_summary(const RunResult& run) {
+  const SafetyState& s = run.final_state.safety;
+  return {{"final_mode", to_string(s.mode)},
+          {"final_reason", to_string(s.reason)},
+          {"armed_at_end", is_armed(s.mode)},
+          {"transitions", s.transitions}};
+}
+
+nlohmann::json step_json(const StepResponse& r) {
+  auto opt = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
+  return {{"rise_time_s", opt(r.info.rise_time_s)}, {"settling_time_s", opt(r.info.settling_time_s)},
+          {"overshoot_pct", r.info.overshoot_pct},  {"undershoot_pct", r.info.undershoot_pct},
+          {"steady_state_error", r.steady_state_error}, {"initial_value", r.initial_value},
+          {"final_value", r.final_value},           {"peak", r.info.peak},
+          {"peak_time_s", r.info.peak_time_s}};
+}
+
+nlohmann::json optional_json(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
+
+/// Common shape of the step scenarios.
+ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* signal_name, StepSignal signal, StepKind kind) {
+  const double step = ctx.options.step.value_or(default_step);
+  const Timeline tl = timeline(ctx.config);
+  StepMission mission(kind, step, tl.event_s);
+  TelemetryRows rows;
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
+  out.metrics["step"] = step;
+  out.metrics["signal"] = signal_name;
+  out.metrics["event_time_s"] = tl.event_s;
+  try {
+    out.metrics["stepinfo"] = step_json(step_response(rows, signal, ctx.config.robot.wheel_radius_m, tl.event_s, step));
+  } catch (const std::invalid_argument& e) {
+    out.metrics["stepinfo"] = nullptr;
+    out.metrics["stepinfo_error"] = e.what();
+  }
+  out.metrics["safety"] = safety_summary(out.run);
+  return out;
+}
+
+}  // namespace
+
+ScenarioOutcome run_balance(ScenarioContext& ctx) {
+  const Timeline tl = timeline(ctx.config);
+  HoldMission mission;
+  TelemetryRows rows;
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
+  const HoldMetrics m = hold_metrics(rows, tl.release_s);
+  out.metrics["release_time_s"] = tl.release_s;
+  out.metrics["max_displacement_m"] = m.max_displacement_m;
+  out.metrics["rms_displacement_m"] = m.rms_displacement_m;
+  out.metrics["max_abs_theta_rad"] = m.max_abs_theta_rad;
+  out.metrics["safety"] = safety_summary(out.run);
+  return out;
+}
+
+ScenarioOutcome run_step_theta(ScenarioContext& ctx) {
+  return run_step(ctx, 0.1, "true_theta", StepSignal::true_theta, StepKind::theta);
+}
+
+ScenarioOutcome run_step_position(ScenarioContext& ctx) {
+  return run_step(ctx, 0.3, "true_x", StepSignal::true_x, StepKind::position);
+}
+
+ScenarioOutcome run_step_velocity(ScenarioContext& ctx) {
+  return run_step(ctx, 0.3, "true_v", StepSignal::true_v, StepKind::velocity);
+}
+
+ScenarioOutcome run_step_heading(ScenarioContext& ctx) {
+  return run_step(ctx, 1.0, "true_psi", StepSignal::true_psi, StepKind::heading);
+}
+
+ScenarioOutcome run_push(ScenarioContext& ctx) {
+  const double impulse = ctx.options.impulse_ns.value_or(0.2);
+  const Timeline tl = timeline(ctx.config);
+  HoldMission mission;
+  TelemetryRows rows;
+  bool pushed = false;
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows, [&pushed, tl, impulse](Simulator& s, double t) {
+    if (!pushed && t >= tl.event_s - 1e-9) {
+      s.apply_impulse(impulse);
+      pushed = true;
+    }
+  });
+  const PushMetrics m = push_metrics(rows, tl.event_s);
+  const bool recovered = !out.run.fell && is_armed(out.run.final_state.safety.mode) && m.have_x0;
+  out.metrics["impulse_ns"] = impulse;
+  out.metrics["event_time_s"] = tl.event_s;
+  out.metrics["recovered"] = recovered;
+  out.metrics["max_abs_theta_rad"] = m.max_abs_theta_rad;
+  out.metrics["max_displacement_m"] = m.max_displacement_m;
+  out.metrics["return_time_s"] = optional_json(m.return_time_s);
+  out.metrics["safety"] = safety_summary(out.run);
+  return out;
+}
+
+ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
+  // Held upright and still to calibrate, tilted by hand over 0.5 s to
+  // --initial-tilt (the gyro sees the rotation), then released already armed.
+  const double tilt = ctx.options.initial_tilt_rad;
+  const Timeline tl = timeline(ctx.config);
+  const double tilt_end = tl.arm_s + 0.5;
+  const double release = tilt_end + 0.1;
+  Simulator sim = make_simulator(ctx);
+  sim.reset(PlantState{});
+  SimBackend backend(
+      sim, ctx.dt_s(),
+      [tl, tilt, tilt_end, release](Simulator& s, double t) {
+        if (t < release - 1e-9) {
+          PlantState p;
+          const double f = std::clamp((t - tl.arm_s) / (tilt_end - tl.arm_s), 0.0, 1.0);
+          const double sm = f * f * (3 - 2 * f);  // smooth 0 -> 1
+          const double dsm = (t > tl.arm_s && t < tilt_end) ? 6 * f * (1 - f) / (tilt_end - tl.arm_s) : 0.0;
+          p.theta_rad = tilt * sm;
+          p.theta_dot_radps = tilt * dsm;
+          p.phi_left_rad = p.phi_right_rad = p.theta_rad;  // wheels held relative to the body
+          p.phi_left_dot_radps = p.phi_right_dot_radps = p.theta_dot_radps;
+          s.set_state(p);
+        }
+      },
+      ctx.options.realtime);
+  HoldMission mission;
+  TelemetryRows rows;
+  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  ro.startup.force_armed_at_s = release;
+  ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
+  const RecoveryMetrics m = recovery_metrics(rows, release);
+  const bool recovered = !out.run.fell && is_armed(out.run.final_state.safety.mode) && m.upright_time_s.has_value();
+  out.metrics["initial_tilt_rad"] = tilt;
+  out.metrics["release_time_s"] = release;
+  out.metrics["recovered"] = recovered;
+  out.metrics["max_abs_theta_rad"] = m.max_abs_theta_rad;
+  out.metrics["upright_time_s"] = optional_json(m.upright_time_s);
+  out.metrics["safety"] = safety_summary(out.run);
+  return out;
+}
+
+ScenarioOutcome run_rc(ScenarioContext& ctx) {
+  if (ctx.rc_script.empty()) throw ScenarioOptionError("scenario rc needs --rc-script FILE (lines t,throttle,turn[,arm])");
+  const Timeline tl = timeline(ctx.config);
+  RcMission mission(tl.release_s);
+  TelemetryRows rows;
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
+  out.metrics["distance_m"] = distance_travelled_m(rows);
+  out.metrics["release_time_s"] = tl.release_s;
+  out.metrics["safety"] = safety_summary(out.run);
+  return out;
+}
+
+}  // namespace bb

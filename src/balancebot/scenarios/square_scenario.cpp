@@ -1,0 +1,95 @@
+#include "balancebot/scenarios/square_scenario.hpp"
+
+#include "balancebot/analysis/path_metrics.hpp"
+#include "balancebot/analysis/run_metrics.hpp"
+#include "balancebot/planning/rtr.hpp"
+
+#include <cmath>
+
+namespace bb {
+namespace {
+
+nlohmann::json path_json(const PathErrorMetrics& m) {
+  return {{"eq46_error_m", m.process_error_m}, {"eq47_dx_m", m.process_dx_m},   {"eq47_dy_m", m.process_dy_m},
+          {"rms_cross_track_m", m.rms_cross_track_m}, {"max_cross_track_m", m.max_cross_track_m}, {"samples", m.samples}};
+}
+
+nlohmann::json pose_error_json(const PoseError& e) {
+  return {{"x_m", e.dx_m}, {"y_m", e.dy_m}, {"distance_m", e.distance_m}, {"heading_rad", e.dpsi_rad}};
+}
+
+const char* model_name(OdometryModel m) {
+  switch (m) {
+    case OdometryModel::icr: return "icr";
+    case OdometryModel::gyro: return "gyro";
+    case OdometryModel::arc: break;
+  }
+  return "arc";
+}
+
+}  // namespace
+
+ScenarioOutcome run_square(ScenarioContext& ctx) {
+  const ScenarioOptions& o = ctx.options;
+  if (!(o.side_m > 0.0) || !std::isfinite(o.side_m)) throw ScenarioOptionError("--side must be > 0 (m)");
+  if (o.laps < 1) throw ScenarioOptionError("--laps must be >= 1");
+  if (o.direction != "ccw" && o.direction != "cw") throw ScenarioOptionError("--direction must be ccw or cw, got '" + o.direction + "'");
+  const bool ccw = o.direction == "ccw";
+
+  Simulator sim = make_simulator(ctx);
+  sim.reset(PlantState{});
+  SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
+  WaypointMission mission(ctx.config.planning, square_waypoints(o.side_m, o.laps, ccw));
+  TelemetryRows rows;
+  rows.reserve(20000);
+  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  ro.startup.pulse_until_armed = true;
+  ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
+
+  // The path metrics use the ticks from the start of the path on.
+  std::vector<Point2> truth_samples;
+  std::array<std::vector<Point2>, 3> odo_samples;
+  const double from = mission.follow_start_s();
+  for (const TelemetryRow& r : rows) {
+    if (!(r.t >= from)) continue;
+    truth_samples.push_back({r.true_x, r.true_y});
+    odo_samples[0].push_back({r.odo_arc_x, r.odo_arc_y});
+    odo_samples[1].push_back({r.odo_icr_x, r.odo_icr_y});
+    odo_samples[2].push_back({r.odo_gyro_x, r.odo_gyro_y});
+  }
+
+  const std::vector<Point2> reference = [&] {
+    std::vector<Point2> r;
+    for (const Waypoint& w : square_corners(o.side_m, ccw)) r.push_back({w.x_m, w.y_m});
+    return r;
+  }();
+  const Pose2 goal{0.0, 0.0, 0.0};
+  const GroundTruth g = out.run.final_truth.value_or(GroundTruth{});
+  const Pose2 truth{g.x_m, g.y_m, g.psi_rad};
+  auto& m = out.metrics;
+  m["square"] = {{"side_m", o.side_m},
+                 {"laps", o.laps},
+                 {"direction", o.direction},
+                 {"completed", mission.completed()},
+                 {"follow_time_s", mission.follow_time_s()}};
+  m["odometry_model"] = model_name(ctx.config.odometry.model);
+  if (!truth_samples.empty()) m["path"] = path_json(path_error(reference, truth_samples));
+  m["end_error"] = pose_error_json(end_error(goal, truth));
+  const OdometryTracker& odo = out.run.final_state.odo;
+  const OdometryModel models[3] = {OdometryModel::arc, OdometryModel::icr, OdometryModel::gyro};
+  nlohmann::json per_model = nlohmann::json::object();
+  for (int i = 0; i < 3; ++i) {
+    const Pose2& p = odo.pose(models[i]);
+    nlohmann::json j;
+    const auto& samples = odo_samples[static_cast<std::size_t>(i)];
+    if (!samples.empty()) j["path"] = path_json(path_error(reference, samples));
+    j["end_error"] = pose_error_json(end_error(goal, p));
+    j["drift"] = pose_error_json(odometry_drift(p, truth));
+    j["final_pose"] = {{"x_m", p.x_m}, {"y_m", p.y_m}, {"psi_rad", p.psi_rad}};
+    per_model[model_name(models[i])] = j;
+  }
+  m["odometry"] = per_model;
+  return out;
+}
+
+}  // namespace bb
