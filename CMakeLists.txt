@@ -21,6 +21,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+# Boost.Beast/Asio (header-only) for the live server (src/balancebot/live/).
+find_package(Boost 1.74 REQUIRED)
 
 # Warnings are errors, everywhere in the project.
 set(BB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -71,6 +73,28 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp
   COMMENT "Embedding the report's web files" VERBATIM)
 target_sources(balancebot_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp)
 
+# The live server's built-in page (web/live/), embedded the same way; it
+# serves the report's embedded uPlot rather than a second copy.
+set(BB_LIVE_WEB_DIR ${CMAKE_SOURCE_DIR}/web/live)
+set(BB_LIVE_WEB_FILES index.html live.js live.css)
+list(TRANSFORM BB_LIVE_WEB_FILES PREPEND ${BB_LIVE_WEB_DIR}/ OUTPUT_VARIABLE BB_LIVE_WEB_PATHS)
+string(REPLACE ";" "|" BB_LIVE_WEB_FILES_ARG "${BB_LIVE_WEB_FILES}")
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/live_embedded_files.cpp
+  COMMAND ${CMAKE_COMMAND} -DDIR=${BB_LIVE_WEB_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/live_embedded_files.cpp
+          -DFILES=${BB_LIVE_WEB_FILES_ARG} -DHEADER=balancebot/live/live_embedded_files.hpp
+          -DNAMESPACE=bb::live -DFUNCTION=live_embedded_file -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${BB_LIVE_WEB_PATHS} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the live page's web files" VERBATIM)
+target_sources(balancebot_core PRIVATE ${CMAKE_BINARY_DIR}/generated/live_embedded_files.cpp)
+target_link_libraries(balancebot_core PUBLIC Boost::headers)
+
+# A stand-alone live server with a synthetic stream, for the protocol test and
+# docs/live.md's worked example (tools/live_demo.cpp).
+add_executable(balancebot_live_demo ${CMAKE_SOURCE_DIR}/tools/live_demo.cpp)
+target_compile_options(balancebot_live_demo PRIVATE ${BB_WARNINGS})
+target_link_libraries(balancebot_live_demo PRIVATE balancebot_core CLI11::CLI11)
+set_target_properties(balancebot_live_demo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 # The command-line program: build/balancebot
 file(GLOB BB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(balancebot ${BB_APP_SOURCES})
@@ -84,7 +108,7 @@ add_executable(balancebot_tests ${BB_TEST_SOURCES})
 target_compile_options(balancebot_tests PRIVATE ${BB_WARNINGS})
 target_link_libraries(balancebot_tests PRIVATE balancebot_core GTest::gtest_main GTest::gmock)
 target_compile_definitions(balancebot_tests PRIVATE BB_BINARY="$<TARGET_FILE:balancebot>")
-add_dependencies(balancebot_tests balancebot)
+add_dependencies(balancebot_tests balancebot balancebot_live_demo)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
 # Extra test scripts (command-line, browser, npm) live in tests/*.sh and are

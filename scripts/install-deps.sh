@@ -10,6 +10,7 @@ PACKAGES=(
   libyaml-cpp-dev        # robot configuration files
   libcli11-dev           # command line
   nlohmann-json3-dev     # summary.json, --json output, MCAP messages
+  libboost-dev           # Boost.Beast/Asio (header-only): the live server (docs/live.md)
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev       # benchmarks
   jq                     # command-line tests read --json output and summary.json
@@ -36,11 +37,15 @@ fi
 # The report's npm packages: uPlot (compiled into the program), @mcap/core and
 # playwright-core (tests; playwright drives Debian's /usr/bin/chromium and
 # never downloads a browser).
-WEB="$(cd "$(dirname "$0")/.." && pwd)/web/report"
-if [[ -f "$WEB/node_modules/.package-lock.json" && "$WEB/node_modules/.package-lock.json" -nt "$WEB/package-lock.json" ]] &&
-   (cd "$WEB" && npm ls --all >/dev/null 2>&1); then
-  echo "web/report npm packages present"
-else
-  echo "installing web/report npm packages (npm ci)"
-  (cd "$WEB" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund)
-fi
+# The live server's test client, web/live/package-lock.json: @foxglove/ws-protocol
+# and ws (tests only; the live page itself uses web/report's uPlot).
+for WEB in "$(cd "$(dirname "$0")/.." && pwd)/web/report" "$(cd "$(dirname "$0")/.." && pwd)/web/live"; do
+  name="web/$(basename "$WEB")"
+  if [[ -f "$WEB/node_modules/.package-lock.json" && "$WEB/node_modules/.package-lock.json" -nt "$WEB/package-lock.json" ]] &&
+     (cd "$WEB" && npm ls --all >/dev/null 2>&1); then
+    echo "$name npm packages present"
+  else
+    echo "installing $name npm packages (npm ci)"
+    (cd "$WEB" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund)
+  fi
+done
