@@ -119,6 +119,7 @@ int main(int argc, char** argv) {
     auto next = t0;
     long tick = 0;
     std::optional<double> last_mocap_arrival;
+    bool mocap_present = false;
     while (!g_stop && (count == 0 || tick < count)) {
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       std::this_thread::sleep_until(next);
@@ -141,6 +142,14 @@ int main(int argc, char** argv) {
         std::printf("client %s %.*s\n", opt.client_topics[cm.topic_index].topic.c_str(), static_cast<int>(cm.size),
                     cm.payload);
         std::fflush(stdout);
+      }
+      if (mocap) {
+        const bool present = mocap->truth().has_value();
+        if (mocap_present && !present) {
+          std::printf("mocap absent\n");  // stalled stream or tracking lost
+          std::fflush(stdout);
+        }
+        mocap_present = present;
       }
       if (mocap && mocap->poll(0) > 0 && mocap->latest()) {
         const auto& p = *mocap->latest();
@@ -183,6 +192,11 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(st.frames_dropped_slow_client),
                  static_cast<unsigned long long>(st.clients_total), static_cast<unsigned long long>(st.http_refused),
                  static_cast<unsigned long long>(st.protocol_errors));
+    if (mocap)
+      std::fprintf(stderr, "mocap: frames %llu, checksum errors %llu, skipped bytes %llu\n",
+                   static_cast<unsigned long long>(mocap->counters().frames),
+                   static_cast<unsigned long long>(mocap->counters().checksum_errors),
+                   static_cast<unsigned long long>(mocap->counters().skipped_bytes));
     server.stop();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "balancebot_live_demo: error: %s\n", e.what());
