@@ -19,15 +19,18 @@ wait_for() {  # wait_for FILE REGEX: up to 10 s
 }
 rows=$(($(wc -l <"$REC") - 1))
 
-# 1. UDP, 4x speed: 120 frames, all valid; the stream then stops (stall).
-"$DEMO" --mocap-udp 127.0.0.1:0 --duration 8 >"$TMP/udp.out" 2>"$TMP/udp.err" &
+# 1. UDP, 4x speed: 120 frames, all valid; the stream then stops (stall). The
+# demo's loop prints the latest pose once per tick (several frames may arrive
+# in one tick) and its input's frame counters when it exits.
+"$DEMO" --mocap-udp 127.0.0.1:0 --duration 4 >"$TMP/udp.out" 2>"$TMP/udp.err" &
 PIDS+=($!)
 wait_for "$TMP/udp.err" '^mocap: udp port [0-9]+'
 port=$(sed -n 's/^mocap: udp port //p' "$TMP/udp.err")
 python3 "$ROOT/tools/mocap_replay.py" "$REC" --udp "127.0.0.1:$port" --speed 4
 wait_for "$TMP/udp.out" '^mocap absent$'
-n=$(grep -c '^mocap [-0-9]' "$TMP/udp.out")
-[[ $n -eq $rows ]] || { echo "FAIL: UDP: $n poses for $rows frames"; exit 1; }
+wait_for "$TMP/udp.err" '^mocap: frames'
+grep -q "^mocap: frames $rows, checksum errors 0, skipped bytes 0$" "$TMP/udp.err" ||
+  { echo "FAIL: UDP: expected $rows frames and no errors"; cat "$TMP/udp.err"; exit 1; }
 # Last frame: NED x 0.5, y 0, yaw -pi/2 -> REP-103 x 0.5, y 0, psi +pi/2.
 last=$(grep '^mocap [-0-9]' "$TMP/udp.out" | tail -n 1)
 python3 - "$last" <<'PY'
@@ -37,7 +40,7 @@ assert abs(float(x) - 0.5) < 1e-6 and abs(float(y)) < 1e-6, sys.argv[1]
 assert abs(float(psi) - math.pi / 2) < 1e-5, f"psi {psi} != pi/2"
 assert state == "valid", state
 PY
-echo "ok: UDP: $n poses, last $last, then 'mocap absent' after the stream stopped"
+echo "ok: UDP: $rows frames, last pose '$last', then 'mocap absent' after the stream stopped"
 
 # 2. A pseudo-terminal at 57600 baud, every 10th frame's checksum corrupted.
 python3 "$ROOT/tools/mocap_replay.py" "$REC" --pty --start-delay 1.5 --speed 4 --corrupt-every 10 --hold 1 \
@@ -48,10 +51,9 @@ dev=$(sed -n 's/^pty: //p' "$TMP/pty.out")
 "$DEMO" --mocap-serial "$dev" --duration 5 >"$TMP/ser.out" 2>"$TMP/ser.err" &
 PIDS+=($!)
 wait_for "$TMP/ser.err" '^mocap: frames'
-n=$(grep -c '^mocap [-0-9]' "$TMP/ser.out")
 bad=$((rows / 10))
-[[ $n -eq $((rows - bad)) ]] || { echo "FAIL: pty: $n poses, expected $((rows - bad))"; cat "$TMP/ser.err"; exit 1; }
-grep -q "checksum errors $bad," "$TMP/ser.err" || { echo "FAIL: pty: checksum errors"; cat "$TMP/ser.err"; exit 1; }
+grep -q "^mocap: frames $((rows - bad)), checksum errors $bad," "$TMP/ser.err" ||
+  { echo "FAIL: pty: expected $((rows - bad)) frames and $bad checksum errors"; cat "$TMP/ser.err"; exit 1; }
 grep -qx 'mocap absent' "$TMP/ser.out" || { echo "FAIL: pty: truth never marked absent after the stream stopped"; exit 1; }
-echo "ok: pty: $n poses, $bad corrupted frames counted ($(grep '^mocap: frames' "$TMP/ser.err"))"
+echo "ok: pty: $((rows - bad)) frames, $bad corrupted frames counted ($(grep '^mocap: frames' "$TMP/ser.err"))"
 echo "mocap replay test passed"

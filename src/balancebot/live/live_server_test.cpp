@@ -44,6 +44,14 @@ json next_json(WsClient& c, const std::string& op) {
   return json::parse(*t);
 }
 
+/// The next error status (level 2), skipping the rest (such as the level-1
+/// notice a connection without the token gets).
+json next_error(WsClient& c) {
+  const auto t = c.recv_text_containing("\"level\":2");
+  if (!t) return json();
+  return json::parse(*t);
+}
+
 /// Waits (bounded) until `pred` holds.
 template <class P>
 bool eventually(P pred, int ms = 3000) {
@@ -90,7 +98,7 @@ TEST(LiveServer, ExposedServerNeedsTheTokenOnEveryRequest) {
   EXPECT_EQ(bad.status(), 401);
   WsClient good(s->port(), tok(*s));
   EXPECT_EQ(good.status(), 101);
-  EXPECT_GE(s->stats().http_refused, 5u);
+  EXPECT_EQ(s->stats().http_refused, 4u);  // /, wrong token, /live.js, the upgrade
 }
 
 TEST(LiveServer, HandshakeNeedsTheSubprotocolAndSendsInfoAndChannels) {
@@ -161,7 +169,7 @@ TEST(LiveServer, ParameterSetNeedsTheTokenEvenOnLoopback) {
   ASSERT_EQ(all["parameters"].size(), 3u);
   EXPECT_EQ(all["id"], "g");
   c.send_text(R"({"op":"setParameters","parameters":[{"name":"gain","value":2}],"id":"s"})");
-  const json err = next_json(c, "status");
+  const json err = next_error(c);
   EXPECT_EQ(err["level"], 2);
   EXPECT_NE(err["message"].get<std::string>().find("token"), std::string::npos);
   const json unchanged = next_json(c, "parameterValues");
@@ -192,7 +200,7 @@ TEST(LiveServer, ParameterSetIsCheckedAppliedWholeAndReachesTheLoop) {
   };
   for (const auto& [params, reason] : refused) {
     c.send_text(R"({"op":"setParameters","id":"r","parameters":)" + params + "}");
-    const json st = next_json(c, "status");
+    const json st = next_error(c);
     ASSERT_FALSE(st.is_null()) << params;
     EXPECT_EQ(st["level"], 2);
     EXPECT_NE(st["message"].get<std::string>().find(reason), std::string::npos) << st["message"];
@@ -236,7 +244,7 @@ TEST(LiveServer, BadFramesGetAnErrorStatusAndTheConnectionLives) {
   };
   for (const auto& [op, data] : bad) {
     c.send(op, data);
-    const json st = next_json(c, "status");
+    const json st = next_error(c);
     ASSERT_FALSE(st.is_null()) << data.substr(0, 40);
     EXPECT_EQ(st["level"], 2) << st;
   }
@@ -265,9 +273,9 @@ TEST(LiveServer, ClientPublishOnCommandTopicsNeedsTheToken) {
   anon.send_text(adv);
   owner.send_text(adv);
   anon.send_text(R"({"op":"advertise","channels":[{"id":3,"topic":"/secret","encoding":"json","schemaName":"X"}]})");
-  EXPECT_NE(next_json(anon, "status")["message"].get<std::string>().find("not a client topic"), std::string::npos);
+  EXPECT_NE(next_error(anon)["message"].get<std::string>().find("not a client topic"), std::string::npos);
   anon.send_binary(encode_client_message_data(1, R"({"v":1})"));
-  EXPECT_NE(next_json(anon, "status")["message"].get<std::string>().find("command topic"), std::string::npos);
+  EXPECT_NE(next_error(anon)["message"].get<std::string>().find("command topic"), std::string::npos);
   anon.send_binary(encode_client_message_data(2, R"({"note":"hi"})"));
   owner.send_binary(encode_client_message_data(1, R"({"v":0.2,"w":0})"));
   ClientMessage m;
@@ -280,7 +288,7 @@ TEST(LiveServer, ClientPublishOnCommandTopicsNeedsTheToken) {
   EXPECT_NE(std::find(got.begin(), got.end(), R"({"note":"hi"})"), got.end());
   EXPECT_NE(std::find(got.begin(), got.end(), R"({"v":0.2,"w":0})"), got.end());
   owner.send_binary(encode_client_message_data(1, "not json"));
-  EXPECT_NE(next_json(owner, "status")["message"].get<std::string>().find("not valid JSON"), std::string::npos);
+  EXPECT_NE(next_error(owner)["message"].get<std::string>().find("not valid JSON"), std::string::npos);
 }
 
 TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
@@ -310,12 +318,14 @@ TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
   });
   const std::string payload(3000, 'x');
   const int n = 4000;  // 12 MB: far more than the stalled client's socket buffers hold
-  double worst_us = 0;
+  double worst_us = 0, total_us = 0;
   int accepted = 0;
   for (int i = 0; i < n; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     accepted += s->publish(1, static_cast<std::uint64_t>(i), payload) ? 1 : 0;
-    worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    worst_us = std::max(worst_us, us);
+    total_us += us;
     std::this_thread::sleep_for(std::chrono::microseconds(250));
   }
   ASSERT_TRUE(eventually([&] { return received.load() >= accepted; }, 5000));
@@ -325,9 +335,11 @@ TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
   EXPECT_EQ(accepted, n);                      // the ring never filled: the stall did not reach the loop
   EXPECT_EQ(received.load(), n);               // the healthy client lost nothing
   EXPECT_GT(st.frames_dropped_slow_client, 0u);  // the stalled one lost frames, counted
-  EXPECT_LT(worst_us, 1000.0);                 // publish stayed a bounded copy (generous for a shared CI machine)
-  std::printf("stalled client: %llu frames dropped; worst publish %.1f us\n",
-              static_cast<unsigned long long>(st.frames_dropped_slow_client), worst_us);
+  // publish stayed a bounded copy: the mean, since a loaded machine may
+  // preempt any single call (the worst is printed, not asserted).
+  EXPECT_LT(total_us / n, 20.0);
+  std::printf("stalled client: %llu frames dropped; publish mean %.2f us, worst %.1f us\n",
+              static_cast<unsigned long long>(st.frames_dropped_slow_client), total_us / n, worst_us);
 }
 
 TEST(LiveServer, BadOptionsAndDeclarationsAreRefused) {

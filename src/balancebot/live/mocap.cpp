@@ -125,9 +125,10 @@ MocapPose mocap_pose(const MocapFrame& f, MocapAxes axes, double arrival_s) noex
   const double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
   MocapPose p;
   p.x_m = f.x;
-  p.y_m = axes == MocapAxes::ned ? -static_cast<double>(f.y) : static_cast<double>(f.y);
-  p.z_m = axes == MocapAxes::ned ? -static_cast<double>(f.z) : static_cast<double>(f.z);
-  p.psi_rad = axes == MocapAxes::ned ? -yaw : yaw;
+  // 0.0 - v rather than -v: a zero stays +0, not -0.
+  p.y_m = axes == MocapAxes::ned ? 0.0 - static_cast<double>(f.y) : static_cast<double>(f.y);
+  p.z_m = axes == MocapAxes::ned ? 0.0 - static_cast<double>(f.z) : static_cast<double>(f.z);
+  p.psi_rad = axes == MocapAxes::ned ? 0.0 - yaw : yaw;
   p.relay_time_us = f.time_us;
   p.tracking_valid = f.tracking_valid != 0;
   p.arrival_s = arrival_s;
