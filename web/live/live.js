@@ -76,6 +76,9 @@
     const sel = $("field");
     sel.textContent = "";
     for (const f of ch ? ch.fields : []) sel.append(new Option(f, f));
+    // Plot something other than the time column by default.
+    const first = ch ? ch.fields.find((f) => f !== "t") : undefined;
+    if (first) sel.value = first;
   }
 
   function onAdvertise(list) {
