@@ -1,0 +1,214 @@
+#include "balancebot/robot/supervisor.hpp"
+
+#include "balancebot/robot/realtime.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <fcntl.h>
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/signalfd.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+namespace bb {
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+MotorCutoff::~MotorCutoff() {
+  for (Action& a : actions_)
+    if (a.fd >= 0) ::close(a.fd);
+}
+
+void MotorCutoff::add_write(std::string path, std::string value) {
+  Action a;
+  a.path = std::move(path);
+  a.value = std::move(value);
+  actions_.push_back(std::move(a));
+  prepared_ = false;
+}
+
+void MotorCutoff::add_call(std::string name, void (*fn)(void* ctx) noexcept, void* ctx) {
+  if (fn == nullptr) throw SupervisorError("motor cut-off '" + name + "': no function");
+  Action a;
+  a.fn = fn;
+  a.ctx = ctx;
+  a.name = std::move(name);
+  actions_.push_back(std::move(a));
+  prepared_ = false;
+}
+
+void MotorCutoff::prepare() {
+  for (Action& a : actions_) {
+    if (a.fn != nullptr || a.fd >= 0) continue;
+    a.fd = ::open(a.path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (a.fd < 0)
+      throw SupervisorError("motor cut-off: cannot open " + a.path + " for writing: " + std::strerror(errno) +
+                            (errno == EACCES ? " (run as root or give the user write access to the PWM/GPIO files)" : ""));
+  }
+  prepared_ = true;
+}
+
+int MotorCutoff::execute() noexcept {
+  int failed = 0;
+  for (Action& a : actions_) {
+    if (a.fn != nullptr) {
+      a.fn(a.ctx);
+      continue;
+    }
+    const char* data = a.value.data();
+    const auto len = a.value.size();
+    bool ok = false;
+    if (a.fd >= 0) {
+      // sysfs attributes ignore the offset and size; a regular (fake) file
+      // must not keep the tail of a longer old value, so truncate it first.
+      (void)::ftruncate(a.fd, 0);
+      ok = ::pwrite(a.fd, data, len, 0) == static_cast<ssize_t>(len);
+    }
+    if (!ok) {
+      // Fall back to opening the file again (e.g. the pre-opened fd went stale).
+      const int fd = ::open(a.path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+      if (fd >= 0) {
+        ok = ::write(fd, data, len) == static_cast<ssize_t>(len);
+        ::close(fd);
+      }
+    }
+    if (!ok) ++failed;
+  }
+  return failed;
+}
+
+std::vector<std::string> MotorCutoff::describe() const {
+  std::vector<std::string> out;
+  for (const Action& a : actions_) out.push_back(a.fn ? "call " + a.name : "write " + a.value + " > " + a.path);
+  return out;
+}
+
+SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& child_main,
+                              const SupervisorOptions& options) {
+  if (!cutoff.prepared()) throw SupervisorError("motor cut-off not prepared: call prepare() before run_supervised");
+  sigset_t set, old;
+  sigemptyset(&set);
+  for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&set, s);
+  if (::pthread_sigmask(SIG_BLOCK, &set, &old) != 0) throw SupervisorError("pthread_sigmask failed");
+  const int sfd = ::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
+  if (sfd < 0) {
+    const int err = errno;
+    ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    throw SupervisorError(std::string("signalfd: ") + std::strerror(err));
+  }
+  std::fflush(nullptr);  // the child must not print the parent's buffered output again
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int err = errno;
+    ::close(sfd);
+    ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    throw SupervisorError(std::string("fork: ") + std::strerror(err));
+  }
+  if (pid == 0) {
+    // The control process.
+    ::close(sfd);
+    // The caller's mask, but with the signals the parent forwards deliverable:
+    // the control process must see them to halt itself.
+    sigset_t child_mask = old;
+    for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigdelset(&child_mask, s);
+    ::pthread_sigmask(SIG_SETMASK, &child_mask, nullptr);
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(1);  // the parent died before prctl
+    if (!options.core_dumps) {
+      rlimit none{0, 0};
+      ::setrlimit(RLIMIT_CORE, &none);
+    }
+    int code = 1;
+    try {
+      code = child_main();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "balancebot: control process: %s\n", e.what());
+    } catch (...) {
+      std::fprintf(stderr, "balancebot: control process: unknown exception\n");
+    }
+    std::fflush(nullptr);
+    ::_exit(code);
+  }
+
+  // The supervisor. Under SCHED_FIFO it reacts within microseconds however
+  // loaded the machine is; under SCHED_OTHER a busy machine can delay it by
+  // tens of milliseconds. The caller's scheduling is restored on return.
+  SupervisedExit result;
+  int old_policy = SCHED_OTHER;
+  sched_param old_param{};
+  const bool had_sched = ::pthread_getschedparam(::pthread_self(), &old_policy, &old_param) == 0;
+  if (options.parent_rt_priority > 0) {
+    result.rt_warning = set_realtime_priority(options.parent_rt_priority);
+    result.parent_fifo = result.rt_warning.empty();
+  }
+  std::int64_t kill_at_ns = 0;
+  const int backstop_ms = std::max(1, static_cast<int>(options.backstop_s * 1e3));
+  for (;;) {
+    pollfd pfd{sfd, POLLIN, 0};
+    ::poll(&pfd, 1, backstop_ms);
+    signalfd_siginfo si{};
+    while (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
+      const int sig = static_cast<int>(si.ssi_signo);
+      if (sig == SIGCHLD) continue;
+      ::kill(pid, sig);  // the control process halts itself first
+      if (!result.forwarded) kill_at_ns = monotonic_ns() + static_cast<std::int64_t>(options.halt_grace_s * 1e9);
+      result.forwarded = true;
+    }
+    int status = 0;
+    const pid_t r = ::waitpid(pid, &status, WNOHANG | WUNTRACED);
+    if (r == pid && WIFSTOPPED(status)) {
+      // A stopped controller does not control: motors off, then end it.
+      result.reaped_ns = monotonic_ns();
+      result.failed_actions = cutoff.execute();
+      result.cut_ns = monotonic_ns();
+      result.stopped = true;
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      result.signal = SIGKILL;
+      break;
+    }
+    if (r == pid) {
+      result.reaped_ns = monotonic_ns();
+      result.failed_actions = cutoff.execute();
+      result.cut_ns = monotonic_ns();
+      if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
+      break;
+    }
+    if (r < 0 && errno == ECHILD) {
+      // Someone else reaped it: it is gone all the same.
+      result.reaped_ns = monotonic_ns();
+      result.failed_actions = cutoff.execute();
+      result.cut_ns = monotonic_ns();
+      break;
+    }
+    if (result.forwarded && !result.killed_after_grace && monotonic_ns() >= kill_at_ns) {
+      ::kill(pid, SIGKILL);
+      result.killed_after_grace = true;
+    }
+  }
+  // Signals that arrived meanwhile were consumed through the signalfd.
+  signalfd_siginfo si{};
+  while (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
+  }
+  ::close(sfd);
+  ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  if (result.parent_fifo && had_sched) ::pthread_setschedparam(::pthread_self(), old_policy, &old_param);
+  return result;
+}
+
+}  // namespace bb
