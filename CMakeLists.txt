@@ -103,3 +103,9 @@ if(BB_BENCH_SOURCES)
   add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2
                     DEPENDS balancebot_bench USES_TERMINAL)
 endif()
+
+# libFuzzer targets (fuzz/*_fuzz.cpp): clang only, -DBB_FUZZ=ON; see fuzz/CMakeLists.txt.
+option(BB_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(BB_FUZZ)
+  add_subdirectory(fuzz)
+endif()
