@@ -1,0 +1,34 @@
+# CMake toolchain file: cross-compile balancebot for 32-bit ARM hard-float
+# (armhf, e.g. the BeagleBone Blue's Cortex-A8) with Debian's
+# crossbuild-essential-armhf and the :armhf development packages installed
+# through multiarch (see scripts/cross-test.sh, which installs them).
+#
+#   cmake -S . -B build-armhf -DCMAKE_TOOLCHAIN_FILE=cmake/armhf-toolchain.cmake
+#
+# Test programs run on the build machine through qemu-user
+# (CMAKE_CROSSCOMPILING_EMULATOR), so ctest and gtest_discover_tests work.
+set(CMAKE_SYSTEM_NAME Linux)
+set(CMAKE_SYSTEM_PROCESSOR arm)
+set(BB_CROSS_TRIPLE arm-linux-gnueabihf)
+
+set(CMAKE_C_COMPILER ${BB_CROSS_TRIPLE}-gcc)
+set(CMAKE_CXX_COMPILER ${BB_CROSS_TRIPLE}-g++)
+# Debian multiarch: armhf libraries live in /usr/lib/arm-linux-gnueabihf and
+# their CMake packages in /usr/lib/arm-linux-gnueabihf/cmake; headers are
+# shared in /usr/include. CMAKE_LIBRARY_ARCHITECTURE makes find_package look there.
+set(CMAKE_LIBRARY_ARCHITECTURE ${BB_CROSS_TRIPLE})
+set(CMAKE_FIND_ROOT_PATH /usr/${BB_CROSS_TRIPLE})
+set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)  # build tools come from the host
+set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY BOTH)
+set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
+set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
+
+# Run target programs (tests, test discovery) under qemu-user. -L points the
+# emulator at the armhf dynamic loader and libc of the cross toolchain;
+# multiarch libraries are found through /usr/lib/arm-linux-gnueabihf.
+find_program(BB_QEMU_ARM NAMES qemu-arm-static qemu-arm)
+if(BB_QEMU_ARM)
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${BB_QEMU_ARM} -L /usr/${BB_CROSS_TRIPLE})
+else()
+  message(WARNING "qemu-arm not found: armhf test programs cannot run on this machine")
+endif()
