@@ -23,6 +23,14 @@ set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 
+# GCC 12 for ARM reports two things the x86 build does not: a note that the
+# ABI of some argument passing changed in GCC 7.1 (-Wpsabi; irrelevant, the
+# whole program is built with one compiler), and -Wnull-dereference inside
+# Eigen's inlined reductions (squaredNorm, maxCoeff in analysis/motor_id.cpp),
+# where no pointer can be null. They stay visible as warnings but do not stop
+# the cross-build; every other warning is still an error.
+set(CMAKE_CXX_FLAGS_INIT "-Wno-psabi -Wno-error=null-dereference")
+
 # Run target programs (tests, test discovery) under qemu-user. -L points the
 # emulator at the armhf dynamic loader and libc of the cross toolchain;
 # multiarch libraries are found through /usr/lib/arm-linux-gnueabihf.
