@@ -54,6 +54,7 @@ bb_layer(config    DEPS core model control estimation planning runtime sim LIBS 
 bb_layer(report    DEPS core io config control analysis LIBS yaml-cpp)
 bb_layer(scenarios DEPS core hal model estimation planning control io analysis sim runtime config)
 bb_layer(live      DEPS core hal io LIBS Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
+bb_layer(robot     DEPS core hal LIBS Threads::Threads yaml-cpp)
 # Tests and benchmarks of a layer may use the layers above it only where said here.
 bb_layer_tests(sim EXTRA config)
 bb_layer_checks()
@@ -135,4 +136,10 @@ if(BB_BENCH_OBJECTS)
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)
   add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2
                     DEPENDS balancebot_bench USES_TERMINAL)
+endif()
+
+# libFuzzer targets (fuzz/*_fuzz.cpp): clang only, -DBB_FUZZ=ON; see fuzz/CMakeLists.txt.
+option(BB_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(BB_FUZZ)
+  add_subdirectory(fuzz)
 endif()
