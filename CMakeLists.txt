@@ -21,6 +21,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+# GPIO character device (robot backend: IMU data-ready, motor direction, buttons)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 
 # Warnings are errors, everywhere in the project.
 set(BB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -44,7 +47,7 @@ target_compile_options(balancebot_core PRIVATE ${BB_WARNINGS})
 target_compile_definitions(balancebot_core PUBLIC
   BB_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BB_VERSION="${PROJECT_VERSION}")
 target_link_libraries(balancebot_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
-  Threads::Threads)
+  Threads::Threads PkgConfig::GPIOD)
 
 # The HTML report's web files (web/report/: template, script, style, and the
 # uPlot library that `npm ci` installs there) are compiled into the library so

@@ -9,6 +9,7 @@ PACKAGES=(
   libeigen3-dev          # linear algebra (model, DARE, filters)
   libyaml-cpp-dev        # robot configuration files
   libcli11-dev           # command line
+  libgpiod-dev           # GPIO character device (robot backend: IMU data-ready, motors, buttons)
   nlohmann-json3-dev     # summary.json, --json output, MCAP messages
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev       # benchmarks
