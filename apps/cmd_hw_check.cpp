@@ -1,0 +1,92 @@
+/// `balancebot hw-check`: probe every device of a board and print one line per
+/// device; --motors spins each wheel briefly and checks its encoder.
+#include "command.hpp"
+
+#include "balancebot/robot/board.hpp"
+#include "balancebot/robot/detect.hpp"
+#include "balancebot/robot/fake_tree.hpp"
+#include "balancebot/robot/hw_check.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace bb::app {
+namespace {
+
+struct HwCheckCliOptions {
+  CommonOptions common;
+  std::string board, root = "/";
+  bool motors = false, yes = false, fake_devices = false;
+  double duty = 0.2, spin_s = 0.5;
+};
+
+/// The board to check: --board, or the one --detect finds.
+Board pick_board(const HwCheckCliOptions& o) {
+  try {
+    if (!o.board.empty()) return load_board(o.board);
+  } catch (const BoardError& e) {
+    throw UsageError(e.what());
+  }
+  for (const auto& c : detect_builtin_boards(o.root))
+    if (c.matches()) return load_board(c.board);
+  throw UsageError("hw-check: no built-in board matches this machine (balancebot board --detect says why): give --board FILE|NAME");
+}
+
+void setup_hw_check(CLI::App& root) {
+  auto o = std::make_shared<HwCheckCliOptions>();
+  CLI::App* sub = root.add_subcommand("hw-check", "Probe every device of the robot and print one line per device");
+  add_common_options(sub, o->common);
+  sub->add_option("--board", o->board, "Board file or built-in name (default: the built-in board --detect finds)")->type_name("FILE|NAME");
+  sub->add_option("--root", o->root, "Root directory the devices' /sys and /dev paths are under (default /; a fake tree in tests)")
+      ->type_name("DIR");
+  sub->add_flag("--motors", o->motors, "Also spin each wheel briefly at low duty and check its encoder (asks first; WHEELS MOVE)");
+  sub->add_flag("--yes", o->yes, "Do not ask before --motors spins the wheels");
+  sub->add_option("--duty", o->duty, "Motor test duty (default 0.2)")->check(CLI::Range(0.05, 0.6));
+  sub->add_option("--spin-s", o->spin_s, "Motor test time per wheel [s] (default 0.5)")->check(CLI::Range(0.05, 3.0));
+  sub->add_flag("--fake-devices", o->fake_devices,
+                "Use in-process fakes for the I2C IMU and the GPIO lines (a fake tree from `board --fake-tree` has no character devices)");
+  sub->callback([o] {
+    const Config cfg = o->common.load();
+    const Board b = pick_board(*o);
+    HwCheckOptions ho;
+    ho.rate_hz = 1.0 / cfg.control.dt_s;
+    ho.motors = o->motors;
+    ho.duty = o->duty;
+    ho.spin_s = o->spin_s;
+    ho.motor_polarity[0] = cfg.motors.left.motor_polarity;
+    ho.motor_polarity[1] = cfg.motors.right.motor_polarity;
+    ho.encoder_polarity[0] = cfg.motors.left.encoder_polarity;
+    ho.encoder_polarity[1] = cfg.motors.right.encoder_polarity;
+    if (o->motors && !o->yes) {
+      std::cerr << "hw-check --motors spins each wheel for " << o->spin_s << " s at duty " << o->duty
+                << ". Lift the robot so the wheels turn freely, then type yes: " << std::flush;
+      std::string answer;
+      if (!std::getline(std::cin, answer) || answer != "yes") throw UsageError("hw-check: motor test not confirmed (type yes, or give --yes)");
+    }
+    std::unique_ptr<GpioProvider> gpio;
+    BusFactory bus;
+    if (o->fake_devices) {
+      gpio = make_fake_gpio(b);
+      bus = [&b] { return std::unique_ptr<RegisterBus>(make_fake_mpu(b)); };
+    } else {
+      gpio = make_libgpiod_provider(o->root);
+    }
+    const HwCheckResult r = run_hw_check(b, o->root, *gpio, bus, ho);
+    if (o->common.json) {
+      nlohmann::json lines = nlohmann::json::array();
+      for (const auto& l : r.lines) lines.push_back({{"device", l.device}, {"ok", l.ok}, {"text", l.text}});
+      std::cout << nlohmann::json{{"board", b.name}, {"ok", r.all_ok()}, {"devices", lines}}.dump(2) << "\n";
+    } else {
+      for (const auto& l : r.lines) std::cout << (l.ok ? "ok      " : "PROBLEM ") << l.device << ": " << l.text << "\n";
+      std::cout << (r.all_ok() ? "all devices ok\n" : "some devices need attention (lines marked PROBLEM)\n");
+    }
+    if (!r.all_ok()) throw std::runtime_error("hw-check found problems");
+  });
+}
+
+}  // namespace
+BB_REGISTER_COMMAND("hw-check", setup_hw_check);
+}  // namespace bb::app

@@ -1,0 +1,155 @@
+#include "balancebot/robot/fake_tree.hpp"
+
+#include "balancebot/robot/mpu.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace bb {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void put(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream out(p);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + p.string());
+}
+
+/// A class entry: the device directory under /sys/devices/platform/ocp and a relative symlink to it.
+fs::path linked_device(const fs::path& root, const std::string& class_dir, const std::string& device, const std::string& entry) {
+  const fs::path dev = root / "sys/devices/platform/ocp" / device / entry;
+  fs::create_directories(dev);
+  const fs::path link = root / fs::path(class_dir).relative_path() / entry;
+  fs::create_directories(link.parent_path());
+  if (!fs::exists(fs::symlink_status(link))) fs::create_directory_symlink(fs::relative(dev, link.parent_path()), link);
+  return dev;
+}
+
+std::string raw_for(double volts, const AdcInputParams& in, int raw_max) {
+  const double raw = std::clamp(std::round((volts - in.offset_v) / in.scale_v), 0.0, static_cast<double>(raw_max));
+  return std::to_string(static_cast<long long>(raw)) + "\n";
+}
+
+std::set<std::string> gpio_chips(const Board& b) {
+  return {b.imu.data_ready.gpio.chip, b.motors.left.dir_a.chip, b.motors.left.dir_b.chip, b.motors.right.dir_a.chip,
+          b.motors.right.dir_b.chip, b.motors.standby.chip, b.buttons.pause.chip, b.buttons.mode.chip};
+}
+
+}  // namespace
+
+void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptions& o) {
+  const fs::path root(dir);
+  try {
+    fs::create_directories(root);
+    put(root / "proc/device-tree/model", o.model + std::string(1, '\0'));
+    put(root / "proc/sys/kernel/osrelease", o.kernel_release + "\n");
+
+    // IMU: the i2c-dev node (a stand-in) and the kernel's device directory.
+    put(root / fs::path(b.imu.i2c_device).relative_path(), "");
+    const fs::path i2c_dev = root / fs::path(b.imu.sysfs_device).relative_path();
+    fs::create_directories(i2c_dev);
+    put(i2c_dev / "name", "mpu9250\n");
+    if (o.kernel_imu_driver) {
+      const fs::path drv = root / "sys/bus/i2c/drivers/inv-mpu6050-i2c";
+      fs::create_directories(drv);
+      if (!fs::exists(fs::symlink_status(i2c_dev / "driver"))) fs::create_directory_symlink(fs::relative(drv, i2c_dev), i2c_dev / "driver");
+    }
+
+    // GPIO chips: numbered in name order, found through /sys/bus/gpio/devices.
+    int n = 0;
+    for (const auto& chip : gpio_chips(b)) {
+      if (chip.empty() || chip.front() == '/' || chip.rfind("gpiochip", 0) == 0) continue;
+      const std::string entry = "gpiochip" + std::to_string(n++);
+      linked_device(root, "/sys/bus/gpio/devices", chip, entry);
+      put(root / "dev" / entry, "");
+    }
+
+    // Encoders.
+    int counter = 0;
+    for (const EncoderBoardParams* e : {&b.encoder_left, &b.encoder_right}) {
+      if (e->interface == EncoderInterface::eqep) {
+        const fs::path d = root / fs::path(e->path).relative_path();
+        put(d / "enabled", "0\n");
+        put(d / "position", "0\n");
+        put(d / "mode", "0\n");
+        put(d / "period", "1000000000\n");
+      } else {
+        fs::path d;
+        if (!e->path.empty() && e->path.front() == '/') {
+          d = root / fs::path(e->path).relative_path();
+        } else {
+          d = linked_device(root, "/sys/bus/counter/devices", e->path + ".counter", "counter" + std::to_string(counter++));
+        }
+        put(d / "name", e->path + ".counter\n");
+        put(d / "count0/count", "0\n");
+        put(d / "count0/ceiling", "0\n");
+        put(d / "count0/enable", "0\n");
+        put(d / "count0/function", "quadrature x4\n");
+      }
+    }
+
+    // PWM chips with both channels exported.
+    std::map<std::string, fs::path> chips;
+    int pwm = 0;
+    for (const MotorBoardParams* m : {&b.motors.left, &b.motors.right}) {
+      if (!chips.count(m->pwm_chip)) {
+        fs::path d;
+        if (!m->pwm_chip.empty() && m->pwm_chip.front() == '/') {
+          d = root / fs::path(m->pwm_chip).relative_path();
+        } else {
+          const std::string entry = "pwmchip" + std::to_string(pwm);
+          pwm += 2;
+          d = linked_device(root, "/sys/class/pwm", m->pwm_chip + ".pwm/pwm", entry);
+        }
+        put(d / "export", "");
+        put(d / "unexport", "");
+        put(d / "npwm", "2\n");
+        chips[m->pwm_chip] = d;
+      }
+      const fs::path ch = chips[m->pwm_chip] / ("pwm" + std::to_string(m->pwm_channel));
+      put(ch / "period", "0\n");
+      put(ch / "duty_cycle", "0\n");
+      put(ch / "enable", "0\n");
+      put(ch / "polarity", "normal\n");
+    }
+
+    // ADC.
+    const fs::path iio = root / "sys/bus/iio/devices/iio:device0";
+    put(iio / "name", b.adc.iio_name + "\n");
+    for (int ch = 0; ch < 8; ++ch) put(iio / ("in_voltage" + std::to_string(ch) + "_raw"), "0\n");
+    put(iio / ("in_voltage" + std::to_string(b.adc.battery.channel) + "_raw"), raw_for(o.battery_v, b.adc.battery, b.adc.raw_max));
+    put(iio / ("in_voltage" + std::to_string(b.adc.dc_jack.channel) + "_raw"), raw_for(o.dc_jack_v, b.adc.dc_jack, b.adc.raw_max));
+
+    // LEDs and the DSM port.
+    put(root / fs::path(b.leds.red).relative_path() / "brightness", "0\n");
+    put(root / fs::path(b.leds.green).relative_path() / "brightness", "0\n");
+    put(root / fs::path(b.dsm.uart).relative_path(), "");
+  } catch (const fs::filesystem_error& e) {
+    throw std::runtime_error(std::string("cannot write the fake device tree: ") + e.what());
+  }
+}
+
+std::unique_ptr<FakeGpio> make_fake_gpio(const Board& b) {
+  auto g = std::make_unique<FakeGpio>();
+  for (const auto& chip : gpio_chips(b)) g->add_chip(chip);
+  g->line(b.imu.data_ready.gpio.chip, b.imu.data_ready.gpio.line).auto_edge = true;
+  // Buttons released: the inactive level.
+  for (const GpioRef* r : {&b.buttons.pause, &b.buttons.mode}) g->line(r->chip, r->line).level = r->active_low;
+  return g;
+}
+
+std::unique_ptr<FakeMpu> make_fake_mpu(const Board& b) {
+  auto mpu = std::make_unique<FakeMpu>(mpu_reg::kWhoAmI9250);
+  const Eigen::Vector3d chip = b.imu.rotation.transpose() * Eigen::Vector3d(0.0, 0.0, mpu_reg::kStandardGravity);
+  mpu->hold_sample({chip(0), chip(1), chip(2)}, {0.0, 0.0, 0.0}, 25.0);
+  return mpu;
+}
+
+}  // namespace bb

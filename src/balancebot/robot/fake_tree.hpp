@@ -1,0 +1,40 @@
+#pragma once
+/// @file fake_tree.hpp
+/// A fake device tree for a board: the sysfs and /dev files its drivers open,
+/// as plain files under a directory (the `--root` of hw-check and the tests),
+/// laid out as the kernel lays them out (class entries are symlinks into
+/// /sys/devices). Character devices (i2c-dev, gpiochip) are stand-in files:
+/// the in-process fakes (FakeMpu, FakeGpio from make_fake_gpio) take their
+/// place, since no plain file answers an ioctl.
+
+#include "balancebot/robot/board.hpp"
+#include "balancebot/robot/fake_mpu.hpp"
+#include "balancebot/robot/gpio.hpp"
+
+#include <memory>
+#include <string>
+
+namespace bb {
+
+struct FakeTreeOptions {
+  std::string model = "TI AM335x BeagleBone Blue";
+  std::string kernel_release = "5.10.168-ti-r73";
+  bool kernel_imu_driver = false;  ///< the IMU's I2C device has a driver link (inv-mpu6050-i2c)
+  double battery_v = 7.4;
+  double dc_jack_v = 0.0;
+};
+
+/// Writes the tree for `board` under `dir` (created if missing).
+/// @throws std::runtime_error on a file-system error.
+void write_fake_tree(const Board& board, const std::string& dir, const FakeTreeOptions& options = {});
+
+/// A FakeGpio holding every chip the board names; the IMU's data-ready line
+/// raises an edge at every wait and the buttons read released.
+std::unique_ptr<FakeGpio> make_fake_gpio(const Board& board);
+
+/// A FakeMpu (WHO_AM_I 0x71) holding the robot standing still and upright:
+/// body accel (0, 0, +g) rotated into the chip frame with the board's rotation,
+/// zero rates, 25 degC (FakeMpu::hold_sample).
+std::unique_ptr<FakeMpu> make_fake_mpu(const Board& board);
+
+}  // namespace bb

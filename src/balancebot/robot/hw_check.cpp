@@ -1,0 +1,225 @@
+#include "balancebot/robot/hw_check.hpp"
+
+#include "balancebot/robot/adc.hpp"
+#include "balancebot/robot/data_ready.hpp"
+#include "balancebot/robot/detect.hpp"
+#include "balancebot/robot/encoder.hpp"
+#include "balancebot/robot/motor.hpp"
+#include "balancebot/robot/mpu.hpp"
+#include "balancebot/robot/panel.hpp"
+#include "balancebot/robot/sysfs.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdarg>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <thread>
+
+namespace bb {
+
+namespace {
+
+__attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
+  char buf[160];
+  va_list ap;
+  va_start(ap, f);
+  std::vsnprintf(buf, sizeof buf, f, ap);
+  va_end(ap);
+  return buf;
+}
+
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+}  // namespace
+
+HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider& gpio, const BusFactory& bus_factory,
+                           const HwCheckOptions& o) {
+  HwCheckResult r;
+  auto ok = [&](const std::string& dev, const std::string& text) { r.lines.push_back({dev, true, text}); };
+  auto bad = [&](const std::string& dev, const std::string& text) { r.lines.push_back({dev, false, text}); };
+  auto guard = [&](const std::string& dev, const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      bad(dev, e.what());
+    }
+  };
+
+  const MachineFacts facts = read_machine_facts(root);
+  r.lines.push_back({"machine", true,
+                     "model '" + (facts.model.empty() ? std::string("unknown") : facts.model) + "', kernel " +
+                         (facts.kernel_release.empty() ? std::string("unknown") : facts.kernel_release) + ", board " + b.name});
+
+  // Motors first, forced off, and kept for the motor test.
+  std::unique_ptr<SysfsMotorDriver> motors;
+  guard("motors", [&] {
+    motors = std::make_unique<SysfsMotorDriver>(root, b.motors, gpio);
+    ok("motors", "off (standby active, PWM " + b.motors.left.pwm_chip + " ch " + std::to_string(b.motors.left.pwm_channel) + " and " +
+                     b.motors.right.pwm_chip + " ch " + std::to_string(b.motors.right.pwm_channel) + " at duty 0)");
+  });
+
+  std::unique_ptr<SysfsEncoder> enc[2];
+  const EncoderBoardParams* ep[2] = {&b.encoder_left, &b.encoder_right};
+  const char* side[2] = {"left", "right"};
+  for (int i = 0; i < 2; ++i) {
+    const std::string dev = std::string("encoder_") + side[i];
+    guard(dev, [&] {
+      enc[i] = std::make_unique<SysfsEncoder>(root, *ep[i], std::string(side[i]) + " encoder (" + ep[i]->connector + ")");
+      std::int64_t c = 0;
+      if (!enc[i]->read(c)) throw DeviceError(dev, enc[i]->describe(), enc[i]->last_error(), "read failed");
+      ok(dev, "count " + std::to_string(c) + " at " + enc[i]->directory());
+    });
+  }
+
+  guard("imu", [&] {
+    std::unique_ptr<RegisterBus> bus = bus_factory ? bus_factory() : open_i2c_register_bus(root, b.imu);
+    Mpu9250::Options mo;
+    mo.rate_hz = o.rate_hz;
+    mo.data_ready_interrupt = b.imu.data_ready.mode == DataReadyMode::gpio;
+    Mpu9250 mpu(*bus, b.imu, mo);
+    std::unique_ptr<DataReady> ready;
+    std::string ready_text = "timer at " + fmt("%.0f Hz", o.rate_hz);
+    bool ready_ok = true;
+    if (mo.data_ready_interrupt) {
+      try {
+        ready = std::make_unique<GpioDataReady>(gpio.edge(b.imu.data_ready.gpio, b.imu.data_ready.edge, "balancebot hw-check"),
+                                                b.imu.data_ready.timeout_s);
+        ready_text = "data-ready edges on " + b.imu.data_ready.gpio.chip + " line " + std::to_string(b.imu.data_ready.gpio.line);
+      } catch (const std::exception& e) {
+        ready_ok = false;
+        bad("imu_data_ready", std::string(e.what()) + "; the robot can run with imu.data_ready.mode: timer");
+      }
+    }
+    if (!ready) ready = std::make_unique<TimerDataReady>(1.0 / o.rate_hz);
+    constexpr int kSamples = 20;
+    int got = 0, timeouts = 0, stale = 0;
+    double acc[3] = {0, 0, 0}, gyr[3] = {0, 0, 0}, temp = 0;
+    for (int k = 0; k < kSamples; ++k) {
+      if (ready->wait() != DataReady::Result::ready) {
+        ++timeouts;
+        continue;
+      }
+      ImuSample s;
+      if (!mpu.read(s)) throw DeviceError("IMU", mpu.describe(), mpu.last_error(), "reading the sample failed");
+      if (!s.fresh) {
+        ++stale;
+        continue;
+      }
+      for (int j = 0; j < 3; ++j) {
+        acc[j] += s.accel_mps2[static_cast<std::size_t>(j)];
+        gyr[j] += s.gyro_radps[static_cast<std::size_t>(j)];
+      }
+      temp += s.temp_c;
+      ++got;
+    }
+    if (ready_ok && mo.data_ready_interrupt) {
+      if (timeouts > 0)
+        bad("imu_data_ready", std::to_string(timeouts) + " of " + std::to_string(kSamples) + " waits saw no edge within " +
+                                  fmt("%g s", b.imu.data_ready.timeout_s) +
+                                  ": check imu.data_ready (chip, line, edge) or use imu.data_ready.mode: timer");
+      else
+        ok("imu_data_ready", ready_text);
+    }
+    if (got == 0) {
+      bad("imu", mpu.describe() + ": no new sample in " + std::to_string(kSamples) + " tries (" + std::to_string(stale) + " stale)");
+      return;
+    }
+    for (int j = 0; j < 3; ++j) {
+      acc[j] /= got;
+      gyr[j] /= got;
+    }
+    temp /= got;
+    // Body angles from gravity: pitch + leaning forward (x forward, z up).
+    auto deg = [](double rad) {
+      const double d = rad * 180.0 / std::numbers::pi;
+      return std::abs(d) < 0.05 ? 0.0 : d;  // no "-0.0"
+    };
+    const double pitch = deg(std::atan2(-acc[0], acc[2]));
+    const double roll = deg(std::atan2(acc[1], acc[2]));
+    ok("imu", mpu.describe() + ": accel " + fmt("[%.2f, %.2f, %.2f] m/s^2", acc[0], acc[1], acc[2]) + ", gyro " +
+                  fmt("[%.3f, %.3f, %.3f] rad/s", gyr[0], gyr[1], gyr[2]) + ", pitch " + fmt("%.1f deg, roll %.1f deg", pitch, roll) +
+                  ", " + fmt("%.1f degC", temp));
+  });
+
+  const std::pair<const char*, const AdcInputParams*> adcs[] = {{"battery", &b.adc.battery}, {"dc_jack", &b.adc.dc_jack}};
+  for (const auto& [name, in] : adcs) {
+    guard(name, [&] {
+      IioVoltage v(root, b.adc, *in, std::string(name) + " voltage");
+      double volts = 0.0;
+      v.read(volts);
+      ok(name, fmt("%.2f V", volts) + " (" + v.path() + ")");
+    });
+  }
+
+  const std::pair<const char*, const GpioRef*> buttons[] = {{"button_pause", &b.buttons.pause}, {"button_mode", &b.buttons.mode}};
+  for (const auto& [name, ref] : buttons) {
+    guard(name, [&] {
+      Button btn(gpio, *ref, name);
+      const int p = btn.pressed();
+      if (p < 0) throw DeviceError(name, ref->chip, EIO, "reading the line failed");
+      ok(name, std::string(p ? "pressed" : "released") + " (" + ref->chip + " line " + std::to_string(ref->line) + ")");
+    });
+  }
+
+  const std::pair<const char*, const std::string*> leds[] = {{"led_red", &b.leds.red}, {"led_green", &b.leds.green}};
+  for (const auto& [name, dir] : leds) {
+    guard(name, [&] {
+      SysfsLed led(root, *dir, name);
+      ok(name, "off (" + rooted(root, *dir) + "/brightness)");
+    });
+  }
+
+  guard("dsm", [&] {
+    const std::string path = rooted(root, b.dsm.uart);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) throw DeviceError("DSM receiver port", path, errno, "check dsm.uart (/dev/ttyS4 on 5.x/6.x, /dev/ttyO4 on 4.x-ti)");
+    ::close(fd);
+    ok("dsm", path + " opens (the radio's frames are checked by the DSM receiver's own test)");
+  });
+
+  if (o.motors) {
+    if (!motors || !enc[0] || !enc[1]) {
+      bad("motor_test", "skipped: the motors and both encoders must be ok first");
+    } else {
+      for (int i = 0; i < 2; ++i) {
+        const std::string dev = std::string("motor_test_") + side[i];
+        std::int64_t before[2] = {0, 0}, after[2] = {0, 0};
+        bool read_ok = enc[0]->read(before[0]) && enc[1]->read(before[1]);
+        // Forward for this wheel as the robot configuration has it.
+        const double u = o.duty * o.motor_polarity[i];
+        const bool set_ok = i == 0 ? motors->set(u, 0.0) : motors->set(0.0, u);
+        sleep_s(o.spin_s);
+        read_ok = enc[0]->read(after[0]) && enc[1]->read(after[1]) && read_ok;
+        motors->disable();
+        if (!set_ok || !read_ok) {
+          bad(dev, "device error during the test: " + errno_text(set_ok ? enc[i]->last_error() : motors->last_error()));
+          continue;
+        }
+        const std::int64_t own = (after[i] - before[i]) * o.encoder_polarity[i];
+        const std::int64_t other = after[1 - i] - before[1 - i];
+        const std::string counts = std::to_string(own) + " counts forward, " + side[1 - i] + " encoder " + std::to_string(other);
+        const MotorBoardParams& m = i == 0 ? b.motors.left : b.motors.right;
+        const std::string where = "motor " + m.connector + ", encoder " + ep[i]->connector;
+        if (own >= o.min_counts && std::abs(other) < o.min_counts) {
+          ok(dev, "moved forward: " + counts);
+        } else if (own <= -o.min_counts) {
+          bad(dev, "moved backward: " + counts + ". Motor or encoder direction is inverted: flip motors." + side[i] +
+                       ".polarity or encoder_" + side[i] + ".sign in the board file (or the robot configuration's motors." + side[i] +
+                       ".motor_polarity / encoder_polarity)");
+        } else if (std::abs(other) >= o.min_counts) {
+          bad(dev, "the other wheel's encoder moved: " + counts + ". Motors or encoders are swapped (" + where + ")");
+        } else {
+          bad(dev, "did not move: " + counts + ". Check " + where + ", the battery and the wheel (duty " + fmt("%.2f", o.duty) + ")");
+        }
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace bb

@@ -1,0 +1,165 @@
+/// hw-check against fake trees: every device ok, each missing device named,
+/// and the motor test telling forward, backward, swapped and still apart.
+#include "balancebot/robot/hw_check.hpp"
+
+#include "balancebot/robot/detect.hpp"
+#include "balancebot/robot/sysfs.hpp"
+#include "balancebot/robot/test_tree.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <thread>
+
+namespace bb {
+namespace {
+
+/// The line of `dev`; a failing line saying it is absent when there is none.
+const HwCheckLine* find(const HwCheckResult& r, const std::string& dev) {
+  static thread_local HwCheckLine absent;
+  for (const auto& l : r.lines)
+    if (l.device == dev) return &l;
+  absent = {dev, false, "no line for " + dev};
+  return &absent;
+}
+
+struct Rig {
+  Board b = load_board("bbblue-5x");
+  testing::TempTree tree{b};
+  std::unique_ptr<FakeGpio> gpio = make_fake_gpio(b);
+  BusFactory bus = [this] { return std::unique_ptr<RegisterBus>(make_fake_mpu(b)); };
+};
+
+TEST(HwCheck, EveryDeviceOkOnACompleteTree) {
+  Rig r;
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
+  for (const auto& l : res.lines) EXPECT_TRUE(l.ok) << l.device << ": " << l.text;
+  EXPECT_NE(find(res, "imu")->text.find("pitch 0.0 deg"), std::string::npos) << find(res, "imu")->text;
+  EXPECT_NE(find(res, "battery")->text.find("7.40 V"), std::string::npos) << find(res, "battery")->text;
+  EXPECT_NE(find(res, "button_pause")->text.find("released"), std::string::npos);
+  EXPECT_TRUE(res.all_ok());
+}
+
+TEST(HwCheck, MissingDevicesAreEachNamed) {
+  Rig r;
+  std::filesystem::remove_all(r.tree.path("/sys/bus/counter/devices/counter1"));
+  std::filesystem::remove(r.tree.path("/sys/class/leds/red/brightness"));
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, nullptr, {});
+  EXPECT_FALSE(res.all_ok());
+  EXPECT_TRUE(find(res, "encoder_left")->ok);
+  EXPECT_FALSE(find(res, "encoder_right")->ok);
+  EXPECT_NE(find(res, "encoder_right")->text.find("48302180"), std::string::npos) << find(res, "encoder_right")->text;
+  EXPECT_FALSE(find(res, "led_red")->ok);
+  EXPECT_NE(find(res, "led_red")->text.find("No such file"), std::string::npos);
+  EXPECT_TRUE(find(res, "led_green")->ok);
+  // No bus factory: the real i2c-dev open of a plain file fails with ENOTTY.
+  EXPECT_FALSE(find(res, "imu")->ok);
+  EXPECT_NE(find(res, "imu")->text.find(errno_text(ENOTTY)), std::string::npos) << find(res, "imu")->text;
+}
+
+/// Advances an encoder's count file while the given PWM channel has a duty.
+class FakeWheel {
+ public:
+  FakeWheel(const testing::TempTree& t, std::string duty_file, std::string count_file, int step)
+      : t_(t), duty_(std::move(duty_file)), count_(std::move(count_file)), step_(step), th_([this] { run(); }) {}
+  ~FakeWheel() {
+    stop_ = true;
+    th_.join();
+  }
+
+ private:
+  void run() {
+    // Fixed-width writes in place, so a concurrent read never sees a cut value.
+    const int fd = ::open(t_.path(count_).c_str(), O_WRONLY);
+    long long c = 0;
+    while (!stop_) {
+      const std::string duty = t_.read(duty_);
+      if (!duty.empty() && duty != "0") {
+        c += step_;
+        char buf[16];
+        std::snprintf(buf, sizeof buf, "%010llu\n", static_cast<unsigned long long>(c) & 0xFFFFFFFFull);
+        (void)::pwrite(fd, buf, 11, 0);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ::close(fd);
+  }
+  const testing::TempTree& t_;
+  std::string duty_, count_;
+  int step_;
+  std::atomic<bool> stop_{false};
+  std::thread th_;
+};
+
+HwCheckOptions motor_test() {
+  HwCheckOptions o;
+  o.motors = true;
+  o.spin_s = 0.2;
+  return o;
+}
+
+TEST(HwCheck, MotorTestForwardAndBackward) {
+  Rig r;
+  // Left wheel counts up when driven (forward), right counts down (inverted wiring).
+  FakeWheel left(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter0/count0/count", 3);
+  FakeWheel right(r.tree, "/sys/class/pwm/pwmchip0/pwm1/duty_cycle", "/sys/bus/counter/devices/counter1/count0/count", -3);
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, motor_test());
+  EXPECT_TRUE(find(res, "motor_test_left")->ok) << find(res, "motor_test_left")->text;
+  EXPECT_FALSE(find(res, "motor_test_right")->ok);
+  EXPECT_NE(find(res, "motor_test_right")->text.find("moved backward"), std::string::npos) << find(res, "motor_test_right")->text;
+  EXPECT_EQ(r.tree.read("/sys/class/pwm/pwmchip0/pwm0/enable"), "0");  // left off afterwards
+}
+
+TEST(HwCheck, MotorTestSwappedEncoders) {
+  Rig r;
+  // Driving the left motor moves the right encoder's count.
+  FakeWheel crossed(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter1/count0/count", 3);
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, motor_test());
+  EXPECT_NE(find(res, "motor_test_left")->text.find("swapped"), std::string::npos) << find(res, "motor_test_left")->text;
+  EXPECT_NE(find(res, "motor_test_right")->text.find("did not move"), std::string::npos) << find(res, "motor_test_right")->text;
+}
+
+TEST(HwCheck, MotorTestUsesTheRobotPolarity) {
+  Rig r;
+  FakeWheel left(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter0/count0/count", -3);
+  HwCheckOptions o = motor_test();
+  o.encoder_polarity[0] = -1;  // the robot's left encoder counts down going forward
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, o);
+  EXPECT_TRUE(find(res, "motor_test_left")->ok) << find(res, "motor_test_left")->text;
+}
+
+TEST(Detect, EachKernelGenerationMatchesItsBoard) {
+  {
+    testing::TempTree t(load_board("bbblue-5x"));
+    const auto checks = detect_builtin_boards(t.root());
+    ASSERT_EQ(checks.size(), 2u);
+    EXPECT_FALSE(checks[0].matches());  // bbblue-4x-ti: kernel 5.10, no legacy eqep
+    EXPECT_TRUE(checks[1].matches());
+  }
+  {
+    FakeTreeOptions o;
+    o.kernel_release = "4.19.94-ti-r73";
+    testing::TempTree t(load_board("bbblue-4x-ti"), o);
+    const auto checks = detect_builtin_boards(t.root());
+    EXPECT_TRUE(checks[0].matches());
+    EXPECT_FALSE(checks[1].matches());
+  }
+}
+
+TEST(Detect, NonBlueMachineMatchesNothingAndSaysWhy) {
+  FakeTreeOptions o;
+  o.model = "TI AM335x BeagleBone Black";
+  testing::TempTree t(load_board("bbblue-5x"), o);
+  const auto checks = detect_builtin_boards(t.root());
+  for (const auto& c : checks) EXPECT_FALSE(c.matches());
+  bool said = false;
+  for (const auto& f : checks[1].findings) said |= !f.ok && f.what.find("does not contain 'BeagleBone Blue'") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+}  // namespace
+}  // namespace bb

@@ -1,0 +1,183 @@
+/// MPU-9250 driver against the register-level fake: set-up registers, SI
+/// conversion with the board rotation, stale samples, bus errors, identity,
+/// and the kernel-driver refusal of the i2c-dev bus.
+#include "balancebot/robot/mpu.hpp"
+
+#include "balancebot/robot/fake_mpu.hpp"
+#include "balancebot/robot/sysfs.hpp"
+#include "balancebot/robot/test_tree.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace bb {
+namespace {
+
+Mpu9250::Options fast(double rate_hz = 100.0) {
+  Mpu9250::Options o;
+  o.rate_hz = rate_hz;
+  o.reset_wait_s = 0.0;
+  return o;
+}
+
+TEST(Mpu, SetUpWritesRangesLowPassAndDivider) {
+  FakeMpu chip;
+  ImuBoardParams p;  // 2000 deg/s, 8 g, 184 Hz, falling edge
+  Mpu9250 mpu(chip, p, fast(100.0));
+  EXPECT_EQ(chip.resets(), 1);
+  EXPECT_EQ(chip.reg(mpu_reg::kSmplrtDiv), 9);           // 1000 / (1 + 9) = 100 Hz
+  EXPECT_EQ(chip.reg(mpu_reg::kGyroConfig), 3 << 3);     // FS_SEL 3 = 2000 deg/s
+  EXPECT_EQ(chip.reg(mpu_reg::kAccelConfig), 2 << 3);    // 8 g
+  EXPECT_EQ(chip.reg(mpu_reg::kConfig), 1);              // DLPF_CFG 1 = 184 Hz
+  EXPECT_EQ(chip.reg(mpu_reg::kAccelConfig2), 1);
+  EXPECT_EQ(chip.reg(mpu_reg::kIntPinCfg), 0x80 | 0x20 | 0x10);  // active low, latched, any-read clear
+  EXPECT_EQ(chip.reg(mpu_reg::kIntEnable), 0x01);
+  EXPECT_EQ(chip.reg(mpu_reg::kPwrMgmt1), 0x01);
+  EXPECT_EQ(mpu.who_am_i(), 0x71);
+}
+
+TEST(Mpu, RateDivider) {
+  EXPECT_EQ(mpu_rate_divider(1000.0), 0);
+  EXPECT_EQ(mpu_rate_divider(200.0), 4);
+  EXPECT_EQ(mpu_rate_divider(125.0), 7);
+  EXPECT_THROW(mpu_rate_divider(300.0), std::invalid_argument);  // 1000/300 - 1 = 2.33
+  EXPECT_THROW(mpu_rate_divider(2.0), std::invalid_argument);    // div 499 > 255
+}
+
+TEST(Mpu, ConvertsToSiInTheBodyFrame) {
+  FakeMpu chip;
+  ImuBoardParams p;
+  p.gyro_range_dps = 500;
+  p.accel_range_g = 4;
+  p.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // body = [x, -z, y] of the chip
+  Mpu9250 mpu(chip, p, fast());
+  // Raw counts: accel x = 8192 (1 g at 4 g range: 8192 LSB/g), y = 0, z = -4096 (-0.5 g);
+  // gyro z = 6550 (100 deg/s at 65.5 LSB/(deg/s)); temp 3339 -> 21 + 3339/333.87 = 31.0 degC.
+  chip.set_raw({8192, 0, -4096}, 3339, {0, 0, 6550});
+  ImuSample s;
+  ASSERT_TRUE(mpu.read(s));
+  EXPECT_TRUE(s.fresh);
+  const double g = 9.80665;
+  EXPECT_NEAR(s.accel_mps2[0], g, 1e-9);
+  EXPECT_NEAR(s.accel_mps2[1], 0.5 * g, 1e-9);  // -chip z
+  EXPECT_NEAR(s.accel_mps2[2], 0.0, 1e-9);      // chip y
+  EXPECT_NEAR(s.gyro_radps[1], -6550.0 * 500.0 / 32768.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(s.gyro_radps[1], -100.0 * std::numbers::pi / 180.0, 2e-3);
+  EXPECT_NEAR(s.temp_c, 21.0 + 3339.0 / 333.87, 1e-9);
+}
+
+TEST(Mpu, SecondReadWithoutNewDataIsStale) {
+  FakeMpu chip;
+  Mpu9250 mpu(chip, ImuBoardParams{}, fast());
+  chip.set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+  ImuSample s;
+  ASSERT_TRUE(mpu.read(s));
+  EXPECT_TRUE(s.fresh);
+  ASSERT_TRUE(mpu.read(s));
+  EXPECT_FALSE(s.fresh);
+}
+
+TEST(Mpu, BusErrorFailsTheRead) {
+  FakeMpu chip;
+  Mpu9250 mpu(chip, ImuBoardParams{}, fast());
+  chip.fail_next(1, EIO);
+  ImuSample s;
+  EXPECT_FALSE(mpu.read(s));
+  EXPECT_EQ(mpu.last_error(), EIO);
+  chip.set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+  EXPECT_TRUE(mpu.read(s));  // the next transaction works again
+}
+
+TEST(Mpu, WrongWhoAmIIsRefused) {
+  FakeMpu chip(0x68);  // an MPU-6050
+  try {
+    Mpu9250 mpu(chip, ImuBoardParams{}, fast());
+    FAIL();
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("WHO_AM_I reads 0x68"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Mpu, NoAnswerIsRefusedWithTheErrno) {
+  FakeMpu chip;
+  chip.fail_always(true, ENXIO);
+  try {
+    Mpu9250 mpu(chip, ImuBoardParams{}, fast());
+    FAIL();
+  } catch (const DeviceError& e) {
+    EXPECT_EQ(e.error_number(), ENXIO);
+    EXPECT_NE(std::string(e.what()).find(errno_text(ENXIO)), std::string::npos) << e.what();
+  }
+}
+
+TEST(Mpu, RegisterThatDoesNotReadBackIsRefused) {
+  FakeMpu chip;
+  chip.make_read_only(mpu_reg::kGyroConfig);
+  try {
+    Mpu9250 mpu(chip, ImuBoardParams{}, fast());
+    FAIL();
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("register 0x1b reads back 0x00"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Mpu, WrongRangeInTheDriverWouldShow) {
+  // The fake converts with the ranges the driver programmed, so the driver's
+  // own scale must agree: 1 g in gives 1 g out at every accel range.
+  for (int range : {2, 4, 8, 16}) {
+    FakeMpu chip;
+    ImuBoardParams p;
+    p.accel_range_g = range;
+    Mpu9250 mpu(chip, p, fast());
+    chip.set_sample({0, 0, 9.80665}, {0, 0.5, 0}, 25);
+    ImuSample s;
+    ASSERT_TRUE(mpu.read(s));
+    EXPECT_NEAR(s.accel_mps2[2], 9.80665, 2.0 * range * 9.80665 / 32768.0) << range;
+    EXPECT_NEAR(s.gyro_radps[1], 0.5, 2000.0 / 32768.0 * std::numbers::pi / 180.0) << range;
+  }
+}
+
+TEST(I2cBus, KernelDriverBoundIsRefusedNamingItAndTheUnbind) {
+  FakeTreeOptions o;
+  o.kernel_imu_driver = true;
+  const Board b = load_board("bbblue-5x");
+  testing::TempTree tree(b, o);
+  EXPECT_EQ(kernel_driver_of(tree.root(), b.imu.sysfs_device), "inv-mpu6050-i2c");
+  try {
+    (void)open_i2c_register_bus(tree.root(), b.imu);
+    FAIL();
+  } catch (const DeviceError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("inv-mpu6050-i2c"), std::string::npos) << m;
+    EXPECT_NE(m.find("echo 2-0068 | sudo tee /sys/bus/i2c/drivers/inv-mpu6050-i2c/unbind"), std::string::npos) << m;
+  }
+}
+
+TEST(I2cBus, MissingDeviceNamesPathAndErrno) {
+  const Board b = load_board("bbblue-5x");
+  testing::TempTree tree(b);
+  std::filesystem::remove(tree.path("/dev/i2c-2"));
+  try {
+    (void)open_i2c_register_bus(tree.root(), b.imu);
+    FAIL();
+  } catch (const DeviceError& e) {
+    EXPECT_EQ(e.path(), tree.path("/dev/i2c-2"));
+    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("modprobe i2c-dev"), std::string::npos) << e.what();
+  }
+}
+
+TEST(I2cBus, PlainFileIsNotAnI2cDevice) {
+  const Board b = load_board("bbblue-5x");
+  testing::TempTree tree(b);
+  try {
+    (void)open_i2c_register_bus(tree.root(), b.imu);
+    FAIL();
+  } catch (const DeviceError& e) {
+    EXPECT_EQ(e.error_number(), ENOTTY) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace bb

@@ -1,0 +1,126 @@
+#include "balancebot/robot/robot_backend.hpp"
+
+#include "balancebot/robot/sysfs.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace bb {
+
+RobotDevices open_robot_devices(const Board& board, const std::string& root, GpioProvider& gpio,
+                                std::unique_ptr<RegisterBus> imu_bus, double rate_hz) {
+  RobotDevices d;
+  // Motors first, forced off: if anything after fails, their destructor keeps them off.
+  d.motors = std::make_unique<SysfsMotorDriver>(root, board.motors, gpio);
+  d.encoders[0] = std::make_unique<SysfsEncoder>(root, board.encoder_left, "left encoder (" + board.encoder_left.connector + ")");
+  d.encoders[1] = std::make_unique<SysfsEncoder>(root, board.encoder_right, "right encoder (" + board.encoder_right.connector + ")");
+  d.battery = std::make_unique<IioVoltage>(root, board.adc, board.adc.battery, "battery voltage");
+  d.imu_bus = imu_bus ? std::move(imu_bus) : open_i2c_register_bus(root, board.imu);
+  const bool gpio_ready = board.imu.data_ready.mode == DataReadyMode::gpio;
+  Mpu9250::Options o;
+  o.rate_hz = rate_hz;
+  o.data_ready_interrupt = gpio_ready;
+  d.imu = std::make_unique<Mpu9250>(*d.imu_bus, board.imu, o);
+  if (gpio_ready) {
+    d.data_ready = std::make_unique<GpioDataReady>(gpio.edge(board.imu.data_ready.gpio, board.imu.data_ready.edge, "balancebot IMU data-ready"),
+                                                   board.imu.data_ready.timeout_s);
+  } else {
+    d.data_ready = std::make_unique<TimerDataReady>(1.0 / rate_hz);
+  }
+  return d;
+}
+
+RobotBackend::RobotBackend(RobotDevices devices, RcSource* rc, double period_s)
+    : d_(std::move(devices)), rc_(rc), fallback_(period_s) {
+  clock_gettime(CLOCK_MONOTONIC, &t0_);
+  if (d_.motors) d_.motors->disable();
+}
+
+RobotBackend::~RobotBackend() { halt(); }
+
+double RobotBackend::now_s() const {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec - t0_.tv_sec) + static_cast<double>(t.tv_nsec - t0_.tv_nsec) * 1e-9;
+}
+
+SensorSample RobotBackend::read() {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  SensorSample s;
+  bool imu_ok = false;
+  switch (d_.data_ready->wait()) {
+    case DataReady::Result::ready: imu_ok = true; break;
+    case DataReady::Result::timeout: ++stats_.ready_timeouts; break;
+    case DataReady::Result::error:
+      ++stats_.ready_errors;
+      (void)fallback_.wait();
+      imu_ok = true;  // the sample itself says whether it is new (RAW_DATA_RDY)
+      break;
+  }
+  s.t_s = now_s();
+  ++stats_.ticks;
+  if (imu_ok) {
+    ImuSample imu;
+    if (!d_.imu->read(imu)) {
+      ++stats_.imu_errors;
+      imu_ok = false;
+    } else if (!imu.fresh) {
+      ++stats_.imu_stale;
+      imu_ok = false;
+    } else {
+      s.gyro_radps = imu.gyro_radps;
+      s.accel_mps2 = imu.accel_mps2;
+      stats_.temp_c = imu.temp_c;
+    }
+  }
+  if (!imu_ok) {
+    s.gyro_radps = {kNaN, kNaN, kNaN};
+    s.accel_mps2 = {kNaN, kNaN, kNaN};
+  }
+  bool enc_ok = true;
+  for (std::size_t i = 0; i < 2; ++i) {
+    std::int64_t c = 0;
+    if (d_.encoders[i]->read(c)) {
+      last_counts_[i] = c;
+    } else {
+      ++stats_.encoder_errors[i];
+      enc_ok = false;
+    }
+  }
+  s.enc_left = last_counts_[0];
+  s.enc_right = last_counts_[1];
+  s.imu_valid = imu_ok && enc_ok;
+  double v = 0.0;
+  if (d_.battery && d_.battery->read(v)) {
+    s.battery_v = v;
+  } else {
+    ++stats_.battery_errors;
+    s.battery_v = kNaN;
+  }
+  s.rc_valid = rc_ != nullptr && rc_->poll(s.rc);
+  if (!s.rc_valid) s.rc.fill(0.0);
+  return s;
+}
+
+void RobotBackend::write(const ActuatorCommand& cmd) {
+  if (halted_) return;
+  if (!cmd.motors_enabled) {
+    if (enabled_) d_.motors->disable();
+    enabled_ = false;
+    return;
+  }
+  if (!d_.motors->set(cmd.duty_left, cmd.duty_right)) {
+    const int err = d_.motors->last_error();
+    halt();
+    throw BackendError("motor write failed: " + errno_text(err) + ": motors halted");
+  }
+  enabled_ = true;
+}
+
+void RobotBackend::halt() noexcept {
+  halted_ = true;
+  enabled_ = false;
+  if (d_.motors) d_.motors->disable();
+}
+
+}  // namespace bb

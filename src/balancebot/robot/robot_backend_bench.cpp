@@ -1,0 +1,70 @@
+/// Per-tick cost of the robot's driver reads, against the fakes: the IMU over
+/// the register-level fake MPU, one encoder and the ADC over a fake sysfs tree
+/// in the temporary directory, and a whole RobotBackend::read() + write().
+/// (On the robot, sysfs reads and i2c-dev transactions cost more: these
+/// numbers are the drivers' own share.)
+#include "balancebot/robot/robot_backend.hpp"
+#include "balancebot/robot/test_tree.hpp"
+
+#include <benchmark/benchmark.h>
+
+namespace bb {
+namespace {
+
+void BM_MpuRead(benchmark::State& state) {
+  const Board b = load_board("bbblue-5x");
+  auto chip = make_fake_mpu(b);
+  Mpu9250::Options o;
+  o.reset_wait_s = 0.0;
+  Mpu9250 mpu(*chip, b.imu, o);
+  ImuSample s;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(mpu.read(s));
+    benchmark::DoNotOptimize(s);
+  }
+}
+BENCHMARK(BM_MpuRead);
+
+void BM_EncoderRead(benchmark::State& state) {
+  const Board b = load_board("bbblue-5x");
+  testing::TempTree tree(b);
+  SysfsEncoder e(tree.root(), b.encoder_left, "left encoder");
+  std::int64_t c = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(e.read(c));
+    benchmark::DoNotOptimize(c);
+  }
+}
+BENCHMARK(BM_EncoderRead);
+
+void BM_BatteryRead(benchmark::State& state) {
+  const Board b = load_board("bbblue-5x");
+  testing::TempTree tree(b);
+  IioVoltage v(tree.root(), b.adc, b.adc.battery, "battery");
+  double volts = 0.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(v.read(volts));
+    benchmark::DoNotOptimize(volts);
+  }
+}
+BENCHMARK(BM_BatteryRead);
+
+void BM_RobotBackendTick(benchmark::State& state) {
+  const Board b = load_board("bbblue-5x");
+  testing::TempTree tree(b);
+  auto gpio = make_fake_gpio(b);
+  RobotDevices d = open_robot_devices(b, tree.root(), *gpio, make_fake_mpu(b), 100.0);
+  NoRc rc;
+  RobotBackend be(std::move(d), &rc, 0.01);
+  ActuatorCommand cmd{0.1, -0.1, true};
+  for (auto _ : state) {
+    SensorSample s = be.read();
+    benchmark::DoNotOptimize(s);
+    cmd.duty_left = -cmd.duty_left;  // a direction change every tick: the worst case
+    be.write(cmd);
+  }
+}
+BENCHMARK(BM_RobotBackendTick);
+
+}  // namespace
+}  // namespace bb

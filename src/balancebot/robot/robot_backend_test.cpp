@@ -1,0 +1,211 @@
+/// RobotBackend over the fakes: a good tick, then each run-time device
+/// failure showing in the sample; start-up refusals with motors never enabled.
+#include "balancebot/robot/robot_backend.hpp"
+
+#include "balancebot/robot/test_tree.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+
+// Allocation counter for this test binary: malloc interposed (operator new
+// calls malloc), counting only while g_count_mallocs is set.
+extern "C" void* __libc_malloc(std::size_t n);
+static std::atomic<bool> g_count_mallocs{false};
+static std::atomic<long> g_mallocs{0};
+extern "C" void* malloc(std::size_t n) {
+  if (g_count_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+
+namespace bb {
+namespace {
+
+class ScriptedRc : public RcSource {
+ public:
+  bool up = true;
+  bool poll(std::array<double, kRcChannels>& out) override {
+    if (!up) return false;
+    out = {0.5, -0.25, 1.0, 0.0, 0.0, 0.0};
+    return true;
+  }
+};
+
+struct Rig {
+  Board b = load_board("bbblue-5x");
+  testing::TempTree tree{b};
+  std::unique_ptr<FakeGpio> gpio = make_fake_gpio(b);
+  FakeMpu* mpu = nullptr;
+  ScriptedRc rc;
+
+  std::unique_ptr<RobotBackend> open() {
+    auto chip = make_fake_mpu(b);
+    mpu = chip.get();
+    RobotDevices d = open_robot_devices(b, tree.root(), *gpio, std::move(chip), 100.0);
+    return std::make_unique<RobotBackend>(std::move(d), &rc, 0.01);
+  }
+  FakeGpio::Line& ready_line() { return gpio->line(b.imu.data_ready.gpio.chip, b.imu.data_ready.gpio.line); }
+  std::string enc_file(int i) const { return "/sys/bus/counter/devices/counter" + std::to_string(i) + "/count0/count"; }
+};
+
+TEST(RobotBackend, GoodTickReadsEveryDevice) {
+  Rig r;
+  r.tree.write(r.enc_file(0), "100\n");  // origin
+  auto be = r.open();
+  r.tree.write(r.enc_file(0), "130\n");
+  r.tree.write(r.enc_file(1), "4294967290\n");  // right turned back 6 counts through the wrap
+  const SensorSample s = be->read();
+  EXPECT_TRUE(s.imu_valid);
+  EXPECT_NEAR(s.accel_mps2[2], 9.80665, 8 * 9.80665 / 32768.0 * 2);
+  EXPECT_NEAR(s.gyro_radps[1], 0.0, 1e-12);
+  EXPECT_EQ(s.enc_left, 30);
+  EXPECT_EQ(s.enc_right, -6);
+  EXPECT_NEAR(s.battery_v, 7.4, 0.005);  // the tree holds raw = round((7.4 + 0.10) / scale)
+  EXPECT_TRUE(s.rc_valid);
+  EXPECT_DOUBLE_EQ(s.rc[0], 0.5);
+  EXPECT_GE(s.t_s, 0.0);
+  EXPECT_LT(s.t_s, be->now_s() + 1e-9);
+  EXPECT_NEAR(be->stats().temp_c, 25.0, 0.01);
+}
+
+TEST(RobotBackend, I2cErrorMarksTheImuInvalid) {
+  Rig r;
+  auto be = r.open();
+  r.mpu->fail_next(1, EIO);
+  const SensorSample s = be->read();
+  EXPECT_FALSE(s.imu_valid);
+  EXPECT_TRUE(std::isnan(s.gyro_radps[0]) && std::isnan(s.accel_mps2[2]));
+  EXPECT_EQ(be->stats().imu_errors, 1);
+  EXPECT_TRUE(be->read().imu_valid);  // recovers on the next tick
+}
+
+TEST(RobotBackend, StaleImuMarksTheSampleInvalid) {
+  Rig r;
+  auto be = r.open();
+  r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);  // one sample, then nothing new
+  EXPECT_TRUE(be->read().imu_valid);
+  const SensorSample s = be->read();
+  EXPECT_FALSE(s.imu_valid);
+  EXPECT_TRUE(std::isnan(s.gyro_radps[1]));
+  EXPECT_EQ(be->stats().imu_stale, 1);
+}
+
+TEST(RobotBackend, MissingDataReadyEdgeMarksTheSampleInvalid) {
+  Rig r;
+  auto be = r.open();
+  r.ready_line().auto_edge = false;  // no edge: the wait times out
+  const SensorSample s = be->read();
+  EXPECT_FALSE(s.imu_valid);
+  EXPECT_EQ(be->stats().ready_timeouts, 1);
+  r.ready_line().edges_pending = 1;
+  EXPECT_TRUE(be->read().imu_valid);
+}
+
+TEST(RobotBackend, EncoderReadErrorMarksTheSampleInvalidAndKeepsTheCount) {
+  Rig r;
+  auto be = r.open();
+  r.tree.write(r.enc_file(1), "25\n");
+  EXPECT_EQ(be->read().enc_right, 25);
+  r.tree.write(r.enc_file(1), "not a number\n");
+  const SensorSample s = be->read();
+  EXPECT_FALSE(s.imu_valid);
+  EXPECT_EQ(s.enc_right, 25);
+  EXPECT_EQ(be->stats().encoder_errors[1], 1);
+  EXPECT_EQ(be->stats().encoder_errors[0], 0);
+}
+
+TEST(RobotBackend, BatteryErrorGivesNaN) {
+  Rig r;
+  auto be = r.open();
+  r.tree.write("/sys/bus/iio/devices/iio:device0/in_voltage6_raw", "5000\n");  // above raw_max 4095
+  const SensorSample s = be->read();
+  EXPECT_TRUE(std::isnan(s.battery_v));
+  EXPECT_TRUE(s.imu_valid);
+}
+
+TEST(RobotBackend, RcLinkDownIsNotValid) {
+  Rig r;
+  auto be = r.open();
+  r.rc.up = false;
+  const SensorSample s = be->read();
+  EXPECT_FALSE(s.rc_valid);
+  EXPECT_DOUBLE_EQ(s.rc[0], 0.0);
+}
+
+TEST(RobotBackend, WriteDrivesAndHaltLatchesOff) {
+  Rig r;
+  auto be = r.open();
+  const GpioRef& stby = r.b.motors.standby;
+  EXPECT_FALSE(r.gpio->active(stby.chip, stby.line));
+  be->write({0.5, 0.25, true});
+  EXPECT_TRUE(r.gpio->active(stby.chip, stby.line));
+  EXPECT_EQ(r.tree.read("/sys/class/pwm/pwmchip0/pwm0/duty_cycle"), "20000");
+  be->write({0.5, 0.25, false});  // disarmed: drivers off
+  EXPECT_FALSE(r.gpio->active(stby.chip, stby.line));
+  be->write({0.5, 0.25, true});
+  be->halt();
+  be->halt();
+  EXPECT_FALSE(r.gpio->active(stby.chip, stby.line));
+  EXPECT_EQ(r.tree.read("/sys/class/pwm/pwmchip0/pwm0/enable"), "0");
+  be->write({0.9, 0.9, true});  // ignored after halt
+  EXPECT_EQ(r.tree.read("/sys/class/pwm/pwmchip0/pwm0/duty_cycle"), "0");
+}
+
+TEST(RobotBackend, MotorWriteFailureHaltsAndThrows) {
+  Rig r;
+  auto be = r.open();
+  r.gpio->line(r.b.motors.left.dir_a.chip, r.b.motors.left.dir_a.line).fail = true;
+  EXPECT_THROW(be->write({0.5, 0.0, true}), BackendError);
+  EXPECT_FALSE(r.gpio->active(r.b.motors.standby.chip, r.b.motors.standby.line));
+}
+
+TEST(RobotBackend, StartUpFailureNamesTheDeviceAndLeavesMotorsOff) {
+  Rig r;
+  std::filesystem::remove_all(r.tree.path("/sys/bus/iio/devices/iio:device0"));
+  try {
+    (void)r.open();
+    FAIL();
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("battery voltage"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(r.gpio->active(r.b.motors.standby.chip, r.b.motors.standby.line));
+  EXPECT_EQ(r.tree.read("/sys/class/pwm/pwmchip0/pwm0/enable"), "0");
+}
+
+TEST(RobotBackend, ReadAndWriteDoNotAllocate) {
+  Rig r;
+  auto be = r.open();
+  (void)be->read();
+  be->write({0.1, 0.1, true});
+  long before = g_mallocs.load();
+  g_count_mallocs = true;
+  for (int k = 0; k < 200; ++k) {
+    const SensorSample s = be->read();
+    be->write({k % 2 ? 0.3 : -0.3, s.imu_valid ? 0.2 : 0.0, true});
+  }
+  g_count_mallocs = false;
+  EXPECT_EQ(g_mallocs.load() - before, 0);
+  // The counter does count: one allocation is seen.
+  g_count_mallocs = true;
+  auto* p = new std::array<double, 64>();
+  g_count_mallocs = false;
+  delete p;
+  EXPECT_GE(g_mallocs.load() - before, 1);
+}
+
+TEST(RobotBackend, TimerModeIsPacedByAbsoluteDeadlines) {
+  Rig r;
+  r.b.imu.data_ready.mode = DataReadyMode::timer;
+  auto be = r.open();
+  const double t0 = be->read().t_s;
+  double t = t0;
+  for (int k = 0; k < 5; ++k) t = be->read().t_s;
+  EXPECT_NEAR(t - t0, 0.05, 0.02);  // 5 periods of 10 ms
+  EXPECT_EQ(r.mpu->reg(mpu_reg::kIntEnable), 0);
+}
+
+}  // namespace
+}  // namespace bb
