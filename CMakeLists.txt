@@ -23,6 +23,9 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 # Boost.Beast/Asio (header-only) for the live server (src/balancebot/live/).
 find_package(Boost 1.74 REQUIRED)
+# GPIO character device (robot backend: IMU data-ready, motor direction, buttons)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 
 # Warnings are errors, everywhere in the project.
 set(BB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -54,7 +57,7 @@ bb_layer(config    DEPS core model control estimation planning runtime sim LIBS 
 bb_layer(report    DEPS core io config control analysis LIBS yaml-cpp)
 bb_layer(scenarios DEPS core hal model estimation planning control io analysis sim runtime config)
 bb_layer(live      DEPS core hal io LIBS Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
-bb_layer(robot     DEPS core hal LIBS Threads::Threads yaml-cpp)
+bb_layer(robot     DEPS core hal config LIBS Threads::Threads yaml-cpp PkgConfig::GPIOD)
 # Tests and benchmarks of a layer may use the layers above it only where said here.
 bb_layer_tests(sim EXTRA config)
 bb_layer_checks()
