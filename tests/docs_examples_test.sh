@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# The documents cannot drift from the program: every ```console block of
+# README.md and docs/*.md is run and its shown output compared with what the
+# current build prints.
+#
+# In a block, a line starting with "$ " is a command (run by bash in a fresh
+# scratch directory per block, with `balancebot` meaning the build under test
+# and the repository's examples/ and config/ reachable as ./examples and
+# ./config); the lines after it, up to the next command or the end of the
+# block, are its expected output (stdout and stderr). A line "..." stands for
+# any number of lines. A block whose first line is "# not run" is shown only.
+set -uo pipefail
+BIN=$(realpath "$1")
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+cd "$ROOT"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+mkdir -p "$tmp/bin"
+ln -s "$BIN" "$tmp/bin/balancebot"
+export PATH="$tmp/bin:$PATH"
+
+# match EXPECTED ACTUAL: 0 when ACTUAL matches EXPECTED ("..." = any lines).
+match() {
+  python3 - "$1" "$2" <<'PY'
+import sys
+exp = open(sys.argv[1]).read().split("\n")
+act = open(sys.argv[2]).read().split("\n")
+while exp and exp[-1] == "": exp.pop()
+while act and act[-1] == "": act.pop()
+def m(i, j):
+    if i == len(exp): return j == len(act)
+    if exp[i] == "...":
+        return any(m(i + 1, k) for k in range(j, len(act) + 1))
+    return j < len(act) and exp[i].rstrip() == act[j].rstrip() and m(i + 1, j + 1)
+sys.exit(0 if m(0, 0) else 1)
+PY
+}
+
+blocks=0 commands=0 failed=0
+for doc in README.md docs/*.md; do
+  # Split the document into console blocks: block N -> $tmp/blocks/<doc>.<N>
+  rm -rf "$tmp/blocks"; mkdir -p "$tmp/blocks"
+  awk -v out="$tmp/blocks/b" '
+    /^```console[[:space:]]*$/ { n++; inb = 1; start = NR; print start > (out n ".line"); next }
+    /^```/ && inb { inb = 0; next }
+    inb { print > (out n) }' "$doc"
+  for b in "$tmp"/blocks/b[0-9]*; do
+    [[ "$b" == *.line ]] && continue
+    [[ -f "$b" ]] || continue
+    line=$(cat "$b.line")
+    head -1 "$b" | grep -q '^# not run' && continue
+    blocks=$((blocks + 1))
+    work="$tmp/work"; rm -rf "$work"; mkdir -p "$work"
+    ln -s "$ROOT/examples" "$work/examples"; ln -s "$ROOT/config" "$work/config"
+    # Commands and their expected output.
+    n=0
+    while IFS= read -r l || [[ -n "$l" ]]; do
+      if [[ "$l" == '$ '* ]]; then
+        n=$((n + 1)); printf '%s\n' "${l#\$ }" > "$tmp/cmd$n"; : > "$tmp/exp$n"
+      elif ((n > 0)); then
+        printf '%s\n' "$l" >> "$tmp/exp$n"
+      fi
+    done < "$b"
+    for ((i = 1; i <= n; i++)); do
+      commands=$((commands + 1))
+      (cd "$work" && bash -o pipefail "$tmp/cmd$i" > "$tmp/act" 2>&1)
+      if ! match "$tmp/exp$i" "$tmp/act"; then
+        failed=$((failed + 1))
+        echo "FAIL $doc:$line: \$ $(cat "$tmp/cmd$i")"
+        diff <(cat "$tmp/exp$i") <(cat "$tmp/act") | head -20
+      fi
+    done
+    rm -f "$tmp"/cmd* "$tmp"/exp*
+  done
+done
+echo "documented examples: $((commands - failed)) passed, $failed failed ($blocks blocks)"
+[[ $failed -eq 0 && $commands -gt 0 ]]
