@@ -63,7 +63,7 @@ bb_layer_tests(sim EXTRA config)
 bb_layer_checks()
 add_library(balancebot_core INTERFACE)
 target_link_libraries(balancebot_core INTERFACE ${BB_LAYER_TARGETS})
-target_compile_definitions(balancebot_core INTERFACE BB_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BB_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(balancebot_core INTERFACE BB_VERSION="${PROJECT_VERSION}")
 
 # The HTML report's web files (web/report/: template, script, style, and the
 # uPlot library that `npm ci` installs there) are compiled into the library so

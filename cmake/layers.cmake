@@ -31,7 +31,9 @@ function(bb_layer name)
   target_include_directories(${target} ${scope} ${root})
   if(lib)
     target_compile_options(${target} PRIVATE ${BB_WARNINGS})
-    target_compile_definitions(${target} PRIVATE BB_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BB_VERSION="${PROJECT_VERSION}")
+    # Only the version: a library object must not depend on where the tree is,
+    # so a build in another clone finds it in the compiler cache.
+    target_compile_definitions(${target} PRIVATE BB_VERSION="${PROJECT_VERSION}")
   endif()
   foreach(dep ${L_DEPS})
     target_link_libraries(${target} ${scope} bb_${dep})
