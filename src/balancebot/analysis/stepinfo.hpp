@@ -1,6 +1,6 @@
 #pragma once
 /// @file stepinfo.hpp
-/// Step-response characteristics as MATLAB `stepinfo` defines them (DESIGN.md: summary.json
+/// Step-response characteristics as MATLAB `stepinfo` defines them (docs/architecture.md: summary.json
 /// step metrics), from sampled data or from a continuous transfer function.
 ///
 /// With y_init the value before the step and y_final the steady-state value, dy = y_final - y_init:

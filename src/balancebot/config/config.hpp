@@ -1,6 +1,6 @@
 #pragma once
 /// @file config.hpp
-/// The robot configuration: one YAML file (DESIGN.md). Loading validates every
+/// The robot configuration: one YAML file (docs/architecture.md). Loading validates every
 /// key before anything runs and refuses bad input with file, line, key and
 /// reason (ConfigError). The seed robot is the built-in default.
 ///

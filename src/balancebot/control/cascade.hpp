@@ -3,7 +3,7 @@
 /// Closed-loop analysis on the discrete model: the LQR precompensator N-bar (report
 /// §II.B.2) and the PID cascade of report Fig. 1 / Table I (eq. 17-21).
 ///
-/// Sign conventions (DESIGN.md: positive duty drives forward; theta + leaning forward):
+/// Sign conventions (docs/architecture.md: positive duty drives forward; theta + leaning forward):
 ///  - inner loop D1: u = D1(z) (theta - theta_ref). Leaning forward (theta > 0) needs
 ///    forward duty, and G1 = theta/u has negative gain (forward duty pitches the body back),
 ///    so this is negative feedback.

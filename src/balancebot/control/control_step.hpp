@@ -16,7 +16,7 @@
 /// no clock reads. Everything that can fail (configuration, filter design, the
 /// LQR Riccati solution) fails once, in make_control_constants().
 ///
-/// Signs (DESIGN.md conventions): duty u > 0 drives forward; in the linear model
+/// Signs (docs/architecture.md, Conventions): duty u > 0 drives forward; in the linear model
 /// B(theta_dot) < 0, so a forward lean (theta > 0) is caught by u > 0:
 ///   D1: u1 = D1(theta - theta_ref)                 (Table I gains positive)
 ///   D2: theta_ref = D2(phi_ref - phi) + trim + theta_offset

@@ -3,7 +3,7 @@
 /// Wheel odometry of a differential-drive robot: the three models of report
 /// §II.C, each a pure update of a planar pose over one control period from the
 /// encoder counts (and the gyro), with the corrections of the reading notes
-/// (ERRATA.md, eq. 33, 34a, 37, 41).
+/// (the seed report's eq. 33, 34a, 37, 41, corrected).
 ///
 /// Frames (REP-103): x forward at the start, y left, heading psi positive
 /// counter-clockwise. Per wheel, the travel over one period is

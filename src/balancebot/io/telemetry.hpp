@@ -1,6 +1,6 @@
 #pragma once
 /// @file telemetry.hpp
-/// One telemetry row per control tick (DESIGN.md: telemetry.csv). Every column
+/// One telemetry row per control tick (docs/architecture.md: telemetry.csv). Every column
 /// is a double-valued member of TelemetryRow, listed once in BB_TELEMETRY_COLUMNS
 /// with its unit; writers (CSV, MCAP) and readers use that list, so adding a
 /// column is one line. NaN means "not available this tick" (written as empty).

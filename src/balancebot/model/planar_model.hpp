@@ -1,10 +1,10 @@
 #pragma once
 /// @file planar_model.hpp
 /// The planar (pitch + wheel) model of the balancing robot, from the reading notes
-/// on the seed report (ERRATA.md, "The standard planar model"), which replace the
+/// on the seed report (the standard planar model, written out below), which replace the
 /// report's garbled eq. 15 and 19.
 ///
-/// State x = [theta, theta_dot, phi, phi_dot] (DESIGN.md): theta body pitch from
+/// State x = [theta, theta_dot, phi, phi_dot] (docs/architecture.md): theta body pitch from
 /// vertical (rad, + leaning forward), phi wheel angle in the world frame (rad,
 /// + rolling forward, x = r phi). Input u = duty on both motors, in [-1, 1].
 ///

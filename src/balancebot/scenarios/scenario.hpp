@@ -54,7 +54,7 @@
 
 namespace bb {
 
-/// Every option of `balancebot sim` (DESIGN.md), parsed but not yet checked.
+/// Every option of `balancebot sim` (docs/architecture.md), parsed but not yet checked.
 struct ScenarioOptions {
   std::string scenario = "fall";              ///< --scenario NAME
   std::optional<ControllerKind> controller;   ///< --controller pid|lqr (default: control.controller)

@@ -1,7 +1,7 @@
 #pragma once
 /// @file plant.hpp
 /// Rigid-body dynamics of the two-wheeled robot on flat ground, with its two
-/// motors (DESIGN.md conventions; ERRATA.md for the planar model it reduces to).
+/// motors (docs/architecture.md, Conventions; model/planar_model.hpp for the planar model it reduces to).
 ///
 /// Bodies: the body (mass m_b, centre of mass at height L above the axle along
 /// its own up axis, principal inertias J_xx roll, I_b pitch, J_zz yaw about its
@@ -38,9 +38,9 @@
 /// M is the Hessian of the kinetic energy in (v, psi_dot, theta_dot), so
 /// E = 1/2 q' M q + m_b g L cos(theta) is conserved when tau = 0. With equal
 /// wheels (psi_dot = 0, dJ = 0) and v = r phi_dot, rows 1 and 3 times (r, 1)
-/// are exactly the planar model of ERRATA.md.
+/// are exactly the planar model of model/planar_model.hpp.
 ///
-/// Motors (per side, at the wheel shaft; ERRATA notes on eq. 6-14): with the
+/// Motors (per side, at the wheel shaft; the seed report's eq. 6-14, corrected): with the
 /// wheel's speed relative to the body w = phi_i_dot - theta_dot and the duty
 /// d (saturated to [-1, 1], polarity as configured, deadband applied),
 ///   tau_e = k ((tau_s / V_nom) d V - (tau_s / omega_NL - b) w)      (electrical, driven)

@@ -37,7 +37,7 @@ DriveInput driven(double u, double volts) {
 
 TEST(Plant, EqualWheelsReduceExactlyToThePlanarModel) {
   // Different motors on each side (Table III) but equal wheel inertia: the sum
-  // of the torques drives pitch and forward motion as in ERRATA's planar model.
+  // of the torques drives pitch and forward motion as in the planar model (model/planar_model.hpp).
   const Config cfg;
   const Plant plant(plant_config(cfg));
   const PlanarCoefficients k = planar_coefficients(cfg.robot, cfg.motors);

@@ -8,7 +8,7 @@
 ///
 /// The simulator reads this section from the *plant* configuration (the robot
 /// being simulated; see scenarios/scenario.hpp for --plant / --plant-set). Defaults
-/// reproduce the seed robot and the planar model of ERRATA.md exactly: battery
+/// reproduce the seed robot and the planar model of model/planar_model.hpp exactly: battery
 /// at the motors' nominal 12 V, no internal resistance, no Coulomb friction,
 /// no backlash.
 

@@ -15,7 +15,7 @@
 ///     sim.advance(dt);                         // physics sub-steps over [t, t + dt)
 ///   }
 ///
-/// Sensors (body frame: x forward, y left, z up along the body; DESIGN.md):
+/// Sensors (body frame: x forward, y left, z up along the body; docs/architecture.md):
 /// - encoders: counts = encoder_polarity * round((phi_i - theta) * cpr / 2 pi),
 ///   zeroed at reset() (wheel angle relative to the body, report eq. 25);
 /// - gyro = (-sin(theta) psi_dot, theta_dot, cos(theta) psi_dot) (+ errors);
