@@ -3,6 +3,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace bb {
@@ -18,19 +19,19 @@ struct KindInfo {
 };
 
 constexpr std::array<KindInfo, kFaultKindCount> kKinds{{
-    {FaultKind::push, "push", 0.2, true, "impulse N s (0.2)", "horizontal push on the body at the centre-of-mass height, + forward"},
+    {FaultKind::push, "push", 0.2, true, "impulse N s (0.2), in [-10, 10]", "horizontal push on the body at the centre-of-mass height, + forward"},
     {FaultKind::imu_dropout, "imu-dropout", 0.0, false, "-", "imu_valid = false, readings repeat the last good ones"},
     {FaultKind::imu_nan, "imu-nan", 0.0, false, "-", "gyro and accel read NaN (imu_valid stays true)"},
     {FaultKind::imu_stuck, "imu-stuck", 0.0, false, "-", "gyro and accel frozen at the value when the fault began"},
     {FaultKind::enc_left_stuck, "enc-left-stuck", 0.0, false, "-", "left encoder count frozen"},
     {FaultKind::enc_right_stuck, "enc-right-stuck", 0.0, false, "-", "right encoder count frozen"},
-    {FaultKind::enc_left_jump, "enc-left-jump", 100.0, true, "counts (100)", "left encoder count jumps by VALUE and stays offset"},
-    {FaultKind::enc_right_jump, "enc-right-jump", 100.0, true, "counts (100)", "right encoder count jumps by VALUE and stays offset"},
+    {FaultKind::enc_left_jump, "enc-left-jump", 100.0, true, "whole counts (100), |VALUE| <= 2147483647", "left encoder count jumps by VALUE and stays offset"},
+    {FaultKind::enc_right_jump, "enc-right-jump", 100.0, true, "whole counts (100), |VALUE| <= 2147483647", "right encoder count jumps by VALUE and stays offset"},
     {FaultKind::motor_left_fail, "motor-left-fail", 0.0, false, "-", "left motor open circuit (no torque, no back-EMF)"},
     {FaultKind::motor_right_fail, "motor-right-fail", 0.0, false, "-", "right motor open circuit"},
-    {FaultKind::motor_left_weak, "motor-left-weak", 0.5, false, "strength (0.5)", "left motor weakened: circuit resistance R / VALUE (torque x VALUE, same no-load speed)"},
-    {FaultKind::motor_right_weak, "motor-right-weak", 0.5, false, "strength (0.5)", "right motor weakened like motor-left-weak"},
-    {FaultKind::battery_sag, "battery-sag", 2.0, false, "volts (2)", "battery open-circuit voltage lowered by VALUE"},
+    {FaultKind::motor_left_weak, "motor-left-weak", 0.5, false, "strength (0.5), in [0, 1]", "left motor weakened: circuit resistance R / VALUE (torque x VALUE, same no-load speed)"},
+    {FaultKind::motor_right_weak, "motor-right-weak", 0.5, false, "strength (0.5), in [0, 1]", "right motor weakened like motor-left-weak"},
+    {FaultKind::battery_sag, "battery-sag", 2.0, false, "volts (2), in [0, 100]", "battery open-circuit voltage lowered by VALUE"},
     {FaultKind::rc_loss, "rc-loss", 0.0, false, "-", "RC link down: rc_valid = false, channels 0"},
 }};
 
@@ -41,6 +42,30 @@ bool parse_double(std::string_view s, double& out) {
   const char* end = s.data() + s.size();
   auto [p, ec] = std::from_chars(s.data(), end, out);
   return ec == std::errc{} && p == end && std::isfinite(out);
+}
+
+std::string number_text(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+/// Allowed VALUE range of a kind; nullopt for kinds that take no value.
+struct ValueRange {
+  double lo, hi;
+  std::string_view unit;
+};
+std::optional<ValueRange> value_range(FaultKind k) {
+  switch (k) {
+    case FaultKind::push: return ValueRange{-kFaultMaxImpulseNs, kFaultMaxImpulseNs, "N s"};
+    case FaultKind::enc_left_jump:
+    case FaultKind::enc_right_jump: return ValueRange{-kFaultMaxEncoderJumpCounts, kFaultMaxEncoderJumpCounts, "counts"};
+    case FaultKind::motor_left_weak:
+    case FaultKind::motor_right_weak: return ValueRange{0.0, 1.0, ""};
+    case FaultKind::battery_sag: return ValueRange{0.0, kFaultMaxBatterySagV, "V"};
+    default: return std::nullopt;
+  }
 }
 }  // namespace
 
@@ -80,19 +105,29 @@ FaultEvent parse_fault(const std::string& text) {
   }
   FaultEvent e;
   e.kind = *kind;
+  const std::string kname(name);
+  auto check_range = [&](const char* what, double v, double lo, double hi, std::string_view unit) {
+    if (!(v >= lo && v <= hi))
+      throw fail(kname + " " + what + " must be >= " + number_text(lo) + " and <= " + number_text(hi) + (unit.empty() ? "" : " ") +
+                 std::string(unit) + ", got " + number_text(v));
+  };
   if (!parse_double(parts[0], e.start_s)) throw fail("start time '" + std::string(parts[0]) + "' is not a number");
-  if (e.start_s < 0.0) throw fail("start time must be >= 0");
+  check_range("start time", e.start_s, 0.0, kFaultMaxTimeS, "s");
   if (n > 1 && !parts[1].empty()) {
     if (!parse_double(parts[1], e.duration_s)) throw fail("duration '" + std::string(parts[1]) + "' is not a number");
-    if (e.duration_s < 0.0) throw fail("duration must be >= 0");
+    check_range("duration", e.duration_s, 0.0, kFaultMaxTimeS, "s");
+    if (fault_is_instant(e.kind) && e.duration_s != 0.0)
+      throw fail(kname + " is instantaneous: DURATION must be 0 or left out, got " + number_text(e.duration_s));
   }
   e.value = fault_default_value(e.kind);
   if (n > 2 && !parts[2].empty()) {
+    const auto range = value_range(e.kind);
+    if (!range) throw fail(kname + " takes no VALUE, got '" + std::string(parts[2]) + "'");
     if (!parse_double(parts[2], e.value)) throw fail("value '" + std::string(parts[2]) + "' is not a number");
+    check_range("value", e.value, range->lo, range->hi, range->unit);
+    if ((e.kind == FaultKind::enc_left_jump || e.kind == FaultKind::enc_right_jump) && e.value != std::floor(e.value))
+      throw fail(kname + " value " + number_text(e.value) + " is not a whole number of counts");
   }
-  if ((e.kind == FaultKind::motor_left_weak || e.kind == FaultKind::motor_right_weak) && !(e.value >= 0.0 && e.value <= 1.0))
-    throw fail("motor strength must be in [0, 1]");
-  if (e.kind == FaultKind::battery_sag && e.value < 0.0) throw fail("battery sag must be >= 0 V");
   return e;
 }
 

@@ -263,7 +263,12 @@ SensorSample Simulator::sample() {
   for (auto& f : faults_) {
     const auto k = f.event.kind;
     if ((k == FaultKind::enc_left_jump || k == FaultKind::enc_right_jump) && !f.fired && t_ + eps >= f.event.start_s) {
-      enc_jump_[k == FaultKind::enc_left_jump ? 0 : 1] += round_counts(f.event.value);
+      // parse_fault range-checks VALUE; an event built in code is clamped to the
+      // same range (NaN: the default) so the count sums below cannot overflow.
+      const double jump = std::isnan(f.event.value)
+                              ? fault_default_value(k)
+                              : std::clamp(f.event.value, -kFaultMaxEncoderJumpCounts, kFaultMaxEncoderJumpCounts);
+      enc_jump_[k == FaultKind::enc_left_jump ? 0 : 1] += round_counts(jump);
       f.fired = true;
     }
     if (!active(f.event)) continue;
