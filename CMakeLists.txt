@@ -26,6 +26,7 @@ find_package(Threads REQUIRED)
 set(BB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
     -Wdouble-promotion -Wformat=2 -Werror)
+include(cmake/sanitizers.cmake)  # BB_SANITIZE, BB_FUZZ: docs/testing.md
 
 # Layout: library code under src/balancebot/<layer>/, each foo.cpp with its
 # foo_test.cpp (GoogleTest) and optionally foo_bench.cpp (Google Benchmark)

@@ -14,6 +14,7 @@ PACKAGES=(
   libbenchmark-dev       # benchmarks
   jq                     # command-line tests read --json output and summary.json
   chromium               # headless browser for the report's end-to-end test
+  clang libclang-rt-14-dev  # libFuzzer and clang's sanitizer runtimes (scripts/fuzz.sh)
 )
 # Node.js and npm build and test the HTML report (web/report/). The machine may
 # already have them from another source (e.g. nodesource's nodejs, which bundles
