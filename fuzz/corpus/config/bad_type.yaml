@@ -1,0 +1,2 @@
+robot:
+  wheel_radius_m: [0.04]

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Regenerates the seed corpora fuzz/corpus/NAME/ of the fuzz targets from the
+# project's own files (config/seed.yaml, examples/rc_drive.csv) and from short
+# runs of the program, kept small (each file < 10 kB). The corpus is committed;
+# run this again after a file format changes, then commit the result.
+#   bash fuzz/make_corpus.sh [BIN]     BIN: the balancebot program (default build/balancebot)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${1:-build/balancebot}
+[[ -x $BIN ]] || { echo "make_corpus.sh: $BIN is missing: build it first (scripts/build.sh)" >&2; exit 1; }
+C=fuzz/corpus
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+rm -rf "$C" && mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints}
+
+# keep N FILE: the header and about N rows spread evenly over FILE.
+keep() { awk -v n="$1" 'NR == FNR { rows++; next } FNR == 1 { print; step = rows / n; if (step < 1) step = 1; next }
+                         (FNR - 2) % int(step) == 0 { print }' "$2" "$2"; }
+
+# config: the seed robot without its comments, and a few variants of it.
+grep -v '^ *#' config/seed.yaml | sed 's/ *#.*$//' >"$C/config/seed.yaml"
+sed 's/^\(  controller:\).*/\1 lqr/' "$C/config/seed.yaml" >"$C/config/seed_lqr.yaml"
+awk '/^[a-z]/ { keep = ($1 == "robot:" || $1 == "motors:" || $1 == "control:") } keep' "$C/config/seed.yaml" >"$C/config/required_sections.yaml"
+printf 'robot:\n  wheel_radius_m: [0.04]\n' >"$C/config/bad_type.yaml"
+
+# set: one override per line, keys and values as in the seed robot.
+printf 'control.controller=lqr\n' >"$C/set/controller"
+printf 'control.lqr.q=[50, 10, 1000, 0.1]\ncontrol.lqr.r=500\n' >"$C/set/lqr_weights"
+printf 'robot.wheel_radius_m=0.04025\nrobot.baseline_m=0.206\nmotors.left.resistance_ohm=6.1\n' >"$C/set/geometry"
+printf 'sim.imu.gyro_noise_density_radps_rthz=0.001\nsim.battery.voltage_v=11.1\n' >"$C/set/sim"
+printf 'motors.left.encoder_polarity=-1\nbench.motor.levels=3\n' >"$C/set/integers"
+
+# fault: every kind with its value, as in sim/faults.hpp.
+for spec in push@1::0.2 imu-dropout@2:0.5 imu-nan@1:0.1 imu-stuck@1 enc-left-stuck@0.5:1 enc-right-stuck@0.5 \
+            enc-left-jump@1::100 enc-right-jump@1:0:-37 motor-left-fail@3 motor-right-fail@3:1 \
+            motor-left-weak@1:0:0.5 motor-right-weak@1:2:0.25 battery-sag@0.6:0.05:1.5 rc-loss@8; do
+  printf '%s' "$spec" >"$C/fault/${spec%%@*}"
+done
+
+# motor_log: a short simulated bench run (1 level per direction), thinned out.
+"$BIN" sim --scenario motor-test --out "$TMP/motor" --plant-set bench.motor.levels=1 --plant-set bench.motor.hold_s=2.5 \
+  --plant-set bench.motor.rest_s=0.3 --plant-set bench.motor.sample_period_s=0.02 >/dev/null
+keep 250 "$TMP/motor/motor_left.csv" >"$C/motor_log/motor_left.csv"
+keep 60 "$TMP/motor/motor_right.csv" >"$C/motor_log/motor_right_short.csv"
+
+# gyro_trace: a simulated bifilar swing (column gyro), 4 s at 20 ms.
+"$BIN" sim --scenario bifilar --duration 4 --out "$TMP/bifilar" --plant-set bench.bifilar.sample_period_s=0.02 >/dev/null
+cp "$TMP/bifilar/bifilar.csv" "$C/gyro_trace/bifilar.csv"
+keep 40 "$TMP/bifilar/bifilar.csv" >"$C/gyro_trace/bifilar_coarse.csv"
+
+# telemetry: the first rows of a square run (with truth) and of a damaged log.
+"$BIN" sim --scenario square --duration 0.1 --out "$TMP/square" >/dev/null
+head -n 9 "$TMP/square/telemetry.csv" >"$C/telemetry/square.csv"
+head -n 5 "$TMP/square/telemetry.csv" | head -c -40 >"$C/telemetry/cut_mid_row.csv"
+
+# rc_script: the shipped example and the long form (t and 6 channels, valid).
+cp examples/rc_drive.csv "$C/rc_script/rc_drive.csv"
+printf '# t, 6 channels, valid\n0,0,0,1,0,0,0,1\n1.5,0.2,-0.1,1,0,0,0,1\n2,0,0,0,0,0,0,0\n' >"$C/rc_script/long_form.csv"
+
+# waypoints: the first byte picks the format (even: CSV, odd: YAML).
+{ printf '0'; printf 'x_m,y_m,heading_rad\n1,0\n1,1\n0,1\n0,0,0\n'; } >"$C/waypoints/square.csv"
+{ printf '1'; printf -- '- [1, 0]\n- [1, 1, 1.57]\n- {x: 0, y: 1}\n- {x: 0, y: 0, heading: 0}\n'; } >"$C/waypoints/square.yaml"
+
+find "$C" -type f -size +10k -printf 'make_corpus.sh: %p is %s bytes (over 10 kB)\n'
+echo "make_corpus.sh: $(find "$C" -type f | wc -l) files, $(du -sk "$C" | cut -f1) kB in $C/"
