@@ -31,6 +31,7 @@ pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 set(BB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
     -Wdouble-promotion -Wformat=2 -Werror)
+include(cmake/sanitizers.cmake)  # BB_SANITIZE, BB_FUZZ: docs/testing.md
 
 # Layout: library code under src/balancebot/<layer>/, each foo.cpp with its
 # foo_test.cpp (GoogleTest) and optionally foo_bench.cpp (Google Benchmark)
@@ -139,10 +140,4 @@ if(BB_BENCH_OBJECTS)
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)
   add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2
                     DEPENDS balancebot_bench USES_TERMINAL)
-endif()
-
-# libFuzzer targets (fuzz/*_fuzz.cpp): clang only, -DBB_FUZZ=ON; see fuzz/CMakeLists.txt.
-option(BB_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
-if(BB_FUZZ)
-  add_subdirectory(fuzz)
 endif()
