@@ -2,6 +2,8 @@
 
 #include "balancebot/sim/simulator.hpp"
 
+#include "balancebot/config/config.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -95,7 +97,7 @@ TEST(SimulatorFaultValues, AHugeEncoderJumpBuiltInCodeIsClampedNotOverflowed) {
   SimOptions o;
   o.sensor_errors = false;
   for (const double huge : {1e300, -1e300, 9.3e18}) {
-    Simulator sim(cfg, o);
+    Simulator sim(plant_config(cfg), o);
     sim.schedule(FaultEvent{FaultKind::enc_left_jump, 0.02, 0.0, huge});
     sim.schedule(FaultEvent{FaultKind::enc_right_jump, 0.02, 0.0, huge});
     sim.command({0.0, 0.0, false});
@@ -108,7 +110,7 @@ TEST(SimulatorFaultValues, AHugeEncoderJumpBuiltInCodeIsClampedNotOverflowed) {
     EXPECT_DOUBLE_EQ(static_cast<double>(after.enc_right - before.enc_right), expected) << huge;
   }
   // NaN stands for the kind's default (100 counts).
-  Simulator sim(cfg, o);
+  Simulator sim(plant_config(cfg), o);
   sim.schedule(FaultEvent{FaultKind::enc_left_jump, 0.0, 0.0, std::nan("")});
   sim.command({0.0, 0.0, false});
   EXPECT_EQ(sim.sample().enc_left, 100);
