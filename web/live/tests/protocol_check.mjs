@@ -135,7 +135,9 @@ async function loopback() {
   // Without the token (loopback): read-only.
   const b = connect(wsBase);
   await b.until(() => b.heard.serverInfo, "serverInfo without token");
-  check(b.heard.statuses.some((s) => s.level === 1 && s.message.includes("token")), "warned: connected without the token");
+  // The notice is a separate message after serverInfo: wait for it rather than race it.
+  await b.until(() => b.heard.statuses.some((s) => s.level === 1 && s.message.includes("token")), "warning without the token");
+  check(true, "warned: connected without the token");
   b.client.setParameters([{ name: "demo.frequency_hz", value: 1 }], "anon");
   const anonSt = await b.until(() => b.heard.statuses.find((s) => s.level === 2), "anonymous set refused");
   check(anonSt.message.includes("token"), `anonymous setParameters refused: ${anonSt.message}`);
