@@ -1,4 +1,4 @@
-/// `balancebot sim`: run a scenario on the simulated robot (DESIGN.md), writing
+/// `balancebot sim`: run a scenario on the simulated robot (docs/commands.md), writing
 /// DIR/telemetry.csv, DIR/summary.json, DIR/config.yaml and DIR/report.html
 /// (and DIR/telemetry.mcap with --mcap).
 #include "command.hpp"

@@ -2,7 +2,7 @@
 /// @file command.hpp
 /// Subcommands of the `balancebot` program register themselves here: each
 /// apps/cmd_*.cpp defines a setup function and registers it with
-/// BB_REGISTER_COMMAND. Options every subcommand takes (DESIGN.md): --config,
+/// BB_REGISTER_COMMAND. Options every subcommand takes (docs/commands.md): --config,
 /// --set, --json.
 
 #include "balancebot/config/config.hpp"

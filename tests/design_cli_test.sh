@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `balancebot design --json` carries the DESIGN.md keys; a design that cannot succeed fails cleanly.
+# `balancebot design --json` carries the keys of docs/commands.md; a design that cannot succeed fails cleanly.
 set -uo pipefail
 BIN=$1
 fail=0
