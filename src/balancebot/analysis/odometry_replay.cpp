@@ -1,8 +1,12 @@
 #include "balancebot/analysis/odometry_replay.hpp"
 
+#include "balancebot/analysis/numeric_csv.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace bb {
 
@@ -26,6 +30,14 @@ OdometryReplay replay_odometry(const TelemetryLog& log, const WheelGeometry& geo
   const TelemetryRow& first = log.rows.front();
   const bool truth0 = out.has_truth && std::isfinite(first.true_x) && std::isfinite(first.true_y) && std::isfinite(first.true_psi);
   const Pose2 start = truth0 ? Pose2{first.true_x, first.true_y, first.true_psi} : Pose2{};
+  // Counts beyond 2^53 (where a double stops holding every integer) cannot come
+  // from an encoder; refused before the int64 arithmetic of the odometry, which
+  // they would overflow (found by fuzz/telemetry_fuzz.cpp).
+  for (std::size_t i = 0; i < log.rows.size(); ++i)
+    for (const auto& [name, v] : {std::pair{"enc_left", log.rows[i].enc_left}, std::pair{"enc_right", log.rows[i].enc_right}})
+      if (std::isfinite(v) && !(std::abs(v) <= kMaxReplayEncoderCounts))
+        throw std::invalid_argument("row " + std::to_string(i + 1) + " (line " + std::to_string(i + 2) + "): " + name + " = " +
+                                    measurement_number_text(v) + " is not an encoder count (|count| <= 2^53)");
   auto counts = [](double v) { return static_cast<std::int64_t>(std::llround(std::isfinite(v) ? v : 0.0)); };
   auto theta_of = [](const TelemetryRow& r) { return std::isfinite(r.theta) ? r.theta : 0.0; };
 

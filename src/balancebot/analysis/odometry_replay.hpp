@@ -38,7 +38,11 @@ struct OdometryReplay {
   std::array<ModelReplay, 3> models;  ///< arc, icr, gyro
 };
 
-/// @throws std::invalid_argument if the log has no rows or lacks t / enc_left / enc_right.
+/// Largest |enc_left|, |enc_right| replay_odometry accepts: 2^53 counts.
+inline constexpr double kMaxReplayEncoderCounts = 9007199254740992.0;
+
+/// @throws std::invalid_argument if the log has no rows, lacks t / enc_left / enc_right,
+///         or holds an encoder count beyond kMaxReplayEncoderCounts (named by row and line).
 OdometryReplay replay_odometry(const TelemetryLog& log, const WheelGeometry& geometry, const OdometryParams& params,
                                int encoder_polarity_left, int encoder_polarity_right);
 

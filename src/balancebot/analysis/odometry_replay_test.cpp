@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 namespace bb {
 namespace {
@@ -81,6 +82,29 @@ TEST(OdometryReplay, EncoderPolarityAndMissingColumns) {
   TelemetryLog no_enc = synthetic_log(0.0);
   no_enc.columns = {"t"};
   EXPECT_THROW(replay_odometry(no_enc, g, OdometryParams{}, 1, 1), std::invalid_argument);
+}
+
+// Regression (fuzz/telemetry_fuzz.cpp): a count of 1e300 in a telemetry file
+// became INT64_MIN and the odometry's count difference overflowed (UBSan:
+// 0 - -9223372036854775808). Such a count is refused, naming the row; 2^53
+// itself, the largest exact integer of a double, still replays.
+TEST(OdometryReplay, RefusesEncoderCountsNoEncoderCanHold) {
+  const WheelGeometry g{1.0 / (2 * kPi), 1.0 / (2 * kPi), 0.2, 1000.0};
+  TelemetryLog log = synthetic_log(0.0);
+  log.rows[7].enc_right = -1e300;
+  try {
+    replay_odometry(log, g, OdometryParams{}, 1, 1);
+    ADD_FAILURE() << "a count of -1e300 was replayed";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("row 8 (line 9): enc_right = -1e+300 is not an encoder count"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is not an encoder count (|count| <= 2^53)"), std::string::npos) << e.what();
+  }
+  log = synthetic_log(0.0);
+  log.rows[0].enc_left = -kMaxReplayEncoderCounts;
+  for (std::size_t i = 1; i < log.rows.size(); ++i) log.rows[i].enc_left = kMaxReplayEncoderCounts;
+  const OdometryReplay r = replay_odometry(log, g, OdometryParams{}, 1, 1);
+  EXPECT_EQ(r.rows, 301u);
+  EXPECT_TRUE(std::isfinite(r.models[0].final_pose.x_m));
 }
 
 }  // namespace
