@@ -11,7 +11,8 @@ BIN=${1:-build/balancebot}
 C=fuzz/corpus
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-rm -rf "$C" && mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints}
+find "$C" -type f ! -name 'overflow_*' -delete 2>/dev/null || true
+mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints}
 
 # keep N FILE: the header and about N rows spread evenly over FILE.
 keep() { awk -v n="$1" 'NR == FNR { rows++; next } FNR == 1 { print; step = rows / n; if (step < 1) step = 1; next }
@@ -52,6 +53,8 @@ keep 40 "$TMP/bifilar/bifilar.csv" >"$C/gyro_trace/bifilar_coarse.csv"
 "$BIN" sim --scenario square --duration 0.1 --out "$TMP/square" >/dev/null
 head -n 9 "$TMP/square/telemetry.csv" >"$C/telemetry/square.csv"
 head -n 5 "$TMP/square/telemetry.csv" | head -c -40 >"$C/telemetry/cut_mid_row.csv"
+# (fuzz/corpus/telemetry/overflow_huge_count.csv, the input that found the
+# overflow in the odometry replay, is kept across runs of this script.)
 
 # rc_script: the shipped example and the long form (t and 6 channels, valid).
 cp examples/rc_drive.csv "$C/rc_script/rc_drive.csv"
