@@ -11,8 +11,9 @@ BIN=${1:-build/balancebot}
 C=fuzz/corpus
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-find "$C" -type f ! -name 'overflow_*' -delete 2>/dev/null || true
+# Only the corpora made here are renewed (fuzz/corpus/dsm/ and others are kept).
 mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints}
+find "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints} -type f ! -name 'overflow_*' -delete
 
 # keep N FILE: the header and about N rows spread evenly over FILE.
 keep() { awk -v n="$1" 'NR == FNR { rows++; next } FNR == 1 { print; step = rows / n; if (step < 1) step = 1; next }
