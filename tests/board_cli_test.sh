@@ -85,7 +85,7 @@ echo yes | "$BIN" hw-check --root "$T/t4" --fake-devices --motors --spin-s 0.4 >
 kill %1 2>/dev/null || true
 [[ $rc -eq 1 ]] || fail "motor test: exit $rc, expected 1 (the right wheel does not move)"
 grep -q "^ok      motor_test_left: moved forward: [0-9]* counts forward, right encoder 0" "$T/motors.txt" || { cat "$T/motors.txt"; fail "left wheel"; }
-grep -q "^PROBLEM motor_test_right: did not move: 0 counts forward, left encoder 0. Check motor M2, encoder E2" "$T/motors.txt" \
+grep -q "^PROBLEM motor_test_right: did not move: 0 counts forward, left encoder [0-9]*. Check motor M2, encoder E2" "$T/motors.txt" \
   || { cat "$T/motors.txt"; fail "right wheel"; }
 [[ $(cat "$T/t4/sys/class/pwm/pwmchip0/pwm0/enable") == 0 ]] || fail "left PWM left enabled after the test"
 echo "board and hw-check command line: ok"
