@@ -154,7 +154,9 @@ async function loopback() {
 
 async function exposed() {
   check(await upgradeStatus(wsBase) === 401, "exposed: WebSocket without token refused (401)");
-  check(await upgradeStatus(`${wsBase}?token=${token.slice(0, 31)}0`) === 401, "exposed: wrong token refused (401)");
+  // A token differing in its last digit (one in 16 real tokens ends in "0").
+  const wrong = token.slice(0, -1) + (token.endsWith("0") ? "1" : "0");
+  check(await upgradeStatus(`${wsBase}?token=${wrong}`) === 401, "exposed: wrong token refused (401)");
   const noTok = await fetch(`http://127.0.0.1:${page.port}/`);
   check(noTok.status === 401, "exposed: page without token refused (401)");
   const withTok = await fetch(`http://127.0.0.1:${page.port}/?token=${token}`);
