@@ -59,6 +59,8 @@ bb_layer(report    DEPS core io config control analysis LIBS yaml-cpp)
 bb_layer(scenarios DEPS core hal model estimation planning control io analysis sim runtime config)
 bb_layer(live      DEPS core hal io LIBS Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
 bb_layer(robot     DEPS core hal config LIBS Threads::Threads yaml-cpp PkgConfig::GPIOD)
+bb_layer(pil       DEPS core hal model sim robot config)
+bb_layer(onboard   DEPS core hal model estimation planning control io analysis sim runtime config robot pil scenarios)
 # Tests and benchmarks of a layer may use the layers above it only where said here.
 bb_layer_tests(sim EXTRA config)
 bb_layer_checks()

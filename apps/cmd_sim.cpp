@@ -43,25 +43,6 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
   }
 }
 
-// report.html (always) and telemetry.mcap (--mcap) from the run's files;
-// their paths are added to summary.json's "outputs".
-void write_sim_outputs(const ScenarioOptions& opts, nlohmann::json& summary) {
-  const std::filesystem::path dir(opts.out_dir);
-  const std::string report = (dir / "report.html").string();
-  summary["outputs"]["report_html"] = report;
-  if (opts.mcap) summary["outputs"]["telemetry_mcap"] = (dir / "telemetry.mcap").string();
-  // summary.json first, so that the report shows it as `balancebot report` will.
-  const std::string path = summary["outputs"]["summary_json"].get<std::string>();
-  {
-    std::ofstream out(path);
-    out << summary.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + path);
-  }
-  const ReportRun run = load_run_for_report(opts.out_dir, Config{}, "built-in seed robot");
-  write_report_html(report, {run}, report_title(run));
-  if (opts.mcap) write_run_mcap(opts.out_dir, run);
-}
-
 void setup_sim(CLI::App& root) {
   auto o = std::make_shared<SimCliOptions>();
   CLI::App* sub = root.add_subcommand("sim", "Run a scenario on the simulated robot: DIR/telemetry.csv and DIR/summary.json");
@@ -115,7 +96,7 @@ void setup_sim(CLI::App& root) {
     } catch (const ScenarioOptionError& e) {
       throw UsageError(e.what());
     }
-    write_sim_outputs(opts, summary);
+    write_run_outputs(opts.out_dir, opts.mcap, summary);
     if (o->common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {

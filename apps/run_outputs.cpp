@@ -4,8 +4,9 @@
 #include "balancebot/io/telemetry_mcap.hpp"
 
 #include <cmath>
-
 #include <filesystem>
+#include <fstream>
+#include <stdexcept>
 
 namespace bb::app {
 
@@ -90,6 +91,24 @@ nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run) {
   nlohmann::json topics = nlohmann::json::object();
   for (const auto& [topic, n] : r.topic_messages) topics[topic] = n;
   return {{"path", path}, {"topics", topics}};
+}
+
+void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& summary) {
+  const std::filesystem::path dir(out_dir);
+  const std::string report = (dir / "report.html").string();
+  summary["outputs"]["report_html"] = report;
+  if (mcap) summary["outputs"]["telemetry_mcap"] = (dir / "telemetry.mcap").string();
+  // summary.json first, so that the report shows it as `balancebot report` will.
+  const std::string path = (dir / "summary.json").string();
+  summary["outputs"]["summary_json"] = path;
+  {
+    std::ofstream out(path);
+    out << summary.dump(2) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + path);
+  }
+  const ReportRun run = load_run_for_report(out_dir, Config{}, "built-in seed robot");
+  write_report_html(report, {run}, report_title(run));
+  if (mcap) write_run_mcap(out_dir, run);
 }
 
 }  // namespace bb::app

@@ -19,6 +19,11 @@ ReportRun load_run_for_report(const std::string& dir, const Config& fallback_con
 /// A title for the report of `run`: "balancebot: SCENARIO (CONTROLLER)" or the label.
 std::string report_title(const ReportRun& run);
 
+/// The end of every run (`sim`, `run`): rewrites `dir`/summary.json with the
+/// report's path (and telemetry.mcap's with `mcap`) added to its "outputs",
+/// then writes report.html (and telemetry.mcap) from the run's files.
+void write_run_outputs(const std::string& dir, bool mcap, nlohmann::json& summary);
+
 /// Writes `dir`/telemetry.mcap from `run`'s rows. Returns {"path", "topics": {topic: count}}.
 nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run);
 

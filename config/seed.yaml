@@ -243,6 +243,8 @@ planning:
 runtime:
   # Consecutive control ticks whose duration exceeded the control period before the safety layer disarms (reason deadline_overrun); 0 turns the check off. The simulator's ticks take no simulated time, so only the robot and `sim --realtime` can overrun. (integer in [0, 1000])
   max_consecutive_overruns: 5
+  # SCHED_FIFO priority of the control loop of `balancebot run` (its supervisor runs one above it); 0 keeps normal scheduling. Where the system does not permit it, run warns and carries on. (integer in [0, 98])
+  rt_priority: 50
 
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:

@@ -25,25 +25,29 @@ std::string pwm_channel_dir(const std::string& chip_dir, int channel) {
   return {};
 }
 
-PwmChannel::PwmChannel(const std::string& root, const MotorBoardParams& p, const std::string& name) : period_ns_(p.period_ns) {
+std::string export_pwm_channel(const std::string& root, const MotorBoardParams& p, const std::string& name) {
   const auto chip = resolve_class_device(root, "/sys/class/pwm", "pwmchip", p.pwm_chip);
   if (!chip)
     throw DeviceError(name, rooted(root, "/sys/class/pwm") + " (chip " + p.pwm_chip + ")", ENOENT,
                       "no PWM chip for it: is the PWM driver loaded (pwm_tiehrpwm) and this ehrpwm enabled in the device tree?");
-  dir_ = pwm_channel_dir(*chip, p.pwm_channel);
-  if (dir_.empty()) {
-    SysfsFile exp;
-    exp.open_or_throw(*chip + "/export", O_WRONLY, name, "run as root or add the user to the pwm group");
-    if (!exp.write_int64(p.pwm_channel) && exp.last_error() != EBUSY)
-      throw DeviceError(name, exp.path(), exp.last_error(), "cannot export channel " + std::to_string(p.pwm_channel));
-    // udev may take a moment to create (and chown) the channel directory.
-    for (int i = 0; i < 20 && dir_.empty(); ++i) {
-      dir_ = pwm_channel_dir(*chip, p.pwm_channel);
-      if (dir_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    if (dir_.empty())
-      throw DeviceError(name, *chip + "/pwm" + std::to_string(p.pwm_channel), ENOENT, "exported, but the channel directory did not appear");
+  std::string dir = pwm_channel_dir(*chip, p.pwm_channel);
+  if (!dir.empty()) return dir;
+  SysfsFile exp;
+  exp.open_or_throw(*chip + "/export", O_WRONLY, name, "run as root or add the user to the pwm group");
+  if (!exp.write_int64(p.pwm_channel) && exp.last_error() != EBUSY)
+    throw DeviceError(name, exp.path(), exp.last_error(), "cannot export channel " + std::to_string(p.pwm_channel));
+  // udev may take a moment to create (and chown) the channel directory.
+  for (int i = 0; i < 20 && dir.empty(); ++i) {
+    dir = pwm_channel_dir(*chip, p.pwm_channel);
+    if (dir.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  if (dir.empty())
+    throw DeviceError(name, *chip + "/pwm" + std::to_string(p.pwm_channel), ENOENT, "exported, but the channel directory did not appear");
+  return dir;
+}
+
+PwmChannel::PwmChannel(const std::string& root, const MotorBoardParams& p, const std::string& name)
+    : dir_(export_pwm_channel(root, p, name)), period_ns_(p.period_ns) {
   const char* hint = "run as root or add the user to the pwm group";
   duty_.open_or_throw(dir_ + "/duty_cycle", O_WRONLY, name, hint);
   enable_.open_or_throw(dir_ + "/enable", O_WRONLY, name, hint);

@@ -61,6 +61,11 @@ class PwmChannel {
 /// The PWM channel directory: chip/pwmM or chip/pwm-N:M; empty when not exported.
 std::string pwm_channel_dir(const std::string& chip_dir, int channel);
 
+/// The channel directory of `params` under `root`, exporting the channel first
+/// when it is not (and waiting for udev to create it).
+/// @throws DeviceError naming `name`, the path and errno text.
+std::string export_pwm_channel(const std::string& root, const MotorBoardParams& params, const std::string& name);
+
 class SysfsMotorDriver : public MotorDriver {
  public:
   /// @throws DeviceError; on a throw every line and channel opened so far is left off.

@@ -97,6 +97,10 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     const bool fallen = truth && truth->fallen;
     if (fallen && o.stop_on_fall) break;
     if (mission.done()) break;
+    if (o.stop && o.stop->load(std::memory_order_relaxed)) {
+      res.stopped = true;
+      break;
+    }
   }
   // The fall flag after the last tick, as the simulator saw it.
   res.fell = res.final_truth && res.final_truth->fallen;

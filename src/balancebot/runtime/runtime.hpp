@@ -29,6 +29,7 @@
 #include "balancebot/runtime/runtime_params.hpp"
 #include "balancebot/runtime/startup.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -44,6 +45,9 @@ struct RuntimeOptions {
   ArmRequests* requests = nullptr;        ///< arm/disarm from outside the loop (may be null)
   TelemetrySink* sink = nullptr;          ///< where rows go (may be null)
   std::vector<TelemetryRow>* record = nullptr;  ///< rows kept in memory for the analysis (may be null)
+  /// Set from outside the loop (a signal handler: the flag must be lock-free)
+  /// to end the run after the current tick; the backend is halted as on every way out.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct RunResult {
@@ -54,6 +58,7 @@ struct RunResult {
   std::uint32_t faults_seen = 0;  ///< OR of every tick's injected-fault mask (simulator)
   std::int64_t overruns = 0;      ///< ticks whose duration exceeded the period
   double max_tick_duration_s = 0.0;
+  bool stopped = false;           ///< ended by RuntimeOptions::stop
   ControlState final_state;       ///< the controller after the last tick
 };
 

@@ -17,6 +17,18 @@ BalanceTimeline balance_timeline(const Config& cfg) {
   return tl;
 }
 
+void hold_until_release(Simulator& sim, double t_s, const BalanceTimeline& tl) {
+  if (t_s < tl.release_s - 1e-9) sim.set_state(PlantState{});
+}
+
+nlohmann::json safety_summary(const RunResult& run) {
+  const SafetyState& s = run.final_state.safety;
+  return {{"final_mode", to_string(s.mode)},
+          {"final_reason", to_string(s.reason)},
+          {"armed_at_end", is_armed(s.mode)},
+          {"transitions", s.transitions}};
+}
+
 namespace {
 
 using Timeline = BalanceTimeline;
@@ -45,13 +57,6 @@ ScenarioOutcome run_held_mission(ScenarioContext& ctx, Mission& mission, const T
   return run_on_sim(ctx, backend, mission, ro);
 }
 
-nlohmann::json safety_summary(const RunResult& run) {
-  const SafetyState& s = run.final_state.safety;
-  return {{"final_mode", to_string(s.mode)},
-          {"final_reason", to_string(s.reason)},
-          {"armed_at_end", is_armed(s.mode)},
-          {"transitions", s.transitions}};
-}
 
 nlohmann::json step_json(const StepResponse& r) {
   auto opt = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };

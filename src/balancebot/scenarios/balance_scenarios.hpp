@@ -29,6 +29,12 @@ struct BalanceTimeline {
 };
 BalanceTimeline balance_timeline(const Config& config);
 
+/// The hand of the held scenarios: holds the plant upright at rest until the release.
+void hold_until_release(Simulator& sim, double t_s, const BalanceTimeline& timeline);
+
+/// summary.json's "safety": final_mode, final_reason, armed_at_end, transitions.
+nlohmann::json safety_summary(const RunResult& run);
+
 ScenarioOutcome run_balance(ScenarioContext& ctx);
 ScenarioOutcome run_step_theta(ScenarioContext& ctx);
 ScenarioOutcome run_step_position(ScenarioContext& ctx);

@@ -29,13 +29,61 @@ const char* model_name(OdometryModel m) {
 
 }  // namespace
 
+nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& mission, double side_m, int laps,
+                              const std::string& direction, const Config& config, const RunResult& run) {
+  const bool ccw = direction != "cw";
+  // The path metrics use the ticks from the start of the path on.
+  std::vector<Point2> truth_samples;
+  std::array<std::vector<Point2>, 3> odo_samples;
+  const double from = mission.follow_start_s();
+  for (const TelemetryRow& r : rows) {
+    if (!(r.t >= from)) continue;
+    if (std::isfinite(r.true_x) && std::isfinite(r.true_y)) truth_samples.push_back({r.true_x, r.true_y});
+    odo_samples[0].push_back({r.odo_arc_x, r.odo_arc_y});
+    odo_samples[1].push_back({r.odo_icr_x, r.odo_icr_y});
+    odo_samples[2].push_back({r.odo_gyro_x, r.odo_gyro_y});
+  }
+
+  const std::vector<Point2> reference = [&] {
+    std::vector<Point2> r;
+    for (const Waypoint& w : square_corners(side_m, ccw)) r.push_back({w.x_m, w.y_m});
+    return r;
+  }();
+  const Pose2 goal{0.0, 0.0, 0.0};
+  const std::optional<GroundTruth> g = run.final_truth;
+  const Pose2 truth = g ? Pose2{g->x_m, g->y_m, g->psi_rad} : Pose2{};
+  nlohmann::json m = nlohmann::json::object();
+  m["square"] = {{"side_m", side_m},
+                 {"laps", laps},
+                 {"direction", direction},
+                 {"completed", mission.completed()},
+                 {"follow_time_s", mission.follow_time_s()}};
+  m["odometry_model"] = model_name(config.odometry.model);
+  if (!truth_samples.empty()) m["path"] = path_json(path_error(reference, truth_samples));
+  if (g) m["end_error"] = pose_error_json(end_error(goal, truth));
+  const OdometryTracker& odo = run.final_state.odo;
+  const OdometryModel models[3] = {OdometryModel::arc, OdometryModel::icr, OdometryModel::gyro};
+  nlohmann::json per_model = nlohmann::json::object();
+  for (int i = 0; i < 3; ++i) {
+    const Pose2& p = odo.pose(models[i]);
+    nlohmann::json j;
+    const auto& samples = odo_samples[static_cast<std::size_t>(i)];
+    if (!samples.empty()) j["path"] = path_json(path_error(reference, samples));
+    j["end_error"] = pose_error_json(end_error(goal, p));
+    if (g) j["drift"] = pose_error_json(odometry_drift(p, truth));
+    j["final_pose"] = {{"x_m", p.x_m}, {"y_m", p.y_m}, {"psi_rad", p.psi_rad}};
+    per_model[model_name(models[i])] = j;
+  }
+  m["odometry"] = per_model;
+  return m;
+}
+
 ScenarioOutcome run_square(ScenarioContext& ctx) {
   const ScenarioOptions& o = ctx.options;
   if (!(o.side_m > 0.0) || !std::isfinite(o.side_m)) throw ScenarioOptionError("--side must be > 0 (m)");
   if (o.laps < 1) throw ScenarioOptionError("--laps must be >= 1");
   if (o.direction != "ccw" && o.direction != "cw") throw ScenarioOptionError("--direction must be ccw or cw, got '" + o.direction + "'");
   const bool ccw = o.direction == "ccw";
-
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});
   SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
@@ -46,49 +94,7 @@ ScenarioOutcome run_square(ScenarioContext& ctx) {
   ro.startup.pulse_until_armed = true;
   ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
 
-  // The path metrics use the ticks from the start of the path on.
-  std::vector<Point2> truth_samples;
-  std::array<std::vector<Point2>, 3> odo_samples;
-  const double from = mission.follow_start_s();
-  for (const TelemetryRow& r : rows) {
-    if (!(r.t >= from)) continue;
-    truth_samples.push_back({r.true_x, r.true_y});
-    odo_samples[0].push_back({r.odo_arc_x, r.odo_arc_y});
-    odo_samples[1].push_back({r.odo_icr_x, r.odo_icr_y});
-    odo_samples[2].push_back({r.odo_gyro_x, r.odo_gyro_y});
-  }
-
-  const std::vector<Point2> reference = [&] {
-    std::vector<Point2> r;
-    for (const Waypoint& w : square_corners(o.side_m, ccw)) r.push_back({w.x_m, w.y_m});
-    return r;
-  }();
-  const Pose2 goal{0.0, 0.0, 0.0};
-  const GroundTruth g = out.run.final_truth.value_or(GroundTruth{});
-  const Pose2 truth{g.x_m, g.y_m, g.psi_rad};
-  auto& m = out.metrics;
-  m["square"] = {{"side_m", o.side_m},
-                 {"laps", o.laps},
-                 {"direction", o.direction},
-                 {"completed", mission.completed()},
-                 {"follow_time_s", mission.follow_time_s()}};
-  m["odometry_model"] = model_name(ctx.config.odometry.model);
-  if (!truth_samples.empty()) m["path"] = path_json(path_error(reference, truth_samples));
-  m["end_error"] = pose_error_json(end_error(goal, truth));
-  const OdometryTracker& odo = out.run.final_state.odo;
-  const OdometryModel models[3] = {OdometryModel::arc, OdometryModel::icr, OdometryModel::gyro};
-  nlohmann::json per_model = nlohmann::json::object();
-  for (int i = 0; i < 3; ++i) {
-    const Pose2& p = odo.pose(models[i]);
-    nlohmann::json j;
-    const auto& samples = odo_samples[static_cast<std::size_t>(i)];
-    if (!samples.empty()) j["path"] = path_json(path_error(reference, samples));
-    j["end_error"] = pose_error_json(end_error(goal, p));
-    j["drift"] = pose_error_json(odometry_drift(p, truth));
-    j["final_pose"] = {{"x_m", p.x_m}, {"y_m", p.y_m}, {"psi_rad", p.psi_rad}};
-    per_model[model_name(models[i])] = j;
-  }
-  m["odometry"] = per_model;
+  out.metrics = square_metrics(rows, mission, o.side_m, o.laps, o.direction, ctx.config, out.run);
   return out;
 }
 

@@ -17,10 +17,20 @@
 ///   odometry.{arc,icr,gyro}: path (the model's own trajectory against the square),
 ///         end_error (goal minus the model's final pose), drift (model minus truth at the end)
 
+#include "balancebot/analysis/run_metrics.hpp"
+#include "balancebot/runtime/mission.hpp"
 #include "balancebot/scenarios/scenario.hpp"
+
+#include <string>
 
 namespace bb {
 
 ScenarioOutcome run_square(ScenarioContext& ctx);
+
+/// The keys above from a square's run (shared with `balancebot run`): truth
+/// keys (path, end_error, odometry.*.drift) only where the run had ground truth
+/// (the simulator, processor in the loop, motion capture).
+nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& mission, double side_m, int laps,
+                              const std::string& direction, const Config& config, const RunResult& run);
 
 }  // namespace bb

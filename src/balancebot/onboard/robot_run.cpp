@@ -1,0 +1,477 @@
+#include "balancebot/onboard/robot_run.hpp"
+
+#include "balancebot/analysis/run_metrics.hpp"
+#include "balancebot/control/safety.hpp"
+#include "balancebot/io/telemetry_writer.hpp"
+#include "balancebot/pil/pil_world.hpp"
+#include "balancebot/planning/rtr.hpp"
+#include "balancebot/robot/board.hpp"
+#include "balancebot/robot/detect.hpp"
+#include "balancebot/robot/dsm_calibration_file.hpp"
+#include "balancebot/robot/dsm_receiver.hpp"
+#include "balancebot/robot/fake_tree.hpp"
+#include "balancebot/robot/motor.hpp"
+#include "balancebot/robot/panel.hpp"
+#include "balancebot/robot/realtime.hpp"
+#include "balancebot/robot/robot_backend.hpp"
+#include "balancebot/robot/supervisor.hpp"
+#include "balancebot/runtime/runtime.hpp"
+#include "balancebot/scenarios/balance_scenarios.hpp"
+#include "balancebot/scenarios/scenario.hpp"
+#include "balancebot/scenarios/square_scenario.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+namespace bb {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
+
+extern "C" void on_stop_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
+
+/// A long run without --duration: stopped by a signal (or PAUSE and a signal).
+constexpr double kUntilStopped_s = 1e9;
+
+const std::string kPilPrefix = "pil";
+const std::string kPilDefaultBoard = "bbblue-5x";
+
+struct Plan {
+  Board board;
+  bool pil = false;
+  std::string root;        ///< devices root
+  Config config;
+  double duration_s = kUntilStopped_s;
+  std::vector<RcScriptLine> rc_script;
+  DsmCalibration rc_calibration;
+  std::vector<Waypoint> waypoints;
+};
+
+void say(const RobotRunOptions& o, const std::string& line) {
+  if (o.log) o.log(line);
+}
+
+Board pick_board(const RobotRunOptions& o, bool& pil) {
+  pil = o.board == kPilPrefix || o.board.rfind(kPilPrefix + ":", 0) == 0;
+  if (pil) return load_board(o.board.size() > kPilPrefix.size() ? o.board.substr(kPilPrefix.size() + 1) : kPilDefaultBoard);
+  if (!o.board.empty()) return load_board(o.board);
+  for (const auto& c : detect_builtin_boards(o.root))
+    if (c.matches()) return load_board(c.board);
+  throw RobotRunError("run: no built-in board matches this machine (balancebot board --detect says why): give --board FILE|NAME, or --board pil to rehearse on simulated devices");
+}
+
+Plan make_plan(const RobotRunOptions& o) {
+  Plan p;
+  const auto& missions = robot_missions();
+  if (std::find(missions.begin(), missions.end(), o.mission) == missions.end())
+    throw RobotRunError("--mission must be one of balance, square, waypoints, rc; got '" + o.mission + "'");
+  p.board = pick_board(o, p.pil);
+  p.config = load_config(o.config_path, o.sets);
+  if (o.controller) p.config.control.controller = *o.controller;
+  if (o.duration_s && !(*o.duration_s > 0.0 && std::isfinite(*o.duration_s))) throw RobotRunError("--duration must be > 0 (s)");
+  if (o.rt_priority && (*o.rt_priority < 0 || *o.rt_priority > 98)) throw RobotRunError("--rt-priority must be in 0..98");
+  if (!p.pil && o.fast) throw RobotRunError("--fast needs --board pil (a real robot runs at its own pace)");
+  if (!p.pil && !o.rc_script.empty()) throw RobotRunError("--rc-script needs --board pil (on the robot the radio drives)");
+  if (p.pil && o.root != "/") throw RobotRunError("--root is for a real board; --board pil puts its devices under DIR/devices/");
+  if (o.mission == "rc" && p.pil && o.rc_script.empty()) throw RobotRunError("mission rc with --board pil needs --rc-script FILE (the radio's sticks)");
+  if (o.mission == "rc" && o.fast) throw RobotRunError("mission rc needs real time (the DSM frames are timed on the wall clock): drop --fast");
+  if (o.mission == "waypoints" && o.waypoints_path.empty()) throw RobotRunError("mission waypoints needs --waypoints FILE");
+  if (o.mission != "waypoints" && !o.waypoints_path.empty()) throw RobotRunError("--waypoints is for mission waypoints");
+  if (o.mission == "square") {
+    if (!(o.side_m > 0.0) || !std::isfinite(o.side_m)) throw RobotRunError("--side must be > 0 (m)");
+    if (o.laps < 1) throw RobotRunError("--laps must be >= 1");
+    if (o.direction != "ccw" && o.direction != "cw") throw RobotRunError("--direction must be ccw or cw, got '" + o.direction + "'");
+    p.waypoints = square_waypoints(o.side_m, o.laps, o.direction == "ccw");
+  }
+  if (o.mission == "waypoints") {
+    try {
+      p.waypoints = load_waypoints(o.waypoints_path);
+    } catch (const std::exception& e) {
+      throw RobotRunError(e.what());
+    }
+  }
+  if (!o.rc_script.empty()) {
+    try {
+      p.rc_script = load_rc_script(o.rc_script);
+    } catch (const ScenarioOptionError& e) {
+      throw RobotRunError(e.what());
+    }
+  }
+  if (!o.rc_calibration.empty()) p.rc_calibration = load_dsm_calibration(o.rc_calibration);
+  p.root = p.pil ? (fs::path(o.out_dir) / "devices").string() : o.root;
+  if (o.duration_s) {
+    p.duration_s = *o.duration_s;
+  } else if (p.pil) {
+    // In the loop, the simulator scenario's length (a path ends sooner, when done);
+    // on the robot, until done or stopped.
+    const ScenarioInfo* sc = find_scenario(o.mission == "waypoints" ? "square" : o.mission);
+    p.duration_s = sc ? sc->default_duration_s : 60.0;
+  }
+  return p;
+}
+
+/// PAUSE arms and disarms; the LEDs show the safety mode. Wraps the mission,
+/// so the loop polls them once per tick without a thread of its own.
+class PanelMission final : public Mission {
+ public:
+  PanelMission(Mission& inner, Button* pause, Led* red, Led* green, double dt_s)
+      : inner_(inner), pause_(pause), red_(red), green_(green), blink_ticks_(std::max(1, static_cast<int>(std::lround(0.25 / dt_s)))) {}
+
+  MissionOutput update(const MissionInput& in) override {
+    MissionOutput out = inner_.update(in);
+    const SafetyState* s = in.state ? &in.state->safety : nullptr;
+    const bool armed = s && s->mode != SafetyMode::disarmed;
+    if (pause_) {
+      const int p = pause_->pressed();
+      if (p == 1 && last_ == 0) {
+        if (armed) {
+          out.ref.disarm = true;
+        } else {
+          out.ref.arm = true;
+        }
+        ++presses_;
+      }
+      if (p >= 0) last_ = p;
+    }
+    const bool tripped = s && !armed && s->reason != SafetyReason::startup && s->reason != SafetyReason::disarm_command;
+    const bool blink_on = (in.tick / blink_ticks_) % 2 == 0;
+    if (green_) (void)green_->set(armed);
+    if (red_) (void)red_->set(!armed && (!tripped || blink_on));
+    return out;
+  }
+  [[nodiscard]] bool done() const override { return inner_.done(); }
+  [[nodiscard]] int presses() const { return presses_; }
+  void lights_off() {
+    if (green_) (void)green_->set(false);
+    if (red_) (void)red_->set(false);
+  }
+
+ private:
+  Mission& inner_;
+  Button* pause_;
+  Led* red_;
+  Led* green_;
+  int blink_ticks_;
+  int last_ = -1;
+  int presses_ = 0;
+};
+
+/// The radio's sticks from an RC script, for the simulated DSM receiver.
+PilRcFn script_rc(const std::vector<RcScriptLine>& script) {
+  if (script.empty()) return {};
+  return [script](double t, std::array<double, kRcChannels>& ch) {
+    const RcScriptLine* line = nullptr;
+    for (const auto& l : script) {
+      if (l.t_s > t + 1e-9) break;
+      line = &l;
+    }
+    if (!line) return false;
+    ch = line->channels;
+    return line->valid;
+  };
+}
+
+template <class T>
+T try_open(const RobotRunOptions& o, const std::string& what, const std::function<T()>& open) {
+  try {
+    return open();
+  } catch (const std::exception& e) {
+    say(o, std::string("warning: ") + what + " not available, running without it: " + e.what());
+    return T{};
+  }
+}
+
+nlohmann::json stats_json(const RobotBackendStats& s) {
+  return {{"imu_errors", s.imu_errors},           {"imu_stale", s.imu_stale},
+          {"ready_timeouts", s.ready_timeouts},   {"ready_errors", s.ready_errors},
+          {"encoder_errors", s.encoder_errors},   {"battery_errors", s.battery_errors},
+          {"imu_temp_c", s.temp_c}};
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+/// The control process: everything from the drivers to summary.json.
+int control_process(const RobotRunOptions& o, const Plan& p) {
+  const fs::path dir(o.out_dir);
+  const std::string pid_path = (dir / "run.pid").string();
+  {
+    std::ofstream pid(pid_path);
+    pid << ::getpid() << "\n";
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) ::sigaction(sig, &sa, nullptr);
+
+  const Config& cfg = p.config;
+  const double dt = cfg.control.dt_s;
+  const int priority = o.rt_priority.value_or(cfg.runtime.rt_priority);
+  const RealtimeStatus rt = setup_realtime(priority);
+  for (const auto& w : rt.warnings) say(o, "warning: " + w);
+
+  // Devices: the real ones, or the simulated robot behind the same interfaces.
+  std::unique_ptr<GpioProvider> gpio;
+  std::unique_ptr<RegisterBus> bus;
+  std::unique_ptr<Simulator> sim;
+  std::unique_ptr<PilWorld> world;
+  const BalanceTimeline tl = balance_timeline(cfg);
+  if (p.pil) {
+    auto fake = make_fake_gpio(p.board);
+    auto mpu = make_fake_mpu(p.board);
+    SimOptions so;
+    so.seed = o.seed;
+    so.control_dt_s = dt;
+    sim = std::make_unique<Simulator>(plant_config(cfg), so);
+    sim->reset(PlantState{});
+    PilWorldOptions wo;
+    wo.dt_s = dt;
+    wo.realtime = !o.fast;
+    wo.rc = script_rc(p.rc_script);
+    wo.rc_calibration = p.rc_calibration;
+    if (o.mission == "balance" || o.mission == "rc") wo.hook = [tl](Simulator& s, double t) { hold_until_release(s, t, tl); };
+    world = std::make_unique<PilWorld>(p.board, p.root, *sim, *fake, *mpu, std::move(wo));
+    gpio = std::move(fake);
+    bus = std::move(mpu);
+  } else {
+    gpio = make_libgpiod_provider(p.root);
+  }
+  RobotDevices devices = open_robot_devices(p.board, p.root, *gpio, std::move(bus), 1.0 / dt);
+  PilDataReady* pil_ready = nullptr;
+  if (world) {
+    auto r = std::make_unique<PilDataReady>(*world, std::move(devices.data_ready));
+    pil_ready = r.get();
+    devices.data_ready = std::move(r);
+  }
+
+  // The radio: required for mission rc, optional otherwise.
+  std::unique_ptr<DsmReceiver> radio;
+  const std::string uart = world ? world->dsm_device() : rooted(p.root, p.board.dsm.uart);
+  auto open_radio = [&] {
+    DsmReceiverConfig rc;
+    rc.device = uart;
+    rc.calibration = p.rc_calibration;
+    return std::make_unique<DsmReceiver>(rc);
+  };
+  if (o.mission == "rc") {
+    radio = open_radio();
+  } else if (!world) {
+    radio = try_open<std::unique_ptr<DsmReceiver>>(o, "DSM radio on " + uart, open_radio);
+  }
+
+  // PAUSE and the LEDs: useful, not required.
+  auto pause = try_open<std::unique_ptr<Button>>(o, "PAUSE button",
+                                                 [&] { return std::make_unique<Button>(*gpio, p.board.buttons.pause, "PAUSE"); });
+  auto red = try_open<std::unique_ptr<Led>>(o, "red LED", [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p.root, p.board.leds.red, "red LED")); });
+  auto green = try_open<std::unique_ptr<Led>>(o, "green LED",
+                                              [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p.root, p.board.leds.green, "green LED")); });
+
+  RobotBackend robot(std::move(devices), radio.get(), dt);
+  std::unique_ptr<PilBackend> pil_backend;
+  if (world) pil_backend = std::make_unique<PilBackend>(robot, *world, pil_ready, !o.fast);
+  Backend& backend = pil_backend ? static_cast<Backend&>(*pil_backend) : robot;
+
+  // The mission and its start-up.
+  std::unique_ptr<Mission> mission;
+  WaypointMission* path = nullptr;
+  RuntimeOptions ro;
+  ro.dt_s = dt;
+  ro.duration_s = p.duration_s;
+  ro.stop_on_fall = p.pil;  // in the loop, as in sim; a real robot's truth never says fallen
+  ro.params = cfg.runtime;
+  ro.stop = &g_stop;
+  if (o.mission == "balance") {
+    mission = std::make_unique<HoldMission>();
+    if (p.pil) ro.startup.arm_at_s = tl.arm_s;
+  } else if (o.mission == "rc") {
+    mission = std::make_unique<RcMission>(p.pil ? tl.release_s : 0.0);
+    if (p.pil) ro.startup.arm_at_s = tl.arm_s;
+  } else {
+    auto w = std::make_unique<WaypointMission>(cfg.planning, p.waypoints);
+    path = w.get();
+    mission = std::move(w);
+    if (p.pil) ro.startup.pulse_until_armed = true;
+  }
+  PanelMission panel(*mission, pause.get(), red.get(), green.get(), dt);
+
+  const std::string csv_path = (dir / "telemetry.csv").string();
+  // Rows kept for the metrics where there are any (a bounded run); a long
+  // run on the robot keeps only the file.
+  TelemetryRows rows;
+  if (p.pil || path) {
+    rows.reserve(static_cast<std::size_t>(std::min(p.duration_s, 600.0) / dt) + 16);
+    ro.record = &rows;
+  }
+  AsyncTelemetryOptions wopt;
+  wopt.overflow = o.fast ? AsyncTelemetryOptions::Overflow::wait : AsyncTelemetryOptions::Overflow::drop;
+  AsyncTelemetryWriter writer(csv_path, wopt);
+  ro.sink = &writer;
+  const ControlConstants constants = make_control_constants(cfg);
+  say(o, "run: " + o.mission + " on " + p.board.name + (p.pil ? " (processor in the loop, devices under " + p.root + ")" : "") +
+             ", controller " + std::string(controller_name(cfg.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path);
+  RunResult r;
+  std::string failure;
+  try {
+    r = run_mission(backend, panel, constants, ro);
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  panel.lights_off();
+  writer.close();
+
+  nlohmann::json s;
+  s["command"] = "run";
+  s["scenario"] = o.mission;
+  s["mission"] = o.mission;
+  s["board"] = p.board.name;
+  s["backend"] = p.pil ? "pil" : "robot";
+  s["controller"] = controller_name(cfg.control.controller);
+  if (p.pil) s["seed"] = o.seed;
+  s["duration_s"] = r.end_time_s;
+  s["ticks"] = r.ticks;
+  s["control_dt_s"] = dt;
+  s["stopped_by_signal"] = r.stopped;
+  if (!failure.empty()) s["failure"] = failure;
+  if (r.final_truth) {
+    const GroundTruth& g = *r.final_truth;
+    s["fell"] = r.fell;
+    s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"theta", g.theta_rad}, {"phi", g.phi_rad}};
+  }
+  s["deadline"] = {{"overruns", r.overruns}, {"max_tick_duration_s", r.max_tick_duration_s}};
+  s["realtime"] = {{"memory_locked", rt.memory_locked}, {"fifo", rt.fifo}, {"priority", rt.priority}, {"warnings", rt.warnings}};
+  s["devices"] = stats_json(robot.stats());
+  if (world) s["devices"]["dsm_frames_sent"] = world->dsm_frames_sent();
+  s["pause_presses"] = panel.presses();
+  s["safety"] = safety_summary(r);
+  if (o.mission == "balance" && r.final_truth) {
+    const HoldMetrics m = hold_metrics(rows, tl.release_s);
+    s["release_time_s"] = tl.release_s;
+    s["max_displacement_m"] = m.max_displacement_m;
+    s["rms_displacement_m"] = m.rms_displacement_m;
+    s["max_abs_theta_rad"] = m.max_abs_theta_rad;
+  }
+  if (o.mission == "rc" && ro.record) s["distance_m"] = distance_travelled_m(rows);
+  if (path) {
+    const nlohmann::json m = square_metrics(rows, *path, o.side_m, o.laps, o.direction, cfg, r);
+    for (const auto& [k, v] : m.items()) s[k] = v;
+    if (o.mission == "waypoints") s.erase("square");
+  }
+  s["telemetry_dropped_rows"] = writer.dropped_rows();
+  s["outputs"] = {{"telemetry_csv", csv_path},
+                  {"config_yaml", (dir / "config.yaml").string()},
+                  {"summary_json", (dir / "summary.json").string()}};
+  write_json((dir / "summary.json").string(), s);
+  std::error_code ec;
+  fs::remove(pid_path, ec);
+  if (!failure.empty()) {
+    std::fprintf(stderr, "balancebot: run: %s\n", failure.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+const std::vector<std::string>& robot_missions() {
+  static const std::vector<std::string> m = {"balance", "square", "waypoints", "rc"};
+  return m;
+}
+
+nlohmann::json run_robot(const RobotRunOptions& o) {
+  const Plan p = make_plan(o);
+  const fs::path dir(o.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create the output directory " + o.out_dir + ": " + ec.message());
+  fs::remove(dir / "summary.json", ec);
+  {
+    std::ofstream cfg_out(dir / "config.yaml");
+    cfg_out << dump_config_yaml(p.config);
+    if (!cfg_out) throw std::runtime_error("cannot write " + (dir / "config.yaml").string());
+  }
+  if (p.pil) {
+    write_fake_tree(p.board, p.root);
+  }
+
+  // The cut-off the supervisor performs when the control process ends.
+  MotorCutoff cutoff;
+  const MotorBoardParams* m[2] = {&p.board.motors.left, &p.board.motors.right};
+  const char* side[2] = {"left motor", "right motor"};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::string ch = export_pwm_channel(p.root, *m[i], side[i]);
+    cutoff.add_write(ch + "/duty_cycle", "0");
+    cutoff.add_write(ch + "/enable", "0");
+  }
+  cutoff.prepare();
+
+  SupervisedExit ex;
+  if (o.supervise) {
+    SupervisorOptions so;
+    const int priority = o.rt_priority.value_or(p.config.runtime.rt_priority);
+    so.parent_rt_priority = priority > 0 ? priority + 1 : 0;
+    ex = run_supervised(cutoff, [&] { return control_process(o, p); }, so);
+  } else {
+    ex.exit_code = control_process(o, p);
+    ex.failed_actions = cutoff.execute();
+  }
+
+  nlohmann::json s;
+  const fs::path summary = dir / "summary.json";
+  if (fs::exists(summary)) {
+    std::ifstream in(summary);
+    s = nlohmann::json::parse(in, nullptr, false);
+    if (s.is_discarded()) s = nlohmann::json::object();
+  }
+  fs::remove(dir / "run.pid", ec);
+  nlohmann::json sup = {{"supervised", o.supervise},
+                        {"exit_status", ex.status()},
+                        {"signal", ex.signal},
+                        {"cutoff_failed_actions", ex.failed_actions}};
+  if (o.supervise) {
+    sup["cutoff_ms"] = static_cast<double>(ex.cut_ns - ex.reaped_ns) * 1e-6;
+    sup["parent_fifo"] = ex.parent_fifo;
+    if (!ex.rt_warning.empty()) sup["rt_warning"] = ex.rt_warning;
+  }
+  if (!s.is_object() || s.empty()) {
+    // The control process died before it could write its summary.
+    s = nlohmann::json::object();
+    s["command"] = "run";
+    s["mission"] = o.mission;
+    s["board"] = p.board.name;
+    s["outputs"] = {{"telemetry_csv", (dir / "telemetry.csv").string()}, {"config_yaml", (dir / "config.yaml").string()}};
+  }
+  s["supervisor"] = sup;
+  s["outputs"]["summary_json"] = summary.string();
+  write_json(summary.string(), s);
+  if (ex.status() != 0) {
+    std::ostringstream os;
+    os << "run: the control process ";
+    if (ex.signal) {
+      os << "was ended by signal " << ex.signal << " (" << strsignal(ex.signal) << ")";
+    } else {
+      os << "exited with status " << ex.exit_code;
+    }
+    os << "; motors cut off" << (ex.failed_actions ? " with " + std::to_string(ex.failed_actions) + " failed writes" : "");
+    throw std::runtime_error(os.str());
+  }
+  return s;
+}
+
+}  // namespace bb

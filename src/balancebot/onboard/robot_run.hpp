@@ -1,0 +1,82 @@
+#pragma once
+/// @file robot_run.hpp
+/// `balancebot run`: a mission on the robot, through its drivers (docs/robot.md).
+///
+/// run_robot() is the whole command:
+///  1. loads the configuration and the board (a file, a built-in name, the one
+///     `board --detect` finds, or `pil`: processor in the loop, the built-in
+///     BeagleBone Blue board over simulated devices under DIR/devices/);
+///  2. prepares the motor cut-off (every PWM channel's duty_cycle and enable,
+///     exported first where needed) and forks the control process under the
+///     supervisor (robot/supervisor.hpp): whatever ends the control process,
+///     the supervisor writes 0 to those files at once;
+///  3. the control process writes its pid to DIR/run.pid, locks its memory,
+///     takes SCHED_FIFO at runtime.rt_priority (a warning when not permitted),
+///     opens every driver (motors first, forced off; any failure names the
+///     device, path and errno text, and the motors are never enabled), and runs
+///     the mission with the runtime's tick loop (runtime/runtime.hpp), paced by
+///     the IMU's data-ready edge. SIGINT, SIGTERM, SIGHUP and SIGQUIT end the
+///     loop after the current tick, motors halted. PAUSE arms and disarms; the
+///     green LED shows armed, the red one disarmed (blinking after a safety trip);
+///  4. DIR/telemetry.csv (rows leave the loop through the asynchronous writer,
+///     which drops rather than blocks when it falls behind), DIR/config.yaml and
+///     DIR/summary.json, as `balancebot sim` writes them; the caller adds the report.
+///
+/// Missions: balance (hold position), square (rotate-translate-rotate around a
+/// --side square), waypoints (--waypoints FILE), rc (drive with the radio).
+/// On the robot the pick-up sequence or PAUSE arms; in processor in the loop
+/// the start-up is the simulator scenario's (balance and rc: held upright, armed,
+/// released; square and waypoints: armed at once), so `run --board pil` and
+/// `sim --scenario` of the same mission and seed can be compared.
+
+#include "balancebot/config/config.hpp"
+#include "balancebot/control/controller_config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace bb {
+
+struct RobotRunOptions {
+  std::string board;             ///< FILE, built-in NAME, "pil" or "pil:NAME"; empty: the built-in board --detect finds
+  std::string root = "/";        ///< where the board's /sys and /dev paths are (robot only)
+  std::string config_path;       ///< --config (empty: the seed robot)
+  std::vector<std::string> sets; ///< --set
+  std::string mission = "balance";
+  std::optional<ControllerKind> controller;
+  std::optional<double> duration_s;  ///< default: until done (square, waypoints) or stopped (balance, rc on the robot)
+  std::string out_dir = "run-out";
+  std::string waypoints_path;    ///< --waypoints FILE (mission waypoints)
+  double side_m = 1.0;           ///< square
+  int laps = 1;                  ///< square
+  std::string direction = "ccw"; ///< square
+  std::string rc_script;         ///< pil: the radio's sticks over time, sent as DSM frames (mission rc needs it)
+  std::string rc_calibration;    ///< DSM calibration file from `balancebot rc-calibrate` (default: nominal travel)
+  std::optional<int> rt_priority;  ///< default: runtime.rt_priority
+  bool fast = false;             ///< pil: no wall-clock pacing (not with mission rc)
+  std::uint64_t seed = 1;        ///< pil: the simulated sensors' noise
+  bool supervise = true;         ///< false: no supervisor process (debugging; the motor cut-off then depends on the process itself)
+  std::function<void(const std::string&)> log;  ///< start-up and warning lines (stderr); may be empty
+};
+
+/// A bad option or option combination (exit code 2).
+struct RobotRunError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Runs the command (see the file comment) and returns summary.json as written.
+/// @throws RobotRunError, ConfigError, BoardError for bad input;
+///         std::runtime_error when the control process failed (its message is
+///         on stderr; the summary, if written, says how it ended).
+nlohmann::json run_robot(const RobotRunOptions& options);
+
+/// The missions run knows, for help text and errors.
+const std::vector<std::string>& robot_missions();
+
+}  // namespace bb

@@ -1,0 +1,241 @@
+/// Processor in the loop: the world decodes what the real drivers write, the
+/// real drivers read what the world simulates, and the runtime balances the
+/// simulated robot through them.
+#include "balancebot/pil/pil_world.hpp"
+
+#include "balancebot/config/config.hpp"
+#include "balancebot/control/control_step.hpp"
+#include "balancebot/robot/dsm_receiver.hpp"
+#include "balancebot/robot/robot_backend.hpp"
+#include "balancebot/robot/test_tree.hpp"
+#include "balancebot/runtime/runtime.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+namespace bb {
+namespace {
+
+constexpr double kDt = 0.01;
+
+/// A board, its fake tree and devices, a simulator and the world over them.
+struct PilRig {
+  Board b;
+  testing::TempTree tree;
+  Config cfg;
+  Simulator sim;
+  std::unique_ptr<FakeGpio> gpio;
+  FakeMpu* mpu = nullptr;
+  std::unique_ptr<PilWorld> world;
+  PilDataReady* ready = nullptr;
+  std::unique_ptr<RobotBackend> robot;
+
+  explicit PilRig(const std::string& board = "bbblue-5x", PilWorldOptions wo = {}, RcSource* rc = nullptr)
+      : PilRig(load_board(board), std::move(wo), rc) {}
+  PilRig(Board board, PilWorldOptions wo, RcSource* rc)
+      : b(std::move(board)), tree(b), cfg(load_config("")), sim(plant_config(cfg), [] {
+          SimOptions o;
+          o.seed = 7;
+          o.control_dt_s = kDt;
+          return o;
+        }()) {
+    sim.reset(PlantState{});
+    gpio = make_fake_gpio(b);
+    auto chip = make_fake_mpu(b);
+    mpu = chip.get();
+    wo.dt_s = kDt;
+    world = std::make_unique<PilWorld>(b, tree.root(), sim, *gpio, *mpu, std::move(wo));
+    RobotDevices d = open_robot_devices(b, tree.root(), *gpio, std::move(chip), 1.0 / kDt);
+    auto r = std::make_unique<PilDataReady>(*world, std::move(d.data_ready));
+    ready = r.get();
+    d.data_ready = std::move(r);
+    robot = std::make_unique<RobotBackend>(std::move(d), rc, kDt);
+  }
+};
+
+PilWorldOptions fast() {
+  PilWorldOptions o;
+  o.realtime = false;
+  return o;
+}
+
+TEST(PilWorld, SensorSampleMatchesTheSimulatorThroughTheDrivers) {
+  // Two identical simulators: one read directly, one through the world and the
+  // drivers, with the IMU mounted turned (the world rotates into the chip
+  // frame, the driver back into the body frame).
+  Board board = load_board("bbblue-5x");
+  board.imu.rotation << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  PilRig r(board, fast(), nullptr);
+  Simulator ref(plant_config(r.cfg), [] {
+    SimOptions o;
+    o.seed = 7;
+    o.control_dt_s = kDt;
+    return o;
+  }());
+  PlantState st;
+  st.theta_rad = 0.15;
+  st.theta_dot_radps = 0.5;
+  st.phi_left_dot_radps = 4.0;
+  st.phi_right_dot_radps = 2.5;
+  r.sim.reset(st);
+  ref.reset(st);
+  PilBackend be(*r.robot, *r.world, r.ready, false);
+  const double gyro_lsb = 2000.0 / 32768.0 * M_PI / 180.0;
+  const double accel_lsb = 8.0 * 9.80665 / 32768.0;
+  const double adc_lsb = r.b.adc.battery.scale_v;
+  for (int k = 0; k < 50; ++k) {
+    if (k > 0) ref.advance(kDt);
+    const SensorSample want = ref.sample();
+    const SensorSample got = be.read();
+    ASSERT_TRUE(got.imu_valid);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(got.gyro_radps[i], want.gyro_radps[i], gyro_lsb) << "tick " << k << " gyro " << i;
+      EXPECT_NEAR(got.accel_mps2[i], want.accel_mps2[i], accel_lsb) << "tick " << k << " accel " << i;
+    }
+    EXPECT_EQ(got.enc_left, want.enc_left) << "tick " << k;
+    EXPECT_EQ(got.enc_right, want.enc_right) << "tick " << k;
+    EXPECT_NEAR(got.battery_v, want.battery_v, adc_lsb);
+    be.write(ActuatorCommand{0.0, 0.0, false});
+  }
+  EXPECT_NE(r.robot->stats().ticks, 0);
+}
+
+TEST(PilWorld, CountsCrossTheThirtyTwoBitWrapOnBothInterfaces) {
+  for (const char* board : {"bbblue-5x", "bbblue-4x-ti"}) {
+    PilRig r(board, fast());
+    PilBackend be(*r.robot, *r.world, r.ready, false);
+    // Drive the wheels backwards: the counts go negative, so the 32-bit channel wraps below 0.
+    std::int64_t last = 0;
+    for (int k = 0; k < 40; ++k) {
+      const SensorSample s = be.read();
+      last = s.enc_left;
+      be.write(ActuatorCommand{-0.8, -0.8, true});
+    }
+    EXPECT_LT(last, -10) << board;
+    EXPECT_EQ(last, r.sim.sample().enc_left) << board;
+  }
+}
+
+TEST(PilWorld, DecodesDutyDirectionAndStandbyFromTheDeviceFiles) {
+  PilRig r("bbblue-5x", fast());
+  PilBackend be(*r.robot, *r.world, r.ready, false);
+  (void)be.read();
+  be.write(ActuatorCommand{0.5, -0.25, true});
+  (void)be.read();  // tick 1 reads what tick 0 wrote
+  const PilMotorState& m = r.world->motors();
+  EXPECT_TRUE(m.standby_on);
+  EXPECT_TRUE(m.command.motors_enabled);
+  // The period is 40000 ns: 0.5 and 0.25 are exact.
+  EXPECT_DOUBLE_EQ(m.duty[0], 0.5);
+  EXPECT_DOUBLE_EQ(m.duty[1], -0.25);
+  be.write(ActuatorCommand{0.0, 0.0, false});
+  (void)be.read();
+  EXPECT_FALSE(r.world->motors().standby_on);
+  EXPECT_FALSE(r.world->motors().command.motors_enabled);
+  EXPECT_EQ(r.world->motors().duty[0], 0.0);
+}
+
+TEST(PilWorld, ADroppedSampleIsStaleToTheDriver) {
+  PilRig r("bbblue-5x", fast());
+  r.sim.schedule(FaultEvent{FaultKind::imu_dropout, 0.02, 0.03, 0.0});
+  PilBackend be(*r.robot, *r.world, r.ready, false);
+  std::vector<bool> valid;
+  for (int k = 0; k < 8; ++k) {
+    valid.push_back(be.read().imu_valid);
+    be.write(ActuatorCommand{0.0, 0.0, false});
+  }
+  EXPECT_TRUE(valid[0]);
+  EXPECT_TRUE(valid[1]);
+  EXPECT_FALSE(valid[2]);
+  EXPECT_FALSE(valid[4]);
+  EXPECT_TRUE(valid[7]);
+  EXPECT_GT(r.robot->stats().imu_stale, 0);
+}
+
+TEST(PilWorld, AMissingDeviceFileEndsTheRunNamingIt) {
+  // The world opens its files at its first tick (after the drivers exported the PWM channels).
+  PilRig fresh("bbblue-5x", fast());
+  std::filesystem::remove_all(fresh.tree.root() + "/sys/bus/iio");
+  PilBackend be2(*fresh.robot, *fresh.world, fresh.ready, false);
+  try {
+    (void)be2.read();
+    FAIL() << "no error";
+  } catch (const BackendError& e) {
+    EXPECT_NE(std::string(e.what()).find("PIL battery"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PilWorld, RuntimeBalancesTheSimulatedRobotThroughTheDrivers) {
+  PilRig r("bbblue-5x", fast());
+  PilBackend be(*r.robot, *r.world, r.ready, false);
+  HoldMission mission;
+  RuntimeOptions ro;
+  ro.dt_s = kDt;
+  ro.duration_s = 10.0;
+  ro.params = r.cfg.runtime;
+  ro.startup.pulse_until_armed = true;
+  std::vector<TelemetryRow> rows;
+  ro.record = &rows;
+  const RunResult res = run_mission(be, mission, make_control_constants(r.cfg), ro);
+  EXPECT_FALSE(res.fell);
+  EXPECT_EQ(res.ticks, 1001);
+  ASSERT_TRUE(res.final_truth);
+  EXPECT_LT(std::abs(res.final_truth->theta_rad), 0.05);
+  EXPECT_LT(std::hypot(res.final_truth->x_m, res.final_truth->y_m), 0.1);
+  EXPECT_TRUE(is_armed(res.final_state.safety.mode));
+}
+
+TEST(PilWorld, RadioSticksArriveAsDsmFramesOverThePseudoTerminal) {
+  PilWorldOptions wo;
+  wo.realtime = true;  // the receiver times frames on the wall clock
+  wo.rc = [](double t, std::array<double, kRcChannels>& ch) {
+    ch = {0.5, -0.25, 1.0, 0.0, 0.0, 0.0};
+    return t < 0.5;  // link lost after 0.5 s
+  };
+  // The receiver opens the pty the world made: build the world first.
+  Board b = load_board("bbblue-5x");
+  testing::TempTree tree(b);
+  Config cfg = load_config("");
+  SimOptions so;
+  so.control_dt_s = kDt;
+  Simulator sim(plant_config(cfg), so);
+  sim.reset(PlantState{});
+  auto gpio = make_fake_gpio(b);
+  auto chip = make_fake_mpu(b);
+  FakeMpu* mpu = chip.get();
+  wo.dt_s = kDt;
+  PilWorld world(b, tree.root(), sim, *gpio, *mpu, wo);
+  DsmReceiverConfig rc;
+  rc.device = world.dsm_device();
+  DsmReceiver radio(rc);
+  RobotDevices d = open_robot_devices(b, tree.root(), *gpio, std::move(chip), 1.0 / kDt);
+  auto ready = std::make_unique<PilDataReady>(world, std::move(d.data_ready));
+  PilDataReady* rp = ready.get();
+  d.data_ready = std::move(ready);
+  RobotBackend robot(std::move(d), &radio, kDt);
+  PilBackend be(robot, world, rp, true);
+  bool seen = false;
+  SensorSample up{};
+  for (int k = 0; k < 40; ++k) {
+    const SensorSample s = be.read();
+    if (s.rc_valid && !seen) {
+      seen = true;
+    }
+    if (s.rc_valid) up = s;
+  }
+  ASSERT_TRUE(seen) << "no valid link within 0.4 s";
+  // One count of 2048-mode resolution is 1/686 of the half travel.
+  EXPECT_NEAR(up.rc[0], 0.5, 2.0 / 686.0);
+  EXPECT_NEAR(up.rc[1], -0.25, 2.0 / 686.0);
+  EXPECT_NEAR(up.rc[2], 1.0, 2.0 / 686.0);
+  // 0.3 s without frames: the link is down.
+  SensorSample last{};
+  for (int k = 0; k < 50; ++k) last = be.read();
+  EXPECT_FALSE(last.rc_valid);
+  EXPECT_GT(world.dsm_frames_sent(), 30);
+}
+
+}  // namespace
+}  // namespace bb

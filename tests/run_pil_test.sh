@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# `balancebot run --board pil`: the robot's code path (drivers, runtime,
+# control step, supervisor) on simulated devices. Its metrics agree with
+# `balancebot sim` of the same mission within 10 %; a SIGKILL of the control
+# process leaves every PWM `enable` at 0 within 50 ms; signals stop it cleanly;
+# bad input is refused with exit code 2. $1 = path to the balancebot binary.
+set -euo pipefail
+BIN=${1:-build/balancebot}
+T=$(mktemp -d)
+trap 'jobs -p | xargs -r kill -9 2>/dev/null; rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# within A B FRACTION: |A - B| <= FRACTION * max(|A|, |B|)
+within() {
+  python3 -c "import sys; a, b, f = map(float, sys.argv[1:]); sys.exit(0 if abs(a - b) <= f * max(abs(a), abs(b)) else 1)" "$@"
+}
+compare() {  # compare KEY PIL_SUMMARY SIM_SUMMARY
+  local a b
+  a=$(jq -r "$1" "$2"); b=$(jq -r "$1" "$3")
+  within "$a" "$b" 0.10 || fail "$1: run --board pil gives $a, sim gives $b (more than 10 % apart)"
+  echo "$1: pil $a, sim $b"
+}
+
+# --- Balance 62 s (the sim scenario's length) through the driver stack, as fast as it goes.
+"$BIN" run --board pil --mission balance --fast --out "$T/pil-bal" > "$T/pil-bal.txt" 2> "$T/pil-bal.err" ||
+  { cat "$T/pil-bal.err"; fail "run --board pil --mission balance"; }
+"$BIN" sim --scenario balance --out "$T/sim-bal" > /dev/null
+P=$T/pil-bal/summary.json S=$T/sim-bal/summary.json
+jq -e '.backend == "pil" and .board == "bbblue-5x" and .fell == false and .duration_s >= 60 and .safety.armed_at_end == true' "$P" > /dev/null ||
+  fail "pil balance summary: $(jq -c '{backend, board, fell, duration_s, safety}' "$P")"
+jq -e '.supervisor.supervised == true and .supervisor.exit_status == 0' "$P" > /dev/null || fail "pil balance supervisor: $(jq -c .supervisor "$P")"
+for k in .max_abs_theta_rad .rms_displacement_m .max_displacement_m; do compare "$k" "$P" "$S"; done
+[[ -f $T/pil-bal/report.html ]] || fail "no report.html"
+[[ ! -e $T/pil-bal/run.pid ]] || fail "run.pid left behind after the run"
+grep -q "^run balance on bbblue-5x (pil), controller pid$" "$T/pil-bal.txt" || { cat "$T/pil-bal.txt"; fail "text output"; }
+# The same telemetry columns as sim, from the same code.
+[[ $(head -1 "$T/pil-bal/telemetry.csv") == "$(head -1 "$T/sim-bal/telemetry.csv")" ]] || fail "telemetry header differs from sim's"
+
+# --- The 1 m square, both controllers, on the legacy-kernel board too (eQEP files).
+for c in pid lqr; do
+  board=pil
+  [[ $c == lqr ]] && board=pil:bbblue-4x-ti
+  "$BIN" run --board "$board" --mission square --controller "$c" --fast --out "$T/pil-sq-$c" > /dev/null 2> "$T/pil-sq-$c.err" ||
+    { cat "$T/pil-sq-$c.err"; fail "run --board $board --mission square --controller $c"; }
+  "$BIN" sim --scenario square --controller "$c" --out "$T/sim-sq-$c" > /dev/null
+  P=$T/pil-sq-$c/summary.json S=$T/sim-sq-$c/summary.json
+  jq -e '.square.completed == true and .fell == false' "$P" > /dev/null || fail "pil square $c not completed: $(jq -c '{square, fell, safety}' "$P")"
+  for k in .square.follow_time_s .path.rms_cross_track_m .path.max_cross_track_m; do compare "$k" "$P" "$S"; done
+done
+
+# --- Real time: SIGKILL the control process; the supervisor turns every PWM off.
+"$BIN" run --board pil --mission balance --duration 30 --out "$T/kill" > "$T/kill.out" 2> "$T/kill.err" &
+parent=$!
+for _ in $(seq 200); do [[ -s $T/kill/run.pid ]] && break; sleep 0.05; done
+[[ -s $T/kill/run.pid ]] || { cat "$T/kill.err"; fail "no run.pid while running"; }
+child=$(cat "$T/kill/run.pid")
+[[ $child != "$parent" ]] || fail "run.pid holds the supervisor's pid, not the control process's"
+mapfile -t enables < <(find "$T/kill/devices/sys/devices" -path '*/pwmchip*/pwm*/enable' | sort)
+[[ ${#enables[@]} -eq 2 ]] || fail "expected 2 PWM enable files, found ${#enables[@]}"
+python3 - "$child" "${enables[@]}" <<'EOF' || fail "PWM enable not 0 within 50 ms of SIGKILL"
+import os, signal, sys, time
+pid, files = int(sys.argv[1]), sys.argv[2:]
+def values(): return [open(f).read().strip() for f in files]
+deadline = time.monotonic() + 15.0
+while values() != ["1", "1"]:  # wait until the robot is armed and driving
+    if time.monotonic() > deadline: sys.exit("the motors were never enabled: %s" % values())
+    time.sleep(0.005)
+time.sleep(0.3)
+t0 = time.monotonic()
+os.kill(pid, signal.SIGKILL)
+while values() != ["0", "0"]:
+    if time.monotonic() - t0 > 1.0: sys.exit("still %s after 1 s" % values())
+    time.sleep(0.0005)
+ms = (time.monotonic() - t0) * 1e3
+print("PWM enable 0 %.1f ms after SIGKILL" % ms)
+sys.exit(0 if ms < 50.0 else "took %.1f ms" % ms)
+EOF
+set +e
+wait "$parent"; rc=$?
+set -e
+[[ $rc -eq 1 ]] || fail "run after SIGKILL of the control process: exit $rc, expected 1"
+grep -q "control process was ended by signal 9 (Killed); motors cut off" "$T/kill.err" || { cat "$T/kill.err"; fail "SIGKILL message"; }
+jq -e '.supervisor.signal == 9 and .supervisor.cutoff_failed_actions == 0' "$T/kill/summary.json" > /dev/null || fail "summary after SIGKILL"
+[[ ! -e $T/kill/run.pid ]] || fail "run.pid left behind after SIGKILL"
+
+# --- SIGTERM to the supervisor: forwarded, the control process halts itself and writes its summary.
+"$BIN" run --board pil --mission balance --duration 30 --out "$T/term" > /dev/null 2> "$T/term.err" &
+parent=$!
+for _ in $(seq 200); do [[ -s $T/term/run.pid ]] && break; sleep 0.05; done
+sleep 1
+kill -TERM "$parent"
+wait "$parent" || { cat "$T/term.err"; fail "run stopped by SIGTERM did not exit 0"; }
+jq -e '.stopped_by_signal == true and .supervisor.exit_status == 0 and .duration_s < 29' "$T/term/summary.json" > /dev/null ||
+  fail "SIGTERM summary: $(jq -c '{stopped_by_signal, duration_s, supervisor}' "$T/term/summary.json")"
+for f in $(find "$T/term/devices/sys/devices" -path '*/pwmchip*/pwm*/enable'); do [[ $(cat "$f") == 0 ]] || fail "$f not 0 after SIGTERM"; done
+
+# --- Driving by radio: DSM frames over a pseudo-terminal from an RC script (real time).
+printf 't,throttle,turn\n0,0,0\n2.0,0.6,0\n4.0,0,0\n' > "$T/rc.txt"
+"$BIN" run --board pil --mission rc --rc-script "$T/rc.txt" --duration 5 --out "$T/rc" > /dev/null 2> "$T/rc.err" ||
+  { cat "$T/rc.err"; fail "run --mission rc"; }
+jq -e '.devices.dsm_frames_sent > 300 and .distance_m > 0.1 and .fell == false' "$T/rc/summary.json" > /dev/null ||
+  fail "rc run: $(jq -c '{devices, distance_m, fell, safety}' "$T/rc/summary.json")"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "rc_valid") c = i } NR > 300 && $c == 1 { n++ } END { exit !(n > 100) }' "$T/rc/telemetry.csv" ||
+  fail "rc_valid not 1 in telemetry"
+
+# --- Bad input: exit code 2 and a message naming the problem; motors never enabled.
+expect2() {  # expect2 PATTERN ARGS...
+  local pat=$1; shift
+  set +e
+  "$BIN" run "$@" > /dev/null 2> "$T/err"; local rc=$?
+  set -e
+  [[ $rc -eq 2 ]] || { cat "$T/err"; fail "run $*: exit $rc, expected 2"; }
+  grep -q -- "$pat" "$T/err" || { cat "$T/err"; fail "run $*: message lacks '$pat'"; }
+}
+expect2 "no built-in board named 'nosuch'\|nosuch" --board nosuch --out "$T/x"
+expect2 "--fast needs --board pil" --board bbblue-5x --fast --out "$T/x"
+expect2 "--mission must be one of balance, square, waypoints, rc; got 'dance'" --board pil --mission dance --out "$T/x"
+expect2 "mission rc with --board pil needs --rc-script FILE" --board pil --mission rc --out "$T/x"
+expect2 "mission waypoints needs --waypoints FILE" --board pil --mission waypoints --out "$T/x"
+expect2 "--duration must be > 0" --board pil --duration -1 --out "$T/x"
+# A real board over an empty root: the first device that is missing is named, with its path and errno text.
+mkdir -p "$T/empty"
+set +e
+"$BIN" run --board bbblue-5x --root "$T/empty" --out "$T/x" > /dev/null 2> "$T/err"; rc=$?
+set -e
+[[ $rc -ne 0 ]] || fail "run over an empty root succeeded"
+grep -q "left motor.*$T/empty/sys/class/pwm.*No such file or directory" "$T/err" || { cat "$T/err"; fail "missing PWM message"; }
+echo "run_pil_test: ok"
