@@ -88,8 +88,12 @@ void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
   (void)c;
 }
 
+/// A reading the backend marked invalid (imu_valid false: a dropout, an I2C
+/// error; the robot backend fills it with NaN) is absent, not non-finite: it
+/// counts towards the stale timeout instead.
 bool finite_sample(const SensorSample& in) noexcept {
   bool ok = std::isfinite(in.t_s) && std::isfinite(in.battery_v);
+  if (!in.imu_valid) return ok;
   for (double v : in.gyro_radps) ok = ok && std::isfinite(v);
   for (double v : in.accel_mps2) ok = ok && std::isfinite(v);
   return ok;

@@ -170,6 +170,37 @@ TEST(ControlStep, StaysDisarmedWithMotorsOffUntilArmed) {
   EXPECT_EQ(loop.row.mode, SafetyMode::disarmed);
 }
 
+TEST(ControlStep, AnInvalidImuReadingIsAbsentNotNonFinite) {
+  // The robot backend marks a failed IMU read invalid and fills it with NaN:
+  // the stale timeout decides (sensor_timeout_s), not the non-finite check.
+  // A reading marked valid that is NaN disarms at once.
+  for (const bool marked_invalid : {true, false}) {
+    Loop loop(ControllerConfig{});
+    loop.arm();
+    for (int i = 0; i < 100; ++i) loop.tick();
+    ASSERT_TRUE(is_armed(loop.row.mode));
+    const int stale_ticks = loop.c.safety.stale_ticks;
+    int disarmed_at = -1;
+    for (int k = 0; k < 3 * stale_ticks + 5 && disarmed_at < 0; ++k) {
+      SensorSample s = loop.plant.sample();
+      s.imu_valid = !marked_invalid;
+      s.gyro_radps.fill(std::nan(""));
+      s.accel_mps2.fill(std::nan(""));
+      loop.row = control_step(loop.c, loop.s, s, loop.ref);
+      loop.plant.step(0.0, loop.c.dt_s);
+      if (!is_armed(loop.row.mode)) disarmed_at = k;
+    }
+    if (marked_invalid) {
+      EXPECT_EQ(loop.row.reason, SafetyReason::imu_stale);
+      EXPECT_EQ(disarmed_at, stale_ticks);
+    } else {
+      EXPECT_EQ(loop.row.reason, SafetyReason::sensor_nonfinite);
+      EXPECT_EQ(disarmed_at, 0);
+    }
+    EXPECT_FALSE(loop.row.command.motors_enabled);
+  }
+}
+
 TEST(LqrGain, ComesFromTheConfigurationAndNbarEqualsKphi) {
   // Different weights give a different K (nothing hard-coded); N̄ = K_phi because
   // phi is a pure integrator of the model (u = -K (x - [0 0 r 0]')).

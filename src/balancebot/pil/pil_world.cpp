@@ -120,6 +120,10 @@ void PilWorld::write_sensors(const SensorSample& s) {
   const std::int64_t counts[2] = {s.enc_left, s.enc_right};
   for (std::size_t i = 0; i < 2; ++i) {
     EncoderOut& e = encoders_[i];
+    if (faults_.encoder_unreadable[i]) {
+      if (!e.count.write_text("garbled\n")) throw DeviceError("PIL encoder", e.count.path(), e.count.last_error(), "cannot write");
+      continue;
+    }
     // The channel's own count: reported = sign x channel, on a 32-bit counter.
     const auto raw = static_cast<std::uint32_t>(static_cast<std::uint64_t>(e.sign * counts[i]));
     const bool ok = e.eqep ? e.count.write_int64(static_cast<std::int32_t>(raw)) : e.count.write_int64(static_cast<std::int64_t>(raw));
@@ -128,6 +132,7 @@ void PilWorld::write_sensors(const SensorSample& s) {
   const AdcInputParams& in = board_.adc.battery;
   double raw = std::isfinite(s.battery_v) ? std::round((s.battery_v - in.offset_v) / in.scale_v) : 0.0;
   raw = std::clamp(raw, 0.0, static_cast<double>(board_.adc.raw_max));
+  if (faults_.battery_out_of_range) raw = static_cast<double>(board_.adc.raw_max) + 1.0;
   if (!battery_.write_int64(static_cast<std::int64_t>(raw)))
     throw DeviceError("PIL battery", battery_.path(), battery_.last_error(), "cannot write the simulated voltage");
 }
@@ -137,7 +142,7 @@ void PilWorld::send_rc(double t_s) {
   if (t_s + 1e-9 < next_frame_s_) return;
   next_frame_s_ = (std::floor(t_s / kDsmFramePeriodS + 1e-9) + 1.0) * kDsmFramePeriodS;
   std::array<double, kRcChannels> ch{};
-  if (!o_.rc(t_s, ch)) return;  // link down: no frames
+  if (!o_.rc(t_s, ch) || faults_.radio_silent) return;  // link down: no frames
   std::array<DsmChannelValue, kRcChannels> values{};
   std::size_t n = 0;
   for (std::size_t slot = 0; slot < kRcChannels; ++slot) {
@@ -152,6 +157,7 @@ void PilWorld::send_rc(double t_s) {
 
 void PilWorld::tick() {
   if (!opened_) open_files();
+  mpu_.fail_always(faults_.imu_bus_fails);
   if (k_ > 0) {
     sim_.command(read_motors());
     sim_.advance(o_.dt_s);
@@ -165,7 +171,7 @@ void PilWorld::tick() {
   write_sensors(sim_.sample());
   truth_ = sim_.truth();
   send_rc(t);
-  ++gpio_.line(board_.imu.data_ready.gpio.chip, board_.imu.data_ready.gpio.line).edges_pending;
+  if (!faults_.no_data_ready) ++gpio_.line(board_.imu.data_ready.gpio.chip, board_.imu.data_ready.gpio.line).edges_pending;
   ++k_;
 }
 
@@ -184,6 +190,12 @@ DataReady::Result PilDataReady::wait() noexcept {
   }
   err_ = 0;
   return inner_->wait();
+}
+
+void PilBackend::write(const ActuatorCommand& cmd) {
+  const double delay = world_.faults().write_delay_s;
+  if (delay > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+  robot_.write(cmd);
 }
 
 SensorSample PilBackend::read() {

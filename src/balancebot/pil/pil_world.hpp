@@ -74,6 +74,17 @@ struct PilMotorState {
   ActuatorCommand command;           ///< what the plant got
 };
 
+/// Device failures the world can put on the drivers (tests of the run-time
+/// reactions; each holds until cleared).
+struct PilDeviceFaults {
+  bool imu_bus_fails = false;                 ///< every I2C transaction fails (EIO): the chip is gone
+  bool no_data_ready = false;                 ///< no edge on the data-ready line: the driver's wait times out
+  std::array<bool, 2> encoder_unreadable{};   ///< the count file holds text that is not a number
+  bool battery_out_of_range = false;          ///< the ADC reads above its raw_max
+  bool radio_silent = false;                  ///< no DSM frames
+  double write_delay_s = 0.0;                 ///< each motor write takes this much longer (a slow device)
+};
+
 class PilWorld {
  public:
   /// `sim`, `gpio` and `mpu` must outlive the world. The fake tree must have
@@ -96,6 +107,9 @@ class PilWorld {
   [[nodiscard]] const PilMotorState& motors() const { return motors_; }
   [[nodiscard]] std::int64_t dsm_frames_sent() const { return dsm_frames_; }
   [[nodiscard]] Simulator& simulator() { return sim_; }
+  /// Device failures from the next tick on.
+  [[nodiscard]] PilDeviceFaults& faults() { return faults_; }
+  [[nodiscard]] const PilDeviceFaults& faults() const { return faults_; }
 
  private:
   void open_files();
@@ -132,6 +146,7 @@ class PilWorld {
   std::string pty_name_;
   double next_frame_s_ = 0.0;
   std::int64_t dsm_frames_ = 0;
+  PilDeviceFaults faults_;
 };
 
 /// The IMU's data-ready as the world sees it: each wait() is one tick of the
@@ -163,7 +178,8 @@ class PilBackend final : public Backend {
   PilBackend(Backend& robot, PilWorld& world, const PilDataReady* ready, bool realtime)
       : robot_(robot), world_(world), ready_(ready), realtime_(realtime) {}
   SensorSample read() override;
-  void write(const ActuatorCommand& cmd) override { robot_.write(cmd); }
+  /// The robot backend's write (after PilDeviceFaults::write_delay_s).
+  void write(const ActuatorCommand& cmd) override;
   void halt() noexcept override { robot_.halt(); }
   [[nodiscard]] double now_s() const override { return realtime_ ? robot_.now_s() : world_.time_s(); }
   [[nodiscard]] std::optional<GroundTruth> truth() const override { return world_.truth(); }

@@ -239,3 +239,111 @@ TEST(PilWorld, RadioSticksArriveAsDsmFramesOverThePseudoTerminal) {
 
 }  // namespace
 }  // namespace bb
+
+namespace bb {
+namespace {
+
+/// A mission that balances, then puts a device failure on the world at `at_s`.
+class InjectAt final : public Mission {
+ public:
+  InjectAt(PilWorld& w, double at_s, std::function<void(PilDeviceFaults&)> f) : w_(w), at_s_(at_s), f_(std::move(f)) {}
+  MissionOutput update(const MissionInput& in) override {
+    if (!done_ && in.t_s >= at_s_ - 1e-9) {
+      f_(w_.faults());
+      done_ = true;
+      tick_ = in.tick;
+    }
+    return {};
+  }
+  std::int64_t tick_ = -1;
+
+ private:
+  PilWorld& w_;
+  double at_s_;
+  std::function<void(PilDeviceFaults&)> f_;
+  bool done_ = false;
+};
+
+struct Reaction {
+  std::int64_t armed_ticks = 0;     ///< ticks armed before the injection
+  std::int64_t latency = -1;        ///< ticks from the injection to the first disarmed row
+  double reason = -1;               ///< the reason code in that row
+  bool driven_after = false;        ///< any duty after the disarm
+};
+
+Reaction run_with(const char* board, bool realtime, std::function<void(PilDeviceFaults&)> inject, double duration_s = 4.0) {
+  PilWorldOptions wo;
+  wo.realtime = realtime;
+  PilRig r(board, wo);
+  PilBackend be(*r.robot, *r.world, r.ready, realtime);
+  InjectAt mission(*r.world, 3.0, std::move(inject));
+  RuntimeOptions ro;
+  ro.dt_s = kDt;
+  ro.duration_s = duration_s;
+  ro.params = r.cfg.runtime;
+  ro.startup.pulse_until_armed = true;
+  std::vector<TelemetryRow> rows;
+  ro.record = &rows;
+  (void)run_mission(be, mission, make_control_constants(r.cfg), ro);
+  Reaction out;
+  for (const TelemetryRow& row : rows) {
+    const auto k = static_cast<std::int64_t>(std::llround(row.t / kDt));
+    if (k < mission.tick_) {
+      if (row.armed > 0.5) ++out.armed_ticks;
+      continue;
+    }
+    if (out.latency < 0 && row.armed < 0.5) {
+      out.latency = k - mission.tick_;
+      out.reason = row.reason;
+    } else if (out.latency >= 0 && (row.u_left != 0.0 || row.u_right != 0.0)) {
+      out.driven_after = true;
+    }
+  }
+  return out;
+}
+
+void expect_reaction(const Reaction& r, SafetyReason reason, std::int64_t max_ticks, const char* what) {
+  EXPECT_GT(r.armed_ticks, 100) << what << ": never balanced before the fault";
+  ASSERT_GE(r.latency, 0) << what << ": never disarmed";
+  EXPECT_LE(r.latency, max_ticks) << what;
+  EXPECT_EQ(r.reason, static_cast<double>(reason)) << what << ": reason " << r.reason;
+  EXPECT_FALSE(r.driven_after) << what << ": motors driven after the disarm";
+}
+
+// The sensor timeout is safety.sensor_timeout_s = 0.05 s: 5 ticks, plus the
+// tick in which the failure first shows.
+TEST(PilDeviceFaults, ImuBusFailureDisarmsAsStale) {
+  expect_reaction(run_with("bbblue-5x", false, [](PilDeviceFaults& f) { f.imu_bus_fails = true; }), SafetyReason::imu_stale, 6, "I2C");
+}
+
+TEST(PilDeviceFaults, MissingDataReadyEdgeDisarmsAsStale) {
+  expect_reaction(run_with("bbblue-5x", false, [](PilDeviceFaults& f) { f.no_data_ready = true; }), SafetyReason::imu_stale, 6,
+                  "data-ready");
+}
+
+TEST(PilDeviceFaults, UnreadableEncoderDisarmsAsStaleOnBothInterfaces) {
+  for (const char* board : {"bbblue-5x", "bbblue-4x-ti"}) {
+    expect_reaction(run_with(board, false, [](PilDeviceFaults& f) { f.encoder_unreadable[1] = true; }), SafetyReason::imu_stale, 6,
+                    board);
+  }
+}
+
+TEST(PilDeviceFaults, BatteryOutOfRangeDisarmsInTheSameTick) {
+  // The ADC's read error gives NaN volts, which no plausible range holds.
+  const Reaction r = run_with("bbblue-5x", false, [](PilDeviceFaults& f) { f.battery_out_of_range = true; });
+  EXPECT_LE(r.latency, 1);
+  EXPECT_TRUE(r.reason == static_cast<double>(SafetyReason::sensor_nonfinite) ||
+              r.reason == static_cast<double>(SafetyReason::battery_implausible))
+      << r.reason;
+  EXPECT_FALSE(r.driven_after);
+}
+
+TEST(PilDeviceFaults, SlowMotorWritesDisarmAsDeadlineOverrun) {
+  // Real time: each write takes 15 ms of a 10 ms period; after
+  // runtime.max_consecutive_overruns (5) in a row the step disarms.
+  expect_reaction(run_with("bbblue-5x", true, [](PilDeviceFaults& f) { f.write_delay_s = 0.015; }, 3.3), SafetyReason::deadline_overrun,
+                  7, "overrun");
+}
+
+}  // namespace
+}  // namespace bb
