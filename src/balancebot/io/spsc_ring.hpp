@@ -46,7 +46,7 @@ class SpscRing {
       cached_tail_ = tail_.load(std::memory_order_acquire);
       if (head - cached_tail_ >= capacity_) return false;
     }
-    slots_[head & mask_] = v;
+    slots_[static_cast<std::size_t>(head & mask_)] = v;
     head_.store(head + 1, std::memory_order_release);
     return true;
   }
@@ -58,7 +58,7 @@ class SpscRing {
       cached_head_ = head_.load(std::memory_order_acquire);
       if (tail == cached_head_) return false;
     }
-    out = slots_[tail & mask_];
+    out = slots_[static_cast<std::size_t>(tail & mask_)];
     tail_.store(tail + 1, std::memory_order_release);
     return true;
   }
