@@ -1,7 +1,10 @@
 /// The `balancebot` command-line program: one binary, one subcommand per task.
 #include "command.hpp"
 
+#include "balancebot/core/suggest.hpp"
+
 #include <algorithm>
+#include <cstring>
 #include <iostream>
 
 namespace bb::app {
@@ -30,6 +33,44 @@ void add_common_options(CLI::App* sub, CommonOptions& opts) {
 
 }  // namespace bb::app
 
+namespace {
+
+/// Every long option of `sub` ("--duration", ...), for suggestions.
+std::vector<std::string> long_options(const CLI::App* sub) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : sub->get_options())
+    for (const auto& n : o->get_lnames()) names.push_back("--" + n);
+  return names;
+}
+
+/// A parse error as every other error: "balancebot: SUB: what", a suggestion
+/// for a misspelt option, a pointer to --help; exit code 2.
+int usage_error(const CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
+  const CLI::App* sub = nullptr;
+  for (int i = 1; i < argc && !sub; ++i) {
+    for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
+      if (s->get_name() == argv[i]) sub = s;
+  }
+  std::string msg = e.what();
+  if (sub) {
+    // Unknown options: suggest the closest one the subcommand has.
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a.rfind("--", 0) != 0) continue;
+      const std::string name = a.substr(0, a.find('='));
+      const auto opts = long_options(sub);
+      if (std::find(opts.begin(), opts.end(), name) != opts.end()) continue;
+      msg = "unknown option " + name + bb::did_you_mean(name, opts);
+      break;
+    }
+  }
+  std::cerr << "balancebot: " << (sub ? sub->get_name() + ": " : std::string()) << msg << '\n'
+            << "Run 'balancebot " << (sub ? sub->get_name() + " " : std::string()) << "--help' for the options.\n";
+  return 2;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"balancebot: design, simulate, run and analyse two-wheeled self-balancing robots"};
   app.set_version_flag("--version", std::string("balancebot ") + BB_VERSION);
@@ -37,10 +78,22 @@ int main(int argc, char** argv) {
   auto commands = bb::app::registered_commands();
   std::sort(commands.begin(), commands.end());
   for (const auto& [name, setup] : commands) setup(app);
+  // A first argument that is no option and no subcommand: a misspelt subcommand.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const auto& [name, setup] : commands) names.push_back(name);
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::cerr << "balancebot: unknown command '" << argv[1] << "'" << bb::did_you_mean(argv[1], names) << '\n'
+                << "Run 'balancebot --help' for the commands.\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" with exit code 0.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    return usage_error(app, e, argc, argv);
   } catch (const bb::ConfigError& e) {
     std::cerr << "balancebot: " << e.what() << '\n';
     return 2;

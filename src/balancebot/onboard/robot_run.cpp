@@ -1,6 +1,7 @@
 #include "balancebot/onboard/robot_run.hpp"
 
 #include "balancebot/analysis/run_metrics.hpp"
+#include "balancebot/core/suggest.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/io/telemetry_writer.hpp"
 #include "balancebot/pil/pil_world.hpp"
@@ -78,7 +79,7 @@ Plan make_plan(const RobotRunOptions& o) {
   Plan p;
   const auto& missions = robot_missions();
   if (std::find(missions.begin(), missions.end(), o.mission) == missions.end())
-    throw RobotRunError("--mission must be one of balance, square, waypoints, rc; got '" + o.mission + "'");
+    throw RobotRunError("--mission must be one of balance, square, waypoints, rc; got '" + o.mission + "'" + did_you_mean(o.mission, missions));
   p.board = pick_board(o, p.pil);
   p.config = load_config(o.config_path, o.sets);
   if (o.controller) p.config.control.controller = *o.controller;

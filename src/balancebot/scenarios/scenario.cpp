@@ -1,5 +1,7 @@
 #include "balancebot/scenarios/scenario.hpp"
 
+#include "balancebot/core/suggest.hpp"
+
 #include "balancebot/io/telemetry_writer.hpp"
 
 #include <algorithm>
@@ -174,8 +176,12 @@ ScenarioContext make_context(const ScenarioOptions& o) {
   const ScenarioInfo* info = find_scenario(o.scenario);
   if (!info) {
     std::string names;
-    for (const auto& s : scenarios()) names += (names.empty() ? "" : ", ") + std::string(s.name);
-    throw ScenarioOptionError("--scenario " + o.scenario + ": unknown scenario; known: " + names);
+    std::vector<std::string> list;
+    for (const auto& s : scenarios()) {
+      names += (names.empty() ? "" : ", ") + std::string(s.name);
+      list.emplace_back(s.name);
+    }
+    throw ScenarioOptionError("--scenario " + o.scenario + ": unknown scenario" + did_you_mean(o.scenario, list) + "; known: " + names);
   }
   if (o.duration_s) {
     if (!std::isfinite(*o.duration_s) || *o.duration_s < 0.0)

@@ -1,5 +1,7 @@
 #include "balancebot/sim/faults.hpp"
 
+#include "balancebot/core/suggest.hpp"
+
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -90,8 +92,12 @@ FaultEvent parse_fault(const std::string& text) {
   const auto kind = fault_kind_from_name(name);
   if (!kind) {
     std::string names;
-    for (const auto& k : kKinds) names += (names.empty() ? "" : ", ") + std::string(k.name);
-    throw fail("unknown fault kind '" + std::string(name) + "'; known: " + names);
+    std::vector<std::string> list;
+    for (const auto& k : kKinds) {
+      names += (names.empty() ? "" : ", ") + std::string(k.name);
+      list.emplace_back(k.name);
+    }
+    throw fail("unknown fault kind '" + std::string(name) + "'" + did_you_mean(name, list) + "; known: " + names);
   }
   std::string_view rest(text.data() + at + 1, text.size() - at - 1);
   std::array<std::string_view, 3> parts{};
