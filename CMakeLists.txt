@@ -112,6 +112,13 @@ target_compile_options(balancebot_live_demo PRIVATE ${BB_WARNINGS})
 target_link_libraries(balancebot_live_demo PRIVATE balancebot_core CLI11::CLI11)
 set_target_properties(balancebot_live_demo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# The fault matrix of docs/safety.md (tools/fault_matrix.cpp; scripts/fault-matrix.py
+# tabulates its output, tests/fault_matrix_test.sh checks the document).
+add_executable(balancebot_fault_matrix ${CMAKE_SOURCE_DIR}/tools/fault_matrix.cpp)
+target_compile_options(balancebot_fault_matrix PRIVATE ${BB_WARNINGS})
+target_link_libraries(balancebot_fault_matrix PRIVATE balancebot_core)
+set_target_properties(balancebot_fault_matrix PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 # The command-line program: build/balancebot
 file(GLOB BB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(balancebot ${BB_APP_SOURCES})
@@ -123,7 +130,7 @@ enable_testing()
 include(GoogleTest)
 add_executable(balancebot_tests ${BB_TEST_OBJECTS})
 target_link_libraries(balancebot_tests PRIVATE balancebot_core GTest::gtest_main GTest::gmock)
-add_dependencies(balancebot_tests balancebot balancebot_live_demo)
+add_dependencies(balancebot_tests balancebot balancebot_live_demo balancebot_fault_matrix)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
 # Extra test scripts (command-line, browser, npm) live in tests/*.sh and are

@@ -90,6 +90,8 @@ void setup_sim(CLI::App& root) {
       ->allow_extra_args(false);
   sub->add_option("--duty", s.duty, "open-loop: duty on both wheels, forward + (in [-1, 1])")->capture_default_str();
   sub->add_option("--turn-duty", s.turn_duty, "open-loop: added to the right wheel, taken from the left")->capture_default_str();
+  sub->add_option("--after-fall", s.after_fall_s, "Keep running this many seconds after the body touches the ground (it lies, the wheels spin free)")
+      ->capture_default_str();
   sub->add_flag("--list", o->list, "List the scenarios and fault kinds and exit");
   sub->callback([o, sub] {
     if (o->list) {

@@ -101,6 +101,12 @@ void check_rules(const Config& c, Reporter& rep) {
     rep.add("safety.battery_min_v", "must be below safety.battery_max_v (" + short_number(sp.battery_max_v) + ")");
   if (sp.battery_low_v <= sp.battery_min_v || sp.battery_low_v >= sp.battery_max_v)
     rep.add("safety.battery_low_v", "must lie between safety.battery_min_v and safety.battery_max_v");
+  if (sp.battery_stop_v <= sp.battery_min_v || sp.battery_stop_v >= sp.battery_low_v)
+    rep.add("safety.battery_stop_v", "must lie between safety.battery_min_v and safety.battery_low_v");
+  if (sp.motor_dead_strength >= sp.motor_weak_strength)
+    rep.add("safety.motor_dead_strength", "must be below safety.motor_weak_strength (" + short_number(sp.motor_weak_strength) + ")");
+  if (sp.stuck_time_s < dt)
+    rep.add("safety.stuck_time_s", "must be at least one control period (" + short_number(dt) + " s)");
   if (sp.sensor_timeout_s < dt)
     rep.add("safety.sensor_timeout_s", "must be at least one control period (" + short_number(dt) + " s)");
   const std::pair<const char*, const MotorParams*> motors[] = {{"motors.left", &c.motors.left},

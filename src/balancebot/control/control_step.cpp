@@ -15,6 +15,9 @@ ControlConstants make_control_constants(const ControllerConfig& cfg) {
   c.controller = cfg.control.controller;
   c.estimator = make_estimator_constants(cfg.estimation, cfg.robot, cfg.motors, cfg.control.dt_s);
   c.safety = make_safety_constants(cfg.safety, cfg.control.limits, cfg.control.dt_s);
+  c.detect = make_fault_detect_constants(cfg.safety, cfg.robot, cfg.motors, cfg.control.dt_s);
+  c.stop_dv_radps = cfg.safety.stop_decel_mps2 / cfg.robot.wheel_radius_m * cfg.control.dt_s;
+  c.stop_dw_radps = cfg.safety.stop_yaw_decel_radps2 * cfg.control.dt_s;
   c.duty_max = cfg.control.limits.duty_max;
   c.turn_duty_max = 0.5 * c.duty_max;
   c.max_lean_rad = cfg.drive.max_lean_rad;
@@ -85,8 +88,14 @@ void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
   s.psi_ref_rad = s.est.est.psi_rad;
   s.last_linear = LinearRef::hold;
   s.last_turn = TurnRef::hold;
+  s.ref_speed_radps = s.ref_turn_radps = 0.0;
+  s.stopping = false;
+  fault_detect_reset(s.detect);
   (void)c;
 }
+
+/// Toward zero by at most `step`.
+double toward_zero(double x, double step) noexcept { return x - std::clamp(x, -step, step); }
 
 bool finite_sample(const SensorSample& in) noexcept {
   bool ok = std::isfinite(in.t_s) && std::isfinite(in.battery_v);
@@ -110,6 +119,7 @@ void force_armed(const ControlConstants& c, ControlState& s) noexcept {
   s.d2_path.reset();
   s.phi_ref_rad = 0.0;
   s.psi_ref_rad = 0.0;
+  fault_detect_reset(s.detect);
 }
 
 double rc_stick(double x, double dz) noexcept {
@@ -123,8 +133,25 @@ double rc_stick(double x, double dz) noexcept {
 ControlOutputs control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
                             const ControlReference& ref_in) noexcept {
   ++s.ticks;
-  // ---- estimation
   const bool was_armed = is_armed(s.safety.mode);
+  const bool all_finite = finite_sample(in);
+  // ---- fault detectors (control/fault_detect.hpp), before the estimator: a
+  // bad encoder count found this tick never reaches the wheel-angle estimate.
+  {
+    FaultDetectInputs fi;
+    fi.sample = &in;
+    fi.theta_rad = s.est.est.theta_rad;
+    fi.gyro_bias = s.est.bias_radps;
+    fi.duty_forward = s.duty_forward_prev;
+    fi.motors_were_enabled = s.motors_enabled_prev;
+    fi.active = was_armed && in.imu_valid && all_finite && s.est.initialised;
+    fault_detect_update(c.detect, s.detect, fi);
+    unsigned use = 3u;
+    if (s.detect.enc_jump[0] || s.detect.enc_stuck[0]) use &= ~1u;
+    if (s.detect.enc_jump[1] || s.detect.enc_stuck[1]) use &= ~2u;
+    estimator_use_encoders(s.est, use);
+  }
+  // ---- estimation
   estimator_update(c.estimator, s.est, in, !was_armed);
   const Estimate& e = s.est.est;
   const double accel_lp = s.accel_angle_lp.march(e.theta_accel_rad);
@@ -143,11 +170,11 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   }
 
   // ---- sensor health, for safety
-  const bool all_finite = finite_sample(in);
   const bool imu_fresh = in.imu_valid && in.t_s > s.last_imu_t_s;
   bool repeated = false;
   if (in.imu_valid) {
-    repeated = s.have_last_imu && std::memcmp(in.gyro_radps.data(), s.last_gyro.data(), sizeof(s.last_gyro)) == 0 &&
+    // Non-finite values are their own fault (sensor_nonfinite), not a repeat.
+    repeated = all_finite && s.have_last_imu && std::memcmp(in.gyro_radps.data(), s.last_gyro.data(), sizeof(s.last_gyro)) == 0 &&
                std::memcmp(in.accel_mps2.data(), s.last_accel.data(), sizeof(s.last_accel)) == 0;
     s.last_gyro = in.gyro_radps;
     s.last_accel = in.accel_mps2;
@@ -186,25 +213,53 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   si.disarm_request = disarm_request;
   si.bias_ready = s.est.bias_ready(c.estimator);
   si.deadline_fault = ref.deadline_fault;
+  for (std::size_t i = 0; i < 2; ++i) {
+    si.enc_jump[i] = s.detect.enc_jump[i];
+    si.enc_stuck[i] = s.detect.enc_stuck[i];
+    si.motor_weak[i] = s.detect.motor_weak[i];
+    si.motor_dead[i] = s.detect.motor_dead[i];
+  }
+  si.battery_filtered_v = s.detect.battery_v;
   const SafetyDecision sd = safety_update(c.safety, s.safety, si);
   if (sd.just_armed) {
     estimator_restart(s.est);
     estimator_update(c.estimator, s.est, in, false);
     restart_controllers(c, s);
   }
-  if (sd.hold_position) {
-    ref.linear = LinearRef::hold;
-    ref.turn = TurnRef::hold;
-  }
-
   ActuatorCommand cmd;
   double u_left = 0.0, u_right = 0.0;
   const double r = c.wheel_radius_m;
-  if (sd.motors_enabled) {
+  if (sd.motors_enabled && sd.hold_position) {
+    // ---- controlled stop (rc_hold, fault_hold): the references keep moving at
+    // their last rates, which fall to zero at safety.stop_decel_mps2 and
+    // stop_yaw_decel_radps2; then they stay: the robot holds where it stopped.
+    if (!s.stopping) {
+      s.stopping = true;
+      s.stop_v_radps = s.ref_speed_radps;
+      s.stop_w_radps = s.ref_turn_radps;
+      if (s.last_linear == LinearRef::none) s.phi_ref_rad = e.phi_rad;
+      if (s.last_turn == TurnRef::path) s.psi_ref_rad = e.psi_rad;  // from the odometry frame to the estimator's
+    }
+    s.stop_v_radps = toward_zero(s.stop_v_radps, c.stop_dv_radps);
+    s.stop_w_radps = toward_zero(s.stop_w_radps, c.stop_dw_radps);
+    s.phi_ref_rad += s.stop_v_radps * c.dt_s;
+    s.phi_dot_ref_radps = s.stop_v_radps;
+    s.psi_ref_rad += s.stop_w_radps * c.dt_s;
+    s.ref_speed_radps = s.stop_v_radps;
+    s.ref_turn_radps = s.stop_w_radps;
+    ref.linear = LinearRef::velocity;  // the controllers' view: position loop on phi_ref, speed phi_dot_ref
+    ref.turn = TurnRef::hold;
+    s.last_linear = LinearRef::hold;
+    s.last_turn = TurnRef::hold;
+  } else if (sd.motors_enabled) {
+    s.stopping = false;
     // ---- references -> phi_ref, psi_ref
     if (ref.linear == LinearRef::hold && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
     switch (ref.linear) {
-      case LinearRef::hold: s.phi_dot_ref_radps = 0.0; break;
+      case LinearRef::hold:
+        s.phi_dot_ref_radps = 0.0;
+        s.ref_speed_radps = 0.0;
+        break;
       case LinearRef::position: {
         // Approach the target at no more than max_speed_mps (a step becomes a ramp):
         // a raw 0.3 m step is a 7.5 rad wheel error, far past the duty limit.
@@ -213,6 +268,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
         const double d = std::clamp(target - s.phi_ref_rad, -max_step, max_step);
         s.phi_ref_rad += d;
         s.phi_dot_ref_radps = 0.0;
+        s.ref_speed_radps = d / c.dt_s;
         break;
       }
       case LinearRef::velocity: {
@@ -222,16 +278,19 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
         const double max_dv = c.max_accel_mps2 / r * c.dt_s;
         s.phi_dot_ref_radps += std::clamp(ref.velocity_mps / r - s.phi_dot_ref_radps, -max_dv, max_dv);
         s.phi_ref_rad += s.phi_dot_ref_radps * c.dt_s;
+        s.ref_speed_radps = s.phi_dot_ref_radps;
         break;
       }
       case LinearRef::none:
         s.phi_ref_rad = e.phi_rad;
         s.phi_dot_ref_radps = 0.0;
+        s.ref_speed_radps = 0.0;
         break;
       case LinearRef::path:
         // Outer loop on the travelled distance (§II.C.4): phi_ref - phi = (d_ref - d) / r.
         s.phi_ref_rad = e.phi_rad + (ref.position_m - s.odo.distance_m()) / r;
         s.phi_dot_ref_radps = ref.velocity_mps / r;
+        s.ref_speed_radps = s.phi_dot_ref_radps;
         break;
     }
     s.last_linear = ref.linear;
@@ -239,7 +298,10 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
     if (ref.turn == TurnRef::heading) s.psi_ref_rad = ref.heading_rad;
     if (ref.turn == TurnRef::rate) s.psi_ref_rad += ref.turn_rate_radps * c.dt_s;
     if (ref.turn == TurnRef::path) s.psi_ref_rad = ref.heading_rad;  // odometry frame
+    s.ref_turn_radps = ref.turn == TurnRef::rate || ref.turn == TurnRef::path ? ref.turn_rate_radps : 0.0;
     s.last_turn = ref.turn;
+  }
+  if (sd.motors_enabled) {
 
     // ---- balance controller u1
     double u1 = 0.0;
@@ -275,8 +337,18 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
     const double comp = c.v_nominal / in.battery_v;  // plausible here: safety checked the range
     s.u1 = u1;
     s.u3 = u3;
-    u_left = std::clamp((u1 - u3) * comp, -c.duty_max, c.duty_max);
-    u_right = std::clamp((u1 + u3) * comp, -c.duty_max, c.duty_max);
+    if (sd.dead_motor >= 0) {
+      // One motor gives no torque: the other wheel alone carries the balance
+      // torque of both (the heading cannot be held).
+      u3 = 0.0;
+      s.u3 = 0.0;
+      const double u = std::clamp(2.0 * u1 * comp, -c.duty_max, c.duty_max);
+      u_left = sd.dead_motor == 0 ? 0.0 : u;
+      u_right = sd.dead_motor == 1 ? 0.0 : u;
+    } else {
+      u_left = std::clamp((u1 - u3) * comp, -c.duty_max, c.duty_max);
+      u_right = std::clamp((u1 + u3) * comp, -c.duty_max, c.duty_max);
+    }
     if (!(u_left == u_left) || !(u_right == u_right)) u_left = u_right = 0.0;
     cmd.duty_left = c.motor_polarity_left * u_left;
     cmd.duty_right = c.motor_polarity_right * u_right;
@@ -286,7 +358,10 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
     s.phi_ref_rad = e.phi_rad;
     s.psi_ref_rad = e.psi_rad;
     s.theta_ref_rad = 0.0;
+    s.stopping = false;
   }
+  s.duty_forward_prev = {u_left, u_right};
+  s.motors_enabled_prev = cmd.motors_enabled;
 
   ControlOutputs out;
   out.command = cmd;
@@ -301,6 +376,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   out.mode = s.safety.mode;
   out.reason = s.safety.reason;
   out.warnings = s.safety.warnings;
+  out.detected = s.safety.detected;
   out.ref_theta_rad = s.theta_ref_rad;
   out.ref_phi_rad = s.phi_ref_rad;
   out.ref_psi_rad = s.psi_ref_rad;

@@ -29,6 +29,7 @@
 
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/control/controller_config.hpp"
+#include "balancebot/control/fault_detect.hpp"
 #include "balancebot/core/filters.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/estimation/estimator.hpp"
@@ -82,6 +83,9 @@ struct ControlConstants {
   ControllerKind controller = ControllerKind::pid;
   EstimatorConstants estimator;
   SafetyConstants safety;
+  FaultDetectConstants detect;      ///< redundancy detectors (control/fault_detect.hpp)
+  double stop_dv_radps = 0.0;       ///< controlled stop: wheel-speed reference change per tick
+  double stop_dw_radps = 0.0;       ///< controlled stop: turn-rate reference change per tick
   Pid d1, d2, d3;                   ///< prototypes with limits (copied into the state)
   double theta_trim_rad = 0.0;
   std::array<double, 4> lqr_k{};    ///< u = -K x, state order [theta, theta_dot, phi, phi_dot]
@@ -133,6 +137,13 @@ struct ControlState {
   std::uint64_t ticks = 0;
   OdometryTracker odo;              ///< the three odometry models, all updated every tick
   Pid d3_path, d2_path;
+  FaultDetectState detect;
+  std::array<double, 2> duty_forward_prev{};  ///< last command per wheel, + forward (0 when off)
+  bool motors_enabled_prev = false;
+  double ref_speed_radps = 0.0;     ///< rate of phi_ref last tick (where a controlled stop starts from)
+  double ref_turn_radps = 0.0;      ///< rate of psi_ref last tick
+  bool stopping = false;            ///< a hold's controlled stop is under way (or done)
+  double stop_v_radps = 0.0, stop_w_radps = 0.0;
 };
 
 ControlState make_control_state(const ControlConstants& c);
@@ -159,6 +170,7 @@ struct ControlOutputs {
   SafetyMode mode = SafetyMode::disarmed;
   SafetyReason reason = SafetyReason::startup;
   unsigned warnings = 0;     ///< SafetyWarning bits
+  std::uint32_t detected = 0;  ///< reason_bit of every fault detected this tick
   double ref_theta_rad = 0.0;
   double ref_phi_rad = 0.0;
   double ref_psi_rad = 0.0;

@@ -14,6 +14,7 @@ const char* to_string(SafetyMode m) noexcept {
     case SafetyMode::soft_start: return "soft_start";
     case SafetyMode::armed: return "armed";
     case SafetyMode::rc_hold: return "rc_hold";
+    case SafetyMode::fault_hold: return "fault_hold";
   }
   return "?";
 }
@@ -40,6 +41,17 @@ const char* to_string(SafetyReason r) noexcept {
     case SafetyReason::not_upright: return "not_upright";
     case SafetyReason::fault_active: return "fault_active";
     case SafetyReason::deadline_overrun: return "deadline_overrun";
+    case SafetyReason::encoder_left_jump: return "encoder_left_jump";
+    case SafetyReason::encoder_right_jump: return "encoder_right_jump";
+    case SafetyReason::encoder_left_stuck: return "encoder_left_stuck";
+    case SafetyReason::encoder_right_stuck: return "encoder_right_stuck";
+    case SafetyReason::encoders_lost: return "encoders_lost";
+    case SafetyReason::motor_left_weak: return "motor_left_weak";
+    case SafetyReason::motor_right_weak: return "motor_right_weak";
+    case SafetyReason::motor_left_dead: return "motor_left_dead";
+    case SafetyReason::motor_right_dead: return "motor_right_dead";
+    case SafetyReason::battery_low_hold: return "battery_low_hold";
+    case SafetyReason::battery_empty: return "battery_empty";
   }
   return "?";
 }
@@ -55,6 +67,7 @@ SafetyConstants make_safety_constants(const SafetyParams& p, const LimitParams& 
   c.upright_angle_rad = p.pickup_upright_angle_rad;
   c.disagree_angle_rad = p.disagree_angle_rad;
   c.battery_low_v = p.battery_low_v;
+  c.battery_stop_v = p.battery_stop_v;
   c.battery_min_v = p.battery_min_v;
   c.battery_max_v = p.battery_max_v;
   c.lying_ticks = ticks(p.pickup_lying_time_s, dt);
@@ -96,18 +109,62 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
   if (battery_plausible && in.battery_v < c.battery_low_v) s.warnings |= kWarnBatteryLow;
   if (!in.bias_ready) s.warnings |= kWarnBiasNotReady;
 
-  // The first fault present, if any (in the documented order).
+  // Every fault present this tick (telemetry `detected`), then the first of
+  // each class in the documented order.
+  const bool enc_bad[2] = {in.enc_jump[0] || in.enc_stuck[0], in.enc_jump[1] || in.enc_stuck[1]};
+  std::uint32_t det = 0;
+  auto flag = [&det](bool cond, SafetyReason r) {
+    if (cond) det |= reason_bit(r);
+  };
+  flag(!in.all_finite, SafetyReason::sensor_nonfinite);
+  flag(!battery_plausible, SafetyReason::battery_implausible);
+  flag(s.stale > c.stale_ticks, SafetyReason::imu_stale);
+  flag(s.stuck > c.stuck_ticks, SafetyReason::imu_stuck);
+  flag(th > c.tip_angle_rad, SafetyReason::tip_over);
+  flag(enc_bad[0] && enc_bad[1], SafetyReason::encoders_lost);
+  flag(battery_plausible && in.battery_filtered_v < c.battery_stop_v, SafetyReason::battery_empty);
+  flag(s.sat > c.saturation_ticks, SafetyReason::saturated);
+  flag(s.disagree > c.disagree_ticks, SafetyReason::estimate_disagrees);
+  flag(in.deadline_fault, SafetyReason::deadline_overrun);
+  flag(in.enc_jump[0], SafetyReason::encoder_left_jump);
+  flag(in.enc_jump[1], SafetyReason::encoder_right_jump);
+  flag(in.enc_stuck[0], SafetyReason::encoder_left_stuck);
+  flag(in.enc_stuck[1], SafetyReason::encoder_right_stuck);
+  flag(in.motor_dead[0], SafetyReason::motor_left_dead);
+  flag(in.motor_dead[1], SafetyReason::motor_right_dead);
+  flag(in.motor_weak[0] && !in.motor_dead[0], SafetyReason::motor_left_weak);
+  flag(in.motor_weak[1] && !in.motor_dead[1], SafetyReason::motor_right_weak);
+  flag(armed && battery_plausible && in.battery_filtered_v < c.battery_low_v, SafetyReason::battery_low_hold);
+  flag(s.rc_lost > 0, SafetyReason::rc_link_lost);
+  s.detected = det;
+
+  static constexpr SafetyReason kDisarmOrder[] = {
+      SafetyReason::sensor_nonfinite, SafetyReason::battery_implausible, SafetyReason::imu_stale,
+      SafetyReason::imu_stuck,        SafetyReason::tip_over,            SafetyReason::encoders_lost,
+      SafetyReason::battery_empty,    SafetyReason::saturated,           SafetyReason::estimate_disagrees,
+      SafetyReason::deadline_overrun};
+  static constexpr SafetyReason kHoldOrder[] = {
+      SafetyReason::encoder_left_jump, SafetyReason::encoder_right_jump, SafetyReason::encoder_left_stuck,
+      SafetyReason::encoder_right_stuck, SafetyReason::motor_left_dead, SafetyReason::motor_right_dead,
+      SafetyReason::motor_left_weak, SafetyReason::motor_right_weak, SafetyReason::battery_low_hold};
   SafetyReason fault = SafetyReason::startup;
-  bool faulted = true;
-  if (!in.all_finite) fault = SafetyReason::sensor_nonfinite;
-  else if (!battery_plausible) fault = SafetyReason::battery_implausible;
-  else if (s.stale > c.stale_ticks) fault = SafetyReason::imu_stale;
-  else if (s.stuck > c.stuck_ticks) fault = SafetyReason::imu_stuck;
-  else if (th > c.tip_angle_rad) fault = SafetyReason::tip_over;
-  else if (s.sat > c.saturation_ticks) fault = SafetyReason::saturated;
-  else if (s.disagree > c.disagree_ticks) fault = SafetyReason::estimate_disagrees;
-  else if (in.deadline_fault) fault = SafetyReason::deadline_overrun;
-  else faulted = false;
+  bool faulted = false;
+  for (SafetyReason r : kDisarmOrder) {
+    if (det & reason_bit(r)) {
+      fault = r;
+      faulted = true;
+      break;
+    }
+  }
+  SafetyReason hold = SafetyReason::startup;
+  bool hold_new = false;
+  for (SafetyReason r : kHoldOrder) {
+    if ((det & reason_bit(r)) && !(s.hold_seen & reason_bit(r))) {
+      hold = r;
+      hold_new = true;
+      break;
+    }
+  }
 
   const bool arm_edge = in.arm_request && !s.arm_prev;
   s.arm_prev = in.arm_request;
@@ -117,10 +174,16 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
       enter(s, SafetyMode::disarmed, fault);
     } else if (in.disarm_request) {
       enter(s, SafetyMode::disarmed, SafetyReason::disarm_command);
-    } else if (s.rc_lost > c.rc_timeout_ticks) {
-      enter(s, SafetyMode::disarmed, SafetyReason::rc_timeout);
+    } else if (hold_new) {
+      // A holding fault (latched): controlled stop, then hold, balancing. A
+      // later one only updates the reason.
+      s.hold_seen |= reason_bit(hold);
+      enter(s, SafetyMode::fault_hold, hold);
+    } else if (s.mode == SafetyMode::fault_hold) {
+      // stays until disarmed
     } else if (s.rc_lost > 0) {
       if (s.mode != SafetyMode::rc_hold) enter(s, SafetyMode::rc_hold, SafetyReason::rc_link_lost);
+      else if (s.rc_lost == c.rc_timeout_ticks + 1) s.reason = SafetyReason::rc_timeout;  // still holding
     } else if (s.mode == SafetyMode::rc_hold) {
       enter(s, SafetyMode::armed, SafetyReason::rc_link_restored);
     } else if (s.mode == SafetyMode::soft_start) {
@@ -140,7 +203,11 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
     if (picked_up || arm_edge) {
       SafetyReason refuse = SafetyReason::startup;
       bool refused = true;
-      if (faulted && fault != SafetyReason::tip_over) refuse = SafetyReason::fault_active;
+      // Tip-over, both encoders and a spent battery are judged while armed
+      // (the pick-up and the battery_low check cover them here).
+      if (faulted && fault != SafetyReason::tip_over && fault != SafetyReason::encoders_lost &&
+          fault != SafetyReason::battery_empty)
+        refuse = SafetyReason::fault_active;
       else if (th >= c.upright_angle_rad) refuse = SafetyReason::not_upright;
       else if (in.battery_v < c.battery_low_v) refuse = SafetyReason::battery_low;
       else if (!in.bias_ready) refuse = SafetyReason::bias_not_ready;
@@ -152,6 +219,7 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
               picked_up ? SafetyReason::picked_up : SafetyReason::arm_command);
         s.soft = 0;
         s.sat = s.rc_lost = 0;
+        s.hold_seen = 0;
         s.lying_seen = false;
         s.lying = s.upright = 0;
         d.just_armed = true;
@@ -161,7 +229,11 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
 
   if (s.mode == SafetyMode::soft_start) s.warnings |= kWarnSoftStart;
   d.motors_enabled = is_armed(s.mode);
-  d.hold_position = s.mode == SafetyMode::rc_hold;
+  d.hold_position = s.mode == SafetyMode::rc_hold || s.mode == SafetyMode::fault_hold;
+  if (s.mode == SafetyMode::fault_hold) {
+    if (in.motor_dead[0] && !in.motor_dead[1]) d.dead_motor = 0;
+    if (in.motor_dead[1] && !in.motor_dead[0]) d.dead_motor = 1;
+  }
   return d;
 }
 

@@ -43,8 +43,18 @@ EstimatorState make_estimator_state(const EstimatorConstants& c) {
 
 double accel_pitch_rad(const std::array<double, 3>& a) noexcept { return std::atan2(-a[0], a[2]); }
 
+void estimator_use_encoders(EstimatorState& s, unsigned mask) noexcept {
+  mask &= 3u;
+  if (mask == s.encoders) return;
+  if (mask == 1u) s.wheel_offset_rad = s.wheel_mean_rad - s.est.wheel_left_rad;
+  if (mask == 2u) s.wheel_offset_rad = s.wheel_mean_rad - s.est.wheel_right_rad;
+  s.encoders = mask;
+}
+
 void estimator_restart(EstimatorState& s) noexcept {
   s.initialised = false;
+  s.encoders = 3;
+  s.wheel_offset_rad = 0.0;
   s.theta_dot_lp.reset();
   s.phi_dot_lp.reset();
 }
@@ -86,7 +96,13 @@ void estimator_update(const EstimatorConstants& c, EstimatorState& s, const Sens
   // Wheels (eq. 25).
   e.wheel_left_rad = c.rad_per_count_left * static_cast<double>(in.enc_left);
   e.wheel_right_rad = c.rad_per_count_right * static_cast<double>(in.enc_right);
-  e.phi_rad = 0.5 * (e.wheel_left_rad + e.wheel_right_rad) + e.theta_rad;
+  switch (s.encoders) {
+    case 3u: s.wheel_mean_rad = 0.5 * (e.wheel_left_rad + e.wheel_right_rad); break;
+    case 1u: s.wheel_mean_rad = e.wheel_left_rad + s.wheel_offset_rad; break;
+    case 2u: s.wheel_mean_rad = e.wheel_right_rad + s.wheel_offset_rad; break;
+    default: break;  // none: hold
+  }
+  e.phi_rad = s.wheel_mean_rad + e.theta_rad;
   if (!s.initialised) {
     s.phi_prev_rad = e.phi_rad;
     s.phi_dot_lp.prefill(0.0, 0.0);
@@ -102,7 +118,9 @@ void estimator_update(const EstimatorConstants& c, EstimatorState& s, const Sens
     e.psi_rad = psi_enc;
   } else {
     s.psi_gyro_rad += wz * c.dt_s;
-    switch (c.heading_source) {
+    const HeadingSource source = s.encoders == 3u ? c.heading_source : HeadingSource::gyro;
+    if (source != c.heading_source) s.psi_gyro_rad = e.psi_rad + wz * c.dt_s;  // from where it was
+    switch (source) {
       case HeadingSource::encoders: e.psi_rad = psi_enc; break;
       case HeadingSource::gyro: e.psi_rad = s.psi_gyro_rad; break;
       case HeadingSource::fused: e.psi_rad = c.heading_a * (e.psi_rad + wz * c.dt_s) + (1.0 - c.heading_a) * psi_enc; break;

@@ -79,6 +79,12 @@ struct EstimatorState {
   double psi_gyro_rad = 0.0;
   DiscreteFilter theta_dot_lp;
   DiscreteFilter phi_dot_lp;
+  /// Encoders in use (bit 0 left, bit 1 right; set by estimator_use_encoders):
+  /// with one, phi follows that wheel alone (continuous at the switch) and the
+  /// heading is the integrated gyro; with none, phi holds.
+  unsigned encoders = 3;
+  double wheel_offset_rad = 0.0;
+  double wheel_mean_rad = 0.0;   ///< the mean wheel angle phi - theta of the last tick
   [[nodiscard]] bool bias_ready(const EstimatorConstants& c) const { return bias_count >= c.bias_samples; }
 };
 
@@ -93,7 +99,11 @@ double accel_pitch_rad(const std::array<double, 3>& accel_mps2) noexcept;
 /// the same way (the safety layer reports them).
 void estimator_update(const EstimatorConstants& c, EstimatorState& s, const SensorSample& in, bool calibrate) noexcept;
 
-/// Restarts the estimate (e.g. after re-arming) keeping the gyro bias.
+/// Uses only the encoders of `mask` (bit 0 left, bit 1 right) from the next
+/// update on, keeping phi continuous (a faulty encoder: control/fault_detect.hpp).
+void estimator_use_encoders(EstimatorState& s, unsigned mask) noexcept;
+
+/// Restarts the estimate (e.g. after re-arming) keeping the gyro bias; both encoders in use.
 void estimator_restart(EstimatorState& s) noexcept;
 
 }  // namespace bb

@@ -72,7 +72,9 @@ namespace bb {
   X(rc_arm, "", "RC arm switch in [-1, 1]")                                        \
   X(tick_start, "s", "backend clock when the tick's sample arrived")               \
   X(tick_duration, "s", "backend clock from the sample to the command written")    \
-  X(overruns, "", "ticks so far whose duration exceeded the control period")
+  X(overruns, "", "ticks so far whose duration exceeded the control period")       \
+  X(true_fallen, "", "ground truth: 1 while the body lies on the ground")          \
+  X(detected, "", "bit mask of the faults the safety detectors see this tick (bits: docs/safety.md)")
 
 /// One tick of telemetry; members default to NaN (not available).
 struct TelemetryRow {

@@ -28,6 +28,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
   bool pulse_done = false;
   bool forced = false;
   const std::optional<ActuatorCommand> open_loop = mission.open_loop_command();
+  double fallen_since_s = -1.0;
 
   for (std::int64_t k = 0; k <= n_ticks; ++k) {
     const SensorSample s = backend.read();
@@ -95,7 +96,8 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     if (truth) res.faults_seen |= truth->faults;
     res.final_truth = truth;
     const bool fallen = truth && truth->fallen;
-    if (fallen && o.stop_on_fall) break;
+    if (fallen && fallen_since_s < 0.0) fallen_since_s = res.end_time_s;
+    if (fallen && o.stop_on_fall && res.end_time_s - fallen_since_s >= o.after_fall_s - 1e-9) break;
     if (mission.done()) break;
   }
   // The fall flag after the last tick, as the simulator saw it.

@@ -17,8 +17,8 @@
 ///   5. the telemetry row (runtime/telemetry_map.hpp) goes to the sink
 ///
 /// It stops after the tick at which `duration_s` is reached, the mission is
-/// done, or (stop_on_fall) one tick after the ground truth says the body lies
-/// on the ground. Every way out of the loop, exceptions included, halts the
+/// done, or (stop_on_fall) one tick (plus after_fall_s) after the ground truth
+/// says the body lies on the ground. Every way out of the loop, exceptions included, halts the
 /// backend (motors off).
 
 #include "balancebot/control/control_step.hpp"
@@ -39,6 +39,7 @@ struct RuntimeOptions {
   double dt_s = 0.01;          ///< control period
   double duration_s = 10.0;    ///< stop once the tick time reaches this
   bool stop_on_fall = true;    ///< stop one tick after the ground truth says fallen
+  double after_fall_s = 0.0;   ///< with stop_on_fall: run this much longer after the fall (the body lying)
   RuntimeParams params;        ///< deadline accounting
   StartupPlan startup;
   ArmRequests* requests = nullptr;        ///< arm/disarm from outside the loop (may be null)

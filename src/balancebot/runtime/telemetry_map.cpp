@@ -28,6 +28,7 @@ void map_truth(const GroundTruth& g, TelemetryRow& row) noexcept {
   row.true_theta_dot = g.theta_dot_radps;
   row.true_phi_dot = g.phi_dot_radps;
   row.fault = static_cast<double>(g.faults);
+  row.true_fallen = g.fallen ? 1.0 : 0.0;
 }
 
 void map_control(const SensorSample& s, const ControlOutputs& o, TelemetryRow& row) noexcept {
@@ -58,6 +59,7 @@ void map_control(const SensorSample& s, const ControlOutputs& o, TelemetryRow& r
   row.armed = is_armed(o.mode) ? 1.0 : 0.0;
   row.reason = static_cast<double>(o.reason);
   row.warn = static_cast<double>(o.warnings);
+  row.detected = static_cast<double>(o.detected);
   row.ref_theta = o.ref_theta_rad;
   row.ref_phi = o.ref_phi_rad;
   row.ref_psi = o.ref_psi_rad;

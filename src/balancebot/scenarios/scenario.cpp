@@ -98,16 +98,94 @@ RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<Tele
   ro.dt_s = ctx.dt_s();
   ro.duration_s = ctx.duration_s();
   ro.stop_on_fall = true;
+  ro.after_fall_s = ctx.options.after_fall_s;
   ro.params = ctx.config.runtime;
   ro.sink = ctx.sink;
   ro.record = record;
   return ro;
 }
 
+namespace {
+
+/// Passes rows on to the run's sink, keeping the safety log.
+class SafetyLogSink final : public TelemetrySink {
+ public:
+  SafetyLogSink(SafetyLog& log, TelemetrySink* next) : log_(log), next_(next) {}
+  void write(const TelemetryRow& row) override {
+    log_.observe(row, tick_++);
+    if (next_) next_->write(row);
+  }
+  void flush() override {
+    if (next_) next_->flush();
+  }
+  void close() override {
+    if (next_) next_->close();
+  }
+
+ private:
+  SafetyLog& log_;
+  TelemetrySink* next_;
+  std::int64_t tick_ = 0;
+};
+
+}  // namespace
+
+void SafetyLog::observe(const TelemetryRow& row, std::int64_t tick) {
+  if (std::isfinite(row.mode) && std::isfinite(row.reason)) {
+    const int m = static_cast<int>(row.mode), r = static_cast<int>(row.reason);
+    if (events.empty() || events.back().mode != m || events.back().reason != r) events.push_back({row.t, tick, m, r});
+  }
+  if (std::isfinite(row.detected) && row.detected > 0.0) {
+    const auto mask = static_cast<std::uint32_t>(row.detected);
+    for (int r = 0; r < kSafetyReasonCount; ++r) {
+      if (!(mask & reason_bit(static_cast<SafetyReason>(r)))) continue;
+      const bool seen = std::any_of(detections.begin(), detections.end(), [r](const Detection& d) { return d.reason == r; });
+      if (!seen) detections.push_back({row.t, tick, r});
+    }
+  }
+  if (std::isfinite(row.true_theta)) {
+    max_abs_theta_rad = std::max(max_abs_theta_rad, std::abs(row.true_theta));
+    const bool down = row.true_fallen > 0.5 || std::abs(row.true_theta) > kBodyDownAngleRad;
+    if (down) {
+      ++down_ticks;
+      const bool driven = (std::isfinite(row.u_left) && row.u_left != 0.0) || (std::isfinite(row.u_right) && row.u_right != 0.0);
+      if (driven) ++driven_while_down_ticks;
+    }
+  }
+}
+
+nlohmann::json SafetyLog::to_json(const std::vector<FaultEvent>& faults, double dt_s) const {
+  nlohmann::json ev = nlohmann::json::array();
+  for (const Event& e : events)
+    ev.push_back({{"t_s", e.t_s},
+                  {"tick", e.tick},
+                  {"mode", to_string(static_cast<SafetyMode>(e.mode))},
+                  {"reason", to_string(static_cast<SafetyReason>(e.reason))}});
+  // Latency: ticks from the first fault's start (its first tick) to the detection.
+  double first_fault = std::nan("");
+  for (const FaultEvent& f : faults)
+    if (!(first_fault <= f.start_s)) first_fault = f.start_s;
+  nlohmann::json det = nlohmann::json::array();
+  for (const Detection& d : detections) {
+    nlohmann::json j = {{"reason", to_string(static_cast<SafetyReason>(d.reason))}, {"t_s", d.t_s}, {"tick", d.tick}};
+    if (std::isfinite(first_fault) && d.t_s >= first_fault - 1e-9)
+      j["latency_ticks"] = static_cast<std::int64_t>(std::llround((d.t_s - first_fault) / dt_s));
+    det.push_back(j);
+  }
+  return {{"events", ev},
+          {"detections", det},
+          {"motors_driven_while_down_ticks", driven_while_down_ticks},
+          {"down_ticks", down_ticks},
+          {"max_abs_true_theta_rad", max_abs_theta_rad}};
+}
+
 ScenarioOutcome run_on_sim(const ScenarioContext& ctx, SimBackend& backend, Mission& mission, const RuntimeOptions& options) {
   const ControlConstants constants = make_control_constants(ctx.config);
   ScenarioOutcome out;
-  out.run = run_mission(backend, mission, constants, options);
+  RuntimeOptions o = options;
+  SafetyLogSink log_sink(out.safety, options.sink);
+  o.sink = &log_sink;
+  out.run = run_mission(backend, mission, constants, o);
   out.fall_time_s = backend.simulator().fall_time_s();
   return out;
 }
@@ -137,6 +215,7 @@ nlohmann::json base_summary(const ScenarioContext& ctx, const ScenarioOutcome& o
   j["faults_seen_mask"] = r.faults_seen;
   j["plant_differs"] = !ctx.options.plant_path.empty() || !ctx.options.plant_sets.empty();
   j["deadline"] = {{"overruns", r.overruns}, {"max_tick_duration_s", r.max_tick_duration_s}};
+  if (uses_controller) j["safety_log"] = out.safety.to_json(ctx.faults, ctx.dt_s());
   return j;
 }
 
@@ -191,6 +270,8 @@ ScenarioContext make_context(const ScenarioOptions& o) {
     throw ScenarioOptionError("--direction must be ccw or cw, got '" + o.direction + "'");
   if (!std::isfinite(o.duty) || std::abs(o.duty) > 1.0) throw ScenarioOptionError("--duty must be in [-1, 1]");
   if (!std::isfinite(o.turn_duty) || std::abs(o.turn_duty) > 1.0) throw ScenarioOptionError("--turn-duty must be in [-1, 1]");
+  if (!std::isfinite(o.after_fall_s) || o.after_fall_s < 0.0 || o.after_fall_s > kFaultMaxTimeS)
+    throw ScenarioOptionError("--after-fall must be a number of seconds in [0, 1e6], got " + std::to_string(o.after_fall_s));
 
   Config cfg = load_config(o.config_path, o.sets);
   if (o.controller) cfg.control.controller = *o.controller;

@@ -77,6 +77,7 @@ struct ScenarioOptions {
   std::vector<std::string> faults;            ///< --fault KIND@T[:DURATION[:VALUE]] (repeatable)
   double duty = 0.0;                          ///< --duty D (open-loop: duty on both wheels, forward +)
   double turn_duty = 0.0;                     ///< --turn-duty T (open-loop: right += T, left -= T)
+  double after_fall_s = 0.0;                  ///< --after-fall S: keep running S after the body touches the ground
 };
 
 /// Thrown for options that are well-formed for the parser but wrong (exit 2).
@@ -116,9 +117,37 @@ struct ScenarioContext {
 /// A Simulator of ctx.plant with the run's seed and control period and
 /// ctx.faults scheduled.
 Simulator make_simulator(const ScenarioContext& ctx);
-/// RuntimeOptions of the run: control period, ctx.duration_s(), stop on fall,
+/// RuntimeOptions of the run: control period, ctx.duration_s(), stop on fall (after --after-fall),
 /// the `runtime` section, ctx.sink and `record` (rows kept for the metrics; may be null).
 RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<TelemetryRow>* record);
+
+/// |true pitch| beyond which no fall can be stopped: the body counts as down
+/// (as when it lies on the ground) for the "motors driven while down" count.
+inline constexpr double kBodyDownAngleRad = 1.35;
+
+/// The safety layer's record of a run, from its telemetry rows (summary.json
+/// "safety_log"; docs/safety.md).
+struct SafetyLog {
+  struct Event {
+    double t_s = 0.0;
+    std::int64_t tick = 0;
+    int mode = 0;
+    int reason = 0;
+  };
+  struct Detection {
+    double t_s = 0.0;
+    std::int64_t tick = 0;
+    int reason = 0;  ///< SafetyReason code
+  };
+  std::vector<Event> events;           ///< every change of (mode, reason)
+  std::vector<Detection> detections;   ///< the first tick each detector saw its fault
+  std::int64_t driven_while_down_ticks = 0;  ///< body down (lying or |theta| > kBodyDownAngleRad) with a duty != 0
+  std::int64_t down_ticks = 0;         ///< ticks with the body down
+  double max_abs_theta_rad = 0.0;      ///< true pitch
+  /// Adds one telemetry row.
+  void observe(const TelemetryRow& row, std::int64_t tick);
+  [[nodiscard]] nlohmann::json to_json(const std::vector<FaultEvent>& faults, double dt_s) const;
+};
 
 /// What a scenario function returns: the run and the scenario's own metrics
 /// (top-level keys merged into summary.json after base_summary's).
@@ -126,15 +155,16 @@ struct ScenarioOutcome {
   RunResult run;
   double fall_time_s = __builtin_nan("");  ///< when the body touched the ground (NaN: it did not)
   nlohmann::json metrics = nlohmann::json::object();
+  SafetyLog safety;                        ///< filled by run_on_sim
 };
 
 /// run_mission() with the controller of ctx.config on `backend`, then the
-/// simulator's fall time.
+/// simulator's fall time; the rows pass through a SafetyLog on their way to the sink.
 /// @throws as make_control_constants and run_mission.
 ScenarioOutcome run_on_sim(const ScenarioContext& ctx, SimBackend& backend, Mission& mission, const RuntimeOptions& options);
 
 /// The summary.json fields every run has: scenario, controller, seed,
-/// duration_s, ticks, fell, fall_time_s, final_truth, faults, ...
+/// duration_s, ticks, fell, fall_time_s, final_truth, faults, safety_log, ...
 nlohmann::json base_summary(const ScenarioContext& ctx, const ScenarioOutcome& out, bool uses_controller);
 
 using ScenarioFn = ScenarioOutcome (*)(ScenarioContext& ctx);

@@ -134,7 +134,10 @@ void Simulator::advance(double dt_s) {
   const double contact = sp_.ground_contact_angle_rad;
   for (int i = 0; i < n; ++i) {
     const double t0 = t_ + h * i;
-    if (fallen_) break;
+    if (fallen_) {
+      lying_wheels_step(base, h);
+      continue;
+    }
     DriveInput in = base;
     if (battery_dynamics) {
       in.voltage_left_v = in.voltage_right_v = battery_voltage_v();
@@ -172,6 +175,25 @@ void Simulator::advance(double dt_s) {
   t_ += dt_s;
 }
 
+void Simulator::lying_wheels_step(const DriveInput& in, double h) {
+  // The body lies still on the ground; each wheel, off the ground, spins on its
+  // axle: J_i w_dot = motor torque at the wheel's speed relative to the body
+  // (the body still, that is its own speed). Explicit Euler: J_i / damping is
+  // about 0.1 s, a hundred physics sub-steps.
+  const auto& m = plant_.config().motors;
+  const double inertia[2] = {m.left.inertia_kgm2, m.right.inertia_kgm2};
+  double* angle[2] = {&state_.phi_left_rad, &state_.phi_right_rad};
+  double* speed[2] = {&state_.phi_left_dot_radps, &state_.phi_right_dot_radps};
+  const double duty[2] = {in.duty_left, in.duty_right};
+  for (int side = 0; side < 2; ++side) {
+    const auto i = static_cast<std::size_t>(side);
+    const double w = *speed[i];
+    const double tau = plant_.motor_torque(side, duty[i], w, in);
+    *angle[i] += w * h;
+    *speed[i] = w + h * tau / inertia[i];
+  }
+}
+
 GroundTruth Simulator::truth() const {
   GroundTruth g;
   const double b = plant_.baseline();
@@ -184,8 +206,9 @@ GroundTruth Simulator::truth() const {
   g.theta_dot_radps = state_.theta_dot_radps;
   g.phi_dot_radps = 0.5 * (state_.phi_left_dot_radps + state_.phi_right_dot_radps);
   const double rl = plant_.wheel_radius_left(), rr = plant_.wheel_radius_right();
-  g.v_mps = 0.5 * (rl * state_.phi_left_dot_radps + rr * state_.phi_right_dot_radps);
-  g.psi_dot_radps = (rr * state_.phi_right_dot_radps - rl * state_.phi_left_dot_radps) / b;
+  // Lying on the ground the wheels spin in the air: the axle does not move.
+  g.v_mps = fallen_ ? 0.0 : 0.5 * (rl * state_.phi_left_dot_radps + rr * state_.phi_right_dot_radps);
+  g.psi_dot_radps = fallen_ ? 0.0 : (rr * state_.phi_right_dot_radps - rl * state_.phi_left_dot_radps) / b;
   g.fallen = fallen_;
   g.faults = active_faults();
   return g;
@@ -210,7 +233,7 @@ void Simulator::imu_reading(SensorSample& s) {
   const PlantRates k = plant_.rates(state_, plant_.prepare(drive_input()), trig_);
   const double sn = trig_.s_th, cs = trig_.c_th;
   const double thd = state_.theta_dot_radps;
-  const double psid = k.psi_dot_radps;
+  const double psid = fallen_ ? 0.0 : k.psi_dot_radps;  // lying: the wheels spin, the body is still
   const double thdd = fallen_ ? 0.0 : k.theta_ddot_radps2;
   const double psidd = fallen_ ? 0.0 : k.psi_ddot_radps2;
   const double vdot = fallen_ ? 0.0 : k.v_dot_mps2;

@@ -32,8 +32,12 @@
 ///
 /// Fall-over: when |theta| reaches sim.ground_contact_angle_rad the body lies
 /// on the ground: the time is recorded (interpolated between sub-steps), theta
-/// is held at the contact angle and every speed is zero from then on; the
-/// sensors keep reporting that pose.
+/// is held at the contact angle, the body stays where it fell and every speed
+/// is zero at the contact. The simulation goes on: the body lies still while
+/// the wheels, off the ground, spin freely on their axles, each driven by its
+/// motor (J_i w_dot = motor torque, the same motor model as upright, with the
+/// body still), so a run shows what the motors do after a fall (encoders count
+/// the spin; the IMU reads the lying pose at rest).
 
 #include "balancebot/hal/backend.hpp"
 #include "balancebot/hal/hal.hpp"
@@ -111,6 +115,7 @@ class Simulator {
   };
   [[nodiscard]] bool active(const FaultEvent& e) const;
   [[nodiscard]] DriveInput drive_input() const;
+  void lying_wheels_step(const DriveInput& in, double h);
   [[nodiscard]] double open_circuit_v() const;
   void imu_reading(SensorSample& s);
   double imu_channel(double truth, double sigma, double& bias, double walk_sigma, double full_scale);
