@@ -150,21 +150,49 @@ safety:
   # Disarm when the inner balance loop stays saturated longer than this. [s] (> 0)
   saturation_time_s: 1.0
   # Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this. [s] (> 0)
-  sensor_timeout_s: 0.05
-  # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise). [s] (> 0)
-  stuck_time_s: 0.25
+  sensor_timeout_s: 0.02
+  # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz). [s] (> 0)
+  stuck_time_s: 0.01
   # Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ... [rad] (> 0)
   disagree_angle_rad: 0.35
   # ... for longer than this. [s] (> 0)
   disagree_time_s: 0.5
-  # RC link lost while driving by RC: hold position, then disarm after this time. [s] (> 0)
+  # RC link lost while driving by RC: controlled stop and hold, balancing; after this time the reason becomes rc_timeout (still holding, never disarmed). [s] (> 0)
   rc_timeout_s: 1.0
-  # Battery below this: warning flag while armed; arming is refused. [V] (> 0)
+  # Battery below this: warning flag; arming is refused; armed, the low-passed reading below it: controlled stop and hold. [V] (> 0)
   battery_low_v: 10.5
+  # Armed, the low-passed battery reading below this: disarm (the battery is spent). [V] (> 0)
+  battery_stop_v: 9.6
+  # Time constant of the low-pass on the battery reading for battery_low_v and battery_stop_v (a 2 V step crosses a 0.5 V margin after 1.4 of it). [s] (> 0)
+  battery_filter_s: 0.1
   # Battery readings below this are implausible: a sensor fault (disarm). [V] (> 0)
   battery_min_v: 5.0
   # Battery readings above this are implausible: a sensor fault (disarm). [V] (> 0)
   battery_max_v: 17.0
+  # Encoder jump: the wheels' yaw turn in one tick differs from the gyro's by more than this many counts of one wheel (hold on the other encoder). [counts] (> 0)
+  encoder_jump_counts: 10.0
+  # Encoder jump: a count change faster than this times the motor's no-load speed (at the battery's voltage) plus the pitch rate. (> 1)
+  encoder_speed_margin: 1.5
+  # Encoder stuck: while one wheel's count stays still, the yaw disagreement between the encoders and the gyro summed beyond this. [rad] (> 0)
+  encoder_stuck_yaw_rad: 0.02
+  # Leak time constant of the encoder-stuck sum (forgets old gyro drift). [s] (> 0)
+  encoder_stuck_leak_s: 2.0
+  # Bandwidth of the generalised-momentum observer whose residual is the torque the motors did not give. [1/s] (> 0)
+  motor_observer_gain: 10.0
+  # Forgetting time of the least-squares fit of each motor's strength. [s] (> 0)
+  motor_window_s: 1.0
+  # Excitation (sum of squared filtered motor-torque regressors, as axle force) before a motor's strength estimate is trusted. [N^2] (> 0)
+  motor_min_information: 20.0
+  # Estimated motor strength (1 healthy) below this: weak motor (hold). (in (0, 1])
+  motor_weak_strength: 0.7
+  # Estimated motor strength below this: dead motor (hold balancing on the other wheel; a fall disarms). (in (0, 1])
+  motor_dead_strength: 0.25
+  # A motor's strength estimate must stay below the threshold this long. [s] (> 0)
+  motor_persist_s: 0.2
+  # Controlled stop of a hold: the forward speed reference falls to 0 at this rate, then the position is held. [m/s^2] (> 0)
+  stop_decel_mps2: 0.5
+  # Controlled stop of a hold: the turn rate reference falls to 0 at this rate, then the heading is held. [rad/s^2] (> 0)
+  stop_yaw_decel_radps2: 2.0
 
 # Driving references: RC sticks and speed limits. (optional section: keys left out keep these defaults)
 drive:

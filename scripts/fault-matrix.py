@@ -24,18 +24,20 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # case -> (expected detections in order, reaction, latency target in ticks per
 # detection, scenarios where the detection is required (None: all), detections
 # that may come first). Latency: ticks from the fault's first tick to the
-# detector's first tick (0 = the same tick). Targets: docs/safety.md.in.
+# detector's first tick (0 = the same tick); for tip_over from the first tick
+# the true pitch is past control.limits.tip_angle_rad. Targets: docs/safety.md.in.
 DRIVING = ["square", "rc"]
 EXPECT = {
     "push": ([], "none (a disturbance: the controller recovers)", {}, None, []),
-    "imu-dropout": (["imu_stale"], "disarm", {"imu_stale": 2}, None, []),
-    "imu-nan": (["sensor_nonfinite"], "disarm", {"sensor_nonfinite": 2}, None, []),
-    "imu-stuck": (["imu_stuck"], "disarm", {"imu_stuck": 2}, None, []),
+    "push 1.5 N s": (["tip_over"], "disarm (too big a push: it falls)", {"tip_over": 3}, None, ["saturated"]),
+    "imu-dropout": (["imu_stale"], "disarm", {"imu_stale": 3}, None, []),
+    "imu-nan": (["sensor_nonfinite"], "disarm", {"sensor_nonfinite": 3}, None, []),
+    "imu-stuck": (["imu_stuck"], "disarm", {"imu_stuck": 3}, None, []),
     "enc-left-stuck": (["encoder_left_stuck"], "hold on the right encoder", {"encoder_left_stuck": 10}, DRIVING, []),
     "enc-right-stuck": (["encoder_right_stuck"], "hold on the left encoder", {"encoder_right_stuck": 10}, DRIVING, []),
-    "enc-left-jump": (["encoder_left_jump"], "hold on the right encoder", {"encoder_left_jump": 2}, None, []),
-    "enc-right-jump": (["encoder_right_jump"], "hold on the left encoder", {"encoder_right_jump": 2}, None, []),
-    "enc-left-jump 5000": (["encoder_left_jump"], "hold on the right encoder", {"encoder_left_jump": 2}, None, []),
+    "enc-left-jump": (["encoder_left_jump"], "hold on the right encoder", {"encoder_left_jump": 3}, None, []),
+    "enc-right-jump": (["encoder_right_jump"], "hold on the left encoder", {"encoder_right_jump": 3}, None, []),
+    "enc-left-jump 5000": (["encoder_left_jump"], "hold on the right encoder", {"encoder_left_jump": 3}, None, []),
     "motor-left-fail": (["motor_left_dead"], "hold on the right wheel (disarm if it falls)", {"motor_left_dead": 400}, None,
                         ["motor_left_weak"]),
     "motor-right-fail": (["motor_right_dead"], "hold on the left wheel (disarm if it falls)", {"motor_right_dead": 400}, None,
@@ -45,8 +47,8 @@ EXPECT = {
     "battery-sag 2 V": (["battery_low_hold"], "hold", {"battery_low_hold": 15}, None, []),
     "battery-sag 2.6 V": (["battery_low_hold", "battery_empty"], "hold, then disarm",
                           {"battery_low_hold": 10, "battery_empty": 27}, None, []),
-    "battery-sag 8 V": (["battery_implausible"], "disarm", {"battery_implausible": 2}, None, []),
-    "rc-loss": (["rc_link_lost"], "hold (the RC is in use in the rc scenario only)", {"rc_link_lost": 2}, ["rc"], []),
+    "battery-sag 8 V": (["battery_implausible"], "disarm", {"battery_implausible": 3}, None, []),
+    "rc-loss": (["rc_link_lost"], "hold (the RC is in use in the rc scenario only)", {"rc_link_lost": 3}, ["rc"], []),
 }
 # Detections that follow from the fault's effect, not wrong ones: a robot that
 # falls is disarmed by the tip-over check.
@@ -91,7 +93,7 @@ def tabulate(runs):
                "(`tests/fault_matrix_test.sh` fails when this section is stale or a target is missed). "
                "Each fault starts at t = 5 s; every row is 9 runs: the balance, square and rc "
                "scenarios, seeds 1, 2 and 3. Latency: control ticks from the fault's first tick to "
-               "the detector's first tick (0 = the same tick; min-max over the runs that detected it); "
+               "the detector's first tick (tip-over: from the tick the true pitch passed the tip angle; 0 = the same tick; min-max over the runs that detected it); "
                "detected: in how many runs, of those that must (a stuck encoder and a weak motor only while driving, "
                "the RC loss only where the RC drives); target: the largest latency allowed. Fell: runs in which the body touched the ground. "
                "Driven down: ticks with a duty on the motors while the body was down "

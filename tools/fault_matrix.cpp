@@ -36,6 +36,7 @@ struct FaultCase {
 // Every FaultKind, with the values that reach each reaction (docs/safety.md).
 constexpr FaultCase kFaultCases[] = {
     {"push", "push@5"},
+    {"push 1.5 N s", "push@5::1.5"},
     {"imu-dropout", "imu-dropout@5"},
     {"imu-nan", "imu-nan@5"},
     {"imu-stuck", "imu-stuck@5"},

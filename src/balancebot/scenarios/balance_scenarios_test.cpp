@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace bb {
@@ -96,13 +97,12 @@ TEST(SafetyWithSimulator, ArmCommandRefusedBeforeTheGyroBiasIsCalibrated) {
 }
 
 TEST(SafetyWithSimulator, ImuDropoutDisarmsWithinTheSensorTimeout) {
-  // sensor_timeout_s = 0.05 s = 5 ticks: disarmed on the 6th stale tick.
+  // sensor_timeout_s = 0.02 s = 2 ticks: disarmed on the 3rd stale tick.
   Bench b;
   b.arm_and_balance();
   b.fault(FaultKind::imu_dropout);
   const int n = b.ticks_to_disarm(20);
-  EXPECT_GE(n, 1);
-  EXPECT_LE(n, 7);
+  EXPECT_EQ(n, 3);
   EXPECT_EQ(b.reason(), SafetyReason::imu_stale);
   b.expect_motors_off_for(50);
 }
@@ -113,17 +113,21 @@ TEST(SafetyWithSimulator, NonFiniteImuDisarmsAtOnce) {
   b.fault(FaultKind::imu_nan);
   EXPECT_EQ(b.ticks_to_disarm(3), 1);
   EXPECT_EQ(b.reason(), SafetyReason::sensor_nonfinite);
+  b.tick();
+  b.tick();
+  // NaN readings are not "repeated" readings: only the non-finite detector fires.
+  EXPECT_EQ(b.row.detected, reason_bit(SafetyReason::sensor_nonfinite));
   b.expect_motors_off_for(50);
 }
 
 TEST(SafetyWithSimulator, StuckImuDisarmsAfterTheStuckTime) {
-  // stuck_time_s = 0.25 s = 25 ticks of bit-identical readings.
+  // stuck_time_s = 0.01 s: three bit-identical samples. The fault's first
+  // sample repeats the last good one, the second repeats it again: disarmed then.
   Bench b;
   b.arm_and_balance();
   b.fault(FaultKind::imu_stuck);
   const int n = b.ticks_to_disarm(40);
-  EXPECT_GE(n, 25);
-  EXPECT_LE(n, 28);
+  EXPECT_EQ(n, 2);
   EXPECT_EQ(b.reason(), SafetyReason::imu_stuck);
   b.expect_motors_off_for(50);
 }
@@ -191,8 +195,10 @@ TEST(SafetyWithSimulator, LowBatteryWarnsAndRefusesToArm) {
   EXPECT_TRUE(b.row.warnings & kWarnBatteryLow);
 }
 
-TEST(SafetyWithSimulator, RcLossHoldsPositionThenDisarmsAfterTheTimeout) {
-  // rc_timeout_s = 1 s = 100 ticks: rc_hold at once, disarmed after 100 more ticks.
+TEST(SafetyWithSimulator, RcLossStopsAndHoldsBalancingNeverDisarms) {
+  // rc_hold at once; the speed reference falls at safety.stop_decel_mps2
+  // (0.5 m/s^2) to a stop; after rc_timeout_s the reason says rc_timeout, the
+  // motors stay on and the robot stays up where it stopped.
   Bench b;
   std::array<double, kRcChannels> ch{};
   ch[kRcThrottle] = 0.5;
@@ -200,17 +206,31 @@ TEST(SafetyWithSimulator, RcLossHoldsPositionThenDisarmsAfterTheTimeout) {
   b.arm_and_balance();
   b.ref.use_rc = true;
   for (int i = 0; i < 100; ++i) b.tick();
-  EXPECT_GT(b.sim.truth().v_mps, 0.05);  // driving on the stick
+  const double v0 = b.sim.truth().v_mps;
+  EXPECT_GT(v0, 0.05);  // driving on the stick
   b.fault(FaultKind::rc_loss);
   b.tick();
   EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::rc_hold);
   EXPECT_EQ(b.reason(), SafetyReason::rc_link_lost);
   EXPECT_TRUE(b.cmd.motors_enabled);
-  const int n = b.ticks_to_disarm(120);
-  EXPECT_GE(n, 99);
-  EXPECT_LE(n, 101);
+  // Controlled stop: the reference speed falls by 0.5 m/s^2 x 0.01 s a tick.
+  double prev = b.row.ref_v_mps;
+  EXPECT_NEAR(prev, v0, 0.1);
+  for (int i = 0; i < 20; ++i) {
+    b.tick();
+    EXPECT_NEAR(prev - b.row.ref_v_mps, 0.005, 1e-9) << i;
+    prev = b.row.ref_v_mps;
+  }
+  for (int i = 0; i < 300; ++i) {
+    b.tick();
+    ASSERT_TRUE(b.armed()) << i;
+    EXPECT_TRUE(b.cmd.motors_enabled);
+  }
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::rc_hold);
   EXPECT_EQ(b.reason(), SafetyReason::rc_timeout);
-  b.expect_motors_off_for(20);
+  EXPECT_EQ(b.row.ref_v_mps, 0.0);
+  EXPECT_LT(std::abs(b.sim.truth().v_mps), 0.02);  // stopped
+  EXPECT_LT(std::abs(b.sim.truth().theta_rad), 0.05);  // and balancing
 }
 
 TEST(SafetyWithSimulator, RcLinkRestoredReturnsToArmed) {
@@ -224,6 +244,151 @@ TEST(SafetyWithSimulator, RcLinkRestoredReturnsToArmed) {
   for (int i = 0; i < 30; ++i) b.tick();
   EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::armed);
   EXPECT_EQ(b.reason(), SafetyReason::rc_link_restored);
+}
+
+/// Runs `n` ticks expecting the robot up and armed throughout; returns the largest |true theta|.
+double stays_up(Bench& b, int n) {
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i) {
+    b.tick();
+    EXPECT_TRUE(b.armed()) << i;
+    worst = std::max(worst, std::abs(b.sim.truth().theta_rad));
+  }
+  return worst;
+}
+
+/// Ticks until safety reports `r` (at most `limit`); -1 if it does not.
+int ticks_to_reason(Bench& b, SafetyReason r, int limit) {
+  for (int i = 1; i <= limit; ++i) {
+    b.tick();
+    if (b.reason() == r) return i;
+  }
+  return -1;
+}
+
+/// Drives forward at `v` by the velocity reference for `n` ticks.
+void drive(Bench& b, double v, int n) {
+  b.ref.linear = LinearRef::velocity;
+  b.ref.velocity_mps = v;
+  for (int i = 0; i < n; ++i) b.tick();
+}
+
+TEST(SafetyWithSimulator, FaultFreeBalancingAndDrivingRaiseNoDetection) {
+  // Noise on (the Bench's simulator has its sensor errors), seeds 7: balance,
+  // drive, turn; no detector may fire (the fault matrix does this for every scenario).
+  Bench b;
+  b.arm_and_balance();
+  std::uint32_t seen = 0;
+  for (int i = 0; i < 300; ++i) {
+    b.tick();
+    seen |= b.row.detected;
+  }
+  b.ref.linear = LinearRef::velocity;
+  b.ref.velocity_mps = 0.3;
+  b.ref.turn = TurnRef::rate;
+  b.ref.turn_rate_radps = 0.8;
+  for (int i = 0; i < 400; ++i) {
+    b.tick();
+    seen |= b.row.detected;
+  }
+  EXPECT_EQ(seen, 0u);
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::armed);
+  EXPECT_NEAR(b.loop.state().detect.strength[0], 1.0, 0.2);
+  EXPECT_NEAR(b.loop.state().detect.strength[1], 1.0, 0.2);
+}
+
+TEST(SafetyWithSimulator, EncoderJumpHoldsOnTheOtherEncoderInTheSameTick) {
+  Bench b;
+  b.arm_and_balance();
+  const double phi_before = b.row.estimate.phi_rad;
+  b.fault(FaultKind::enc_left_jump, 0.0, 100.0);  // 100 counts = 0.64 rad of wheel
+  b.tick();
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::fault_hold);
+  EXPECT_EQ(b.reason(), SafetyReason::encoder_left_jump);
+  EXPECT_TRUE(b.cmd.motors_enabled);
+  // The jump never reached the wheel-angle estimate (half of it would be 0.32 rad).
+  EXPECT_LT(std::abs(b.row.estimate.phi_rad - phi_before), 0.05);
+  EXPECT_LT(stays_up(b, 300), 0.05);
+  // Holding on the right encoder: the true wheel angle stays where it was.
+  EXPECT_LT(std::abs(b.sim.truth().x_m), 0.05);
+  EXPECT_EQ(b.loop.state().est.encoders, 2u);
+}
+
+TEST(SafetyWithSimulator, EncoderStuckWhileDrivingHoldsWithinFiveTicks) {
+  // At 0.3 m/s a wheel turns 0.075 rad a tick; the stuck sum reaches
+  // encoder_stuck_yaw_rad = 0.02 rad of yaw (0.1 rad of wheel) within two ticks.
+  Bench b;
+  b.arm_and_balance();
+  drive(b, 0.3, 150);
+  b.fault(FaultKind::enc_right_stuck);
+  const int n = ticks_to_reason(b, SafetyReason::encoder_right_stuck, 50);
+  EXPECT_GE(n, 1);
+  EXPECT_LE(n, 5);
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::fault_hold);
+  EXPECT_LT(stays_up(b, 300), 0.3);
+  EXPECT_LT(std::abs(b.sim.truth().v_mps), 0.03);  // stopped
+  EXPECT_EQ(b.loop.state().est.encoders, 1u);
+}
+
+TEST(SafetyWithSimulator, BothEncodersFaultyDisarm) {
+  Bench b;
+  b.arm_and_balance();
+  b.fault(FaultKind::enc_left_jump, 0.0, 100.0);
+  b.tick();
+  EXPECT_EQ(b.reason(), SafetyReason::encoder_left_jump);
+  // The right encoder then jumps by more than its motor can turn in a tick.
+  b.fault(FaultKind::enc_right_jump, 0.0, 5000.0);
+  EXPECT_EQ(b.ticks_to_disarm(3), 1);
+  EXPECT_EQ(b.reason(), SafetyReason::encoders_lost);
+  b.expect_motors_off_for(10);
+}
+
+TEST(SafetyWithSimulator, DeadMotorIsFoundAndTheOtherWheelBalancesAlone) {
+  Bench b;
+  b.arm_and_balance();
+  drive(b, 0.2, 100);
+  b.fault(FaultKind::motor_left_fail);
+  const int n = ticks_to_reason(b, SafetyReason::motor_left_dead, 400);
+  ASSERT_GT(n, 0);
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::fault_hold);
+  EXPECT_LT(b.loop.state().detect.strength[0], 0.25);
+  // The dead side gets no duty, the other carries the balance.
+  b.tick();
+  EXPECT_EQ(b.cmd.duty_left, 0.0);
+  EXPECT_LT(stays_up(b, 500), 0.3);
+}
+
+TEST(SafetyWithSimulator, WeakMotorIsFoundWhileDrivingAndHolds) {
+  Bench b;
+  b.arm_and_balance();
+  b.fault(FaultKind::motor_right_weak, 0.0, 0.5);
+  b.ref.linear = LinearRef::velocity;
+  b.ref.velocity_mps = 0.3;
+  b.ref.turn = TurnRef::rate;
+  b.ref.turn_rate_radps = 1.0;
+  const int n = ticks_to_reason(b, SafetyReason::motor_right_weak, 400);
+  ASSERT_GT(n, 0);
+  EXPECT_NEAR(b.loop.state().detect.strength[1], 0.5, 0.2);
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::fault_hold);
+  EXPECT_LT(stays_up(b, 300), 0.3);
+}
+
+TEST(SafetyWithSimulator, LowBatteryHoldsThenASpentOneDisarms) {
+  // 12 V - 2.6 V = 9.4 V, low-passed with tau = 0.1 s: under battery_low_v = 10.5 V
+  // after 0.1 ln(2.6 / 1.1) = 0.086 s, under battery_stop_v = 9.6 V after
+  // 0.1 ln(2.6 / 0.2) = 0.256 s.
+  Bench b;
+  b.arm_and_balance();
+  b.fault(FaultKind::battery_sag, 0.0, 2.6);
+  const int hold = ticks_to_reason(b, SafetyReason::battery_low_hold, 50);
+  EXPECT_GE(hold, 8);
+  EXPECT_LE(hold, 10);
+  EXPECT_TRUE(b.cmd.motors_enabled);
+  const int stop = b.ticks_to_disarm(50);
+  EXPECT_GE(hold + stop, 25);
+  EXPECT_LE(hold + stop, 27);
+  EXPECT_EQ(b.reason(), SafetyReason::battery_empty);
+  b.expect_motors_off_for(10);
 }
 
 // The state machine alone, for the transitions no simulator fault produces directly.

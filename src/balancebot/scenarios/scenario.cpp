@@ -145,6 +145,7 @@ void SafetyLog::observe(const TelemetryRow& row, std::int64_t tick) {
   }
   if (std::isfinite(row.true_theta)) {
     max_abs_theta_rad = std::max(max_abs_theta_rad, std::abs(row.true_theta));
+    if (true_tip_tick < 0 && std::abs(row.true_theta) > tip_angle_rad) true_tip_tick = tick;
     const bool down = row.true_fallen > 0.5 || std::abs(row.true_theta) > kBodyDownAngleRad;
     if (down) {
       ++down_ticks;
@@ -168,7 +169,9 @@ nlohmann::json SafetyLog::to_json(const std::vector<FaultEvent>& faults, double 
   nlohmann::json det = nlohmann::json::array();
   for (const Detection& d : detections) {
     nlohmann::json j = {{"reason", to_string(static_cast<SafetyReason>(d.reason))}, {"t_s", d.t_s}, {"tick", d.tick}};
-    if (std::isfinite(first_fault) && d.t_s >= first_fault - 1e-9)
+    if (d.reason == static_cast<int>(SafetyReason::tip_over) && true_tip_tick >= 0)
+      j["latency_ticks"] = d.tick - true_tip_tick;  // from the true pitch passing the tip angle
+    else if (std::isfinite(first_fault) && d.t_s >= first_fault - 1e-9)
       j["latency_ticks"] = static_cast<std::int64_t>(std::llround((d.t_s - first_fault) / dt_s));
     det.push_back(j);
   }
@@ -176,13 +179,15 @@ nlohmann::json SafetyLog::to_json(const std::vector<FaultEvent>& faults, double 
           {"detections", det},
           {"motors_driven_while_down_ticks", driven_while_down_ticks},
           {"down_ticks", down_ticks},
-          {"max_abs_true_theta_rad", max_abs_theta_rad}};
+          {"max_abs_true_theta_rad", max_abs_theta_rad},
+          {"true_tip_tick", true_tip_tick}};
 }
 
 ScenarioOutcome run_on_sim(const ScenarioContext& ctx, SimBackend& backend, Mission& mission, const RuntimeOptions& options) {
   const ControlConstants constants = make_control_constants(ctx.config);
   ScenarioOutcome out;
   RuntimeOptions o = options;
+  out.safety.tip_angle_rad = ctx.config.control.limits.tip_angle_rad;
   SafetyLogSink log_sink(out.safety, options.sink);
   o.sink = &log_sink;
   out.run = run_mission(backend, mission, constants, o);

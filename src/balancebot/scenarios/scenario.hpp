@@ -144,6 +144,8 @@ struct SafetyLog {
   std::int64_t driven_while_down_ticks = 0;  ///< body down (lying or |theta| > kBodyDownAngleRad) with a duty != 0
   std::int64_t down_ticks = 0;         ///< ticks with the body down
   double max_abs_theta_rad = 0.0;      ///< true pitch
+  double tip_angle_rad = 0.85;         ///< control.limits.tip_angle_rad (set by run_on_sim)
+  std::int64_t true_tip_tick = -1;     ///< first tick with |true pitch| > tip_angle_rad (-1: none)
   /// Adds one telemetry row.
   void observe(const TelemetryRow& row, std::int64_t tick);
   [[nodiscard]] nlohmann::json to_json(const std::vector<FaultEvent>& faults, double dt_s) const;

@@ -46,6 +46,7 @@
 #include "balancebot/sim/random.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -78,10 +79,13 @@ class Simulator {
   /// Ground truth now.
   [[nodiscard]] GroundTruth truth() const;
   [[nodiscard]] const PlantState& state() const { return state_; }
-  /// Replaces the mechanical state (encoders not re-zeroed).
+  /// Replaces the mechanical state (encoders not re-zeroed). A state off the
+  /// ground (|theta| below the contact angle) after a fall is the robot picked
+  /// up: the full dynamics run again (fall_time_s() keeps the first fall).
   void set_state(const PlantState& s) {
     state_ = s;
     trig_age_ = kTrigRefresh;
+    if (fallen_ && std::abs(s.theta_rad) < sp_.ground_contact_angle_rad) fallen_ = false;
   }
   [[nodiscard]] double time_s() const { return t_; }
 

@@ -73,6 +73,45 @@ TEST(SimulatorSensors, LyingOnTheGroundReadsTiltedGravity) {
   EXPECT_EQ(s.gyro_radps[1], 0.0);
 }
 
+TEST(SimulatorFall, LyingTheWheelsSpinUpToTheMotorsSteadySpeedAndTheBodyStaysPut) {
+  // Fallen, the body lies still; a driven wheel, off the ground, reaches the
+  // speed where the motor torque balances its damping:
+  //   (tau_s / V_nom) d V = (tau_s / omega_NL) w  ->  w = d omega_NL at V = V_nom.
+  Simulator sim(PlantConfig{}, ideal());
+  PlantState init;
+  init.theta_rad = 0.5;
+  sim.reset(init);
+  for (int i = 0; i < 200 && !sim.fallen(); ++i) sim.advance(0.01);
+  ASSERT_TRUE(sim.fallen());
+  const GroundTruth g0 = sim.truth();
+  const SensorSample s0 = sim.sample();
+  sim.command(ActuatorCommand{0.5, -0.25, true});
+  for (int i = 0; i < 200; ++i) sim.advance(0.01);  // 2 s: about 20 time constants J / damping
+  const MotorPair m = Config{}.motors;
+  const PlantState& st = sim.state();
+  EXPECT_NEAR(st.phi_left_dot_radps, 0.5 * m.left.no_load_speed_radps, 0.02 * m.left.no_load_speed_radps);
+  EXPECT_NEAR(st.phi_right_dot_radps, -0.25 * m.right.no_load_speed_radps, 0.02 * m.right.no_load_speed_radps);
+  const GroundTruth g = sim.truth();
+  EXPECT_TRUE(g.fallen);
+  EXPECT_EQ(g.theta_rad, g0.theta_rad);
+  EXPECT_EQ(g.x_m, g0.x_m);
+  EXPECT_EQ(g.psi_rad, g0.psi_rad);
+  EXPECT_EQ(g.v_mps, 0.0);
+  EXPECT_EQ(g.psi_dot_radps, 0.0);
+  // The encoders count the spin; the IMU still reads the lying body at rest.
+  const SensorSample s = sim.sample();
+  EXPECT_GT(s.enc_left - s0.enc_left, 100);
+  EXPECT_LT(s.enc_right - s0.enc_right, -50);
+  EXPECT_EQ(s.gyro_radps[2], 0.0);
+  EXPECT_NEAR(s.accel_mps2[0], s0.accel_mps2[0], 1e-12);
+  // Motors off: the spin decays on friction alone (slowly) and never grows.
+  sim.command(ActuatorCommand{0.0, 0.0, false});
+  const double w0 = sim.state().phi_left_dot_radps;
+  sim.advance(0.5);
+  EXPECT_LT(sim.state().phi_left_dot_radps, w0);
+  EXPECT_GT(sim.state().phi_left_dot_radps, 0.0);
+}
+
 TEST(SimulatorSensors, ReleasedFromATiltTheImuFeelsTheBodysAngularAcceleration) {
   // At rest at theta with the IMU z up the body from the axle, the specific
   // force in the body frame is (cos(theta) v_dot + z theta_dd - g sin(theta),
@@ -238,7 +277,7 @@ TEST(SimulatorFaults, EachFaultActsAndShowsItsBit) {
   sim.set_rc({0.5, 0, 0, 0, 0, 0}, true);
   sim.command({0.3, 0.3, true});  // rolling: encoders and IMU change every tick
   SensorSample prev = sim.sample();
-  std::int64_t right_before_jump = 0;
+  std::int64_t right_before_jump = 0, right_step_before = 0;
   for (int k = 1; k < 80; ++k) {
     sim.advance(0.01);
     const double t = k * 0.01;
@@ -255,8 +294,13 @@ TEST(SimulatorFaults, EachFaultActsAndShowsItsBit) {
     EXPECT_EQ(bool(mask & fault_bit(FaultKind::enc_left_stuck)), in(0.40, 0.45)) << t;
     if (in(0.40, 0.45)) { EXPECT_EQ(s.enc_left, prev.enc_left) << t; }
     EXPECT_EQ(bool(mask & fault_bit(FaultKind::enc_right_jump)), in(0.50, 0.51)) << t;
-    if (in(0.49, 0.50)) right_before_jump = s.enc_right;
-    if (in(0.50, 0.51)) { EXPECT_LT(s.enc_right, right_before_jump - 30) << t; }
+    // Fallen by now, the wheels spin on under the duty: the jump is measured
+    // against the count's change over the tick before.
+    if (in(0.49, 0.50)) {
+      right_before_jump = s.enc_right;
+      right_step_before = s.enc_right - prev.enc_right;
+    }
+    if (in(0.50, 0.51)) { EXPECT_NEAR(static_cast<double>(s.enc_right - right_before_jump - right_step_before), -37.0, 5.0) << t; }
     EXPECT_EQ(bool(mask & fault_bit(FaultKind::battery_sag)), in(0.60, 0.65)) << t;
     EXPECT_DOUBLE_EQ(s.battery_v, in(0.60, 0.65) ? 10.5 : 12.0) << t;
     EXPECT_EQ(bool(mask & fault_bit(FaultKind::rc_loss)), in(0.70, 0.75)) << t;
