@@ -105,8 +105,6 @@ void check_rules(const Config& c, Reporter& rep) {
     rep.add("safety.battery_stop_v", "must lie between safety.battery_min_v and safety.battery_low_v");
   if (sp.motor_dead_strength >= sp.motor_weak_strength)
     rep.add("safety.motor_dead_strength", "must be below safety.motor_weak_strength (" + short_number(sp.motor_weak_strength) + ")");
-  if (sp.stuck_time_s < dt)
-    rep.add("safety.stuck_time_s", "must be at least one control period (" + short_number(dt) + " s)");
   if (sp.sensor_timeout_s < dt)
     rep.add("safety.sensor_timeout_s", "must be at least one control period (" + short_number(dt) + " s)");
   const std::pair<const char*, const MotorParams*> motors[] = {{"motors.left", &c.motors.left},
