@@ -49,7 +49,7 @@ TEST(Mcap, FileIsAWellFormedSequenceOfRecords) {
   std::size_t at = 8;
   while (at + 9 <= f.size() - 8) {
     recs.emplace_back(static_cast<std::uint8_t>(f[at]), at);
-    at += 9 + u64(f, at + 1);
+    at += 9 + static_cast<std::size_t>(u64(f, at + 1));
   }
   EXPECT_EQ(at, f.size() - 8);  // lengths chain exactly to the trailing magic
   ASSERT_FALSE(recs.empty());
@@ -65,7 +65,8 @@ TEST(Mcap, FileIsAWellFormedSequenceOfRecords) {
   EXPECT_EQ(chunks, chunk_indexes);
   EXPECT_EQ(stats, 1);
   const std::size_t footer = recs.back().second;
-  const std::uint64_t summary_start = u64(f, footer + 9), summary_offsets = u64(f, footer + 17);
+  const auto summary_start = static_cast<std::size_t>(u64(f, footer + 9));
+  const auto summary_offsets = static_cast<std::size_t>(u64(f, footer + 17));
   EXPECT_EQ(static_cast<std::uint8_t>(f[summary_start]), 0x03);    // summary opens with the schemas
   EXPECT_EQ(static_cast<std::uint8_t>(f[summary_offsets]), 0x0E);  // then the summary offsets
   EXPECT_EQ(static_cast<std::uint8_t>(f[summary_start - 13]), 0x0F);  // DataEnd (9 + 4 bytes) just before
