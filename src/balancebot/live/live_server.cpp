@@ -4,6 +4,10 @@
 // GCC 12's -Wnull-dereference fires inside Asio's scheduler once inlined
 // here (boost/asio/detail/impl/scheduler.ipp); it is not about our code.
 #pragma GCC diagnostic ignored "-Wnull-dereference"
+// The armhf build of GCC 12 also sees Beast's zlib tables (inflate_stream.ipp,
+// `base -= 257` on a pointer into lbase/lext) as out of bounds once inlined;
+// zlib's own idiom, not reached with an index out of bounds.
+#pragma GCC diagnostic ignored "-Warray-bounds"
 // Beast's string_view is std::string_view (Boost 1.74 would use its own).
 #define BOOST_BEAST_USE_STD_STRING_VIEW 1
 #include "balancebot/live/live_server.hpp"
