@@ -184,7 +184,7 @@ safety:
   # Excitation (sum of squared filtered motor-torque regressors, as axle force) before a motor's strength estimate is trusted. [N^2] (> 0)
   motor_min_information: 20.0
   # Estimated motor strength (1 healthy) below this: weak motor (hold). (in (0, 1])
-  motor_weak_strength: 0.7
+  motor_weak_strength: 0.6
   # Estimated motor strength below this: dead motor (hold balancing on the other wheel; a fall disarms). (in (0, 1])
   motor_dead_strength: 0.25
   # A motor's strength estimate must stay below the threshold this long. [s] (> 0)

@@ -26,6 +26,9 @@ for d in a b; do "$BIN" sim --scenario open-loop --duty 0.1 --duration 1 --seed 
 "$BIN" sim --scenario open-loop --duty 0.1 --duration 1 --seed 8 --out "$TMP/c" > /dev/null || fail=1
 check "same seed, same bytes" "cmp -s $TMP/a/telemetry.csv $TMP/b/telemetry.csv"
 check "other seed, other bytes" "! cmp -s $TMP/a/telemetry.csv $TMP/c/telemetry.csv"
+# t is the tick index times the period, printed exactly (not 9.989999999999831).
+"$BIN" sim --scenario balance --duration 10 --out "$TMP/t" > /dev/null || fail=1
+check "t column is k dt exactly" "[[ \$(cut -d, -f1 $TMP/t/telemetry.csv | sed -n '2p;3p;1001p;1002p' | paste -sd' ') == '0 0.01 9.99 10' ]]"
 
 # A fault shows in the fault column (imu-dropout is bit 1 -> value 2).
 "$BIN" sim --scenario open-loop --duration 0.5 --fault imu-dropout@0.2:0.1 --out "$TMP/f" > /dev/null || fail=1

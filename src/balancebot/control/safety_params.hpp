@@ -33,7 +33,7 @@ struct SafetyParams {
   double motor_observer_gain = 10.0;     ///< momentum observer bandwidth [1/s]
   double motor_window_s = 1.0;           ///< forgetting time of the motor-strength fit
   double motor_min_information = 20.0;   ///< excitation needed before the fit is trusted [N^2]
-  double motor_weak_strength = 0.7;      ///< estimated strength below: weak motor (hold)
+  double motor_weak_strength = 0.6;      ///< estimated strength below: weak motor (hold)
   double motor_dead_strength = 0.25;     ///< below: dead motor (hold on one wheel; disarm if balance fails)
   double motor_persist_s = 0.2;          ///< the estimate must stay below for this long
   double stop_decel_mps2 = 0.5;          ///< controlled stop (hold): the forward speed reference falls at this rate

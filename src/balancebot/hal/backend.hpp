@@ -17,11 +17,21 @@
 
 #include "balancebot/hal/hal.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
 
 namespace bb {
+
+/// The time of tick k: k / rate when the period is 1/rate for a whole rate
+/// (100 Hz: tick 999 is 9.99 exactly, as the telemetry prints it), else k dt.
+/// The runtime's `t` and the simulator backend's sample time stamps.
+inline double tick_time(std::int64_t k, double dt_s) noexcept {
+  const double rate = std::round(1.0 / dt_s);
+  if (rate >= 1.0 && std::abs(1.0 / rate - dt_s) <= 1e-12 * dt_s) return static_cast<double>(k) / rate;
+  return static_cast<double>(k) * dt_s;
+}
 
 /// What motion capture (or the simulator, which knows the truth) reports.
 struct GroundTruth {

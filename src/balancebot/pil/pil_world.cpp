@@ -162,7 +162,7 @@ void PilWorld::tick() {
     sim_.command(read_motors());
     sim_.advance(o_.dt_s);
   }
-  const double t = static_cast<double>(k_) * o_.dt_s;
+  const double t = tick_time(k_, o_.dt_s);
   if (o_.realtime) {
     if (k_ == 0) wall0_ = std::chrono::steady_clock::now();
     std::this_thread::sleep_until(wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t)));

@@ -101,7 +101,7 @@ class PilWorld {
 
   /// The pseudo-terminal's device name, for the DSM receiver (/dev/pts/N).
   [[nodiscard]] const std::string& dsm_device() const { return pty_name_; }
-  [[nodiscard]] double time_s() const { return static_cast<double>(k_ > 0 ? k_ - 1 : 0) * o_.dt_s; }
+  [[nodiscard]] double time_s() const { return tick_time(k_ > 0 ? k_ - 1 : 0, o_.dt_s); }
   [[nodiscard]] std::int64_t ticks() const { return k_; }
   [[nodiscard]] const GroundTruth& truth() const { return truth_; }
   [[nodiscard]] const PilMotorState& motors() const { return motors_; }

@@ -123,9 +123,17 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
     // ADC.
     const fs::path iio = root / "sys/bus/iio/devices/iio:device0";
     put(iio / "name", b.adc.iio_name + "\n");
-    for (int ch = 0; ch < 8; ++ch) put(iio / ("in_voltage" + std::to_string(ch) + "_raw"), "0\n");
-    put(iio / ("in_voltage" + std::to_string(b.adc.battery.channel) + "_raw"), raw_for(o.battery_v, b.adc.battery, b.adc.raw_max));
-    put(iio / ("in_voltage" + std::to_string(b.adc.dc_jack.channel) + "_raw"), raw_for(o.dc_jack_v, b.adc.dc_jack, b.adc.raw_max));
+    // Appended, not "literal" + std::to_string(): that trips GCC 12's
+    // -Wrestrict false positive (bug 105329) on armhf.
+    const auto raw_file = [&iio](int ch) {
+      std::string name = "in_voltage";
+      name += std::to_string(ch);
+      name += "_raw";
+      return iio / name;
+    };
+    for (int ch = 0; ch < 8; ++ch) put(raw_file(ch), "0\n");
+    put(raw_file(b.adc.battery.channel), raw_for(o.battery_v, b.adc.battery, b.adc.raw_max));
+    put(raw_file(b.adc.dc_jack.channel), raw_for(o.dc_jack_v, b.adc.dc_jack, b.adc.raw_max));
 
     // LEDs and the DSM port.
     put(root / fs::path(b.leds.red).relative_path() / "brightness", "0\n");

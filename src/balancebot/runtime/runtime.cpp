@@ -36,7 +36,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     const std::optional<GroundTruth> truth = backend.truth();
 
     TelemetryRow row;
-    row.t = static_cast<double>(k) * dt;
+    row.t = tick_time(k, dt);
     map_sample(s, row);
     if (truth) map_truth(*truth, row);
 
@@ -63,7 +63,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
       }
       if (overrun_limit > 0 && consecutive_overruns >= overrun_limit) ref.deadline_fault = true;
       const ControlOutputs out = control_step(c, state, s, ref);
-      map_control(s, out, row);
+      map_control(out, row);
       row.ref_x = mo.path_x_m;
       row.ref_y = mo.path_y_m;
       cmd = out.command;
@@ -92,7 +92,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     if (o.record) o.record->push_back(row);
 
     res.ticks += 1;
-    res.end_time_s = static_cast<double>(k) * dt;
+    res.end_time_s = tick_time(k, dt);
     if (truth) res.faults_seen |= truth->faults;
     res.final_truth = truth;
     const bool fallen = truth && truth->fallen;

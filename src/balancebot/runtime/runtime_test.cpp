@@ -252,3 +252,19 @@ TEST(Replay, SamplesNeedTheSensorColumns) {
 
 }  // namespace
 }  // namespace bb
+
+namespace bb {
+namespace {
+
+TEST(TickTime, IsTheTickIndexOverTheRateExactly) {
+  EXPECT_EQ(tick_time(0, 0.01), 0.0);
+  EXPECT_EQ(tick_time(999, 0.01), 9.99);  // accumulating 0.01 gives 9.989999999999831
+  EXPECT_EQ(tick_time(3, 0.1), 0.3);      // 3 x 0.1 is 0.30000000000000004
+  EXPECT_NE(3 * 0.1, 0.3);
+  EXPECT_EQ(tick_time(12345, 0.005), 61.725);
+  // A period that is not 1/rate for a whole rate: k dt.
+  EXPECT_EQ(tick_time(7, 0.003), 7 * 0.003);
+}
+
+}  // namespace
+}  // namespace bb

@@ -31,9 +31,8 @@ void map_truth(const GroundTruth& g, TelemetryRow& row) noexcept {
   row.true_fallen = g.fallen ? 1.0 : 0.0;
 }
 
-void map_control(const SensorSample& s, const ControlOutputs& o, TelemetryRow& row) noexcept {
+void map_control(const ControlOutputs& o, TelemetryRow& row) noexcept {
   const Estimate& e = o.estimate;
-  row.t = s.t_s;
   row.theta = e.theta_rad;
   row.theta_dot = e.theta_dot_radps;
   row.phi = e.phi_rad;

@@ -14,8 +14,8 @@ namespace bb {
 void map_sample(const SensorSample& s, TelemetryRow& row) noexcept;
 /// true_x, true_y, true_psi, true_theta, true_phi, true_theta_dot, true_phi_dot, fault.
 void map_truth(const GroundTruth& g, TelemetryRow& row) noexcept;
-/// t (the sample's time stamp), the estimates, odometry, u_balance, u_turn,
-/// safety (mode, armed, reason, warn) and the references ref_theta .. ref_d.
-void map_control(const SensorSample& s, const ControlOutputs& o, TelemetryRow& row) noexcept;
+/// The estimates, odometry, u_balance, u_turn, safety (mode, armed, reason,
+/// warn) and the references ref_theta .. ref_d. (`t` is the runtime's: tick_time.)
+void map_control(const ControlOutputs& o, TelemetryRow& row) noexcept;
 
 }  // namespace bb

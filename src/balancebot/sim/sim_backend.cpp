@@ -11,14 +11,15 @@ SimBackend::SimBackend(Simulator& sim, double dt_s, Hook before_sample, bool rea
 
 SensorSample SimBackend::read() {
   if (k_ > 0) sim_.advance(dt_s_);
-  const double t = static_cast<double>(k_) * dt_s_;
+  const double t = tick_time(k_, dt_s_);
   if (realtime_) {
     if (k_ == 0) wall0_ = std::chrono::steady_clock::now();
     std::this_thread::sleep_until(
         wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t)));
   }
   if (hook_) hook_(sim_, t);
-  const SensorSample s = sim_.sample();
+  SensorSample s = sim_.sample();
+  s.t_s = t;  // the tick's time, exact (the simulator's clock sums periods)
   truth_ = sim_.truth();
   ++k_;
   return s;
