@@ -189,10 +189,7 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
   const double sigma_d = std::max(fit.damping_ratio, 0.0);
 
   // Per full cycle (non-overlapping): omega_0 from T = (4/omega_0) K(Omega/(2 omega_0)).
-  std::vector<double> t0s, tms, amps;
-  for (std::size_t j = 0; j + 1 < c.peak.size(); j += 2) {
-    const double T = c.t[j + 2] - c.t[j];
-    const double Omega = 0.5 * (std::abs(c.peak[j]) + std::abs(c.peak[j + 1]));
+  auto small_amplitude_w0 = [](double T, double Omega) {
     double w0 = 2.0 * std::numbers::pi / T;
     for (int it = 0; it < 100; ++it) {
       const double k = std::min(Omega / (2.0 * w0), 0.999);
@@ -200,10 +197,24 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
       if (std::abs(w_new - w0) < 1e-14 * w0) break;
       w0 = w_new;
     }
-    const double w0d = std::sqrt(w0 * w0 + sigma_d * sigma_d);
-    t0s.push_back(2.0 * std::numbers::pi / w0d);
+    return w0;
+  };
+  const double dt_mean = (t.back() - t.front()) / static_cast<double>(n - 1);
+  std::vector<double> t0s, tms, amps, t0_amp_err;
+  for (std::size_t j = 0; j + 1 < c.peak.size(); j += 2) {
+    const double T = c.t[j + 2] - c.t[j];
+    const double Omega = 0.5 * (std::abs(c.peak[j]) + std::abs(c.peak[j + 1]));
+    const double w0 = small_amplitude_w0(T, Omega);
+    auto t0_of = [&](double w) { return 2.0 * std::numbers::pi / std::sqrt(w * w + sigma_d * sigma_d); };
+    t0s.push_back(t0_of(w0));
     tms.push_back(T);
     amps.push_back(2.0 * std::asin(std::min(Omega / (2.0 * w0), 1.0)));
+    // The peak rate's error: a least-squares half sine over m samples has variance
+    // 2 sigma^2 / m; Omega averages two half cycles.
+    const double m1 = std::max(1.0, (c.t[j + 1] - c.t[j]) / dt_mean), m2 = std::max(1.0, (c.t[j + 2] - c.t[j + 1]) / dt_mean);
+    const double s_omega = 0.5 * std::sqrt(2.0 * sigma * sigma / m1 + 2.0 * sigma * sigma / m2);
+    t0_amp_err.push_back(0.5 * std::abs(t0_of(small_amplitude_w0(T, Omega + s_omega)) -
+                                        t0_of(small_amplitude_w0(T, std::max(Omega - s_omega, 0.0)))));
     const double wd = 2.0 * std::numbers::pi / T;
     fit.cycle_period_s.push_back(2.0 * std::numbers::pi / std::sqrt(wd * wd + sigma_d * sigma_d));
     fit.cycle_amplitude_rad.push_back(amps.back());
@@ -219,6 +230,33 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
   };
   fit.period_s = mean_se(t0s);
   fit.measured_period_s = mean_se(tms);
+  // Standard errors of the mean periods. Cycle j runs from crossing 2j to 2j+2:
+  // consecutive cycles share a crossing, so the mean of the measured periods
+  // telescopes to (c_2n - c_0)/n and its error is that of two crossings over n,
+  // not the cycles' scatter over sqrt(n) (which overstates it about sqrt(n)-fold).
+  // The crossing error sigma_c comes from the second differences of the measured
+  // periods, T_{j+1} - 2 T_j + T_{j-1} = c_{2j+4} - 3 c_{2j+2} + 3 c_{2j} - c_{2j-2}
+  // (variance 20 sigma_c^2; a steady drift of the period as the swing decays cancels). The small-amplitude
+  // period t0_j = k_j T_j moves with each crossing c_2j by k_{j-1} - k_j, and each
+  // cycle's amplitude correction adds its own, independent peak-rate error.
+  // Fewer than 5 cycles: the cycles' scatter (conservative).
+  const std::size_t nc = t0s.size();
+  if (nc >= 5) {
+    double s3 = 0.0;
+    for (std::size_t j = 1; j + 1 < nc; ++j) {
+      const double dd = tms[j + 1] - 2.0 * tms[j] + tms[j - 1];
+      s3 += dd * dd;
+    }
+    const double var_c = s3 / (20.0 * static_cast<double>(nc - 2));
+    const double n2 = static_cast<double>(nc) * static_cast<double>(nc);
+    auto k = [&](std::size_t j) { return t0s[j] / tms[j]; };
+    double kk = k(0) * k(0) + k(nc - 1) * k(nc - 1);
+    for (std::size_t j = 1; j < nc; ++j) kk += (k(j) - k(j - 1)) * (k(j) - k(j - 1));
+    double amp = 0.0;
+    for (double e : t0_amp_err) amp += e * e;
+    fit.period_s.std_error = std::sqrt(var_c * kk / n2 + amp / n2);
+    fit.measured_period_s.std_error = std::sqrt(2.0 * var_c / n2);
+  }
   fit.amplitude_rad = mean_se(amps).value;
   fit.first_amplitude_rad = amps.front();
   fit.last_amplitude_rad = amps.back();
@@ -250,6 +288,11 @@ MeasuredValue bifilar_inertia_exact(const BifilarGeometry& g, const BifilarTrace
   double m = 0.0;
   for (double a : v) m += a;
   m /= static_cast<double>(n);
+  // The per-cycle inertias share the cycles' crossings (fit_bifilar_trace), so
+  // their scatter over sqrt(n) overstates the error of their mean: propagate the
+  // period's error instead, I ~ T^2 at a given amplitude.
+  if (std::isfinite(fit.period_s.std_error) && fit.period_s.value > 0.0 && fit.cycles >= 5)
+    return {m, 2.0 * m * fit.period_s.std_error / fit.period_s.value};
   double ss = 0.0;
   for (double a : v) ss += (a - m) * (a - m);
   const double se = n > 1 ? std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();

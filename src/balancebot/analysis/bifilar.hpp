@@ -70,7 +70,11 @@ struct BifilarTraceFit {
 /// each half cycle's peak rate by a least-squares half-sine; per full cycle,
 /// omega_0 from the pendulum relation T = (4 / omega_0) K(Omega / (2 omega_0))
 /// (fixed-point iteration), then the damping correction omega_0^2 + sigma^2.
-/// Cycles whose peak falls below 20 noise sigmas are not used.
+/// Cycles whose peak falls below 20 noise sigmas are not used. Standard errors
+/// (5 cycles or more): consecutive cycles share a zero crossing, so the mean
+/// period's error is that of the first and last crossing over the number of
+/// cycles, the crossing error taken from the second differences of the cycles'
+/// periods, plus each cycle's amplitude-correction error (its peak rate's).
 /// @throws MeasurementError if fewer than 2 full cycles can be found (the
 ///         message says how many zero crossings and the trace's amplitude),
 ///         sizes differ, or time does not increase.
@@ -89,7 +93,10 @@ MeasuredValue bifilar_inertia(const BifilarGeometry& geometry, const MeasuredVal
 /// @throws std::invalid_argument for bad geometry or amplitude outside (0, pi/2] (0 gives the formula).
 double bifilar_inertia_exact(const BifilarGeometry& geometry, double period_s, double amplitude_rad);
 
-/// Same per cycle of a trace fit: mean and standard error over the cycles.
+/// Same per cycle of a trace fit: the mean over the cycles, with the period's
+/// standard error propagated (I ~ T^2; the cycles share their zero crossings, so
+/// their scatter over sqrt(n) would overstate it); with fewer than 5 cycles the
+/// cycles' scatter.
 MeasuredValue bifilar_inertia_exact(const BifilarGeometry& geometry, const BifilarTraceFit& fit);
 
 }  // namespace bb

@@ -1,0 +1,77 @@
+// The bifilar pendulum's standard errors (issue 16): the inertia's error is the
+// period's propagated through I ~ T^2 (checked against a numerical derivative,
+// not the formula), and the reported errors of the period and the inertia match
+// the scatter of the estimates over seeded noisy traces.
+#include "balancebot/analysis/bifilar.hpp"
+
+#include "balancebot/model/bifilar_pendulum.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace bb {
+namespace {
+
+const BifilarGeometry kGeo{1.062, 0.8, 0.15, 9.81};
+
+TEST(BifilarUncertainty, InertiaErrorIsThePeriodErrorPropagated) {
+  // sigma_I = |dI/dT| sigma_T, dI/dT by central difference of bifilar_inertia itself.
+  for (double T : {1.2, 2.0, 3.5}) {
+    const double sT = 1e-3 * T;
+    const double h = 1e-6 * T;
+    const double dIdT = (bifilar_inertia(kGeo, T + h) - bifilar_inertia(kGeo, T - h)) / (2 * h);
+    const MeasuredValue I = bifilar_inertia(kGeo, MeasuredValue{T, sT});
+    EXPECT_DOUBLE_EQ(I.value, bifilar_inertia(kGeo, T));
+    EXPECT_NEAR(I.std_error, std::abs(dIdT) * sT, 1e-6 * I.std_error) << "T " << T;
+  }
+}
+
+struct Spread {
+  double mean = 0.0, sd = 0.0, reported = 0.0;
+};
+
+template <class F>
+Spread spread(int n, F&& f) {
+  std::vector<MeasuredValue> v;
+  for (int i = 0; i < n; ++i) v.push_back(f(i));
+  Spread s;
+  for (const auto& x : v) s.mean += x.value / n, s.reported += x.std_error / n;
+  double ss = 0.0;
+  for (const auto& x : v) ss += (x.value - s.mean) * (x.value - s.mean);
+  s.sd = std::sqrt(ss / (n - 1));
+  return s;
+}
+
+TEST(BifilarUncertainty, ReportedErrorsMatchTheScatterOverSeededTraces) {
+  // One noise-free swing of the exact model (0.3 rad, light damping), 40 traces
+  // with independent white gyro noise of 0.02 rad/s added.
+  const BifilarPendulum p{kGeo.mass_kg, 0.00376, kGeo.string_length_m, kGeo.separation_m, kGeo.gravity_mps2, 0.003};
+  const double dt = 0.01;
+  const std::vector<double> clean = bifilar_rate_trace(p, 0.3, 40.0, dt);
+  std::vector<double> t(clean.size());
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = static_cast<double>(k) * dt;
+  std::vector<BifilarTraceFit> fits;
+  const int runs = 40;
+  for (int seed = 1; seed <= runs; ++seed) {
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    std::normal_distribution<double> nd(0.0, 0.02);
+    std::vector<double> g = clean;
+    for (double& x : g) x += nd(rng);
+    fits.push_back(fit_bifilar_trace(t, g));
+  }
+  const Spread period = spread(runs, [&](int i) { return fits[static_cast<std::size_t>(i)].period_s; });
+  const Spread inertia = spread(runs, [&](int i) { return bifilar_inertia(kGeo, fits[static_cast<std::size_t>(i)].period_s); });
+  const Spread exact = spread(runs, [&](int i) { return bifilar_inertia_exact(kGeo, fits[static_cast<std::size_t>(i)]); });
+  // 40 runs: the sample standard deviation is known to about 11 %; accept [0.6, 1.7].
+  for (const auto& [name, s] : {std::pair{"period", period}, std::pair{"inertia", inertia}, std::pair{"exact inertia", exact}}) {
+    const double ratio = s.reported / s.sd;
+    EXPECT_GT(ratio, 0.6) << name << ": reported " << s.reported << ", scatter " << s.sd;
+    EXPECT_LT(ratio, 1.7) << name << ": reported " << s.reported << ", scatter " << s.sd;
+  }
+  EXPECT_NEAR(exact.mean / p.inertia_kgm2, 1.0, 5 * exact.sd / std::sqrt(runs) / p.inertia_kgm2 + 2e-4);
+}
+
+}  // namespace
+}  // namespace bb
