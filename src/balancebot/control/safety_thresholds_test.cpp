@@ -89,6 +89,41 @@ TEST(SafetyThresholds, ImuTimeoutFiresOnTheFirstTickPastTheTimeoutNotEarlier) {
   }
 }
 
+TEST(SafetyThresholds, PickUpCountsOnlyPastTheLyingAngleAndBelowTheUprightAngle) {
+  // Pick-up: |theta| > lying angle for lying_ticks, then |theta| < upright angle for
+  // upright_ticks. Each angle tested on both sides; the tick of arming is exact.
+  const SafetyParams p;
+  const SafetyConstants c = make_safety_constants(p, LimitParams{}, 0.01);
+  ASSERT_GE(c.upright_ticks, 2);
+  auto feed = [&](SafetyState& s, double theta, int ticks) {
+    SafetyInputs in = healthy();
+    in.theta_rad = theta;
+    in.theta_accel_rad = theta;
+    bool armed = false;
+    for (int k = 0; k < ticks && !armed; ++k) armed = safety_update(c, s, in).just_armed;
+    return armed;
+  };
+  // Lying just short of the lying angle, however long: the upright phase never arms.
+  {
+    SafetyState s;
+    EXPECT_FALSE(feed(s, p.pickup_lying_angle_rad - 1e-3, 5 * c.lying_ticks));
+    EXPECT_FALSE(feed(s, 0.0, 5 * c.upright_ticks));
+    EXPECT_EQ(s.mode, SafetyMode::disarmed);
+  }
+  // Lying just past it, then held just above the upright angle for a long time:
+  // that time does not count, so once below it the full upright time is needed again.
+  for (double sign : {1.0, -1.0}) {
+    SafetyState s;
+    EXPECT_FALSE(feed(s, sign * (p.pickup_lying_angle_rad + 1e-3), c.lying_ticks));
+    EXPECT_FALSE(feed(s, sign * (p.pickup_upright_angle_rad + 1e-3), 3 * c.upright_ticks));
+    EXPECT_EQ(s.mode, SafetyMode::disarmed);
+    EXPECT_FALSE(feed(s, sign * (p.pickup_upright_angle_rad - 1e-3), c.upright_ticks - 1)) << "armed too early, sign " << sign;
+    EXPECT_TRUE(feed(s, sign * (p.pickup_upright_angle_rad - 1e-3), 1)) << "sign " << sign;
+    EXPECT_TRUE(is_armed(s.mode));
+    EXPECT_EQ(s.reason, SafetyReason::picked_up);
+  }
+}
+
 /// The whole control step fed synthetic IMU samples: a robot held by hand and
 /// tilted slowly (gyro and accelerometer consistent, so the complementary filter
 /// tracks the angle exactly), armed by command at upright.
