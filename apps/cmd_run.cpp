@@ -1,6 +1,7 @@
 /// `balancebot run`: a mission on the robot through its drivers, or on the
 /// simulated robot through the same drivers (--board pil); docs/robot.md.
 #include "command.hpp"
+#include "live_options.hpp"
 #include "run_outputs.hpp"
 
 #include "balancebot/onboard/robot_run.hpp"
@@ -20,6 +21,7 @@ struct RunCliOptions {
   int rt_priority = 0;
   bool no_supervisor = false;
   bool mcap = false;
+  LiveCliOptions live;
 };
 
 void print_text(std::ostream& os, const nlohmann::json& s) {
@@ -71,6 +73,7 @@ void setup_run(CLI::App& root) {
   sub->add_option("--root", r.root, "Root directory the board's /sys and /dev paths are under (default /)")->type_name("DIR");
   sub->add_flag("--no-supervisor", o->no_supervisor, "Run without the supervisor process that cuts the motors when the control process dies");
   sub->add_flag("--mcap", o->mcap, "Also write DIR/telemetry.mcap");
+  add_live_options(sub, o->live);
   sub->footer(
       "\nExamples:\n"
       "  balancebot run --board pil --mission square --out pil-square     # rehearse on simulated devices\n"
@@ -87,6 +90,8 @@ void setup_run(CLI::App& root) {
     if (sub->count("--duration") > 0) opts.duration_s = o->duration;
     if (sub->count("--rt-priority") > 0) opts.rt_priority = o->rt_priority;
     opts.supervise = !o->no_supervisor;
+    opts.live = live_station_options(sub, o->live);
+    if (opts.live && opts.fast) throw UsageError("--live needs real time (the ground station drives and tunes a paced loop): drop --fast");
     opts.log = [](const std::string& line) { std::cerr << line << '\n'; };
     nlohmann::json summary;
     try {

@@ -2,6 +2,7 @@
 /// DIR/telemetry.csv, DIR/summary.json, DIR/config.yaml and DIR/report.html
 /// (and DIR/telemetry.mcap with --mcap).
 #include "command.hpp"
+#include "live_options.hpp"
 #include "run_outputs.hpp"
 
 #include "balancebot/scenarios/scenario.hpp"
@@ -24,6 +25,7 @@ struct SimCliOptions {
   double step = 0.0;
   double impulse = 0.0;
   bool list = false;
+  LiveCliOptions live;
 };
 
 void print_text(std::ostream& os, const nlohmann::json& s) {
@@ -71,6 +73,7 @@ void setup_sim(CLI::App& root) {
       ->allow_extra_args(false);
   sub->add_option("--duty", s.duty, "open-loop: duty on both wheels, forward + (in [-1, 1])")->capture_default_str();
   sub->add_option("--turn-duty", s.turn_duty, "open-loop: added to the right wheel, taken from the left")->capture_default_str();
+  add_live_options(sub, o->live);
   sub->add_flag("--list", o->list, "List the scenarios and fault kinds and exit");
   sub->callback([o, sub] {
     if (o->list) {
@@ -90,6 +93,7 @@ void setup_sim(CLI::App& root) {
     if (sub->count("--duration") > 0) opts.duration_s = o->duration;
     if (sub->count("--step") > 0) opts.step = o->step;
     if (sub->count("--impulse") > 0) opts.impulse_ns = o->impulse;
+    opts.live = live_station_options(sub, o->live);
     nlohmann::json summary;
     try {
       summary = run_scenario(opts);

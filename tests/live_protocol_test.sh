@@ -60,4 +60,33 @@ L=$(listeners "$PORT")
 [[ "$L" == "00000000:$(printf '%04X' "$PORT")" ]] || { echo "FAIL: --listen 0.0.0.0 listeners: $L"; exit 1; }
 echo "ok: --listen 0.0.0.0:0 binds all IPv4 addresses ($L)"
 node "$ROOT/web/live/tests/protocol_check.mjs" exposed "$URL"
+
+# 3. The runtime: `balancebot sim --realtime --live` serves the MCAP's topics;
+# the messages a Foxglove client decodes equal the rows of telemetry.csv, and
+# a parameter set through the protocol reaches the loop (the tune column).
+"$BIN" sim --scenario balance --realtime --live --duration 7 --mcap --out "$TMP/sim" >"$TMP/sim.out" 2>"$TMP/sim.err" &
+SIM=$!
+PIDS+=($SIM)
+for _ in $(seq 1 200); do grep -q '^live: ' "$TMP/sim.err" 2>/dev/null && break; sleep 0.05; done
+[[ "$(head -n 1 "$TMP/sim.err")" =~ ^live:\ http://127\.0\.0\.1:[0-9]+/\?token=[0-9a-f]{32}$ ]] || { echo "FAIL: sim's first stderr line: $(head -n 1 "$TMP/sim.err")"; exit 1; }
+URL=$(sed -n 's/^live: //p' "$TMP/sim.err" | head -n 1)
+PORT=$(sed -E 's|^http://[^/]*:([0-9]+)/.*|\1|' <<<"$URL")
+L=$(listeners "$PORT")
+[[ "$L" == "0100007F:$(printf '%04X' "$PORT")" ]] || { echo "FAIL: sim --live listening sockets: $L (expected 127.0.0.1 only)"; exit 1; }
+echo "ok: sim --live binds 127.0.0.1 only"
+node "$ROOT/web/live/tests/sim_check.mjs" during "$URL" "$TMP/heard.json"
+wait "$SIM" || { echo "FAIL: sim --live exited with $?"; cat "$TMP/sim.err"; exit 1; }
+node "$ROOT/web/live/tests/sim_check.mjs" after "$TMP/heard.json" "$TMP/sim"
+grep -q '"changes_accepted": 1' "$TMP/sim/summary.json" || { echo "FAIL: summary.json live.changes_accepted"; exit 1; }
+
+# 4. Usage errors: exit code 2 with the reason.
+set +e
+"$BIN" sim --scenario balance --live --duration 1 --out "$TMP/x" >/dev/null 2>"$TMP/e1"; rc1=$?
+"$BIN" sim --scenario balance --realtime --listen nonsense --duration 1 --out "$TMP/x" >/dev/null 2>"$TMP/e2"; rc2=$?
+"$BIN" sim --scenario balance --realtime --live 70000 --duration 1 --out "$TMP/x" >/dev/null 2>"$TMP/e3"; rc3=$?
+set -e
+[[ $rc1 -eq 2 ]] && grep -q -- "--live needs --realtime" "$TMP/e1" || { echo "FAIL: --live without --realtime: rc $rc1: $(cat "$TMP/e1")"; exit 1; }
+[[ $rc2 -eq 2 ]] && grep -q "ADDR:PORT" "$TMP/e2" || { echo "FAIL: --listen nonsense: rc $rc2: $(cat "$TMP/e2")"; exit 1; }
+[[ $rc3 -eq 2 ]] && grep -q "port" "$TMP/e3" || { echo "FAIL: --live 70000: rc $rc3: $(cat "$TMP/e3")"; exit 1; }
+echo "ok: bad --live/--listen values are usage errors"
 echo "live protocol test passed"

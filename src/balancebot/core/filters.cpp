@@ -122,6 +122,22 @@ void DiscreteFilter::prefill(double u, double y) noexcept {
   y_.fill(y);
 }
 
+void DiscreteFilter::retune_from(const DiscreteFilter& proto) noexcept {
+  const bool same_order = proto.n_ == n_;
+  const double u = u_[0], y = y_[0];
+  const auto uh = u_, yh = y_;
+  const OutputLimiter lim = lim_;
+  *this = proto;
+  lim_ = lim;
+  lim_.retune_from(proto.lim_);
+  if (same_order) {
+    u_ = uh;
+    y_ = yh;
+  } else {
+    prefill(u, y);
+  }
+}
+
 Polynomial DiscreteFilter::num() const { return Polynomial(b_.begin(), b_.begin() + n_ + 1); }
 Polynomial DiscreteFilter::den() const { return Polynomial(a_.begin(), a_.begin() + n_ + 1); }
 

@@ -53,6 +53,14 @@ class OutputLimiter {
     step_ = 0;
     saturated_ = 0;
   }
+  /// Takes the limits and soft-start length of `proto`, keeping this one's
+  /// progress through the soft start and its saturated flag (live tuning).
+  void retune_from(const OutputLimiter& proto) noexcept {
+    const int step = step_, sat = saturated_;
+    *this = proto;
+    step_ = step;
+    saturated_ = sat;
+  }
   /// Limits that would apply to the next call of apply().
   [[nodiscard]] double current_hi() const noexcept;
   [[nodiscard]] double current_lo() const noexcept;
@@ -102,6 +110,10 @@ class DiscreteFilter {
   /// H(z = 1); infinite for a pole at z = 1.
   [[nodiscard]] double dc_gain() const;
   [[nodiscard]] double last_output() const { return y_[0]; }
+  /// Takes the coefficients and limits of `proto` (live tuning), keeping the
+  /// input and output history, so the output continues without a jump; a
+  /// filter of another order is prefilled with the last input and output.
+  void retune_from(const DiscreteFilter& proto) noexcept;
 
  private:
   std::array<double, kMaxFilterOrder + 1> b_{};
@@ -166,6 +178,14 @@ class Pid {
   [[nodiscard]] const PidGains& gains() const { return spec_; }
   [[nodiscard]] double dt() const { return dt_; }
   [[nodiscard]] DiscreteTf transfer_function() const { return pid_discrete_tf(spec_, dt_); }
+  /// Takes the gains, period and limits of `proto` (live tuning), keeping the
+  /// integral and derivative terms and the last error: the integral term I is
+  /// already scaled by Ki, so a gain change does not make the output jump.
+  void retune_from(const Pid& proto) noexcept {
+    spec_ = proto.spec_;
+    dt_ = proto.dt_;
+    lim_.retune_from(proto.lim_);
+  }
 
  private:
   PidGains spec_{0.0, 0.0, 0.0, 1.0};

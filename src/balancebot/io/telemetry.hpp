@@ -72,7 +72,8 @@ namespace bb {
   X(rc_arm, "", "RC arm switch in [-1, 1]")                                        \
   X(tick_start, "s", "backend clock when the tick's sample arrived")               \
   X(tick_duration, "s", "backend clock from the sample to the command written")    \
-  X(overruns, "", "ticks so far whose duration exceeded the control period")
+  X(overruns, "", "ticks so far whose duration exceeded the control period")       \
+  X(tune, "", "live tuning: controller constants switched so far (a change: a new set from --live; empty without --live)")
 
 /// One tick of telemetry; members default to NaN (not available).
 struct TelemetryRow {

@@ -20,9 +20,46 @@ void append_number(std::string& out, double v) {
   if (ec == std::errc{}) out.append(buf.data(), end);
 }
 
-std::uint64_t to_ns(double t_s) { return t_s <= 0.0 ? 0 : static_cast<std::uint64_t>(std::llround(t_s * 1e9)); }
-
 }  // namespace
+
+std::uint64_t telemetry_time_ns(double t_s) { return t_s <= 0.0 ? 0 : static_cast<std::uint64_t>(std::llround(t_s * 1e9)); }
+
+void append_telemetry_json(std::string& msg, const TelemetryRow& row) {
+  msg += '{';
+  bool first = true;
+  for (const auto& c : kTelemetryColumns) {
+    const double v = row.*(c.member);
+    if (!std::isfinite(v)) continue;
+    if (!first) msg += ',';
+    first = false;
+    msg += '"';
+    msg += c.name;
+    msg += "\":";
+    append_number(msg, v);
+  }
+  msg += '}';
+}
+
+void append_pose_json(std::string& msg, std::uint64_t t_ns, double x, double y, double psi, double theta) {
+  const double ca = std::cos(psi / 2), sa = std::sin(psi / 2), cb = std::cos(theta / 2), sb = std::sin(theta / 2);
+  msg += "{\"timestamp\":{\"sec\":";
+  msg += std::to_string(t_ns / 1'000'000'000ULL);
+  msg += ",\"nsec\":";
+  msg += std::to_string(t_ns % 1'000'000'000ULL);
+  msg += "},\"frame_id\":\"world\",\"pose\":{\"position\":{\"x\":";
+  append_number(msg, x);
+  msg += ",\"y\":";
+  append_number(msg, y);
+  msg += ",\"z\":0},\"orientation\":{\"x\":";
+  append_number(msg, -sa * sb);  // q_z(psi) * q_y(theta)
+  msg += ",\"y\":";
+  append_number(msg, ca * sb);
+  msg += ",\"z\":";
+  append_number(msg, sa * cb);
+  msg += ",\"w\":";
+  append_number(msg, ca * cb);
+  msg += "}}}";
+}
 
 std::string telemetry_json_schema() {
   nlohmann::ordered_json props = nlohmann::ordered_json::object();
@@ -119,21 +156,9 @@ McapExportResult write_telemetry_mcap(const TelemetryLog& log, const std::string
   msg.reserve(2048);
   std::uint32_t seq = 0;
   for (const auto& row : log.rows) {
-    const std::uint64_t t_ns = to_ns(row.t);
+    const std::uint64_t t_ns = telemetry_time_ns(row.t);
     msg.clear();
-    msg += '{';
-    bool first = true;
-    for (const auto& c : kTelemetryColumns) {
-      const double v = row.*(c.member);
-      if (!std::isfinite(v)) continue;
-      if (!first) msg += ',';
-      first = false;
-      msg += '"';
-      msg += c.name;
-      msg += "\":";
-      append_number(msg, v);
-    }
-    msg += '}';
+    append_telemetry_json(msg, row);
     w.write_message(telemetry_channel, seq++, t_ns, t_ns, msg);
     ++result.topic_messages[0].second;
     for (std::size_t k = 0; k < poses.size(); ++k) {
@@ -142,25 +167,8 @@ McapExportResult write_telemetry_mcap(const TelemetryLog& log, const std::string
       if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(psi)) continue;
       double theta = p.theta ? row.*(p.theta) : 0.0;
       if (!std::isfinite(theta)) theta = 0.0;
-      const double ca = std::cos(psi / 2), sa = std::sin(psi / 2), cb = std::cos(theta / 2), sb = std::sin(theta / 2);
       msg.clear();
-      msg += "{\"timestamp\":{\"sec\":";
-      msg += std::to_string(t_ns / 1'000'000'000ULL);
-      msg += ",\"nsec\":";
-      msg += std::to_string(t_ns % 1'000'000'000ULL);
-      msg += "},\"frame_id\":\"world\",\"pose\":{\"position\":{\"x\":";
-      append_number(msg, x);
-      msg += ",\"y\":";
-      append_number(msg, y);
-      msg += ",\"z\":0},\"orientation\":{\"x\":";
-      append_number(msg, -sa * sb);  // q_z(psi) * q_y(theta)
-      msg += ",\"y\":";
-      append_number(msg, ca * sb);
-      msg += ",\"z\":";
-      append_number(msg, sa * cb);
-      msg += ",\"w\":";
-      append_number(msg, ca * cb);
-      msg += "}}}";
+      append_pose_json(msg, t_ns, x, y, psi, theta);
       w.write_message(p.channel, p.seq++, t_ns, t_ns, msg);
       ++result.topic_messages[k + 1].second;
     }

@@ -41,6 +41,15 @@ struct McapExportResult {
 /// @throws std::runtime_error if the file cannot be written.
 McapExportResult write_telemetry_mcap(const TelemetryLog& log, const std::string& path);
 
+/// Appends the `/telemetry` message of `row` to `out` (every finite column;
+/// the same bytes the MCAP export writes and the live server publishes).
+void append_telemetry_json(std::string& out, const TelemetryRow& row);
+/// Appends a foxglove.PoseInFrame message (frame "world") for the pose (x, y, psi)
+/// with pitch theta at time t_ns (see the file comment).
+void append_pose_json(std::string& out, std::uint64_t t_ns, double x, double y, double psi, double theta);
+/// The message time of a row's t (ns; 0 for t <= 0).
+std::uint64_t telemetry_time_ns(double t_s);
+
 /// The JSON schema of `/telemetry` (one number property per column, with unit).
 std::string telemetry_json_schema();
 /// The JSON schema of foxglove.PoseInFrame.

@@ -27,6 +27,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -223,6 +224,17 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
 
   const Config& cfg = p.config;
   const double dt = cfg.control.dt_s;
+  // The ground station (--live) starts before the loop thread takes SCHED_FIFO,
+  // so its threads keep the normal policy and never compete with the loop.
+  std::unique_ptr<Station> station;
+  if (o.live) {
+    StationOptions so = *o.live;
+    so.save_path = (dir / "tuned.yaml").string();
+    station = std::make_unique<Station>(so, cfg);
+    station->start();
+    std::fprintf(stderr, "live: %s\n", station->url().c_str());
+    std::fflush(stderr);
+  }
   const int priority = o.rt_priority.value_or(cfg.runtime.rt_priority);
   const RealtimeStatus rt = setup_realtime(priority);
   for (const auto& w : rt.warnings) say(o, "warning: " + w);
@@ -323,6 +335,11 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   wopt.overflow = o.fast ? AsyncTelemetryOptions::Overflow::wait : AsyncTelemetryOptions::Overflow::drop;
   AsyncTelemetryWriter writer(csv_path, wopt);
   ro.sink = &writer;
+  if (station) {
+    ro.sink = station->tee(&writer);
+    ro.requests = &station->arm_requests();
+    ro.live = &station->control();
+  }
   const ControlConstants constants = make_control_constants(cfg);
   say(o, "run: " + o.mission + " on " + p.board.name + (p.pil ? " (processor in the loop, devices under " + p.root + ")" : "") +
              ", controller " + std::string(controller_name(cfg.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path);
@@ -334,6 +351,7 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     failure = e.what();
   }
   panel.lights_off();
+  if (station) station->stop();
   writer.close();
 
   nlohmann::json s;
@@ -374,6 +392,9 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     if (o.mission == "waypoints") s.erase("square");
   }
   s["telemetry_dropped_rows"] = writer.dropped_rows();
+  if (station)
+    s["live"] = {{"changes_accepted", station->changes_accepted()}, {"switches", ro.live->switches()},
+                 {"rows_dropped", station->rows_dropped()}};
   s["outputs"] = {{"telemetry_csv", csv_path},
                   {"config_yaml", (dir / "config.yaml").string()},
                   {"summary_json", (dir / "summary.json").string()}};

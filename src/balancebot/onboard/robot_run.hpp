@@ -31,6 +31,7 @@
 
 #include "balancebot/config/config.hpp"
 #include "balancebot/control/controller_config.hpp"
+#include "balancebot/station/station.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -63,6 +64,7 @@ struct RobotRunOptions {
   std::uint64_t seed = 1;        ///< pil: the simulated sensors' noise
   bool supervise = true;         ///< false: no supervisor process (debugging; the motor cut-off then depends on the process itself)
   std::function<void(const std::string&)> log;  ///< start-up and warning lines (stderr); may be empty
+  std::optional<StationOptions> live;  ///< --live / --listen: the ground station, in the control process (docs/live.md)
 };
 
 /// A bad option or option combination (exit code 2).

@@ -17,9 +17,17 @@ struct HaltOnExit {
 
 }  // namespace
 
-RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants& c, const RuntimeOptions& o) {
+RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants& constants, const RuntimeOptions& o) {
   RunResult res;
-  ControlState state = make_control_state(c);
+  // The constants in use: `constants`, or the last set a ground station offered (o.live).
+  const ControlConstants* cp = &constants;
+  ControlState state = make_control_state(constants);
+  LiveControl* const live = o.live;
+  std::uint32_t drive_seq = 0;
+  std::int64_t drive_tick = -1;  // tick of the last new drive command (-1: none)
+  double drive_forward = 0.0, drive_turn = 0.0;
+  bool mission_running = live == nullptr;
+  if (live) live->set_mission_running(false);
   HaltOnExit halt_on_exit{backend};
   const double dt = o.dt_s;
   const auto n_ticks = static_cast<std::int64_t>(std::floor(o.duration_s / dt + 1e-9));
@@ -39,13 +47,47 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     map_sample(s, row);
     if (truth) map_truth(*truth, row);
 
+    // Ground station: new constants between two ticks, then this tick's commands.
+    if (live) {
+      if (const TunedController* t = live->peek_offer()) {
+        retune_control_state(t->prototype, state);
+        cp = &t->constants;
+        live->offer_taken();
+      }
+      if (live->take_mission_stop()) mission_running = false;
+      if (live->take_mission_start()) mission_running = true;
+      std::uint32_t seq = 0;
+      double f = 0.0, w = 0.0;
+      live->read_drive(seq, f, w);
+      if (seq != drive_seq) {
+        drive_seq = seq;
+        drive_tick = k;
+        drive_forward = f;
+        drive_turn = w;
+        mission_running = false;  // manual take-over
+      }
+      live->set_mission_running(mission_running);
+      row.tune = static_cast<double>(live->switches());
+    }
+    const ControlConstants& c = *cp;
+    const bool driving = live && drive_tick >= 0 && static_cast<double>(k - drive_tick) * dt < live->deadman_s() - 1e-9;
+
     ActuatorCommand cmd;
     if (open_loop) {
       cmd = *open_loop;
     } else {
       MissionInput mi{s.t_s, k, &state};
-      const MissionOutput mo = mission.update(mi);
+      // Waiting for a ground station's start (or stopped by it): hold.
+      const MissionOutput mo = mission_running ? mission.update(mi) : MissionOutput{};
       ControlReference ref = mo.ref;
+      if (driving) {
+        // Driven from a ground station; once its commands stop for the deadman time: hold.
+        ref.linear = LinearRef::velocity;
+        ref.velocity_mps = drive_forward * c.max_speed_mps;
+        ref.turn = TurnRef::rate;
+        ref.turn_rate_radps = drive_turn * c.max_turn_rate_radps;
+        ref.use_rc = false;
+      }
       // Start-up plan (runtime/startup.hpp).
       if (s.t_s >= o.startup.arm_at_s - 1e-9) ref.arm = true;
       if (o.startup.pulse_until_armed && !pulse_done) {
@@ -96,7 +138,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     res.final_truth = truth;
     const bool fallen = truth && truth->fallen;
     if (fallen && o.stop_on_fall) break;
-    if (mission.done()) break;
+    if (mission_running && mission.done()) break;
     if (o.stop && o.stop->load(std::memory_order_relaxed)) {
       res.stopped = true;
       break;

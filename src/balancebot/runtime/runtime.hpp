@@ -25,6 +25,7 @@
 #include "balancebot/hal/backend.hpp"
 #include "balancebot/io/telemetry.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
+#include "balancebot/runtime/live_control.hpp"
 #include "balancebot/runtime/mission.hpp"
 #include "balancebot/runtime/runtime_params.hpp"
 #include "balancebot/runtime/startup.hpp"
@@ -48,6 +49,9 @@ struct RuntimeOptions {
   /// Set from outside the loop (a signal handler: the flag must be lock-free)
   /// to end the run after the current tick; the backend is halted as on every way out.
   const std::atomic<bool>* stop = nullptr;
+  /// A ground station (runtime/live_control.hpp; may be null): mission start
+  /// and stop, driving with a deadman, new constants swapped in between ticks.
+  LiveControl* live = nullptr;
 };
 
 struct RunResult {

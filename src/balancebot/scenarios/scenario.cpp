@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -101,6 +102,8 @@ RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<Tele
   ro.params = ctx.config.runtime;
   ro.sink = ctx.sink;
   ro.record = record;
+  ro.requests = ctx.requests;
+  ro.live = ctx.live;
   return ro;
 }
 
@@ -177,6 +180,10 @@ ScenarioContext make_context(const ScenarioOptions& o) {
     for (const auto& s : scenarios()) names += (names.empty() ? "" : ", ") + std::string(s.name);
     throw ScenarioOptionError("--scenario " + o.scenario + ": unknown scenario; known: " + names);
   }
+  if (o.live && !o.realtime)
+    throw ScenarioOptionError("--live needs --realtime (the ground station watches a loop paced to the wall clock)");
+  if (o.live && !info->uses_controller)
+    throw ScenarioOptionError("--live: scenario " + o.scenario + " runs no controller; use a controlled scenario (hold, square, ...)");
   if (o.duration_s) {
     if (!std::isfinite(*o.duration_s) || *o.duration_s < 0.0)
       throw ScenarioOptionError("--duration must be a non-negative number of seconds, got " + std::to_string(*o.duration_s));
@@ -249,11 +256,28 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
     wopt.overflow = options.realtime ? AsyncTelemetryOptions::Overflow::drop : AsyncTelemetryOptions::Overflow::wait;
     AsyncTelemetryWriter writer(csv_path, wopt);
     ctx.sink = &writer;
+    // The ground station (--live): rows teed to it, its commands read by the loop.
+    std::unique_ptr<Station> station;
+    if (options.live) {
+      StationOptions so = *options.live;
+      so.save_path = (std::filesystem::path(options.out_dir) / "tuned.yaml").string();
+      station = std::make_unique<Station>(so, ctx.config);
+      station->start();
+      std::fprintf(stderr, "live: %s\n", station->url().c_str());
+      std::fflush(stderr);
+      ctx.sink = station->tee(&writer);
+      ctx.requests = &station->arm_requests();
+      ctx.live = &station->control();
+    }
     const ScenarioOutcome out = info->run(ctx);
+    if (station) station->stop();
     writer.close();
     summary = base_summary(ctx, out, info->uses_controller);
     for (const auto& [k, v] : out.metrics.items()) summary[k] = v;
     summary["telemetry_dropped_rows"] = writer.dropped_rows();
+    if (station)
+      summary["live"] = {{"changes_accepted", station->changes_accepted()}, {"switches", ctx.live->switches()},
+                         {"rows_dropped", station->rows_dropped()}};
   }
   summary["outputs"] = {{"telemetry_csv", csv_path}, {"config_yaml", config_path}};
   const std::string summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();

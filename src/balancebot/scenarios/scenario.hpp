@@ -41,6 +41,7 @@
 #include "balancebot/sim/faults.hpp"
 #include "balancebot/sim/sim_backend.hpp"
 #include "balancebot/sim/simulator.hpp"
+#include "balancebot/station/station.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -77,6 +78,7 @@ struct ScenarioOptions {
   std::vector<std::string> faults;            ///< --fault KIND@T[:DURATION[:VALUE]] (repeatable)
   double duty = 0.0;                          ///< --duty D (open-loop: duty on both wheels, forward +)
   double turn_duty = 0.0;                     ///< --turn-duty T (open-loop: right += T, left -= T)
+  std::optional<StationOptions> live;         ///< --live [PORT] / --listen ADDR:PORT (needs --realtime): the ground station
 };
 
 /// Thrown for options that are well-formed for the parser but wrong (exit 2).
@@ -108,6 +110,8 @@ struct ScenarioContext {
   TelemetrySink* sink = nullptr;  ///< where rows go; nullptr = nowhere (tests, benchmarks)
   double default_duration_s = 10.0;
   std::vector<RcScriptLine> rc_script;  ///< --rc-script, loaded
+  ArmRequests* requests = nullptr;      ///< arm/disarm from a ground station (--live), else null
+  LiveControl* live = nullptr;          ///< mission, driving and tuning from a ground station (--live), else null
   /// --duration if given, else the scenario's default.
   [[nodiscard]] double duration_s() const { return options.duration_s.value_or(default_duration_s); }
   [[nodiscard]] double dt_s() const { return config.control.dt_s; }
