@@ -47,8 +47,17 @@ col=$(head -n 1 "$TMP/sim/telemetry.csv" | tr ',' '\n' | grep -nx tune | cut -d:
 tunes=$(cut -d, -f"$col" "$TMP/sim/telemetry.csv" | tail -n +2 | uniq | tr '\n' ' ')
 [[ "$tunes" == "0 1 2 " ]] || { echo "FAIL: tune column went $tunes (0 1 2 expected)"; exit 1; }
 echo "ok: telemetry.csv's tune column goes 0 1 2"
-grep -q '^  controller: lqr' "$TMP/sim/tuned.yaml" && grep -A4 '^    theta:' "$TMP/sim/tuned.yaml" | grep -q 'kd: 0.06' \
-  || { echo "FAIL: tuned.yaml lacks the changes"; grep -n 'controller\|kd' "$TMP/sim/tuned.yaml" | head; exit 1; }
+if ! python3 - "$TMP/sim/tuned.yaml" <<'PY'
+import re, sys
+t = open(sys.argv[1]).read()
+ctl = t[t.index("\ncontrol:"):]
+assert re.search(r"^  controller: lqr$", ctl, re.M), "controller"
+theta = ctl[ctl.index("theta:"):]
+assert re.search(r"^\s+kd: 0.06$", theta[:600], re.M), "kd"
+PY
+then
+  echo "FAIL: tuned.yaml lacks the changes"; exit 1
+fi
 "$BIN" sim --config "$TMP/sim/tuned.yaml" --scenario balance --duration 0.1 --out "$TMP/re" >/dev/null
 echo "ok: tuned.yaml holds kd 0.06 and lqr and loads"
 

@@ -176,7 +176,10 @@ struct Station::Impl final : TelemetrySink {
       (void)make_control_constants(c);
       return {};
     } catch (const std::exception& e) {
-      return reason_of(e);
+      // The server names the parameter already.
+      std::string r = reason_of(e);
+      if (r.rfind(v.name + ": ", 0) == 0) r.erase(0, v.name.size() + 2);
+      return r;
     }
   }
 
