@@ -2,16 +2,21 @@
 # Tick-duration distribution of `balancebot sim --realtime` with and without
 # viewers (docs/live.md, "Measured"): median, 99.9th percentile and maximum of
 # the telemetry column tick_duration (the loop's own clock from the sample to
-# the command written) and of the wake-up lateness tick_start - t, for
+# the command written) and of the wake-up lateness tick_start - t (from
+# t = 5 s on: the clients are connected, the browser has started), for
 #   none     sim --realtime, no --live
 #   live     --live, no client
 #   page     --live, the built-in page open in headless Chromium
 #   3clients --live, three Foxglove clients subscribed to every channel
 #
-#   tools/live_tick_stats.sh build/balancebot [SECONDS]  (default 60)
+#   tools/live_tick_stats.sh build/balancebot [SECONDS [REPEAT [sim|pil]]]  (default 60 s, once, sim)
+# pil: `run --board pil --mission balance`, the robot's loop (SCHED_FIFO when
+# permitted, the station's threads at the normal policy) over simulated devices.
 set -euo pipefail
 BIN=$(realpath "${1:?usage: live_tick_stats.sh path/to/balancebot [SECONDS]}")
 SECS=${2:-60}
+REPEAT=${3:-1}
+MODE=${4:-sim}  # sim: sim --scenario balance --realtime; pil: run --board pil --mission balance (loop at SCHED_FIFO when permitted)
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 TMP=$(mktemp -d)
 PIDS=()
@@ -23,15 +28,20 @@ stats() {  # DIR NAME
   python3 - "$1/telemetry.csv" "$2" <<'PY'
 import csv, sys, statistics
 rows = list(csv.DictReader(open(sys.argv[1])))
-d = sorted(float(r["tick_duration"]) * 1e6 for r in rows[1:] if r["tick_duration"])
-w = sorted((float(r["tick_start"]) - float(r["t"])) * 1e6 for r in rows[1:] if r["tick_start"])
+rows = [r for r in rows if float(r["t"]) >= 5.0]  # steady state: clients connected, browser started
+d = sorted(float(r["tick_duration"]) * 1e6 for r in rows if r["tick_duration"])
+w = sorted((float(r["tick_start"]) - float(r["t"])) * 1e6 for r in rows if r["tick_start"])
 def q(a, p): return a[min(len(a) - 1, int(p * len(a)))]
 print(f"| {sys.argv[2]} | {len(d)} | {statistics.median(d):.1f} | {q(d, 0.999):.1f} | {d[-1]:.1f} | {statistics.median(w):.0f} | {q(w, 0.999):.0f} | {w[-1]:.0f} |")
 PY
 }
 run() {  # NAME EXTRA-ARGS... ; with a client command in CLIENT
   local name=$1; shift
-  "$BIN" sim --scenario balance --realtime --duration "$SECS" --out "$TMP/$name" "$@" >/dev/null 2>"$TMP/$name.err" &
+  if [[ $MODE == pil ]]; then
+    "$BIN" run --board pil --mission balance --duration "$SECS" --out "$TMP/$name" "$@" >/dev/null 2>"$TMP/$name.err" &
+  else
+    "$BIN" sim --scenario balance --realtime --duration "$SECS" --out "$TMP/$name" "$@" >/dev/null 2>"$TMP/$name.err" &
+  fi
   local pid=$!
   PIDS+=($pid)
   if [[ -n "${CLIENT:-}" ]]; then
@@ -58,8 +68,10 @@ clients3() { node "$ROOT/web/live/tests/load_clients.mjs" "$1" 3 "$((SECS - 1))"
 
 echo "| case | ticks | tick median [µs] | tick p99.9 [µs] | tick max [µs] | wake-up median [µs] | wake-up p99.9 [µs] | wake-up max [µs] |"
 echo "|---|---|---|---|---|---|---|---|"
-CLIENT="" run none
-CLIENT="" run live --live
-CLIENT=page run page --live
-CLIENT=clients3 run 3clients --live
+for i in $(seq 1 "$REPEAT"); do
+  CLIENT="" run none
+  CLIENT="" run live --live
+  CLIENT=page run page --live
+  CLIENT=clients3 run 3clients --live
+done
 for f in "$TMP"/*.client; do echo "# $(basename "$f" .client): $(cat "$f")"; done

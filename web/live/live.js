@@ -227,7 +227,7 @@
     if (!ch) return;
     ch.count++;
     live.channels[ch.topic] = ch.count;
-    if (ch.count % 10 === 1) ch.row.children[3].textContent = ch.count;
+    if (ch.count < 20 || ch.count % 10 === 0) ch.row.children[3].textContent = ch.count;
     let msg;
     try {
       msg = JSON.parse(decoder.decode(new Uint8Array(buf, 13)));

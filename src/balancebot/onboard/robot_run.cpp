@@ -230,6 +230,7 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   if (o.live) {
     StationOptions so = *o.live;
     so.save_path = (dir / "tuned.yaml").string();
+    so.gate_mission = false;  // the mission inside PAUSE and the LEDs waits for Start (LiveGatedMission)
     station = std::make_unique<Station>(so, cfg);
     station->start();
     std::fprintf(stderr, "live: %s\n", station->url().c_str());
@@ -321,7 +322,9 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     mission = std::move(w);
     if (p.pil) ro.startup.pulse_until_armed = true;
   }
-  PanelMission panel(*mission, pause.get(), red.get(), green.get(), dt);
+  std::unique_ptr<LiveGatedMission> gated;
+  if (station) gated = std::make_unique<LiveGatedMission>(*mission, station->control());
+  PanelMission panel(gated ? static_cast<Mission&>(*gated) : *mission, pause.get(), red.get(), green.get(), dt);
 
   const std::string csv_path = (dir / "telemetry.csv").string();
   // Rows kept for the metrics where there are any (a bounded run); a long

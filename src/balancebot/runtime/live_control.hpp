@@ -26,6 +26,7 @@
 /// The loop never allocates, frees or waits.
 
 #include "balancebot/control/control_step.hpp"
+#include "balancebot/runtime/mission.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -44,7 +45,10 @@ struct TunedController {
 
 class LiveControl {
  public:
-  explicit LiveControl(double deadman_s = 0.5) : deadman_s_(deadman_s) {}
+  /// @param gate_mission the loop holds the mission it runs until Start; false:
+  ///        the caller gates an inner mission itself (LiveGatedMission), so a
+  ///        wrapper around it (the robot's PAUSE and LEDs) keeps running
+  explicit LiveControl(double deadman_s = 0.5, bool gate_mission = true) : deadman_s_(deadman_s), gate_(gate_mission) {}
 
   // ---- station side (any one thread) ------------------------------------
   void request_mission_start() noexcept { start_.store(true, std::memory_order_relaxed); }
@@ -65,6 +69,7 @@ class LiveControl {
   [[nodiscard]] std::uint32_t switches() const noexcept { return switches_.load(std::memory_order_acquire); }
   [[nodiscard]] bool mission_running() const noexcept { return running_.load(std::memory_order_relaxed); }
   [[nodiscard]] double deadman_s() const noexcept { return deadman_s_; }
+  [[nodiscard]] bool gates_mission() const noexcept { return gate_; }
 
   // ---- loop side ----------------------------------------------------------
   bool take_mission_start() noexcept { return start_.exchange(false, std::memory_order_relaxed); }
@@ -93,10 +98,25 @@ class LiveControl {
   static double from_q15(std::uint16_t v) noexcept { return static_cast<double>(static_cast<std::int16_t>(v)) / 32767.0; }
 
   double deadman_s_;
+  bool gate_;
   std::atomic<bool> start_{false}, stop_{false}, running_{false};
   std::atomic<std::uint64_t> drive_{0};
   std::atomic<const TunedController*> offer_{nullptr};
   std::atomic<std::uint32_t> switches_{0};
+};
+
+/// `inner` while the ground station's mission runs (Start, not yet Stop or a
+/// drive command), hold otherwise; for a LiveControl made with gate_mission false.
+class LiveGatedMission final : public Mission {
+ public:
+  LiveGatedMission(Mission& inner, const LiveControl& live) : inner_(inner), live_(live) {}
+  MissionOutput update(const MissionInput& in) override { return live_.mission_running() ? inner_.update(in) : MissionOutput{}; }
+  [[nodiscard]] bool done() const override { return live_.mission_running() && inner_.done(); }
+  void report(nlohmann::json& metrics) const override { inner_.report(metrics); }
+
+ private:
+  Mission& inner_;
+  const LiveControl& live_;
 };
 
 /// Carries `s` over to new constants (live tuning; `proto` = make_control_state(new constants)): the PIDs, filters and

@@ -27,6 +27,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
   std::int64_t drive_tick = -1;  // tick of the last new drive command (-1: none)
   double drive_forward = 0.0, drive_turn = 0.0;
   bool mission_running = live == nullptr;
+  const bool gate = live != nullptr && live->gates_mission();  // else the caller gates (LiveGatedMission)
   if (live) live->set_mission_running(false);
   HaltOnExit halt_on_exit{backend};
   const double dt = o.dt_s;
@@ -78,7 +79,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     } else {
       MissionInput mi{s.t_s, k, &state};
       // Waiting for a ground station's start (or stopped by it): hold.
-      const MissionOutput mo = mission_running ? mission.update(mi) : MissionOutput{};
+      const MissionOutput mo = mission_running || !gate ? mission.update(mi) : MissionOutput{};
       ControlReference ref = mo.ref;
       if (driving) {
         // Driven from a ground station; once its commands stop for the deadman time: hold.
@@ -138,7 +139,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     res.final_truth = truth;
     const bool fallen = truth && truth->fallen;
     if (fallen && o.stop_on_fall) break;
-    if (mission_running && mission.done()) break;
+    if ((mission_running || !gate) && mission.done()) break;
     if (o.stop && o.stop->load(std::memory_order_relaxed)) {
       res.stopped = true;
       break;

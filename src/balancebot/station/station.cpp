@@ -130,7 +130,7 @@ struct Station::Impl final : TelemetrySink {
   int last_mode = -1, last_reason = -1, last_warn = -1;
   std::string msg;
 
-  Impl(StationOptions o, const Config& c) : opt(std::move(o)), base_yaml(dump_config_yaml(c)), config(c), control(opt.deadman_s) {}
+  Impl(StationOptions o, const Config& c) : opt(std::move(o)), base_yaml(dump_config_yaml(c)), config(c), control(opt.deadman_s, opt.gate_mission) {}
 
   // ---- TelemetrySink (loop thread) ---------------------------------------
   void write(const TelemetryRow& row) override {

@@ -45,6 +45,7 @@ struct StationOptions {
   double deadman_s = 0.5;             ///< driving stops (hold) this long after the last drive command
   std::string save_path;              ///< where /cmd/save writes the tuned configuration (empty: refused)
   std::string name = "balancebot";
+  bool gate_mission = true;           ///< LiveControl's gate_mission (run: false, it gates the inner mission)
 };
 
 /// A bad --live / --listen value (exit code 2).
