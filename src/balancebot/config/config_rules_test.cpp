@@ -59,12 +59,20 @@ TEST(ConfigRules, BatteryRangeAndLowLevel) {
   // battery_min_v < battery_max_v: equal is refused (the low level then cannot lie between either).
   const auto equal = issues_with({"safety.battery_min_v=11", "safety.battery_max_v=11"});
   EXPECT_TRUE(has(equal, "safety.battery_min_v", "must be below safety.battery_max_v (11)")) << all(equal);
-  EXPECT_TRUE(issues_with({"safety.battery_min_v=10", "safety.battery_max_v=10.6"}).empty());
+  EXPECT_TRUE(issues_with({"safety.battery_min_v=9", "safety.battery_max_v=10.6"}).empty());
   // battery_low_v strictly between min and max.
-  expect_only(issues_with({"safety.battery_low_v=5"}), "safety.battery_low_v", "must lie between");
+  const auto low5 = issues_with({"safety.battery_low_v=5"});
+  EXPECT_TRUE(has(low5, "safety.battery_low_v", "must lie between")) << all(low5);
   expect_only(issues_with({"safety.battery_low_v=17"}), "safety.battery_low_v", "must lie between");
-  EXPECT_TRUE(issues_with({"safety.battery_low_v=5.01"}).empty());
   EXPECT_TRUE(issues_with({"safety.battery_low_v=16.99"}).empty());
+  // battery_stop_v strictly between min and the low level.
+  const double stop = Config{}.safety.battery_stop_v, lo = Config{}.safety.battery_low_v, mn = Config{}.safety.battery_min_v;
+  auto set = [](const char* k, double v) { return std::string(k) + "=" + std::to_string(v); };
+  expect_only(issues_with({set("safety.battery_low_v", stop)}), "safety.battery_stop_v", "must lie between");
+  EXPECT_TRUE(issues_with({set("safety.battery_low_v", stop + 0.01)}).empty());
+  expect_only(issues_with({set("safety.battery_stop_v", mn)}), "safety.battery_stop_v", "must lie between");
+  expect_only(issues_with({set("safety.battery_stop_v", lo)}), "safety.battery_stop_v", "must lie between");
+  EXPECT_TRUE(issues_with({set("safety.battery_stop_v", mn + 0.01)}).empty());
 }
 
 TEST(ConfigRules, SensorTimeoutAtLeastOnePeriod) {

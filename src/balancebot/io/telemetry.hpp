@@ -74,7 +74,8 @@ namespace bb {
   X(tick_duration, "s", "backend clock from the sample to the command written")    \
   X(overruns, "", "ticks so far whose duration exceeded the control period")       \
   X(true_fallen, "", "ground truth: 1 while the body lies on the ground")          \
-  X(detected, "", "bit mask of the faults the safety detectors see this tick (bits: docs/safety.md)")
+  X(detected, "", "bit mask of the faults the safety detectors see this tick (bits: docs/safety.md)") \
+  X(tune, "", "live tuning: controller constants switched so far (a change: a new set from --live; empty without --live)")
 
 /// One tick of telemetry; members default to NaN (not available).
 struct TelemetryRow {
