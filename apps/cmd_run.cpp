@@ -41,12 +41,7 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
     os << "final pose (simulated truth): x = " << t.value("x", 0.0) << " m, y = " << t.value("y", 0.0) << " m, psi = " << t.value("psi", 0.0)
        << " rad\n";
   }
-  if (s.contains("outputs")) {
-    os << "wrote";
-    for (const auto& [k, v] : s["outputs"].items()) os << " " << v.get<std::string>();
-    os << "\n";
-  }
-  if (s.value("telemetry_dropped_rows", 0) > 0) os << "warning: " << s["telemetry_dropped_rows"] << " telemetry rows dropped (writer fell behind)\n";
+  print_outputs(os, s);
 }
 
 void setup_run(CLI::App& root) {

@@ -37,12 +37,7 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
   const auto& t = s["final_truth"];
   os << "final pose: x = " << t["x"].get<double>() << " m, y = " << t["y"].get<double>() << " m, psi = " << t["psi"].get<double>()
      << " rad, theta = " << t["theta"].get<double>() << " rad\n";
-  if (s.contains("outputs")) {
-    os << "wrote";
-    for (const auto& [k, v] : s["outputs"].items()) os << " " << v.get<std::string>();
-    os << "\n";
-    if (s.value("telemetry_dropped_rows", 0) > 0) os << "warning: " << s["telemetry_dropped_rows"] << " telemetry rows dropped (writer fell behind)\n";
-  }
+  print_outputs(os, s);
 }
 
 void setup_sim(CLI::App& root) {

@@ -111,4 +111,13 @@ void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& su
   if (mcap) write_run_mcap(out_dir, run);
 }
 
+void print_outputs(std::ostream& os, const nlohmann::json& s) {
+  if (s.contains("outputs")) {
+    os << "wrote";
+    for (const auto& [k, v] : s["outputs"].items()) os << " " << v.get<std::string>();
+    os << "\n";
+  }
+  if (s.value("telemetry_dropped_rows", 0) > 0) os << "warning: " << s["telemetry_dropped_rows"] << " telemetry rows dropped (writer fell behind)\n";
+}
+
 }  // namespace bb::app

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <ostream>
 #include <string>
 
 namespace bb::app {
@@ -23,6 +24,10 @@ std::string report_title(const ReportRun& run);
 /// report's path (and telemetry.mcap's with `mcap`) added to its "outputs",
 /// then writes report.html (and telemetry.mcap) from the run's files.
 void write_run_outputs(const std::string& dir, bool mcap, nlohmann::json& summary);
+
+/// The "wrote FILE ..." line of a run's summary and, when the telemetry writer
+/// fell behind, the warning with the dropped rows.
+void print_outputs(std::ostream& os, const nlohmann::json& summary);
 
 /// Writes `dir`/telemetry.mcap from `run`'s rows. Returns {"path", "topics": {topic: count}}.
 nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run);
