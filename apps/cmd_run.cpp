@@ -77,11 +77,7 @@ void setup_run(CLI::App& root) {
     RobotRunOptions opts = o->run;
     opts.config_path = o->common.config_path;
     opts.sets = o->common.sets;
-    if (!o->controller.empty()) {
-      if (o->controller != "pid" && o->controller != "lqr")
-        throw UsageError("--controller must be pid or lqr, got '" + o->controller + "'");
-      opts.controller = o->controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
-    }
+    opts.controller = parse_controller_option(o->controller);
     if (sub->count("--duration") > 0) opts.duration_s = o->duration;
     if (sub->count("--rt-priority") > 0) opts.rt_priority = o->rt_priority;
     opts.supervise = !o->no_supervisor;

@@ -82,11 +82,7 @@ void setup_sim(CLI::App& root) {
     ScenarioOptions opts = o->scenario;
     opts.config_path = o->common.config_path;
     opts.sets = o->common.sets;
-    if (!o->controller.empty()) {
-      if (o->controller != "pid" && o->controller != "lqr")
-        throw UsageError("--controller must be pid or lqr, got '" + o->controller + "'");
-      opts.controller = o->controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
-    }
+    opts.controller = parse_controller_option(o->controller);
     if (sub->count("--duration") > 0) opts.duration_s = o->duration;
     if (sub->count("--step") > 0) opts.step = o->step;
     if (sub->count("--impulse") > 0) opts.impulse_ns = o->impulse;

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@ struct CommonOptions {
   /// @throws ConfigError
   [[nodiscard]] Config load() const { return load_config(config_path, sets); }
 };
+
+/// The value of --controller: empty (not given) -> nullopt, "pid" or "lqr".
+/// @throws UsageError for anything else.
+std::optional<ControllerKind> parse_controller_option(const std::string& value);
 
 /// Adds --config, --set and --json to `sub`.
 void add_common_options(CLI::App* sub, CommonOptions& opts);

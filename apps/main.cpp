@@ -31,6 +31,12 @@ void add_common_options(CLI::App* sub, CommonOptions& opts) {
   sub->add_flag("--json", opts.json, "Machine-readable JSON on stdout instead of text");
 }
 
+std::optional<ControllerKind> parse_controller_option(const std::string& value) {
+  if (value.empty()) return std::nullopt;
+  if (value != "pid" && value != "lqr") throw UsageError("--controller must be pid or lqr, got '" + value + "'");
+  return value == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
+}
+
 }  // namespace bb::app
 
 namespace {
