@@ -7,6 +7,7 @@
 #include "balancebot/io/mcap_writer.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
 
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -53,8 +54,11 @@ struct Cursor {
     at += sizeof(T);
     return static_cast<T>(v);
   }
-  std::string_view bytes(std::size_t n) {
-    if (at + n > s.size()) throw std::runtime_error("read past the end at " + std::to_string(at));
+  // A 64-bit length from the file; checked against what is left before it
+  // becomes a size_t (32 bits on armhf).
+  std::string_view bytes(std::uint64_t n64) {
+    if (n64 > s.size() - std::min(at, s.size())) throw std::runtime_error("read past the end at " + std::to_string(at));
+    const auto n = static_cast<std::size_t>(n64);
     const std::string_view v = s.substr(at, n);
     at += n;
     return v;
@@ -213,7 +217,8 @@ Reading read_mcap(const std::string& f) {
         const std::size_t crc_at = r.offset + 9 + 16;
         if (summary_start == 0 || summary_start > r.offset) {
           bad("summary start");
-        } else if (crc != bitwise_crc32(std::string_view(f).substr(summary_start, crc_at - summary_start))) {
+        } else if (crc != bitwise_crc32(std::string_view(f).substr(static_cast<std::size_t>(summary_start),
+                                                                  crc_at - static_cast<std::size_t>(summary_start)))) {
           bad("summary CRC");
         }
         break;
