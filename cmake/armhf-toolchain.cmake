@@ -31,12 +31,22 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 # the cross-build; every other warning is still an error.
 set(CMAKE_CXX_FLAGS_INIT "-Wno-psabi -Wno-error=null-dereference")
 
-# Run target programs (tests, test discovery) under qemu-user. -L points the
-# emulator at the armhf dynamic loader and libc of the cross toolchain;
-# multiarch libraries are found through /usr/lib/arm-linux-gnueabihf.
+# Run target programs (tests, test discovery) under qemu-user. -L is where the
+# emulator finds the armhf dynamic loader. With Debian's multiarch libc6:armhf
+# installed (the :armhf development packages pull it in) that is / : the
+# loader, libc and the libraries the program links against then come from one
+# glibc build. The cross toolchain's own copy (/usr/arm-linux-gnueabihf, from
+# libc6-armhf-cross) can be an older build than libc6:armhf; mixing the two
+# crashed every program that starts a thread (SIGSEGV at address 0x8 in
+# pthread_create under qemu-user 7.2). It is used only without libc6:armhf.
 find_program(BB_QEMU_ARM NAMES qemu-arm-static qemu-arm)
+if(EXISTS /lib/ld-linux-armhf.so.3)
+  set(BB_QEMU_SYSROOT /)
+else()
+  set(BB_QEMU_SYSROOT /usr/${BB_CROSS_TRIPLE})
+endif()
 if(BB_QEMU_ARM)
-  set(CMAKE_CROSSCOMPILING_EMULATOR ${BB_QEMU_ARM} -L /usr/${BB_CROSS_TRIPLE})
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${BB_QEMU_ARM} -L ${BB_QEMU_SYSROOT})
 else()
   message(WARNING "qemu-arm not found: armhf test programs cannot run on this machine")
 endif()

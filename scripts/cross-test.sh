@@ -5,6 +5,7 @@
 #   bash scripts/cross-test.sh            # install what is missing, build, test
 #   bash scripts/cross-test.sh --no-install   # only build and test
 #   BB_CROSS_JOBS=2 BB_CROSS_FILTER='Dsm*:Supervisor*' bash scripts/cross-test.sh
+#   bash scripts/cross-test.sh --no-install --bench   # also the per-tick benchmarks under qemu
 #
 # Installs (apt-get, only what is missing, safe to run again) Debian's
 # crossbuild-essential-armhf, qemu-user-static and the :armhf development
@@ -19,7 +20,14 @@ BUILD="${BB_CROSS_BUILD:-$ROOT/build-armhf}"
 JOBS="${BB_CROSS_JOBS:-2}"
 FILTER="${BB_CROSS_FILTER:-*}"
 INSTALL=1
-[[ "${1:-}" == "--no-install" ]] && INSTALL=0
+BENCH=0
+for arg in "$@"; do
+  case $arg in
+    --no-install) INSTALL=0 ;;
+    --bench) BENCH=1 ;;
+    *) echo "cross-test: unknown option $arg (--no-install, --bench)" >&2; exit 2 ;;
+  esac
+done
 TRIPLE=arm-linux-gnueabihf
 t0=$(date +%s)
 
@@ -95,12 +103,24 @@ file "$BUILD/balancebot_tests" | grep -q "ARM" || { echo "cross-test: balancebot
 t2=$(date +%s)
 
 # Run the test binary directly under qemu (the same emulator line as
-# CMAKE_CROSSCOMPILING_EMULATOR); the working directory is the source tree,
-# as for ctest.
+# CMAKE_CROSSCOMPILING_EMULATOR, whose comment says why -L is / when the
+# multiarch libc6:armhf is installed); the working directory is the source
+# tree, as for ctest.
+QEMU_ROOT=/usr/$TRIPLE
+[[ -e /lib/ld-linux-armhf.so.3 ]] && QEMU_ROOT=/
 status=0
-(cd "$ROOT" && qemu-arm-static -L /usr/$TRIPLE "$BUILD/balancebot_tests" \
+(cd "$ROOT" && qemu-arm-static -L "$QEMU_ROOT" "$BUILD/balancebot_tests" \
    --gtest_filter="$FILTER" --gtest_brief=1) || status=$?
 t3=$(date +%s)
-echo "cross-test: install/check $((t1 - t0)) s, build $((t2 - t1)) s, tests under qemu $((t3 - t2)) s, total $((t3 - t0)) s"
+if ((BENCH)); then
+  # The per-tick costs (control step, driver reads, one robot tick) under
+  # qemu-user: an emulator's figures, for reference only, not the board's.
+  cmake --build "$BUILD" -j"$JOBS" --target balancebot_bench
+  (cd "$ROOT" && qemu-arm-static -L "$QEMU_ROOT" "$BUILD/balancebot_bench" \
+     --benchmark_filter='BM_ControlStep|BM_MpuRead|BM_EncoderRead|BM_BatteryRead|BM_RobotBackendTick' \
+     --benchmark_min_time=0.2) || status=$?
+fi
+t4=$(date +%s)
+echo "cross-test: install/check $((t1 - t0)) s, build $((t2 - t1)) s, tests under qemu $((t3 - t2)) s, bench $((t4 - t3)) s, total $((t4 - t0)) s"
 if ((status)); then echo "cross-test: FAILED (exit $status)"; else echo "cross-test: PASSED"; fi
 exit "$status"
