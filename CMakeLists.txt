@@ -61,7 +61,7 @@ bb_layer(station   DEPS core hal model estimation planning control io runtime co
 bb_layer(scenarios DEPS core hal model estimation planning control io analysis sim runtime config station)
 bb_layer(robot     DEPS core hal config LIBS Threads::Threads yaml-cpp PkgConfig::GPIOD)
 bb_layer(pil       DEPS core hal model sim robot config)
-bb_layer(onboard   DEPS core hal model estimation planning control io analysis sim runtime config robot pil scenarios station)
+bb_layer(onboard   DEPS core hal model estimation planning control io analysis sim runtime config robot pil scenarios station live)
 # Tests and benchmarks of a layer may use the layers above it only where said here.
 bb_layer_tests(sim EXTRA config)
 bb_layer_checks()

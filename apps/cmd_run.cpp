@@ -22,6 +22,9 @@ struct RunCliOptions {
   bool no_supervisor = false;
   bool mcap = false;
   LiveCliOptions live;
+  MocapSourceOptions mocap;
+  std::string mocap_axes = "ned";
+  std::string mocap_origin = "first";
 };
 
 void print_text(std::ostream& os, const nlohmann::json& s) {
@@ -38,7 +41,7 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
   if (s.contains("path")) os << "path RMS cross-track error: " << s["path"].value("rms_cross_track_m", 0.0) * 1e3 << " mm\n";
   if (s.contains("final_truth")) {
     const auto& t = s["final_truth"];
-    os << "final pose (simulated truth): x = " << t.value("x", 0.0) << " m, y = " << t.value("y", 0.0) << " m, psi = " << t.value("psi", 0.0)
+    os << "final pose (" << (s.value("truth_source", std::string()) == "mocap" ? "motion capture" : "simulated truth") << "): x = " << t.value("x", 0.0) << " m, y = " << t.value("y", 0.0) << " m, psi = " << t.value("psi", 0.0)
        << " rad\n";
   }
   print_outputs(os, s);
@@ -69,10 +72,22 @@ void setup_run(CLI::App& root) {
   sub->add_flag("--no-supervisor", o->no_supervisor, "Run without the supervisor process that cuts the motors when the control process dies");
   sub->add_flag("--mcap", o->mcap, "Also write DIR/telemetry.mcap");
   add_live_options(sub, o->live);
+  auto& m = o->mocap;
+  sub->add_option("--mocap-udp", m.udp, "Truth from motion capture: relay frames as UDP datagrams on ADDR:PORT (port 0: any)")->type_name("ADDR:PORT");
+  sub->add_option("--mocap-serial", m.serial, "Truth from motion capture: relay frames on a serial device (the XBee)")->type_name("DEVICE");
+  sub->add_option("--mocap-baud", m.baud, "Serial speed for --mocap-serial")->capture_default_str()
+      ->check(CLI::IsMember({9600, 19200, 38400, 57600, 115200, 230400}));
+  sub->add_option("--mocap-axes", o->mocap_axes, "Axes of the frames: ned (the ROB 550 relay) or rep103 (x forward, y left, z up)")
+      ->capture_default_str()->check(CLI::IsMember({"ned", "rep103"}));
+  sub->add_option("--mocap-origin", o->mocap_origin, "first: truth relative to the first valid pose; world: the motion capture's frame")
+      ->capture_default_str()->check(CLI::IsMember({"first", "world"}));
+  sub->add_option("--mocap-timeout", m.timeout_s, "Truth is absent after this long without a valid frame [s]")->capture_default_str();
+  sub->add_flag("--pil-mocap", o->run.pil_mocap, "pil: send the simulated robot's pose as relay frames to the --mocap-udp port");
   sub->footer(
       "\nExamples:\n"
       "  balancebot run --board pil --mission square --out pil-square     # rehearse on simulated devices\n"
-      "  sudo balancebot run --mission balance --out today                 # on the robot; Ctrl-C stops\n");
+      "  sudo balancebot run --mission balance --out today                 # on the robot; Ctrl-C stops\n"
+      "  sudo balancebot run --mission square --mocap-udp 0.0.0.0:5005     # judged by motion capture\n");
   sub->callback([o, sub] {
     RobotRunOptions opts = o->run;
     opts.config_path = o->common.config_path;
@@ -83,6 +98,15 @@ void setup_run(CLI::App& root) {
     opts.supervise = !o->no_supervisor;
     opts.live = live_station_options(sub, o->live);
     if (opts.live && opts.fast) throw UsageError("--live needs real time (the ground station drives and tunes a paced loop): drop --fast");
+    if (sub->count("--mocap-udp") + sub->count("--mocap-serial") > 0) {
+      MocapSourceOptions mo = o->mocap;
+      mo.axes = o->mocap_axes == "rep103" ? live::MocapAxes::rep103 : live::MocapAxes::ned;
+      mo.origin = o->mocap_origin == "world" ? MocapOrigin::world : MocapOrigin::first;
+      opts.mocap = mo;
+    } else {
+      for (const char* opt : {"--mocap-baud", "--mocap-axes", "--mocap-origin", "--mocap-timeout"})
+        if (sub->count(opt) > 0) throw UsageError(std::string(opt) + " needs --mocap-udp or --mocap-serial");
+    }
     opts.log = [](const std::string& line) { std::cerr << line << '\n'; };
     nlohmann::json summary;
     try {

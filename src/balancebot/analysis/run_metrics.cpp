@@ -11,9 +11,11 @@ HoldMetrics hold_metrics(const TelemetryRows& rows, double from_s) {
   int n = 0;
   for (const TelemetryRow& r : rows) {
     if (r.t < from_s) continue;
+    // Rows without a truth (motion capture dropped out) are left out.
+    if (std::isfinite(r.true_theta)) m.max_abs_theta_rad = std::max(m.max_abs_theta_rad, std::abs(r.true_theta));
     const double d = std::hypot(r.true_x, r.true_y);
+    if (!std::isfinite(d)) continue;
     m.max_displacement_m = std::max(m.max_displacement_m, d);
-    m.max_abs_theta_rad = std::max(m.max_abs_theta_rad, std::abs(r.true_theta));
     sum_x2 += d * d;
     ++n;
   }

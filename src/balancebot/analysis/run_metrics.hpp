@@ -16,7 +16,8 @@ namespace bb {
 using TelemetryRows = std::vector<TelemetryRow>;
 
 /// Holding position: from `from_s` on, the axle's distance from the origin
-/// (true_x, true_y) and the body pitch true_theta.
+/// (true_x, true_y) and the body pitch true_theta; rows where one is absent
+/// (NaN: motion capture dropped out or gives no pitch) are left out of it.
 struct HoldMetrics {
   double max_displacement_m = 0.0;
   double rms_displacement_m = 0.0;

@@ -46,6 +46,9 @@ struct GroundTruth {
   double v_mps = 0.0;          ///< forward speed of the axle midpoint
   double psi_dot_radps = 0.0;
   bool fallen = false;         ///< the body lies on the ground
+  /// Only t_s, x_m, y_m and psi_rad are known (motion capture); the other
+  /// fields are zero and are logged as absent (NaN).
+  bool pose_only = false;
   std::uint32_t faults = 0;    ///< bit mask of injected faults active now (simulator only; sim/faults.hpp)
 };
 

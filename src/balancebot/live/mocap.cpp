@@ -255,6 +255,7 @@ std::optional<GroundTruth> MocapInput::truth(std::optional<double> now_s) const 
   g.x_m = latest_->x_m;
   g.y_m = latest_->y_m;
   g.psi_rad = latest_->psi_rad;
+  g.pose_only = true;
   return g;
 }
 

@@ -165,7 +165,7 @@ class MocapInput {
 
   /// The last valid pose, if any (even a stale one).
   [[nodiscard]] const std::optional<MocapPose>& latest() const { return latest_; }
-  /// Ground truth x, y, psi (t_s = arrival time; the other fields are zero:
+  /// Ground truth x, y, psi (t_s = arrival time, pose_only set; the other fields are zero:
   /// motion capture gives no pitch or wheel angle here), or nullopt when
   /// absent: no pose yet, tracking lost, or stale at `now_s` (default: the
   /// input's clock now).

@@ -113,6 +113,20 @@ Plan make_plan(const RobotRunOptions& o) {
       throw RobotRunError(e.what());
     }
   }
+  if (o.mocap) {
+    if (o.mocap->udp.empty() == o.mocap->serial.empty()) throw RobotRunError("give one of --mocap-udp and --mocap-serial, not both");
+    if (!o.mocap->udp.empty()) {
+      try {
+        (void)parse_udp_endpoint(o.mocap->udp, "--mocap-udp");
+      } catch (const std::invalid_argument& e) {
+        throw RobotRunError(e.what());
+      }
+    }
+    if (!(o.mocap->timeout_s > 0.0) || !std::isfinite(o.mocap->timeout_s)) throw RobotRunError("--mocap-timeout must be > 0 (s)");
+  }
+  if (o.pil_mocap && !p.pil) throw RobotRunError("--pil-mocap needs --board pil (on the robot the motion-capture relay sends the poses)");
+  if (o.pil_mocap && (!o.mocap || o.mocap->udp.empty())) throw RobotRunError("--pil-mocap needs --mocap-udp ADDR:PORT (the relay sends there)");
+  if (o.pil_mocap && o.fast) throw RobotRunError("--pil-mocap needs real time (pose time stamps are on the wall clock): drop --fast");
   if (!o.rc_calibration.empty()) p.rc_calibration = load_dsm_calibration(o.rc_calibration);
   p.root = p.pil ? (fs::path(o.out_dir) / "devices").string() : o.root;
   if (o.duration_s) {
@@ -247,6 +261,7 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   std::unique_ptr<Simulator> sim;
   std::unique_ptr<PilWorld> world;
   const BalanceTimeline tl = balance_timeline(cfg);
+  std::unique_ptr<PilMocapRelay> relay;  // made once the mocap port is bound; the world's hook sends through it
   if (p.pil) {
     auto fake = make_fake_gpio(p.board);
     auto mpu = make_fake_mpu(p.board);
@@ -260,7 +275,12 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     wo.realtime = !o.fast;
     wo.rc = script_rc(p.rc_script);
     wo.rc_calibration = p.rc_calibration;
-    if (o.mission == "balance" || o.mission == "rc") wo.hook = [tl](Simulator& s, double t) { hold_until_release(s, t, tl); };
+    const bool hold = o.mission == "balance" || o.mission == "rc";
+    if (hold || o.pil_mocap)
+      wo.hook = [tl, hold, &relay](Simulator& s, double t) {
+        if (hold) hold_until_release(s, t, tl);
+        if (relay) relay->send(s.truth(), t);
+      };
     world = std::make_unique<PilWorld>(p.board, p.root, *sim, *fake, *mpu, std::move(wo));
     gpio = std::move(fake);
     bus = std::move(mpu);
@@ -300,7 +320,14 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   RobotBackend robot(std::move(devices), radio.get(), dt);
   std::unique_ptr<PilBackend> pil_backend;
   if (world) pil_backend = std::make_unique<PilBackend>(robot, *world, pil_ready, !o.fast);
-  Backend& backend = pil_backend ? static_cast<Backend&>(*pil_backend) : robot;
+  Backend& device_backend = pil_backend ? static_cast<Backend&>(*pil_backend) : robot;
+  std::unique_ptr<MocapTruthBackend> mocap;
+  if (o.mocap) {
+    mocap = std::make_unique<MocapTruthBackend>(device_backend, *o.mocap);
+    say(o, o.mocap->udp.empty() ? "mocap: serial " + o.mocap->serial : "mocap: udp port " + std::to_string(mocap->udp_port()));
+    if (o.pil_mocap) relay = std::make_unique<PilMocapRelay>(mocap->udp_port());
+  }
+  Backend& backend = mocap ? static_cast<Backend&>(*mocap) : device_backend;
 
   // The mission and its start-up.
   std::unique_ptr<Mission> mission;
@@ -371,10 +398,32 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   s["control_dt_s"] = dt;
   s["stopped_by_signal"] = r.stopped;
   if (!failure.empty()) s["failure"] = failure;
+  if (mocap || p.pil) s["truth_source"] = mocap ? "mocap" : "simulator";
   if (r.final_truth) {
     const GroundTruth& g = *r.final_truth;
-    s["fell"] = r.fell;
-    s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"theta", g.theta_rad}, {"phi", g.phi_rad}};
+    if (g.pose_only) {
+      s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"t", g.t_s}};
+    } else {
+      s["fell"] = r.fell;
+      s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"theta", g.theta_rad}, {"phi", g.phi_rad}};
+    }
+  }
+  if (mocap) {
+    const auto& c = mocap->counters();
+    const MocapTruthStats& ms = mocap->stats();
+    nlohmann::json j = {{"source", o.mocap->udp.empty() ? "serial " + o.mocap->serial : "udp " + o.mocap->udp},
+                        {"frames", c.frames},
+                        {"checksum_errors", c.checksum_errors},
+                        {"skipped_bytes", c.skipped_bytes},
+                        {"truncated", c.truncated},
+                        {"read_errors", ms.read_errors},
+                        {"ticks_with_truth", ms.ticks_with_truth},
+                        {"ticks_without_truth", ms.ticks_without_truth},
+                        {"origin", o.mocap->origin == MocapOrigin::first ? "first" : "world"}};
+    if (!ms.first_error.empty()) j["first_error"] = ms.first_error;
+    if (ms.origin) j["origin_pose"] = {{"x", ms.origin->x_m}, {"y", ms.origin->y_m}, {"psi", ms.origin->psi_rad}};
+    if (relay) j["relay_frames_sent"] = relay->sent();
+    s["mocap"] = j;
   }
   s["deadline"] = {{"overruns", r.overruns}, {"max_tick_duration_s", r.max_tick_duration_s}};
   s["realtime"] = {{"memory_locked", rt.memory_locked}, {"fifo", rt.fifo}, {"priority", rt.priority}, {"warnings", rt.warnings}};
@@ -387,7 +436,7 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     s["release_time_s"] = tl.release_s;
     s["max_displacement_m"] = m.max_displacement_m;
     s["rms_displacement_m"] = m.rms_displacement_m;
-    s["max_abs_theta_rad"] = m.max_abs_theta_rad;
+    if (!r.final_truth->pose_only) s["max_abs_theta_rad"] = m.max_abs_theta_rad;
   }
   if (o.mission == "rc" && ro.record) s["distance_m"] = distance_travelled_m(rows);
   if (path) {

@@ -31,6 +31,7 @@
 
 #include "balancebot/config/config.hpp"
 #include "balancebot/control/controller_config.hpp"
+#include "balancebot/onboard/mocap_truth.hpp"
 #include "balancebot/station/station.hpp"
 
 #include <nlohmann/json.hpp>
@@ -65,6 +66,8 @@ struct RobotRunOptions {
   bool supervise = true;         ///< false: no supervisor process (debugging; the motor cut-off then depends on the process itself)
   std::function<void(const std::string&)> log;  ///< start-up and warning lines (stderr); may be empty
   std::optional<StationOptions> live;  ///< --live / --listen: the ground station, in the control process (docs/live.md)
+  std::optional<MocapSourceOptions> mocap;  ///< --mocap-udp / --mocap-serial: truth from motion capture
+  bool pil_mocap = false;        ///< pil: the simulated robot's pose is sent as relay frames to the --mocap-udp port
 };
 
 /// A bad option or option combination (exit code 2).

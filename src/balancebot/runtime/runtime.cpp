@@ -137,7 +137,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
     res.ticks += 1;
     res.end_time_s = tick_time(k, dt);
     if (truth) res.faults_seen |= truth->faults;
-    res.final_truth = truth;
+    if (truth) res.final_truth = truth;  // motion capture can drop out: keep the last pose it gave
     const bool fallen = truth && truth->fallen;
     if (fallen && fallen_since_s < 0.0) fallen_since_s = res.end_time_s;
     if (fallen && o.stop_on_fall && res.end_time_s - fallen_since_s >= o.after_fall_s - 1e-9) break;

@@ -59,7 +59,7 @@ struct RunResult {
   double end_time_s = 0.0;     ///< time of the last row
   std::int64_t ticks = 0;      ///< ticks run (rows written)
   bool fell = false;           ///< the ground truth says fallen after the last tick
-  std::optional<GroundTruth> final_truth;  ///< at the last tick, when the backend has truth
+  std::optional<GroundTruth> final_truth;  ///< the last truth the backend gave (the last tick's in the simulator)
   std::uint32_t faults_seen = 0;  ///< OR of every tick's injected-fault mask (simulator)
   std::int64_t overruns = 0;      ///< ticks whose duration exceeded the period
   double max_tick_duration_s = 0.0;

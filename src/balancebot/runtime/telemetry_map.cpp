@@ -23,6 +23,7 @@ void map_truth(const GroundTruth& g, TelemetryRow& row) noexcept {
   row.true_x = g.x_m;
   row.true_y = g.y_m;
   row.true_psi = g.psi_rad;
+  if (g.pose_only) return;
   row.true_theta = g.theta_rad;
   row.true_phi = g.phi_rad;
   row.true_theta_dot = g.theta_dot_radps;
