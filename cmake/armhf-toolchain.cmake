@@ -22,6 +22,8 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)  # build tools come from the host
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
+# pkg-config (libgpiod) must find the armhf .pc files, not the host's.
+set(ENV{PKG_CONFIG_LIBDIR} /usr/lib/${BB_CROSS_TRIPLE}/pkgconfig:/usr/share/pkgconfig)
 
 # GCC 12 for ARM reports two things the x86 build does not: a note that the
 # ABI of some argument passing changed in GCC 7.1 (-Wpsabi; irrelevant, the

@@ -18,7 +18,10 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${BB_CROSS_BUILD:-$ROOT/build-armhf}"
 JOBS="${BB_CROSS_JOBS:-2}"
-FILTER="${BB_CROSS_FILTER:-*}"
+# Two tests expect the kernel's ENOTTY for the I2C_SLAVE ioctl on a plain
+# file; qemu-user does not forward that ioctl and answers ENOSYS itself, so
+# they are left out under the emulator (they run on x86 and on the board).
+FILTER="${BB_CROSS_FILTER:-*-HwCheck.MissingDevicesAreEachNamed:I2cBus.PlainFileIsNotAnI2cDevice}"
 INSTALL=1
 BENCH=0
 for arg in "$@"; do

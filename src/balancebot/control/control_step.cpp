@@ -211,8 +211,8 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   si.theta_accel_rad = accel_lp;
   si.inner_saturated = std::abs(s.u1) >= c.duty_max * (1.0 - 1e-9);
   si.battery_v = in.battery_v;
-  si.rc_in_use = ref.use_rc;
-  si.rc_valid = in.rc_valid;
+  si.rc_in_use = ref.use_rc || ref.remote_lost;
+  si.rc_valid = in.rc_valid && !ref.remote_lost;
   si.arm_request = arm_request;
   si.disarm_request = disarm_request;
   si.bias_ready = s.est.bias_ready(c.estimator);

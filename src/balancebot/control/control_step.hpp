@@ -75,6 +75,10 @@ struct ControlReference {
   bool arm = false;     ///< arm command (level; acts on the rising edge)
   bool disarm = false;  ///< disarm command (level)
   bool deadline_fault = false;  ///< the runtime saw too many consecutive overruns: disarm (reason deadline_overrun)
+  /// A ground station driving the robot went silent mid-drive (its deadman ran
+  /// out after a moving command): the same reaction as an RC link loss (rc_hold,
+  /// reasons rc_link_lost, rc_timeout; rc_link_restored when it is cleared).
+  bool remote_lost = false;
 };
 
 /// Everything derived once from the configuration.

@@ -26,6 +26,10 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
   std::uint32_t drive_seq = 0;
   std::int64_t drive_tick = -1;  // tick of the last new drive command (-1: none)
   double drive_forward = 0.0, drive_turn = 0.0;
+  // The station went silent mid-drive (its last command moved the robot): an
+  // RC link loss for the safety logic until the next drive command or Start.
+  bool remote_lost = false;
+  bool was_driving = false;
   bool mission_running = live == nullptr;
   const bool gate = live != nullptr && live->gates_mission();  // else the caller gates (LiveGatedMission)
   if (live) live->set_mission_running(false);
@@ -57,7 +61,10 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
         live->offer_taken();
       }
       if (live->take_mission_stop()) mission_running = false;
-      if (live->take_mission_start()) mission_running = true;
+      if (live->take_mission_start()) {
+        mission_running = true;
+        remote_lost = false;
+      }
       std::uint32_t seq = 0;
       double f = 0.0, w = 0.0;
       live->read_drive(seq, f, w);
@@ -67,12 +74,17 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
         drive_forward = f;
         drive_turn = w;
         mission_running = false;  // manual take-over
+        remote_lost = false;
       }
       live->set_mission_running(mission_running);
       row.tune = static_cast<double>(live->switches());
     }
     const ControlConstants& c = *cp;
     const bool driving = live && drive_tick >= 0 && static_cast<double>(k - drive_tick) * dt < live->deadman_s() - 1e-9;
+    // A release sends one zero command, then nothing: the deadman then only ends
+    // the drive. Silence after a command that moved the robot is a lost link.
+    if (was_driving && !driving && (drive_forward != 0.0 || drive_turn != 0.0)) remote_lost = true;
+    was_driving = driving;
 
     ActuatorCommand cmd;
     if (open_loop) {
@@ -90,6 +102,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
         ref.turn_rate_radps = drive_turn * c.max_turn_rate_radps;
         ref.use_rc = false;
       }
+      ref.remote_lost = remote_lost;
       // Start-up plan (runtime/startup.hpp).
       if (s.t_s >= o.startup.arm_at_s - 1e-9) ref.arm = true;
       if (o.startup.pulse_until_armed && !pulse_done) {

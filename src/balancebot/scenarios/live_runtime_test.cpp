@@ -63,7 +63,7 @@ TEST(LiveRuntime, GainSwapTakesEffectOnTheNextTickAndIsCounted) {
     }
   }, &out);
   ASSERT_EQ(rows.size(), base.size());
-  for (std::int64_t k = 0; k <= at; ++k) {
+  for (std::size_t k = 0; k <= static_cast<std::size_t>(at); ++k) {
     ASSERT_EQ(rows[k].u_balance, base[k].u_balance) << "tick " << k;
     EXPECT_EQ(rows[k].tune, 0.0);
   }
@@ -104,14 +104,43 @@ TEST(LiveRuntime, DrivingMovesTheRobotAndTheDeadmanHolds) {
   EXPECT_EQ(rows[from].ref_v, 0.0);
   EXPECT_GT(rows[from + 2].ref_v, 0.0);
   EXPECT_GT(rows[until].ref_v, 0.4);
-  // Last command read at tick until + 1; it holds for 0.5 s = 50 ticks.
-  EXPECT_GT(rows[until + 50].ref_v, 0.0);
-  EXPECT_EQ(rows[until + 51].ref_v, 0.0);
+  // Last command read at tick until + 1; it drives for 0.5 s = 50 ticks.
+  EXPECT_GT(rows[until + 50].ref_v, 0.4);
   EXPECT_GT(rows[until + 51].true_x - rows[from].true_x, 0.5);  // it drove forward
-  // Held afterwards: back near where the hold began, at rest (less than 3 cm in the last second).
-  EXPECT_LT(std::abs(rows.back().true_x - rows[until + 51].true_x), 0.15);
-  EXPECT_LT(std::abs(rows.back().true_x - rows[rows.size() - 101].true_x), 0.03);
-  EXPECT_EQ(rows.back().mode, 2.0);
+  // The last command moved the robot: silence is a lost link, and the reaction
+  // is the radio's: a controlled stop at safety.stop_decel_mps2 (0.5 m/s^2:
+  // from 0.5 m/s in 1 s = 100 ticks, over v^2 / 2a = 0.25 m), then holding.
+  EXPECT_LT(rows[until + 51].ref_v, rows[until + 50].ref_v);
+  EXPECT_GT(rows[until + 51].ref_v, 0.4);
+  EXPECT_EQ(rows[until + 51 + 102].ref_v, 0.0);
+  EXPECT_NEAR(rows.back().true_x - rows[until + 51].true_x, 0.25, 0.1);
+  EXPECT_LT(std::abs(rows.back().true_x - rows[rows.size() - 101].true_x), 0.03);  // at rest in the last second
+  // rc_hold from the tick the deadman ran out, rc_timeout after safety.rc_timeout_s.
+  EXPECT_EQ(rows[until + 50].mode, 2.0);
+  EXPECT_EQ(rows[until + 51].mode, 3.0);
+  EXPECT_EQ(rows[until + 51].reason, 10.0);  // rc_link_lost
+  EXPECT_EQ(rows.back().mode, 3.0);
+  EXPECT_EQ(rows.back().reason, 11.0);       // rc_timeout: still holding, balancing
+}
+
+TEST(LiveRuntime, ReleasingTheKeysEndsTheDriveWithoutALinkLoss) {
+  LiveControl live(0.5);
+  const std::int64_t from = 300, until = 400, again = 800;
+  const auto rows = run("balance", 10.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+    if (k >= from && k < until) live.drive(0.5, 0.0);
+    if (k == until) live.drive(0.0, 0.0);  // the page's one zero command on release
+  });
+  for (std::size_t k = static_cast<std::size_t>(from); k < rows.size(); ++k) ASSERT_EQ(rows[k].mode, 2.0) << "tick " << k;
+  // Silent mid-drive, then a new command: the link is back.
+  LiveControl live2(0.5);
+  const auto rows2 = run("balance", 10.0, &live2, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+    if (k >= from && k < until) live2.drive(0.5, 0.0);
+    if (k == again) live2.drive(0.0, 0.0);
+  });
+  EXPECT_EQ(rows2[again].mode, 3.0);
+  EXPECT_EQ(rows2[again + 1].mode, 2.0);
+  EXPECT_EQ(rows2[again + 1].reason, 12.0);  // rc_link_restored
+  EXPECT_EQ(rows2.back().mode, 2.0);
 }
 
 TEST(LiveRuntime, MissionWaitsForStartAndStopHolds) {
@@ -121,7 +150,7 @@ TEST(LiveRuntime, MissionWaitsForStartAndStopHolds) {
   const auto rows = run("square", 30.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
     if (k == start) live.request_mission_start();
   }, &out);
-  for (std::int64_t k = 0; k <= start; ++k) ASSERT_TRUE(std::isnan(rows[k].ref_x)) << "tick " << k;
+  for (std::size_t k = 0; k <= static_cast<std::size_t>(start); ++k) ASSERT_TRUE(std::isnan(rows[k].ref_x)) << "tick " << k;
   EXPECT_TRUE(live.mission_running());
   // After Start the waypoint mission runs its own phases (settle 1 s), then the path.
   std::size_t first = 0;
