@@ -20,6 +20,8 @@ void RtrPlanner::start(const Pose2& pose, double distance_m, double t_s) {
   hold_distance_ = distance_m;
   x0_ = pose.x_m;
   y0_ = pose.y_m;
+  corner_x_ = pose.x_m;
+  corner_y_ = pose.y_m;
   if (waypoints_.empty()) {
     kind_ = SegmentKind::finished;
     return;
@@ -43,6 +45,8 @@ void RtrPlanner::begin_segment(SegmentKind kind, const Pose2& pose, double dista
     settled_since_ = -1.0;
     if (kind == SegmentKind::face || kind == SegmentKind::translate) {
       if (dist < p_.position_tolerance_m) {  // already there: straight to the final heading
+        corner_x_ = w.x_m;
+        corner_y_ = w.y_m;
         kind = SegmentKind::final_heading;
         continue;
       }
@@ -91,7 +95,12 @@ void RtrPlanner::begin_segment(SegmentKind kind, const Pose2& pose, double dista
 void RtrPlanner::advance(const Pose2& pose, double distance_m, double t_s) {
   switch (kind_) {
     case SegmentKind::face: begin_segment(SegmentKind::translate, pose, distance_m, t_s); break;
-    case SegmentKind::translate: begin_segment(SegmentKind::final_heading, pose, distance_m, t_s); break;
+    case SegmentKind::translate:
+      // The line ends at its waypoint: that is the corner of the turns that follow.
+      corner_x_ = waypoints_[index_].x_m;
+      corner_y_ = waypoints_[index_].y_m;
+      begin_segment(SegmentKind::final_heading, pose, distance_m, t_s);
+      break;
     case SegmentKind::final_heading:
       ++index_;
       begin_segment(SegmentKind::face, pose, distance_m, t_s);
@@ -105,8 +114,8 @@ MotionReference RtrPlanner::update(const Pose2& pose, double distance_m, double 
   MotionReference r;
   r.heading_rad = hold_heading_;
   r.distance_m = hold_distance_;
-  r.path_x_m = x0_;
-  r.path_y_m = y0_;
+  r.path_x_m = corner_x_;
+  r.path_y_m = corner_y_;
   if (kind_ == SegmentKind::finished) {
     r.done = true;
     return r;
@@ -128,11 +137,6 @@ MotionReference RtrPlanner::update(const Pose2& pose, double distance_m, double 
     r.heading_rad = heading0_ + s.position;
     r.yaw_rate_radps = s.velocity;
     r.distance_m = distance0_;
-    const Waypoint& w = waypoints_[index_];
-    if (kind_ == SegmentKind::final_heading) {
-      r.path_x_m = w.x_m;
-      r.path_y_m = w.y_m;
-    }
   }
   if (profile_over) {
     const bool within = kind_ == SegmentKind::translate

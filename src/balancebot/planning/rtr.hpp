@@ -44,7 +44,10 @@ struct MotionReference {
   double velocity_mps = 0.0;    ///< its rate
   double heading_rad = 0.0;     ///< heading reference (continuous)
   double yaw_rate_radps = 0.0;  ///< its rate
-  double path_x_m = 0.0;        ///< the reference point on the planned path (for logs)
+  /// The reference point on the planned path (for logs): along the line while
+  /// translating, the corner being turned at while turning in place (the start
+  /// pose before the first line), the last waypoint when finished.
+  double path_x_m = 0.0;
   double path_y_m = 0.0;
   bool done = false;            ///< every waypoint reached and settled
 };
@@ -82,6 +85,7 @@ class RtrPlanner {
   double heading0_ = 0.0;        // heading at the segment start (rotation) / line heading (translation)
   double distance0_ = 0.0;       // travelled distance at the segment start
   double x0_ = 0.0, y0_ = 0.0;   // line start (translation)
+  double corner_x_ = 0.0, corner_y_ = 0.0;  // the point the robot stands at while it turns, and when finished
   double hold_heading_ = 0.0;    // references held after the profile
   double hold_distance_ = 0.0;
   double settled_since_ = -1.0;  // time the error entered the tolerance, -1 = not in it

@@ -65,6 +65,54 @@ TEST(RtrPlanner, IdealRobotDrivesTheSquareAndStopsAtTheStart) {
   EXPECT_GT(max_heading, 1.5 * kPi);
 }
 
+TEST(RtrPlanner, ReferencePointStaysAtTheCornerWhileTurning) {
+  // The ideal robot stands still while it turns in place, so during every turn the
+  // reference point (ref_x, ref_y in the telemetry) must be where it stands: the
+  // corner being turned at, not the previous corner (the start of the last line).
+  RtrPlanner planner(fast_params(), square_waypoints(1.0, 1, true));
+  IdealRobot robot;
+  MotionReference r;
+  int turn_ticks = 0, translate_ticks = 0;
+  double max_turn_error = 0.0, max_line_offset = 0.0;
+  for (double t = 0.0; t < 1000 && !r.done; t += 0.01) {
+    const SegmentKind kind = planner.segment();
+    const Pose2 before = robot.pose;
+    r = planner.update(robot.pose, robot.d, t);
+    robot.follow(r);
+    if (kind == SegmentKind::face || kind == SegmentKind::final_heading) {
+      ++turn_ticks;
+      max_turn_error = std::max(max_turn_error, std::hypot(r.path_x_m - before.x_m, r.path_y_m - before.y_m));
+      // and it is one of the square's corners
+      const double cx = std::round(r.path_x_m), cy = std::round(r.path_y_m);
+      EXPECT_NEAR(r.path_x_m, cx, 1e-9);
+      EXPECT_NEAR(r.path_y_m, cy, 1e-9);
+    } else if (kind == SegmentKind::translate) {
+      ++translate_ticks;
+      // on a side of the unit square: one coordinate is 0 or 1
+      const double off = std::min({std::abs(r.path_x_m), std::abs(r.path_x_m - 1.0), std::abs(r.path_y_m),
+                                   std::abs(r.path_y_m - 1.0)});
+      max_line_offset = std::max(max_line_offset, off);
+    }
+  }
+  ASSERT_TRUE(r.done);
+  EXPECT_GT(turn_ticks, 300);  // four quarter turns of ~2 s each
+  EXPECT_GT(translate_ticks, 2000);
+  EXPECT_LT(max_turn_error, 1e-9);
+  EXPECT_LT(max_line_offset, 1e-9);
+  // Finished: the last waypoint (the start), not the start of the last line (0, 1).
+  EXPECT_NEAR(r.path_x_m, 0.0, 1e-9);
+  EXPECT_NEAR(r.path_y_m, 0.0, 1e-9);
+}
+
+TEST(RtrPlanner, FirstTurnHoldsTheStartPose) {
+  // Before the first line the robot turns at its start pose.
+  RtrPlanner planner(fast_params(), {{0.3, 1.0}});
+  const MotionReference r = planner.update({0.3, 0.2, 0.0}, 0.0, 0.0);
+  EXPECT_EQ(planner.segment(), SegmentKind::face);
+  EXPECT_EQ(r.path_x_m, 0.3);
+  EXPECT_EQ(r.path_y_m, 0.2);
+}
+
 TEST(RtrPlanner, ClockwiseSquareTurnsRight) {
   RtrPlanner planner(fast_params(), square_waypoints(0.5, 2, false));
   IdealRobot robot;
