@@ -16,12 +16,20 @@ double number_or(const nlohmann::json& j, const char* key, double fallback) {
   return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
 }
 
-// The linear closed loop's response to the run's step (control/design.hpp,
-// linear_step_response), for step scenarios whose summary names the signal,
-// the step size and the event time. The planar model predicts body-angle and
-// wheel-position steps; x = r phi for a position step in metres. Velocity and
-// heading steps have no linear prediction (the model has no velocity
-// reference and no yaw).
+// The linear closed loop's response to the reference the run actually used
+// (control/design.hpp, linear_response), for step scenarios whose summary
+// names the signal, the step size and the event time. The control step makes
+// a ramp of a position step (at drive.max_speed_mps), so the model is driven
+// by the run's own reference column from the event on (ref_phi for a position
+// step, ref_theta for a body-angle step), relative to its value just before
+// the event; step-theta runs with the position loop off, and so does its
+// model. The LQR's rates pass through the estimator's low-pass filters as in
+// the control step; the angles are taken as exact (the complementary filter's
+// error from the body's acceleration is not modelled). The
+// planar model predicts body-angle and wheel-position steps; x = r phi for a
+// position step in metres. Velocity and heading steps have no linear
+// prediction (the model has no velocity reference and no yaw). A CSV without
+// the reference column gets the response to the raw step, labelled so.
 void add_linear_prediction(ReportRun& run) {
   const auto& s = run.summary;
   if (!s.is_object() || !s.contains("signal") || !s["signal"].is_string() || !s.contains("step") || !s["step"].is_number()) return;
@@ -30,15 +38,20 @@ void add_linear_prediction(ReportRun& run) {
   if (controller != "pid" && controller != "lqr") return;
   const double step = s["step"].get<double>();
   const double t0 = number_or(s, "event_time_s", 0.0);
-  const double end = run.log.rows.empty() ? 0.0 : run.log.rows.back().t;
+  const auto& rows = run.log.rows;
+  const double end = rows.empty() ? 0.0 : rows.back().t;
   if (!(end > t0) || !std::isfinite(step)) return;
   const double r = run.config.robot.wheel_radius_m;
   StepTarget target{};
   double amplitude = step, scale = 1.0;
   bool use_theta = false;
+  double TelemetryRow::*ref_column = &TelemetryRow::ref_phi;
+  const char* ref_name = "ref_phi";
   if (signal == "true_theta" || signal == "theta") {
     target = StepTarget::theta;
     use_theta = true;
+    ref_column = &TelemetryRow::ref_theta;
+    ref_name = "ref_theta";
   } else if (signal == "true_x" || signal == "x") {
     target = StepTarget::phi;  // x = r phi: a step of `step` metres is step / r radians
     amplitude = step / r;
@@ -48,16 +61,45 @@ void add_linear_prediction(ReportRun& run) {
   } else {
     return;
   }
+  LinearResponseOptions options;
+  options.position_loop = s.value("scenario", std::string()) != "step-theta";
+  options.rate_filters = true;  // the LQR sees the estimator's low-passed rates
   const nlohmann::json info = s.value("stepinfo", nlohmann::json::object());
   const double y0 = number_or(info, "initial_value", 0.0);
-  const auto samples = linear_step_response(run.config, controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid, target,
-                                            amplitude, end - t0);
+  const ControllerKind kind = controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
+
+  // The run's reference from the event on, one sample per row (rows are ticks).
+  std::size_t k0 = 0;
+  while (k0 < rows.size() && rows[k0].t < t0 - 1e-9) ++k0;
+  std::vector<double> reference, times;
+  if (k0 < rows.size()) {
+    const double before = rows[k0 > 0 ? k0 - 1 : k0].*ref_column;
+    for (std::size_t k = k0; k < rows.size(); ++k) {
+      const double v = rows[k].*ref_column - before;
+      if (!std::isfinite(v)) {
+        reference.clear();
+        break;
+      }
+      reference.push_back(v);
+      times.push_back(rows[k].t);
+    }
+  }
   ReportPrediction p;
-  p.label = "linear model (" + controller + ")";
   p.column = signal;
-  for (const auto& q : samples) {
-    p.t_s.push_back(t0 + q.t_s);
-    p.value.push_back(y0 + scale * (use_theta ? q.theta_rad : q.phi_rad));
+  std::vector<LinearStepSample> samples;
+  if (!reference.empty()) {
+    samples = linear_response(run.config, kind, target, reference, options);
+    p.label = "linear model (" + controller + ", the run's " + ref_name + (kind == ControllerKind::lqr ? ", filtered rates)" : ")");
+  } else {
+    samples = linear_response(run.config, kind, target,
+                              std::vector<double>(static_cast<std::size_t>((end - t0) / run.config.control.dt_s + 1.0), amplitude),
+                              options);
+    for (std::size_t k = 0; k < samples.size(); ++k) times.push_back(t0 + samples[k].t_s);
+    p.label = "linear model (" + controller + ", raw step)";
+  }
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    p.t_s.push_back(times[k]);
+    p.value.push_back(y0 + scale * (use_theta ? samples[k].theta_rad : samples[k].phi_rad));
   }
   run.predictions.push_back(std::move(p));
 }

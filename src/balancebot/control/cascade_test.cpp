@@ -61,6 +61,117 @@ TEST(Cascade, StateSpaceMatchesASampleBySampleSimulation) {
   }
 }
 
+TEST(LinearResponse, ARampIsTheSumOfShiftedSteps) {
+  // Superposition (an invariant of any linear system, independent of how the
+  // response is computed): the response to a ramp r[k] = min(k, N) a equals
+  // sum_{j=1..N} of the unit-a step response delayed by j ticks.
+  ControllerConfig cfg;
+  const int n_ramp = 40, n = 600;
+  const double a = 0.01;
+  std::vector<double> ramp(n);
+  for (int k = 0; k < n; ++k) ramp[static_cast<std::size_t>(k)] = a * std::min(k, n_ramp);
+  for (const ControllerKind kind : {ControllerKind::pid, ControllerKind::lqr}) {
+    const auto y = linear_response(cfg, kind, StepTarget::phi, ramp);
+    const auto step = linear_step_response(cfg, kind, StepTarget::phi, a, (n - 1) * cfg.control.dt_s);
+    ASSERT_EQ(y.size(), step.size());
+    for (int k = 0; k < n; k += 7) {
+      double phi = 0.0, theta = 0.0;
+      for (int j = 1; j <= n_ramp && j <= k; ++j) {
+        phi += step[static_cast<std::size_t>(k - j)].phi_rad;
+        theta += step[static_cast<std::size_t>(k - j)].theta_rad;
+      }
+      ASSERT_NEAR(y[static_cast<std::size_t>(k)].phi_rad, phi, 1e-9) << k;
+      ASSERT_NEAR(y[static_cast<std::size_t>(k)].theta_rad, theta, 1e-9) << k;
+    }
+    // A constant reference is the step response.
+    const auto c = linear_response(cfg, kind, StepTarget::phi, std::vector<double>(50, a));
+    for (std::size_t k = 0; k < c.size(); ++k) ASSERT_DOUBLE_EQ(c[k].phi_rad, step[k].phi_rad);
+  }
+  EXPECT_THROW((void)linear_response(cfg, ControllerKind::pid, StepTarget::phi, {}), std::invalid_argument);
+  EXPECT_THROW((void)linear_response(cfg, ControllerKind::pid, StepTarget::phi, {0.0, NAN}), std::invalid_argument);
+  EXPECT_THROW((void)linear_response(cfg, ControllerKind::pid, StepTarget::phi, {0.0}, {.position_loop = false}), std::invalid_argument);
+}
+
+TEST(LinearResponse, WithoutThePositionLoopOnlyD1Acts) {
+  // step-theta runs with the position loop off: u = D1(theta - offset), checked against
+  // the forward-Euler recursion of D1 alone on the plant.
+  ControllerConfig cfg;
+  const DesignResult d = design(cfg);
+  const double offset = 0.05;
+  const auto y = linear_response(cfg, ControllerKind::pid, StepTarget::theta, std::vector<double>(300, offset), {.position_loop = false});
+  EulerPid d1{cfg.control.pid.theta, cfg.control.dt_s};
+  Eigen::Vector4d x = Eigen::Vector4d::Zero();
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const double u = d1.step(x(kTheta) - offset);
+    ASSERT_NEAR(y[k].theta_rad, x(kTheta), 1e-9) << k;
+    ASSERT_NEAR(y[k].u, u, 1e-9) << k;
+    x = d.discrete.Ad * x + d.discrete.Bd * u;
+  }
+  // Nothing holds the position: the robot runs off (phi grows) while D1 holds the lean.
+  EXPECT_GT(std::abs(y.back().phi_rad), 1.0);
+  EXPECT_NEAR(y.back().theta_rad, offset, 0.5 * offset);
+  // LQR: u = -K_theta (theta - offset) - K_theta_dot theta_dot.
+  const auto q = linear_response(cfg, ControllerKind::lqr, StepTarget::theta, std::vector<double>(100, offset), {.position_loop = false});
+  x = Eigen::Vector4d::Zero();
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    const double u = -d.lqr.K(kTheta) * (x(kTheta) - offset) - d.lqr.K(kThetaDot) * x(kThetaDot);
+    // (without its rate feedback on phi_dot this loop is unstable in the linear model: relative tolerance)
+    ASSERT_NEAR(q[k].theta_rad, x(kTheta), 1e-9 * std::max(1.0, std::abs(x(kTheta)))) << k;
+    ASSERT_NEAR(q[k].u, u, 1e-9 * std::max(1.0, std::abs(u))) << k;
+    x = d.discrete.Ad * x + d.discrete.Bd * u;
+  }
+}
+
+TEST(LinearResponse, RateFiltersKeepTheFinalValueAndChangeTheTransient) {
+  ControllerConfig cfg;
+  const std::vector<double> r(2000, 0.5);
+  const auto plain = linear_response(cfg, ControllerKind::lqr, StepTarget::phi, r);
+  const auto filtered = linear_response(cfg, ControllerKind::lqr, StepTarget::phi, r, {.rate_filters = true});
+  // A filter of unit DC gain leaves the equilibrium where it was: phi settles on the reference.
+  EXPECT_NEAR(filtered.back().phi_rad, 0.5, 1e-6);
+  EXPECT_NEAR(filtered.back().theta_rad, 0.0, 1e-6);
+  // ... but the transient differs (the 8 Hz pitch-rate filter is a lag in the loop).
+  double diff = 0.0;
+  for (std::size_t k = 0; k < r.size(); ++k) diff = std::max(diff, std::abs(filtered[k].theta_rad - plain[k].theta_rad));
+  EXPECT_GT(diff, 1e-4);
+  // The filters are first-order low-passes y_k = a y_{k-1} + (1 - a) x_k: at the first
+  // tick after a phi step the state is still at rest, so u is the same; the lag shows later.
+  EXPECT_NEAR(filtered[0].u, plain[0].u, 1e-12);
+  // The PID uses no rate estimate: the option changes nothing.
+  const auto p1 = linear_response(cfg, ControllerKind::pid, StepTarget::phi, r);
+  const auto p2 = linear_response(cfg, ControllerKind::pid, StepTarget::phi, r, {.rate_filters = true});
+  EXPECT_EQ(p1.back().phi_rad, p2.back().phi_rad);
+}
+
+TEST(Damp, AnalyticSecondOrderPairAndRealPoles) {
+  // A continuous pair s = -zeta wn +- j wn sqrt(1 - zeta^2) sampled at Ts maps to z = exp(s Ts);
+  // damp must give wn, zeta and tau = 1 / (zeta wn) back (analytic, independent of the log).
+  const double wn = 12.0, zeta = 0.3, ts = 0.01;
+  const std::complex<double> s(-zeta * wn, wn * std::sqrt(1.0 - zeta * zeta));
+  const std::vector<std::complex<double>> poles = {std::exp(s * ts), std::exp(std::conj(s) * ts), {std::exp(-2.0 * ts), 0.0}, {1.0, 0.0},
+                                                   {1.02, 0.0}, {0.0, 0.0}};
+  const auto rows = damp(poles, ts);
+  ASSERT_EQ(rows.size(), 6u);
+  // sorted by natural frequency: z = 1 (wn 0), 1.02 (wn 1.98), exp(-2 ts) (wn 2), the pair (12), z = 0 (inf)
+  EXPECT_EQ(rows[0].pole, std::complex<double>(1.0, 0.0));
+  EXPECT_EQ(rows[0].natural_frequency_radps, 0.0);
+  EXPECT_TRUE(std::isinf(rows[0].time_constant_s));
+  EXPECT_NEAR(rows[1].natural_frequency_radps, std::log(1.02) / ts, 1e-9);
+  EXPECT_NEAR(rows[1].damping, -1.0, 1e-12);  // unstable real pole
+  EXPECT_LT(rows[1].time_constant_s, 0.0);
+  EXPECT_NEAR(rows[2].natural_frequency_radps, 2.0, 1e-9);
+  EXPECT_NEAR(rows[2].damping, 1.0, 1e-12);
+  EXPECT_NEAR(rows[2].time_constant_s, 0.5, 1e-9);
+  for (int k : {3, 4}) {
+    EXPECT_NEAR(rows[static_cast<std::size_t>(k)].natural_frequency_radps, wn, 1e-9);
+    EXPECT_NEAR(rows[static_cast<std::size_t>(k)].damping, zeta, 1e-12);
+    EXPECT_NEAR(rows[static_cast<std::size_t>(k)].time_constant_s, 1.0 / (zeta * wn), 1e-9);
+  }
+  EXPECT_LT(rows[3].pole.imag(), 0.0);
+  EXPECT_TRUE(std::isinf(rows[5].natural_frequency_radps));
+  EXPECT_THROW((void)damp(poles, 0.0), std::invalid_argument);
+}
+
 TEST(Cascade, TableIGainsBalanceTheSeedModelSlowly) {
   const DesignResult d = design(ControllerConfig{});
   ASSERT_EQ(d.pid.closed_loop_poles.size(), 8u);  // 4 plant + 2 (D1) + 2 (D2)

@@ -42,6 +42,22 @@ struct DesignResult {
 ///   no stabilising solution), std::invalid_argument for a PID filter with Tf < dt/2.
 DesignResult design(const ControllerConfig& config);
 
+/// One row of MATLAB's `damp` for a discrete pole z at sample period Ts: the
+/// equivalent continuous pole s = ln(z) / Ts, its natural frequency wn = |s|,
+/// damping zeta = -Re(s) / |s| and time constant tau = 1 / (zeta wn) = -1 / Re(s).
+/// z = 0 (a pure delay) has wn = inf, zeta = 1, tau = 0.
+struct DampRow {
+  std::complex<double> pole;   ///< z
+  double magnitude = 0.0;      ///< |z|
+  double damping = 0.0;        ///< zeta
+  double natural_frequency_radps = 0.0;
+  double time_constant_s = 0.0;  ///< inf for |z| = 1, negative for |z| > 1 (unstable)
+};
+
+/// damp(z, Ts) for each pole, sorted by natural frequency (then by imaginary part), as MATLAB.
+/// @throws std::invalid_argument if dt_s is not finite and > 0.
+std::vector<DampRow> damp(const std::vector<std::complex<double>>& poles, double dt_s);
+
 /// Reference of a linear step response.
 enum class StepTarget {
   theta,  ///< body-angle reference offset [rad] (PID: added to D2's output; LQR: u = -K (x - r e_theta))
@@ -66,5 +82,26 @@ struct LinearStepSample {
 ///   std::runtime_error as design().
 std::vector<LinearStepSample> linear_step_response(const ControllerConfig& config, ControllerKind controller, StepTarget target, double amplitude,
                                                    double duration_s);
+
+/// How linear_response models the run.
+struct LinearResponseOptions {
+  /// false: the position loop is open, as in the step-theta scenario (PID: D2 gives
+  /// no lean; LQR: no feedback of phi and phi_dot).
+  bool position_loop = true;
+  /// true: the LQR feeds back the estimator's rates as the control step does: the
+  /// pitch rate through its first-order low-pass (estimation.theta_dot_cutoff_hz) and
+  /// the wheel rate differenced and low-passed (phi_dot_cutoff_hz). The angles are
+  /// exact (ideal sensors make the complementary filter exact). No effect on the PID,
+  /// which uses no rate estimate.
+  bool rate_filters = false;
+};
+
+/// Response of the same discrete linear closed loop from rest to a reference
+/// sequence: `reference[k]` is the reference at tick k (t = k dt), e.g. the ramp
+/// a run's control step made of its step (telemetry column ref_phi).
+/// @throws std::invalid_argument if `reference` is empty or has a non-finite value,
+///   or for a phi reference without the position loop; std::runtime_error as design().
+std::vector<LinearStepSample> linear_response(const ControllerConfig& config, ControllerKind controller, StepTarget target,
+                                              const std::vector<double>& reference, const LinearResponseOptions& options = {});
 
 }  // namespace bb
