@@ -70,6 +70,10 @@ void setup_board(CLI::App& root) {
   sub->add_flag("--kernel-imu-driver", o->kernel_imu_driver, "--fake-tree: show the IMU as held by the kernel's inv-mpu6050-i2c driver");
   sub->add_option("--root", o->root, "Root directory the machine's /sys, /proc and /dev are under (default /)")->type_name("DIR");
   sub->add_flag("--json", o->json, "Machine-readable JSON on stdout");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot board --list                              # the built-in board files\n"
+      "  balancebot board --fake-tree fake --board bbblue-5x  # a fake device tree for hw-check --root fake\n");
   sub->callback([o] {
     if (o->list) {
       for (const auto& n : builtin_board_names()) std::cout << n << "  " << load_board(n).description << "\n";

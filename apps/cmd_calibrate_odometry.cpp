@@ -4,6 +4,7 @@
 #include "command.hpp"
 
 #include "balancebot/analysis/umbmark.hpp"
+#include "balancebot/core/text.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 
 #include <nlohmann/json.hpp>
@@ -89,6 +90,11 @@ void setup_calibrate(CLI::App& root) {
   sub->add_option("--ccw", *ccw, "counter-clockwise runs, likewise")->required();
   sub->add_option("--side", *side, "side of the square (m); default: from the runs' summary.json, else 1");
   sub->add_option("--write", *write, "write the whole configuration, with the corrected odometry section, to this YAML file");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot sim --scenario square --side 0.5 --direction cw --out cw > /dev/null    # a clockwise square\n"
+      "  balancebot sim --scenario square --side 0.5 --direction ccw --out ccw > /dev/null  # and a counter-clockwise one\n"
+      "  balancebot calibrate-odometry --cw cw --ccw ccw                                    # UMBmark from the two\n");
   sub->callback([opts, cw, ccw, side, write] {
     Config cfg = opts->load();
     std::vector<Point2> cw_err, ccw_err;
@@ -101,7 +107,7 @@ void setup_calibrate(CLI::App& root) {
         out->push_back(r.error);
         if (!std::isfinite(*side) && std::isfinite(r.side_m)) {
           if (std::isfinite(side_m) && std::abs(side_m - r.side_m) > 1e-9)
-            throw UsageError(a + ": square side " + std::to_string(r.side_m) + " m differs from the other runs' " + std::to_string(side_m));
+            throw UsageError(a + ": square side " + num_text(r.side_m) + " m differs from the other runs' " + num_text(side_m));
           side_m = r.side_m;
         }
         runs.push_back({{"path", r.path}, {"direction", name}, {"error_x_m", r.error.x_m}, {"error_y_m", r.error.y_m}});

@@ -55,6 +55,10 @@ void setup_config(CLI::App& root) {
   add_common_options(sub, opts->common);
   sub->add_flag("--reference", opts->reference, "Print the Markdown reference of every configuration key instead");
   sub->add_flag("--telemetry", opts->telemetry, "Print the Markdown table of every telemetry column instead");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot config > myrobot.yaml                                             # the seed robot, every key documented\n"
+      "  balancebot config --config myrobot.yaml --set robot.body_mass_kg=1.2 --json  # checked, with an override\n");
   sub->callback([opts] {
     if (opts->reference) {
       std::cout << config_reference_markdown();

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -103,6 +105,18 @@ std::string opt_text(const std::optional<double>& v, const char* unit) {
   return os.str();
 }
 
+nlohmann::json damp_json(const std::vector<DampRow>& rows) {
+  nlohmann::json a = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  for (const DampRow& r : rows)
+    a.push_back({{"pole", {r.pole.real(), r.pole.imag()}},
+                 {"magnitude", r.magnitude},
+                 {"damping", num(r.damping)},
+                 {"natural_frequency_radps", num(r.natural_frequency_radps)},
+                 {"time_constant_s", num(r.time_constant_s)}});
+  return a;
+}
+
 nlohmann::json design_json(const DesignResult& d) {
   return {{"dt", d.dt_s},
           {"A", matrix_json(d.continuous.A)},
@@ -113,12 +127,30 @@ nlohmann::json design_json(const DesignResult& d) {
           {"G1", tf_json(d.g1)},
           {"G2", tf_json(d.g2)},
           {"lqr", lqr_json(d.lqr)},
-          {"pid", pid_json(d.pid)}};
+          {"pid", pid_json(d.pid)},
+          {"damp", {{"lqr", damp_json(damp(d.lqr.closed_loop_poles, d.dt_s))}, {"pid", damp_json(damp(d.pid.closed_loop_poles, d.dt_s))}}}};
 }
 
 void print_poles(std::ostream& os, const std::vector<std::complex<double>>& v) {
   for (const auto& p : v) os << "  " << p.real() << (p.imag() >= 0 ? "+" : "") << p.imag() << "j";
   os << "\n";
+}
+
+/// MATLAB's damp(sys) table of the discrete closed-loop poles.
+void print_damp(std::ostream& os, const char* title, const std::vector<DampRow>& rows) {
+  os << title << "\n";
+  char line[160];
+  std::snprintf(line, sizeof line, "  %-24s %10s %10s %14s %14s\n", "Pole", "Magnitude", "Damping", "Frequency", "Time Constant");
+  os << line;
+  std::snprintf(line, sizeof line, "  %-24s %10s %10s %14s %14s\n", "", "", "", "(rad/s)", "(s)");
+  os << line;
+  for (const DampRow& r : rows) {
+    char pole[64];
+    std::snprintf(pole, sizeof pole, "%.3e %c %.3ei", r.pole.real(), r.pole.imag() < 0 ? '-' : '+', std::abs(r.pole.imag()));
+    std::snprintf(line, sizeof line, "  %-24s %10.3e %10.3e %14.3e %14.3e\n", pole, r.magnitude, r.damping, r.natural_frequency_radps,
+                  r.time_constant_s);
+    os << line;
+  }
 }
 
 void print_design(std::ostream& os, const DesignResult& d) {
@@ -150,12 +182,19 @@ void print_design(std::ostream& os, const DesignResult& d) {
   os << "Inner loop L(z) = -D1(z) G1d(z): gain margin " << opt_text(m.gain_margin_db, " dB") << " (x" << opt_text(m.gain_margin_abs, "")
      << ") at " << opt_text(m.phase_crossover_radps, " rad/s") << ", phase margin " << opt_text(m.phase_margin_deg, " deg") << " at "
      << opt_text(m.gain_crossover_radps, " rad/s") << "\n";
+  os << "\n";
+  print_damp(os, "damp (LQR closed loop, discrete poles at dt):", damp(d.lqr.closed_loop_poles, d.dt_s));
+  print_damp(os, "damp (PID cascade closed loop, discrete poles at dt):", damp(d.pid.closed_loop_poles, d.dt_s));
 }
 
 void setup_design(CLI::App& root) {
   auto opts = std::make_shared<CommonOptions>();
   CLI::App* sub = root.add_subcommand("design", "Linear model, transfer functions and controller gains for a robot configuration");
   add_common_options(sub, *opts);
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot design                                               # model, transfer functions, PID and LQR of the seed robot\n"
+      "  balancebot design --set 'control.lqr.q=[100,10,1000,1]' --json  # another LQR weight, as JSON\n");
   sub->callback([opts] {
     const Config cfg = opts->load();
     const DesignResult d = design(cfg);

@@ -48,6 +48,11 @@ void setup_hw_check(CLI::App& root) {
   sub->add_option("--spin-s", o->spin_s, "Motor test time per wheel [s] (default 0.5)")->check(CLI::Range(0.05, 3.0));
   sub->add_flag("--fake-devices", o->fake_devices,
                 "Use in-process fakes for the I2C IMU and the GPIO lines (a fake tree from `board --fake-tree` has no character devices)");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot board --fake-tree fake --board bbblue-5x > /dev/null  # a fake device tree\n"
+      "  balancebot hw-check --root fake --fake-devices                   # probe it\n"
+      "  sudo balancebot hw-check --motors                                # on the robot: also spin each wheel (not run by the tests)\n");
   sub->callback([o] {
     const Config cfg = o->common.load();
     const Board b = pick_board(*o);

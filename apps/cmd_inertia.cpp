@@ -53,6 +53,10 @@ void setup_inertia(CLI::App& root) {
   sub->add_option("--gravity", o->gravity, "g, m/s^2 (default: robot.gravity_mps2)");
   sub->add_option("--axis", o->axis, "Body axis that hung vertical: pitch, roll or yaw (names the configuration key)")
       ->check(CLI::IsMember({"pitch", "roll", "yaw"}));
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot inertia --period 1.4274 --period-error 0.001 --amplitude 0.3 --mass 1.062 --length 0.8 --separation 0.15  # from a timed period\n"
+      "  balancebot sim --scenario bifilar --out bf > /dev/null && balancebot inertia --input bf/bifilar.csv --mass 1.062 --length 0.8 --separation 0.15 --axis pitch  # from a gyro trace\n");
   sub->callback([o] {
     const Config cfg = o->common.load();
     if (o->input.empty() && std::isnan(o->period_s)) throw UsageError("inertia: give --input FILE (gyro trace) or --period S");

@@ -168,6 +168,10 @@ void setup_motor_id(CLI::App& root) {
                   "Voltage for the stall torque and no-load speed (default: motors.SIDE.nominal_voltage_v)");
   sub->add_option("--settle", o->settle_s, "Seconds skipped at the start of each level before it counts as steady (default: 10 tau_m)");
   sub->add_flag("--coulomb", o->coulomb, "Also fit a Coulomb friction torque (needs levels at two or more speeds)");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot sim --scenario motor-test --set bench.motor.hold_s=2 --out bench > /dev/null  # a simulated bench run\n"
+      "  balancebot motor-id --input bench/motor_left.csv --resistance 6.1                        # identify the left motor\n");
   sub->callback([o] {
     const Config cfg = o->common.load();
     const MotorParams& current = o->side == "left" ? cfg.motors.left : cfg.motors.right;

@@ -23,6 +23,10 @@ void setup_odometry(CLI::App& root) {
       "odometry", "Replay the three odometry models (arc, icr, gyro) over a telemetry log and compare each with its ground truth");
   add_common_options(sub, *opts);
   sub->add_option("--input", *input, "telemetry.csv to replay (a run directory holding telemetry.csv also works)")->required();
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot sim --scenario square --side 0.5 --out sq > /dev/null  # a square with ground truth\n"
+      "  balancebot odometry --input sq                                    # each odometry model against it\n");
   sub->callback([opts, input] {
     const Config cfg = opts->load();
     std::string path = *input;

@@ -85,6 +85,10 @@ void setup_rc_calibrate(CLI::App& root) {
   sub->add_option("--wait", o->wait_s, "Seconds to wait for the first DSM frames (default 10)");
   sub->add_option("--min-travel", o->min_travel,
                   "Smallest travel, in 11-bit counts, for a channel to count as moved (default 100); others keep the defaults");
+  sub->footer(
+      "\nExamples:\n"
+      "  sudo balancebot rc-calibrate --device /dev/ttyS4 --out rc.yaml                           # on the robot: move every stick and switch (not run by the tests)\n"
+      "  sudo balancebot rc-calibrate --device /dev/ttyS4 --from rc.yaml --out rc2.yaml --script  # again, keeping the channel map\n");
   sub->callback([o] {
     (void)o->common.load();  // every subcommand checks its --config
     if (!(o->wait_s > 0.0) || !std::isfinite(o->wait_s)) throw UsageError("rc-calibrate: --wait must be > 0");

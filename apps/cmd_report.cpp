@@ -46,6 +46,10 @@ void setup_report(CLI::App& root) {
   sub->add_option("--out", o->out, "Report file (default: DIR/report.html)");
   sub->add_option("--title", o->title, "Page title (default: from summary.json)");
   sub->add_flag("--mcap", o->mcap, "Also write DIR/telemetry.mcap from DIR/telemetry.csv");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot sim --scenario balance --duration 2 --out runs/b > /dev/null  # a run\n"
+      "  balancebot report runs/b --title 'Two seconds of balancing' --mcap       # its report again, and telemetry.mcap\n");
   sub->callback([o] {
     require_run_dir("report", o->dir);
     const Config fallback = o->common.load();
@@ -81,6 +85,10 @@ void setup_compare(CLI::App& root) {
   sub->add_option("--label", o->labels, "Legend label of each run, in order (repeatable; default: the directory names)")
       ->allow_extra_args(false);
   sub->add_option("--title", o->title, "Page title")->capture_default_str();
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot sim --scenario push --controller pid --duration 5 --out pid > /dev/null && balancebot sim --scenario push --controller lqr --duration 5 --out lqr > /dev/null  # two runs\n"
+      "  balancebot compare pid lqr --label PID --label LQR --out push  # overlaid in push/report.html\n");
   sub->callback([o] {
     if (!o->labels.empty() && o->labels.size() != o->dirs.size())
       throw UsageError("compare: " + std::to_string(o->labels.size()) + " --label given for " + std::to_string(o->dirs.size()) +

@@ -71,8 +71,8 @@ void setup_run(CLI::App& root) {
   add_live_options(sub, o->live);
   sub->footer(
       "\nExamples:\n"
-      "  balancebot run --board pil --mission square --out pil-square     # rehearse on simulated devices\n"
-      "  sudo balancebot run --mission balance --out today                 # on the robot; Ctrl-C stops\n");
+      "  balancebot run --board pil --mission square --fast --out pil-square  # rehearse on simulated devices\n"
+      "  sudo balancebot run --mission balance --out today                    # on the robot; Ctrl-C stops (not run by the tests)\n");
   sub->callback([o, sub] {
     RobotRunOptions opts = o->run;
     opts.config_path = o->common.config_path;

@@ -3,8 +3,11 @@
 /// (and DIR/telemetry.mcap with --mcap).
 #include "command.hpp"
 #include "live_options.hpp"
+#include "progress.hpp"
 #include "run_outputs.hpp"
 
+#include "balancebot/control/safety.hpp"
+#include "balancebot/core/text.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
 #include <filesystem>
@@ -40,6 +43,32 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
   print_outputs(os, s);
 }
 
+/// The progress line of a run: simulated time against the planned end, the
+/// speed-up and the time left; with --realtime a status line (safety state,
+/// pitch, position), the loop being paced to the wall clock.
+std::function<void(const TelemetryRow&, double)> progress_display(ProgressLine& line, const ScenarioOptions& o) {
+  if (!line.enabled()) return {};
+  return [&line, realtime = o.realtime, name = o.scenario](const TelemetryRow& row, double end_s) {
+    if (!line.due()) return;
+    std::string text = "sim " + name + ": t = " + fixed_text(row.t, 1) + " s";
+    if (realtime) {
+      text += ", " + std::string(to_string(static_cast<SafetyMode>(static_cast<int>(row.mode)))) + " (" +
+              to_string(static_cast<SafetyReason>(static_cast<int>(row.reason))) + "), theta = " + num_text(row.theta, 3) +
+              " rad, x = " + fixed_text(row.true_x, 2) + " m";
+      line.show(text);
+      return;
+    }
+    const double wall = line.elapsed_s();
+    text += " of " + num_text(end_s, 4) + " s";
+    if (end_s > 0.0) text += " (" + fixed_text(100.0 * std::min(row.t / end_s, 1.0), 0) + " %)";
+    if (row.t > 0.0 && wall > 0.0) {
+      const double rate = row.t / wall;  // simulated seconds per wall second
+      text += ", " + num_text(rate, 3) + "x real time, ETA " + duration_text((end_s - row.t) / rate);
+    }
+    line.show(text);
+  };
+}
+
 void setup_sim(CLI::App& root) {
   auto o = std::make_shared<SimCliOptions>();
   CLI::App* sub = root.add_subcommand("sim", "Run a scenario on the simulated robot: DIR/telemetry.csv and DIR/summary.json");
@@ -57,6 +86,8 @@ void setup_sim(CLI::App& root) {
   sub->add_option("--side", s.side_m, "square: side length [m]")->capture_default_str();
   sub->add_option("--laps", s.laps, "square: number of laps")->capture_default_str();
   sub->add_option("--direction", s.direction, "square: ccw or cw")->capture_default_str();
+  sub->add_option("--waypoints", s.waypoints_path, "waypoints: the path, CSV lines x_m,y_m[,heading_rad] or a YAML list (examples/*.csv)")
+      ->type_name("FILE");
   sub->add_flag("--mcap", s.mcap, "Also write DIR/telemetry.mcap");
   sub->add_flag("--realtime", s.realtime, "Pace the loop to the wall clock, one tick per control period (as on the robot)");
   sub->add_option("--plant", s.plant_path, "Configuration of the simulated robot (model mismatch; default: --config with --set)");
@@ -72,6 +103,10 @@ void setup_sim(CLI::App& root) {
       ->capture_default_str();
   add_live_options(sub, o->live);
   sub->add_flag("--list", o->list, "List the scenarios and fault kinds and exit");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot sim --scenario step-position --controller lqr --out runs/lqr  # a 0.3 m step; runs/lqr/report.html\n"
+      "  balancebot sim --scenario square --side 0.5 --laps 2 --out runs/square   # odometry around a square\n");
   sub->callback([o, sub] {
     if (o->list) {
       std::cout << "Scenarios:\n";
@@ -87,11 +122,17 @@ void setup_sim(CLI::App& root) {
     if (sub->count("--step") > 0) opts.step = o->step;
     if (sub->count("--impulse") > 0) opts.impulse_ns = o->impulse;
     opts.live = live_station_options(sub, o->live);
+    for (const std::string_view name : kScenarioSpecificOptions)
+      if (sub->count(std::string(name)) > 0) opts.given_options.emplace_back(name);
     nlohmann::json summary;
-    try {
-      summary = run_scenario(opts);
-    } catch (const ScenarioOptionError& e) {
-      throw UsageError(e.what());
+    {
+      ProgressLine line(ProgressLine::on_terminal(o->common.quiet));
+      opts.progress = progress_display(line, opts);
+      try {
+        summary = run_scenario(opts);
+      } catch (const ScenarioOptionError& e) {
+        throw UsageError(e.what());
+      }
     }
     write_run_outputs(opts.out_dir, opts.mcap, summary);
     if (o->common.json) {

@@ -3,7 +3,7 @@
 /// Subcommands of the `balancebot` program register themselves here: each
 /// apps/cmd_*.cpp defines a setup function and registers it with
 /// BB_REGISTER_COMMAND. Options every subcommand takes (docs/commands.md): --config,
-/// --set, --json.
+/// --set, --json, --quiet.
 
 #include "balancebot/config/config.hpp"
 
@@ -21,6 +21,7 @@ struct CommonOptions {
   std::string config_path;        ///< --config FILE; empty = built-in seed robot
   std::vector<std::string> sets;  ///< --set key.path=value, repeatable
   bool json = false;              ///< --json
+  bool quiet = false;             ///< --quiet: no progress line on stderr
 
   /// Loads the configuration named by --config with the --set overrides.
   /// @throws ConfigError
@@ -31,7 +32,7 @@ struct CommonOptions {
 /// @throws UsageError for anything else.
 std::optional<ControllerKind> parse_controller_option(const std::string& value);
 
-/// Adds --config, --set and --json to `sub`.
+/// Adds --config, --set, --json and --quiet to `sub`.
 void add_common_options(CLI::App* sub, CommonOptions& opts);
 
 using CommandSetup = void (*)(CLI::App& root);

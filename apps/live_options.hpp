@@ -4,6 +4,7 @@
 /// (docs/live.md): the ground station's options.
 #include "command.hpp"
 
+#include "balancebot/core/text.hpp"
 #include "balancebot/station/station.hpp"
 
 #include <CLI/CLI.hpp>
@@ -40,7 +41,7 @@ inline std::optional<StationOptions> live_station_options(const CLI::App* sub, c
     return std::nullopt;
   }
   StationOptions so;
-  if (!(o.deadman_s > 0.0 && o.deadman_s <= 10.0)) throw UsageError("--deadman must be in (0, 10] s, got " + std::to_string(o.deadman_s));
+  if (!(o.deadman_s > 0.0 && o.deadman_s <= 10.0)) throw UsageError("--deadman must be in (0, 10] s, got " + bb::num_text(o.deadman_s));
   so.deadman_s = o.deadman_s;
   if (listen) {
     if (live && !o.port.empty()) throw UsageError("give the port either with --live PORT or with --listen ADDR:PORT, not both");

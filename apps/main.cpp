@@ -29,6 +29,7 @@ void add_common_options(CLI::App* sub, CommonOptions& opts) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   sub->add_flag("--json", opts.json, "Machine-readable JSON on stdout instead of text");
+  sub->add_flag("-q,--quiet", opts.quiet, "No progress line on stderr (it is shown only on a terminal anyway)");
 }
 
 std::optional<ControllerKind> parse_controller_option(const std::string& value) {

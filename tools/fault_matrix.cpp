@@ -89,6 +89,7 @@ std::vector<Run> make_runs(const std::string& which, const std::string& rc_scrip
     for (const auto& [pname, sets] : plants)
       for (const auto& sc : bb::scenarios()) {
         if (!sc.uses_controller) continue;
+        if (sc.name == "waypoints") continue;  // needs a path file; the square runs the same planner and mission
         for (const char* ctl : controllers)
           for (std::uint64_t seed : seeds) {
             bb::ScenarioOptions o = base(std::string(sc.name), ctl, seed);

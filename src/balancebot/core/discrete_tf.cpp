@@ -1,4 +1,5 @@
 #include "balancebot/core/discrete_tf.hpp"
+#include "balancebot/core/text.hpp"
 
 #include <cmath>
 #include <limits>
@@ -13,8 +14,8 @@ DiscreteTf pid_discrete_tf(const PidGains& g, double dt_s) {
     throw std::invalid_argument("pid_discrete_tf: gains must be finite");
   if (!std::isfinite(ts) || !(ts > 0.0)) throw std::invalid_argument("pid_discrete_tf: sample period must be finite and > 0");
   if (!std::isfinite(tf) || tf < ts / 2.0)
-    throw std::invalid_argument("pid_discrete_tf: derivative filter Tf = " + std::to_string(tf) +
-                                " s must be finite and at least Ts/2 = " + std::to_string(ts / 2.0) + " s");
+    throw std::invalid_argument("pid_discrete_tf: derivative filter Tf = " + num_text(tf) +
+                                " s must be finite and at least Ts/2 = " + num_text(ts / 2.0) + " s");
 
   DiscreteTf h;
   h.dt_s = ts;

@@ -1,4 +1,5 @@
 #include "balancebot/core/filters.hpp"
+#include "balancebot/core/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +16,7 @@ void require(bool ok, const std::string& what) {
 }
 
 void require_dt(double dt_s) {
-  require(std::isfinite(dt_s) && dt_s > 0.0, "filter: sample period must be finite and > 0, got " + std::to_string(dt_s));
+  require(std::isfinite(dt_s) && dt_s > 0.0, "filter: sample period must be finite and > 0, got " + num_text(dt_s));
 }
 
 }  // namespace
@@ -24,7 +25,7 @@ void require_dt(double dt_s) {
 
 void OutputLimiter::set_limits(double lo, double hi) {
   require(std::isfinite(lo) && std::isfinite(hi), "filter: saturation limits must be finite");
-  require(lo < hi, "filter: saturation needs lo < hi, got [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  require(lo < hi, "filter: saturation needs lo < hi, got [" + num_text(lo) + ", " + num_text(hi) + "]");
   require(lo <= 0.0 && hi >= 0.0, "filter: saturation limits must bracket 0 (soft start ramps from 0)");
   enabled_ = true;
   lo_ = lo;
@@ -167,7 +168,7 @@ DiscreteFilter tustin(const TransferFunction& continuous, double dt_s, std::opti
   if (prewarp_radps) {
     const double w = *prewarp_radps;
     require(std::isfinite(w) && w > 0.0 && w * dt_s < std::numbers::pi,
-            "tustin: pre-warp frequency must be in (0, pi/dt) rad/s, got " + std::to_string(w));
+            "tustin: pre-warp frequency must be in (0, pi/dt) rad/s, got " + num_text(w));
     c = w / std::tan(w * dt_s / 2.0);
   }
   // s^p -> c^p (z-1)^p (z+1)^(n-p) / (z+1)^n; the common (z+1)^n cancels.
@@ -193,7 +194,7 @@ DiscreteFilter tustin(const TransferFunction& continuous, double dt_s, std::opti
 namespace {
 double lowpass_pole(double dt_s, double tau_s) {
   require_dt(dt_s);
-  require(std::isfinite(tau_s) && tau_s > 0.0, "low-pass: time constant must be finite and > 0, got " + std::to_string(tau_s));
+  require(std::isfinite(tau_s) && tau_s > 0.0, "low-pass: time constant must be finite and > 0, got " + num_text(tau_s));
   return std::exp(-dt_s / tau_s);
 }
 }  // namespace
@@ -206,7 +207,7 @@ DiscreteFilter first_order_lowpass(double dt_s, double time_constant_s) {
 }
 
 DiscreteFilter first_order_lowpass_cutoff(double dt_s, double cutoff_hz) {
-  require(std::isfinite(cutoff_hz) && cutoff_hz > 0.0, "low-pass: cut-off must be finite and > 0 Hz, got " + std::to_string(cutoff_hz));
+  require(std::isfinite(cutoff_hz) && cutoff_hz > 0.0, "low-pass: cut-off must be finite and > 0 Hz, got " + num_text(cutoff_hz));
   return first_order_lowpass(dt_s, 1.0 / (2.0 * std::numbers::pi * cutoff_hz));
 }
 

@@ -101,8 +101,8 @@ Plan make_plan(const RobotRunOptions& o) {
   }
   if (o.mission == "waypoints") {
     try {
-      p.waypoints = load_waypoints(o.waypoints_path);
-    } catch (const std::exception& e) {
+      p.waypoints = load_waypoints_option(o.waypoints_path);  // the same loader and messages as sim --waypoints
+    } catch (const ScenarioOptionError& e) {
       throw RobotRunError(e.what());
     }
   }

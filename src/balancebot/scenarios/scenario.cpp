@@ -1,6 +1,7 @@
 #include "balancebot/scenarios/scenario.hpp"
 
 #include "balancebot/core/suggest.hpp"
+#include "balancebot/core/text.hpp"
 
 #include "balancebot/io/telemetry_writer.hpp"
 
@@ -53,7 +54,7 @@ std::vector<RcScriptLine> load_rc_script(const std::string& path) {
       if (v.size() == 4) l.channels[kRcArm] = v[3];
       for (std::size_t i = 1; i < v.size(); ++i)
         if (std::abs(v[i]) > 1.0)
-          throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": channel value " + std::to_string(v[i]) +
+          throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": channel value " + num_text(v[i]) +
                                     " outside [-1, 1]");
       if (!out.empty() && l.t_s <= out.back().t_s)
         throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": times must increase");
@@ -115,10 +116,12 @@ namespace {
 /// Passes rows on to the run's sink, keeping the safety log.
 class SafetyLogSink final : public TelemetrySink {
  public:
-  SafetyLogSink(SafetyLog& log, TelemetrySink* next) : log_(log), next_(next) {}
+  SafetyLogSink(SafetyLog& log, TelemetrySink* next, const std::function<void(const TelemetryRow&, double)>& progress, double end_s)
+      : log_(log), next_(next), progress_(progress), end_s_(end_s) {}
   void write(const TelemetryRow& row) override {
     log_.observe(row, tick_++);
     if (next_) next_->write(row);
+    if (progress_) progress_(row, end_s_);
   }
   void flush() override {
     if (next_) next_->flush();
@@ -130,6 +133,8 @@ class SafetyLogSink final : public TelemetrySink {
  private:
   SafetyLog& log_;
   TelemetrySink* next_;
+  const std::function<void(const TelemetryRow&, double)>& progress_;
+  double end_s_;
   std::int64_t tick_ = 0;
 };
 
@@ -193,7 +198,7 @@ ScenarioOutcome run_on_sim(const ScenarioContext& ctx, SimBackend& backend, Miss
   ScenarioOutcome out;
   RuntimeOptions o = options;
   out.safety.tip_angle_rad = ctx.config.control.limits.tip_angle_rad;
-  SafetyLogSink log_sink(out.safety, options.sink);
+  SafetyLogSink log_sink(out.safety, options.sink, ctx.options.progress, options.duration_s);
   o.sink = &log_sink;
   out.run = run_mission(backend, mission, constants, o);
   out.fall_time_s = backend.simulator().fall_time_s();
@@ -254,10 +259,32 @@ Config load_plant(const ScenarioOptions& o) {
 
 void check_number(double x, const char* option, bool positive) {
   if (!std::isfinite(x)) throw ScenarioOptionError(std::string(option) + " must be a finite number");
-  if (positive && !(x > 0.0)) throw ScenarioOptionError(std::string(option) + " must be > 0, got " + std::to_string(x));
+  if (positive && !(x > 0.0)) throw ScenarioOptionError(std::string(option) + " must be > 0, got " + num_text(x));
+}
+
+bool reads_option(const ScenarioInfo& s, std::string_view option) {
+  std::string_view list = s.options;
+  while (!list.empty()) {
+    const auto sp = list.find(' ');
+    if (list.substr(0, sp) == option) return true;
+    if (sp == std::string_view::npos) break;
+    list.remove_prefix(sp + 1);
+  }
+  return false;
 }
 
 }  // namespace
+
+void check_scenario_options(const ScenarioInfo& scenario, const std::vector<std::string>& given) {
+  for (const auto& option : given) {
+    if (reads_option(scenario, option)) continue;
+    std::string users;
+    for (const auto& s : scenarios())
+      if (reads_option(s, option)) users += (users.empty() ? "" : ", ") + std::string(s.name);
+    throw ScenarioOptionError(option + ": scenario " + std::string(scenario.name) + " does not use it" +
+                              (users.empty() ? std::string() : " (used by " + users + ")"));
+  }
+}
 
 ScenarioContext make_context(const ScenarioOptions& o) {
   const ScenarioInfo* info = find_scenario(o.scenario);
@@ -270,16 +297,17 @@ ScenarioContext make_context(const ScenarioOptions& o) {
     }
     throw ScenarioOptionError("--scenario " + o.scenario + ": unknown scenario" + did_you_mean(o.scenario, list) + "; known: " + names);
   }
+  check_scenario_options(*info, o.given_options);
   if (o.live && !o.realtime)
     throw ScenarioOptionError("--live needs --realtime (the ground station watches a loop paced to the wall clock)");
   if (o.live && !info->uses_controller)
     throw ScenarioOptionError("--live: scenario " + o.scenario + " runs no controller; use a controlled scenario (hold, square, ...)");
   if (o.duration_s) {
     if (!std::isfinite(*o.duration_s) || *o.duration_s < 0.0)
-      throw ScenarioOptionError("--duration must be a non-negative number of seconds, got " + std::to_string(*o.duration_s));
+      throw ScenarioOptionError("--duration must be a non-negative number of seconds, got " + num_text(*o.duration_s));
   }
   if (!std::isfinite(o.initial_tilt_rad) || std::abs(o.initial_tilt_rad) >= 1.5)
-    throw ScenarioOptionError("--initial-tilt must be a finite angle with |tilt| < 1.5 rad, got " + std::to_string(o.initial_tilt_rad));
+    throw ScenarioOptionError("--initial-tilt must be a finite angle with |tilt| < 1.5 rad, got " + num_text(o.initial_tilt_rad));
   if (o.impulse_ns) check_number(*o.impulse_ns, "--impulse", false);
   if (o.step) check_number(*o.step, "--step", false);
   check_number(o.side_m, "--side", true);
@@ -289,7 +317,7 @@ ScenarioContext make_context(const ScenarioOptions& o) {
   if (!std::isfinite(o.duty) || std::abs(o.duty) > 1.0) throw ScenarioOptionError("--duty must be in [-1, 1]");
   if (!std::isfinite(o.turn_duty) || std::abs(o.turn_duty) > 1.0) throw ScenarioOptionError("--turn-duty must be in [-1, 1]");
   if (!std::isfinite(o.after_fall_s) || o.after_fall_s < 0.0 || o.after_fall_s > kFaultMaxTimeS)
-    throw ScenarioOptionError("--after-fall must be a number of seconds in [0, 1e6], got " + std::to_string(o.after_fall_s));
+    throw ScenarioOptionError("--after-fall must be a number of seconds in [0, 1e6], got " + num_text(o.after_fall_s));
 
   Config cfg = load_config(o.config_path, o.sets);
   if (o.controller) cfg.control.controller = *o.controller;
@@ -306,8 +334,8 @@ ScenarioContext make_context(const ScenarioOptions& o) {
       throw ScenarioOptionError(err.what());
     }
     if (e.start_s > run_end)
-      throw ScenarioOptionError("--fault " + text + ": starts at " + std::to_string(e.start_s) + " s, after the end of the run (" +
-                                std::to_string(run_end) + " s)");
+      throw ScenarioOptionError("--fault " + text + ": starts at " + num_text(e.start_s) + " s, after the end of the run (" +
+                                num_text(run_end) + " s)");
     ctx.faults.push_back(e);
   }
   if (!o.rc_script.empty()) ctx.rc_script = load_rc_script(o.rc_script);

@@ -69,6 +69,7 @@ struct ScenarioOptions {
   double side_m = 1.0;                        ///< --side M (square)
   int laps = 1;                               ///< --laps N (square)
   std::string direction = "ccw";              ///< --direction ccw|cw (square)
+  std::string waypoints_path;                 ///< --waypoints FILE (waypoints)
   bool mcap = false;                          ///< --mcap
   bool realtime = false;                      ///< --realtime: pace the loop to the wall clock (one tick per control period)
   std::string config_path;                    ///< --config FILE (controller's belief; empty = seed robot)
@@ -80,7 +81,18 @@ struct ScenarioOptions {
   double turn_duty = 0.0;                     ///< --turn-duty T (open-loop: right += T, left -= T)
   double after_fall_s = 0.0;                  ///< --after-fall S: keep running S after the body touches the ground
   std::optional<StationOptions> live;         ///< --live [PORT] / --listen ADDR:PORT (needs --realtime): the ground station
+  /// The scenario-specific options (kScenarioSpecificOptions) given on the command
+  /// line: each must be one the scenario uses (ScenarioInfo::options).
+  std::vector<std::string> given_options;
+  /// Called after every telemetry row with the row and the run's planned end
+  /// time (the most it runs; a task may end it sooner): a progress display. Empty: none.
+  std::function<void(const TelemetryRow& row, double end_s)> progress;
 };
+
+/// Options of `sim` that only some scenarios read (ScenarioInfo::options);
+/// giving one to a scenario that does not read it is an error naming the scenario.
+inline constexpr std::string_view kScenarioSpecificOptions[] = {"--initial-tilt", "--step",      "--impulse", "--duty", "--turn-duty",
+                                                                "--side",         "--laps",      "--direction", "--waypoints"};
 
 /// Thrown for options that are well-formed for the parser but wrong (exit 2).
 struct ScenarioOptionError : std::invalid_argument {
@@ -181,6 +193,7 @@ struct ScenarioInfo {
   bool uses_controller = false;      ///< false: summary.json says controller "none"
   double default_duration_s = 10.0;  ///< length without --duration (the longest a task may take)
   ScenarioFn run = nullptr;
+  std::string_view options;          ///< the kScenarioSpecificOptions it reads, space-separated ("" = none)
 };
 
 /// The registry (table in scenarios/scenarios.cpp).
@@ -188,10 +201,16 @@ const std::vector<ScenarioInfo>& scenarios();
 /// nullptr for an unknown name.
 const ScenarioInfo* find_scenario(std::string_view name);
 
+/// Every option of `scenario` that it does not read among `given` (scenario-specific
+/// options, kScenarioSpecificOptions) is an error:
+/// "--side: scenario balance does not use it (used by square)".
+/// @throws ScenarioOptionError
+void check_scenario_options(const ScenarioInfo& scenario, const std::vector<std::string>& given);
+
 /// Loads both configurations, checks the options and builds the context
 /// (sink left null).
-/// @throws ScenarioOptionError for bad options (unknown scenario, negative
-///         duration, a fault outside the run, ...), ConfigError for a bad
+/// @throws ScenarioOptionError for bad options (unknown scenario, an option the
+///         scenario does not use, negative duration, a fault outside the run, ...), ConfigError for a bad
 ///         configuration or plant override (--plant-set issues are named so).
 ScenarioContext make_context(const ScenarioOptions& options);
 

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -37,6 +38,38 @@ std::string option_error(const ScenarioOptions& o) {
     return std::string("config: ") + e.what();
   }
   return "";
+}
+
+TEST(Scenario, AnOptionTheScenarioDoesNotUseIsAnErrorNamingIt) {
+  ScenarioOptions o;
+  o.scenario = "balance";
+  o.given_options = {"--side"};
+  EXPECT_EQ(option_error(o), "--side: scenario balance does not use it (used by square)");
+  o.scenario = "hold-nothing";
+  o.given_options = {"--step"};
+  EXPECT_THAT(option_error(o), HasSubstr("unknown scenario"));  // the name first
+  o.scenario = "push";
+  o.given_options = {"--step"};
+  EXPECT_EQ(option_error(o), "--step: scenario push does not use it (used by step-theta, step-position, step-velocity, step-heading)");
+  o.given_options = {"--impulse"};
+  EXPECT_EQ(option_error(o), "");
+  // Every option a scenario declares is one of the scenario-specific options, and each is read by some scenario.
+  for (const auto& sc : scenarios()) {
+    std::string list(sc.options);
+    for (std::size_t at = 0; at < list.size();) {
+      const auto sp = std::min(list.find(' ', at), list.size());
+      const std::string name = list.substr(at, sp - at);
+      EXPECT_NE(std::find(std::begin(kScenarioSpecificOptions), std::end(kScenarioSpecificOptions), name),
+                std::end(kScenarioSpecificOptions))
+          << sc.name << ": " << name;
+      at = sp + 1;
+    }
+  }
+  for (const std::string_view name : kScenarioSpecificOptions) {
+    bool used = false;
+    for (const auto& sc : scenarios()) used = used || sc.options.find(name) != std::string_view::npos;
+    EXPECT_TRUE(used) << name;
+  }
 }
 
 TEST(Scenario, BadOptionsAreRefusedWithAClearMessage) {

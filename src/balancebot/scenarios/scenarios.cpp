@@ -66,28 +66,30 @@ ScenarioOutcome run_open_loop(ScenarioContext& ctx) {
 }  // namespace
 
 const std::vector<ScenarioInfo>& scenarios() {
-  // name, description, uses_controller, default_duration_s, run
+  // name, description, uses_controller, default_duration_s, run, scenario-specific options it reads
   static const std::vector<ScenarioInfo> table = {
       {"fall", "Motors disabled, released at rest from --initial-tilt (default 0.1 rad) until the body touches the ground.",
-       false, 60.0, run_fall},
+       false, 60.0, run_fall, "--initial-tilt --impulse"},
       {"open-loop", "Fixed duty --duty D on both wheels (plus --turn-duty T: right +T, left -T), no controller, from upright; 5 s or until it falls.",
-       false, 5.0, run_open_loop},
+       false, 5.0, run_open_loop, "--duty --turn-duty --impulse"},
       {"motor-test", "Bench run of each motor, wheel off the ground (bench.motor): duty levels held and stepped; writes DIR/motor_left.csv and DIR/motor_right.csv for motor-id.",
-       false, 600.0, run_motor_test},
+       false, 600.0, run_motor_test, ""},
       {"bifilar", "Body hung from two strings (bench.bifilar), released from a twist; writes the gyro trace DIR/bifilar.csv for inertia (default 60 s).",
-       false, 60.0, run_bifilar},
-      {"balance", "Held upright to calibrate, armed, released; holds its position (60 s).", true, 62.0, run_balance},
-      {"step-theta", "Body-angle reference step --step RAD (default 0.1) with the position loop off; the robot runs off, so keep it short.", true, 4.0, run_step_theta},
-      {"step-position", "Wheel-position step --step M (default 0.3) at the event time; stepinfo of true x.", true, 12.0, run_step_position},
-      {"step-velocity", "Forward-velocity step --step M/S (default 0.3); stepinfo of the true speed.", true, 8.0, run_step_velocity},
-      {"step-heading", "Heading step --step RAD (default 1); stepinfo of the true heading.", true, 8.0, run_step_heading},
-      {"push", "Balancing, then a horizontal push --impulse N*S (default 0.2) at the centre of mass; recovery result.", true, 10.0, run_push},
-      {"tilt-recovery", "Calibrated upright, tilted by hand to --initial-tilt RAD, released armed; recovery result.", true, 6.0, run_tilt_recovery},
-      {"rc", "Driven by an RC script --rc-script FILE (lines t,throttle,turn[,arm]); link loss -> hold, then disarm.", true, 30.0, run_rc},
+       false, 60.0, run_bifilar, ""},
+      {"balance", "Held upright to calibrate, armed, released; holds its position (60 s).", true, 62.0, run_balance, ""},
+      {"step-theta", "Body-angle reference step --step RAD (default 0.1) with the position loop off; the robot runs off, so keep it short.", true, 4.0, run_step_theta, "--step"},
+      {"step-position", "Wheel-position step --step M (default 0.3) at the event time; stepinfo of true x.", true, 12.0, run_step_position, "--step"},
+      {"step-velocity", "Forward-velocity step --step M/S (default 0.3); stepinfo of the true speed.", true, 8.0, run_step_velocity, "--step"},
+      {"step-heading", "Heading step --step RAD (default 1); stepinfo of the true heading.", true, 8.0, run_step_heading, "--step"},
+      {"push", "Balancing, then a horizontal push --impulse N*S (default 0.2) at the centre of mass; recovery result.", true, 10.0, run_push, "--impulse"},
+      {"tilt-recovery", "Calibrated upright, tilted by hand to --initial-tilt RAD, released armed; recovery result.", true, 6.0, run_tilt_recovery, "--initial-tilt"},
+      {"rc", "Driven by an RC script --rc-script FILE (lines t,throttle,turn[,arm]); link loss -> hold, then disarm.", true, 30.0, run_rc, ""},
       {"square", "Rotate-translate-rotate around a square on odometry (--side M, default 1; --laps N, default 1; --direction ccw|cw), from the origin facing +x, until done.",
-       true, 300.0, run_square},
+       true, 300.0, run_square, "--side --laps --direction"},
+      {"waypoints", "Rotate-translate-rotate through the waypoints of --waypoints FILE (CSV x_m,y_m[,heading_rad] or YAML), from the origin facing +x, until done.",
+       true, 300.0, run_waypoints, "--waypoints"},
       // Other issues: append one line here, e.g.
-      // {"balance", "...", true, 10.0, run_balance},
+      // {"balance", "...", true, 10.0, run_balance, "--option-it-reads"},
   };
   return table;
 }

@@ -78,6 +78,52 @@ nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& 
   return m;
 }
 
+std::vector<Waypoint> load_waypoints_option(const std::string& path) {
+  if (path.empty()) throw ScenarioOptionError("--waypoints FILE is required (CSV lines x_m,y_m[,heading_rad] or a YAML list)");
+  try {
+    return load_waypoints(path);
+  } catch (const std::runtime_error& e) {
+    throw ScenarioOptionError(std::string("--waypoints ") + e.what());
+  }
+}
+
+ScenarioOutcome run_waypoints(ScenarioContext& ctx) {
+  const ScenarioOptions& o = ctx.options;
+  const std::vector<Waypoint> waypoints = load_waypoints_option(o.waypoints_path);
+  Simulator sim = make_simulator(ctx);
+  sim.reset(PlantState{});
+  SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
+  WaypointMission mission(ctx.config.planning, waypoints);
+  TelemetryRows rows;
+  rows.reserve(20000);
+  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  ro.startup.pulse_until_armed = true;
+  ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
+
+  std::vector<Point2> reference{{0.0, 0.0}}, truth_samples;
+  for (const Waypoint& w : waypoints) reference.push_back({w.x_m, w.y_m});
+  const double from = mission.follow_start_s();
+  for (const TelemetryRow& r : rows)
+    if (r.t >= from && std::isfinite(r.true_x) && std::isfinite(r.true_y)) truth_samples.push_back({r.true_x, r.true_y});
+  nlohmann::json& m = out.metrics;
+  nlohmann::json points = nlohmann::json::array();
+  for (const Waypoint& w : waypoints) points.push_back({w.x_m, w.y_m});
+  m["waypoints"] = {{"file", o.waypoints_path},
+                    {"points", points},
+                    {"count", waypoints.size()},
+                    {"completed", mission.completed()},
+                    {"follow_time_s", std::isfinite(mission.follow_time_s()) ? nlohmann::json(mission.follow_time_s()) : nlohmann::json(nullptr)}};
+  m["odometry_model"] = model_name(ctx.config.odometry.model);
+  if (truth_samples.size() >= 2) m["path"] = path_json(path_error(reference, truth_samples));
+  if (out.run.final_truth) {
+    const Waypoint& last = waypoints.back();
+    const GroundTruth& g = *out.run.final_truth;
+    const Pose2 goal{last.x_m, last.y_m, std::isfinite(last.heading_rad) ? last.heading_rad : g.psi_rad};
+    m["end_error"] = pose_error_json(end_error(goal, Pose2{g.x_m, g.y_m, g.psi_rad}));
+  }
+  return out;
+}
+
 ScenarioOutcome run_square(ScenarioContext& ctx) {
   const ScenarioOptions& o = ctx.options;
   if (!(o.side_m > 0.0) || !std::isfinite(o.side_m)) throw ScenarioOptionError("--side must be > 0 (m)");

@@ -27,6 +27,17 @@ namespace bb {
 
 ScenarioOutcome run_square(ScenarioContext& ctx);
 
+/// `waypoints`: rotate-translate-rotate through the waypoints of --waypoints FILE
+/// (planning/rtr.hpp load_waypoints: CSV or YAML), from the origin facing +x.
+/// Metrics: "waypoints" {file, count, completed, follow_time_s}, "path" (cross-track
+/// error of the true path against the polyline origin -> waypoints), "end_error"
+/// (true final pose against the last waypoint).
+ScenarioOutcome run_waypoints(ScenarioContext& ctx);
+
+/// The waypoints of a --waypoints FILE option, for `sim` and `run`.
+/// @throws ScenarioOptionError "--waypoints FILE:LINE: reason" (or "needs FILE" if empty).
+std::vector<Waypoint> load_waypoints_option(const std::string& path);
+
 /// The keys above from a square's run (shared with `balancebot run`): truth
 /// keys (path, end_error, odometry.*.drift) only where the run had ground truth
 /// (the simulator, processor in the loop, motion capture).
