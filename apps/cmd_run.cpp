@@ -56,7 +56,7 @@ void setup_run(CLI::App& root) {
   sub->add_option("--controller", o->controller, "Balance controller: pid or lqr (default: control.controller)");
   sub->add_option("--duration", o->duration, "Seconds to run (default: until done or stopped; with pil the sim scenario's length)");
   sub->add_option("--out", r.out_dir, "Output directory (created if missing)")->capture_default_str();
-  sub->add_option("--waypoints", r.waypoints_path, "waypoints: file of lines 'x y' [m] (or x,y[,psi])");
+  sub->add_option("--waypoints", r.waypoints_path, "waypoints: the path, CSV lines x_m,y_m[,heading_rad] or a YAML list (as sim --waypoints)");
   sub->add_option("--side", r.side_m, "square: side length [m]")->capture_default_str();
   sub->add_option("--laps", r.laps, "square: number of laps")->capture_default_str();
   sub->add_option("--direction", r.direction, "square: ccw or cw")->capture_default_str();

@@ -3,7 +3,9 @@
 # open them in headless Chromium (Debian's package, driven by playwright-core
 # from web/report/node_modules) and check: no console errors, no network
 # requests, every plot drawn with data, the replay moves after Play, and the
-# step response / top view where the scenario has them. Screenshots are kept in
+# step response / top view where the scenario has them; the headline (at most
+# 10 lines, verdicts), the decoded safety event list and its bands, the
+# cross-track plot of a path, and a linear prediction close to the run. Screenshots are kept in
 # build/test-artifacts/ for a person to look at.
 set -euo pipefail
 BIN=${1:?usage: report_browser_test.sh path/to/balancebot}
@@ -32,14 +34,16 @@ node "$CHECK" "$TMP/long/report.html" "$ART/report_10min.png"
 
 if has step-position; then
   "$BIN" sim --scenario step-position --out "$TMP/step" >/dev/null
-  node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step --expect-prediction
+  node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step --expect-prediction \
+    --expect-headline "step-position (pid)|completed|PASSfell: false" --expect-events 2 "armed"
   "$BIN" sim --scenario step-position --controller lqr --out "$TMP/step-lqr" >/dev/null
   "$BIN" compare "$TMP/step" "$TMP/step-lqr" --label PID --label LQR --out "$TMP/step-cmp" >/dev/null
   node "$CHECK" "$TMP/step-cmp/report.html" "$ART/report_step_compare.png" --expect-step --expect-prediction --runs 2
 fi
 if has square; then
   "$BIN" sim --scenario square --out "$TMP/square" >/dev/null
-  node "$CHECK" "$TMP/square/report.html" "$ART/report_square.png" --expect-path
+  node "$CHECK" "$TMP/square/report.html" "$ART/report_square.png" --expect-path --expect-crosstrack \
+    --expect-headline "square (pid)|completed|PASScompleted: true" --expect-events 2 "armed"
 fi
 
 # Driving open loop (a curve until it falls) against the quiet run, in one report.

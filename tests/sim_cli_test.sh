@@ -55,5 +55,6 @@ refuse "malformed plant override" "--plant-set robot.body_mass_kg: " --scenario 
 refuse "bad plant value" "--plant-set robot.body_mass_kg=-1: robot.body_mass_kg: must be > 0" --scenario fall --plant-set robot.body_mass_kg=-1
 refuse "missing plant file" "--plant /nonexistent.yaml" --scenario fall --plant /nonexistent.yaml
 refuse "bad controller" "--controller" --scenario fall --controller mpc
-refuse "bad direction" "--direction must be ccw or cw" --scenario fall --direction up
+refuse "bad direction" "--direction must be ccw or cw" --scenario square --direction up
+refuse "option the scenario does not read" "--direction: scenario fall does not use it (used by square)" --scenario fall --direction cw
 exit $fail

@@ -102,6 +102,80 @@
     return t;
   }
 
+  // ---------- headline: the answer first ----------
+  // Targets of the key metrics (docs/reports.md, "Headline"): [summary key, label,
+  // unit, test, target text]. A key the run's summary lacks is left out.
+  const TARGETS = {
+    "*": [["fell", "fell", "", (v) => v === false, "false"]],
+    "step-position": [["stepinfo.settling_time_s", "settling time", "s", (v) => v !== null && v <= 5, "≤ 5 s"],
+      ["stepinfo.overshoot_pct", "overshoot", "%", (v) => v <= 20, "≤ 20 %"],
+      ["stepinfo.steady_state_error", "steady-state error", "m", (v) => Math.abs(v) <= 0.01, "≤ 0.01 m"]],
+    "step-heading": [["stepinfo.settling_time_s", "settling time", "s", (v) => v !== null && v <= 5, "≤ 5 s"],
+      ["stepinfo.overshoot_pct", "overshoot", "%", (v) => v <= 20, "≤ 20 %"]],
+    "step-velocity": [["stepinfo.settling_time_s", "settling time", "s", (v) => v !== null && v <= 5, "≤ 5 s"]],
+    "balance": [["max_displacement_m", "max displacement", "m", (v) => v <= 0.05, "≤ 0.05 m"],
+      ["max_abs_theta_rad", "max |θ|", "rad", (v) => v <= 0.05, "≤ 0.05 rad"]],
+    "push": [["recovered", "recovered", "", (v) => v === true, "yes"],
+      ["max_displacement_m", "max displacement", "m", (v) => v <= 0.5, "≤ 0.5 m"]],
+    "tilt-recovery": [["recovered", "recovered", "", (v) => v === true, "yes"]],
+    "square": [["square.completed", "completed", "", (v) => v === true, "yes"],
+      ["path.max_cross_track_m", "max cross-track error", "m", (v) => v <= 0.05, "≤ 0.05 m"],
+      ["end_error.distance_m", "end position error", "m", (v) => v <= 0.05, "≤ 0.05 m"]],
+    "waypoints": [["waypoints.completed", "completed", "", (v) => v === true, "yes"],
+      ["path.max_cross_track_m", "max cross-track error", "m", (v) => v <= 0.05, "≤ 0.05 m"],
+      ["end_error.distance_m", "end position error", "m", (v) => v <= 0.05, "≤ 0.05 m"]],
+  };
+  function headlineOf(r) {
+    const s = r.summary || {};
+    const m = flatten(s, "", new Map());
+    const sc = s.scenario || s.mission || r.label;
+    const ctl = s.controller && s.controller !== "none" ? ` (${s.controller})` : "";
+    const dur = Number.isFinite(s.duration_s) ? s.duration_s : r.n ? r.cols.t[r.n - 1] - r.cols.t[0] : 0;
+    const lines = [];
+    lines.push({ text: `${multi ? r.label + ": " : ""}${sc}${ctl}, ${fmt(dur)} s${s.seed !== undefined ? ", seed " + s.seed : ""}` });
+    const done = m.has("square.completed") ? m.get("square.completed") : m.has("waypoints.completed") ? m.get("waypoints.completed") : null;
+    let outcome;
+    if (s.fell === true) outcome = `fell: the body touched the ground at t = ${fmt(s.fall_time_s)} s`;
+    else if (done === false) outcome = "did not complete the path";
+    else if (r.problem) outcome = "telemetry stopped early";
+    else outcome = "completed";
+    lines.push({ text: outcome, cls: outcome === "completed" ? "pass" : "fail" });
+    const checks = [...(TARGETS["*"] || []), ...(TARGETS[sc] || [])];
+    for (const [key, label, unit, test, target] of checks) {
+      if (!m.has(key) || lines.length >= 10) continue;
+      const v = m.get(key);
+      const ok = !!test(v);
+      lines.push({ text: `${label}: ${fmt(v)}${unit && typeof v === "number" ? " " + unit : ""} (target ${target})`, cls: ok ? "pass" : "fail", verdict: ok ? "pass" : "fail" });
+    }
+    return lines.slice(0, 10);
+  }
+  function buildHeadline() {
+    const sec = document.getElementById("headline");
+    for (const r of runs) {
+      const box = el("div", { class: "headline" });
+      for (const l of headlineOf(r)) {
+        const line = el("div", { class: "hl " + (l.cls || "") });
+        if (l.verdict) line.append(el("span", { class: "verdict", text: l.verdict.toUpperCase() }));
+        line.append(document.createTextNode(l.text));
+        box.append(line);
+      }
+      sec.append(box);
+    }
+    bb.headline = runs.map(headlineOf);
+  }
+
+  // Groups of the full metrics, by the first part of each key.
+  function metricGroup(key) {
+    const head = key.split(".")[0];
+    if (["scenario", "controller", "seed", "duration_s", "ticks", "control_dt_s", "physics_rate_hz", "fell", "fall_time_s", "plant_differs", "mission", "backend", "board"].includes(head)) return "Run";
+    if (head === "final_truth") return "Final pose (truth)";
+    if (["safety", "safety_log", "faults", "faults_seen_mask"].includes(head)) return "Safety and faults";
+    if (["deadline", "telemetry_dropped_rows"].includes(head)) return "Timing";
+    if (head === "outputs") return "Files";
+    if (head === "odometry" || head === "odometry_model") return "Odometry";
+    return "Scenario metrics";
+  }
+
   function buildTables() {
     const sec = document.getElementById("summary");
     const sums = runs.map((r) => flatten(r.summary, "", new Map()));
@@ -109,7 +183,25 @@
     for (const m of sums) for (const k of m.keys()) if (!keys.includes(k)) keys.push(k);
     sec.append(el("h2", { text: "Scenario and metrics" }));
     if (keys.length === 0) sec.append(el("p", { class: "note", text: "No summary.json was found for this run." }));
-    else sec.append(table(["", ...runs.map((r) => r.label)], keys.map((k) => [k, ...sums.map((m) => fmt(m.get(k)))])));
+    else {
+      // One table of every key (the browser test and compare read it), collapsed, then the groups.
+      const all = el("details", { id: "metrics-all" });
+      all.append(el("summary", { text: `All metrics (${keys.length} keys)` }));
+      all.append(table(["", ...runs.map((r) => r.label)], keys.map((k) => [k, ...sums.map((m) => fmt(m.get(k)))])));
+      const groups = new Map();
+      for (const k of keys) {
+        const g = metricGroup(k);
+        if (!groups.has(g)) groups.set(g, []);
+        groups.get(g).push(k);
+      }
+      for (const [g, ks] of groups) {
+        const det = el("details", { class: "metrics-group" });
+        det.append(el("summary", { text: `${g} (${ks.length})` }));
+        det.append(table(["", ...runs.map((r) => r.label)], ks.map((k) => [k, ...sums.map((m) => fmt(m.get(k)))])));
+        sec.append(det);
+      }
+      sec.append(all);
+    }
 
     const cfgs = runs.map((r) => new Map(r.config_flat || []));
     const ckeys = [];
@@ -121,6 +213,69 @@
     if (multi) ckeys.forEach((k, i) => { if (differ(k)) t.tBodies[0].rows[i].classList.add("differs"); });
     det.append(t);
     sec.append(el("h2", { text: "Configuration" }), det);
+  }
+
+  // ---------- safety transitions ----------
+  // Every change of (mode, reason) in the telemetry, decoded with the control
+  // layer's names (DATA.safety_modes / safety_reasons, from control/safety.hpp).
+  const modeName = (c) => (DATA.safety_modes && DATA.safety_modes[c]) || `mode ${c}`;
+  const reasonName = (c) => (DATA.safety_reasons && DATA.safety_reasons[c]) || `reason ${c}`;
+  function safetyEvents(r) {
+    const out = [];
+    if (!has(r, "mode") || !has(r, "reason")) return out;
+    const t = r.cols.t, mo = r.cols.mode, re = r.cols.reason;
+    let pm = NaN, pr = NaN;
+    for (let i = 0; i < r.n; i++) {
+      const m = mo[i], q = re[i];
+      if (!Number.isFinite(m)) continue;
+      if (m !== pm || q !== pr) out.push({ i, t: t[i], mode: m, reason: q });
+      pm = m; pr = q;
+    }
+    return out;
+  }
+  // Intervals of each mode other than armed: [t0, t1, mode].
+  function safetyBands(r) {
+    const ev = safetyEvents(r), bands = [];
+    const end = r.n ? r.cols.t[r.n - 1] : 0;
+    for (let k = 0; k < ev.length; k++) {
+      const e = ev[k];
+      if (modeName(e.mode) === "armed") continue;
+      let j = k + 1;
+      while (j < ev.length && ev[j].mode === e.mode) j++;
+      const t1 = j < ev.length ? ev[j].t : end;
+      if (bands.length && bands[bands.length - 1][2] === e.mode && bands[bands.length - 1][1] >= e.t) bands[bands.length - 1][1] = t1;
+      else bands.push([e.t, t1, e.mode]);
+    }
+    return bands;
+  }
+  const BAND_COLORS = { disarmed: "rgba(120,120,120,0.13)", soft_start: "rgba(31,119,180,0.10)", rc_hold: "rgba(255,127,14,0.16)", fault_hold: "rgba(214,39,40,0.16)" };
+  const bandsRun = runs.find((r) => has(r, "mode"));
+  const BANDS = bandsRun ? safetyBands(bandsRun) : [];
+  bb.bands = BANDS;
+  function drawBands(u) {
+    if (!BANDS.length) return;
+    const ctx = u.ctx, top = u.bbox.top, h = u.bbox.height;
+    ctx.save();
+    for (const [t0, t1, m] of BANDS) {
+      const x0 = u.valToPos(Math.max(t0, u.scales.x.min), "x", true), x1 = u.valToPos(Math.min(t1, u.scales.x.max), "x", true);
+      if (!(x1 > x0)) continue;
+      ctx.fillStyle = BAND_COLORS[modeName(m)] || "rgba(148,103,189,0.14)";
+      ctx.fillRect(x0, top, x1 - x0, h);
+    }
+    ctx.restore();
+  }
+  function buildEvents() {
+    const sec = document.getElementById("events");
+    const rows = [];
+    for (const r of runs) for (const e of safetyEvents(r)) rows.push([multi ? r.label : fmt(e.t), ...(multi ? [fmt(e.t)] : []), modeName(e.mode), reasonName(e.reason)]);
+    if (!rows.length) { sec.remove(); return; }
+    sec.append(el("h2", { text: "Safety events" }));
+    const legend = Object.entries(BAND_COLORS).map(([m, c]) => `${m}`).join(", ");
+    sec.append(el("p", { class: "note", text: `Every change of the safety mode or its reason (telemetry mode and reason, decoded). On the time plots, shaded bands mark the time spent in each mode other than armed (${legend}${multi && bandsRun ? "; of run " + bandsRun.label : ""}).` }));
+    const t = table(multi ? ["run", "t [s]", "mode", "reason"] : ["t [s]", "mode", "reason"], rows);
+    t.id = "event-list";
+    sec.append(t);
+    bb.events = rows;
   }
 
   // ---------- time series with decimation ----------
@@ -242,6 +397,7 @@
           self.setScale("x", { min, max });
           busy = false;
         }],
+        drawAxes: [drawBands],
         draw: (opts.draw ? [opts.draw] : []),
       },
     }, dataFor(x0, x1), wrap);
@@ -306,8 +462,9 @@
       parts.push({ x: r.cols.t, ys: present.map((c) => r.cols[c]) });
       for (const c of present) {
         const st = styleFor(c, k);
+        const name = docOf(c) ? `${docOf(c)} (${c})` : c;
         series.push({
-          label: multi ? `${r.label}: ${c}` : c,
+          label: multi ? `${r.label}: ${name}` : name,
           color: COLORS[(multi ? ri * 3 + cols.indexOf(c) : k) % COLORS.length],
           dash: multi ? DASHES[ri % DASHES.length] : st.dash,
           width: st.width,
@@ -664,6 +821,51 @@
   }
 
   // ---------- replay ----------
+  // ---------- cross-track error against time (driving a path) ----------
+  // The planned polyline: the square's corners (summary square.side_m, direction)
+  // or the waypoints (summary waypoints.points), from the origin.
+  function polylineOf(r) {
+    const s = r.summary || {};
+    if (s.square && Number.isFinite(s.square.side_m)) {
+      const L = s.square.side_m, k = s.square.direction === "cw" ? -1 : 1;
+      return [[0, 0], [L, 0], [L, k * L], [0, k * L], [0, 0]];
+    }
+    if (s.waypoints && Array.isArray(s.waypoints.points)) return [[0, 0], ...s.waypoints.points.map((p) => [p[0], p[1]])];
+    return null;
+  }
+  // Signed distance to the nearest segment (left of the direction of travel +).
+  function crossTrack(poly, x, y) {
+    let best = Infinity, sign = 1;
+    for (let k = 0; k + 1 < poly.length; k++) {
+      const [ax, ay] = poly[k], [bx, by] = poly[k + 1];
+      const dx = bx - ax, dy = by - ay, L2 = dx * dx + dy * dy;
+      const u = L2 > 0 ? Math.max(0, Math.min(1, ((x - ax) * dx + (y - ay) * dy) / L2)) : 0;
+      const px = ax + u * dx - x, py = ay + u * dy - y, d = Math.hypot(px, py);
+      if (d < best) { best = d; sign = dx * (y - ay) - dy * (x - ax) >= 0 ? 1 : -1; }
+    }
+    return sign * best;
+  }
+  function buildCrossTrack() {
+    const sec = document.getElementById("crosstrack");
+    const todo = runs.filter((r) => polylineOf(r) && has(r, "true_x") && has(r, "true_y"));
+    if (!todo.length) { sec.remove(); return; }
+    sec.append(el("h2", { text: "Cross-track error" }));
+    sec.append(el("p", { class: "note", text: "Signed distance of the true path from the planned polyline (left of the direction of travel +), in millimetres: errors that the 1 m scale of the top view cannot show. The summary's path.max_cross_track_m is the largest of these from the start of the path." }));
+    const parts = [], series = [];
+    todo.forEach((r, ri) => {
+      const poly = polylineOf(r);
+      const e = new Float32Array(r.n);
+      for (let i = 0; i < r.n; i++) e[i] = 1000 * crossTrack(poly, r.cols.true_x[i], r.cols.true_y[i]);
+      parts.push({ x: r.cols.t, ys: [e] });
+      series.push({ label: `${multi ? r.label + ": " : ""}cross-track error of the true path [mm]`, color: COLORS[ri % COLORS.length], width: 1.5, spanGaps: multi });
+    });
+    const joined = joinRuns(parts);
+    joined.ys.forEach((y, i) => (series[i].y = y));
+    const cell = el("div", { class: "cell wide" });
+    sec.append(cell);
+    timePlot(cell, "Cross-track error against time", joined.x, series, { ylabel: "mm" });
+  }
+
   function buildReplay() {
     const sec = document.getElementById("replay");
     const r = runs.find((q) => q.n > 1);
@@ -795,9 +997,12 @@
 
   function main() {
     buildHeader();
+    buildHeadline();
     buildTables();
+    buildEvents();
     buildStep();
     buildTopView();
+    buildCrossTrack();
     buildTimeSeries();
     buildReplay();
     bb.ready = true;

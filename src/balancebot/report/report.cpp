@@ -1,5 +1,6 @@
 #include "balancebot/report/report.hpp"
 
+#include "balancebot/control/safety.hpp"
 #include "balancebot/io/embedded_files.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -128,6 +129,12 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
   }
   doc["units"] = units;
   doc["docs"] = docs;
+  // The names of the telemetry's mode and reason codes (control/safety.hpp), for the event list.
+  nlohmann::json modes = nlohmann::json::array(), reasons = nlohmann::json::array();
+  for (int m = 0; m <= static_cast<int>(SafetyMode::fault_hold); ++m) modes.push_back(to_string(static_cast<SafetyMode>(m)));
+  for (int r = 0; r < kSafetyReasonCount; ++r) reasons.push_back(to_string(static_cast<SafetyReason>(r)));
+  doc["safety_modes"] = modes;
+  doc["safety_reasons"] = reasons;
   doc["runs"] = nlohmann::json::array();
   std::unordered_map<std::string, double TelemetryRow::*> member;
   for (const auto& c : kTelemetryColumns) member.emplace(std::string(c.name), c.member);

@@ -69,12 +69,60 @@ try {
       if (!u) return null;
       const k = u.series.findIndex((s) => /^linear model/.test(s.label));
       const ys = u.data[k].filter((v) => v != null);
-      return { n: ys.length, finite: ys.every(Number.isFinite), label: u.series[k].label };
+      // how far the prediction is from the run's signal (series 1), relative to the step's size
+      let worst = 0, lo = Infinity, hi = -Infinity;
+      for (let i = 0; i < u.data[1].length; i++) {
+        const a = u.data[1][i], b = u.data[k][i];
+        if (a == null || b == null || !Number.isFinite(a) || !Number.isFinite(b)) continue;
+        worst = Math.max(worst, Math.abs(a - b));
+        lo = Math.min(lo, a); hi = Math.max(hi, a);
+      }
+      return { n: ys.length, finite: ys.every(Number.isFinite), label: u.series[k].label, rel: worst / Math.max(hi - lo, 1e-9) };
     });
     if (!pred) fail("no linear model prediction on the step plot");
     else if (!(pred.n > 10 && pred.finite)) fail(`linear model prediction has ${pred.n} points (finite: ${pred.finite})`);
+    else {
+      console.log(`prediction "${pred.label}": largest deviation from the run ${(100 * pred.rel).toFixed(1)} % of the response's range`);
+      if (!/the run's ref_/.test(pred.label)) fail(`the prediction is not driven by the run's reference: "${pred.label}"`);
+      if (!(pred.rel < 0.4)) fail(`the linear model's prediction is ${(100 * pred.rel).toFixed(1)} % of the range away from the run`);
+    }
   }
   if (flags.includes("--expect-path") && !titles.some((t) => t.startsWith("top view"))) fail("no top view of the path");
+  if (flags.includes("--expect-crosstrack") && !titles.some((t) => t.startsWith("Cross-track error"))) fail("no cross-track error plot");
+
+  // The headline leads the page: at most 10 lines per run, the first naming the
+  // scenario, pass/fail verdicts matching the summary, above the metrics.
+  const head = await page.evaluate(() => {
+    const boxes = [...document.querySelectorAll("#headline .headline")];
+    const first = document.querySelector("main > section");
+    return { n: boxes.length, first: first && first.id, lines: boxes.map((b) => [...b.querySelectorAll(".hl")].map((l) => ({ text: l.textContent, cls: l.className }))),
+      metricsOpen: [...document.querySelectorAll("#summary details")].some((d) => d.open), };
+  });
+  if (head.first !== "headline") fail(`the first section is ${head.first}, not the headline`);
+  if (head.n < 1) fail("no headline");
+  for (const lines of head.lines) {
+    if (lines.length < 2 || lines.length > 10) fail(`headline has ${lines.length} lines (2..10)`);
+    for (const l of lines.slice(2)) if (!/^(PASS|FAIL)/.test(l.text)) fail(`headline line without a verdict: ${l.text}`);
+  }
+  if (head.metricsOpen) fail("the full metrics are not collapsed");
+  const hi = flags.indexOf("--expect-headline");
+  if (hi >= 0) {
+    // e.g. --expect-headline "completed|PASSstayed up" : each |-separated text must be a headline line
+    for (const want of flags[hi + 1].split("|"))
+      if (!head.lines.some((ls) => ls.some((l) => l.text.startsWith(want)))) fail(`headline lacks "${want}": ${JSON.stringify(head.lines)}`);
+  }
+  const ei = flags.indexOf("--expect-events");
+  if (ei >= 0) {
+    // the decoded event list: at least N rows, names not codes, the same as the telemetry's changes
+    const ev = await page.evaluate(() => [...document.querySelectorAll("#event-list tbody tr")].map((tr) => [...tr.cells].map((c) => c.textContent)));
+    if (ev.length < Number(flags[ei + 1])) fail(`event list has ${ev.length} rows, expected >= ${flags[ei + 1]}`);
+    for (const row of ev) if (row.some((c) => /^(mode|reason) \d+$/.test(c))) fail(`undecoded event: ${row.join(" ")}`);
+    const want = flags[ei + 2];
+    if (want && !ev.some((row) => row.join(" ").includes(want))) fail(`no event "${want}" in ${JSON.stringify(ev)}`);
+    // the shaded bands of the modes other than armed (the run starts disarmed)
+    const bands = await page.evaluate(() => window.__bb.bands || []);
+    if (!bands.length || bands[0][0] !== 0 && bands[0][0] > 0.05) fail(`no safety band from the start: ${JSON.stringify(bands)}`);
+  }
   const ri = flags.indexOf("--runs");
   if (ri >= 0) {
     const n = await page.evaluate(() => document.querySelector("#summary table").tHead.rows[0].cells.length - 1);
