@@ -59,7 +59,7 @@ void setup_run(CLI::App& root) {
   sub->add_option("--controller", o->controller, "Balance controller: pid or lqr (default: control.controller)");
   sub->add_option("--duration", o->duration, "Seconds to run (default: until done or stopped; with pil the sim scenario's length)");
   sub->add_option("--out", r.out_dir, "Output directory (created if missing)")->capture_default_str();
-  sub->add_option("--waypoints", r.waypoints_path, "waypoints: file of lines 'x y' [m] (or x,y[,psi])");
+  sub->add_option("--waypoints", r.waypoints_path, "waypoints: the path, CSV lines x_m,y_m[,heading_rad] or a YAML list (as sim --waypoints)");
   sub->add_option("--side", r.side_m, "square: side length [m]")->capture_default_str();
   sub->add_option("--laps", r.laps, "square: number of laps")->capture_default_str();
   sub->add_option("--direction", r.direction, "square: ccw or cw")->capture_default_str();
@@ -85,9 +85,9 @@ void setup_run(CLI::App& root) {
   sub->add_flag("--pil-mocap", o->run.pil_mocap, "pil: send the simulated robot's pose as relay frames to the --mocap-udp port");
   sub->footer(
       "\nExamples:\n"
-      "  balancebot run --board pil --mission square --out pil-square     # rehearse on simulated devices\n"
-      "  sudo balancebot run --mission balance --out today                 # on the robot; Ctrl-C stops\n"
-      "  sudo balancebot run --mission square --mocap-udp 0.0.0.0:5005     # judged by motion capture\n");
+      "  balancebot run --board pil --mission square --fast --out pil-square  # rehearse on simulated devices\n"
+      "  sudo balancebot run --mission balance --out today                    # on the robot; Ctrl-C stops (not run by the tests)\n"
+      "  sudo balancebot run --mission square --mocap-udp 0.0.0.0:5005        # judged by motion capture (not run by the tests)\n");
   sub->callback([o, sub] {
     RobotRunOptions opts = o->run;
     opts.config_path = o->common.config_path;
