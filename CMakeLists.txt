@@ -61,6 +61,8 @@ bb_layer(station   DEPS core hal model estimation planning control io runtime co
 bb_layer(scenarios DEPS core hal model estimation planning control io analysis sim runtime config station)
 bb_layer(robot     DEPS core hal config LIBS Threads::Threads yaml-cpp PkgConfig::GPIOD)
 bb_layer(pil       DEPS core hal model sim robot config)
+# Monte Carlo and grid sweeps over simulated runs (balancebot sweep, docs/sweeps.md).
+bb_layer(sweep     DEPS core hal model estimation planning control io analysis sim runtime config station scenarios)
 bb_layer(onboard   DEPS core hal model estimation planning control io analysis sim runtime config robot pil scenarios station)
 # Tests and benchmarks of a layer may use the layers above it only where said here.
 bb_layer_tests(sim EXTRA config)
@@ -73,7 +75,7 @@ target_compile_definitions(balancebot_core INTERFACE BB_VERSION="${PROJECT_VERSI
 # uPlot library that `npm ci` installs there) are compiled into the library so
 # the program writes reports without the source tree.
 set(BB_WEB_DIR ${CMAKE_SOURCE_DIR}/web/report)
-set(BB_WEB_FILES template.html report.js report.css
+set(BB_WEB_FILES template.html report.js report.css sweep_template.html sweep.js
     node_modules/uplot/dist/uPlot.iife.min.js node_modules/uplot/dist/uPlot.min.css)
 if(NOT EXISTS ${BB_WEB_DIR}/node_modules/uplot/dist/uPlot.iife.min.js)
   find_program(NPM_PROGRAM npm)

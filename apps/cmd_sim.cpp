@@ -4,6 +4,7 @@
 #include "command.hpp"
 #include "live_options.hpp"
 #include "run_outputs.hpp"
+#include "scenario_cli.hpp"
 
 #include "balancebot/scenarios/scenario.hpp"
 
@@ -17,13 +18,7 @@ namespace bb::app {
 namespace {
 
 struct SimCliOptions {
-  CommonOptions common;
-  ScenarioOptions scenario;
-  std::string controller;
-  double duration = -1.0;
-  bool duration_given = false;
-  double step = 0.0;
-  double impulse = 0.0;
+  ScenarioCliOptions run;
   bool list = false;
   LiveCliOptions live;
 };
@@ -43,33 +38,11 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
 void setup_sim(CLI::App& root) {
   auto o = std::make_shared<SimCliOptions>();
   CLI::App* sub = root.add_subcommand("sim", "Run a scenario on the simulated robot: DIR/telemetry.csv and DIR/summary.json");
-  add_common_options(sub, o->common);
-  auto& s = o->scenario;
-  sub->add_option("--scenario", s.scenario, "Scenario to run (--list shows them)")->capture_default_str();
-  sub->add_option("--controller", o->controller, "Balance controller: pid or lqr (default: control.controller)");
-  sub->add_option("--seed", s.seed, "Seed of every random draw (same seed, same telemetry.csv)")->capture_default_str();
-  sub->add_option("--duration", o->duration, "Simulated seconds (default: until the scenario's task is done)");
+  add_scenario_options(sub, o->run);
+  auto& s = o->run.scenario;
   sub->add_option("--out", s.out_dir, "Output directory (created if missing)")->capture_default_str();
-  sub->add_option("--initial-tilt", s.initial_tilt_rad, "Initial body angle [rad]")->capture_default_str();
-  sub->add_option("--step", o->step, "Step size of the scenario's reference (scenario-defined unit)");
-  sub->add_option("--impulse", o->impulse, "Push on the body [N s] (scenario-defined time)");
-  sub->add_option("--rc-script", s.rc_script, "RC script: lines 't ch0..ch5 [valid]', held until the next line");
-  sub->add_option("--side", s.side_m, "square: side length [m]")->capture_default_str();
-  sub->add_option("--laps", s.laps, "square: number of laps")->capture_default_str();
-  sub->add_option("--direction", s.direction, "square: ccw or cw")->capture_default_str();
   sub->add_flag("--mcap", s.mcap, "Also write DIR/telemetry.mcap");
   sub->add_flag("--realtime", s.realtime, "Pace the loop to the wall clock, one tick per control period (as on the robot)");
-  sub->add_option("--plant", s.plant_path, "Configuration of the simulated robot (model mismatch; default: --config with --set)");
-  sub->add_option("--plant-set", s.plant_sets, "Override a key of the simulated robot only, e.g. --plant-set robot.body_mass_kg=1.2 (repeatable)")
-      ->type_name("KEY=VALUE")
-      ->allow_extra_args(false);
-  sub->add_option("--fault", s.faults, "Schedule a fault KIND@T[:DURATION[:VALUE]] (repeatable; --list shows the kinds)")
-      ->type_name("KIND@T")
-      ->allow_extra_args(false);
-  sub->add_option("--duty", s.duty, "open-loop: duty on both wheels, forward + (in [-1, 1])")->capture_default_str();
-  sub->add_option("--turn-duty", s.turn_duty, "open-loop: added to the right wheel, taken from the left")->capture_default_str();
-  sub->add_option("--after-fall", s.after_fall_s, "Keep running this many seconds after the body touches the ground (it lies, the wheels spin free)")
-      ->capture_default_str();
   add_live_options(sub, o->live);
   sub->add_flag("--list", o->list, "List the scenarios and fault kinds and exit");
   sub->callback([o, sub] {
@@ -79,13 +52,7 @@ void setup_sim(CLI::App& root) {
       std::cout << "\nFault kinds (--fault KIND@T[:DURATION[:VALUE]]):\n" << fault_table_markdown();
       return;
     }
-    ScenarioOptions opts = o->scenario;
-    opts.config_path = o->common.config_path;
-    opts.sets = o->common.sets;
-    opts.controller = parse_controller_option(o->controller);
-    if (sub->count("--duration") > 0) opts.duration_s = o->duration;
-    if (sub->count("--step") > 0) opts.step = o->step;
-    if (sub->count("--impulse") > 0) opts.impulse_ns = o->impulse;
+    ScenarioOptions opts = scenario_options_from_cli(sub, o->run);
     opts.live = live_station_options(sub, o->live);
     nlohmann::json summary;
     try {
@@ -94,7 +61,7 @@ void setup_sim(CLI::App& root) {
       throw UsageError(e.what());
     }
     write_run_outputs(opts.out_dir, opts.mcap, summary);
-    if (o->common.json) {
+    if (o->run.common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {
       print_text(std::cout, summary);

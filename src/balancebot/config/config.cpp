@@ -175,11 +175,26 @@ Config load_tree(YAML::Node root, const std::string& source, const std::vector<s
   return c;
 }
 
+/// YAML::Load(text), from a small per-thread cache of the texts parsed last:
+/// a sweep (sweep/sweep.hpp) loads the same configuration text thousands of
+/// times, and parsing it is most of a short run's cost. The caller gets a
+/// clone (overrides are applied to it), so a cached tree never changes; per
+/// thread because yaml-cpp's nodes are not safe to share between threads.
+YAML::Node load_yaml_cached(const std::string& text) {
+  thread_local std::vector<std::pair<std::string, YAML::Node>> cache;  // the most recent last
+  for (const auto& [t, n] : cache)
+    if (t == text) return YAML::Clone(n);
+  YAML::Node n = YAML::Load(text);
+  if (cache.size() >= 4) cache.erase(cache.begin());
+  cache.emplace_back(text, n);
+  return YAML::Clone(n);
+}
+
 Config load_from_text(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   std::vector<ConfigIssue> issues;
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    root = load_yaml_cached(text);
   } catch (const YAML::ParserException& e) {
     issues.push_back({source, e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg});
     throw ConfigError(std::move(issues));
@@ -200,7 +215,10 @@ Config load_config_text(const std::string& yaml_text, const std::string& source_
 }
 
 Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
-  if (path.empty()) return load_from_text(dump_config_yaml(Config{}), "<built-in seed robot>", overrides);
+  if (path.empty()) {
+    static const std::string seed_text = dump_config_yaml(Config{});
+    return load_from_text(seed_text, "<built-in seed robot>", overrides);
+  }
   std::ifstream in(path);
   if (!in) {
     const int err = errno;

@@ -148,15 +148,26 @@ ScenarioOutcome run_push(ScenarioContext& ctx) {
 ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
   // Held upright and still to calibrate, tilted by hand over 0.5 s to
   // --initial-tilt (the gyro sees the rotation), then released already armed.
+  // With --initial-rate the hand moves the body at that rate over the last
+  // held tick (the gyro sees it), so that it leaves the hand turning; with
+  // --impulse it is pushed at the release.
   const double tilt = ctx.options.initial_tilt_rad;
+  const double rate = ctx.options.initial_rate_radps;
+  const std::optional<double> impulse = ctx.options.impulse_ns;
   const Timeline tl = timeline(ctx.config);
   const double tilt_end = tl.arm_s + 0.5;
   const double release = tilt_end + 0.1;
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});
+  bool pushed = false;
+  const double dt = ctx.dt_s();
   SimBackend backend(
       sim, ctx.dt_s(),
-      [tl, tilt, tilt_end, release](Simulator& s, double t) {
+      [tl, tilt, rate, impulse, tilt_end, release, dt, &pushed](Simulator& s, double t) {
+        if (impulse && !pushed && t >= release - 1e-9) {
+          s.apply_impulse(*impulse);
+          pushed = true;
+        }
         if (t < release - 1e-9) {
           PlantState p;
           const double f = std::clamp((t - tl.arm_s) / (tilt_end - tl.arm_s), 0.0, 1.0);
@@ -165,6 +176,7 @@ ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
           p.theta_rad = tilt * sm;
           p.theta_dot_radps = tilt * dsm;
           p.phi_left_rad = p.phi_right_rad = p.theta_rad;  // wheels held relative to the body
+          if (rate != 0.0 && t >= release - dt - 1e-9) p.theta_dot_radps = rate;
           p.phi_left_dot_radps = p.phi_right_dot_radps = p.theta_dot_radps;
           s.set_state(p);
         }
@@ -178,6 +190,8 @@ ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
   const RecoveryMetrics m = recovery_metrics(rows, release);
   const bool recovered = !out.run.fell && is_armed(out.run.final_state.safety.mode) && m.upright_time_s.has_value();
   out.metrics["initial_tilt_rad"] = tilt;
+  out.metrics["initial_rate_radps"] = rate;
+  if (impulse) out.metrics["impulse_ns"] = *impulse;
   out.metrics["release_time_s"] = release;
   out.metrics["recovered"] = recovered;
   out.metrics["max_abs_theta_rad"] = m.max_abs_theta_rad;

@@ -280,6 +280,8 @@ ScenarioContext make_context(const ScenarioOptions& o) {
   }
   if (!std::isfinite(o.initial_tilt_rad) || std::abs(o.initial_tilt_rad) >= 1.5)
     throw ScenarioOptionError("--initial-tilt must be a finite angle with |tilt| < 1.5 rad, got " + std::to_string(o.initial_tilt_rad));
+  if (!std::isfinite(o.initial_rate_radps) || std::abs(o.initial_rate_radps) > 50.0)
+    throw ScenarioOptionError("--initial-rate must be a finite rate with |rate| <= 50 rad/s, got " + std::to_string(o.initial_rate_radps));
   if (o.impulse_ns) check_number(*o.impulse_ns, "--impulse", false);
   if (o.step) check_number(*o.step, "--step", false);
   check_number(o.side_m, "--side", true);

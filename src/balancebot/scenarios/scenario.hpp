@@ -63,6 +63,7 @@ struct ScenarioOptions {
   std::optional<double> duration_s;           ///< --duration S (default: until the task is done)
   std::string out_dir = "sim-out";            ///< --out DIR
   double initial_tilt_rad = 0.1;              ///< --initial-tilt RAD
+  double initial_rate_radps = 0.0;            ///< --initial-rate RAD/S (fall, tilt-recovery: body rate at the release)
   std::optional<double> step;                 ///< --step VALUE (scenario-defined meaning)
   std::optional<double> impulse_ns;           ///< --impulse NS
   std::string rc_script;                      ///< --rc-script FILE

@@ -25,6 +25,7 @@ ScenarioOutcome run_fall(ScenarioContext& ctx) {
   PlantState init;
   init.theta_rad = ctx.options.initial_tilt_rad;
   init.phi_left_rad = init.phi_right_rad = init.theta_rad;  // wheels at rest relative to the body
+  init.theta_dot_radps = init.phi_left_dot_radps = init.phi_right_dot_radps = ctx.options.initial_rate_radps;
   sim.reset(init);
   schedule_impulse_at_start(ctx, sim);
   SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
@@ -68,7 +69,7 @@ ScenarioOutcome run_open_loop(ScenarioContext& ctx) {
 const std::vector<ScenarioInfo>& scenarios() {
   // name, description, uses_controller, default_duration_s, run
   static const std::vector<ScenarioInfo> table = {
-      {"fall", "Motors disabled, released at rest from --initial-tilt (default 0.1 rad) until the body touches the ground.",
+      {"fall", "Motors disabled, released from --initial-tilt (default 0.1 rad; at rest, or turning at --initial-rate RAD/S) until the body touches the ground.",
        false, 60.0, run_fall},
       {"open-loop", "Fixed duty --duty D on both wheels (plus --turn-duty T: right +T, left -T), no controller, from upright; 5 s or until it falls.",
        false, 5.0, run_open_loop},
@@ -82,7 +83,7 @@ const std::vector<ScenarioInfo>& scenarios() {
       {"step-velocity", "Forward-velocity step --step M/S (default 0.3); stepinfo of the true speed.", true, 8.0, run_step_velocity},
       {"step-heading", "Heading step --step RAD (default 1); stepinfo of the true heading.", true, 8.0, run_step_heading},
       {"push", "Balancing, then a horizontal push --impulse N*S (default 0.2) at the centre of mass; recovery result.", true, 10.0, run_push},
-      {"tilt-recovery", "Calibrated upright, tilted by hand to --initial-tilt RAD, released armed; recovery result.", true, 6.0, run_tilt_recovery},
+      {"tilt-recovery", "Calibrated upright, tilted by hand to --initial-tilt RAD, released armed (turning at --initial-rate RAD/S, pushed by --impulse N*S); recovery result.", true, 6.0, run_tilt_recovery},
       {"rc", "Driven by an RC script --rc-script FILE (lines t,throttle,turn[,arm]); link loss -> hold, then disarm.", true, 30.0, run_rc},
       {"square", "Rotate-translate-rotate around a square on odometry (--side M, default 1; --laps N, default 1; --direction ccw|cw), from the origin facing +x, until done.",
        true, 300.0, run_square},

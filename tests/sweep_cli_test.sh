@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# balancebot sweep from the command line (docs/sweeps.md): a failed run's
+# printed command reproduces it; --jobs and --shard change nothing in
+# runs.csv (byte for byte, after merge); bad input is refused with exit code 2.
+set -uo pipefail
+BIN=$(realpath "$1")
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+cd "$TMP" || exit 1
+fail=0
+check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
+
+# tilt-recovery with the LQR from 0.2 to 1.1 rad: the large tilts fall.
+SWEEP=(sweep --scenario tilt-recovery --controller lqr --duration 4 --vary initial-tilt=grid:0.2:1.1:4
+       --vary robot.body_mass_kg=uniform:1.1:1.3 --runs 2 --seed 5)
+"$BIN" "${SWEEP[@]}" --jobs 2 --out whole > whole.txt 2> whole.err
+check "sweep exits 0" "[ $? -eq 0 ]"
+check "runs.csv has a header and 8 rows" "[ \$(wc -l < whole/runs.csv) -eq 9 ]"
+check "sweep.html and sweep.json written" "[ -s whole/sweep.html ] && [ -s whole/sweep.json ]"
+check "no progress when stderr is no terminal" "[ ! -s whole.err ]"
+check "header" "head -1 whole/runs.csv | grep -q '^index,seed,initial-tilt,robot.body_mass_kg,fell,fall_time_s,max_abs_true_theta_rad,recovered,upright_time_s,success,error,command$'"
+check "summary line" "grep -Eq '^sweep tilt-recovery: 8 runs, [0-9]+ succeeded' whole.txt"
+check "some runs failed, some succeeded" "grep -q ',0,,balancebot sim' whole/runs.csv && grep -q ',1,,balancebot sim' whole/runs.csv"
+check "the text map" "grep -q '^| initial-tilt | 0.2 | 0.5 | 0.8 | 1.1 |' whole.txt"
+
+# The first failed run's command, printed on stdout, reproduces it: same
+# fall, same metrics, exactly.
+cmd=$(grep -m1 -E '^  run [0-9]+: balancebot sim ' whole.txt | sed -E 's/^  run [0-9]+: //')
+idx=$(grep -m1 -E '^  run [0-9]+: balancebot sim ' whole.txt | sed -E 's/^  run ([0-9]+):.*/\1/')
+check "a failed run is printed" "[ -n \"$cmd\" ]"
+check "the CSV holds the same command" "grep -qF \"$cmd\" whole/runs.csv"
+eval "${cmd/balancebot/$BIN} --json" > repro.json
+check "the command runs" "[ $? -eq 0 ]"
+python3 - "$idx" whole/runs.csv repro.json <<'PY' || { echo "FAIL: reproduction differs"; fail=1; }
+import csv, json, math, sys
+idx, rows, s = sys.argv[1], list(csv.DictReader(open(sys.argv[2]))), json.load(open(sys.argv[3]))
+row = next(r for r in rows if r["index"] == idx)
+assert row["success"] == "0", row
+got = {"fell": float(s["fell"]), "recovered": float(s["recovered"]),
+       "max_abs_true_theta_rad": s["safety_log"]["max_abs_true_theta_rad"],
+       "fall_time_s": s["fall_time_s"], "upright_time_s": s["upright_time_s"]}
+for k, v in got.items():
+    want = float(row[k]) if row[k] != "" else None
+    v = None if v is None else float(v)
+    assert want == v, (k, want, v)
+assert s["seed"] == int(row["seed"]), (s["seed"], row["seed"])
+print("reproduced run", idx, "fell", s["fell"], "at", s["fall_time_s"])
+PY
+
+# --jobs 1 and three shards (merged in any order): the same runs.csv, byte for byte.
+"$BIN" "${SWEEP[@]}" --jobs 1 --out one > /dev/null 2>&1 || fail=1
+check "--jobs 1 = --jobs 2" "cmp -s one/runs.csv whole/runs.csv"
+for k in 1 2 3; do "$BIN" "${SWEEP[@]}" --shard $k/3 --out shard$k > /dev/null 2>&1 || fail=1; done
+check "a shard holds its slice" "[ \$(wc -l < shard2/runs.csv) -eq 4 ]"
+"$BIN" sweep merge shard3 shard1 shard2 --out merged > merged.txt 2>&1
+check "merge exits 0" "[ $? -eq 0 ]"
+check "merged runs.csv = unsharded" "cmp -s merged/runs.csv whole/runs.csv"
+check "merged sweep.html = unsharded" "cmp -s merged/sweep.html whole/sweep.html"
+check "merge prints the summary" "diff <(grep -v '^wrote' merged.txt) <(grep -v '^wrote' whole.txt) > /dev/null"
+
+# --keep-telemetry worst:2 re-runs the two worst with their files.
+"$BIN" "${SWEEP[@]}" --keep-telemetry worst:2 --out kept > kept.txt 2>&1 || fail=1
+check "two worst runs kept" "[ \$(ls kept/worst | wc -l) -eq 2 ] && ls kept/worst/run-*/telemetry.csv > /dev/null && ls kept/worst/run-*/report.html > /dev/null"
+check "kept runs.csv = the sweep's" "cmp -s kept/runs.csv whole/runs.csv"
+
+# Bad input: "balancebot: sweep: ..." and exit code 2.
+bad() {  # bad NAME EXPECTED-TEXT ARGS...
+  local name=$1 want=$2; shift 2
+  "$BIN" sweep --duration 1 --out bad "$@" > bad.out 2>&1
+  local rc=$?
+  if [ $rc -ne 2 ] || ! grep -qF -- "$want" bad.out || ! grep -q '^balancebot: ' bad.out; then
+    echo "FAIL: $name (exit $rc):"; cat bad.out; fail=1
+  fi
+}
+bad "unknown option key" "did you mean 'initial-tilt'" --vary initial-tlit=grid:0:1:3
+bad "unknown config key" "robot.body_mas_kg" --vary robot.body_mas_kg=uniform:1:2
+bad "malformed distribution" "unknown kind 'gauss'" --vary robot.body_mass_kg=gauss:1:2
+bad "LO > HI" "LO > HI" --vary robot.body_mass_kg=uniform:2:1
+bad "grid N < 1" "N must be in [1, 100000]" --vary initial-tilt=grid:0:1:0
+bad "not a number" "'x' is not a finite number" --vary robot.body_mass_kg=uniform:1:x
+bad "N < 1 runs" "--runs must be >= 1" --runs 0
+bad "bad shard" "need 1 <= K <= N" --shard 4/3
+bad "malformed shard" "expected K/N" --shard two
+bad "option with --vary-config" "use --vary" --vary-config initial-tilt=uniform:0:1
+bad "unknown scenario" "did you mean 'balance'" --scenario balanse
+bad "jobs 0" "--jobs must be in [1, 1024]" --jobs 0
+bad "keep-telemetry" "expected worst:K" --keep-telemetry best:3
+bad "misspelt option" "did you mean '--vary'" --vry robot.body_mass_kg=uniform:1:2
+"$BIN" sweep merge whole nothing --out m2 > bad.out 2>&1
+check "merge of a non-sweep dir: exit 2" "[ $? -eq 2 ] && grep -q 'nothing is not a sweep directory' bad.out"
+"$BIN" sweep merge shard1 shard2 --out m3 > bad.out 2>&1
+check "merge with a shard missing: exit 2" "[ $? -eq 2 ] && grep -q 'runs missing' bad.out"
+
+exit $fail
