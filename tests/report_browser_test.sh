@@ -47,6 +47,11 @@ fi
 "$BIN" compare "$TMP/quiet" "$TMP/curve" --out "$TMP/cmp" >/dev/null
 node "$CHECK" "$TMP/cmp/report.html" "$ART/report_compare.png" --runs 2
 
+# A sweep's page (docs/sweeps.md): heat maps, histograms, worst runs.
+"$BIN" sweep --scenario tilt-recovery --controller lqr --duration 3 --vary initial-tilt=grid:0.1:0.9:5 \
+  --vary initial-rate=grid:-1:1:3 --vary robot.body_mass_kg=uniform:1.1:1.3 --quiet --out "$TMP/sweep" >/dev/null
+node "$ROOT/web/report/tests/sweep_check.mjs" "$TMP/sweep/sweep.html" "$ART/sweep.png" --maps 3
+
 # `balancebot report` rebuilds the same page from the files alone.
 cp "$TMP/quiet/report.html" "$TMP/first.html"
 rm "$TMP/quiet/report.html"

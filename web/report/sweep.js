@@ -125,7 +125,7 @@
       cell.append(div);
       const opts = {
         width: 540, height: 200, legend: { show: false },
-        scales: { x: { time: false, range: [lo, hi] } },
+        scales: { x: { time: false, range: [lo, hi] }, y: { range: (u, a, b) => [0, Math.max(1, b) * 1.1] } },
         series: [{}, { label: "runs", stroke: "#1f77b4", fill: "rgba(31,119,180,0.35)", paths: uPlot.paths.bars({ size: [0.95, 100] }), points: { show: false } }],
         axes: [{}, { label: "runs" }],
       };

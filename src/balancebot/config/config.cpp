@@ -190,7 +190,28 @@ YAML::Node load_yaml_cached(const std::string& text) {
   return YAML::Clone(n);
 }
 
+Config load_from_text_uncached(const std::string& text, const std::string& source, const std::vector<std::string>& overrides);
+
+/// load_from_text_uncached(), remembering the last few configurations loaded
+/// on this thread: the controller's configuration of a sweep's runs is the
+/// same in every run (only the plant's differs). Only accepted configurations
+/// are kept; a bad one throws every time.
 Config load_from_text(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
+  struct Entry {
+    std::string text, source;
+    std::vector<std::string> overrides;
+    Config config;
+  };
+  thread_local std::vector<Entry> cache;  // the most recent last
+  for (const Entry& e : cache)
+    if (e.overrides == overrides && e.source == source && e.text == text) return e.config;
+  Config c = load_from_text_uncached(text, source, overrides);
+  if (cache.size() >= 4) cache.erase(cache.begin());
+  cache.push_back({text, source, overrides, c});
+  return c;
+}
+
+Config load_from_text_uncached(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   std::vector<ConfigIssue> issues;
   YAML::Node root;
   try {

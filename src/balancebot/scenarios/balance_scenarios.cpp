@@ -31,6 +31,15 @@ nlohmann::json safety_summary(const RunResult& run) {
 
 namespace {
 
+/// Room for every row of the run (one per tick, at most 10^6 reserved), so
+/// the rows kept for the metrics are allocated once, not grown tick by tick.
+TelemetryRows reserved_rows(const ScenarioContext& ctx) {
+  TelemetryRows rows;
+  const double ticks = std::ceil(ctx.duration_s() / ctx.dt_s()) + 2.0;
+  rows.reserve(static_cast<std::size_t>(std::clamp(ticks, 0.0, 1e6)));
+  return rows;
+}
+
 using Timeline = BalanceTimeline;
 Timeline timeline(const Config& cfg) { return balance_timeline(cfg); }
 
@@ -74,7 +83,7 @@ ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* 
   const double step = ctx.options.step.value_or(default_step);
   const Timeline tl = timeline(ctx.config);
   StepMission mission(kind, step, tl.event_s);
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
   out.metrics["step"] = step;
   out.metrics["signal"] = signal_name;
@@ -94,7 +103,7 @@ ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* 
 ScenarioOutcome run_balance(ScenarioContext& ctx) {
   const Timeline tl = timeline(ctx.config);
   HoldMission mission;
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
   const HoldMetrics m = hold_metrics(rows, tl.release_s);
   out.metrics["release_time_s"] = tl.release_s;
@@ -125,7 +134,7 @@ ScenarioOutcome run_push(ScenarioContext& ctx) {
   const double impulse = ctx.options.impulse_ns.value_or(0.2);
   const Timeline tl = timeline(ctx.config);
   HoldMission mission;
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   bool pushed = false;
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows, [&pushed, tl, impulse](Simulator& s, double t) {
     if (!pushed && t >= tl.event_s - 1e-9) {
@@ -183,7 +192,7 @@ ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
       },
       ctx.options.realtime);
   HoldMission mission;
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   RuntimeOptions ro = make_runtime_options(ctx, &rows);
   ro.startup.force_armed_at_s = release;
   ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
@@ -204,7 +213,7 @@ ScenarioOutcome run_rc(ScenarioContext& ctx) {
   if (ctx.rc_script.empty()) throw ScenarioOptionError("scenario rc needs --rc-script FILE (lines t,throttle,turn[,arm])");
   const Timeline tl = timeline(ctx.config);
   RcMission mission(tl.release_s);
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
   out.metrics["distance_m"] = distance_travelled_m(rows);
   out.metrics["release_time_s"] = tl.release_s;

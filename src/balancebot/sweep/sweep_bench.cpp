@@ -20,14 +20,15 @@ bb::SweepSpec balance_spec(bb::ControllerKind controller) {
   return spec;
 }
 
-/// Runs of the sweep per second with `jobs` threads (state.range(0)), 2 x jobs runs per iteration.
+/// Runs of the sweep per second with `jobs` threads (state.range(0)), 20 x jobs runs per iteration
+/// (a thread started per iteration parses the configuration once: 1 of its 20 runs).
 void BM_SweepBalance10s(benchmark::State& state, bb::ControllerKind controller) {
   const int jobs = static_cast<int>(state.range(0));
   const bb::SweepSpec spec = balance_spec(controller);
   std::int64_t next = 0, runs = 0;
   for (auto _ : state) {
     std::vector<std::int64_t> indices;
-    for (int i = 0; i < 2 * jobs; ++i) indices.push_back(next++);
+    for (int i = 0; i < 20 * jobs; ++i) indices.push_back(next++);
     const auto r = bb::run_sweep(spec, indices, jobs);
     benchmark::DoNotOptimize(r.data());
     runs += static_cast<std::int64_t>(r.size());
