@@ -180,6 +180,8 @@ Config load_tree(YAML::Node root, const std::string& source, const std::vector<s
 /// times, and parsing it is most of a short run's cost. The caller gets a
 /// clone (overrides are applied to it), so a cached tree never changes; per
 /// thread because yaml-cpp's nodes are not safe to share between threads.
+/// A clone carries no marks (line numbers): a configuration with issues is
+/// loaded again from a fresh parse for its messages.
 YAML::Node load_yaml_cached(const std::string& text) {
   thread_local std::vector<std::pair<std::string, YAML::Node>> cache;  // the most recent last
   for (const auto& [t, n] : cache)
@@ -221,7 +223,12 @@ Config load_from_text_uncached(const std::string& text, const std::string& sourc
     throw ConfigError(std::move(issues));
   }
   Config c = load_tree(root, source, overrides, issues);
-  if (!issues.empty()) throw ConfigError(std::move(issues));
+  if (!issues.empty()) {
+    // A clone has no line numbers: the messages come from the text parsed anew.
+    issues.clear();
+    c = load_tree(YAML::Load(text), source, overrides, issues);
+    if (!issues.empty()) throw ConfigError(std::move(issues));
+  }
   return c;
 }
 
