@@ -63,6 +63,14 @@ check "merge prints the summary" "diff <(grep -v '^wrote' merged.txt) <(grep -v 
 check "two worst runs kept" "[ \$(ls kept/worst | wc -l) -eq 2 ] && ls kept/worst/run-*/telemetry.csv > /dev/null && ls kept/worst/run-*/report.html > /dev/null"
 check "kept runs.csv = the sweep's" "cmp -s kept/runs.csv whole/runs.csv"
 
+# On a terminal (a pty from script(1)), the progress goes to stderr; --quiet silences it.
+if command -v script > /dev/null; then
+  script -qec "'$BIN' sweep --scenario balance --duration 2 --runs 3 --out tty > /dev/null" /dev/null > tty.txt 2>&1
+  check "progress on a terminal" "grep -q 'sweep: 3/3 runs, 0 failed' tty.txt"
+  script -qec "'$BIN' sweep --scenario balance --duration 2 --runs 3 --quiet --out tty > /dev/null" /dev/null > tty.txt 2>&1
+  check "--quiet: no progress" "! grep -q 'sweep:' tty.txt"
+fi
+
 # Bad input: "balancebot: sweep: ..." and exit code 2.
 bad() {  # bad NAME EXPECTED-TEXT ARGS...
   local name=$1 want=$2; shift 2

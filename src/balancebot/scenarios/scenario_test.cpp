@@ -160,3 +160,63 @@ TEST(Scenario, RcScriptIsHeldFromEachLineToTheNext) {
 
 }  // namespace
 }  // namespace bb
+
+namespace bb {
+namespace {
+
+TEST(Scenario, InitialRateStartsTheBodyTurning) {
+  // fall: a body released turning forward lands sooner than one released at
+  // rest, one turning back towards upright later (it first rises).
+  ScenarioOptions o;
+  o.scenario = "fall";
+  const double rest = run_scenario(o, nullptr)["fall_time_s"].get<double>();
+  o.initial_rate_radps = 1.0;
+  const double forward = run_scenario(o, nullptr)["fall_time_s"].get<double>();
+  o.initial_rate_radps = -0.3;
+  const double back = run_scenario(o, nullptr)["fall_time_s"].get<double>();
+  EXPECT_LT(forward, rest);
+  EXPECT_GT(back, rest);
+
+  // tilt-recovery: the body leaves the hand at the rate given: over the first
+  // tick after the release theta moves by about rate * dt (gravity and the
+  // wheels add little in 10 ms).
+  o = {};
+  o.scenario = "tilt-recovery";
+  o.initial_tilt_rad = 0.2;
+  o.initial_rate_radps = 2.0;
+  o.duration_s = 3.0;
+  MemorySink sink;
+  const nlohmann::json s = run_scenario(o, &sink);
+  EXPECT_EQ(s["initial_rate_radps"].get<double>(), 2.0);
+  const double release = s["release_time_s"].get<double>(), dt = s["control_dt_s"].get<double>();
+  std::size_t k = 0;
+  while (k < sink.rows.size() && sink.rows[k].t < release - 1e-9) ++k;
+  ASSERT_LT(k + 1, sink.rows.size());
+  EXPECT_NEAR(sink.rows[k - 1].true_theta, 0.2, 1e-9);  // held at the tilt up to the release
+  const double rate = (sink.rows[k].true_theta - sink.rows[k - 1].true_theta) / dt;
+  EXPECT_NEAR(rate, 2.0, 0.5) << "theta " << sink.rows[k - 1].true_theta << " -> " << sink.rows[k].true_theta;
+
+  o.initial_rate_radps = 60.0;
+  EXPECT_THAT(option_error(o), HasSubstr("--initial-rate must be a finite rate with |rate| <= 50 rad/s"));
+}
+
+TEST(Scenario, TiltRecoveryPushedAtTheRelease) {
+  ScenarioOptions o;
+  o.scenario = "tilt-recovery";
+  o.initial_tilt_rad = 0.2;
+  o.duration_s = 4.0;
+  const nlohmann::json still = run_scenario(o, nullptr);
+  EXPECT_FALSE(still.contains("impulse_ns"));
+  const double still_max = still["safety_log"]["max_abs_true_theta_rad"].get<double>();
+  o.impulse_ns = 0.3;  // forward, the way it leans: it leans further before it is caught
+  const nlohmann::json pushed = run_scenario(o, nullptr);
+  EXPECT_EQ(pushed["impulse_ns"].get<double>(), 0.3);
+  EXPECT_GT(pushed["safety_log"]["max_abs_true_theta_rad"].get<double>(), still_max + 0.01);
+  o.impulse_ns = -0.3;  // backwards: towards upright, the largest lean stays the release's
+  const nlohmann::json back = run_scenario(o, nullptr);
+  EXPECT_NEAR(back["safety_log"]["max_abs_true_theta_rad"].get<double>(), still_max, 1e-9);
+  EXPECT_NE(back["final_truth"]["x"].get<double>(), still["final_truth"]["x"].get<double>());
+}
+
+}  // namespace
+}  // namespace bb
