@@ -93,6 +93,8 @@ bad "option with --vary-config" "use --vary" --vary-config initial-tilt=uniform:
 bad "unknown scenario" "did you mean 'balance'" --scenario balanse
 bad "jobs 0" "--jobs must be in [1, 1024]" --jobs 0
 bad "keep-telemetry" "expected worst:K" --keep-telemetry best:3
+bad "fault key without a fault" "no --fault to vary" --vary fault-start=uniform:0:1
+bad "fault field missing" "has no VALUE to vary" --fault imu-stuck@0.5:0.1 --vary fault-value=uniform:0:1
 bad "misspelt option" "did you mean '--vary'" --vry robot.body_mass_kg=uniform:1:2
 "$BIN" sweep merge whole nothing --out m2 > bad.out 2>&1
 check "merge of a non-sweep dir: exit 2" "[ $? -eq 2 ] && grep -q 'nothing is not a sweep directory' bad.out"

@@ -231,6 +231,23 @@ ScenarioOptions sweep_run_options(const SweepSpec& spec, const SweepDraw& draw) 
       else if (p.key == "impulse") o.impulse_ns = v;
       else if (p.key == "step") o.step = v;
       else if (p.key == "side") o.side_m = v;
+      else if (p.key.rfind("fault-", 0) == 0) {
+        // KIND@T[:DURATION[:VALUE]]: field 1, 2 or 3 of the text split at '@' and ':'.
+        const std::size_t field = p.key == "fault-start" ? 1 : p.key == "fault-duration" ? 2 : 3;
+        for (std::string& f : o.faults) {
+          const auto at = f.find('@');
+          if (at == std::string::npos) continue;  // refused by make_context
+          std::vector<std::string> parts = split(std::string_view(f).substr(at + 1), ':');
+          if (parts.size() < field) continue;     // check_sweep refuses it
+          parts[field - 1] = num(v);
+          std::string text = f.substr(0, at + 1);
+          for (std::size_t k = 0; k < parts.size(); ++k) {
+            if (k) text += ':';
+            text += parts[k];
+          }
+          f = text;
+        }
+      }
       continue;
     }
     const std::string kv = p.key + "=" + num(v);
@@ -286,6 +303,17 @@ void check_sweep(const SweepSpec& spec) {
   for (const auto& p : spec.params)
     if (!seen.insert(p.key).second) throw SweepError("--vary " + p.text + ": key " + p.key + " is varied twice");
   if (total_runs(spec) > 100000000) throw SweepError("more than 10^8 runs (" + std::to_string(total_runs(spec)) + ")");
+  for (const auto& p : spec.params) {
+    if (p.key.rfind("fault-", 0) != 0) continue;
+    if (spec.base.faults.empty()) throw SweepError("--vary " + p.text + ": no --fault to vary (give --fault KIND@T[:DURATION[:VALUE]])");
+    const std::size_t field = p.key == "fault-start" ? 1 : p.key == "fault-duration" ? 2 : 3;
+    for (const auto& f : spec.base.faults) {
+      const auto at = f.find('@');
+      if (at != std::string::npos && split(std::string_view(f).substr(at + 1), ':').size() < field)
+        throw SweepError("--vary " + p.text + ": --fault " + f + " has no " + (field == 2 ? "DURATION" : "VALUE") +
+                         " to vary (give KIND@T:DURATION" + (field == 3 ? ":VALUE" : "") + ")");
+    }
+  }
   // A run with every parameter at the middle of its range must be accepted.
   SweepDraw mid = sweep_draw(spec, 0);
   for (std::size_t i = 0; i < spec.params.size(); ++i) {

@@ -51,7 +51,11 @@ Distribution parse_distribution(std::string_view text);
 
 /// The keys of `--vary` that are no configuration key but an option of the
 /// scenario (as `balancebot sim --initial-tilt` ...).
-inline constexpr std::array<std::string_view, 5> kSweepOptionKeys = {"initial-tilt", "initial-rate", "impulse", "step", "side"};
+/// fault-start, fault-duration and fault-value replace T, DURATION and VALUE
+/// of every `--fault KIND@T[:DURATION[:VALUE]]` of the sweep (each must have
+/// the field replaced).
+inline constexpr std::array<std::string_view, 8> kSweepOptionKeys = {"initial-tilt", "initial-rate", "impulse",        "step",
+                                                                     "side",         "fault-start",  "fault-duration", "fault-value"};
 
 /// One `--vary KEY=DIST` (simulated robot only, as `sim --plant-set`; or a
 /// scenario option of kSweepOptionKeys) or `--vary-config KEY=DIST` (the

@@ -162,10 +162,28 @@ TEST(SweepOptions, DrawsGoWhereTheirScopeSays) {
   EXPECT_EQ(cmd, "balancebot sim --scenario tilt-recovery --seed " + std::to_string(d.seed) +
                      " --initial-tilt 0.5 --set control.lqr.r=400 --plant-set robot.body_mass_kg=1.1 --out sim-out");
   ScenarioOptions q;
-  q.faults = {"imu-freeze@1:0.5"};
+  q.faults = {"imu-stuck@1:0.5"};
   q.config_path = "my robot.yaml";
   EXPECT_NE(sim_command(q).find("--config 'my robot.yaml'"), std::string::npos) << sim_command(q);
-  EXPECT_NE(sim_command(q).find("--fault imu-freeze@1:0.5"), std::string::npos) << sim_command(q);
+  EXPECT_NE(sim_command(q).find("--fault imu-stuck@1:0.5"), std::string::npos) << sim_command(q);
+}
+
+TEST(SweepOptions, FaultKeysReplaceTheFieldsOfEveryFault) {
+  SweepSpec spec;
+  spec.base.scenario = "balance";
+  spec.base.duration_s = 5.0;
+  spec.base.faults = {"imu-stuck@2:0.5", "motor-left-weak@1:2:0.5"};
+  spec.params = {parse_sweep_param("fault-start=grid:3:3:1", false), parse_sweep_param("fault-duration=grid:0.25:0.25:1", false)};
+  const ScenarioOptions o = sweep_run_options(spec, sweep_draw(spec, 0));
+  EXPECT_EQ(o.faults, (std::vector<std::string>{"imu-stuck@3:0.25", "motor-left-weak@3:0.25:0.5"}));
+  EXPECT_NO_THROW(check_sweep(spec));
+  spec.params = {parse_sweep_param("fault-value=uniform:0:1", false)};
+  EXPECT_THROW(check_sweep(spec), SweepError);  // imu-stuck@2:0.5 has no VALUE
+  spec.base.faults = {"motor-left-weak@1:2:0.5"};
+  EXPECT_NO_THROW(check_sweep(spec));
+  EXPECT_EQ(sweep_run_options(spec, SweepDraw{0, 1, {0.75}}).faults, (std::vector<std::string>{"motor-left-weak@1:2:0.75"}));
+  spec.base.faults.clear();
+  EXPECT_THROW(check_sweep(spec), SweepError);  // nothing to vary
 }
 
 TEST(SweepCheck, RefusesBadSpecs) {
