@@ -62,6 +62,11 @@ check "merge prints the summary" "diff <(grep -v '^wrote' merged.txt) <(grep -v 
 "$BIN" "${SWEEP[@]}" --keep-telemetry worst:2 --out kept > kept.txt 2>&1 || fail=1
 check "two worst runs kept" "[ \$(ls kept/worst | wc -l) -eq 2 ] && ls kept/worst/run-*/telemetry.csv > /dev/null && ls kept/worst/run-*/report.html > /dev/null"
 check "kept runs.csv = the sweep's" "cmp -s kept/runs.csv whole/runs.csv"
+# A kept run is its row's command: the same telemetry, byte for byte.
+kidx=$(ls kept/worst | head -1 | sed 's/run-//')
+kcmd=$(python3 -c "import csv,sys; print(next(r['command'] for r in csv.DictReader(open('whole/runs.csv')) if r['index'] == sys.argv[1]))" "$kidx")
+eval "${kcmd/balancebot/$BIN}" > /dev/null 2>&1
+check "a kept run = its command's run" "cmp -s run-$kidx/telemetry.csv kept/worst/run-$kidx/telemetry.csv"
 
 # On a terminal (a pty from script(1)), the progress goes to stderr; --quiet silences it.
 if command -v script > /dev/null; then
