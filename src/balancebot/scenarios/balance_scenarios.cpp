@@ -31,6 +31,15 @@ nlohmann::json safety_summary(const RunResult& run) {
 
 namespace {
 
+/// Room for every row of the run (one per tick, at most 10^6 reserved), so
+/// the rows kept for the metrics are allocated once, not grown tick by tick.
+TelemetryRows reserved_rows(const ScenarioContext& ctx) {
+  TelemetryRows rows;
+  const double ticks = std::ceil(ctx.duration_s() / ctx.dt_s()) + 2.0;
+  rows.reserve(static_cast<std::size_t>(std::clamp(ticks, 0.0, 1e6)));
+  return rows;
+}
+
 using Timeline = BalanceTimeline;
 Timeline timeline(const Config& cfg) { return balance_timeline(cfg); }
 
@@ -74,7 +83,7 @@ ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* 
   const double step = ctx.options.step.value_or(default_step);
   const Timeline tl = timeline(ctx.config);
   StepMission mission(kind, step, tl.event_s);
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
   out.metrics["step"] = step;
   out.metrics["signal"] = signal_name;
@@ -94,7 +103,7 @@ ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* 
 ScenarioOutcome run_balance(ScenarioContext& ctx) {
   const Timeline tl = timeline(ctx.config);
   HoldMission mission;
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
   const HoldMetrics m = hold_metrics(rows, tl.release_s);
   out.metrics["release_time_s"] = tl.release_s;
@@ -125,7 +134,7 @@ ScenarioOutcome run_push(ScenarioContext& ctx) {
   const double impulse = ctx.options.impulse_ns.value_or(0.2);
   const Timeline tl = timeline(ctx.config);
   HoldMission mission;
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   bool pushed = false;
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows, [&pushed, tl, impulse](Simulator& s, double t) {
     if (!pushed && t >= tl.event_s - 1e-9) {
@@ -148,15 +157,26 @@ ScenarioOutcome run_push(ScenarioContext& ctx) {
 ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
   // Held upright and still to calibrate, tilted by hand over 0.5 s to
   // --initial-tilt (the gyro sees the rotation), then released already armed.
+  // With --initial-rate the hand moves the body at that rate over the last
+  // held tick (the gyro sees it), so that it leaves the hand turning; with
+  // --impulse it is pushed at the release.
   const double tilt = ctx.options.initial_tilt_rad;
+  const double rate = ctx.options.initial_rate_radps;
+  const std::optional<double> impulse = ctx.options.impulse_ns;
   const Timeline tl = timeline(ctx.config);
   const double tilt_end = tl.arm_s + 0.5;
   const double release = tilt_end + 0.1;
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});
+  bool pushed = false;
+  const double dt = ctx.dt_s();
   SimBackend backend(
       sim, ctx.dt_s(),
-      [tl, tilt, tilt_end, release](Simulator& s, double t) {
+      [tl, tilt, rate, impulse, tilt_end, release, dt, &pushed](Simulator& s, double t) {
+        if (impulse && !pushed && t >= release - 1e-9) {
+          s.apply_impulse(*impulse);
+          pushed = true;
+        }
         if (t < release - 1e-9) {
           PlantState p;
           const double f = std::clamp((t - tl.arm_s) / (tilt_end - tl.arm_s), 0.0, 1.0);
@@ -165,19 +185,22 @@ ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
           p.theta_rad = tilt * sm;
           p.theta_dot_radps = tilt * dsm;
           p.phi_left_rad = p.phi_right_rad = p.theta_rad;  // wheels held relative to the body
+          if (rate != 0.0 && t >= release - dt - 1e-9) p.theta_dot_radps = rate;
           p.phi_left_dot_radps = p.phi_right_dot_radps = p.theta_dot_radps;
           s.set_state(p);
         }
       },
       ctx.options.realtime);
   HoldMission mission;
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   RuntimeOptions ro = make_runtime_options(ctx, &rows);
   ro.startup.force_armed_at_s = release;
   ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
   const RecoveryMetrics m = recovery_metrics(rows, release);
   const bool recovered = !out.run.fell && is_armed(out.run.final_state.safety.mode) && m.upright_time_s.has_value();
   out.metrics["initial_tilt_rad"] = tilt;
+  out.metrics["initial_rate_radps"] = rate;
+  if (impulse) out.metrics["impulse_ns"] = *impulse;
   out.metrics["release_time_s"] = release;
   out.metrics["recovered"] = recovered;
   out.metrics["max_abs_theta_rad"] = m.max_abs_theta_rad;
@@ -190,7 +213,7 @@ ScenarioOutcome run_rc(ScenarioContext& ctx) {
   if (ctx.rc_script.empty()) throw ScenarioOptionError("scenario rc needs --rc-script FILE (lines t,throttle,turn[,arm])");
   const Timeline tl = timeline(ctx.config);
   RcMission mission(tl.release_s);
-  TelemetryRows rows;
+  TelemetryRows rows = reserved_rows(ctx);
   ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
   out.metrics["distance_m"] = distance_travelled_m(rows);
   out.metrics["release_time_s"] = tl.release_s;

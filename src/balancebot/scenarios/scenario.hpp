@@ -63,6 +63,7 @@ struct ScenarioOptions {
   std::optional<double> duration_s;           ///< --duration S (default: until the task is done)
   std::string out_dir = "sim-out";            ///< --out DIR
   double initial_tilt_rad = 0.1;              ///< --initial-tilt RAD
+  double initial_rate_radps = 0.0;            ///< --initial-rate RAD/S (fall, tilt-recovery: body rate at the release)
   std::optional<double> step;                 ///< --step VALUE (scenario-defined meaning)
   std::optional<double> impulse_ns;           ///< --impulse NS
   std::string rc_script;                      ///< --rc-script FILE
@@ -91,8 +92,8 @@ struct ScenarioOptions {
 
 /// Options of `sim` that only some scenarios read (ScenarioInfo::options);
 /// giving one to a scenario that does not read it is an error naming the scenario.
-inline constexpr std::string_view kScenarioSpecificOptions[] = {"--initial-tilt", "--step",      "--impulse", "--duty", "--turn-duty",
-                                                                "--side",         "--laps",      "--direction", "--waypoints"};
+inline constexpr std::string_view kScenarioSpecificOptions[] = {"--initial-tilt", "--initial-rate", "--step", "--impulse",  "--duty",
+                                                                "--turn-duty",    "--side",         "--laps", "--direction", "--waypoints"};
 
 /// Thrown for options that are well-formed for the parser but wrong (exit 2).
 struct ScenarioOptionError : std::invalid_argument {
