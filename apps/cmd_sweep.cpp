@@ -27,7 +27,6 @@ struct SweepCliOptions {
   std::string shard = "1/1";
   std::string out = "sweep-out";
   std::string keep_telemetry;
-  bool quiet = false;
   // merge
   std::vector<std::string> merge_dirs;
   std::string merge_out;
@@ -114,12 +113,20 @@ void setup_sweep(CLI::App& root) {
       ->capture_default_str();
   sub->add_option("--out", o->out, "Output directory (created if missing)")->capture_default_str();
   sub->add_option("--keep-telemetry", o->keep_telemetry, "Re-run the K worst runs with their files in DIR/worst/run-INDEX/")->type_name("worst:K");
-  sub->add_flag("--quiet", o->quiet, "No progress on stderr (it is shown only on a terminal anyway)");
+  sub->footer(
+      "\nExamples:\n"
+      "  balancebot sweep --scenario balance --duration 5 --runs 8 --jobs 2 --vary robot.body_mass_kg=uniform:0.8:1.3 --out mass\n"
+      "  balancebot sweep --scenario tilt-recovery --vary initial-tilt=grid:0.2:0.8:4 --vary initial-rate=grid:-1:1:3 --out roa\n");
 
   CLI::App* merge = sub->add_subcommand("merge", "Join the results of shards (--shard K/N) into one runs.csv and sweep.html");
   merge->add_option("dirs", o->merge_dirs, "The shards' output directories")->required();
   merge->add_option("--out", o->merge_out, "Output directory of the whole sweep")->required();
   merge->add_flag("--json", o->merge_json, "Machine-readable JSON on stdout instead of text");
+  merge->footer(
+      "\nExamples:\n"
+      "  balancebot sweep --scenario push --runs 20 --shard 1/2 --out s1   # on one machine\n"
+      "  balancebot sweep --scenario push --runs 20 --shard 2/2 --out s2   # on another\n"
+      "  balancebot sweep merge s1 s2 --out all\n");
   merge->callback([o] {
     std::pair<nlohmann::json, SweepTable> merged;
     try {
@@ -151,7 +158,7 @@ void setup_sweep(CLI::App& root) {
       throw UsageError(std::string("sweep: ") + e.what());
     }
     const std::vector<std::int64_t> indices = shard_indices(total_runs(spec), shard);
-    const bool show = !o->quiet && isatty(STDERR_FILENO);
+    const bool show = !o->run.common.quiet && isatty(STDERR_FILENO);
     const std::vector<SweepRun> runs = run_with_progress(spec, indices, o->jobs, show);
     const SweepTable table = sweep_table(spec, runs);
     const nlohmann::json meta = sweep_meta(spec, shard);
