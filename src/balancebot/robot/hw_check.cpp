@@ -147,7 +147,11 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
   });
 
   const std::pair<const char*, const AdcInputParams*> adcs[] = {{"battery", &b.adc.battery}, {"dc_jack", &b.adc.dc_jack}};
-  for (const auto& [name, in] : adcs) {
+  // Plain names, not structured bindings: clang before 16 cannot capture a
+  // binding in a lambda (the sanitizer and fuzz builds use Debian's clang 14).
+  for (const auto& adc : adcs) {
+    const char* const name = adc.first;
+    const AdcInputParams* const in = adc.second;
     guard(name, [&] {
       IioVoltage v(root, b.adc, *in, std::string(name) + " voltage");
       double volts = 0.0;
@@ -157,7 +161,9 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
   }
 
   const std::pair<const char*, const GpioRef*> buttons[] = {{"button_pause", &b.buttons.pause}, {"button_mode", &b.buttons.mode}};
-  for (const auto& [name, ref] : buttons) {
+  for (const auto& button : buttons) {
+    const char* const name = button.first;
+    const GpioRef* const ref = button.second;
     guard(name, [&] {
       Button btn(gpio, *ref, name);
       const int p = btn.pressed();
@@ -167,7 +173,9 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
   }
 
   const std::pair<const char*, const std::string*> leds[] = {{"led_red", &b.leds.red}, {"led_green", &b.leds.green}};
-  for (const auto& [name, dir] : leds) {
+  for (const auto& l : leds) {
+    const char* const name = l.first;
+    const std::string* const dir = l.second;
     guard(name, [&] {
       SysfsLed led(root, *dir, name);
       ok(name, "off (" + rooted(root, *dir) + "/brightness)");
