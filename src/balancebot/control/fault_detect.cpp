@@ -144,6 +144,11 @@ void fault_detect_update(const FaultDetectConstants& c, FaultDetectState& s, con
   const double gy = x.gyro_radps[1] - in.gyro_bias[1];
   const double gz = x.gyro_radps[2] - in.gyro_bias[2];
   const std::array<std::int64_t, 2> cnt{x.enc_left, x.enc_right};
+  // An encoder that could not be read is lost: its count (the last good one)
+  // is stuck by construction. Latched before the checks below, so the yaw
+  // disagreement it causes is not blamed on the other wheel.
+  for (std::size_t i = 0; i < 2; ++i)
+    if (!x.enc_valid[i]) s.enc_stuck[i] = true;
   if (!s.have_prev) {
     s.enc_prev = cnt;
     s.delta_prev = {0.0, 0.0};

@@ -18,6 +18,10 @@
 ///   last changed (leaking with safety.encoder_stuck_leak_s). When it exceeds
 ///   safety.encoder_stuck_yaw_rad the still wheel's encoder is stuck (the gyro
 ///   and the other wheel saw a turn the still wheel cannot explain).
+/// - unreadable: an encoder the backend could not read this tick
+///   (SensorSample::enc_valid false: the robot's read error; its count holds
+///   the last good value) is latched as stuck in that tick, the same reaction
+///   as a stuck count: hold on the other encoder, disarm when both are lost.
 /// Motors (generalised-momentum observer, De Luca's residual): with the plant's
 /// mass matrix (sim/plant.hpp) the momenta p1 = M11 v + M12 psi_dot + m_b L
 /// cos(theta) theta_dot and p2 = M12 v + M22(theta) psi_dot obey

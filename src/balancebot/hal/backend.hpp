@@ -63,7 +63,7 @@ class Backend {
 
   /// Waits for this tick and returns its sample (the first call: tick 0).
   /// A sensor that fails this tick is reported in the sample (imu_valid =
-  /// false, NaN values), not thrown.
+  /// false, NaN values; enc_valid[i] = false for an encoder), not thrown.
   /// @throws BackendError when no further tick can be had.
   virtual SensorSample read() = 0;
 

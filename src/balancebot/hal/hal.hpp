@@ -22,6 +22,11 @@ struct SensorSample {
   bool imu_valid = true;                  ///< false when the IMU did not deliver this tick (dropout)
   std::int64_t enc_left = 0;              ///< left wheel encoder [counts], polarity as wired
   std::int64_t enc_right = 0;             ///< right wheel encoder [counts], polarity as wired
+  /// Per wheel (0 left, 1 right): false when that encoder could not be read
+  /// this tick (the robot's read error); its count then keeps the last good
+  /// value. The control step treats it as that encoder lost (fault_hold, as
+  /// a stuck count); both lost disarm (control/fault_detect.hpp).
+  std::array<bool, 2> enc_valid{true, true};
   double battery_v = 0.0;                 ///< battery voltage [V]
   std::array<double, kRcChannels> rc{};   ///< RC channels normalised to [-1, 1]
   bool rc_valid = false;                  ///< true while the radio link is up

@@ -12,8 +12,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
+#include <vector>
 
 namespace bb {
 namespace {
@@ -271,7 +273,8 @@ struct Reaction {
   bool driven_after = false;        ///< any duty after the disarm
 };
 
-Reaction run_with(const char* board, bool realtime, std::function<void(PilDeviceFaults&)> inject, double duration_s = 4.0) {
+Reaction run_with(const char* board, bool realtime, std::function<void(PilDeviceFaults&)> inject, double duration_s = 4.0,
+                  std::vector<TelemetryRow>* rows_out = nullptr, std::int64_t* inject_tick = nullptr) {
   PilWorldOptions wo;
   wo.realtime = realtime;
   PilRig r(board, wo);
@@ -299,6 +302,8 @@ Reaction run_with(const char* board, bool realtime, std::function<void(PilDevice
       out.driven_after = true;
     }
   }
+  if (rows_out) *rows_out = std::move(rows);
+  if (inject_tick) *inject_tick = mission.tick_;
   return out;
 }
 
@@ -321,11 +326,40 @@ TEST(PilDeviceFaults, MissingDataReadyEdgeDisarmsAsStale) {
                   "data-ready");
 }
 
-TEST(PilDeviceFaults, UnreadableEncoderDisarmsAsStaleOnBothInterfaces) {
+// One encoder unreadable (its count file garbled) leaves pitch control: the
+// same reaction as the simulator's stuck encoder, in the tick of the first
+// failed read: hold (stop in place) balancing on the other encoder, never a
+// disarm. Both unreadable: disarmed in that tick.
+TEST(PilDeviceFaults, UnreadableEncoderHoldsBalancingOnTheOtherOnBothInterfaces) {
   for (const char* board : {"bbblue-5x", "bbblue-4x-ti"}) {
-    expect_reaction(run_with(board, false, [](PilDeviceFaults& f) { f.encoder_unreadable[1] = true; }), SafetyReason::imu_stale, 6,
-                    board);
+    std::vector<TelemetryRow> rows;
+    std::int64_t at = -1;
+    const Reaction r = run_with(board, false, [](PilDeviceFaults& f) { f.encoder_unreadable[1] = true; }, 4.0, &rows, &at);
+    EXPECT_GT(r.armed_ticks, 100) << board << ": never balanced before the fault";
+    EXPECT_LT(r.latency, 0) << board << ": disarmed (reason " << r.reason << ") by one encoder lost";
+    std::int64_t hold_tick = -1;
+    double worst_theta = 0.0;
+    for (const TelemetryRow& row : rows) {
+      const auto k = static_cast<std::int64_t>(std::llround(row.t / kDt));
+      if (k < at) continue;
+      if (hold_tick < 0 && row.mode == static_cast<double>(SafetyMode::fault_hold)) {
+        hold_tick = k;
+        EXPECT_EQ(row.reason, static_cast<double>(SafetyReason::encoder_right_stuck)) << board;
+      }
+      ASSERT_TRUE(std::isfinite(row.true_theta)) << board << ": no ground truth in the row";
+      worst_theta = std::max(worst_theta, std::abs(row.true_theta));
+    }
+    ASSERT_GE(hold_tick, 0) << board << ": never held";
+    // The world writes the garbled file for the tick after the injection's.
+    EXPECT_LE(hold_tick - at, 2) << board;
+    EXPECT_EQ(rows.back().mode, static_cast<double>(SafetyMode::fault_hold)) << board;
+    EXPECT_LT(worst_theta, 0.2) << board << ": the body fell";
   }
+}
+
+TEST(PilDeviceFaults, BothEncodersUnreadableDisarm) {
+  expect_reaction(run_with("bbblue-5x", false, [](PilDeviceFaults& f) { f.encoder_unreadable = {true, true}; }),
+                  SafetyReason::encoders_lost, 2, "both encoders");
 }
 
 TEST(PilDeviceFaults, BatteryOutOfRangeDisarmsInTheSameTick) {

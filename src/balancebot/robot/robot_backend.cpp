@@ -77,19 +77,18 @@ SensorSample RobotBackend::read() {
     s.gyro_radps = {kNaN, kNaN, kNaN};
     s.accel_mps2 = {kNaN, kNaN, kNaN};
   }
-  bool enc_ok = true;
   for (std::size_t i = 0; i < 2; ++i) {
     std::int64_t c = 0;
     if (d_.encoders[i]->read(c)) {
       last_counts_[i] = c;
     } else {
       ++stats_.encoder_errors[i];
-      enc_ok = false;
+      s.enc_valid[i] = false;
     }
   }
   s.enc_left = last_counts_[0];
   s.enc_right = last_counts_[1];
-  s.imu_valid = imu_ok && enc_ok;
+  s.imu_valid = imu_ok;
   double v = 0.0;
   if (d_.battery && d_.battery->read(v)) {
     s.battery_v = v;

@@ -7,9 +7,9 @@
 /// that fails this tick shows in the sample instead of throwing:
 ///   - IMU bus error, no new sample (RAW_DATA_RDY clear) or no data-ready edge
 ///     within imu.data_ready.timeout_s: imu_valid = false, gyro/accel NaN;
-///   - encoder read error: imu_valid = false (the sample as a whole is not to
-///     be trusted; SensorSample has no per-encoder flag), the count keeps its
-///     last good value; stats() says which encoder;
+///   - encoder read error: enc_valid[i] = false for that encoder only, its
+///     count keeps its last good value; stats() counts the errors per encoder.
+///     The control step holds on the other encoder (one lost) or disarms (both);
 ///   - battery read error: battery_v = NaN.
 /// A data-ready line that errors (rather than timing out) is replaced by the
 /// absolute-deadline timer for that tick, so the loop stays paced.

@@ -103,17 +103,42 @@ TEST(RobotBackend, MissingDataReadyEdgeMarksTheSampleInvalid) {
   EXPECT_TRUE(be->read().imu_valid);
 }
 
-TEST(RobotBackend, EncoderReadErrorMarksTheSampleInvalidAndKeepsTheCount) {
+TEST(RobotBackend, EncoderReadErrorMarksThatEncoderOnlyAndKeepsTheCount) {
   Rig r;
   auto be = r.open();
+  r.tree.write(r.enc_file(0), "7\n");
   r.tree.write(r.enc_file(1), "25\n");
-  EXPECT_EQ(be->read().enc_right, 25);
+  const SensorSample good = be->read();
+  EXPECT_EQ(good.enc_right, 25);
+  EXPECT_TRUE(good.enc_valid[0] && good.enc_valid[1]);
   r.tree.write(r.enc_file(1), "not a number\n");
+  r.tree.write(r.enc_file(0), "9\n");
   const SensorSample s = be->read();
-  EXPECT_FALSE(s.imu_valid);
+  EXPECT_TRUE(s.imu_valid);  // the IMU's reading is good: only the right encoder is lost
+  EXPECT_TRUE(std::isfinite(s.gyro_radps[1]));
+  EXPECT_TRUE(s.enc_valid[0]);
+  EXPECT_FALSE(s.enc_valid[1]);
+  EXPECT_EQ(s.enc_left, 9);
   EXPECT_EQ(s.enc_right, 25);
   EXPECT_EQ(be->stats().encoder_errors[1], 1);
   EXPECT_EQ(be->stats().encoder_errors[0], 0);
+  r.tree.write(r.enc_file(1), "31\n");  // readable again
+  const SensorSample back = be->read();
+  EXPECT_TRUE(back.enc_valid[1]);
+  EXPECT_EQ(back.enc_right, 31);
+}
+
+TEST(RobotBackend, BothEncodersUnreadableAreBothMarked) {
+  Rig r;
+  auto be = r.open();
+  r.tree.write(r.enc_file(0), "x\n");
+  r.tree.write(r.enc_file(1), "\n");
+  const SensorSample s = be->read();
+  EXPECT_TRUE(s.imu_valid);
+  EXPECT_FALSE(s.enc_valid[0]);
+  EXPECT_FALSE(s.enc_valid[1]);
+  EXPECT_EQ(be->stats().encoder_errors[0], 1);
+  EXPECT_EQ(be->stats().encoder_errors[1], 1);
 }
 
 TEST(RobotBackend, BatteryErrorGivesNaN) {

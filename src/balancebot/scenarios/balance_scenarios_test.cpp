@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 
 namespace bb {
@@ -35,10 +37,24 @@ struct Bench {
   ActuatorCommand cmd;
   bool hold = false;
   PlantState held;
+  /// The robot's encoder read error (robot/robot_backend.hpp): that wheel's
+  /// sample has enc_valid false and the last good count.
+  std::array<bool, 2> unreadable{};
+  std::array<std::int64_t, 2> last_good{};
 
   void tick() {
     if (hold) sim.set_state(held);
-    row = loop.step(sim.sample(), ref);
+    SensorSample in = sim.sample();
+    std::int64_t* count[2] = {&in.enc_left, &in.enc_right};
+    for (std::size_t i = 0; i < 2; ++i) {
+      if (unreadable[i]) {
+        in.enc_valid[i] = false;
+        *count[i] = last_good[i];
+      } else {
+        last_good[i] = *count[i];
+      }
+    }
+    row = loop.step(in, ref);
     cmd = row.command;
     sim.command(cmd);
     sim.advance(config.control.dt_s);
@@ -328,6 +344,57 @@ TEST(SafetyWithSimulator, EncoderStuckWhileDrivingHoldsWithinFiveTicks) {
   EXPECT_LT(stays_up(b, 300), 0.3);
   EXPECT_LT(std::abs(b.sim.truth().v_mps), 0.03);  // stopped
   EXPECT_EQ(b.loop.state().est.encoders, 1u);
+}
+
+TEST(SafetyWithSimulator, UnreadableEncoderWhileDrivingHoldsOnTheOtherInTheSameTick) {
+  // One encoder lost (the robot's read error) leaves pitch control: the same
+  // reaction as a stuck count, detected in the tick of the first failed read.
+  Bench b;
+  b.arm_and_balance();
+  drive(b, 0.3, 150);
+  const double phi_before = b.row.estimate.phi_rad;
+  b.unreadable[0] = true;
+  b.tick();
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::fault_hold);
+  EXPECT_EQ(b.reason(), SafetyReason::encoder_left_stuck);
+  EXPECT_NE(b.row.detected & reason_bit(SafetyReason::encoder_left_stuck), 0u);
+  EXPECT_EQ(b.row.detected & reason_bit(SafetyReason::encoder_right_stuck), 0u);
+  EXPECT_EQ(b.row.detected & reason_bit(SafetyReason::encoder_right_jump), 0u);
+  EXPECT_TRUE(b.cmd.motors_enabled);
+  EXPECT_EQ(b.loop.state().est.encoders, 2u);  // the right encoder alone
+  // The wheel angle goes on from the right wheel (0.3 m/s is 0.075 rad a tick).
+  EXPECT_LT(std::abs(b.row.estimate.phi_rad - phi_before), 0.2);
+  EXPECT_LT(stays_up(b, 300), 0.3);
+  EXPECT_LT(std::abs(b.sim.truth().v_mps), 0.03);  // stopped in place
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::fault_hold);
+}
+
+TEST(SafetyWithSimulator, UnreadableEncoderThatRecoversStaysLatchedUntilDisarmed) {
+  Bench b;
+  b.arm_and_balance();
+  b.unreadable[1] = true;
+  b.tick();
+  EXPECT_EQ(b.reason(), SafetyReason::encoder_right_stuck);
+  b.unreadable[1] = false;  // readable again: still not trusted
+  EXPECT_LT(stays_up(b, 200), 0.1);
+  EXPECT_EQ(b.loop.state().safety.mode, SafetyMode::fault_hold);
+  EXPECT_EQ(b.loop.state().est.encoders, 1u);
+}
+
+TEST(SafetyWithSimulator, BothEncodersUnreadableDisarmInTheSameTick) {
+  Bench b;
+  b.arm_and_balance();
+  b.unreadable[1] = true;
+  b.tick();
+  EXPECT_EQ(b.reason(), SafetyReason::encoder_right_stuck);
+  EXPECT_TRUE(b.armed());
+  b.unreadable[0] = true;
+  EXPECT_EQ(b.ticks_to_disarm(3), 1);
+  EXPECT_EQ(b.reason(), SafetyReason::encoders_lost);
+  EXPECT_FALSE(b.cmd.motors_enabled);
+  EXPECT_EQ(b.cmd.duty_left, 0.0);
+  EXPECT_EQ(b.cmd.duty_right, 0.0);
+  b.expect_motors_off_for(10);
 }
 
 TEST(SafetyWithSimulator, BothEncodersFaultyDisarm) {
