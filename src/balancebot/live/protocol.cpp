@@ -213,6 +213,8 @@ std::string parameter_values_json(const std::vector<ParameterValue>& parameters,
 }
 
 ClientOp parse_client_text(std::string_view text) {
+  // nlohmann's parser ends its input at a NUL: "{...}\0junk" would pass.
+  if (text.find('\0') != std::string_view::npos) throw ProtocolError("text message is not valid JSON (a NUL byte)");
   json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) throw ProtocolError("text message is not valid JSON");
   if (!j.is_object()) throw ProtocolError("text message must be a JSON object");

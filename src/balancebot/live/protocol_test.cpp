@@ -132,6 +132,8 @@ TEST(LiveProtocol, MalformedClientTextThrowsWithAReason) {
       {R"({"op":"setParameters","parameters":[{"name":"a","value":1,"type":"byte_array"}]})", "not supported"},
       {R"({"op":"setParameters","parameters":[{"name":"a","value":[1],"type":"float64"}]})", "needs a number"},
       {R"({"op":"callService"})", "not supported"},
+      // nlohmann's parser ends its input at a NUL: without the check this was accepted.
+      {std::string(R"({"op":"unsubscribe","subscriptionIds":[]})") + std::string(1, '\0') + "junk", "a NUL byte"},
   };
   for (const auto& [text, reason] : cases) {
     try {

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -100,6 +101,58 @@ void parse_listen(const std::string& text, StationOptions& o) {
     throw StationOptionError("--listen " + text + ": the port must be a number in [0, 65535]");
   o.address = addr;
   o.port = static_cast<std::uint16_t>(v);
+}
+
+StationCommand parse_station_command(std::uint32_t topic_index, std::string_view payload) {
+  if (topic_index >= kStationTopicCount) throw StationCommandError("unknown topic");
+  // nlohmann's parser ends its input at a NUL: "{...}\0junk" would pass.
+  const nlohmann::json j = payload.find('\0') != std::string_view::npos
+                               ? nlohmann::json(nlohmann::json::value_t::discarded)
+                               : nlohmann::json::parse(payload, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) throw StationCommandError("the message is not a JSON object");
+  // A string field, or "" when it is missing or not a string (json::value
+  // would throw a type_error for a field of another type).
+  const auto text = [&](const char* k) {
+    const auto it = j.find(k);
+    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  StationCommand c;
+  using K = StationCommand::Kind;
+  switch (topic_index) {
+    case 0: {
+      const auto it = j.find("arm");
+      if (it == j.end() || !it->is_boolean()) throw StationCommandError("expected {\"arm\": true|false}");
+      c.kind = it->get<bool>() ? K::arm : K::disarm;
+      return c;
+    }
+    case 1: {
+      const std::string a = text("action");
+      if (a != "start" && a != "stop") throw StationCommandError("expected {\"action\": \"start\"|\"stop\"}");
+      c.kind = a == "start" ? K::mission_start : K::mission_stop;
+      return c;
+    }
+    case 2: {
+      c.controller = text("controller");
+      if (c.controller != "pid" && c.controller != "lqr") throw StationCommandError("expected {\"controller\": \"pid\"|\"lqr\"}");
+      c.kind = K::controller;
+      return c;
+    }
+    case 3: {
+      const auto num = [&](const char* k, double& out) {
+        const auto it = j.find(k);
+        if (it == j.end() || !it->is_number()) return false;
+        out = it->get<double>();
+        return std::isfinite(out) && out >= -1.0 && out <= 1.0;
+      };
+      if (!num("forward", c.forward) || !num("turn", c.turn))
+        throw StationCommandError("expected {\"forward\": F, \"turn\": T}, each in [-1, 1]");
+      c.kind = K::drive;
+      return c;
+    }
+    default:
+      c.kind = K::save;
+      return c;
+  }
 }
 
 struct Station::Impl final : TelemetrySink {
@@ -277,53 +330,41 @@ struct Station::Impl final : TelemetrySink {
   }
 
   void handle_command(const live::ClientMessage& m) {
-    static const char* const topics[] = {"/cmd/arm", "/cmd/mission", "/cmd/controller", "/cmd/drive", "/cmd/save"};
-    const std::string topic = m.topic_index < 5 ? topics[m.topic_index] : "?";
-    const nlohmann::json j = nlohmann::json::parse(std::string_view(m.payload, m.size), nullptr, false);
-    auto bad = [&](const std::string& why) { event("error", topic + ": " + why); };
-    if (j.is_discarded() || !j.is_object()) return bad("the message is not a JSON object");
-    switch (m.topic_index) {
-      case 0: {
-        if (!j.contains("arm") || !j["arm"].is_boolean()) return bad("expected {\"arm\": true|false}");
-        if (j["arm"].get<bool>()) {
-          arm.request_arm();
-        } else {
-          arm.request_disarm();
-        }
-        event("command", j["arm"].get<bool>() ? "arm requested" : "disarm requested");
+    const std::string topic = m.topic_index < kStationTopicCount ? kStationTopics[m.topic_index] : "?";
+    StationCommand c;
+    try {
+      c = parse_station_command(m.topic_index, std::string_view(m.payload, std::min<std::size_t>(m.size, sizeof m.payload)));
+    } catch (const StationCommandError& e) {
+      event("error", topic + ": " + e.what());
+      return;
+    }
+    using K = StationCommand::Kind;
+    switch (c.kind) {
+      case K::arm:
+        arm.request_arm();
+        event("command", "arm requested");
         return;
-      }
-      case 1: {
-        const std::string a = j.value("action", std::string());
-        if (a == "start") {
+      case K::disarm:
+        arm.request_disarm();
+        event("command", "disarm requested");
+        return;
+      case K::mission_start:
+      case K::mission_stop:
+        if (c.kind == K::mission_start) {
           control.request_mission_start();
-        } else if (a == "stop") {
-          control.request_mission_stop();
         } else {
-          return bad("expected {\"action\": \"start\"|\"stop\"}");
+          control.request_mission_stop();
         }
-        event("command", "mission " + a);
+        event("command", c.kind == K::mission_start ? "mission start" : "mission stop");
         return;
-      }
-      case 2: {
-        const std::string c = j.value("controller", std::string());
-        if (c != "pid" && c != "lqr") return bad("expected {\"controller\": \"pid\"|\"lqr\"}");
-        apply({{"control.controller", c}}, "controller " + c);
+      case K::controller:
+        apply({{"control.controller", c.controller}}, "controller " + c.controller);
         return;
-      }
-      case 3: {
-        const auto num = [&](const char* k, double& out) {
-          if (!j.contains(k) || !j[k].is_number()) return false;
-          out = j[k].get<double>();
-          return std::isfinite(out) && out >= -1.0 && out <= 1.0;
-        };
-        double f = 0.0, t = 0.0;
-        if (!num("forward", f) || !num("turn", t)) return bad("expected {\"forward\": F, \"turn\": T}, each in [-1, 1]");
-        control.drive(f, t);
+      case K::drive:
+        control.drive(c.forward, c.turn);
         return;
-      }
-      case 4: {
-        if (opt.save_path.empty()) return bad("saving is not available in this run");
+      case K::save: {
+        if (opt.save_path.empty()) return event("error", topic + ": saving is not available in this run");
         std::string text;
         {
           std::lock_guard lock(mutex);
@@ -331,12 +372,10 @@ struct Station::Impl final : TelemetrySink {
         }
         std::ofstream out(opt.save_path);
         out << text;
-        if (!out) return bad("cannot write " + opt.save_path);
+        if (!out) return event("error", topic + ": cannot write " + opt.save_path);
         event("save", "wrote " + opt.save_path, {{"path", opt.save_path}});
         return;
       }
-      default:
-        return bad("unknown topic");
     }
   }
 
@@ -379,7 +418,7 @@ Station::Station(StationOptions options, const Config& config) : impl_(std::make
   lo.address = s.opt.address;
   lo.port = s.opt.port;
   lo.name = s.opt.name;
-  lo.client_topics = {{"/cmd/arm", true}, {"/cmd/mission", true}, {"/cmd/controller", true}, {"/cmd/drive", true}, {"/cmd/save", true}};
+  for (const char* t : kStationTopics) lo.client_topics.push_back({t, true});
   const std::string tschema = telemetry_json_schema(), pschema = pose_in_frame_json_schema();
   const std::string safety_schema = R"({"$schema":"https://json-schema.org/draft/2020-12/schema","title":"balancebot.Safety","description":"The safety state after each change","type":"object","properties":{"t":{"type":"number","description":"time since start [s]"},"mode":{"type":"integer"},"mode_name":{"type":"string"},"reason":{"type":"integer"},"reason_name":{"type":"string"},"warn":{"type":"integer"},"warnings":{"type":"array","items":{"type":"string"}},"armed":{"type":"boolean"}}})";
   const std::string event_schema = R"({"$schema":"https://json-schema.org/draft/2020-12/schema","title":"balancebot.Event","description":"A command, parameter change or refusal of the ground station","type":"object","properties":{"t":{"type":"number","description":"time of the last row [s]"},"kind":{"type":"string","description":"command, parameter, save or error"},"text":{"type":"string"},"changes":{"type":"object"},"switch":{"type":"integer","description":"value the tune column takes when the loop switches to this set"}}})";

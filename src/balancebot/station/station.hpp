@@ -35,6 +35,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace bb {
@@ -56,6 +57,31 @@ struct StationOptionError : std::invalid_argument {
 /// Parses `--listen ADDR:PORT` ("[::1]:8080" for IPv6) into `o`.
 /// @throws StationOptionError with the reason.
 void parse_listen(const std::string& text, StationOptions& o);
+
+/// The client topics of the station, in the order of their index (the live
+/// server's ClientMessage::topic_index).
+inline constexpr const char* kStationTopics[] = {"/cmd/arm", "/cmd/mission", "/cmd/controller", "/cmd/drive", "/cmd/save"};
+inline constexpr std::uint32_t kStationTopicCount = 5;
+
+/// One client command, checked (parse_station_command).
+struct StationCommand {
+  enum class Kind { arm, disarm, mission_start, mission_stop, controller, drive, save };
+  Kind kind = Kind::save;
+  std::string controller;            ///< Kind::controller: "pid" or "lqr"
+  double forward = 0.0, turn = 0.0;  ///< Kind::drive: each finite, in [-1, 1]
+};
+
+/// A client message the station refuses; what() is the reason of its error event.
+struct StationCommandError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Parses the JSON payload of a message on client topic `topic_index`
+/// (kStationTopics). Every field is type- and range-checked here, so nothing
+/// the client sends reaches the loop unchecked.
+/// @throws StationCommandError with the reason ("the message is not a JSON
+///         object", "expected {...}", "unknown topic").
+StationCommand parse_station_command(std::uint32_t topic_index, std::string_view payload);
 
 /// The parameters the station offers for live tuning: configuration keys
 /// (control.pid.*, control.lqr.q/r, control.limits.duty_max, estimation cut-offs,

@@ -1,0 +1,80 @@
+// The station's client commands (parse_station_command): every accepted shape,
+// and every refusal a StationCommandError with the station's reason. A field of
+// the wrong type used to escape as nlohmann::json::type_error from the worker
+// thread (std::terminate: the whole run aborted); found by fuzz/live_fuzz.cpp's
+// review, kept here as the regression test.
+#include "balancebot/station/station.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+namespace bb {
+namespace {
+
+using K = StationCommand::Kind;
+
+std::string refusal(std::uint32_t topic, const std::string& payload) {
+  try {
+    (void)parse_station_command(topic, payload);
+  } catch (const StationCommandError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(StationCommand, TopicsAreTheDocumentedOnesInOrder) {
+  ASSERT_EQ(sizeof kStationTopics / sizeof kStationTopics[0], kStationTopicCount);
+  EXPECT_STREQ(kStationTopics[0], "/cmd/arm");
+  EXPECT_STREQ(kStationTopics[3], "/cmd/drive");
+  EXPECT_STREQ(kStationTopics[4], "/cmd/save");
+}
+
+TEST(StationCommand, AcceptedCommands) {
+  EXPECT_EQ(parse_station_command(0, R"({"arm": true})").kind, K::arm);
+  EXPECT_EQ(parse_station_command(0, R"({"arm": false})").kind, K::disarm);
+  EXPECT_EQ(parse_station_command(1, R"({"action": "start"})").kind, K::mission_start);
+  EXPECT_EQ(parse_station_command(1, R"({"action": "stop"})").kind, K::mission_stop);
+  const StationCommand c = parse_station_command(2, R"({"controller": "lqr"})");
+  EXPECT_EQ(c.kind, K::controller);
+  EXPECT_EQ(c.controller, "lqr");
+  const StationCommand d = parse_station_command(3, R"({"forward": -1, "turn": 0.25})");
+  EXPECT_EQ(d.kind, K::drive);
+  EXPECT_EQ(d.forward, -1.0);
+  EXPECT_EQ(d.turn, 0.25);
+  EXPECT_EQ(parse_station_command(4, "{}").kind, K::save);
+}
+
+TEST(StationCommand, FieldsOfTheWrongTypeAreRefusedNotThrownAsJsonErrors) {
+  // Each of these threw nlohmann::json::type_error before (json::value on a
+  // field of another type), which nothing on the worker thread caught.
+  EXPECT_EQ(refusal(1, R"({"action": 5})"), R"(expected {"action": "start"|"stop"})");
+  EXPECT_EQ(refusal(1, R"({"action": ["start"]})"), R"(expected {"action": "start"|"stop"})");
+  EXPECT_EQ(refusal(2, R"({"controller": null})"), R"(expected {"controller": "pid"|"lqr"})");
+  EXPECT_EQ(refusal(2, R"({"controller": {"pid": 1}})"), R"(expected {"controller": "pid"|"lqr"})");
+  EXPECT_EQ(refusal(0, R"({"arm": "true"})"), R"(expected {"arm": true|false})");
+}
+
+TEST(StationCommand, DriveValuesAreRangeChecked) {
+  const std::string want = R"(expected {"forward": F, "turn": T}, each in [-1, 1])";
+  EXPECT_EQ(refusal(3, R"({"forward": 1.0000001, "turn": 0})"), want);
+  EXPECT_EQ(refusal(3, R"({"forward": 0, "turn": -2})"), want);
+  EXPECT_EQ(refusal(3, R"({"forward": 1e999, "turn": 0})"), "the message is not a JSON object");  // not JSON: out of double's range
+  EXPECT_EQ(refusal(3, R"({"forward": "0.5", "turn": 0})"), want);
+  EXPECT_EQ(refusal(3, R"({"forward": 0.5})"), want);
+}
+
+TEST(StationCommand, NotAnObjectOrAnUnknownTopic) {
+  EXPECT_EQ(refusal(0, "[true]"), "the message is not a JSON object");
+  EXPECT_EQ(refusal(0, "{\"arm\": tru"), "the message is not a JSON object");
+  EXPECT_EQ(refusal(0, ""), "the message is not a JSON object");
+  EXPECT_EQ(refusal(5, R"({"arm": true})"), "unknown topic");
+  EXPECT_EQ(refusal(0xFFFFFFFFu, "{}"), "unknown topic");
+  // A payload with a NUL inside is not JSON.
+  const std::string nul("{\"arm\": true}\0x", 15);
+  EXPECT_EQ(refusal(0, nul), "the message is not a JSON object");
+}
+
+}  // namespace
+}  // namespace bb
