@@ -12,8 +12,8 @@ C=fuzz/corpus
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 # Only the corpora made here are renewed (fuzz/corpus/dsm/ and others are kept).
-mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints}
-find "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints} -type f ! -name 'overflow_*' -delete
+mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints,live,board,rc_calibration}
+find "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints,live,board,rc_calibration} -type f ! -name 'overflow_*' -delete
 
 # keep N FILE: the header and about N rows spread evenly over FILE.
 keep() { awk -v n="$1" 'NR == FNR { rows++; next } FNR == 1 { print; step = rows / n; if (step < 1) step = 1; next }
@@ -64,6 +64,36 @@ printf '# t, 6 channels, valid\n0,0,0,1,0,0,0,1\n1.5,0.2,-0.1,1,0,0,0,1\n2,0,0,0
 # waypoints: the first byte picks the format (even: CSV, odd: YAML).
 { printf '0'; printf 'x_m,y_m,heading_rad\n1,0\n1,1\n0,1\n0,0,0\n'; } >"$C/waypoints/square.csv"
 { printf '1'; printf -- '- [1, 0]\n- [1, 1, 1.57]\n- {x: 0, y: 1}\n- {x: 0, y: 0, heading: 0}\n'; } >"$C/waypoints/square.yaml"
+
+# live: what a live-server client sends. First byte (mod 4): 0 a text frame,
+# 1 a binary frame, 2 a station command (next byte mod 6: the topic index),
+# 3 a --listen value (fuzz/live_fuzz.cpp).
+L="$C/live"
+printf '0{"op":"subscribe","subscriptions":[{"id":1,"channelId":1},{"id":2,"channelId":8}]}' >"$L/subscribe"
+printf '0{"op":"unsubscribe","subscriptionIds":[1,2]}' >"$L/unsubscribe"
+printf '0{"op":"advertise","channels":[{"id":3,"topic":"/cmd/drive","encoding":"json","schemaName":"Drive"}]}' >"$L/advertise"
+printf '0{"op":"unadvertise","channelIds":[3]}' >"$L/unadvertise"
+printf '0{"op":"getParameters","parameterNames":["control.lqr.r"],"id":"g1"}' >"$L/get_parameters"
+printf '0{"op":"setParameters","parameters":[{"name":"control.pid.theta.kp","value":-4.5,"type":"float64"},{"name":"control.lqr.q","value":[50,10,1000,0.1],"type":"float64_array"},{"name":"flag","value":true}],"id":"s1"}' >"$L/set_parameters"
+printf '0{"op":"subscribeParameterUpdates","parameterNames":["control.lqr.r"]}' >"$L/subscribe_updates"
+printf '1\001\003\000\000\000{"forward":0.5,"turn":-0.25}' >"$L/binary_drive"
+printf '20{"arm":true}' >"$L/cmd_arm"
+printf '21{"action":"start"}' >"$L/cmd_mission"
+printf '22{"controller":"lqr"}' >"$L/cmd_controller"
+printf '23{"forward":0.5,"turn":-0.25}' >"$L/cmd_drive"
+printf '24{}' >"$L/cmd_save"
+printf '3127.0.0.1:8080' >"$L/listen_v4"
+printf '3[::1]:0' >"$L/listen_v6"
+
+# board: the built-in boards as board --show writes them, without comments, and a bad one.
+for b in bbblue-5x bbblue-4x-ti; do
+  "$BIN" board --show "$b" | grep -v '^ *#' | sed 's/ *#.*$//' >"$C/board/$b.yaml"
+done
+sed 's/^\(  gyro_range_dps:\).*/\1 300/' "$C/board/bbblue-5x.yaml" >"$C/board/bad_gyro_range.yaml"
+
+# rc_calibration: a calibration as rc-calibrate writes it, and the short form.
+printf 'resolution: 2048\nchannels:\n  0: {min: 342, center: 1024, max: 1706}\n  1: {min: 338.5, center: 1023.25, max: 1710}\n  2: {min: 350, center: 1020, max: 1700, reverse: true}\nmap: {throttle: 2, turn: 1, arm: 4, mode: 5, aux1: 0, aux2: -1}\n' >"$C/rc_calibration/full.yaml"
+printf 'channels: {}\n' >"$C/rc_calibration/empty_channels.yaml"
 
 find "$C" -type f -size +10k -printf 'make_corpus.sh: %p is %s bytes (over 10 kB)\n'
 echo "make_corpus.sh: $(find "$C" -type f | wc -l) files, $(du -sk "$C" | cut -f1) kB in $C/"

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -36,6 +37,15 @@ double number(const std::string& src, const YAML::Node& n, const std::string& ke
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v))
     fail(src, n.Mark(), key, "expected a finite number, got " + text_of(n));
   return v;
+}
+
+/// The shortest text that reads back as exactly `v` (an ostream's default 6
+/// digits turned 1023.9999999 into 1024: a file that no longer held what was
+/// calibrated, or that its own check refused when min or max met the centre).
+std::string shortest(double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc{} ? std::string(buf, end) : std::string("nan");
 }
 
 int integer(const std::string& src, const YAML::Node& n, const std::string& key) {
@@ -129,7 +139,7 @@ std::string format_dsm_calibration(const DsmCalibration& cal, std::uint16_t seen
   for (int id = 0; id < kDsmMaxChannels; ++id) {
     if (seen_mask != 0 && !(seen_mask & (1u << id))) continue;
     const DsmChannelCalibration& c = cal.channels[static_cast<std::size_t>(id)];
-    os << "  " << id << ": {min: " << c.min << ", center: " << c.center << ", max: " << c.max;
+    os << "  " << id << ": {min: " << shortest(c.min) << ", center: " << shortest(c.center) << ", max: " << shortest(c.max);
     if (c.reverse) os << ", reverse: true";
     os << "}\n";
   }

@@ -247,6 +247,21 @@ TEST(DsmCalibrationFile, RoundTripsAndKeepsDefaultsForUnlistedChannels) {
   EXPECT_EQ(back.map, cal.map);
 }
 
+TEST(DsmCalibrationFile, WritesEveryBitOfEachPosition) {
+  // Positions need not be whole counts (a 1024-mode receiver's are doubled, a
+  // calibration may be averaged). With 6 significant digits the file held
+  // 1024 for 1023.9999999 (and 1024 for the centre): refused when read back.
+  DsmCalibration cal;
+  cal.channels[0] = {1023.9999999, 1024.0, 1700.123456789, false};
+  cal.channels[1] = {0.1 + 0.2, 1000.0 / 3.0, 2046.9999999999998, true};
+  const DsmCalibration back = parse_dsm_calibration(format_dsm_calibration(cal), "cal.yaml");
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(back.channels[i].min, cal.channels[i].min) << i;
+    EXPECT_EQ(back.channels[i].center, cal.channels[i].center) << i;
+    EXPECT_EQ(back.channels[i].max, cal.channels[i].max) << i;
+  }
+}
+
 TEST(DsmCalibrationFile, BadFilesNameLineKeyAndReason) {
   struct Case {
     const char* text;
