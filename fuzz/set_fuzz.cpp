@@ -1,13 +1,17 @@
 // Fuzz target: `--set key.path=value` overrides (and `--plant-set`, the same
 // code) applied to the seed robot. Each input line is one override.
-// A refused override is a ConfigError (std::exception): clean.
+// A refused override is a ConfigError (std::exception): clean. An accepted
+// configuration must design its controller (or refuse it cleanly) and run the
+// control step with finite duties in [-1, 1].
 // The seed robot is loaded from its YAML without the comments (a fifth of the
 // text, the same keys and values), which makes each input about 4x faster.
 #include "balancebot/config/config.hpp"
+#include "balancebot/control/control_step.hpp"
 
 #include "fuzz_input.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 #include <sstream>
 #include <vector>
@@ -32,11 +36,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (nl == std::string::npos) break;
     start = nl + 1;
   }
+  bb::Config c;
   try {
-    const bb::Config c = bb::load_config_text(seed, "<seed>", overrides);
+    c = bb::load_config_text(seed, "<seed>", overrides);
     (void)bb::dump_config_yaml(c);
   } catch (const std::exception&) {
     return 0;  // refused: clean
+  }
+  // The accepted values in use: the controller design, then a few ticks of the
+  // control step (armed) on a still, level robot. A design the configuration's
+  // rules let through may still be refused (std::exception: the program's
+  // clean error); the step must give finite duties within the duty limit.
+  bb::ControlConstants k;
+  try {
+    k = bb::make_control_constants(c);
+  } catch (const std::exception&) {
+    return 0;
+  }
+  bb::ControlState st = bb::make_control_state(k);
+  bb::force_armed(k, st);
+  bb::SensorSample in;
+  in.accel_mps2 = {0.0, 0.0, 9.80665};
+  in.battery_v = 12.0;
+  for (int i = 0; i < 3; ++i) {
+    in.t_s = i * c.control.dt_s;
+    const bb::ControlOutputs out = bb::control_step(k, st, in, bb::ControlReference{});
+    for (double d : {out.command.duty_left, out.command.duty_right})
+      bb::fuzz::fuzz_check(std::isfinite(d) && std::abs(d) <= 1.0, "control step duty not finite or beyond [-1, 1]");
   }
   return 0;
 }

@@ -18,8 +18,9 @@
 # out/fuzz/NAME/crash-* (or timeout-*, oom-*, leak-*), the log is
 # out/fuzz/NAME/fuzz.log, and this script exits 1. Inputs that grew coverage
 # go to out/fuzz/corpus/NAME/ (git-ignored; the seed corpus is only read).
-# A table of inputs, time and findings per target ends the output and is kept
-# in out/fuzz/summary.md. Replay a saved input: build-asan/fuzz/NAME_fuzz FILE.
+# A table of inputs, time, coverage (libFuzzer's cov: edges, ft: features)
+# and findings per target ends the output and is kept in out/fuzz/summary.md.
+# Replay a saved input: build-asan/fuzz/NAME_fuzz FILE.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -38,7 +39,7 @@ while (($#)); do
     --runs) runs=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
     --build) build_only=1; shift ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -88,7 +89,11 @@ run_one() {  # NAME -> out/fuzz/NAME/{fuzz.log,result}
   local secs=$((SECONDS - t0))
   local units; units=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/fuzz.log" | tail -1)
   local findings; findings=$(find "$dir" -maxdepth 1 \( -name 'crash-*' -o -name 'timeout-*' -o -name 'oom-*' -o -name 'leak-*' \) | wc -l)
-  echo "$t ${units:-0} $secs $findings $rc" >"$dir/result"
+  # Coverage at the end: libFuzzer's last status line, "#N DONE cov: C ft: F ...".
+  local cov ft
+  cov=$(grep -o 'cov: [0-9]*' "$dir/fuzz.log" | tail -1 | cut -d' ' -f2)
+  ft=$(grep -o 'ft: [0-9]*' "$dir/fuzz.log" | tail -1 | cut -d' ' -f2)
+  echo "$t ${units:-0} $secs $findings $rc ${cov:-0} ${ft:-0}" >"$dir/result"
 }
 
 start=$SECONDS
@@ -104,20 +109,20 @@ total=$((SECONDS - start))
 
 failed=0
 {
-  echo "| target | inputs | time (s) | inputs/s | findings | result |"
-  echo "|---|---:|---:|---:|---:|---|"
+  echo "| target | inputs | time (s) | inputs/s | cov | ft | findings | result |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---|"
   for t in "${targets[@]}"; do
-    read -r name units secs findings rc <"$OUT/$t/result"
+    read -r name units secs findings rc cov ft <"$OUT/$t/result"
     rate=$((secs > 0 ? units / secs : units))
     if [[ $rc -eq 0 && $findings -eq 0 ]]; then res=ok; else res="FAILED (exit $rc; see $OUT/$t/fuzz.log)"; failed=1; fi
-    echo "| $name | $units | $secs | $rate | $findings | $res |"
+    echo "| $name | $units | $secs | $rate | $cov | $ft | $findings | $res |"
   done
 } | tee "$OUT/summary.md"
 if [[ -z $runs ]]; then each="$time_s s"; elif ((time_given)); then each="$runs inputs or $time_s s"; else each="$runs inputs"; fi
 echo "fuzz: ${#targets[@]} targets in $total s ($each each, $jobs at a time)"
 if ((failed)); then
   for t in "${targets[@]}"; do
-    read -r _ _ _ findings rc <"$OUT/$t/result"
+    read -r _ _ _ findings rc _ <"$OUT/$t/result"
     if [[ $rc -ne 0 || $findings -ne 0 ]]; then echo "--- $t: end of $OUT/$t/fuzz.log"; tail -40 "$OUT/$t/fuzz.log"; fi
   done
   exit 1

@@ -1,7 +1,23 @@
 #!/usr/bin/env bash
-# One command: install what is missing, build, run every test.
+# One command: install what is missing, build, run every test; then the
+# AddressSanitizer + UndefinedBehaviorSanitizer build runs the unit and
+# command-line tests again (scripts/sanitize.sh, build-asan/) and every fuzz
+# target runs for a bounded time from its seed corpus (scripts/fuzz.sh), any
+# report failing the run (docs/testing.md).
+#
+#   BB_FUZZ_TIME=S      seconds per fuzz target (default 10)
+#   BB_TEST_SANITIZE=0  skip the sanitizer build and the fuzz targets (a quick
+#                       local run; CI runs them)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+if [[ ${BB_TEST_SANITIZE:-1} == 0 ]]; then
+  echo "test: BB_TEST_SANITIZE=0: sanitizer build and fuzz targets skipped"
+  exit 0
+fi
+start=$SECONDS
+bash scripts/sanitize.sh
+bash scripts/fuzz.sh --time "${BB_FUZZ_TIME:-10}"
+echo "test: sanitizer build, its tests and the fuzz targets took $((SECONDS - start)) s"
