@@ -10,15 +10,37 @@
 #include <cmath>
 #include <cstddef>
 
-// Allocation counter for this test binary: malloc interposed (operator new
-// calls malloc), counting only while g_count_mallocs is set.
-extern "C" void* __libc_malloc(std::size_t n);
+// Allocation counter for this test binary, counting only while
+// g_count_mallocs is set: malloc interposed (operator new calls malloc); under
+// AddressSanitizer, which owns malloc (an interposed one runs before ASan is
+// initialised: "CHECK failed: asan_posix.cpp ... tsd_key_inited", and the test
+// binary did not start), through the sanitizer's allocation hook instead.
 static std::atomic<bool> g_count_mallocs{false};
 static std::atomic<long> g_mallocs{0};
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BB_TEST_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define BB_TEST_ASAN 1
+#endif
+#ifdef BB_TEST_ASAN
+// (declared here: GCC ships no sanitizer/allocator_interface.h; both runtimes have it)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+[[maybe_unused]] static const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(
+    [](const volatile void*, std::size_t) {
+      if (g_count_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+    },
+    [](const volatile void*) {});
+#else
+extern "C" void* __libc_malloc(std::size_t n);
 extern "C" void* malloc(std::size_t n) {
   if (g_count_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(n);
 }
+#endif
 
 namespace bb {
 namespace {
