@@ -4,6 +4,7 @@
 // ranges (sim/faults.hpp) and must run in the simulator without a sanitizer
 // report (the signed overflow of issue 14 was in the simulator's use of VALUE);
 // its start is moved to t = 0 so that a few ticks reach it.
+#include "balancebot/config/config.hpp"
 #include "balancebot/sim/faults.hpp"
 #include "balancebot/sim/simulator.hpp"
 
@@ -36,7 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     default: break;
   }
   static const bb::Config config = bb::load_config("");
-  bb::Simulator sim(config);
+  bb::Simulator sim(bb::plant_config(config));
   e.start_s = 0.0;
   sim.schedule(e);
   sim.set_rc({0.2, 0.1, 1.0, 0.0, 0.0, 0.0}, true);

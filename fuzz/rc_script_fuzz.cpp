@@ -1,7 +1,8 @@
 // Fuzz target: the RC script of `sim --rc-script FILE` (load_rc_script in
-// sim/scenario.cpp), then played into the simulator by rc_script_hook at each
+// scenarios/scenario.cpp), then played into the simulator by rc_script_hook at each
 // line's time. A refused script is a ScenarioOptionError (std::exception): clean.
-#include "balancebot/sim/scenario.hpp"
+#include "balancebot/config/config.hpp"
+#include "balancebot/scenarios/scenario.hpp"
 #include "balancebot/sim/simulator.hpp"
 
 #include "fuzz_input.hpp"
@@ -25,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto times = script;
   const auto hook = bb::rc_script_hook(std::move(script));
   if (!hook) return 0;
-  bb::Simulator sim(config);
+  bb::Simulator sim(bb::plant_config(config));
   for (const auto& line : times) {
     hook(sim, line.t_s);
     const bb::SensorSample s = sim.sample();

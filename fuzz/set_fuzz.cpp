@@ -55,12 +55,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   bb::ControlState st = bb::make_control_state(k);
   bb::force_armed(k, st);
-  bb::SensorSample in;
-  in.accel_mps2 = {0.0, 0.0, 9.80665};
-  in.battery_v = 12.0;
+  bb::SensorSample still;
+  still.accel_mps2 = {0.0, 0.0, 9.80665};
+  still.battery_v = 12.0;
   for (int i = 0; i < 3; ++i) {
-    in.t_s = i * c.control.dt_s;
-    const bb::ControlOutputs out = bb::control_step(k, st, in, bb::ControlReference{});
+    still.t_s = i * c.control.dt_s;
+    const bb::ControlOutputs out = bb::control_step(k, st, still, bb::ControlReference{});
     for (double d : {out.command.duty_left, out.command.duty_right})
       bb::fuzz::fuzz_check(std::isfinite(d) && std::abs(d) <= 1.0, "control step duty not finite or beyond [-1, 1]");
   }

@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const bb::TelemetryLog log = bb::read_telemetry_csv(path);
     bb::fuzz::fuzz_check(!log.stopped_early || !log.problem.empty(), "stopped early without saying why");
-    (void)bb::replay_odometry(log, bb::odometry_geometry(config), config.odometry, config.motors.left.encoder_polarity,
+    (void)bb::replay_odometry(log, bb::odometry_geometry(config.odometry, config.robot), config.odometry, config.motors.left.encoder_polarity,
                               config.motors.right.encoder_polarity);
   } catch (const std::exception&) {
     return 0;  // refused: clean
