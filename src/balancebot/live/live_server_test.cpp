@@ -291,6 +291,20 @@ TEST(LiveServer, ClientPublishOnCommandTopicsNeedsTheToken) {
   EXPECT_NE(next_error(owner)["message"].get<std::string>().find("not valid JSON"), std::string::npos);
 }
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BB_LIVE_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define BB_LIVE_TEST_SANITIZED 1
+#endif
+#ifdef BB_LIVE_TEST_SANITIZED
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
   LiveOptions o;
   o.client_queue_frames = 64;
@@ -316,6 +330,16 @@ TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
       if (f && f->opcode == 2) ++received;
     }
   });
+  // Joined on every way out: a failed ASSERT below must report, not end the
+  // binary with std::terminate (a joinable std::thread destroyed).
+  struct Join {
+    std::atomic<bool>& done;
+    std::thread& t;
+    ~Join() {
+      done = true;
+      if (t.joinable()) t.join();
+    }
+  } join{done, reader};
   const std::string payload(3000, 'x');
   const int n = 4000;  // 12 MB: far more than the stalled client's socket buffers hold
   double worst_us = 0, total_us = 0;
@@ -326,9 +350,12 @@ TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     worst_us = std::max(worst_us, us);
     total_us += us;
-    std::this_thread::sleep_for(std::chrono::microseconds(250));
+    // 12 MB/s; a quarter of it under the sanitizers, whose reader thread
+    // (frame decoding, ~3x slower) would otherwise be a slow client itself.
+    std::this_thread::sleep_for(std::chrono::microseconds(kSanitized ? 1000 : 250));
   }
-  ASSERT_TRUE(eventually([&] { return received.load() >= accepted; }, 5000));
+  ASSERT_TRUE(eventually([&] { return received.load() >= accepted; }, 5000))
+      << "received " << received.load() << " of " << accepted << "; dropped for slow clients " << s->stats().frames_dropped_slow_client;
   done = true;
   reader.join();
   const LiveStats st = s->stats();
