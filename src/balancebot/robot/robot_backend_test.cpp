@@ -10,15 +10,37 @@
 #include <cmath>
 #include <cstddef>
 
-// Allocation counter for this test binary: malloc interposed (operator new
-// calls malloc), counting only while g_count_mallocs is set.
-extern "C" void* __libc_malloc(std::size_t n);
+// Allocation counter for this test binary, counting only while
+// g_count_mallocs is set: malloc interposed (operator new calls malloc); under
+// AddressSanitizer, which owns malloc (an interposed one runs before ASan is
+// initialised: "CHECK failed: asan_posix.cpp ... tsd_key_inited", and the test
+// binary did not start), through the sanitizer's allocation hook instead.
 static std::atomic<bool> g_count_mallocs{false};
 static std::atomic<long> g_mallocs{0};
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BB_TEST_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define BB_TEST_ASAN 1
+#endif
+#ifdef BB_TEST_ASAN
+// (declared here: GCC ships no sanitizer/allocator_interface.h; both runtimes have it)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+[[maybe_unused]] static const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(
+    [](const volatile void*, std::size_t) {
+      if (g_count_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+    },
+    [](const volatile void*) {});
+#else
+extern "C" void* __libc_malloc(std::size_t n);
 extern "C" void* malloc(std::size_t n) {
   if (g_count_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(n);
 }
+#endif
 
 namespace bb {
 namespace {
@@ -103,17 +125,42 @@ TEST(RobotBackend, MissingDataReadyEdgeMarksTheSampleInvalid) {
   EXPECT_TRUE(be->read().imu_valid);
 }
 
-TEST(RobotBackend, EncoderReadErrorMarksTheSampleInvalidAndKeepsTheCount) {
+TEST(RobotBackend, EncoderReadErrorMarksThatEncoderOnlyAndKeepsTheCount) {
   Rig r;
   auto be = r.open();
+  r.tree.write(r.enc_file(0), "7\n");
   r.tree.write(r.enc_file(1), "25\n");
-  EXPECT_EQ(be->read().enc_right, 25);
+  const SensorSample good = be->read();
+  EXPECT_EQ(good.enc_right, 25);
+  EXPECT_TRUE(good.enc_valid[0] && good.enc_valid[1]);
   r.tree.write(r.enc_file(1), "not a number\n");
+  r.tree.write(r.enc_file(0), "9\n");
   const SensorSample s = be->read();
-  EXPECT_FALSE(s.imu_valid);
+  EXPECT_TRUE(s.imu_valid);  // the IMU's reading is good: only the right encoder is lost
+  EXPECT_TRUE(std::isfinite(s.gyro_radps[1]));
+  EXPECT_TRUE(s.enc_valid[0]);
+  EXPECT_FALSE(s.enc_valid[1]);
+  EXPECT_EQ(s.enc_left, 9);
   EXPECT_EQ(s.enc_right, 25);
   EXPECT_EQ(be->stats().encoder_errors[1], 1);
   EXPECT_EQ(be->stats().encoder_errors[0], 0);
+  r.tree.write(r.enc_file(1), "31\n");  // readable again
+  const SensorSample back = be->read();
+  EXPECT_TRUE(back.enc_valid[1]);
+  EXPECT_EQ(back.enc_right, 31);
+}
+
+TEST(RobotBackend, BothEncodersUnreadableAreBothMarked) {
+  Rig r;
+  auto be = r.open();
+  r.tree.write(r.enc_file(0), "x\n");
+  r.tree.write(r.enc_file(1), "\n");
+  const SensorSample s = be->read();
+  EXPECT_TRUE(s.imu_valid);
+  EXPECT_FALSE(s.enc_valid[0]);
+  EXPECT_FALSE(s.enc_valid[1]);
+  EXPECT_EQ(be->stats().encoder_errors[0], 1);
+  EXPECT_EQ(be->stats().encoder_errors[1], 1);
 }
 
 TEST(RobotBackend, BatteryErrorGivesNaN) {
