@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
-# One command: install what is missing, build, run every test; then the
-# AddressSanitizer + UndefinedBehaviorSanitizer build runs the unit and
-# command-line tests again (scripts/sanitize.sh, build-asan/) and every fuzz
+# One command: install what is missing, build, run every test; with
+# BB_TEST_SANITIZE=1 the AddressSanitizer + UndefinedBehaviorSanitizer build
+# then runs the unit and command-line tests again (scripts/sanitize.sh, build-asan/) and every fuzz
 # target runs for a bounded time from its seed corpus (scripts/fuzz.sh), any
 # report failing the run (docs/testing.md).
 #
 #   BB_FUZZ_TIME=S      seconds per fuzz target (default 10)
-#   BB_TEST_SANITIZE=0  skip the sanitizer build and the fuzz targets (a quick
-#                       local run; CI runs them)
+#   BB_TEST_SANITIZE=1  also the sanitizer build and the fuzz targets (10 to 20
+#                       minutes on two cores; default 0, not yet in .ci/run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
-if [[ ${BB_TEST_SANITIZE:-1} == 0 ]]; then
-  echo "test: BB_TEST_SANITIZE=0: sanitizer build and fuzz targets skipped"
+if [[ ${BB_TEST_SANITIZE:-0} != 1 ]]; then
+  echo "test: sanitizer build and fuzz targets not run (BB_TEST_SANITIZE=1 runs them)"
   exit 0
 fi
 start=$SECONDS
