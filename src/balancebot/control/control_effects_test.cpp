@@ -5,6 +5,7 @@
 // docs/control.md), in both heading modes.
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/control/controller_config.hpp"
+#include "balancebot/control/planar_plant_testing.hpp"
 #include "balancebot/model/planar_model.hpp"
 
 #include <gtest/gtest.h>
@@ -15,38 +16,7 @@
 namespace bb {
 namespace {
 
-/// The planar model integrated by RK4 with ideal sensors (as in control_step_test.cpp).
-struct Plant {
-  explicit Plant(const ControllerConfig& cfg) : k(planar_coefficients(cfg.robot, cfg.motors)), cfg_(cfg) {}
-  PlanarCoefficients k;
-  ControllerConfig cfg_;
-  State4 x = State4::Zero();
-  double t = 0.0;
-
-  void step(double u, double dt) {
-    const int n = 10;
-    const double h = dt / n;
-    for (int i = 0; i < n; ++i) {
-      const State4 k1 = planar_dynamics(k, x, u, 12.0);
-      const State4 k2 = planar_dynamics(k, x + 0.5 * h * k1, u, 12.0);
-      const State4 k3 = planar_dynamics(k, x + 0.5 * h * k2, u, 12.0);
-      const State4 k4 = planar_dynamics(k, x + h * k3, u, 12.0);
-      x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-    }
-    t += dt;
-  }
-  SensorSample sample() const {
-    SensorSample s;
-    s.t_s = t;
-    const double g = cfg_.robot.gravity_mps2;
-    s.gyro_radps = {1e-4 * std::sin(t * 37.0), x[kThetaDot], 1e-4 * std::cos(t * 41.0)};
-    s.accel_mps2 = {-g * std::sin(x[kTheta]), 0.0, g * std::cos(x[kTheta])};
-    const double counts = (x[kPhi] - x[kTheta]) * cfg_.robot.encoder_counts_per_rev / (2 * std::numbers::pi);
-    s.enc_left = s.enc_right = static_cast<std::int64_t>(std::llround(counts));
-    s.battery_v = 12.0;
-    return s;
-  }
-};
+using Plant = test_support::PlanarPlant;
 
 struct Loop {
   explicit Loop(const ControllerConfig& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
