@@ -18,7 +18,7 @@ BalanceTimeline balance_timeline(const Config& cfg) {
 }
 
 void hold_until_release(Simulator& sim, double t_s, const BalanceTimeline& tl) {
-  if (t_s < tl.release_s - 1e-9) sim.set_state(PlantState{});
+  if (t_s < tl.release_s - 1e-9) sim.hold(PlantState{}, 0.0);
 }
 
 nlohmann::json safety_summary(const RunResult& run) {
@@ -48,7 +48,7 @@ Timeline timeline(const Config& cfg) { return balance_timeline(cfg); }
 SimBackend::Hook held_until(const ScenarioContext& ctx, const PlantState& held, double release_s, SimBackend::Hook extra = {}) {
   SimBackend::Hook rc = rc_script_hook(ctx.rc_script);
   return [rc, extra = std::move(extra), held, release_s](Simulator& s, double t) {
-    if (t < release_s - 1e-9) s.set_state(held);
+    if (t < release_s - 1e-9) s.hold(held, 0.0);
     if (rc) rc(s, t);
     if (extra) extra(s, t);
   };
@@ -181,13 +181,19 @@ ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
           PlantState p;
           const double f = std::clamp((t - tl.arm_s) / (tilt_end - tl.arm_s), 0.0, 1.0);
           const double sm = f * f * (3 - 2 * f);  // smooth 0 -> 1
-          const double dsm = (t > tl.arm_s && t < tilt_end) ? 6 * f * (1 - f) / (tilt_end - tl.arm_s) : 0.0;
+          const double span = tilt_end - tl.arm_s;
+          const bool tilting = t > tl.arm_s && t < tilt_end;
+          const double dsm = tilting ? 6 * f * (1 - f) / span : 0.0;
+          double ddsm = tilting ? (6 - 12 * f) / (span * span) : 0.0;
           p.theta_rad = tilt * sm;
           p.theta_dot_radps = tilt * dsm;
           p.phi_left_rad = p.phi_right_rad = p.theta_rad;  // wheels held relative to the body
-          if (rate != 0.0 && t >= release - dt - 1e-9) p.theta_dot_radps = rate;
+          if (rate != 0.0 && t >= release - dt - 1e-9) {
+            p.theta_dot_radps = rate;
+            ddsm = 0.0;
+          }
           p.phi_left_dot_radps = p.phi_right_dot_radps = p.theta_dot_radps;
-          s.set_state(p);
+          s.hold(p, tilt * ddsm);
         }
       },
       ctx.options.realtime);

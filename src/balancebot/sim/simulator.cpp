@@ -119,6 +119,7 @@ void Simulator::apply_impulse(double impulse_ns, double height_m) {
 
 void Simulator::advance(double dt_s) {
   if (!(dt_s > 0.0)) return;
+  held_ = false;
   const double eps = 1e-9;
   for (auto& f : faults_) {
     if (f.event.kind == FaultKind::push && !f.fired && t_ + eps >= f.event.start_s) {
@@ -233,10 +234,13 @@ void Simulator::imu_reading(SensorSample& s) {
   const PlantRates k = plant_.rates(state_, plant_.prepare(drive_input()), trig_);
   const double sn = trig_.s_th, cs = trig_.c_th;
   const double thd = state_.theta_dot_radps;
-  const double psid = fallen_ ? 0.0 : k.psi_dot_radps;  // lying: the wheels spin, the body is still
-  const double thdd = fallen_ ? 0.0 : k.theta_ddot_radps2;
-  const double psidd = fallen_ ? 0.0 : k.psi_ddot_radps2;
-  const double vdot = fallen_ ? 0.0 : k.v_dot_mps2;
+  // Lying: the wheels spin, the body is still. Held by hand: the axle is
+  // still and the body turns at the hand's pitch acceleration.
+  const bool still = fallen_ || held_;
+  const double psid = still ? 0.0 : k.psi_dot_radps;
+  const double thdd = fallen_ ? 0.0 : held_ ? held_theta_ddot_ : k.theta_ddot_radps2;
+  const double psidd = still ? 0.0 : k.psi_ddot_radps2;
+  const double vdot = still ? 0.0 : k.v_dot_mps2;
   // Everything in the heading frame H (e1 forward, e2 left, e3 up).
   const auto& imu = sp_.imu;
   const double b1[3] = {cs, 0.0, -sn}, b2[3] = {0.0, 1.0, 0.0}, b3[3] = {sn, 0.0, cs};

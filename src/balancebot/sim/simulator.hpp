@@ -87,6 +87,16 @@ class Simulator {
     trig_age_ = kTrigRefresh;
     if (fallen_ && std::abs(s.theta_rad) < sp_.ground_contact_angle_rad) fallen_ = false;
   }
+  /// The body held by a hand at `s` (set_state), still in the world but for
+  /// the hand's pitch acceleration `theta_ddot_radps2`: until the next
+  /// advance() the IMU reads the held motion (axle at rest, the body turning
+  /// as the hand turns it), not the free dynamics' acceleration of a body that
+  /// is let go. A robot held at 0.85 rad reads gravity, as a real one does.
+  void hold(const PlantState& s, double theta_ddot_radps2) {
+    set_state(s);
+    held_ = true;
+    held_theta_ddot_ = theta_ddot_radps2;
+  }
   [[nodiscard]] double time_s() const { return t_; }
 
   /// Instantaneous horizontal push on the body (N s, + forward) at `height_m`
@@ -129,6 +139,8 @@ class Simulator {
   Plant plant_;
   Plant::Trig trig_{};
   int trig_age_ = kTrigRefresh;  // >= kTrigRefresh: trig_ must be recomputed
+  bool held_ = false;             // hold(): the IMU sees the hand's motion until advance()
+  double held_theta_ddot_ = 0.0;
   SimParams sp_;
   SimOptions opt_;
   SimRandom rng_;
