@@ -32,6 +32,14 @@ std::vector<SensorSample> samples_from_telemetry(const std::vector<TelemetryRow>
     s.gyro_radps = {r.gyro_x, r.gyro_y, r.gyro_z};
     s.accel_mps2 = {r.accel_x, r.accel_y, r.accel_z};
     s.battery_v = r.battery_v;
+    // enc_valid (bit 0 left, bit 1 right); logs without the column read both valid.
+    if (!std::isnan(r.enc_valid)) {
+      if (!(r.enc_valid == 0.0 || r.enc_valid == 1.0 || r.enc_valid == 2.0 || r.enc_valid == 3.0))
+        throw std::invalid_argument("telemetry row " + std::to_string(i + 1) +
+                                    ": column enc_valid must be 0, 1, 2 or 3 (bit 0 left, bit 1 right)");
+      const int bits = static_cast<int>(r.enc_valid);
+      s.enc_valid = {(bits & 1) != 0, (bits & 2) != 0};
+    }
     s.rc_valid = !std::isnan(r.rc_valid) && r.rc_valid != 0.0;
     s.rc[kRcThrottle] = std::isnan(r.rc_throttle) ? 0.0 : r.rc_throttle;
     s.rc[kRcTurn] = std::isnan(r.rc_turn) ? 0.0 : r.rc_turn;

@@ -3,6 +3,7 @@
 
 #include "balancebot/hal/scripted_backend.hpp"
 #include "balancebot/runtime/replay.hpp"
+#include "balancebot/runtime/telemetry_map.hpp"
 
 #include <gtest/gtest.h>
 
@@ -247,6 +248,41 @@ TEST(Replay, SamplesNeedTheSensorColumns) {
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("row 2: column enc_left"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Replay, EncoderValidityComesBackFromItsColumn) {
+  // A robot log records which encoders were read (enc_valid, bit 0 left, bit 1
+  // right): a replay reproduces a read error; logs without the column read both valid.
+  std::vector<TelemetryRow> rows(4);
+  for (auto& r : rows) {
+    r.t = 0.0;
+    r.enc_left = r.enc_right = 0;
+    r.gyro_x = r.gyro_y = r.gyro_z = 0.0;
+    r.accel_x = r.accel_y = 0.0;
+    r.accel_z = 9.81;
+    r.battery_v = 12.0;
+  }
+  rows[1].enc_valid = 3.0;
+  rows[2].enc_valid = 2.0;
+  rows[3].enc_valid = 0.0;
+  const std::vector<SensorSample> s = samples_from_telemetry(rows);
+  EXPECT_EQ(s[0].enc_valid, (std::array<bool, 2>{true, true}));
+  EXPECT_EQ(s[1].enc_valid, (std::array<bool, 2>{true, true}));
+  EXPECT_EQ(s[2].enc_valid, (std::array<bool, 2>{false, true}));
+  EXPECT_EQ(s[3].enc_valid, (std::array<bool, 2>{false, false}));
+  // The logged value round-trips through the telemetry row of a sample.
+  SensorSample in;
+  in.enc_valid = {true, false};
+  TelemetryRow row;
+  map_sample(in, row);
+  EXPECT_EQ(row.enc_valid, 1.0);
+  rows[2].enc_valid = 4.0;
+  try {
+    samples_from_telemetry(rows);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("row 3: column enc_valid"), std::string::npos) << e.what();
   }
 }
 
