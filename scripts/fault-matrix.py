@@ -76,6 +76,8 @@ def rng(values):
     if not values:
         return "-"
     lo, hi = min(values), max(values)
+    if hi < 0:  # detected before the reference tick (a fall predicted before the tip angle)
+        return (str(-hi) if lo == hi else f"{-hi}-{-lo}") + " before"
     return str(lo) if lo == hi else f"{lo}-{hi}"
 
 
@@ -93,7 +95,7 @@ def tabulate(runs):
                "(`tests/fault_matrix_test.sh` fails when this section is stale or a target is missed). "
                "Each fault starts at t = 5 s; every row is 9 runs: the balance, square and rc "
                "scenarios, seeds 1, 2 and 3. Latency: control ticks from the fault's first tick to "
-               "the detector's first tick (tip-over: from the tick the true pitch passed the tip angle; 0 = the same tick; min-max over the runs that detected it); "
+               "the detector's first tick (tip-over: from the tick the true pitch passed the tip angle, \"before\" where the fall prediction disarmed earlier; 0 = the same tick; min-max over the runs that detected it); "
                "detected: in how many runs, of those that must (a stuck encoder and a weak motor only while driving, "
                "the RC loss only where the RC drives); target: the largest latency allowed. Fell: runs in which the body touched the ground. "
                "Driven down: ticks with a duty on the motors while the body was down "

@@ -51,7 +51,7 @@ for doc in README.md docs/*.md; do
     head -1 "$b" | grep -q '^# not run' && continue
     blocks=$((blocks + 1))
     work="$tmp/work"; rm -rf "$work"; mkdir -p "$work"
-    ln -s "$ROOT/examples" "$work/examples"; ln -s "$ROOT/config" "$work/config"
+    ln -s "$ROOT/examples" "$work/examples"; ln -s "$ROOT/config" "$work/config"; ln -s "$ROOT/tools" "$work/tools"
     # Commands and their expected output.
     n=0
     while IFS= read -r l || [[ -n "$l" ]]; do

@@ -3,6 +3,7 @@
 /// The `control` section: control period, controller choice, PID gains (report
 /// Table I), LQR weights (report eq. 28) and limits.
 
+#include "balancebot/control/recovery_params.hpp"
 #include "balancebot/core/param_visitor.hpp"
 #include "balancebot/core/pid_gains.hpp"
 
@@ -33,8 +34,11 @@ struct PidParams {
 
 /// `control.lqr`: weights of J = sum x'Qx + u'Ru (report eq. 26-28).
 struct LqrParams {
-  Eigen::Matrix4d q = Eigen::Vector4d(50.0, 10.0, 1000.0, 0.1).asDiagonal();
-  double r = 500.0;
+  // From `balancebot tune --controller lqr --iterations 20` on the seed robot
+  // (docs/robustness.md): the square in all 9 cells of body mass x COM height
+  // +-30 %, where Q = diag(50, 10, 1000, 0.1), R = 500 fell in 2.
+  Eigen::Matrix4d q = Eigen::Vector4d(31.1044, 38.9868, 226.643, 0.461648).asDiagonal();
+  double r = 459.637;
 
   template <class V>
   void visit(V& v) {
@@ -46,13 +50,13 @@ struct LqrParams {
 /// `control.limits`.
 struct LimitParams {
   double duty_max = 1.0;        ///< |duty| saturation
-  double tip_angle_rad = 0.85;  ///< |theta| past which the robot counts as tipped over
+  double tip_angle_rad = 1.1;   ///< |theta| past which the robot counts as tipped over
 
   template <class V>
   void visit(V& v) {
     v.num("duty_max", duty_max, "", Range::open_closed(0.0, 1.0), "Duty-cycle saturation |u| <= duty_max.");
     v.num("tip_angle_rad", tip_angle_rad, "rad", Range::open_closed(0.0, 1.5),
-          "Body angle |theta| past which the robot is tipped over and the motors are disarmed.");
+          "Body angle |theta| past which the robot is tipped over and the motors are disarmed (the estimate lags the body by up to 0.15 rad while the wheels accelerate hard; no fall is stopped past 1.35 rad). With control.recovery.predict_fall a certain fall disarms earlier.");
   }
 };
 
@@ -62,6 +66,7 @@ struct ControlParams {
   PidParams pid;
   LqrParams lqr;
   LimitParams limits;
+  RecoveryParams recovery;
 
   template <class V>
   void visit(V& v) {
@@ -71,6 +76,8 @@ struct ControlParams {
     v.section("pid", pid, "PID gains: D1 is report Table I; D2 and D3 are tuned (Table I: phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).");
     v.section("lqr", lqr, "LQR weights (report eq. 28).");
     v.section("limits", limits, "Actuator and safety limits.");
+    v.section("recovery", recovery, "Large-angle recovery: a righting law far from upright and the fall prediction (docs/control.md).",
+              Presence::optional);
   }
 };
 

@@ -56,6 +56,7 @@ ControlConstants make_control_constants(const ControllerConfig& cfg) {
   c.d2_path.limiter().set_limits(-c.max_lean_rad, c.max_lean_rad);
   // Each wheel must turn at +-psi_dot b / (2 r) rad/s; velocity_ff is the duty per rad/s.
   c.yaw_ff = cfg.planning.yaw_rate_feedforward ? c.velocity_ff * cfg.robot.baseline_m / (2.0 * c.wheel_radius_m) : 0.0;
+  c.recovery = make_recovery_constants(cfg.control.recovery, pc, c.duty_max);
   return c;
 }
 
@@ -90,6 +91,8 @@ void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
   s.last_turn = TurnRef::hold;
   s.ref_speed_radps = s.ref_turn_radps = 0.0;
   s.stopping = false;
+  s.recovering = false;
+  s.settle_v_radps = 0.0;
   fault_detect_reset(s.detect);
   (void)c;
 }
@@ -123,6 +126,8 @@ void force_armed(const ControlConstants& c, ControlState& s) noexcept {
   s.d2_path.reset();
   s.phi_ref_rad = 0.0;
   s.psi_ref_rad = 0.0;
+  s.recovering = false;
+  s.settle_v_radps = 0.0;
   fault_detect_reset(s.detect);
 }
 
@@ -217,6 +222,11 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   si.disarm_request = disarm_request;
   si.bias_ready = s.est.bias_ready(c.estimator);
   si.deadline_fault = ref.deadline_fault;
+  // Large-angle recovery (control/recovery.hpp): engaged beyond engage_rad
+  // (released below release_rad, further down); there, a certain fall disarms.
+  const bool far = c.recovery.enabled && std::abs(e.theta_rad) > c.recovery.engage_rad;
+  si.fall_predicted = far && was_armed &&
+                      recovery_fall_predicted(c.recovery, e.theta_rad, e.theta_dot_radps, e.phi_dot_radps, in.battery_v);
   for (std::size_t i = 0; i < 2; ++i) {
     si.enc_jump[i] = s.detect.enc_jump[i];
     si.enc_stuck[i] = s.detect.enc_stuck[i];
@@ -261,8 +271,12 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
     if (ref.linear == LinearRef::hold && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
     switch (ref.linear) {
       case LinearRef::hold:
-        s.phi_dot_ref_radps = 0.0;
-        s.ref_speed_radps = 0.0;
+        // After a recovery the reference rolls on at the wheels' speed, which
+        // falls to 0 at the controlled-stop deceleration (0 otherwise).
+        s.settle_v_radps = toward_zero(s.settle_v_radps, c.stop_dv_radps);
+        s.phi_ref_rad += s.settle_v_radps * c.dt_s;
+        s.phi_dot_ref_radps = s.settle_v_radps;
+        s.ref_speed_radps = s.settle_v_radps;
         break;
       case LinearRef::position: {
         // Approach the target at no more than max_speed_mps (a step becomes a ramp):
@@ -307,9 +321,42 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   }
   if (sd.motors_enabled) {
 
+    // ---- large-angle recovery: engage, or hand back to the linear controller
+    // with its references where the robot is, rolling on at the wheels' speed.
+    if (c.recovery.enabled) {
+      const double a = std::abs(e.theta_rad);
+      if (!s.recovering && a > c.recovery.engage_rad) {
+        s.recovering = true;
+      } else if (s.recovering && a < c.recovery.release_rad) {
+        s.recovering = false;
+        s.d1.reset();
+        // The PID cascade keeps its references: its outer loop, run all along,
+        // asks for the lean back (up to drive.max_lean_rad) that brakes the
+        // wheels. The LQR's full-state error from a reference left far behind
+        // would saturate the duty the wrong way: its references start where the
+        // robot is, rolling on at the wheels' speed, which falls at the
+        // controlled-stop deceleration (hold) or the drive acceleration (velocity).
+        if (c.controller == ControllerKind::lqr && ref.linear != LinearRef::path && ref.linear != LinearRef::none) {
+          s.phi_ref_rad = e.phi_rad;
+          if (ref.linear == LinearRef::hold) s.settle_v_radps = e.phi_dot_radps;
+          if (ref.linear == LinearRef::velocity) s.phi_dot_ref_radps = e.phi_dot_radps;
+        }
+      }
+    }
+
     // ---- balance controller u1
     double u1 = 0.0;
-    if (c.controller == ControllerKind::pid) {
+    if (s.recovering) {
+      // The outer loops keep running (their filters stay continuous for the hand back).
+      if (c.controller == ControllerKind::pid && ref.linear != LinearRef::none) {
+        if (ref.linear == LinearRef::path)
+          (void)s.d2_path.march(s.phi_ref_rad - e.phi_rad);
+        else
+          (void)s.d2.march(s.phi_ref_rad - e.phi_rad);
+      }
+      s.theta_ref_rad = 0.0;
+      u1 = recovery_duty(c.recovery, e.theta_rad, e.theta_dot_radps);
+    } else if (c.controller == ControllerKind::pid) {
       const double lean = ref.linear == LinearRef::none   ? 0.0
                           : ref.linear == LinearRef::path ? s.d2_path.march(s.phi_ref_rad - e.phi_rad)
                                                           : s.d2.march(s.phi_ref_rad - e.phi_rad);
@@ -359,6 +406,8 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
     cmd.motors_enabled = true;
   } else {
     s.u1 = s.u3 = 0.0;
+    s.recovering = false;
+    s.settle_v_radps = 0.0;
     s.phi_ref_rad = e.phi_rad;
     s.psi_ref_rad = e.psi_rad;
     s.theta_ref_rad = 0.0;
@@ -386,6 +435,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   out.ref_psi_rad = s.psi_ref_rad;
   out.ref_v_mps = s.phi_dot_ref_radps * r;
   if (ref.linear == LinearRef::path) out.ref_d_m = ref.position_m;
+  out.recovering = s.recovering;
   return out;
 }
 

@@ -30,6 +30,7 @@
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/control/controller_config.hpp"
 #include "balancebot/control/fault_detect.hpp"
+#include "balancebot/control/recovery.hpp"
 #include "balancebot/core/filters.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/estimation/estimator.hpp"
@@ -112,6 +113,7 @@ struct ControlConstants {
   Pid d3_path;                      ///< heading loop on the odometry heading (planning.heading)
   Pid d2_path;                      ///< PID outer loop on the travelled distance (planning.distance)
   double yaw_ff = 0.0;              ///< differential duty per rad/s of planned yaw rate (0 = off)
+  RecoveryConstants recovery;       ///< large-angle recovery (control/recovery.hpp)
 };
 
 /// Everything derived from the controller's sections of the configuration:
@@ -148,6 +150,8 @@ struct ControlState {
   double ref_turn_radps = 0.0;      ///< rate of psi_ref last tick
   bool stopping = false;            ///< a hold's controlled stop is under way (or done)
   double stop_v_radps = 0.0, stop_w_radps = 0.0;
+  bool recovering = false;          ///< the recovery law has the balance channel (control/recovery.hpp)
+  double settle_v_radps = 0.0;      ///< after a recovery: wheel-speed reference falling to 0 (hold)
 };
 
 ControlState make_control_state(const ControlConstants& c);
@@ -180,6 +184,7 @@ struct ControlOutputs {
   double ref_psi_rad = 0.0;
   double ref_v_mps = 0.0;
   double ref_d_m = __builtin_nan("");  ///< travelled-distance reference; NaN unless following a path
+  bool recovering = false;   ///< the balance duty came from the recovery law this tick
 };
 
 /// One control tick.

@@ -58,6 +58,52 @@ void run(benchmark::State& state, bb::ControllerKind kind) {
   if (!bb::is_armed(s.safety.mode)) state.SkipWithError((std::string("disarmed during the benchmark: ") + bb::to_string(s.safety.reason)).c_str());
 }
 
+// The recovery law's worst tick: engaged, with the fall prediction run to
+// upright from near the from-rest bound (the longest prediction that ends in
+// a catch), on a stream of samples of a body held at 0.6 rad.
+void BM_ControlStepLqrRecovering(benchmark::State& state) {
+  bb::ControllerConfig cfg;
+  cfg.control.controller = bb::ControllerKind::lqr;
+  cfg.safety.saturation_time_s = 1e9;
+  cfg.safety.disagree_time_s = 1e9;
+  const bb::ControlConstants c = bb::make_control_constants(cfg);
+  bb::ControlState s = bb::make_control_state(c);
+  bb::force_armed(c, s);
+  std::vector<bb::SensorSample> in = samples();
+  for (auto& smp : in) {
+    const double th = 0.6 + 0.01 * std::sin(smp.t_s);
+    smp.accel_mps2 = {-9.81 * std::sin(th), 0.01, 9.81 * std::cos(th)};
+  }
+  bb::ControlReference ref;
+  std::size_t i = 0;
+  double t_offset = 0.0;
+  bool engaged = false;
+  for (auto _ : state) {
+    bb::SensorSample smp = in[i];
+    smp.t_s += t_offset;
+    const bb::ControlOutputs o = bb::control_step(c, s, smp, ref);
+    engaged = engaged || o.recovering;
+    benchmark::DoNotOptimize(o);
+    benchmark::ClobberMemory();
+    if (++i == in.size()) {
+      i = 0;
+      t_offset += 10.24;
+    }
+  }
+  if (!engaged) state.SkipWithError("the recovery law never engaged");
+}
+
+void BM_FallPredictionNearTheBound(benchmark::State& state) {
+  const bb::ControllerConfig cfg;
+  const bb::RecoveryConstants c =
+      bb::make_recovery_constants(cfg.control.recovery, bb::planar_coefficients(cfg.robot, cfg.motors), cfg.control.limits.duty_max);
+  double th = 0.87;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(th);
+    benchmark::DoNotOptimize(bb::recovery_fall_predicted(c, th, 0.0, 0.0, 12.0));
+  }
+}
+
 void BM_ControlStepPid(benchmark::State& state) { run(state, bb::ControllerKind::pid); }
 void BM_ControlStepLqr(benchmark::State& state) { run(state, bb::ControllerKind::lqr); }
 
@@ -65,3 +111,5 @@ void BM_ControlStepLqr(benchmark::State& state) { run(state, bb::ControllerKind:
 
 BENCHMARK(BM_ControlStepPid)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ControlStepLqr)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ControlStepLqrRecovering)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_FallPredictionNearTheBound)->Repetitions(5)->ReportAggregatesOnly(true);

@@ -136,6 +136,29 @@ TEST(ControlStep, MakesNoHeapAllocationAcrossThousandsOfSteps) {
   }
 }
 
+TEST(ControlStep, MakesNoHeapAllocationInLargeAngleRecoveryAndFallPrediction) {
+  for (ControllerKind kind : {ControllerKind::pid, ControllerKind::lqr}) {
+    Loop loop(with_controller(kind));
+    loop.arm();
+    long allocations = 0;
+    bool engaged = false;
+    for (double tilt : {0.7, -0.8, 1.1}) {  // recovered, recovered, a certain fall
+      loop.plant.x = State4(tilt, 0.0, 0.0, 0.0);
+      force_armed(loop.c, loop.s);
+      const long before = g_allocations.load();
+      for (int i = 0; i < 300; ++i) {
+        const ControlOutputs o = control_step(loop.c, loop.s, loop.plant.sample(), loop.ref);
+        engaged = engaged || o.recovering;
+        loop.plant.step(o.command.motors_enabled ? 0.5 * (o.command.duty_left + o.command.duty_right) : 0.0, loop.c.dt_s);
+        if (std::abs(loop.plant.x[kTheta]) > 1.45) loop.plant.x = State4(std::copysign(1.45, loop.plant.x[kTheta]), 0.0, 0.0, 0.0);
+      }
+      allocations += g_allocations.load() - before;
+    }
+    EXPECT_TRUE(engaged);
+    EXPECT_EQ(allocations, 0) << (kind == ControllerKind::pid ? "pid" : "lqr");
+  }
+}
+
 TEST(ControlStep, StaysDisarmedWithMotorsOffUntilArmed) {
   Loop loop(ControllerConfig{});
   for (int i = 0; i < 300; ++i) {

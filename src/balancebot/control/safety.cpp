@@ -120,7 +120,7 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
   flag(!battery_plausible, SafetyReason::battery_implausible);
   flag(s.stale > c.stale_ticks, SafetyReason::imu_stale);
   flag(s.stuck > c.stuck_ticks, SafetyReason::imu_stuck);
-  flag(th > c.tip_angle_rad, SafetyReason::tip_over);
+  flag(th > c.tip_angle_rad || (armed && in.fall_predicted), SafetyReason::tip_over);
   flag(enc_bad[0] && enc_bad[1], SafetyReason::encoders_lost);
   flag(battery_plausible && in.battery_filtered_v < c.battery_stop_v, SafetyReason::battery_empty);
   flag(s.sat > c.saturation_ticks, SafetyReason::saturated);

@@ -131,6 +131,7 @@ struct SafetyInputs {
   bool disarm_request = false;   ///< level
   bool bias_ready = false;
   bool deadline_fault = false;   ///< the runtime's consecutive-overrun limit was reached
+  bool fall_predicted = false;   ///< control/recovery.hpp: no duty can stop this fall (tip_over)
   // control/fault_detect.hpp (latched there), index 0 left, 1 right
   bool enc_jump[2] = {false, false};
   bool enc_stuck[2] = {false, false};

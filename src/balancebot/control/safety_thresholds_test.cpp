@@ -173,6 +173,9 @@ ControllerConfig tolerant_config() {
   ControllerConfig cfg;
   cfg.safety.saturation_time_s = 20.0;
   cfg.safety.disagree_time_s = 20.0;
+  // Held still past the from-rest recovery bound the fall prediction would
+  // disarm first (recovery_test.cpp tests it): here only the angle decides.
+  cfg.control.recovery.predict_fall = false;
   return cfg;
 }
 

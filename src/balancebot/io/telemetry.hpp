@@ -75,7 +75,9 @@ namespace bb {
   X(overruns, "", "ticks so far whose duration exceeded the control period")       \
   X(true_fallen, "", "ground truth: 1 while the body lies on the ground")          \
   X(detected, "", "bit mask of the faults the safety detectors see this tick (bits: docs/safety.md)") \
-  X(tune, "", "live tuning: controller constants switched so far (a change: a new set from --live; empty without --live)")
+  X(tune, "", "live tuning: controller constants switched so far (a change: a new set from --live; empty without --live)") \
+  X(enc_valid, "", "encoders read this tick: bit 0 left, bit 1 right (3 both; a read error clears its bit)") \
+  X(recovery, "", "1 while the large-angle recovery law has the balance channel (docs/control.md)")
 
 /// One tick of telemetry; members default to NaN (not available).
 struct TelemetryRow {

@@ -14,6 +14,7 @@ void map_sample(const SensorSample& s, TelemetryRow& row) noexcept {
   row.battery_v = s.battery_v;
   row.imu_valid = s.imu_valid ? 1.0 : 0.0;
   row.rc_valid = s.rc_valid ? 1.0 : 0.0;
+  row.enc_valid = (s.enc_valid[0] ? 1.0 : 0.0) + (s.enc_valid[1] ? 2.0 : 0.0);
   row.rc_throttle = s.rc[kRcThrottle];
   row.rc_turn = s.rc[kRcTurn];
   row.rc_arm = s.rc[kRcArm];
@@ -65,6 +66,7 @@ void map_control(const ControlOutputs& o, TelemetryRow& row) noexcept {
   row.ref_psi = o.ref_psi_rad;
   row.ref_v = o.ref_v_mps;
   row.ref_d = o.ref_d_m;
+  row.recovery = o.recovering ? 1.0 : 0.0;
 }
 
 }  // namespace bb
