@@ -106,15 +106,33 @@ control:
   # LQR weights (report eq. 28).
   lqr:
     # State weight Q, state order [theta, theta_dot, phi, phi_dot]: a list of 4 numbers (its diagonal) or 4 rows of 4; symmetric positive semi-definite.
-    q: [50.0, 10.0, 1000.0, 0.1]
+    q: [31.1044, 38.9868, 226.643, 0.461648]
     # Input weight R on the duty cycle; positive. (> 0)
-    r: 500.0
+    r: 459.637
   # Actuator and safety limits.
   limits:
     # Duty-cycle saturation |u| <= duty_max. (in (0, 1])
     duty_max: 1.0
-    # Body angle |theta| past which the robot is tipped over and the motors are disarmed. [rad] (in (0, 1.5])
-    tip_angle_rad: 0.85
+    # Body angle |theta| past which the robot is tipped over and the motors are disarmed (the estimate lags the body by up to 0.15 rad while the wheels accelerate hard; no fall is stopped past 1.35 rad). With control.recovery.predict_fall a certain fall disarms earlier. [rad] (in (0, 1.5])
+    tip_angle_rad: 1.1
+  # Large-angle recovery: a righting law far from upright and the fall prediction (docs/control.md). (optional section: keys left out keep these defaults)
+  recovery:
+    # Large-angle recovery: beyond engage_angle_rad the balance duty comes from the recovery law (full righting duty, braked onto an approach curve to upright) in place of the PID cascade or the LQR, which take over again below release_angle_rad. (true or false)
+    enabled: true
+    # |theta| above which the recovery law takes over. [rad] (in (0, 1.5])
+    engage_angle_rad: 0.4
+    # |theta| below which the linear controller takes over again (below engage_angle_rad). [rad] (in (0, 1.5])
+    release_angle_rad: 0.1
+    # Approach curve: the pitch rate towards upright is at most sqrt(2 a |theta|), so that the body arrives at rest. [rad/s^2] (> 0)
+    approach_decel_radps2: 20.0
+    # Duty per rad/s by which the pitch rate misses the approach curve (then clamped to the duty limit). [s/rad] (> 0)
+    rate_gain_per_radps: 1.0
+    # Beyond engage_angle_rad, the planar model run ahead under full righting duty from the estimate: a body that reaches fall_angle_rad before it turns back towards upright cannot be caught, and the robot disarms (tip_over) at once instead of at control.limits.tip_angle_rad. (true or false)
+    predict_fall: true
+    # The prediction's fall: the angle past which no fall can be stopped. [rad] (in (0, 1.5707963267948966])
+    fall_angle_rad: 1.35
+    # Length of the fall prediction; a body still between upright and fall_angle_rad at its end counts as recoverable. [s] (in [0.1, 2])
+    predict_horizon_s: 0.8
 
 # State estimation of the control step: attitude filter, rate low-passes, heading, gyro bias. (optional section: keys left out keep these defaults)
 estimation:
@@ -123,7 +141,7 @@ estimation:
   # Cut-off of the first-order low-pass on the gyro pitch rate (theta_dot). [Hz] (> 0)
   theta_dot_cutoff_hz: 8.0
   # Cut-off of the first-order low-pass on the differenced wheel angle (phi_dot); the report's remedy for LQR oscillation. [Hz] (> 0)
-  phi_dot_cutoff_hz: 10.0
+  phi_dot_cutoff_hz: 8.5081
   # Heading psi from the wheel encoders (r (phi_R - phi_L) / b), the integrated gyro, or both fused by a complementary filter. (encoders | gyro | fused)
   heading_source: fused
   # Fused heading: encoders trusted below this frequency, gyro above. [Hz] (> 0)

@@ -13,7 +13,7 @@ enum class HeadingSource { encoders, gyro, fused };
 struct EstimationParams {
   double attitude_crossover_hz = 0.2;  ///< complementary filter: accelerometer below, gyro above
   double theta_dot_cutoff_hz = 8.0;    ///< low-pass on the gyro pitch rate
-  double phi_dot_cutoff_hz = 10.0;     ///< low-pass on the differenced wheel angle
+  double phi_dot_cutoff_hz = 8.5081;   ///< low-pass on the differenced wheel angle (tuned with the LQR: control_params.hpp)
   HeadingSource heading_source = HeadingSource::fused;
   double heading_crossover_hz = 0.1;   ///< fused heading: encoders below, gyro above
   double bias_time_s = 1.0;            ///< still time averaged into the gyro bias before arming
