@@ -75,7 +75,7 @@ target_compile_definitions(balancebot_core INTERFACE BB_VERSION="${PROJECT_VERSI
 # uPlot library that `npm ci` installs there) are compiled into the library so
 # the program writes reports without the source tree.
 set(BB_WEB_DIR ${CMAKE_SOURCE_DIR}/web/report)
-set(BB_WEB_FILES template.html report.js report.css sweep_template.html sweep.js
+set(BB_WEB_FILES template.html report.js report.css sweep_template.html sweep.js design_template.html design.js plot_export.js
     node_modules/uplot/dist/uPlot.iife.min.js node_modules/uplot/dist/uPlot.min.css)
 if(NOT EXISTS ${BB_WEB_DIR}/node_modules/uplot/dist/uPlot.iife.min.js)
   find_program(NPM_PROGRAM npm)

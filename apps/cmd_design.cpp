@@ -2,6 +2,8 @@
 #include "command.hpp"
 
 #include "balancebot/control/design.hpp"
+#include "balancebot/control/design_plots.hpp"
+#include "balancebot/report/design_page.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -64,7 +66,6 @@ nlohmann::json dtf_json(const DiscreteTf& h) { return {{"num", h.num}, {"den", h
 
 nlohmann::json gains_json(const PidGains& g) { return {{"kp", g.kp}, {"ki", g.ki}, {"kd", g.kd}, {"tf_s", g.tf_s}}; }
 
-nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
 nlohmann::json lqr_json(const LqrDesign& l) {
   return {{"K", {l.K(0), l.K(1), l.K(2), l.K(3)}},
@@ -75,7 +76,6 @@ nlohmann::json lqr_json(const LqrDesign& l) {
 }
 
 nlohmann::json pid_json(const PidDesign& p) {
-  const LoopMargins& m = p.inner;
   return {{"gains", {{"theta", gains_json(p.gains.theta)}, {"phi", gains_json(p.gains.phi)}, {"heading", gains_json(p.gains.heading)},
                      {"theta_trim_rad", p.gains.theta_trim_rad}}},
           {"D1", dtf_json(p.d1)},
@@ -83,12 +83,7 @@ nlohmann::json pid_json(const PidDesign& p) {
           {"D3", dtf_json(p.d3)},
           {"closed_loop_poles", complex_list_json(p.closed_loop_poles)},
           {"stable", p.stable},
-          {"inner_loop_margins",
-           {{"gain_margin_abs", opt_json(m.gain_margin_abs)},
-            {"gain_margin_db", opt_json(m.gain_margin_db)},
-            {"phase_crossover_radps", opt_json(m.phase_crossover_radps)},
-            {"phase_margin_deg", opt_json(m.phase_margin_deg)},
-            {"gain_crossover_radps", opt_json(m.gain_crossover_radps)}}}};
+          {"inner_loop_margins", loop_margins_json(p.inner)}};
 }
 
 std::string zpoly_text(const Polynomial& p) {
@@ -117,8 +112,8 @@ nlohmann::json damp_json(const std::vector<DampRow>& rows) {
   return a;
 }
 
-nlohmann::json design_json(const DesignResult& d) {
-  return {{"dt", d.dt_s},
+nlohmann::json design_json(const DesignResult& d, const DesignPlots& plots) {
+  nlohmann::json j = {{"dt", d.dt_s},
           {"A", matrix_json(d.continuous.A)},
           {"B", matrix_json(d.continuous.B)},
           {"Ad", matrix_json(d.discrete.Ad)},
@@ -129,6 +124,12 @@ nlohmann::json design_json(const DesignResult& d) {
           {"lqr", lqr_json(d.lqr)},
           {"pid", pid_json(d.pid)},
           {"damp", {{"lqr", damp_json(damp(d.lqr.closed_loop_poles, d.dt_s))}, {"pid", damp_json(damp(d.pid.closed_loop_poles, d.dt_s))}}}};
+  // The margins of the other two loops the design plots show (design_plots.hpp).
+  for (const DesignLoop& l : plots.loops) {
+    if (l.key == "pid_outer") j["pid"]["outer_loop_margins"] = loop_margins_json(l.margins);
+    if (l.key == "lqr") j["lqr"]["loop_margins"] = loop_margins_json(l.margins);
+  }
+  return j;
 }
 
 void print_poles(std::ostream& os, const std::vector<std::complex<double>>& v) {
@@ -153,7 +154,13 @@ void print_damp(std::ostream& os, const char* title, const std::vector<DampRow>&
   }
 }
 
-void print_design(std::ostream& os, const DesignResult& d) {
+void print_margins(std::ostream& os, const char* name, const LoopMargins& m) {
+  os << name << ": gain margin " << opt_text(m.gain_margin_db, " dB") << " (x" << opt_text(m.gain_margin_abs, "")
+     << ") at " << opt_text(m.phase_crossover_radps, " rad/s") << ", phase margin " << opt_text(m.phase_margin_deg, " deg") << " at "
+     << opt_text(m.gain_crossover_radps, " rad/s") << "\n";
+}
+
+void print_design(std::ostream& os, const DesignResult& d, const DesignPlots& plots) {
   os << "Linear model about upright, state [theta, theta_dot, phi, phi_dot], input duty u\n";
   print_matrix(os, "A", d.continuous.A);
   print_matrix(os, "B", d.continuous.B);
@@ -178,10 +185,11 @@ void print_design(std::ostream& os, const DesignResult& d) {
   double radius = 0.0;
   for (const auto& z : d.pid.closed_loop_poles) radius = std::max(radius, std::abs(z));
   os << "Verdict: " << (d.pid.stable ? "stable" : "UNSTABLE") << " (largest |z| = " << std::setprecision(6) << radius << ")\n";
-  const LoopMargins& m = d.pid.inner;
-  os << "Inner loop L(z) = -D1(z) G1d(z): gain margin " << opt_text(m.gain_margin_db, " dB") << " (x" << opt_text(m.gain_margin_abs, "")
-     << ") at " << opt_text(m.phase_crossover_radps, " rad/s") << ", phase margin " << opt_text(m.phase_margin_deg, " deg") << " at "
-     << opt_text(m.gain_crossover_radps, " rad/s") << "\n";
+  print_margins(os, "Inner loop L(z) = -D1(z) G1d(z)", d.pid.inner);
+  for (const DesignLoop& l : plots.loops) {
+    if (l.key == "pid_outer") print_margins(os, "Outer loop L(z) = D2(z) P(z), inner loop closed", l.margins);
+    if (l.key == "lqr") print_margins(os, "LQR loop L(z) = K (zI - Ad)^-1 Bd", l.margins);
+  }
   os << "\n";
   print_damp(os, "damp (LQR closed loop, discrete poles at dt):", damp(d.lqr.closed_loop_poles, d.dt_s));
   print_damp(os, "damp (PID cascade closed loop, discrete poles at dt):", damp(d.pid.closed_loop_poles, d.dt_s));
@@ -189,19 +197,28 @@ void print_design(std::ostream& os, const DesignResult& d) {
 
 void setup_design(CLI::App& root) {
   auto opts = std::make_shared<CommonOptions>();
+  auto html = std::make_shared<std::string>();
   CLI::App* sub = root.add_subcommand("design", "Linear model, transfer functions and controller gains for a robot configuration");
   add_common_options(sub, *opts);
+  sub->add_option("--html", *html, "Also write the design plots (Bode with margins, pole-zero map, root locus, step responses) to this HTML file");
   sub->footer(
       "\nExamples:\n"
       "  balancebot design                                               # model, transfer functions, PID and LQR of the seed robot\n"
-      "  balancebot design --set 'control.lqr.q=[100,10,1000,1]' --json  # another LQR weight, as JSON\n");
-  sub->callback([opts] {
+      "  balancebot design --set 'control.lqr.q=[100,10,1000,1]' --json  # another LQR weight, as JSON\n"
+      "  balancebot design --html design.html                            # and the design plots as a page\n");
+  sub->callback([opts, html] {
     const Config cfg = opts->load();
     const DesignResult d = design(cfg);
+    const DesignPlots plots = design_plots(cfg, d);
+    if (!html->empty()) {
+      const std::string title = "balancebot design" + (opts->config_path.empty() ? std::string(" (built-in seed robot)") : " of " + opts->config_path);
+      write_design_html(*html, plots, title);
+    }
     if (opts->json) {
-      std::cout << design_json(d).dump(2) << "\n";
+      std::cout << design_json(d, plots).dump(2) << "\n";
     } else {
-      print_design(std::cout, d);
+      print_design(std::cout, d, plots);
+      if (!html->empty()) std::cout << "\nDesign plots: " << *html << "\n";
     }
   });
 }

@@ -131,5 +131,39 @@ TEST(DesignPlots, SeedRobotBodeCrossesAtTheMargins) {
   EXPECT_NEAR(p.lqr_step.back().phi_rad, p.step_reference_rad, 0.05);
 }
 
+double largest_modulus(const Eigen::MatrixXd& A) {
+  double r = 0.0;
+  for (const auto& z : eigenvalues_by_modulus(A)) r = std::max(r, std::abs(z));
+  return r;
+}
+
+// A gain margin GM means the loop with its gain times GM has a closed-loop pole on the unit
+// circle (at the phase crossover e^{j w dt}): checked on the closed-loop state space, not on L.
+TEST(DesignPlots, SeedRobotGainMarginsPutAPoleOnTheUnitCircle) {
+  const ControllerConfig cfg;
+  const DesignResult d = design(cfg);
+  const DesignPlots p = design_plots(cfg, d);
+  const LoopMargins& outer = p.loops[1].margins;
+  ASSERT_TRUE(outer.gain_margin_abs.has_value());
+  DiscreteTf d2 = d.pid.d2;
+  d2.num = poly_scale(d2.num, *outer.gain_margin_abs);
+  EXPECT_NEAR(largest_modulus(cascade_closed_loop(d.discrete, d.pid.d1, d2).A), 1.0, 1e-6);
+  EXPECT_LT(largest_modulus(cascade_closed_loop(d.discrete, d.pid.d1, d.pid.d2).A), 1.0);
+
+  const LoopMargins& lqr = p.loops[2].margins;
+  ASSERT_TRUE(lqr.gain_margin_abs.has_value());
+  const Eigen::MatrixXd Acl = d.discrete.Ad - *lqr.gain_margin_abs * d.discrete.Bd * d.lqr.K;
+  EXPECT_NEAR(largest_modulus(Acl), 1.0, 1e-6);
+
+  const LoopMargins& inner = p.loops[0].margins;
+  ASSERT_TRUE(inner.gain_margin_abs.has_value());
+  const auto at_gm = root_locus(DiscreteTf{poly_scale(poly_multiply(d.pid.d1.num, theta_per_duty_tf(d.discrete).num), -1.0),
+                                           poly_multiply(d.pid.d1.den, theta_per_duty_tf(d.discrete).den), d.dt_s},
+                                {*inner.gain_margin_abs})[0];
+  double r = 0.0;
+  for (const auto& z : at_gm) r = std::max(r, std::abs(z));
+  EXPECT_NEAR(r, 1.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace bb
