@@ -89,7 +89,8 @@ void add_linear_prediction(ReportRun& run) {
   std::vector<LinearStepSample> samples;
   if (!reference.empty()) {
     samples = linear_response(run.config, kind, target, reference, options);
-    p.label = "linear model (" + controller + ", the run's " + ref_name + (kind == ControllerKind::lqr ? ", filtered rates)" : ")");
+    const std::string ref_words = std::string_view(ref_name) == "ref_phi" ? "wheel-angle reference" : std::string_view(ref_name) == "ref_theta" ? "body-angle reference" : std::string(ref_name);
+    p.label = "linear model (" + controller + ", the run's " + ref_words + (kind == ControllerKind::lqr ? ", filtered rates)" : ")");
   } else {
     samples = linear_response(run.config, kind, target,
                               std::vector<double>(static_cast<std::size_t>((end - t0) / run.config.control.dt_s + 1.0), amplitude),

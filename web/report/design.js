@@ -116,7 +116,7 @@
     const plotIn = (cell, title, o, data, extra) => {
       const wrap = el("div", { class: "plot" });
       cell.append(wrap);
-      const u = new uPlot({ title, width: widthOf(cell), height: o.height || 300, ...o }, data, wrap);
+      const u = new uPlot({ title, width: widthOf(cell), height: o.height || 300, legend: { live: false }, ...o }, data, wrap);
       if (exp()) exp().attach(u, wrap, title);
       let pts = 0;
       for (const y of data.slice(1)) for (const v of y) if (v != null && Number.isFinite(v)) pts++;
@@ -126,7 +126,7 @@
     };
 
     sec.append(el("h3", { text: "Gain and phase margins" }));
-    sec.append(el("p", { class: "note", text: "Each loop broken at one point, in the negative-feedback form 1 + L(z) = 0, on the discrete (zero-order hold) model. As MATLAB margin: the margins closest to instability; a negative gain margin means the loop tolerates only a gain decrease (an open-loop unstable plant)." }));
+    sec.append(el("p", { class: "note", text: "Each loop broken at one point, in the negative-feedback form 1 + L(z) = 0, on the discrete (zero-order hold) model: the PID inner loop −D1·G1 and the LQR loop K·(zI − Ad)⁻¹·Bd at the duty, the PID outer loop D2·P (P: wheel angle per body-angle reference with the inner loop closed) at the body-angle reference. As MATLAB margin: the margins closest to instability; a negative gain margin means the loop tolerates only a gain decrease (an open-loop unstable plant)." }));
     sec.append(marginsTable(D, `${idp}-margins`));
 
     const grid = el("div", { class: "grid" });

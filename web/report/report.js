@@ -34,6 +34,31 @@
   const has = (r, c) => Object.prototype.hasOwnProperty.call(r.cols, c);
   const unitOf = (c) => (DATA.units && DATA.units[c]) || "";
   const docOf = (c) => (DATA.docs && DATA.docs[c]) || "";
+  // Legend names in words (the CSV export's header too); the column is in docs/telemetry.md.
+  const NAMES = {
+    theta: "pitch estimate", true_theta: "pitch truth", ref_theta: "pitch reference", theta_accel: "pitch from the accelerometer alone",
+    theta_dot: "pitch-rate estimate", true_theta_dot: "pitch-rate truth",
+    phi: "wheel-angle estimate", true_phi: "wheel-angle truth", ref_phi: "wheel-angle reference",
+    phi_dot: "wheel-rate estimate", true_phi_dot: "wheel-rate truth",
+    psi: "heading, odometry estimate", true_psi: "heading truth", ref_psi: "heading reference", psi_est: "heading, attitude estimate",
+    x: "x, odometry estimate", y: "y, odometry estimate", ref_x: "x reference", ref_y: "y reference", true_x: "x truth", true_y: "y truth",
+    odo_d: "distance travelled, odometry", ref_d: "distance reference",
+    u_left: "left motor duty", u_right: "right motor duty", u_balance: "balance command", u_turn: "heading command",
+    ref_v: "forward velocity reference", mode: "safety mode", armed: "armed", reason: "safety reason", warn: "warning bits", fault: "injected faults",
+    enc_left: "left encoder", enc_right: "right encoder", battery_v: "battery voltage",
+    gyro_x: "gyro x", gyro_y: "gyro y", gyro_z: "gyro z", accel_x: "accelerometer x", accel_y: "accelerometer y", accel_z: "accelerometer z",
+    imu_valid: "IMU sample fresh", rc_valid: "radio link up",
+  };
+  const ODO_MODELS = { arc: "motion (arc) model", icr: "velocity (ICR) model", gyro: "gyro-fused model" };
+  function seriesName(c) {
+    if (NAMES[c]) return NAMES[c];
+    const m = /^odo_(.+)_(x|y|psi)$/.exec(c);
+    if (m) return `${m[2] === "psi" ? "heading" : m[2]}, odometry ${ODO_MODELS[m[1]] || m[1]}`;
+    const d = docOf(c);
+    return d ? d.split(/[,(]/)[0].trim() : c;
+  }
+  bb.seriesName = seriesName;
+  bb.column = (ri, c) => runs[ri].cols[c];
 
   function lowerBound(a, x) {
     let lo = 0, hi = a.length;
@@ -411,7 +436,15 @@
     }
     let finite = 0;
     for (const y of full.ys) for (let i = 0; i < y.length; i++) if (Number.isFinite(y[i])) finite++;
-    bb.plots.push({ title, kind: "uplot", points: finite, el: wrap });
+    // CSV export: every sample (full rate) of the plotted series inside the zoom range.
+    const rows = () => {
+      const { min, max } = u.scales.x, out = [];
+      for (let i = lowerBound(x, min); i < x.length && x[i] <= max; i++)
+        out.push([x[i], ...full.ys.map((y) => (Number.isFinite(y[i]) ? +y[i].toPrecision(7) : null))]);
+      return out;
+    };
+    if (window.bbPlotExport) window.bbPlotExport.attach(u, wrap, title, { rows });
+    bb.plots.push({ title, kind: "uplot", points: finite, el: wrap, u, rows });
     plots.push(u);
     u._bbContainer = container;
     return u;
@@ -462,7 +495,7 @@
       parts.push({ x: r.cols.t, ys: present.map((c) => r.cols[c]) });
       for (const c of present) {
         const st = styleFor(c, k);
-        const name = docOf(c) ? `${docOf(c)} (${c})` : c;
+        const name = seriesName(c);
         series.push({
           label: multi ? `${r.label}: ${name}` : name,
           color: COLORS[(multi ? ri * 3 + cols.indexOf(c) : k) % COLORS.length],
@@ -502,7 +535,7 @@
       for (const c of others) {
         const cell = el("div", { class: "cell" });
         g2.append(cell);
-        groupPlot(cell, `${c}${docOf(c) ? " — " + docOf(c) : ""}`, unitOf(c), [c]);
+        groupPlot(cell, docOf(c) ? `${seriesName(c)} (${docOf(c)})` : c, unitOf(c), [c]);
       }
     }
   }
@@ -562,7 +595,7 @@
         // forward speed of the wheel axle: r * phi_dot
         col = "true_v";
         y = r.cols.true_phi_dot.map((w) => w * r.geometry.wheel_radius_m);
-        label = "true_v = r · true_phi_dot";
+        label = "forward speed truth (wheel radius × wheel-rate truth)";
       }
     }
     if (!col && refCol) {
@@ -573,7 +606,7 @@
     if (!col || i0 <= 0 || i0 >= r.n) return null;
     const pair = STEP_PAIRS.find((p) => p[1] === col || p[2] === col);
     const sameUnitRef = pair && has(r, pair[0]) ? pair[0] : null;
-    return { col, y, label: label || col, i0, ref: sameUnitRef, est: pair && pair[1] !== col && pair[1] && has(r, pair[1]) ? pair[1] : null,
+    return { col, y, label: label || seriesName(col), i0, ref: sameUnitRef, est: pair && pair[1] !== col && pair[1] && has(r, pair[1]) ? pair[1] : null,
       step: Number.isFinite(s.step) ? s.step : null };
   }
   function isStepRun(r) {
@@ -596,14 +629,14 @@
       const info = stepInfo(t, y, st.i0, st.col === (r.summary && r.summary.signal) ? si.final_value : undefined);
       const pred = (r.predictions || []).filter((p) => p.t.length);
       const series = [{ label: `${multi ? r.label + ": " : ""}${st.label}`, y, color: COLORS[0], width: 2 }];
-      if (st.ref) series.push({ label: st.ref, y: r.cols[st.ref], color: COLORS[8], dash: [6, 4] });
+      if (st.ref) series.push({ label: seriesName(st.ref), y: r.cols[st.ref], color: COLORS[8], dash: [6, 4] });
       if (st.step !== null) {
         // the commanded step in the signal's own units: initial value, then + step
         const target = new Float32Array(r.n);
         for (let i = 0; i < r.n; i++) target[i] = i < st.i0 ? info.y0 : info.y0 + st.step;
         series.push({ label: `step target (+${fmt(st.step)})`, y: target, color: COLORS[8], dash: [2, 4] });
       }
-      if (st.est) series.push({ label: st.est + " (estimate)", y: r.cols[st.est], color: COLORS[2], width: 1 });
+      if (st.est) series.push({ label: seriesName(st.est), y: r.cols[st.est], color: COLORS[2], width: 1 });
       pred.forEach((p, k) => {
         const yy = new Float32Array(r.n).fill(NaN);
         // the prediction is sampled at its own times: place it on the nearest rows
@@ -680,11 +713,11 @@
       if (has(r, px + "x") && has(r, px + "y")) out.push({ label, x: r.cols[px + "x"], y: r.cols[px + "y"], kind });
     };
     add("reference", "ref_", "ref");
-    add("true path", "true_", "true");
-    add("odometry (in use)", "", "odo");
+    add("truth", "true_", "true");
+    add("odometry estimate (in use)", "", "odo");
     for (const c of Object.keys(r.cols)) {
       const m = /^odo_(.+)_x$/.exec(c);
-      if (m) add(`odometry: ${m[1]}`, `odo_${m[1]}_`, "odo");
+      if (m) add(`odometry, ${ODO_MODELS[m[1]] || m[1]}`, `odo_${m[1]}_`, "odo");
     }
     return out;
   }
@@ -796,6 +829,7 @@
       });
       const entry = { title: `top view ${r.label}`, kind: "canvas", points: 0, el: canvas };
       bb.plots.push(entry);
+      if (window.bbPlotExport) window.bbPlotExport.attachCanvas(canvas, cell, `top view ${r.label}`);
       const draw = () => {
         const v = makeView(canvas, extentOf(paths), 30);
         v.ctx.clearRect(0, 0, v.w, v.h);
@@ -817,7 +851,72 @@
       };
       draw();
       window.addEventListener("resize", draw);
+      buildInsets(r, paths, cell);
     }
+  }
+
+  // Zoomed views of each corner (square) or waypoint: millimetre errors that the
+  // top view's metre scale cannot show. Equal scale, +-5 cm about the corner
+  // (wider when the truth passes farther from it), offsets in mm.
+  function buildInsets(r, paths, cell) {
+    const poly = polylineOf(r);
+    if (!poly) return;
+    const corners = [];
+    for (const p of poly.slice(1)) if (!corners.some((c) => Math.hypot(c[0] - p[0], c[1] - p[1]) < 1e-9)) corners.push(p);
+    if (!corners.length) return;
+    const truth = paths.find((p) => p.kind === "true") || paths.find((p) => p.kind === "odo");
+    const box = el("div", { class: "insets" });
+    cell.append(el("h3", { text: "Corners, zoomed (offsets from the planned corner in mm)" }), box);
+    corners.forEach((c, k) => {
+      // half-width: 5 cm, or 1.3 x the truth's closest approach when that is farther (at most 0.5 m)
+      let near = Infinity;
+      if (truth) for (let i = 0; i < truth.x.length; i++) { const d = Math.hypot(truth.x[i] - c[0], truth.y[i] - c[1]); if (d < near) near = d; }
+      const half = Math.min(0.5, Math.max(0.05, 1.3 * near));
+      const title = `corner ${k + 1} of ${r.label}: (${fmt(c[0])}, ${fmt(c[1])}) m, ±${fmt(100 * half)} cm`;
+      const canvas = el("canvas", { class: "inset", "data-title": title });
+      const wrap = el("div", { class: "inset-cell" }, el("div", { class: "inset-title", text: title }), canvas);
+      box.append(wrap);
+      const entry = { title: `corner inset ${k + 1} ${r.label}`, kind: "canvas", points: 0, el: canvas, half };
+      bb.plots.push(entry);
+      if (window.bbPlotExport) window.bbPlotExport.attachCanvas(canvas, wrap, `corner ${k + 1} ${r.label}`);
+      const draw = () => {
+        const v = makeView(canvas, { x0: c[0] - half, x1: c[0] + half, y0: c[1] - half, y1: c[1] + half }, 4);
+        const ctx = v.ctx;
+        ctx.clearRect(0, 0, v.w, v.h);
+        // grid in mm from the corner
+        const st = niceStep(2 * half * 1000) / 1000;
+        ctx.strokeStyle = "#e4e4e4"; ctx.fillStyle = "#777"; ctx.lineWidth = 1; ctx.font = "10px sans-serif";
+        for (let g = -Math.floor(half / st) * st; g <= half + 1e-12; g += st) {
+          ctx.beginPath(); ctx.moveTo(v.X(c[0] + g), 0); ctx.lineTo(v.X(c[0] + g), v.h); ctx.stroke();
+          ctx.beginPath(); ctx.moveTo(0, v.Y(c[1] + g)); ctx.lineTo(v.w, v.Y(c[1] + g)); ctx.stroke();
+          ctx.fillText(`${Math.round(g * 1000)}`, v.X(c[0] + g) + 2, v.h - 3);
+          if (Math.abs(g) > 1e-12) ctx.fillText(`${Math.round(g * 1000)}`, 2, v.Y(c[1] + g) - 2);
+        }
+        ctx.save();
+        ctx.beginPath(); ctx.rect(0, 0, v.w, v.h); ctx.clip();
+        let pts = 0;
+        // reference, the odometry estimate in use and the truth (on top of each other at this scale: thin over thick)
+        const shown = [paths.find((p) => p.kind === "true"), paths.find((p) => p.kind === "odo"), paths.find((p) => p.kind === "ref")];
+        shown.forEach((p) => {
+          if (!p) return;
+          const [col, d, w] = pathStyle(p, paths.indexOf(p));
+          // only the samples near the corner (the path may pass it more than once)
+          const xs = [], ys = [];
+          for (let j = 0; j < p.x.length; j++) {
+            const inside = Math.abs(p.x[j] - c[0]) <= 1.5 * half && Math.abs(p.y[j] - c[1]) <= 1.5 * half;
+            xs.push(inside ? p.x[j] : NaN); ys.push(inside ? p.y[j] : NaN);
+            if (inside && Math.abs(p.x[j] - c[0]) <= half && Math.abs(p.y[j] - c[1]) <= half) pts++;
+          }
+          drawPath(v, { x: xs, y: ys }, col, d, w, 1e9);
+        });
+        ctx.restore();
+        ctx.strokeStyle = "#444"; ctx.lineWidth = 1;
+        ctx.beginPath(); ctx.arc(v.X(c[0]), v.Y(c[1]), 3, 0, 2 * Math.PI); ctx.stroke();
+        entry.points = pts;
+      };
+      draw();
+      window.addEventListener("resize", draw);
+    });
   }
 
   // ---------- replay ----------
@@ -857,7 +956,7 @@
       const e = new Float32Array(r.n);
       for (let i = 0; i < r.n; i++) e[i] = 1000 * crossTrack(poly, r.cols.true_x[i], r.cols.true_y[i]);
       parts.push({ x: r.cols.t, ys: [e] });
-      series.push({ label: `${multi ? r.label + ": " : ""}cross-track error of the true path [mm]`, color: COLORS[ri % COLORS.length], width: 1.5, spanGaps: multi });
+      series.push({ label: `${multi ? r.label + ": " : ""}cross-track error of the truth [mm]`, color: COLORS[ri % COLORS.length], width: 1.5, spanGaps: multi });
     });
     const joined = joinRuns(parts);
     joined.ys.forEach((y, i) => (series[i].y = y));
@@ -995,6 +1094,39 @@
     show(0);
   }
 
+  // ---------- controller design (the same plots as balancebot design --html) ----------
+  function buildDesign() {
+    const sec = document.getElementById("design");
+    if (!sec || !window.bbDesign || !runs.some((r) => r.design || r.design_error)) { if (sec) sec.remove(); return; }
+    sec.append(el("h2", { text: "Controller design" }));
+    sec.append(el("p", { class: "note", text: "The linear design of the configuration the run used (balancebot design --html writes the same plots as a page of their own). Runs with the same design share one set of plots." }));
+    const seen = new Map();
+    runs.forEach((r, ri) => {
+      if (r.design_error) { sec.append(el("p", { class: "warn", text: `${r.label}: no design: ${r.design_error}` })); return; }
+      if (!r.design) return;
+      const key = JSON.stringify([r.design.pole_zero, r.design.loops.map((l) => l.margins)]);
+      if (seen.has(key)) { seen.get(key).push(r.label); seen.get(key).h.textContent = `Design of ${seen.get(key).join(", ")}`; return; }
+      const box = el("div", { class: "design-run" });
+      const h = el("h3", { text: `Design of ${r.label}` });
+      const labels = [r.label];
+      labels.h = h;
+      seen.set(key, labels);
+      if (multi) box.append(h);
+      sec.append(box);
+      window.bbDesign.render(box, r.design, {
+        idPrefix: `design-${ri}`,
+        register: (p) => bb.plots.push({ title: `design: ${p.title}${multi ? " (" + r.label + ")" : ""}`, kind: "uplot", points: p.points, el: p.wrap, u: p.u }),
+      });
+    });
+  }
+
+  // Printing: plots as wide as the page (one column; the stylesheet hides the buttons).
+  const printQuery = window.matchMedia ? window.matchMedia("print") : null;
+  const refit = () => window.dispatchEvent(new Event("resize"));
+  if (printQuery && printQuery.addEventListener) printQuery.addEventListener("change", refit);
+  window.addEventListener("beforeprint", refit);
+  window.addEventListener("afterprint", refit);
+
   function main() {
     buildHeader();
     buildHeadline();
@@ -1005,6 +1137,7 @@
     buildCrossTrack();
     buildTimeSeries();
     buildReplay();
+    buildDesign();
     bb.ready = true;
   }
   try {

@@ -73,7 +73,7 @@ DesignPlots design_plots(const ControllerConfig& config, const DesignResult& d) 
   DiscreteTf inner = series(d.pid.d1, g1d);
   inner.num = poly_scale(inner.num, -1.0);
   auto inner_w = [&](double w) { return frequency_response(inner, w); };
-  p.loops.push_back({"pid_inner", "PID inner loop −D1·G1 (body angle, broken at the duty)", bode(inner_w, p.omega_radps), d.pid.inner});
+  p.loops.push_back({"pid_inner", "PID inner loop −D1·G1 (body angle)", bode(inner_w, p.omega_radps), d.pid.inner});
 
   // Outer loop L = D2 P with P = phi / theta_ref of the plant and the inner loop closed.
   const DiscreteTf none{{0.0}, {1.0}, d.dt_s};
@@ -81,14 +81,14 @@ DesignPlots design_plots(const ControllerConfig& config, const DesignResult& d) 
   Eigen::RowVectorXd c_phi = Eigen::RowVectorXd::Zero(in_cl.A.rows());
   c_phi(kPhi) = 1.0;
   auto outer_w = [&](double w) { return frequency_response(d.pid.d2, w) * ss_response(in_cl.A, in_cl.b_theta, c_phi, w, d.dt_s); };
-  p.loops.push_back({"pid_outer", "PID outer loop D2·P (wheel angle, inner loop closed, broken at the angle reference)", bode(outer_w, p.omega_radps),
+  p.loops.push_back({"pid_outer", "PID outer loop D2·P (wheel angle)", bode(outer_w, p.omega_radps),
                      loop_margins(outer_w, d.dt_s)});
 
   // LQR: L = K (zI - Ad)^-1 Bd.
   const Eigen::RowVectorXd K = d.lqr.K;
   const Eigen::VectorXd Bd = d.discrete.Bd.col(0);
   auto lqr_w = [&](double w) { return ss_response(d.discrete.Ad, Bd, K, w, d.dt_s); };
-  p.loops.push_back({"lqr", "LQR loop K·(zI − Ad)⁻¹·Bd (broken at the duty)", bode(lqr_w, p.omega_radps), loop_margins(lqr_w, d.dt_s)});
+  p.loops.push_back({"lqr", "LQR loop K·(zI − Ad)⁻¹·Bd", bode(lqr_w, p.omega_radps), loop_margins(lqr_w, d.dt_s)});
 
   // Pole-zero map.
   p.plant_poles = eig(d.discrete.Ad);

@@ -1,6 +1,7 @@
 #include "balancebot/report/report.hpp"
 
 #include "balancebot/control/safety.hpp"
+#include "balancebot/report/design_page.hpp"
 #include "balancebot/io/embedded_files.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -167,6 +168,12 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
     nlohmann::json preds = nlohmann::json::array();
     for (const auto& p : run.predictions) preds.push_back({{"label", p.label}, {"column", p.column}, {"t", p.t_s}, {"y", p.value}});
     r["predictions"] = preds;
+    // The design section: the plots of the controllers this configuration designs.
+    try {
+      r["design"] = design_plots_json(design_plots(run.config, design(run.config)));
+    } catch (const std::exception& e) {
+      r["design_error"] = e.what();
+    }
     doc["runs"].push_back(std::move(r));
   }
   std::string json = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
@@ -178,6 +185,8 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
   replace_once(html, "/*@BB_REPORT_CSS@*/", asset("report.css"));
   // The data goes in last so that no placeholder text inside it is ever replaced.
   replace_once(html, "/*@BB_UPLOT_JS@*/", asset("node_modules/uplot/dist/uPlot.iife.min.js"));
+  replace_once(html, "/*@BB_EXPORT_JS@*/", asset("plot_export.js"));
+  replace_once(html, "/*@BB_DESIGN_JS@*/", asset("design.js"));
   replace_once(html, "/*@BB_REPORT_JS@*/", asset("report.js"));
   replace_once(html, "/*@BB_DATA@*/", json);
   return html;

@@ -83,7 +83,7 @@ try {
     else if (!(pred.n > 10 && pred.finite)) fail(`linear model prediction has ${pred.n} points (finite: ${pred.finite})`);
     else {
       console.log(`prediction "${pred.label}": largest deviation from the run ${(100 * pred.rel).toFixed(1)} % of the response's range`);
-      if (!/the run's ref_/.test(pred.label)) fail(`the prediction is not driven by the run's reference: "${pred.label}"`);
+      if (!/the run's (wheel|body)-angle reference/.test(pred.label)) fail(`the prediction is not driven by the run's reference: "${pred.label}"`);
       if (!(pred.rel < 0.4)) fail(`the linear model's prediction is ${(100 * pred.rel).toFixed(1)} % of the range away from the run`);
     }
   }
