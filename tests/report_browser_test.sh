@@ -5,7 +5,9 @@
 # requests, every plot drawn with data, the replay moves after Play, and the
 # step response / top view where the scenario has them; the headline (at most
 # 10 lines, verdicts), the decoded safety event list and its bands, the
-# cross-track plot of a path, and a linear prediction close to the run. Screenshots are kept in
+# cross-track plot of a path, and a linear prediction close to the run; the
+# corner insets, the PNG/SVG/CSV exports, the print stylesheet and the design
+# section; and the page of `balancebot design --html`. Screenshots are kept in
 # build/test-artifacts/ for a person to look at.
 set -euo pipefail
 BIN=${1:?usage: report_browser_test.sh path/to/balancebot}
@@ -24,32 +26,46 @@ export HOME="$TMP"  # Chromium writes caches under HOME; keep them out of the us
 scenarios=$("$BIN" sim --list)
 has() { grep -qE "^  $1:" <<<"$scenarios"; }
 
+# Every report and the design page are checked in one browser session (one
+# node run): the runs are made first, the groups collected in CHECKS.
+CHECKS=()
+check() { [[ ${#CHECKS[@]} -eq 0 ]] || CHECKS+=(--and); CHECKS+=("$@"); }
+
 # A long, quiet run (the replay needs several seconds to move through).
 "$BIN" sim --scenario open-loop --duty 0 --duration 20 --out "$TMP/quiet" >/dev/null
-node "$CHECK" "$TMP/quiet/report.html" "$ART/report_quiet.png"
+check "$TMP/quiet/report.html" "$ART/report_quiet.png"
 
 # A 10-minute run at 100 Hz (60 001 rows): loads and zooms without stalling.
 "$BIN" sim --scenario open-loop --duty 0 --duration 600 --out "$TMP/long" >/dev/null
-node "$CHECK" "$TMP/long/report.html" "$ART/report_10min.png"
+check "$TMP/long/report.html" "$ART/report_10min.png"
 
 if has step-position; then
   "$BIN" sim --scenario step-position --out "$TMP/step" >/dev/null
-  node "$CHECK" "$TMP/step/report.html" "$ART/report_step.png" --expect-step --expect-prediction \
-    --expect-headline "step-position (pid)|completed|PASSfell: false" --expect-events 2 "armed"
+  # the design section against `design --json` of the run's own configuration
+  "$BIN" design --config "$TMP/step/config.yaml" --json >"$TMP/step-design.json"
+  check "$TMP/step/report.html" "$ART/report_step.png" --expect-step --expect-prediction \
+    --expect-headline "step-position (pid)|completed|PASSfell: false" --expect-events 2 "armed" --expect-design "$TMP/step-design.json"
   "$BIN" sim --scenario step-position --controller lqr --out "$TMP/step-lqr" >/dev/null
   "$BIN" compare "$TMP/step" "$TMP/step-lqr" --label PID --label LQR --out "$TMP/step-cmp" >/dev/null
-  node "$CHECK" "$TMP/step-cmp/report.html" "$ART/report_step_compare.png" --expect-step --expect-prediction --runs 2
+  check "$TMP/step-cmp/report.html" "$ART/report_step_compare.png" --expect-step --expect-prediction --runs 2
 fi
 if has square; then
+  # exports (PNG, SVG, CSV of a zoomed plot), print stylesheet, corner insets
   "$BIN" sim --scenario square --out "$TMP/square" >/dev/null
-  node "$CHECK" "$TMP/square/report.html" "$ART/report_square.png" --expect-path --expect-crosstrack \
-    --expect-headline "square (pid)|completed|PASScompleted: true" --expect-events 2 "armed"
+  check "$TMP/square/report.html" "$ART/report_square.png" --expect-path --expect-crosstrack --expect-insets 4 \
+    --expect-headline "square (pid)|completed|PASScompleted: true" --expect-events 2 "armed" --check-exports --check-print
 fi
 
 # Driving open loop (a curve until it falls) against the quiet run, in one report.
 "$BIN" sim --scenario open-loop --duty 0.2 --turn-duty 0.1 --duration 5 --out "$TMP/curve" >/dev/null
 "$BIN" compare "$TMP/quiet" "$TMP/curve" --out "$TMP/cmp" >/dev/null
-node "$CHECK" "$TMP/cmp/report.html" "$ART/report_compare.png" --runs 2
+check "$TMP/cmp/report.html" "$ART/report_compare.png" --runs 2
+
+# The design page (docs/control.md): plots, margins equal to design --json, root locus.
+"$BIN" design --html "$TMP/design.html" --json >"$TMP/design.json"
+check --design-page "$TMP/design.html" "$TMP/design.json" "$ART/design.png"
+
+node "$CHECK" "${CHECKS[@]}"
 
 # A sweep's page (docs/sweeps.md): heat maps, histograms, worst runs.
 "$BIN" sweep --scenario tilt-recovery --controller lqr --duration 3 --vary initial-tilt=grid:0.1:0.9:5 \
