@@ -177,6 +177,8 @@ void print_design(std::ostream& os, const DesignResult& d, const DesignPlots& pl
   os << "Closed-loop poles (discrete, |z| < 1):";
   print_poles(os, d.lqr.closed_loop_poles);
   os << "Riccati: " << d.lqr.iterations << " doubling steps, relative residual " << d.lqr.relative_residual << "\n";
+  for (const DesignLoop& l : plots.loops)
+    if (l.key == "lqr") print_margins(os, "Loop L(z) = K (zI - Ad)^-1 Bd", l.margins);
   os << "\nPID cascade (u = D1 (theta - theta_ref), theta_ref = D2 (phi_ref - phi); pid(Kp,Ki,Kd,Tf,Ts) forward Euler)\n";
   const std::pair<const char*, const DiscreteTf*> tfs[] = {{"D1(z) theta  ", &d.pid.d1}, {"D2(z) phi    ", &d.pid.d2}, {"D3(z) heading", &d.pid.d3}};
   for (const auto& [name, h] : tfs) os << name << " = (" << zpoly_text(h->num) << ") / (" << zpoly_text(h->den) << ")\n";
@@ -188,7 +190,6 @@ void print_design(std::ostream& os, const DesignResult& d, const DesignPlots& pl
   print_margins(os, "Inner loop L(z) = -D1(z) G1d(z)", d.pid.inner);
   for (const DesignLoop& l : plots.loops) {
     if (l.key == "pid_outer") print_margins(os, "Outer loop L(z) = D2(z) P(z), inner loop closed", l.margins);
-    if (l.key == "lqr") print_margins(os, "LQR loop L(z) = K (zI - Ad)^-1 Bd", l.margins);
   }
   os << "\n";
   print_damp(os, "damp (LQR closed loop, discrete poles at dt):", damp(d.lqr.closed_loop_poles, d.dt_s));
