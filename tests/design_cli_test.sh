@@ -36,5 +36,12 @@ grep -q "control.lqr.q" /tmp/design_cli_err.$$ && grep -q "not weighted by Q" /t
 # Bad input: exit 2.
 "$BIN" design --set control.lqr.r=-1 >/dev/null 2>&1; rc=$?
 [ "$rc" -eq 2 ] || { echo "expected exit 2 for R <= 0, got $rc"; fail=1; }
+# --html FILE: the design page, and stdout stays JSON with --json; an unwritable path: exit 1 naming it.
+html_dir=$(mktemp -d)
+"$BIN" design --json --html "$html_dir/design.html" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert "outer_loop_margins" in d["pid"] and "loop_margins" in d["lqr"]' || { echo "design --json --html: stdout is not the JSON"; fail=1; }
+grep -q 'data-page="design"' "$html_dir/design.html" && grep -q '"pid_outer"' "$html_dir/design.html" || { echo "design --html wrote no design page"; fail=1; }
+"$BIN" design --html "$html_dir/missing/design.html" >/dev/null 2>/tmp/design_cli_err.$$; rc=$?
+[ "$rc" -eq 1 ] && grep -q "cannot create $html_dir/missing/design.html" /tmp/design_cli_err.$$ || { echo "unwritable --html: exit $rc, $(cat /tmp/design_cli_err.$$)"; fail=1; }
+rm -rf "$html_dir"
 rm -f /tmp/design_cli_err.$$
 exit $fail
