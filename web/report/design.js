@@ -116,8 +116,9 @@
     const plotIn = (cell, title, o, data, extra) => {
       const wrap = el("div", { class: "plot" });
       cell.append(wrap);
-      const u = new uPlot({ title, width: widthOf(cell), height: o.height || 300, legend: { live: false }, ...o }, data, wrap);
-      if (exp()) exp().attach(u, wrap, title);
+      const { svgExtra, ...uo } = o;
+      const u = new uPlot({ title, width: widthOf(cell), height: o.height || 300, legend: { live: false }, ...uo }, data, wrap);
+      if (exp()) exp().attach(u, wrap, title, { svgExtra: o.svgExtra });
       let pts = 0;
       for (const y of data.slice(1)) for (const v of y) if (v != null && Number.isFinite(v)) pts++;
       register({ title, u, wrap, points: pts, ...(extra || {}) });
@@ -132,6 +133,24 @@
     const grid = el("div", { class: "grid" });
     sec.append(grid);
     const w = D.omega;
+    // The margin markers and the unit circle in the SVG export, as the draw hooks paint them.
+    const svgMarker = (g, xv, y0, y1, color, text, row) =>
+      `<line x1="${g.num(g.X(xv))}" y1="${g.num(g.T)}" x2="${g.num(g.X(xv))}" y2="${g.num(g.T + g.PH)}" stroke="${color}" stroke-dasharray="3 3"/>` +
+      `<line x1="${g.num(g.X(xv))}" y1="${g.num(g.Y(y0))}" x2="${g.num(g.X(xv))}" y2="${g.num(g.Y(y1))}" stroke="${color}" stroke-width="2"/>` +
+      `<text x="${g.num(g.X(xv) + 4)}" y="${g.num(g.T + 14 + 14 * row)}" fill="${color}" font-size="11">${g.esc(text)}</text>`;
+    const svgH = (g, yv, color) => `<line x1="${g.num(g.L)}" y1="${g.num(g.Y(yv))}" x2="${g.num(g.L + g.PW)}" y2="${g.num(g.Y(yv))}" stroke="${color}" stroke-dasharray="6 4"/>`;
+    const magMarks = (g) => svgH(g, 0, "#666") + D.loops.map((l, i) => {
+      const m = l.margins;
+      return m.phase_crossover_radps == null ? "" : svgMarker(g, m.phase_crossover_radps, interpLog(w, l.magnitude_db, m.phase_crossover_radps), 0, LOOP_COLORS[l.key], `GM ${f4(m.gain_margin_db)} dB`, i);
+    }).join("");
+    const phaseMarks = (g) => D.loops.map((l, i) => {
+      const m = l.margins;
+      if (m.gain_crossover_radps == null) return "";
+      const at = interpLog(w, l.phase_deg, m.gain_crossover_radps), ref = at - m.phase_margin_deg;
+      return svgH(g, ref, LOOP_COLORS[l.key]) + svgMarker(g, m.gain_crossover_radps, at, ref, LOOP_COLORS[l.key], `PM ${f4(m.phase_margin_deg)}°`, i);
+    }).join("");
+    const circle = (g) => `<ellipse class="unit-circle" cx="${g.num(g.X(0))}" cy="${g.num(g.Y(0))}" rx="${g.num(Math.abs(g.X(1) - g.X(0)))}" ry="${g.num(Math.abs(g.Y(0) - g.Y(1)))}" stroke="#888"/>` +
+      `<line x1="${g.num(g.L)}" y1="${g.num(g.Y(0))}" x2="${g.num(g.L + g.PW)}" y2="${g.num(g.Y(0))}" stroke="#bbb"/><line x1="${g.num(g.X(0))}" y1="${g.num(g.T)}" x2="${g.num(g.X(0))}" y2="${g.num(g.T + g.PH)}" stroke="#bbb"/>`;
     const loopSeries = D.loops.map((l) => ({ label: l.label, stroke: LOOP_COLORS[l.key] || "#555", width: 1.5 }));
     const logX = { x: { time: false, distr: 3 } };
     const xAxis = { label: "ω [rad/s]" };
@@ -141,6 +160,7 @@
     plotIn(c1, "Bode magnitude of the loops", {
       scales: { ...logX, y: { auto: true } },
       axes: [xAxis, { label: "|L| [dB]", size: 60 }],
+      svgExtra: magMarks,
       series: [{ label: "ω [rad/s]" }, ...loopSeries],
       hooks: { draw: [(u) => {
         hline(u, 0, "#666");
@@ -158,6 +178,7 @@
     plotIn(c2, "Bode phase of the loops", {
       scales: { ...logX, y: { auto: true } },
       axes: [xAxis, { label: "arg L [deg]", size: 60 }],
+      svgExtra: phaseMarks,
       series: [{ label: "ω [rad/s]" }, ...loopSeries],
       hooks: { draw: [(u) => {
         D.loops.forEach((l, i) => {
@@ -194,6 +215,7 @@
           points: { show: true, size: g.size, space: 0, stroke: g.color, fill: g.fill, width: 2 },
         }))],
         hooks: { drawAxes: [zPlane] },
+        svgExtra: circle,
       }, scatterData(groups), extra);
     };
     const c3 = cellOf(false); grid.append(c3);

@@ -45,7 +45,7 @@
   // The plot's canvas on white, with its title above and its legend below.
   function pngCanvas(u, title) {
     const src = u.ctx.canvas, k = src.width / u.width;
-    const items = u.series.slice(1).map((s) => ({ label: s.label, color: strokeOf(s) }));
+    const items = u.series.slice(1).map((s, i) => ({ label: s.label, color: strokeOf(u, i + 1) }));
     const ctx0 = document.createElement("canvas").getContext("2d");
     ctx0.font = `${12 * k}px sans-serif`;
     // lay the legend out in rows
@@ -80,9 +80,12 @@
     });
     return c;
   }
-  function strokeOf(s) {
-    const st = typeof s.stroke === "function" ? null : s.stroke;
-    return st || (s.points && s.points.stroke) || "#333";
+  // uPlot keeps a series' colours as functions (self, seriesIdx) => colour.
+  const colour = (u, v, i) => (typeof v === "function" ? v(u, i) : v);
+  function strokeOf(u, i) {
+    const s = u.series[i];
+    const c = colour(u, s.stroke, i) || (s.points && colour(u, s.points.stroke, i));
+    return typeof c === "string" && c ? c : "#333";
   }
 
   // ---------- SVG ----------
@@ -103,13 +106,19 @@
   }
   const tickText = (v) => (Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(0) : String(+v.toPrecision(6)));
 
-  function svgText(u, title) {
-    const W = u.width, H = u.height, k = u.ctx.canvas.width / u.width;
+  // extra({X, Y, L, T, PW, PH}): more SVG inside the plot area (what the plot's draw hooks add:
+  // unit circle, margin markers, bands), X(v) and Y(v, scale) mapping data to SVG coordinates.
+  function svgText(u, title, extra) {
+    const W = u.width, k = u.ctx.canvas.width / u.width;
     const L = u.bbox.left / k, T = u.bbox.top / k, PW = u.bbox.width / k, PH = u.bbox.height / k;
     const series = u.series.slice(1);
-    const legendRows = Math.ceil(series.length / 3);
-    const top = 24, total = H + top + 18 * legendRows + 8;
+    const longest = Math.max(8, ...series.map((s) => String(s.label).length));
+    const perRow = Math.max(1, Math.min(4, Math.floor(W / (longest * 6.2 + 44))));
+    const legendRows = Math.ceil(series.length / perRow);
+    const top = 24, legendTop = T + PH + 50, total = top + legendTop + 18 * legendRows;
+    const clipId = "clip-" + slug(title) + "-" + Math.random().toString(36).slice(2, 8);
     const out = [];
+    out.push(`<?xml version="1.0" encoding="UTF-8"?>`);
     out.push(`<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${total}" viewBox="0 0 ${W} ${total}" font-family="sans-serif" font-size="11">`);
     out.push(`<title>${esc(title)}</title>`);
     out.push(`<rect width="${W}" height="${total}" fill="#fff"/>`);
@@ -150,11 +159,12 @@
     });
     out.push(`</g>`);
     // one path per series, clipped to the plot area
-    out.push(`<clipPath id="plot-clip"><rect x="${num(L)}" y="${num(T)}" width="${num(PW)}" height="${num(PH)}"/></clipPath>`);
-    out.push(`<g clip-path="url(#plot-clip)" fill="none">`);
+    out.push(`<clipPath id="${clipId}"><rect x="${num(L)}" y="${num(T)}" width="${num(PW)}" height="${num(PH)}"/></clipPath>`);
+    out.push(`<g clip-path="url(#${clipId})" fill="none">`);
+    if (extra) out.push(extra({ X, Y: (v, key) => u.valToPos(v, key || "y", true) / k, L, T, PW, PH, num, esc }));
     const x = u.data[0], { min, max } = u.scales.x;
     series.forEach((s, i) => {
-      const y = u.data[i + 1], key = s.scale || "y", color = strokeOf(s);
+      const y = u.data[i + 1], key = s.scale || "y", color = strokeOf(u, i + 1);
       const dots = s._bbPoints;
       let d = "";
       let pen = false;
@@ -166,15 +176,16 @@
         else { d += (pen ? "L" : "M") + px + " " + py; pen = true; }
       }
       const dash = Array.isArray(s.dash) && s.dash.length ? ` stroke-dasharray="${s.dash.join(" ")}"` : "";
-      const fill = dots && s.points && s.points.fill && s.points.fill !== "#fff" ? ` fill="${esc(s.points.fill)}"` : "";
+      const pf = dots && s.points ? colour(u, s.points.fill, i + 1) : null;
+      const fill = typeof pf === "string" && pf !== "#fff" ? ` fill="${esc(pf)}"` : "";
       out.push(`<path class="series" data-series="${esc(s.label)}" d="${d}" stroke="${esc(color)}" stroke-width="${s.width || 1.5}"${dash}${fill}/>`);
     });
     out.push(`</g>`);
     // legend
     out.push(`<g class="legend">`);
     series.forEach((s, i) => {
-      const lx = 8 + (i % 3) * (W / 3), ly = H + 14 + 18 * Math.floor(i / 3);
-      out.push(`<line x1="${num(lx)}" y1="${ly - 4}" x2="${num(lx + 24)}" y2="${ly - 4}" stroke="${esc(strokeOf(s))}" stroke-width="3"/>`);
+      const lx = 8 + (i % perRow) * (W / perRow), ly = legendTop + 18 * Math.floor(i / perRow);
+      out.push(`<line x1="${num(lx)}" y1="${ly - 4}" x2="${num(lx + 24)}" y2="${ly - 4}" stroke="${esc(strokeOf(u, i + 1))}" stroke-width="3"/>`);
       out.push(`<text x="${num(lx + 30)}" y="${ly}">${esc(s.label)}</text>`);
     });
     out.push(`</g></g></svg>`);
@@ -198,7 +209,7 @@
       bar.append(b);
     };
     mk("png", "PNG", () => pngCanvas(u, title).toBlob((b) => download(name + ".png", b), "image/png"));
-    mk("svg", "SVG", () => download(name + ".svg", new Blob([svgText(u, title)], { type: "image/svg+xml" })));
+    mk("svg", "SVG", () => download(name + ".svg", new Blob([svgText(u, title, opts.svgExtra)], { type: "image/svg+xml" })));
     mk("csv", "CSV", () => download(name + ".csv", new Blob([csvText(u, opts.rows ? opts.rows() : shownRows(u))], { type: "text/csv" })));
     wrap.prepend(bar);
     return bar;

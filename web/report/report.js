@@ -44,7 +44,7 @@
     x: "x, odometry estimate", y: "y, odometry estimate", ref_x: "x reference", ref_y: "y reference", true_x: "x truth", true_y: "y truth",
     odo_d: "distance travelled, odometry", ref_d: "distance reference",
     u_left: "left motor duty", u_right: "right motor duty", u_balance: "balance command", u_turn: "heading command",
-    ref_v: "forward velocity reference", mode: "safety mode", armed: "armed", reason: "safety reason", warn: "warning bits", fault: "injected faults",
+    ref_v: "forward velocity reference", mode: "safety mode", armed: "motors armed", reason: "safety reason", warn: "warning bits", fault: "injected faults",
     enc_left: "left encoder", enc_right: "right encoder", battery_v: "battery voltage",
     gyro_x: "gyro x", gyro_y: "gyro y", gyro_z: "gyro z", accel_x: "accelerometer x", accel_y: "accelerometer y", accel_z: "accelerometer z",
     imu_valid: "IMU sample fresh", rc_valid: "radio link up",
@@ -443,7 +443,12 @@
         out.push([x[i], ...full.ys.map((y) => (Number.isFinite(y[i]) ? +y[i].toPrecision(7) : null))]);
       return out;
     };
-    if (window.bbPlotExport) window.bbPlotExport.attach(u, wrap, title, { rows });
+    // the safety bands in the SVG export, as drawBands paints them
+    const svgExtra = (g) => BANDS.map(([t0, t1, m]) => {
+      const a = g.X(Math.max(t0, u.scales.x.min)), b = g.X(Math.min(t1, u.scales.x.max));
+      return b > a ? `<rect class="band" x="${g.num(a)}" y="${g.num(g.T)}" width="${g.num(b - a)}" height="${g.num(g.PH)}" fill="${BAND_COLORS[modeName(m)] || "rgba(148,103,189,0.14)"}"/>` : "";
+    }).join("");
+    if (window.bbPlotExport) window.bbPlotExport.attach(u, wrap, title, { rows, svgExtra });
     bb.plots.push({ title, kind: "uplot", points: finite, el: wrap, u, rows });
     plots.push(u);
     u._bbContainer = container;

@@ -61,13 +61,17 @@ async function checkExports(page) {
     const doc = new DOMParser().parseFromString(text, "image/svg+xml");
     if (doc.querySelector("parsererror")) return { error: doc.querySelector("parsererror").textContent };
     const paths = [...doc.querySelectorAll("path.series")];
-    return { root: doc.documentElement.nodeName, series: paths.map((p) => p.getAttribute("data-series")), drawn: paths.map((p) => (p.getAttribute("d").match(/[ML]/g) || []).length) };
+    return { root: doc.documentElement.nodeName, series: paths.map((p) => p.getAttribute("data-series")), drawn: paths.map((p) => (p.getAttribute("d").match(/[ML]/g) || []).length),
+      strokes: paths.map((p) => p.getAttribute("stroke")) };
   }, svg.bytes.toString("utf8"));
   if (parsed.error) fail(`SVG export does not parse: ${parsed.error}`);
   else {
     if (parsed.root !== "svg") fail(`SVG export's root is ${parsed.root}`);
     if (JSON.stringify(parsed.series) !== JSON.stringify(info.labels)) fail(`SVG series ${JSON.stringify(parsed.series)} != plot series ${JSON.stringify(info.labels)}`);
     if (!parsed.drawn.some((n) => n > 10)) fail(`SVG paths are empty: ${parsed.drawn}`);
+    // each series in its plot's colour (a colour, not uPlot's colour function)
+    const plotColours = await page.evaluate((i) => { const u = window.__bb.plots[i].u; return u.series.slice(1).map((s, k) => (typeof s.stroke === "function" ? s.stroke(u, k + 1) : s.stroke)); }, idx);
+    if (JSON.stringify(parsed.strokes) !== JSON.stringify(plotColours)) fail(`SVG strokes ${JSON.stringify(parsed.strokes)} != plot colours ${JSON.stringify(plotColours)}`);
   }
   const csv = (await exportOf(page, bar("csv"))).bytes.toString("utf8").trimEnd().split("\n");
   const header = csv[0].split(",");
