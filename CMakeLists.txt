@@ -26,6 +26,8 @@ find_package(Boost 1.74 REQUIRED)
 # GPIO character device (robot backend: IMU data-ready, motor direction, buttons)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# zstd for the MCAP files' compressed chunks (src/balancebot/io/mcap_*.cpp)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 # Warnings are errors, everywhere in the project.
 set(BB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -50,7 +52,7 @@ bb_layer(model     DEPS core)
 bb_layer(estimation DEPS core hal model)
 bb_layer(planning  DEPS core estimation)
 bb_layer(control   DEPS core hal model estimation planning)
-bb_layer(io        DEPS core LIBS nlohmann_json::nlohmann_json Threads::Threads)
+bb_layer(io        DEPS core LIBS nlohmann_json::nlohmann_json Threads::Threads PkgConfig::ZSTD)
 bb_layer(analysis  DEPS core model estimation io)
 bb_layer(sim       DEPS core hal model)
 bb_layer(runtime   DEPS core hal control planning estimation io LIBS nlohmann_json::nlohmann_json)
@@ -95,6 +97,21 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp
   DEPENDS ${BB_WEB_PATHS} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
   COMMENT "Embedding the report's web files" VERBATIM)
 target_sources(bb_io PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_files.cpp)
+
+# The Foxglove JSON schemas of the MCAP export (src/balancebot/io/foxglove/,
+# copies of the npm package @foxglove/schemas made by scripts/foxglove-schemas.mjs
+# and checked against it by tests/foxglove_schemas_test.sh), embedded the same way.
+set(BB_FOXGLOVE_DIR ${CMAKE_SOURCE_DIR}/src/balancebot/io/foxglove)
+set(BB_FOXGLOVE_FILES PoseInFrame.json FrameTransform.json Log.json)
+list(TRANSFORM BB_FOXGLOVE_FILES PREPEND ${BB_FOXGLOVE_DIR}/ OUTPUT_VARIABLE BB_FOXGLOVE_PATHS)
+string(REPLACE ";" "|" BB_FOXGLOVE_FILES_ARG "${BB_FOXGLOVE_FILES}")
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/foxglove_schemas.cpp
+  COMMAND ${CMAKE_COMMAND} -DDIR=${BB_FOXGLOVE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/foxglove_schemas.cpp
+          -DFILES=${BB_FOXGLOVE_FILES_ARG} -DHEADER=balancebot/io/foxglove_schemas.hpp
+          -DNAMESPACE=bb -DFUNCTION=foxglove_schema_file -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${BB_FOXGLOVE_PATHS} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the Foxglove JSON schemas" VERBATIM)
+target_sources(bb_io PRIVATE ${CMAKE_BINARY_DIR}/generated/foxglove_schemas.cpp)
 
 # The live server's built-in page (web/live/), embedded the same way; it
 # serves the report's embedded uPlot rather than a second copy.

@@ -21,6 +21,7 @@ struct RunCliOptions {
   int rt_priority = 0;
   bool no_supervisor = false;
   bool mcap = false;
+  std::string mcap_compression = "zstd";
   LiveCliOptions live;
   MocapSourceOptions mocap;
   std::string mocap_axes = "ned";
@@ -71,6 +72,7 @@ void setup_run(CLI::App& root) {
   sub->add_option("--root", r.root, "Root directory the board's /sys and /dev paths are under (default /)")->type_name("DIR");
   sub->add_flag("--no-supervisor", o->no_supervisor, "Run without the supervisor process that cuts the motors when the control process dies");
   sub->add_flag("--mcap", o->mcap, "Also write DIR/telemetry.mcap");
+  add_mcap_compression_option(sub, o->mcap_compression);
   add_live_options(sub, o->live);
   auto& m = o->mocap;
   sub->add_option("--mocap-udp", m.udp, "Truth from motion capture: relay frames as UDP datagrams on ADDR:PORT (port 0: any)")->type_name("ADDR:PORT");
@@ -89,6 +91,7 @@ void setup_run(CLI::App& root) {
       "  sudo balancebot run --mission balance --out today                    # on the robot; Ctrl-C stops (not run by the tests)\n"
       "  sudo balancebot run --mission square --mocap-udp 0.0.0.0:5005        # judged by motion capture (not run by the tests)\n");
   sub->callback([o, sub] {
+    if (sub->count("--mcap-compression") > 0 && !o->mcap) throw UsageError("--mcap-compression needs --mcap");
     RobotRunOptions opts = o->run;
     opts.config_path = o->common.config_path;
     opts.sets = o->common.sets;
@@ -116,7 +119,7 @@ void setup_run(CLI::App& root) {
     } catch (const BoardError& e) {
       throw UsageError(e.what());
     }
-    write_run_outputs(opts.out_dir, o->mcap, summary);
+    write_run_outputs(opts.out_dir, o->mcap, summary, o->mcap_compression);
     if (o->common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {

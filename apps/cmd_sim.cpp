@@ -24,6 +24,7 @@ struct SimCliOptions {
   ScenarioCliOptions run;
   bool list = false;
   LiveCliOptions live;
+  std::string mcap_compression = "zstd";
 };
 
 void print_text(std::ostream& os, const nlohmann::json& s) {
@@ -71,6 +72,7 @@ void setup_sim(CLI::App& root) {
   auto& s = o->run.scenario;
   sub->add_option("--out", s.out_dir, "Output directory (created if missing)")->capture_default_str();
   sub->add_flag("--mcap", s.mcap, "Also write DIR/telemetry.mcap");
+  add_mcap_compression_option(sub, o->mcap_compression);
   sub->add_flag("--realtime", s.realtime, "Pace the loop to the wall clock, one tick per control period (as on the robot)");
   add_live_options(sub, o->live);
   sub->add_flag("--list", o->list, "List the scenarios and fault kinds and exit");
@@ -86,6 +88,7 @@ void setup_sim(CLI::App& root) {
       return;
     }
     ScenarioOptions opts = scenario_options_from_cli(sub, o->run);
+    if (sub->count("--mcap-compression") > 0 && !opts.mcap) throw UsageError("--mcap-compression needs --mcap");
     opts.live = live_station_options(sub, o->live);
     nlohmann::json summary;
     {
@@ -97,7 +100,7 @@ void setup_sim(CLI::App& root) {
         throw UsageError(e.what());
       }
     }
-    write_run_outputs(opts.out_dir, opts.mcap, summary);
+    write_run_outputs(opts.out_dir, opts.mcap, summary, o->mcap_compression);
     if (o->run.common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {

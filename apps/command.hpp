@@ -39,6 +39,13 @@ using CommandSetup = void (*)(CLI::App& root);
 bool register_command(const char* name, CommandSetup setup);
 const std::vector<std::pair<std::string, CommandSetup>>& registered_commands();
 
+/// The program's command line, shell-quoted ("balancebot sim --scenario push ..."), for the MCAP's metadata.
+const std::string& command_line();
+void set_command_line(int argc, char** argv);
+
+/// Adds --mcap-compression zstd|none (default: `value`'s) to `sub`.
+void add_mcap_compression_option(CLI::App* sub, std::string& value);
+
 /// Thrown by a command for a bad argument or input: printed to stderr, exit code 2.
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -23,6 +23,39 @@ bool register_command(const char* name, CommandSetup setup) {
 
 const std::vector<std::pair<std::string, CommandSetup>>& registered_commands() { return registry(); }
 
+namespace {
+std::string& invocation() {
+  static std::string s;
+  return s;
+}
+}  // namespace
+
+void set_command_line(int argc, char** argv) {
+  std::string& s = invocation();
+  s = "balancebot";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.,/=:@+%") ==
+                                         std::string::npos;
+    s += ' ';
+    if (plain) {
+      s += a;
+    } else {  // single-quoted for a POSIX shell
+      s += '\'';
+      for (const char c : a) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      s += '\'';
+    }
+  }
+}
+
+const std::string& command_line() { return invocation(); }
+
+void add_mcap_compression_option(CLI::App* sub, std::string& value) {
+  sub->add_option("--mcap-compression", value, "Compression of the MCAP file's chunks: zstd or none")
+      ->check(CLI::IsMember({"zstd", "none"}))
+      ->capture_default_str();
+}
+
 void add_common_options(CLI::App* sub, CommonOptions& opts) {
   sub->add_option("--config", opts.config_path, "Robot configuration YAML file (default: the built-in seed robot)");
   sub->add_option("--set", opts.sets, "Override a configuration key, e.g. --set control.dt_s=0.005 (repeatable)")
@@ -79,6 +112,7 @@ int usage_error(const CLI::App& app, const CLI::ParseError& e, int argc, char** 
 }  // namespace
 
 int main(int argc, char** argv) {
+  bb::app::set_command_line(argc, argv);
   CLI::App app{"balancebot: design, simulate, run and analyse two-wheeled self-balancing robots"};
   app.set_version_flag("--version", std::string("balancebot ") + BB_VERSION);
   app.require_subcommand(1);

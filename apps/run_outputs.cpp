@@ -2,10 +2,13 @@
 
 #include "balancebot/control/design.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
+#include "balancebot/report/run_mcap.hpp"
+#include "command.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace bb::app {
@@ -106,8 +109,26 @@ void add_linear_prediction(ReportRun& run) {
 
 }  // namespace
 
-ReportRun load_run_for_report(const std::string& dir, const Config& fallback_config, const std::string& fallback_source) {
-  ReportRun run = load_report_run(dir, fallback_config, fallback_source);
+std::string run_source(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(path)) return path;
+  if (fs::exists(fs::path(path) / "telemetry.csv")) return (fs::path(path) / "telemetry.csv").string();
+  if (fs::exists(fs::path(path) / "telemetry.mcap")) return (fs::path(path) / "telemetry.mcap").string();
+  return (fs::path(path) / "telemetry.csv").string();
+}
+
+ReportRun load_run_for_report(const std::string& path, const Config& fallback_config, const std::string& fallback_source) {
+  const std::string source = run_source(path);
+  ReportRun run;
+  if (is_mcap_file(source)) {
+    try {
+      run = load_report_run_mcap(source, fallback_config, fallback_source);
+    } catch (const McapError& e) {
+      throw UsageError(e.what());
+    }
+  } else {
+    run = load_report_run(path, fallback_config, fallback_source);
+  }
   try {
     add_linear_prediction(run);
   } catch (const std::exception& e) {  // no prediction (e.g. a design that fails): the report says so
@@ -127,15 +148,35 @@ std::string report_title(const ReportRun& run) {
   return "balancebot: " + run.label;
 }
 
-nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run) {
-  const std::string path = (std::filesystem::path(dir) / "telemetry.mcap").string();
-  const McapExportResult r = write_telemetry_mcap(run.log, path);
+namespace {
+std::string text_if_exists(const std::filesystem::path& p) {
+  if (!std::filesystem::exists(p)) return {};
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  return ss.str();
+}
+}  // namespace
+
+nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run, const std::string& compression) {
+  const std::filesystem::path d(dir);
+  const std::string path = (d / "telemetry.mcap").string();
+  const McapExportOptions options = run_mcap_options(run, text_if_exists(d / "config.yaml"), text_if_exists(d / "summary.json"),
+                                                     command_line(), parse_mcap_compression(compression));
+  const McapExportResult r = write_telemetry_mcap(run.log, path, options);
   nlohmann::json topics = nlohmann::json::object();
   for (const auto& [topic, n] : r.topic_messages) topics[topic] = n;
-  return {{"path", path}, {"topics", topics}};
+  nlohmann::json attachments = nlohmann::json::array();
+  for (const auto& a : options.attachments) attachments.push_back(a.name);
+  return {{"path", path},
+          {"compression", compression},
+          {"bytes", std::filesystem::file_size(path)},
+          {"topics", topics},
+          {"attachments", attachments}};
 }
 
-void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& summary) {
+void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& summary, const std::string& mcap_compression) {
   const std::filesystem::path dir(out_dir);
   const std::string report = (dir / "report.html").string();
   summary["outputs"]["report_html"] = report;
@@ -150,7 +191,7 @@ void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& su
   }
   const ReportRun run = load_run_for_report(out_dir, Config{}, "built-in seed robot");
   write_report_html(report, {run}, report_title(run));
-  if (mcap) write_run_mcap(out_dir, run);
+  if (mcap) write_run_mcap(out_dir, run, mcap_compression);
 }
 
 void print_outputs(std::ostream& os, const nlohmann::json& s) {

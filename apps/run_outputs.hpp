@@ -13,9 +13,15 @@
 
 namespace bb::app {
 
-/// Reads the run in `dir` (see load_report_run) and adds what the report
-/// overlays on it (the linear model's step prediction, where available).
-ReportRun load_run_for_report(const std::string& dir, const Config& fallback_config, const std::string& fallback_source);
+/// The file a run is read from: `path` itself if it is not a directory, else
+/// DIR/telemetry.csv, or DIR/telemetry.mcap when there is no telemetry.csv.
+std::string run_source(const std::string& path);
+
+/// Reads the run at `path` (see run_source): a run directory (load_report_run)
+/// or an MCAP file (load_report_run_mcap, detected by its magic), and adds
+/// what the report overlays on it (the linear model's step prediction, where
+/// available). @throws UsageError for an MCAP file that cannot be read.
+ReportRun load_run_for_report(const std::string& path, const Config& fallback_config, const std::string& fallback_source);
 
 /// A title for the report of `run`: "balancebot: SCENARIO (CONTROLLER)" or the label.
 std::string report_title(const ReportRun& run);
@@ -23,13 +29,16 @@ std::string report_title(const ReportRun& run);
 /// The end of every run (`sim`, `run`): rewrites `dir`/summary.json with the
 /// report's path (and telemetry.mcap's with `mcap`) added to its "outputs",
 /// then writes report.html (and telemetry.mcap) from the run's files.
-void write_run_outputs(const std::string& dir, bool mcap, nlohmann::json& summary);
+/// `mcap_compression` is "zstd" or "none".
+void write_run_outputs(const std::string& dir, bool mcap, nlohmann::json& summary, const std::string& mcap_compression = "zstd");
 
 /// The "wrote FILE ..." line of a run's summary and, when the telemetry writer
 /// fell behind, the warning with the dropped rows.
 void print_outputs(std::ostream& os, const nlohmann::json& summary);
 
-/// Writes `dir`/telemetry.mcap from `run`'s rows. Returns {"path", "topics": {topic: count}}.
-nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run);
+/// Writes `dir`/telemetry.mcap from `run`'s rows, with `dir`/config.yaml and
+/// `dir`/summary.json attached (report/run_mcap.hpp). Returns {"path",
+/// "compression", "bytes", "topics": {topic: count}, "attachments": [name...]}.
+nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run, const std::string& compression = "zstd");
 
 }  // namespace bb::app

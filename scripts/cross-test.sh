@@ -47,6 +47,7 @@ ARMHF_PACKAGES=(
   libyaml-cpp0.7:armhf
   libgtest-dev:armhf libgmock-dev:armhf
   libbenchmark-dev:armhf
+  libzstd-dev:armhf  # Multi-Arch: same, beside the host's libzstd-dev
 )
 # The board drivers use libgpiod once scripts/install-deps.sh installs it.
 grep -q "libgpiod-dev" "$ROOT/scripts/install-deps.sh" && ARMHF_PACKAGES+=(libgpiod-dev:armhf)

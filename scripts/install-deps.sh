@@ -11,6 +11,7 @@ PACKAGES=(
   libcli11-dev           # command line
   libgpiod-dev           # GPIO character device (robot backend: IMU data-ready, motors, buttons)
   nlohmann-json3-dev     # summary.json, --json output, MCAP messages
+  libzstd-dev            # zstd-compressed MCAP chunks (writer and reader)
   libboost-dev           # Boost.Beast/Asio (header-only): the live server (docs/live.md)
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev       # benchmarks
@@ -43,9 +44,10 @@ else
   echo "all build dependencies present"
 fi
 
-# The report's npm packages: uPlot (compiled into the program), @mcap/core and
-# playwright-core (tests; playwright drives Debian's /usr/bin/chromium and
-# never downloads a browser).
+# The report's npm packages: uPlot (compiled into the program), @foxglove/schemas
+# (the source of the committed Foxglove JSON schemas, scripts/foxglove-schemas.mjs),
+# @mcap/core, fzstd and playwright-core (tests; playwright drives Debian's
+# /usr/bin/chromium and never downloads a browser).
 # The live server's test client, web/live/package-lock.json: @foxglove/ws-protocol
 # and ws (tests only; the live page itself uses web/report's uPlot).
 for WEB in "$(cd "$(dirname "$0")/.." && pwd)/web/report" "$(cd "$(dirname "$0")/.." && pwd)/web/live"; do

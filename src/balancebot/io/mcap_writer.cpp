@@ -5,6 +5,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <zstd.h>
+
 namespace bb {
 
 namespace {
@@ -12,7 +14,8 @@ namespace {
 constexpr std::string_view kMagic{"\x89MCAP0\r\n", 8};
 enum Op : std::uint8_t {
   kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kMessageIndex = 0x07, kChunkIndex = 0x08, kAttachment = 0x09, kAttachmentIndex = 0x0A, kStatistics = 0x0B, kMetadata = 0x0C,
+  kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
 };
 
 template <class T>
@@ -54,19 +57,37 @@ std::uint32_t crc32_update(std::uint32_t crc, std::string_view data) {
   return ~crc;
 }
 
+const char* to_string(McapCompression c) noexcept { return c == McapCompression::zstd ? "zstd" : "none"; }
+
+McapCompression parse_mcap_compression(std::string_view s) {
+  if (s == "zstd") return McapCompression::zstd;
+  if (s == "none") return McapCompression::none;
+  throw std::invalid_argument("MCAP compression must be zstd or none, got '" + std::string(s) + "'");
+}
+
 McapWriter::McapWriter(const std::string& path, std::string profile, std::size_t chunk_bytes)
-    : path_(path), chunk_bytes_(chunk_bytes) {
+    : McapWriter(path, McapWriterOptions{std::move(profile), chunk_bytes, McapCompression::none, 3}) {}
+
+McapWriter::McapWriter(const std::string& path, McapWriterOptions options) : path_(path), options_(std::move(options)) {
+  if (options_.compression == McapCompression::zstd) {
+    zstd_ = ZSTD_createCCtx();
+    if (!zstd_) throw std::runtime_error("cannot create a zstd compression context for " + path);
+  }
   file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
+  if (!file_) {
+    ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(zstd_));
+    throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
+  }
   emit(kMagic);
   std::string h;
-  put_str(h, profile);
+  put_str(h, options_.profile);
   put_str(h, std::string("balancebot ") + BB_VERSION);
   emit(record(kHeader, h));
 }
 
 McapWriter::~McapWriter() {
   if (file_) std::fclose(file_);
+  ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(zstd_));
 }
 
 void McapWriter::emit(std::string_view bytes) {
@@ -139,7 +160,43 @@ void McapWriter::write_message(std::uint16_t channel_id, std::uint32_t sequence,
   end_time_ = std::max(end_time_, log_time_ns);
   ++message_count_;
   ++channel_counts_[channel_id];
-  if (chunk_.size() >= chunk_bytes_) flush_chunk();
+  if (chunk_.size() >= options_.chunk_bytes) flush_chunk();
+}
+
+void McapWriter::add_attachment(std::string_view name, std::string_view media_type, std::string_view data, std::uint64_t log_time_ns,
+                                std::uint64_t create_time_ns) {
+  if (!file_) throw std::logic_error("McapWriter: attachment after close");
+  flush_chunk();
+  std::string b;
+  put(b, log_time_ns);
+  put(b, create_time_ns);
+  put_str(b, name);
+  put_str(b, media_type);
+  put(b, static_cast<std::uint64_t>(data.size()));
+  b.append(data);
+  put(b, crc32_update(0, b));  // CRC of the record's fields before it
+  AttachmentIndex ai{offset_, 0, log_time_ns, create_time_ns, data.size(), std::string(name), std::string(media_type)};
+  const std::string rec = record(kAttachment, b);
+  emit(rec);
+  ai.length = rec.size();
+  attachment_indexes_.push_back(std::move(ai));
+}
+
+void McapWriter::add_metadata(std::string_view name, const std::map<std::string, std::string>& entries) {
+  if (!file_) throw std::logic_error("McapWriter: metadata after close");
+  flush_chunk();
+  std::string b, m;
+  put_str(b, name);
+  for (const auto& [k, v] : entries) {
+    put_str(m, k);
+    put_str(m, v);
+  }
+  put_str(b, m);
+  MetadataIndex mi{offset_, 0, std::string(name)};
+  const std::string rec = record(kMetadata, b);
+  emit(rec);
+  mi.length = rec.size();
+  metadata_indexes_.push_back(std::move(mi));
 }
 
 void McapWriter::flush_chunk() {
@@ -149,14 +206,24 @@ void McapWriter::flush_chunk() {
   ci.end_time = chunk_end_;
   ci.chunk_offset = offset_;
   ci.size = chunk_.size();
+  std::string_view stored = chunk_;
+  if (zstd_) {
+    compressed_.resize(ZSTD_compressBound(chunk_.size()));
+    const std::size_t n = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(zstd_), compressed_.data(), compressed_.size(), chunk_.data(),
+                                            chunk_.size(), options_.zstd_level);
+    if (ZSTD_isError(n)) throw std::runtime_error("cannot compress a chunk of " + path_ + ": " + ZSTD_getErrorName(n));
+    stored = std::string_view(compressed_.data(), n);
+  }
+  ci.compressed_size = stored.size();
   std::string b;
+  b.reserve(stored.size() + 64);
   put(b, chunk_start_);
   put(b, chunk_end_);
   put(b, static_cast<std::uint64_t>(chunk_.size()));
   put(b, crc32_update(0, chunk_));
-  put_str(b, "");  // no compression
-  put(b, static_cast<std::uint64_t>(chunk_.size()));
-  b += chunk_;
+  put_str(b, zstd_ ? "zstd" : "");
+  put(b, static_cast<std::uint64_t>(stored.size()));
+  b += stored;
   const std::string rec = record(kChunk, b);
   emit(rec);
   ci.chunk_length = rec.size();
@@ -216,8 +283,8 @@ void McapWriter::close() {
     put(b, message_count_);
     put(b, static_cast<std::uint16_t>(schemas_.size()));
     put(b, static_cast<std::uint32_t>(channels_.size()));
-    put(b, std::uint32_t{0});  // attachments
-    put(b, std::uint32_t{0});  // metadata
+    put(b, static_cast<std::uint32_t>(attachment_indexes_.size()));
+    put(b, static_cast<std::uint32_t>(metadata_indexes_.size()));
     put(b, static_cast<std::uint32_t>(chunk_indexes_.size()));
     put(b, start_time_);
     put(b, end_time_);
@@ -243,12 +310,34 @@ void McapWriter::close() {
     put(b, static_cast<std::uint32_t>(m.size()));
     b += m;
     put(b, ci.index_length);
-    put_str(b, "");
-    put(b, ci.size);  // compressed size = uncompressed size
+    put_str(b, zstd_ ? "zstd" : "");
+    put(b, ci.compressed_size);
     put(b, ci.size);
     recs.push_back(record(kChunkIndex, b));
   }
   group(kChunkIndex, recs);
+  recs.clear();
+  for (const auto& ai : attachment_indexes_) {
+    std::string b;
+    put(b, ai.offset);
+    put(b, ai.length);
+    put(b, ai.log_time);
+    put(b, ai.create_time);
+    put(b, ai.data_size);
+    put_str(b, ai.name);
+    put_str(b, ai.media_type);
+    recs.push_back(record(kAttachmentIndex, b));
+  }
+  group(kAttachmentIndex, recs);
+  recs.clear();
+  for (const auto& mi : metadata_indexes_) {
+    std::string b;
+    put(b, mi.offset);
+    put(b, mi.length);
+    put_str(b, mi.name);
+    recs.push_back(record(kMetadataIndex, b));
+  }
+  group(kMetadataIndex, recs);
   const std::uint64_t summary_offset_start = offset_;
   for (const auto& g : groups) {
     std::string b;

@@ -7,15 +7,18 @@
 ///
 ///     Magic Header
 ///     Schema* Channel*                 (data section, before any message)
-///     ( Chunk MessageIndex* )*         (uncompressed chunks of ~chunk_bytes)
+///     ( Chunk MessageIndex* | Attachment | Metadata )*
+///                                      (chunks of ~chunk_bytes of records, zstd-compressed
+///                                       by default; attachments and metadata between them)
 ///     DataEnd
-///     Schema* Channel* Statistics ChunkIndex*        (summary section)
+///     Schema* Channel* Statistics ChunkIndex* AttachmentIndex* MetadataIndex*   (summary section)
 ///     SummaryOffset*                   (one per record group of the summary)
 ///     Footer Magic
 ///
 /// Integers are little-endian; strings and byte arrays carry a uint32 length
 /// prefix, maps a uint32 byte length. Chunk, data-section and summary CRCs are
-/// CRC-32 (IEEE 802.3) so readers can validate them. Schemas and channels must be
+/// CRC-32 (IEEE 802.3) so readers can validate them; a chunk's CRC is that of its
+/// uncompressed records, an attachment's that of its record up to the CRC field. Schemas and channels must be
 /// added before the first message (the writer refuses otherwise).
 
 #include <cstdint>
@@ -31,11 +34,28 @@ namespace bb {
 /// (start with 0).
 std::uint32_t crc32_update(std::uint32_t crc, std::string_view data);
 
+/// How chunk records are stored: zstd (libzstd, level McapWriterOptions::zstd_level) or as they are.
+enum class McapCompression { zstd, none };
+
+/// "zstd" or "none" (the command-line spelling).
+const char* to_string(McapCompression c) noexcept;
+/// Parses "zstd" or "none". @throws std::invalid_argument otherwise.
+McapCompression parse_mcap_compression(std::string_view s);
+
+struct McapWriterOptions {
+  std::string profile;                 ///< Header profile ("" = none)
+  std::size_t chunk_bytes = 1u << 20;  ///< uncompressed records per chunk, about
+  McapCompression compression = McapCompression::zstd;
+  int zstd_level = 3;                  ///< libzstd's default level
+};
+
 class McapWriter {
  public:
   /// Creates `path` and writes the magic and the Header record.
   /// @throws std::runtime_error if the file cannot be created.
-  explicit McapWriter(const std::string& path, std::string profile = "", std::size_t chunk_bytes = 1u << 20);
+  explicit McapWriter(const std::string& path, McapWriterOptions options = {});
+  /// Uncompressed chunks of `chunk_bytes` (as the first version of the writer).
+  McapWriter(const std::string& path, std::string profile, std::size_t chunk_bytes);
   ~McapWriter();
   McapWriter(const McapWriter&) = delete;
   McapWriter& operator=(const McapWriter&) = delete;
@@ -50,6 +70,13 @@ class McapWriter {
   /// @throws std::logic_error for an unknown channel; std::runtime_error on a write error.
   void write_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
                      std::uint64_t publish_time_ns, std::string_view data);
+  /// Writes an Attachment record (a file carried in the MCAP: e.g. the run's
+  /// configuration); the open chunk, if any, is written first. Times in ns.
+  /// @throws std::logic_error after close; std::runtime_error on a write error.
+  void add_attachment(std::string_view name, std::string_view media_type, std::string_view data, std::uint64_t log_time_ns = 0,
+                      std::uint64_t create_time_ns = 0);
+  /// Writes a Metadata record `name` with its key/value pairs; the open chunk, if any, is written first.
+  void add_metadata(std::string_view name, const std::map<std::string, std::string>& entries);
   /// Writes the last chunk, DataEnd, the summary, the summary offsets, the footer and the magic.
   /// @throws std::runtime_error on a write error.
   void close();
@@ -65,8 +92,16 @@ class McapWriter {
     std::map<std::string, std::string> metadata;
   };
   struct ChunkIndex {
-    std::uint64_t start_time, end_time, chunk_offset, chunk_length, index_length, size;
+    std::uint64_t start_time, end_time, chunk_offset, chunk_length, index_length, size, compressed_size;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
+  };
+  struct AttachmentIndex {
+    std::uint64_t offset, length, log_time, create_time, data_size;
+    std::string name, media_type;
+  };
+  struct MetadataIndex {
+    std::uint64_t offset, length;
+    std::string name;
   };
   void emit(std::string_view bytes);  // to the file, counting the offset and data CRC
   void flush_chunk();
@@ -75,7 +110,9 @@ class McapWriter {
 
   std::string path_;
   std::FILE* file_ = nullptr;
-  std::size_t chunk_bytes_;
+  McapWriterOptions options_;
+  void* zstd_ = nullptr;  // ZSTD_CCtx*, reused for every chunk
+  std::string compressed_;
   std::uint64_t offset_ = 0;
   std::uint32_t data_crc_ = 0;
   std::vector<Schema> schemas_;
@@ -86,6 +123,8 @@ class McapWriter {
   std::uint64_t chunk_start_ = 0, chunk_end_ = 0;
   std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;
   std::vector<ChunkIndex> chunk_indexes_;
+  std::vector<AttachmentIndex> attachment_indexes_;
+  std::vector<MetadataIndex> metadata_indexes_;
   // statistics
   std::uint64_t message_count_ = 0, start_time_ = 0, end_time_ = 0;
   std::map<std::uint16_t, std::uint64_t> channel_counts_;
