@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <zstd.h>
 
 #include <bit>
 #include <cfloat>
@@ -80,6 +81,9 @@ struct Reading {
   std::vector<Message> messages;
   std::map<std::uint16_t, std::string> topics;  ///< channel id -> topic
   int chunks = 0;
+  std::vector<std::string> compressions;  ///< per chunk
+  std::uint32_t stats_attachments = 0, stats_metadata = 0;
+  int attachments = 0, metadata = 0, attachment_indexes = 0, metadata_indexes = 0;
 };
 
 /// Reads a whole MCAP file and checks everything the specification lets a reader check.
@@ -105,13 +109,15 @@ Reading read_mcap(const std::string& f) {
     recs.push_back({op, off, c.bytes(len)});
   }
   std::map<std::uint64_t, std::uint64_t> chunk_lengths;  // offset -> record length
-  std::map<std::uint64_t, std::string_view> chunk_records;
+  std::map<std::uint64_t, std::string> chunk_records;  // uncompressed
+  std::map<std::uint64_t, std::pair<std::string, std::uint64_t>> chunk_stored;  // compression, stored size
   std::optional<std::uint64_t> stats_messages;
   std::map<std::uint16_t, std::uint64_t> stats_per_channel;
   std::uint64_t stats_start = 0, stats_end = 0;
   std::uint32_t stats_chunks = 0;
   struct ChunkIdx {
-    std::uint64_t start, end, offset, length, size;
+    std::uint64_t start, end, offset, length, size, compressed;
+    std::string compression;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
   };
   std::vector<ChunkIdx> chunk_indexes;
@@ -132,13 +138,24 @@ Reading read_mcap(const std::string& f) {
         const auto start = b.get<std::uint64_t>(), end = b.get<std::uint64_t>(), size = b.get<std::uint64_t>();
         const auto crc = b.get<std::uint32_t>();
         const auto compression = b.str();
-        const auto records = b.bytes(b.get<std::uint64_t>());
-        if (!compression.empty()) bad("compressed chunk");
+        const auto stored = b.bytes(b.get<std::uint64_t>());
+        std::string records(stored);
+        if (compression == "zstd") {  // decompressed by libzstd itself, not by the code under test
+          out.compressions.emplace_back("zstd");
+          records.assign(static_cast<std::size_t>(std::min<std::uint64_t>(size, 1u << 28)), '\0');
+          const std::size_t n = ZSTD_decompress(records.data(), records.size(), stored.data(), stored.size());
+          if (ZSTD_isError(n) || n != size) bad("zstd chunk does not decompress to its uncompressed size");
+        } else if (!compression.empty()) {
+          bad("chunk compression " + std::string(compression));
+        } else {
+          out.compressions.emplace_back("");
+        }
         if (size != records.size()) bad("chunk uncompressed size " + std::to_string(size) + " != " + std::to_string(records.size()));
         if (crc != bitwise_crc32(records)) bad("chunk CRC at offset " + std::to_string(r.offset));
         chunk_lengths[r.offset] = 9 + r.body.size();
+        chunk_stored[r.offset] = {std::string(compression), stored.size()};
         chunk_records[r.offset] = records;
-        Cursor m{records};
+        Cursor m{chunk_records[r.offset]};
         std::uint64_t lo = UINT64_MAX, hi = 0;
         while (!m.done()) {
           const std::size_t rec_at = m.at;
@@ -182,8 +199,8 @@ Reading read_mcap(const std::string& f) {
           ci.index_offsets[ch] = m.get<std::uint64_t>();
         }
         (void)b.get<std::uint64_t>();  // message index length
-        (void)b.str();
-        (void)b.get<std::uint64_t>();
+        ci.compression = std::string(b.str());
+        ci.compressed = b.get<std::uint64_t>();
         ci.size = b.get<std::uint64_t>();
         chunk_indexes.push_back(ci);
         break;
@@ -192,8 +209,8 @@ Reading read_mcap(const std::string& f) {
         stats_messages = b.get<std::uint64_t>();
         (void)b.get<std::uint16_t>();
         (void)b.get<std::uint32_t>();
-        (void)b.get<std::uint32_t>();
-        (void)b.get<std::uint32_t>();
+        out.stats_attachments = b.get<std::uint32_t>();
+        out.stats_metadata = b.get<std::uint32_t>();
         stats_chunks = b.get<std::uint32_t>();
         stats_start = b.get<std::uint64_t>();
         stats_end = b.get<std::uint64_t>();
@@ -202,6 +219,34 @@ Reading read_mcap(const std::string& f) {
           const auto ch = m.get<std::uint16_t>();
           stats_per_channel[ch] = m.get<std::uint64_t>();
         }
+        break;
+      }
+      case 0x09: {  // Attachment: CRC of the record's fields before it
+        ++out.attachments;
+        (void)b.get<std::uint64_t>();
+        (void)b.get<std::uint64_t>();
+        (void)b.str();
+        (void)b.str();
+        (void)b.bytes(b.get<std::uint64_t>());
+        const std::size_t covered = b.at;
+        if (b.get<std::uint32_t>() != bitwise_crc32(r.body.substr(0, covered))) bad("attachment CRC at offset " + std::to_string(r.offset));
+        break;
+      }
+      case 0x0A: {  // AttachmentIndex: offset and length of an Attachment record
+        ++out.attachment_indexes;
+        const auto off = b.get<std::uint64_t>(), len = b.get<std::uint64_t>();
+        bool found = false;
+        for (const Rec& a : recs) found = found || (a.op == 0x09 && a.offset == off && 9 + a.body.size() == len);
+        if (!found) bad("attachment index points to no attachment");
+        break;
+      }
+      case 0x0C: ++out.metadata; break;
+      case 0x0D: {  // MetadataIndex
+        ++out.metadata_indexes;
+        const auto off = b.get<std::uint64_t>(), len = b.get<std::uint64_t>();
+        bool found = false;
+        for (const Rec& a : recs) found = found || (a.op == 0x0C && a.offset == off && 9 + a.body.size() == len);
+        if (!found) bad("metadata index points to no metadata record");
         break;
       }
       case 0x0F: {  // DataEnd: CRC of every byte before this record
@@ -227,6 +272,9 @@ Reading read_mcap(const std::string& f) {
     }
   }
   if (!data_end_seen) bad("no DataEnd");
+  if (out.stats_attachments != static_cast<std::uint32_t>(out.attachments) || out.attachment_indexes != out.attachments)
+    bad("statistics or indexes: attachment count");
+  if (out.stats_metadata != static_cast<std::uint32_t>(out.metadata) || out.metadata_indexes != out.metadata) bad("statistics or indexes: metadata count");
   if (!stats_messages || *stats_messages != out.messages.size()) bad("statistics message count");
   if (stats_chunks != static_cast<std::uint32_t>(out.chunks)) bad("statistics chunk count");
   std::map<std::uint16_t, std::uint64_t> per_channel;
@@ -241,6 +289,7 @@ Reading read_mcap(const std::string& f) {
       continue;
     }
     if (ci.size != chunk_records[ci.offset].size()) bad("chunk index size");
+    if (ci.compression != chunk_stored[ci.offset].first || ci.compressed != chunk_stored[ci.offset].second) bad("chunk index compression or compressed size");
     for (const auto& [ch, off] : ci.index_offsets) {
       if (!message_indexes.count(off) || message_index_channel[off] != ch) {
         bad("message index offset");
@@ -267,41 +316,53 @@ TEST(McapReferenceReader, BitwiseCrcHasTheStandardCheckValue) {
   for (int i = 0; i < 256; ++i) EXPECT_EQ(crc32_update(0, all.substr(static_cast<std::size_t>(i), 1)), bitwise_crc32(all.substr(static_cast<std::size_t>(i), 1))) << i;
 }
 
-std::string write_sample(std::size_t chunk_bytes) {
-  const std::string path = ::testing::TempDir() + "crc_" + std::to_string(chunk_bytes) + ".mcap";
-  McapWriter w(path, "", chunk_bytes);
+std::string write_sample(std::size_t chunk_bytes, McapCompression compression = McapCompression::none) {
+  const std::string path = ::testing::TempDir() + "crc_" + std::to_string(chunk_bytes) + to_string(compression) + ".mcap";
+  McapWriterOptions o;
+  o.chunk_bytes = chunk_bytes;
+  o.compression = compression;
+  McapWriter w(path, o);
   const auto s = w.add_schema("s", "jsonschema", "{\"type\":\"object\"}");
   const auto c0 = w.add_channel(s, "/a", "json", {{"k", "v"}});
   const auto c1 = w.add_channel(s, "/b", "json");
-  for (std::uint32_t i = 0; i < 120; ++i)
+  w.add_metadata("m", {{"key", "value"}, {"seed", "1"}});
+  for (std::uint32_t i = 0; i < 120; ++i) {
     w.write_message(i % 3 ? c0 : c1, i, 1000u * i + (i % 5), 1000u * i, "{\"v\":" + std::to_string(i * i) + "}");
+    if (i == 60) w.add_attachment("half.txt", "text/plain", "written between two messages", 60000, 1);
+  }
+  w.add_attachment("end.yaml", "application/yaml", "a: 1\n");
   w.close();
   return path;
 }
 
 TEST(McapReferenceReader, WriterChecksumsAndIndexesVerify) {
-  for (std::size_t chunk_bytes : {std::size_t{150}, std::size_t{1000}, std::size_t{1} << 20}) {
-    const std::string f = slurp(write_sample(chunk_bytes));
-    const Reading r = read_mcap(f);
-    for (const auto& p : r.problems) ADD_FAILURE() << "chunk_bytes " << chunk_bytes << ": " << p;
-    EXPECT_EQ(r.messages.size(), 120u);
-    EXPECT_GE(r.chunks, chunk_bytes < 1000 ? 10 : 1);
-    ASSERT_EQ(r.topics.size(), 2u);
-    for (std::uint32_t i = 0; i < r.messages.size(); ++i) {
-      EXPECT_EQ(r.messages[i].data, "{\"v\":" + std::to_string(i * i) + "}");
-      EXPECT_EQ(r.messages[i].log_time, 1000u * i + (i % 5));
+  for (const auto compression : {McapCompression::none, McapCompression::zstd})
+    for (std::size_t chunk_bytes : {std::size_t{150}, std::size_t{1000}, std::size_t{1} << 20}) {
+      SCOPED_TRACE(std::string(to_string(compression)) + " chunk_bytes " + std::to_string(chunk_bytes));
+      const std::string f = slurp(write_sample(chunk_bytes, compression));
+      const Reading r = read_mcap(f);
+      for (const auto& p : r.problems) ADD_FAILURE() << p;
+      EXPECT_EQ(r.messages.size(), 120u);
+      EXPECT_GE(r.chunks, chunk_bytes < 1000 ? 10 : 2);  // the attachment ends a chunk
+      EXPECT_EQ(r.attachments, 2);
+      EXPECT_EQ(r.metadata, 1);
+      for (const auto& c : r.compressions) EXPECT_EQ(c, compression == McapCompression::zstd ? "zstd" : "");
+      ASSERT_EQ(r.topics.size(), 2u);
+      for (std::uint32_t i = 0; i < r.messages.size(); ++i) {
+        EXPECT_EQ(r.messages[i].data, "{\"v\":" + std::to_string(i * i) + "}");
+        EXPECT_EQ(r.messages[i].log_time, 1000u * i + (i % 5));
+      }
     }
-  }
 }
 
 TEST(McapReferenceReader, DetectsACorruptedByte) {
   // The reader is not blind: one flipped bit inside a message, in the schema
-  // and in the summary is each caught by the CRC that covers it.
+  // in an attachment and in the summary is each caught by the CRC that covers it.
   const std::string good = slurp(write_sample(150));
   ASSERT_TRUE(read_mcap(good).problems.empty());
   const std::size_t msg = good.find("{\"v\":49}");
   ASSERT_NE(msg, std::string::npos);
-  for (const std::size_t at : {msg + 5, good.find("\"object\""), good.size() - 40}) {
+  for (const std::size_t at : {msg + 5, good.find("\"object\""), good.find("written between") + 3, good.size() - 40}) {
     std::string bad = good;
     bad[at] = static_cast<char>(bad[at] ^ 0x01);
     EXPECT_FALSE(read_mcap(bad).problems.empty()) << "flip at " << at << " of " << good.size();

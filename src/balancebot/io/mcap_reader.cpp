@@ -250,6 +250,15 @@ McapContents parse_mcap(std::string_view f, const std::string& name) {
   if (f.size() < file.offset() + kFooter + kMagic.size() || f.substr(f.size() - kMagic.size()) != kMagic ||
       static_cast<std::uint8_t>(f[f.size() - kMagic.size() - kFooter]) != 0x02)
     throw McapError(name + ": no Footer and closing magic after the DataEnd record (truncated?)");
+  // The summary section, if any, starts right after DataEnd; without one the Footer does.
+  const std::size_t footer_at = f.size() - kMagic.size() - kFooter;
+  Fields footer(f.substr(footer_at + 9, 20), footer_at + 9, name, "Footer record at byte " + std::to_string(footer_at));
+  const auto summary_start = footer.get<std::uint64_t>("summary start");
+  const auto summary_offset_start = footer.get<std::uint64_t>("summary offset start");
+  const std::uint64_t after = file.offset();
+  if (summary_start != 0 ? summary_start != after : (summary_offset_start == 0 && footer_at != after))
+    throw McapError(name + ": the Footer puts the summary at byte " + std::to_string(summary_start) + ", but the data section ends at byte " +
+                    std::to_string(after));
   return std::move(p.out);
 }
 
