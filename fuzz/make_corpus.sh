@@ -12,8 +12,8 @@ C=fuzz/corpus
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 # Only the corpora made here are renewed (fuzz/corpus/dsm/ and others are kept).
-mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints,live,board,rc_calibration}
-find "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints,live,board,rc_calibration} -type f ! -name 'overflow_*' -delete
+mkdir -p "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints,live,board,rc_calibration,mcap}
+find "$C"/{config,set,fault,motor_log,gyro_trace,telemetry,rc_script,waypoints,live,board,rc_calibration,mcap} -type f ! -name 'overflow_*' -delete
 
 # keep N FILE: the header and about N rows spread evenly over FILE.
 keep() { awk -v n="$1" 'NR == FNR { rows++; next } FNR == 1 { print; step = rows / n; if (step < 1) step = 1; next }
@@ -50,6 +50,18 @@ keep 60 "$TMP/motor/motor_right.csv" >"$C/motor_log/motor_right_short.csv"
 cp "$TMP/bifilar/bifilar.csv" "$C/gyro_trace/bifilar.csv"
 keep 40 "$TMP/bifilar/bifilar.csv" >"$C/gyro_trace/bifilar_coarse.csv"
 
+# mcap: the MCAP export of three rows and four columns of a square run (no
+# config.yaml or summary.json beside them, so no attachments), zstd and
+# uncompressed, and one cut short. (About 16 kB each: the JSON schemas of
+# /telemetry and /log, in the data section and again in the summary.)
+mkdir -p "$TMP/mcap"
+"$BIN" sim --scenario square --duration 0.1 --out "$TMP/mcap_run" >/dev/null
+head -n 4 "$TMP/mcap_run/telemetry.csv" | cut -d, -f1,2,34,36 >"$TMP/mcap/telemetry.csv"
+for z in zstd none; do
+  "$BIN" report "$TMP/mcap" --out "$TMP/mcap/report.html" --mcap --mcap-compression "$z" >/dev/null
+  cp "$TMP/mcap/telemetry.mcap" "$C/mcap/square_$z.mcap"
+done
+head -c 1500 "$C/mcap/square_none.mcap" >"$C/mcap/cut.mcap"
 # telemetry: the first rows of a square run (with truth) and of a damaged log.
 "$BIN" sim --scenario square --duration 0.1 --out "$TMP/square" >/dev/null
 head -n 9 "$TMP/square/telemetry.csv" >"$C/telemetry/square.csv"

@@ -171,7 +171,6 @@ McapExportResult write_telemetry_mcap(const TelemetryLog& log, const std::string
   writer_options.compression = options.compression;
   McapWriter w(path, writer_options);
   const auto telemetry_schema = w.add_schema("balancebot.Telemetry", "jsonschema", telemetry_json_schema());
-  const auto pose_schema = w.add_schema("foxglove.PoseInFrame", "jsonschema", pose_in_frame_json_schema());
   McapExportResult result;
   std::string columns;
   for (const auto& c : log.columns) columns += (columns.empty() ? "" : ",") + c;
@@ -188,6 +187,7 @@ McapExportResult write_telemetry_mcap(const TelemetryLog& log, const std::string
   };
   std::vector<Pose> poses;
   const auto pose_topics = mcap_pose_topics(log);
+  const auto pose_schema = pose_topics.empty() ? std::uint16_t{0} : w.add_schema("foxglove.PoseInFrame", "jsonschema", pose_in_frame_json_schema());
   for (const auto& p : pose_topics) {
     poses.push_back({w.add_channel(pose_schema, p.topic, "json"), member.at(p.x), member.at(p.y), member.at(p.psi),
                      p.theta.empty() ? nullptr : member.at(p.theta), 0, result.topic_messages.size()});
@@ -289,7 +289,9 @@ TelemetryLog telemetry_from_mcap(const McapContents& mcap, const std::string& na
       const auto it = member.find(key);
       if (it == member.end()) continue;
       if (!value.is_number()) throw McapError(where() + ": " + key + " is not a number");
-      row.*(it->second) = value.get<double>();
+      const double v = value.get<double>();
+      if (!std::isfinite(v)) throw McapError(where() + ": " + key + " is not a finite number");
+      row.*(it->second) = v;
       seen.insert(key);
     }
     log.rows.push_back(row);

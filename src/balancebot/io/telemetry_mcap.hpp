@@ -85,7 +85,7 @@ McapExportResult write_telemetry_mcap(const TelemetryLog& log, const std::string
 /// columns); columns from the channel's "columns" metadata, else those that
 /// occur, in kTelemetryColumns order. `name` is used in error messages.
 /// @throws McapError if there is no `/telemetry` channel with JSON messages, or
-/// a message is not a JSON object of numbers.
+/// a message is not a JSON object of finite numbers.
 TelemetryLog telemetry_from_mcap(const McapContents& mcap, const std::string& name);
 
 /// Appends the `/telemetry` message of `row` to `out` (every finite column;

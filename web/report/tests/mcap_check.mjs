@@ -83,7 +83,6 @@ const schemas = [...reader.schemasById.values()];
 const byName = new Map(schemas.map((s) => [s.name, s]));
 const schemaOf = (topic) => topic === "/telemetry" ? "balancebot.Telemetry" : topic === "/tf" ? "foxglove.FrameTransform" : topic === "/log" ? "foxglove.Log" : "foxglove.PoseInFrame";
 const wantSchemas = new Set([...expected.keys()].map(schemaOf));
-wantSchemas.add("foxglove.PoseInFrame");
 check(schemas.length === wantSchemas.size, `${schemas.length} schemas, expected ${[...wantSchemas].join(" ")}`);
 for (const name of wantSchemas) {
   const s = byName.get(name);
