@@ -27,7 +27,7 @@ struct ReportCliOptions {
 // directory (telemetry.csv or telemetry.mcap in it) or an MCAP file.
 void require_run(const char* cmd, const std::string& path) {
   namespace fs = std::filesystem;
-  if (!fs::exists(path)) throw UsageError(std::string(cmd) + ": " + path + ": no such file or directory");
+  if (!fs::exists(path)) throw UsageError(std::string(cmd) + ": " + path + " is not a directory (no such file or directory)");
   if (!fs::is_directory(path)) {
     if (!is_mcap_file(path))
       throw UsageError(std::string(cmd) + ": " + path + " is neither a run directory nor an MCAP file (no MCAP magic at its start)");
