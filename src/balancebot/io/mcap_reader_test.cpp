@@ -163,6 +163,40 @@ TEST(McapReader, EveryDamagedByteOfTheDataSectionIsRefused) {
   }
 }
 
+// The offset of the first top-level record with opcode `op` (0 if none).
+std::size_t record_at(const std::string& f, std::uint8_t op) {
+  std::size_t at = 8;
+  while (at + 9 <= f.size()) {
+    std::uint64_t len = 0;
+    for (std::size_t i = 0; i < 8; ++i) len |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(f[at + 1 + i])) << (8 * i);
+    if (static_cast<std::uint8_t>(f[at]) == op) return at;
+    at += 9 + static_cast<std::size_t>(len);
+  }
+  return 0;
+}
+
+TEST(McapReader, EachChecksumCatchesDamageOnItsOwn) {
+  // With the data-section CRC left out (0: "not computed", as the
+  // specification allows), a damaged message is caught by its chunk's CRC
+  // and a damaged attachment by the attachment's.
+  std::string f = slurp(write_sample(McapCompression::none));
+  const std::size_t data_end = record_at(f, 0x0F);
+  ASSERT_GT(data_end, 0u);
+  f.replace(data_end + 9, 4, std::string(4, '\0'));
+  ASSERT_NO_THROW((void)parse_mcap(f, "x.mcap"));
+  auto error_of = [](std::string bytes, std::size_t at) {
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x04);
+    try {
+      (void)parse_mcap(bytes, "x.mcap");
+    } catch (const McapError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(read)");
+  };
+  EXPECT_NE(error_of(f, f.find("{\"v\":7}") + 5).find("chunk CRC mismatch"), std::string::npos);
+  EXPECT_NE(error_of(f, f.find("wheel_radius_m")).find("attachment config.yaml: CRC mismatch"), std::string::npos);
+}
+
 TEST(McapReader, SaysWhyItRefuses) {
   auto error_of = [](std::string_view bytes) {
     try {

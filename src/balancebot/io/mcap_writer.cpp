@@ -310,7 +310,7 @@ void McapWriter::close() {
     put(b, static_cast<std::uint32_t>(m.size()));
     b += m;
     put(b, ci.index_length);
-    put_str(b, zstd_ ? "zstd" : "");
+    put_str(b, zstd_ ? std::string_view("zstd") : std::string_view());
     put(b, ci.compressed_size);
     put(b, ci.size);
     recs.push_back(record(kChunkIndex, b));
