@@ -74,7 +74,16 @@ class Fields {
 
 struct Parser {
   const std::string& file;
+  const std::vector<std::string>& topics;
   McapContents out;
+
+  bool keep(std::uint16_t channel) const {
+    if (topics.empty()) return true;
+    const std::string& t = out.channels.at(channel).topic;
+    for (const auto& k : topics)
+      if (k == t) return true;
+    return false;
+  }
 
   std::string where(const char* kind, std::uint64_t offset) const {
     return std::string(kind) + " record at byte " + std::to_string(offset);
@@ -108,7 +117,9 @@ struct Parser {
     m.publish_time = b.get<std::uint64_t>("message publish time");
     if (out.channels.count(m.channel_id) == 0)
       b.fail("message on channel " + std::to_string(m.channel_id) + ", which no Channel record before it defines");
-    m.data = b.rest();
+    const std::string_view data = b.rest();
+    if (!keep(m.channel_id)) return;
+    m.data = data;
     out.messages.push_back(std::move(m));
   }
   void attachment(Fields b, std::string_view body) {
@@ -201,8 +212,8 @@ bool is_mcap_file(const std::string& path) {
   return in.read(head, 8) && std::string_view(head, 8) == kMagic;
 }
 
-McapContents parse_mcap(std::string_view f, const std::string& name) {
-  Parser p{name, {}};
+McapContents parse_mcap(std::string_view f, const std::string& name, const std::vector<std::string>& topics) {
+  Parser p{name, topics, {}};
   if (f.size() < kMagic.size() || f.substr(0, kMagic.size()) != kMagic) throw McapError(name + ": not an MCAP file (no MCAP magic at the start)");
   Fields file(f, 0, name, "file");
   (void)file.bytes(kMagic.size(), "magic");
@@ -262,14 +273,14 @@ McapContents parse_mcap(std::string_view f, const std::string& name) {
   return std::move(p.out);
 }
 
-McapContents read_mcap(const std::string& path) {
+McapContents read_mcap(const std::string& path, const std::vector<std::string>& topics) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError("cannot open " + path);
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw McapError("cannot read " + path);
   const std::string bytes = ss.str();
-  return parse_mcap(bytes, path);
+  return parse_mcap(bytes, path, topics);
 }
 
 }  // namespace bb

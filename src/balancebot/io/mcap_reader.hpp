@@ -75,11 +75,13 @@ inline constexpr std::uint64_t kMcapMaxChunkBytes = std::uint64_t{256} << 20;
 /// True if `path` starts with the MCAP magic (false if it cannot be read).
 bool is_mcap_file(const std::string& path);
 
-/// Parses `bytes` (a whole file); `name` is used in error messages.
+/// Parses `bytes` (a whole file); `name` is used in error messages. With
+/// `topics` not empty, only the messages of those topics are kept (the others
+/// are checked all the same), so that a long file need not be held twice.
 /// @throws McapError if the file is not a valid MCAP (see the file comment).
-McapContents parse_mcap(std::string_view bytes, const std::string& name);
+McapContents parse_mcap(std::string_view bytes, const std::string& name, const std::vector<std::string>& topics = {});
 
 /// Reads and parses `path`. @throws McapError, also if it cannot be read.
-McapContents read_mcap(const std::string& path);
+McapContents read_mcap(const std::string& path, const std::vector<std::string>& topics = {});
 
 }  // namespace bb

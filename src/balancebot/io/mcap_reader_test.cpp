@@ -71,6 +71,13 @@ TEST(McapReader, ReadsWhatTheWriterWrote) {
   }
 }
 
+TEST(McapReader, KeepsOnlyTheTopicsAskedFor) {
+  const McapContents c = read_mcap(write_sample(McapCompression::zstd), {"/a"});
+  ASSERT_EQ(c.messages.size(), 25u);
+  for (const auto& m : c.messages) EXPECT_EQ(m.channel_id, c.channel("/a")->id);
+  EXPECT_EQ(c.messages[3].data, "{\"v\":7}");
+}
+
 TEST(McapReader, ZstdChunksAreSmaller) {
   const auto none = slurp(write_sample(McapCompression::none, 1u << 20));
   const auto zstd = slurp(write_sample(McapCompression::zstd, 1u << 20));

@@ -67,7 +67,7 @@ McapExportOptions run_mcap_options(const ReportRun& run, const std::string& conf
 
 ReportRun load_report_run_mcap(const std::string& path, const Config& fallback_config, const std::string& fallback_source) {
   namespace fs = std::filesystem;
-  const McapContents mcap = read_mcap(path);
+  const McapContents mcap = read_mcap(path, {"/telemetry"});
   ReportRun run;
   const fs::path p = fs::path(path).lexically_normal();
   run.label = p.stem().string();
