@@ -152,6 +152,7 @@ const counts = new Map();
 const telemetry = topics.get("/telemetry");
 let k = 0, badTelemetry = 0, badPose = 0, badTf = 0, badLog = 0, tfSeen = 0, logSeen = 0;
 const poseSeen = new Map();
+const poseRows = new Map();  // topic -> the rows with a whole pose, in order
 const tfRows = tfCols ? rows.filter((r) => finite(r, tfCols[0], tfCols[1], tfCols[2])) : [];
 const quatOk = (q, psi, th) => Math.abs(q.w - Math.cos(psi / 2) * Math.cos(th / 2)) < 1e-9 && Math.abs(q.z - Math.sin(psi / 2) * Math.cos(th / 2)) < 1e-9 &&
   Math.abs(q.y - Math.cos(psi / 2) * Math.sin(th / 2)) < 1e-9 && Math.abs(q.x + Math.sin(psi / 2) * Math.sin(th / 2)) < 1e-9;
@@ -188,8 +189,8 @@ for await (const m of reader.readMessages({ validateCrcs: true })) {
     const [cx, cy, cpsi, cth] = poseCols.get(topic);
     const i = poseSeen.get(topic) ?? 0;
     poseSeen.set(topic, i + 1);
-    const rowsWith = rows.filter((r) => finite(r, cx, cy, cpsi));
-    const r = rowsWith[i];
+    if (!poseRows.has(topic)) poseRows.set(topic, rows.filter((r) => finite(r, cx, cy, cpsi)));
+    const r = poseRows.get(topic)[i];
     const q = msg.pose.orientation;
     const th = cth && Number.isFinite(r[cth]) ? r[cth] : 0;
     // q = q_z(psi) q_y(theta): w = cos(psi/2) cos(theta/2), z = sin(psi/2) cos(theta/2)
