@@ -10,6 +10,7 @@ and the score: killed / (mutants that built and are not declared equivalent).
     python3 tools/mutation_check.py --only safety.tip_shift,io.csv_16_digits
     python3 tools/mutation_check.py --layer control --layer io
     python3 tools/mutation_check.py --list          # the mutants, nothing run
+    python3 tools/mutation_check.py --check         # the list is current and covers every layer
     python3 tools/mutation_check.py --markdown out/mutation.md
 
 The scratch copy lives in build-mutation/ (--scratch DIR): tree/ holds a copy
@@ -121,6 +122,24 @@ def parse_mutants(path):
             raise SystemExit(f"{path}:{m.line_no}: duplicate id {m.id}")
         ids.add(m.id)
     return mutants
+
+
+def stale_mutants(mutants):
+    """The mutants whose original text no longer occurs exactly once in their file."""
+    stale = []
+    for m in mutants:
+        n = (ROOT / m.path).read_text().count(m.find) if (ROOT / m.path).exists() else 0
+        if n != 1:
+            stale.append(f"{m.id}: '{m.find}' occurs {n} times in {m.path}")
+    return stale
+
+
+def uncovered_layers(mutants):
+    """Layers of src/balancebot/ (folders with a .cpp file) that no mutant touches."""
+    layers = sorted(d.name for d in (ROOT / "src/balancebot").iterdir() if d.is_dir() and any(d.glob("*.cpp")))
+    have = {m.layer for m in mutants}
+    missing = [l for l in layers if l not in have]
+    return [f"no mutant in the layer(s) {', '.join(missing)} of src/balancebot/"] if missing else []
 
 
 def tree_files():
@@ -282,6 +301,8 @@ def main():
     ap.add_argument("--only", default="", help="comma-separated mutant ids")
     ap.add_argument("--layer", action="append", default=[], help="only mutants of this layer (repeatable)")
     ap.add_argument("--list", action="store_true", help="list the mutants and stop")
+    ap.add_argument("--check", action="store_true",
+                    help="check the list only (every text found exactly once, every layer covered); build and run nothing")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2, help="build jobs")
     ap.add_argument("--shards", type=int, default=2, help="parallel shards of balancebot_tests")
     ap.add_argument("--build-timeout", type=float, default=2400.0, help="seconds per incremental build (a header mutant rebuilds most of the tree)")
@@ -308,14 +329,19 @@ def main():
         return 0
 
     # Every mutant's text must still be in the tree, exactly once.
-    stale = []
-    for m in mutants:
-        n = (ROOT / m.path).read_text().count(m.find) if (ROOT / m.path).exists() else 0
-        if n != 1:
-            stale.append(f"{m.id}: '{m.find}' occurs {n} times in {m.path}")
+    stale = stale_mutants(mutants)
     if stale:
         print("mutation check: stale mutants (update tools/mutants.txt):\n  " + "\n  ".join(stale))
         return 2
+    if args.check:
+        problems = uncovered_layers(mutants) if not (args.only or args.layer) else []
+        if problems:
+            print("mutation check: " + "; ".join(problems))
+            return 2
+        n_eq = sum(1 for m in mutants if m.equivalent)
+        print(f"mutation check: the list is current: {len(mutants)} mutants ({n_eq} declared equivalent), "
+              f"each text found exactly once, every layer covered")
+        return 0
 
     scratch = Path(args.scratch).resolve()
     tree, build = scratch / "tree", scratch / "tree" / "build"
