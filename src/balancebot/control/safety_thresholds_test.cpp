@@ -1,8 +1,9 @@
-// The safety thresholds tested on both sides of their configured values (issue 16):
-// the tip-over fault trips just past control.limits.tip_angle_rad and not just
-// below it; the IMU timeout fires on the first tick past safety.sensor_timeout_s
-// and not a tick earlier. Every expectation is computed from the configured
-// parameters, so a change of a default keeps these tests meaningful.
+// The safety thresholds tested on both sides of their configured values: the
+// tip-over fault trips just past control.limits.tip_angle_rad and not just
+// below it; the IMU timeout, a stuck IMU, saturation and disagreement fire on
+// the first tick past their times and not a tick earlier. Every expectation is
+// computed from the configured parameters, so a change of a default keeps these
+// tests meaningful.
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/control/controller_config.hpp"
 #include "balancebot/control/safety.hpp"
@@ -86,6 +87,50 @@ TEST(SafetyThresholds, ImuTimeoutFiresOnTheFirstTickPastTheTimeoutNotEarlier) {
     safety_update(c, s2, fresh);
     for (int k = 0; k < n; ++k) safety_update(c, s2, in);
     EXPECT_EQ(s2.mode, SafetyMode::armed) << "timeout " << timeout;
+  }
+}
+
+TEST(SafetyThresholds, StuckImuSaturationAndDisagreementFireOnTheFirstTickPastTheirTimesNotEarlier) {
+  // Each timed fault: n = time / dt ticks of the condition are tolerated, the
+  // (n+1)-th disarms with the fault's reason; n ticks, one good tick, n ticks
+  // again stay armed (the count starts over).
+  struct Case {
+    const char* name;
+    SafetyReason reason;
+    double SafetyParams::*time;
+    void (*bad)(SafetyInputs&, const SafetyParams&);
+  };
+  const Case cases[] = {
+      {"imu_stuck", SafetyReason::imu_stuck, &SafetyParams::stuck_time_s, [](SafetyInputs& in, const SafetyParams&) { in.imu_repeated = true; }},
+      {"saturated", SafetyReason::saturated, &SafetyParams::saturation_time_s,
+       [](SafetyInputs& in, const SafetyParams&) { in.inner_saturated = true; }},
+      {"estimate_disagrees", SafetyReason::estimate_disagrees, &SafetyParams::disagree_time_s,
+       [](SafetyInputs& in, const SafetyParams& p) { in.theta_accel_rad = in.theta_rad + p.disagree_angle_rad + 1e-3; }},
+  };
+  const double dt = 0.01;
+  for (const Case& k : cases) {
+    for (double scale : {1.0, 2.0, 3.0}) {
+      SafetyParams p;
+      p.*k.time = scale * (SafetyParams{}.*k.time);
+      const SafetyConstants c = make_safety_constants(p, LimitParams{}, dt);
+      const int n = ticks_of(p.*k.time, dt);
+      ASSERT_GE(n, 1) << k.name;
+      SafetyInputs bad = healthy();
+      k.bad(bad, p);
+      SafetyState s = armed_state();
+      for (int i = 1; i <= n; ++i) {
+        safety_update(c, s, bad);
+        ASSERT_EQ(s.mode, SafetyMode::armed) << k.name << " x" << scale << ": disarmed after only " << i << " of " << n << " ticks";
+      }
+      safety_update(c, s, bad);
+      EXPECT_EQ(s.mode, SafetyMode::disarmed) << k.name << " x" << scale << ": still armed after " << n + 1 << " ticks";
+      EXPECT_EQ(s.reason, k.reason) << k.name << ": " << to_string(s.reason);
+      SafetyState s2 = armed_state();
+      for (int i = 0; i < n; ++i) safety_update(c, s2, bad);
+      safety_update(c, s2, healthy());
+      for (int i = 0; i < n; ++i) safety_update(c, s2, bad);
+      EXPECT_EQ(s2.mode, SafetyMode::armed) << k.name << " x" << scale << ": the count did not start over";
+    }
   }
 }
 

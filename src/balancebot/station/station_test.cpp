@@ -65,6 +65,23 @@ TEST(StationCommand, DriveValuesAreRangeChecked) {
   EXPECT_EQ(refusal(3, R"({"forward": 0.5})"), want);
 }
 
+TEST(StationCommand, DriveRangeIncludesBothEndsForBothFields) {
+  // [-1, 1] is closed: full stick each way is a command, a hair beyond is not.
+  for (const char* f : {"forward", "turn"}) {
+    const std::string other = std::string(f) == "forward" ? "turn" : "forward";
+    for (const double v : {-1.0, 1.0}) {
+      const std::string payload = "{\"" + std::string(f) + "\": " + (v > 0 ? "1" : "-1") + ", \"" + other + "\": 0}";
+      const StationCommand c = parse_station_command(3, payload);
+      EXPECT_EQ(c.kind, K::drive) << payload;
+      EXPECT_EQ(std::string(f) == "forward" ? c.forward : c.turn, v) << payload;
+    }
+    for (const char* beyond : {"1.0000000001", "-1.0000000001"}) {
+      const std::string payload = "{\"" + std::string(f) + "\": " + beyond + ", \"" + other + "\": 0}";
+      EXPECT_EQ(refusal(3, payload), R"(expected {"forward": F, "turn": T}, each in [-1, 1])") << payload;
+    }
+  }
+}
+
 TEST(StationCommand, NotAnObjectOrAnUnknownTopic) {
   EXPECT_EQ(refusal(0, "[true]"), "the message is not a JSON object");
   EXPECT_EQ(refusal(0, "{\"arm\": tru"), "the message is not a JSON object");

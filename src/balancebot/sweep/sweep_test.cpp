@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -145,6 +146,28 @@ TEST(SweepDraw, SameIndexSameDrawAndSeedsDiffer) {
   SweepSpec other = spec;
   other.base.seed = 8;
   EXPECT_NE(sweep_draw(other, 0).seed, sweep_draw(spec, 0).seed);
+}
+
+TEST(SweepDraw, UniformDrawsFillTheirRangeAndOnlyIt) {
+  SweepSpec spec;
+  spec.base.seed = 11;
+  spec.params = {parse_sweep_param("robot.body_mass_kg=uniform:2:3", false)};
+  const int n = 4000;
+  double sum = 0.0, lo = 1e300, hi = -1e300;
+  for (int i = 0; i < n; ++i) {
+    const double v = sweep_draw(spec, i).values[0];
+    sum += v;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  EXPECT_GE(lo, 2.0);
+  EXPECT_LE(hi, 3.0);
+  // 4000 draws of U(2, 3): the extremes within 0.01 of the ends (probability
+  // of missing one 0.99^4000, about 1e-17), the mean within 4 standard errors
+  // (1 / sqrt(12 x 4000) = 0.0046) of 2.5.
+  EXPECT_LT(lo, 2.01);
+  EXPECT_GT(hi, 2.99);
+  EXPECT_NEAR(sum / n, 2.5, 4.0 / std::sqrt(12.0 * n));
 }
 
 TEST(SweepOptions, DrawsGoWhereTheirScopeSays) {
@@ -350,6 +373,26 @@ TEST(SweepSummary, CountsWorstAndMaps) {
   EXPECT_NE(text.find("4 runs, 3 succeeded (75.0 %), 1 failed"), std::string::npos) << text;
   EXPECT_NE(text.find("run 3: c3"), std::string::npos) << text;
   EXPECT_NE(text.find("| 20 | 1/1 | 0/1 |"), std::string::npos) << text;
+}
+
+TEST(SweepSummary, PercentilesAreTheNearestRankOfTheSortedValues) {
+  SweepTable t;
+  t.header = {"index", "seed", "m", "success", "error", "command"};
+  // m = 0, 1, ..., 20 in a shuffled order: p50 is the 11th smallest (10),
+  // p95 the value at rank round(0.95 x 20) = 19 of the sorted 21.
+  for (int i = 0; i <= 20; ++i) {
+    const int m = (i * 8) % 21;  // 8 is coprime with 21: a permutation of 0..20
+    t.rows.push_back({std::to_string(i), "1", std::to_string(m), "1", "", "c"});
+  }
+  const nlohmann::json meta = {{"scenario", "x"}, {"metrics", {"m"}}, {"primary_metric", "m"}, {"params", nlohmann::json::array()}};
+  const nlohmann::json s = sweep_summary(meta, t, 0);
+  const nlohmann::json& m = s["metrics"]["m"];
+  EXPECT_EQ(m["n"], 21);
+  EXPECT_EQ(m["min"].get<double>(), 0.0);
+  EXPECT_EQ(m["p50"].get<double>(), 10.0);
+  EXPECT_EQ(m["p95"].get<double>(), 19.0);
+  EXPECT_EQ(m["max"].get<double>(), 20.0);
+  EXPECT_DOUBLE_EQ(m["mean"].get<double>(), 10.0);
 }
 
 }  // namespace
