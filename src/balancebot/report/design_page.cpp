@@ -38,18 +38,6 @@ nlohmann::json step_json(const std::vector<LinearStepSample>& s) {
   return {{"phi", phi}, {"theta", theta}, {"u", u}};
 }
 
-std::string_view asset(std::string_view name) {
-  const auto a = embedded_file(name);
-  if (a.empty()) throw std::logic_error("design page asset missing from the build: " + std::string(name));
-  return a;
-}
-
-void replace_once(std::string& s, std::string_view placeholder, std::string_view with) {
-  const auto at = s.find(placeholder);
-  if (at == std::string::npos) throw std::logic_error("design template lacks " + std::string(placeholder));
-  s.replace(at, placeholder.size(), with);
-}
-
 }  // namespace
 
 nlohmann::json loop_margins_json(const LoopMargins& m) {
@@ -91,16 +79,13 @@ std::string render_design_html(const DesignPlots& p, const std::string& title) {
   doc["title"] = title;
   doc["generator"] = std::string("balancebot ") + BB_VERSION;
   doc["design"] = design_plots_json(p);
-  std::string json = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  for (std::size_t at = 0; (at = json.find("</", at)) != std::string::npos; at += 3) json.replace(at, 2, "<\\/");
-  std::string html(asset("design_template.html"));
-  replace_once(html, "/*@BB_UPLOT_CSS@*/", asset("node_modules/uplot/dist/uPlot.min.css"));
-  replace_once(html, "/*@BB_REPORT_CSS@*/", asset("report.css"));
-  replace_once(html, "/*@BB_UPLOT_JS@*/", asset("node_modules/uplot/dist/uPlot.iife.min.js"));
-  replace_once(html, "/*@BB_EXPORT_JS@*/", asset("plot_export.js"));
-  replace_once(html, "/*@BB_DESIGN_JS@*/", asset("design.js"));
-  replace_once(html, "/*@BB_DATA@*/", json);
-  return html;
+  return embedded_page("design_template.html",
+                       {{"/*@BB_UPLOT_CSS@*/", "node_modules/uplot/dist/uPlot.min.css"},
+                        {"/*@BB_REPORT_CSS@*/", "report.css"},
+                        {"/*@BB_UPLOT_JS@*/", "node_modules/uplot/dist/uPlot.iife.min.js"},
+                        {"/*@BB_EXPORT_JS@*/", "plot_export.js"},
+                        {"/*@BB_DESIGN_JS@*/", "design.js"}},
+                       doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 void write_design_html(const std::string& path, const DesignPlots& p, const std::string& title) {

@@ -54,18 +54,6 @@ std::string encode_column(const std::vector<TelemetryRow>& rows, double Telemetr
   return base64_encode(bytes);
 }
 
-void replace_once(std::string& s, std::string_view placeholder, std::string_view with) {
-  const auto at = s.find(placeholder);
-  if (at == std::string::npos) throw std::logic_error("report template lacks " + std::string(placeholder));
-  s.replace(at, placeholder.size(), with);
-}
-
-std::string_view asset(std::string_view name) {
-  const auto a = embedded_file(name);
-  if (a.empty()) throw std::logic_error("report asset missing from the build: " + std::string(name));
-  return a;
-}
-
 }  // namespace
 
 std::string base64_encode(std::string_view in) {
@@ -176,20 +164,14 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
     }
     doc["runs"].push_back(std::move(r));
   }
-  std::string json = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  // Inside <script>, "</" could end the element: JSON allows "<\/" for it.
-  for (std::size_t at = 0; (at = json.find("</", at)) != std::string::npos; at += 3) json.replace(at, 2, "<\\/");
-
-  std::string html(asset("template.html"));
-  replace_once(html, "/*@BB_UPLOT_CSS@*/", asset("node_modules/uplot/dist/uPlot.min.css"));
-  replace_once(html, "/*@BB_REPORT_CSS@*/", asset("report.css"));
-  // The data goes in last so that no placeholder text inside it is ever replaced.
-  replace_once(html, "/*@BB_UPLOT_JS@*/", asset("node_modules/uplot/dist/uPlot.iife.min.js"));
-  replace_once(html, "/*@BB_EXPORT_JS@*/", asset("plot_export.js"));
-  replace_once(html, "/*@BB_DESIGN_JS@*/", asset("design.js"));
-  replace_once(html, "/*@BB_REPORT_JS@*/", asset("report.js"));
-  replace_once(html, "/*@BB_DATA@*/", json);
-  return html;
+  return embedded_page("template.html",
+                       {{"/*@BB_UPLOT_CSS@*/", "node_modules/uplot/dist/uPlot.min.css"},
+                        {"/*@BB_REPORT_CSS@*/", "report.css"},
+                        {"/*@BB_UPLOT_JS@*/", "node_modules/uplot/dist/uPlot.iife.min.js"},
+                        {"/*@BB_EXPORT_JS@*/", "plot_export.js"},
+                        {"/*@BB_DESIGN_JS@*/", "design.js"},
+                        {"/*@BB_REPORT_JS@*/", "report.js"}},
+                       doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 void write_report_html(const std::string& path, const std::vector<ReportRun>& runs, const std::string& title) {

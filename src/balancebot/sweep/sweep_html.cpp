@@ -9,22 +9,6 @@
 
 namespace bb {
 
-namespace {
-
-void replace_once(std::string& s, std::string_view placeholder, std::string_view with) {
-  const auto at = s.find(placeholder);
-  if (at == std::string::npos) throw std::logic_error("sweep page template lacks " + std::string(placeholder));
-  s.replace(at, placeholder.size(), with);
-}
-
-std::string_view asset(std::string_view name) {
-  const auto a = embedded_file(name);
-  if (a.empty()) throw std::logic_error("sweep page asset missing from the build: " + std::string(name));
-  return a;
-}
-
-}  // namespace
-
 std::string render_sweep_html(const nlohmann::json& meta, const SweepTable& table) {
   nlohmann::json doc;
   doc["generator"] = std::string("balancebot ") + BB_VERSION;
@@ -45,15 +29,12 @@ std::string render_sweep_html(const nlohmann::json& meta, const SweepTable& tabl
     cols[name] = v;
   }
   doc["columns"] = cols;
-  std::string json = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  for (std::size_t at = 0; (at = json.find("</", at)) != std::string::npos; at += 3) json.replace(at, 2, "<\\/");
-  std::string html(asset("sweep_template.html"));
-  replace_once(html, "/*@BB_UPLOT_CSS@*/", asset("node_modules/uplot/dist/uPlot.min.css"));
-  replace_once(html, "/*@BB_REPORT_CSS@*/", asset("report.css"));
-  replace_once(html, "/*@BB_UPLOT_JS@*/", asset("node_modules/uplot/dist/uPlot.iife.min.js"));
-  replace_once(html, "/*@BB_SWEEP_JS@*/", asset("sweep.js"));
-  replace_once(html, "/*@BB_DATA@*/", json);
-  return html;
+  return embedded_page("sweep_template.html",
+                       {{"/*@BB_UPLOT_CSS@*/", "node_modules/uplot/dist/uPlot.min.css"},
+                        {"/*@BB_REPORT_CSS@*/", "report.css"},
+                        {"/*@BB_UPLOT_JS@*/", "node_modules/uplot/dist/uPlot.iife.min.js"},
+                        {"/*@BB_SWEEP_JS@*/", "sweep.js"}},
+                       doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 }  // namespace bb
