@@ -61,6 +61,18 @@ TEST(FallPrediction, ABodySwingingBackIsRecoverableAndOneFallingFastIsNot) {
   EXPECT_FALSE(recovery_fall_predicted(c, std::nan(""), 0.0, 0.0, 12.0));
 }
 
+TEST(FallPrediction, AFallIsTheRolloutReachingTheFallAngleWithinTheHorizon) {
+  // Falling at 3 rad/s from 1.2 rad the planar model passes 1.35 rad after
+  // about 0.05 s (tools/recovery_bound.py's model, RK4 at 1 ms): a fall for a
+  // 0.08 s horizon; with the fall angle at 1.5 rad, not yet when it ends.
+  RecoveryConstants c = seed_constants();
+  c.horizon_steps = 4;  // 4 x 20 ms
+  EXPECT_TRUE(recovery_fall_predicted(c, 1.2, 3.0, 3.0, 12.0));
+  RecoveryConstants later = c;
+  later.fall_rad = 1.5;
+  EXPECT_FALSE(recovery_fall_predicted(later, 1.2, 3.0, 3.0, 12.0));
+}
+
 TEST(RecoveryConfig, ReleaseAngleMustBeBelowTheEngageAngle) {
   ControllerConfig cfg;
   cfg.control.recovery.release_angle_rad = cfg.control.recovery.engage_angle_rad;
