@@ -354,7 +354,10 @@ TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
     // (frame decoding, ~3x slower) would otherwise be a slow client itself.
     std::this_thread::sleep_for(std::chrono::microseconds(kSanitized ? 1000 : 250));
   }
-  ASSERT_TRUE(eventually([&] { return received.load() >= accepted; }, 5000))
+  // Every accepted frame reaches the fast client; on a loaded machine (or
+  // under the sanitizers) its reader may take a while to drain them: the wait
+  // ends as soon as it has, so a long bound costs nothing when it passes.
+  ASSERT_TRUE(eventually([&] { return received.load() >= accepted; }, 30000))
       << "received " << received.load() << " of " << accepted << "; dropped for slow clients " << s->stats().frames_dropped_slow_client;
   done = true;
   reader.join();
