@@ -321,8 +321,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   }
   if (sd.motors_enabled) {
 
-    // ---- large-angle recovery: engage, or hand back to the linear controller
-    // with its references where the robot is, rolling on at the wheels' speed.
+    // ---- large-angle recovery: engage, or hand back to the linear controller.
     if (c.recovery.enabled) {
       const double a = std::abs(e.theta_rad);
       if (!s.recovering && a > c.recovery.engage_rad) {
@@ -346,20 +345,15 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
 
     // ---- balance controller u1
     double u1 = 0.0;
+    // The PID outer loop runs every tick, also during a recovery (its filters
+    // stay continuous for the hand back); the recovery law ignores its output.
+    const double lean = c.controller != ControllerKind::pid || ref.linear == LinearRef::none ? 0.0
+                        : ref.linear == LinearRef::path ? s.d2_path.march(s.phi_ref_rad - e.phi_rad)
+                                                        : s.d2.march(s.phi_ref_rad - e.phi_rad);
     if (s.recovering) {
-      // The outer loops keep running (their filters stay continuous for the hand back).
-      if (c.controller == ControllerKind::pid && ref.linear != LinearRef::none) {
-        if (ref.linear == LinearRef::path)
-          (void)s.d2_path.march(s.phi_ref_rad - e.phi_rad);
-        else
-          (void)s.d2.march(s.phi_ref_rad - e.phi_rad);
-      }
       s.theta_ref_rad = 0.0;
       u1 = recovery_duty(c.recovery, e.theta_rad, e.theta_dot_radps);
     } else if (c.controller == ControllerKind::pid) {
-      const double lean = ref.linear == LinearRef::none   ? 0.0
-                          : ref.linear == LinearRef::path ? s.d2_path.march(s.phi_ref_rad - e.phi_rad)
-                                                          : s.d2.march(s.phi_ref_rad - e.phi_rad);
       s.theta_ref_rad = lean + c.theta_trim_rad + ref.theta_offset_rad;
       u1 = s.d1.march(e.theta_rad - s.theta_ref_rad);
       // Following a path: the duty that holds the planned wheel speed against the
