@@ -2,13 +2,16 @@
 /// simulated robot through the same drivers (--board pil); docs/robot.md.
 #include "command.hpp"
 #include "live_options.hpp"
+#include "progress.hpp"
 #include "run_outputs.hpp"
 
 #include "balancebot/onboard/robot_run.hpp"
 #include "balancebot/robot/board.hpp"
 
+#include <cmath>
 #include <iostream>
 #include <memory>
+#include <mutex>
 
 namespace bb::app {
 namespace {
@@ -110,14 +113,38 @@ void setup_run(CLI::App& root) {
       for (const char* opt : {"--mocap-baud", "--mocap-axes", "--mocap-origin", "--mocap-timeout"})
         if (sub->count(opt) > 0) throw UsageError(std::string(opt) + " needs --mocap-udp or --mocap-serial");
     }
-    opts.log = [](const std::string& line) { std::cerr << line << '\n'; };
     nlohmann::json summary;
-    try {
-      summary = run_robot(opts);
-    } catch (const RobotRunError& e) {
-      throw UsageError(e.what());
-    } catch (const BoardError& e) {
-      throw UsageError(e.what());
+    {
+      // On a terminal: a status line (time, safety state, pitch, odometry
+      // pose), rewritten from the control process's status thread; a log line
+      // erases it first. The mutex orders the two threads' writes to stderr.
+      ProgressLine line(ProgressLine::on_terminal(o->common.quiet));
+      std::mutex stderr_mutex;
+      opts.log = [&line, &stderr_mutex](const std::string& text) {
+        std::lock_guard lock(stderr_mutex);
+        line.finish();
+        std::cerr << text << '\n';
+      };
+      if (line.enabled())
+        opts.status = [&line, &stderr_mutex, mission = opts.mission](const TelemetryRow& row, double end_s) {
+          std::string text = "run " + mission + ": " + loop_status_text(row);
+          text += ", x = " + fixed_text(row.x, 2) + " m, y = " + fixed_text(row.y, 2) + " m";
+          if (end_s > 0.0 && row.t >= 0.0) text += " (" + fixed_text(100.0 * std::min(row.t / end_s, 1.0), 0) + " % of " + num_text(end_s, 4) + " s)";
+          std::lock_guard lock(stderr_mutex);
+          line.show(text);
+        };
+      // The control process drew the line and has ended (however run_robot returns): erase it.
+      struct ClearAtEnd {
+        ProgressLine& line;
+        ~ClearAtEnd() { line.clear(); }
+      } clear_at_end{line};
+      try {
+        summary = run_robot(opts);
+      } catch (const RobotRunError& e) {
+        throw UsageError(e.what());
+      } catch (const BoardError& e) {
+        throw UsageError(e.what());
+      }
     }
     write_run_outputs(opts.out_dir, o->mcap, summary, o->mcap_compression);
     if (o->common.json) {

@@ -46,14 +46,11 @@ std::function<void(const TelemetryRow&, double)> progress_display(ProgressLine& 
   if (!line.enabled()) return {};
   return [&line, realtime = o.realtime, name = o.scenario](const TelemetryRow& row, double end_s) {
     if (!line.due()) return;
-    std::string text = "sim " + name + ": t = " + fixed_text(row.t, 1) + " s";
     if (realtime) {
-      text += ", " + std::string(to_string(static_cast<SafetyMode>(static_cast<int>(row.mode)))) + " (" +
-              to_string(static_cast<SafetyReason>(static_cast<int>(row.reason))) + "), theta = " + num_text(row.theta, 3) +
-              " rad, x = " + fixed_text(row.true_x, 2) + " m";
-      line.show(text);
+      line.show("sim " + name + ": " + loop_status_text(row) + ", x = " + fixed_text(row.true_x, 2) + " m");
       return;
     }
+    std::string text = "sim " + name + ": t = " + fixed_text(row.t, 1) + " s";
     const double wall = line.elapsed_s();
     text += " of " + num_text(end_s, 4) + " s";
     if (end_s > 0.0) text += " (" + fixed_text(100.0 * std::min(row.t / end_s, 1.0), 0) + " %)";

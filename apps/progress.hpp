@@ -5,6 +5,10 @@
 /// when the work ends. Shown only when stderr is a terminal and --quiet is not
 /// given, so pipes, logs and tests see nothing of it.
 
+#include "balancebot/control/safety.hpp"
+#include "balancebot/core/text.hpp"
+#include "balancebot/io/telemetry.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -47,6 +51,15 @@ class ProgressLine {
     shown_ = true;
   }
 
+  /// Erases the line even if this object did not show it: a child process
+  /// that drew it on the same terminal has ended (`run`'s control process).
+  void clear() {
+    if (!enabled_) return;
+    std::fputs("\r\033[K", stderr);
+    std::fflush(stderr);
+    shown_ = false;
+  }
+
   /// Erases the line (once); the cursor is back at the start of an empty line.
   void finish() {
     if (!enabled_ || !shown_) return;
@@ -72,6 +85,13 @@ inline std::string duration_text(double s) {
   else
     std::snprintf(buf, sizeof buf, "%ld:%02ld", n / 60, n % 60);
   return buf;
+}
+
+/// The status of a paced loop (`sim --realtime`, `run`): "t = 12.3 s, armed
+/// (none), theta = 0.0012 rad", the safety state and its last reason decoded.
+inline std::string loop_status_text(const TelemetryRow& row) {
+  return "t = " + fixed_text(row.t, 1) + " s, " + std::string(to_string(static_cast<SafetyMode>(static_cast<int>(row.mode)))) + " (" +
+         to_string(static_cast<SafetyReason>(static_cast<int>(row.reason))) + "), theta = " + num_text(row.theta, 3) + " rad";
 }
 
 }  // namespace bb::app

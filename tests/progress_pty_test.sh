@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The progress line (docs/commands.md, "Common options"): on a terminal, `sim`
 # rewrites one stderr line with '\r' (simulated time, share, speed, ETA) and
-# erases it at the end; `sim --realtime` shows a status line; with --quiet, or
+# erases it at the end; `sim --realtime` and `run` show a status line; with --quiet, or
 # when stderr is a pipe or a file, nothing of it appears. The terminal is a
 # pseudo-terminal from Python's pty module. $1 = path to the balancebot binary.
 set -euo pipefail
@@ -59,4 +59,19 @@ on_pty "$T/quiet" sim --scenario balance --duration 5 --quiet --out "$T/d" || fa
 on_pty "$T/rt" sim --scenario balance --realtime --duration 1.5 --out "$T/e" || fail "sim --realtime on a pty exited non-zero"
 grep -aqE $'\rsim balance: t = [0-9.]+ s, (disarmed|soft_start|armed) \\([a-z_]+\\), theta = [-0-9.e]+ rad, x = [-0-9.]+ m' "$T/rt" ||
   { cat -v "$T/rt"; fail "no status line for --realtime"; }
+# run (processor in the loop, paced): the status line comes from the control
+# process (under the supervisor), names the safety state and the odometry pose,
+# and is erased when the run ends; on a pipe, or with --quiet, nothing.
+on_pty "$T/run" run --board pil --mission balance --duration 1.5 --out "$T/f" || fail "run on a pty exited non-zero"
+grep -aqE $'\rrun balance: t = [0-9.]+ s, (disarmed|soft_start|armed) \\([a-z_]+\\), theta = [-0-9.e]+ rad, x = [-0-9.]+ m, y = [-0-9.]+ m \\([0-9]+ % of 1.5 s\\)' "$T/run" ||
+  { cat -v "$T/run"; fail "no status line for run"; }
+python3 - "$T/run" <<'PY' || fail "run's status line is not erased at the end"
+import sys
+sys.exit(0 if open(sys.argv[1], "rb").read().endswith(b"\r\x1b[K") else 1)
+PY
+grep -q "^wrote " "$T/run.stdout" || fail "run's stdout lost its text output"
+"$BIN" run --board pil --mission balance --duration 1.5 --fast --out "$T/g" 2>&1 >/dev/null | cat > "$T/run-pipe"
+! grep -aq "run balance: t =" "$T/run-pipe" || { cat -v "$T/run-pipe"; fail "run's status line written to a pipe"; }
+on_pty "$T/run-quiet" run --board pil --mission balance --duration 1.5 --fast --quiet --out "$T/h" || fail "run --quiet exited non-zero"
+! grep -aq "run balance: t =" "$T/run-quiet" || { cat -v "$T/run-quiet"; fail "run --quiet still showed the status line"; }
 echo "progress_pty_test: ok"

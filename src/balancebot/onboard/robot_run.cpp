@@ -3,6 +3,7 @@
 #include "balancebot/analysis/run_metrics.hpp"
 #include "balancebot/core/suggest.hpp"
 #include "balancebot/control/safety.hpp"
+#include "balancebot/io/telemetry_tap.hpp"
 #include "balancebot/io/telemetry_writer.hpp"
 #include "balancebot/pil/pil_world.hpp"
 #include "balancebot/planning/rtr.hpp"
@@ -26,14 +27,18 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 namespace bb {
 
@@ -66,6 +71,46 @@ struct Plan {
 void say(const RobotRunOptions& o, const std::string& line) {
   if (o.log) o.log(line);
 }
+
+/// RobotRunOptions::status: a thread that hands the newest row of a
+/// LatestRowTap to the display every 0.2 s, until destroyed. Started before the
+/// loop takes SCHED_FIFO, so it keeps the normal policy.
+class StatusThread {
+ public:
+  StatusThread(std::function<void(const TelemetryRow&, double)> show, double end_s) : show_(std::move(show)), end_s_(end_s) {
+    thread_ = std::thread([this] { loop(); });
+  }
+  StatusThread(const StatusThread&) = delete;
+  StatusThread& operator=(const StatusThread&) = delete;
+  ~StatusThread() { stop(); }
+
+  LatestRowTap& tap() { return tap_; }
+
+  void stop() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(mutex_);
+    TelemetryRow row;
+    while (!wake_.wait_for(lock, std::chrono::milliseconds(200), [this] { return stop_; }))
+      if (tap_.take_newest(row)) show_(row, end_s_);
+  }
+
+  std::function<void(const TelemetryRow&, double)> show_;
+  double end_s_;
+  LatestRowTap tap_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
 
 Board pick_board(const RobotRunOptions& o, bool& pil) {
   pil = o.board == kPilPrefix || o.board.rfind(kPilPrefix + ":", 0) == 0;
@@ -251,6 +296,8 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     std::fprintf(stderr, "live: %s\n", station->url().c_str());
     std::fflush(stderr);
   }
+  std::unique_ptr<StatusThread> status;
+  if (o.status) status = std::make_unique<StatusThread>(o.status, p.duration_s >= kUntilStopped_s ? 0.0 : p.duration_s);
   const int priority = o.rt_priority.value_or(cfg.runtime.rt_priority);
   const RealtimeStatus rt = setup_realtime(priority);
   for (const auto& w : rt.warnings) say(o, "warning: " + w);
@@ -371,6 +418,10 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     ro.requests = &station->arm_requests();
     ro.live = &station->control();
   }
+  if (status) {
+    status->tap().set_inner(ro.sink);
+    ro.sink = &status->tap();
+  }
   const ControlConstants constants = make_control_constants(cfg);
   say(o, "run: " + o.mission + " on " + p.board.name + (p.pil ? " (processor in the loop, devices under " + p.root + ")" : "") +
              ", controller " + std::string(controller_name(cfg.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path);
@@ -381,6 +432,7 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   } catch (const std::exception& e) {
     failure = e.what();
   }
+  if (status) status->stop();
   panel.lights_off();
   if (station) station->stop();
   writer.close();

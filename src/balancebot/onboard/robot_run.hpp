@@ -31,6 +31,7 @@
 
 #include "balancebot/config/config.hpp"
 #include "balancebot/control/controller_config.hpp"
+#include "balancebot/io/telemetry.hpp"
 #include "balancebot/onboard/mocap_truth.hpp"
 #include "balancebot/station/station.hpp"
 
@@ -65,6 +66,11 @@ struct RobotRunOptions {
   std::uint64_t seed = 1;        ///< pil: the simulated sensors' noise
   bool supervise = true;         ///< false: no supervisor process (debugging; the motor cut-off then depends on the process itself)
   std::function<void(const std::string&)> log;  ///< start-up and warning lines (stderr); may be empty
+  /// A status display: called about five times a second with the newest
+  /// telemetry row and the planned end of the run [s] (0: until stopped),
+  /// from a thread of the control process that is never the loop's (the loop
+  /// only copies the row into a lock-free ring). May be empty.
+  std::function<void(const TelemetryRow& row, double end_s)> status;
   std::optional<StationOptions> live;  ///< --live / --listen: the ground station, in the control process (docs/live.md)
   std::optional<MocapSourceOptions> mocap;  ///< --mocap-udp / --mocap-serial: truth from motion capture
   bool pil_mocap = false;        ///< pil: the simulated robot's pose is sent as relay frames to the --mocap-udp port
