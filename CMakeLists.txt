@@ -153,15 +153,63 @@ include(GoogleTest)
 add_executable(balancebot_tests ${BB_TEST_OBJECTS})
 target_link_libraries(balancebot_tests PRIVATE balancebot_core GTest::gtest_main GTest::gmock)
 add_dependencies(balancebot_tests balancebot balancebot_live_demo balancebot_fault_matrix)
-gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+# CPU slots (scripts/test.sh passes build/ctest-resources.json, one slot per
+# core, to ctest): every test holds one, except the command-line tests that
+# mostly wait on the wall clock (paced loops, pseudo-terminals, motion-capture
+# streams), so those run beside the others instead of taking a core's turn.
+# Without the file ctest ignores the slots and -jN alone counts.
+cmake_host_system_information(RESULT BB_CORES QUERY NUMBER_OF_LOGICAL_CORES)
+file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
+     "{\"version\": {\"major\": 1, \"minor\": 0}, \"local\": [{\"cpus\": [{\"id\": \"0\", \"slots\": ${BB_CORES}}]}]}\n")
+set(BB_WALL_CLOCK_TESTS run_mocap_test run_pil_test live_protocol_test mocap_replay_test robot_radio_test
+    progress_pty_test telemetry_crash_test)
+gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                     PROPERTIES RESOURCE_GROUPS "cpus:1")
 
 # Extra test scripts (command-line, browser, npm) live in tests/*.sh and are
 # registered here; each exits non-zero on failure.
+# Their python3 (the checks inside the scripts, the documents' examples) is
+# Debian's /usr/bin/python3 where there is one, first on the tests' PATH: it
+# starts in about 40 ms, where a version manager's shim found first on PATH
+# can take most of a second per start, and the scripts start python3 several
+# hundred times.
+find_program(BB_TEST_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT BB_TEST_PYTHON)
+  find_program(BB_TEST_PYTHON python3 REQUIRED)
+endif()
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-bin)
+file(CREATE_LINK ${BB_TEST_PYTHON} ${CMAKE_BINARY_DIR}/test-bin/python3 SYMBOLIC)
+set(BB_TEST_ENV_PATH "PATH=path_list_prepend:${CMAKE_BINARY_DIR}/test-bin")
 file(GLOB BB_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.sh)
+list(REMOVE_ITEM BB_SCRIPT_TESTS ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh ${CMAKE_SOURCE_DIR}/tests/report_browser_test.sh)
+# The report's browser test in its two halves (each its own browser session).
+foreach(part 1 2)
+  add_test(NAME script.report_browser_test.${part} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/report_browser_test.sh $<TARGET_FILE:balancebot> ${part}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(script.report_browser_test.${part} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "cpus:1")
+endforeach()
 foreach(script ${BB_SCRIPT_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:balancebot>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(script.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}")
+  if(NOT name IN_LIST BB_WALL_CLOCK_TESTS)
+    set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "cpus:1")
+  endif()
+endforeach()
+# The documents' examples (tests/docs_examples_test.sh): one test per document
+# that has a console block, so they run in parallel with the rest.
+file(GLOB BB_DOCS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+foreach(doc ${CMAKE_SOURCE_DIR}/README.md ${BB_DOCS})
+  file(STRINGS ${doc} console REGEX "^```console")
+  if(NOT console)
+    continue()
+  endif()
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${doc})
+  get_filename_component(name ${doc} NAME_WE)
+  add_test(NAME docs.${name} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh $<TARGET_FILE:balancebot> ${rel}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(docs.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "cpus:1")
 endforeach()
 
 if(BB_BENCH_OBJECTS)

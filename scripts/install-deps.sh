@@ -24,8 +24,10 @@ PACKAGES=(
 # npm and conflicts with Debian's npm package): ask apt only for what is missing.
 command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs)
 command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)
-# python3 runs the documents' example check (tests/docs_examples_test.sh) and the fixture scripts.
-command -v python3 >/dev/null 2>&1 || PACKAGES+=(python3)
+# Debian's python3 runs the checks inside the command-line tests, the documents'
+# example check (tests/docs_examples_test.sh) and tools/recovery_bound.py
+# (PyYAML); the tests put it first on their PATH (CMakeLists.txt).
+PACKAGES+=(python3 python3-yaml)
 # A package counts as present only in the machine's own architecture (or
 # "all"): a cross-build's :armhf -dev package of the same name (one that is
 # not co-installable) does not serve the native build.

@@ -12,7 +12,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure -j"$(nproc)"
+# One CPU slot per core (build/ctest-resources.json, CMakeLists.txt): the tests
+# that mostly wait on the wall clock run beside them, up to 4 more at a time.
+start=$SECONDS
+ctest --test-dir build --output-on-failure -j"$(($(nproc) + 4))" --resource-spec-file "$PWD/build/ctest-resources.json"
+echo "test: the suite took $((SECONDS - start)) s"
 if [[ ${BB_TEST_SANITIZE:-0} != 1 ]]; then
   echo "test: sanitizer build and fuzz targets not run (BB_TEST_SANITIZE=1 runs them)"
   exit 0

@@ -9,8 +9,13 @@
 # ./config); the lines after it, up to the next command or the end of the
 # block, are its expected output (stdout and stderr). A line "..." stands for
 # any number of lines. A block whose first line is "# not run" is shown only.
+#
+#   docs_examples_test.sh BIN             every document (README.md, docs/*.md)
+#   docs_examples_test.sh BIN DOC...      only these (ctest runs one per document)
+# BB_DOCS_TIMES=1 prints each block's wall time (to find the slow ones).
 set -uo pipefail
 BIN=$(realpath "$1")
+shift
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
 tmp=$(mktemp -d)
@@ -37,7 +42,10 @@ PY
 }
 
 blocks=0 commands=0 failed=0
-for doc in README.md docs/*.md; do
+docs=("$@")
+((${#docs[@]})) || docs=(README.md docs/*.md)
+for doc in "${docs[@]}"; do
+  [[ -f $doc ]] || { echo "docs_examples_test: no document $doc" >&2; exit 2; }
   # Split the document into console blocks: block N -> $tmp/blocks/<doc>.<N>
   rm -rf "$tmp/blocks"; mkdir -p "$tmp/blocks"
   awk -v out="$tmp/blocks/b" '
@@ -53,7 +61,7 @@ for doc in README.md docs/*.md; do
     work="$tmp/work"; rm -rf "$work"; mkdir -p "$work"
     ln -s "$ROOT/examples" "$work/examples"; ln -s "$ROOT/config" "$work/config"; ln -s "$ROOT/tools" "$work/tools"
     # Commands and their expected output.
-    n=0
+    n=0 t0=$EPOCHREALTIME
     while IFS= read -r l || [[ -n "$l" ]]; do
       if [[ "$l" == '$ '* ]]; then
         n=$((n + 1)); printf '%s\n' "${l#\$ }" > "$tmp/cmd$n"; : > "$tmp/exp$n"
@@ -71,6 +79,7 @@ for doc in README.md docs/*.md; do
       fi
     done
     rm -f "$tmp"/cmd* "$tmp"/exp*
+    [[ ${BB_DOCS_TIMES:-0} == 1 ]] && awk -v a="$t0" -v b="$EPOCHREALTIME" -v w="$doc:$line" 'BEGIN { printf "time %6.2f s  %s\n", b - a, w }'
   done
 done
 echo "documented examples: $((commands - failed)) passed, $failed failed ($blocks blocks)"
