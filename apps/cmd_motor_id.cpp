@@ -3,7 +3,7 @@
 /// for the robot configuration.
 #include "command.hpp"
 
-#include "balancebot/analysis/motor_id.hpp"
+#include "balancebot/analysis/motor_id_output.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -18,13 +18,7 @@ namespace {
 
 struct MotorIdCli {
   CommonOptions common;
-  std::string input;
-  double resistance_ohm = std::nan("");
-  double counts_per_rev = std::nan("");
-  double nominal_voltage_v = std::nan("");
-  double settle_s = std::nan("");
-  std::string side = "left";
-  bool coulomb = false;
+  MotorIdRequest request;
 };
 
 std::string g(double v, int digits = 6) {
@@ -34,11 +28,6 @@ std::string g(double v, int digits = 6) {
   return buf;
 }
 
-nlohmann::json est_json(const MeasuredValue& e) {
-  if (!e.known()) return nullptr;
-  return {{"value", e.value}, {"std_error", e.std_error}};
-}
-
 std::string est_text(const MeasuredValue& e, const char* unit) {
   if (!e.known()) return "not determined";
   std::string s = g(e.value) + " +- " + g(e.std_error, 2) + " " + unit;
@@ -46,78 +35,7 @@ std::string est_text(const MeasuredValue& e, const char* unit) {
   return s;
 }
 
-/// The motors.<side> block, keys as in MotorParams (model/robot_params.hpp).
-std::string yaml_block(const MotorIdResult& r, const MotorParams& current, const std::string& side,
-                       const std::string& input) {
-  std::ostringstream os;
-  os << "# balancebot motor-id --input " << input << " (R measured " << g(r.resistance_ohm) << " ohm, "
-     << r.levels << " steady levels)\n";
-  os << "motors:\n  " << side << ":\n";
-  os << "    resistance_ohm: " << g(r.resistance_ohm) << "\n";
-  os << "    torque_constant_nm_per_a: " << g(r.K.value) << "\n";
-  os << "    friction_nms_per_rad: " << g(std::max(r.b.value, 0.0)) << "\n";
-  os << "    stall_torque_nm: " << g(r.stall_torque_nm.value) << "\n";
-  os << "    no_load_speed_radps: " << g(r.no_load_speed_radps.value) << "\n";
-  os << "    nominal_voltage_v: " << g(r.nominal_voltage_v) << "\n";
-  if (r.inertia_kgm2.known())
-    os << "    inertia_kgm2: " << g(r.inertia_kgm2.value) << "\n";
-  else
-    os << "    inertia_kgm2: " << g(current.inertia_kgm2) << "  # NOT MEASURED (no usable duty step): current value kept\n";
-  os << "    motor_polarity: " << current.motor_polarity << "  # not measured on the bench: current value\n";
-  os << "    encoder_polarity: " << current.encoder_polarity << "  # not measured on the bench: current value";
-  if (r.encoder_sign < 0) os << " (counts fell for positive duty: the product of the polarities must be -1)";
-  os << "\n";
-  return os.str();
-}
-
-nlohmann::json result_json(const MotorIdResult& r, const MotorIdCli& o, const std::string& yaml) {
-  nlohmann::json levels = nlohmann::json::array();
-  for (const auto& s : r.segments) {
-    if (!s.steady) continue;
-    levels.push_back({{"t_first_s", s.t_first_s}, {"t_steady_s", s.t_steady_s}, {"t_last_s", s.t_last_s}, {"duty", s.duty}, {"samples", s.steady_samples},
-                      {"speed_radps", est_json(s.speed_radps)}, {"voltage_v", est_json(s.voltage_v)},
-                      {"current_a", est_json(s.current_a)}, {"speed_fit_rms_counts", s.speed_fit_rms_counts}});
-  }
-  nlohmann::json steps = nlohmann::json::array();
-  for (const auto& s : r.steps)
-    steps.push_back({{"t_step_s", s.t_step_s}, {"duty_before", s.duty_before}, {"duty_after", s.duty_after},
-                     {"speed_before_radps", s.speed_before_radps}, {"speed_after_radps", s.speed_after_radps},
-                     {"tau_s", est_json(s.tau_s)}, {"rms_residual_counts", s.rms_residual_counts},
-                     {"samples", s.samples}, {"used", s.used}, {"note", s.note}});
-  const std::string p = "motors." + o.side + ".";
-  nlohmann::json cfg = {{p + "resistance_ohm", r.resistance_ohm},
-                        {p + "torque_constant_nm_per_a", r.K.value},
-                        {p + "friction_nms_per_rad", std::max(r.b.value, 0.0)},
-                        {p + "stall_torque_nm", r.stall_torque_nm.value},
-                        {p + "no_load_speed_radps", r.no_load_speed_radps.value},
-                        {p + "nominal_voltage_v", r.nominal_voltage_v}};
-  if (r.inertia_kgm2.known()) cfg[p + "inertia_kgm2"] = r.inertia_kgm2.value;
-  nlohmann::json j = {{"input", o.input},
-                      {"side", o.side},
-                      {"resistance_ohm", r.resistance_ohm},
-                      {"counts_per_rev", r.counts_per_rev},
-                      {"nominal_voltage_v", r.nominal_voltage_v},
-                      {"settle_time_s", r.settle_time_s},
-                      {"encoder_sign", r.encoder_sign},
-                      {"K", est_json(r.K)},
-                      {"K_residual_rms_v", r.K_residual_rms_v},
-                      {"b", est_json(r.b)},
-                      {"beta_a_s_per_rad", est_json(r.beta)},
-                      {"current_residual_rms_a", r.current_residual_rms_a},
-                      {"tau_m_s", est_json(r.tau_m_s)},
-                      {"inertia_kgm2", est_json(r.inertia_kgm2)},
-                      {"stall_torque_nm", est_json(r.stall_torque_nm)},
-                      {"no_load_speed_radps", est_json(r.no_load_speed_radps)},
-                      {"levels", levels},
-                      {"steps", steps},
-                      {"config", cfg},
-                      {"yaml", yaml},
-                      {"warnings", r.warnings}};
-  if (o.coulomb) j["coulomb_torque_nm"] = est_json(r.coulomb_torque_nm);
-  return j;
-}
-
-void print_text(std::ostream& os, const MotorIdResult& r, const MotorIdCli& o, const std::string& yaml) {
+void print_text(std::ostream& os, const MotorIdResult& r, const MotorIdRequest& o, const std::string& yaml) {
   os << "Motor identification (" << o.side << " motor) from " << o.input << "\n";
   os << "  R = " << g(r.resistance_ohm) << " ohm (given), " << g(r.counts_per_rev) << " counts per wheel revolution, settle time "
      << g(r.settle_time_s, 3) << " s\n\n";
@@ -159,50 +77,42 @@ void setup_motor_id(CLI::App& root) {
   CLI::App* sub = root.add_subcommand(
       "motor-id", "Identify one motor (K, b, tau_m, inertia, stall torque, no-load speed) from a bench log t,duty,voltage,current,encoder");
   add_common_options(sub, o->common);
-  sub->add_option("--input", o->input, "Bench log CSV with columns t,duty,voltage,current,encoder")->required();
-  sub->add_option("--resistance", o->resistance_ohm, "Coil resistance R measured with a multimeter, ohm")->required();
-  sub->add_option("--counts-per-rev", o->counts_per_rev, "Encoder counts per wheel revolution (default: robot.encoder_counts_per_rev)");
-  sub->add_option("--side", o->side, "Motor the log belongs to: left or right (names the YAML block)")
+  sub->add_option("--input", o->request.input, "Bench log CSV with columns t,duty,voltage,current,encoder")->required();
+  sub->add_option("--resistance", o->request.resistance_ohm, "Coil resistance R measured with a multimeter, ohm")->required();
+  sub->add_option("--counts-per-rev", o->request.counts_per_rev, "Encoder counts per wheel revolution (default: robot.encoder_counts_per_rev)");
+  sub->add_option("--side", o->request.side, "Motor the log belongs to: left or right (names the YAML block)")
       ->check(CLI::IsMember({"left", "right"}));
-  sub->add_option("--nominal-voltage", o->nominal_voltage_v,
+  sub->add_option("--nominal-voltage", o->request.nominal_voltage_v,
                   "Voltage for the stall torque and no-load speed (default: motors.SIDE.nominal_voltage_v)");
-  sub->add_option("--settle", o->settle_s, "Seconds skipped at the start of each level before it counts as steady (default: 10 tau_m)");
-  sub->add_flag("--coulomb", o->coulomb, "Also fit a Coulomb friction torque (needs levels at two or more speeds)");
+  sub->add_option("--settle", o->request.settle_s, "Seconds skipped at the start of each level before it counts as steady (default: 10 tau_m)");
+  sub->add_flag("--coulomb", o->request.coulomb, "Also fit a Coulomb friction torque (needs levels at two or more speeds)");
   sub->footer(
       "\nExamples:\n"
       "  balancebot sim --scenario motor-test --set bench.motor.hold_s=2 --out bench > /dev/null  # a simulated bench run\n"
       "  balancebot motor-id --input bench/motor_left.csv --resistance 6.1                        # identify the left motor\n");
   sub->callback([o] {
     const Config cfg = o->common.load();
-    const MotorParams& current = o->side == "left" ? cfg.motors.left : cfg.motors.right;
-    auto positive = [](double v, const char* opt, const char* what) {
-      if (!std::isfinite(v) || v <= 0.0)
-        throw UsageError(std::string(opt) + ": " + what + " must be a finite number > 0, got " + g(v));
-    };
-    positive(o->resistance_ohm, "--resistance", "the coil resistance");
+    const MotorIdRequest& req = o->request;
+    const MotorParams& current = req.side == "left" ? cfg.motors.left : cfg.motors.right;
     MotorIdOptions opt;
-    opt.resistance_ohm = o->resistance_ohm;
-    opt.counts_per_rev = std::isnan(o->counts_per_rev) ? cfg.robot.encoder_counts_per_rev : o->counts_per_rev;
-    positive(opt.counts_per_rev, "--counts-per-rev", "the encoder resolution");
-    opt.nominal_voltage_v = std::isnan(o->nominal_voltage_v) ? current.nominal_voltage_v : o->nominal_voltage_v;
-    positive(opt.nominal_voltage_v, "--nominal-voltage", "the nominal voltage");
-    if (!std::isnan(o->settle_s) && !(o->settle_s >= 0.0 && std::isfinite(o->settle_s)))
-      throw UsageError("--settle: must be a finite number >= 0, got " + g(o->settle_s));
-    opt.settle_time_s = o->settle_s;
-    opt.coulomb = o->coulomb;
+    try {
+      opt = motor_id_options(req, cfg.robot, current);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
     MotorIdResult r;
     try {
-      r = identify_motor(read_motor_log(o->input), opt);
+      r = identify_motor(read_motor_log(req.input), opt);
     } catch (const MeasurementError& e) {
       throw UsageError(std::string("motor-id: ") + e.what());
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("motor-id: ") + e.what());
     }
-    const std::string yaml = yaml_block(r, current, o->side, o->input);
+    const std::string yaml = motor_id_yaml_block(r, current, req);
     if (o->common.json)
-      std::cout << result_json(r, *o, yaml).dump(2) << "\n";
+      std::cout << motor_id_json(r, req, yaml).dump(2) << "\n";
     else
-      print_text(std::cout, r, *o, yaml);
+      print_text(std::cout, r, req, yaml);
   });
 }
 
