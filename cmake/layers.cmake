@@ -1,6 +1,6 @@
 # bb_layer(NAME DEPS layer... LIBS target...)
 #   Library bb_NAME from src/balancebot/NAME/*.cpp (tests and benchmarks
-#   excluded), seeing only its own headers and those of DEPS, linking LIBS.
+#   excluded; compiled -fPIC for the Python module), seeing only its own headers and those of DEPS, linking LIBS.
 #   Its *_test.cpp and *_bench.cpp become object libraries with the same view
 #   (plus bb_layer_tests EXTRA), collected in BB_TEST_OBJECTS / BB_BENCH_OBJECTS.
 # bb_layer_tests(NAME EXTRA layer...)
@@ -30,6 +30,10 @@ function(bb_layer name)
   endif()
   target_include_directories(${target} ${scope} ${root})
   if(lib)
+    # Position-independent, so the same objects link into the program and into
+    # the Python module (python/, a shared object); x86-64 and armhf
+    # executables are position-independent (PIE) already.
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_compile_options(${target} PRIVATE ${BB_WARNINGS})
     # Only the version: a library object must not depend on where the tree is,
     # so a build in another clone finds it in the compiler cache.
