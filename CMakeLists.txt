@@ -164,6 +164,12 @@ foreach(script ${BB_SCRIPT_TESTS})
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endforeach()
 
+# The Python module: build/python/balancebot*.so and its pytest tests (docs/python.md).
+option(BB_PYTHON "Build the Python module (python/, pybind11)" ON)
+if(BB_PYTHON AND NOT CMAKE_CROSSCOMPILING AND NOT BB_SANITIZE AND NOT BB_FUZZ)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-build)
+endif()
+
 if(BB_BENCH_OBJECTS)
   add_executable(balancebot_bench ${BB_BENCH_OBJECTS})
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)

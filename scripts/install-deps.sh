@@ -16,6 +16,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev       # benchmarks
   jq                     # command-line tests read --json output and summary.json
+  python3-dev pybind11-dev python3-pybind11  # the Python module (python/, docs/python.md): headers, pybind11
+  python3-numpy python3-pytest  # the module's arrays and its tests (run with /usr/bin/python3)
   chromium               # headless browser for the report's end-to-end test
   clang libclang-rt-14-dev  # libFuzzer and clang's sanitizer runtimes (scripts/fuzz.sh)
 )
