@@ -22,7 +22,8 @@ set_target_properties(balancebot_python PROPERTIES OUTPUT_NAME balancebot LIBRAR
 # pytest with the same interpreter; the tests run the program (BALANCEBOT) and
 # the example script to compare what the module returns with what it writes.
 add_test(NAME python.pytest
-         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/python-tests-tmp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/tests
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(python.pytest PROPERTIES
   ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_BINARY_DIR}/python;BALANCEBOT=$<TARGET_FILE:balancebot>;BB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
