@@ -212,6 +212,12 @@ foreach(doc ${CMAKE_SOURCE_DIR}/README.md ${BB_DOCS})
   set_tests_properties(docs.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "cpus:1")
 endforeach()
 
+# The Python module: build/python/balancebot*.so and its pytest tests (docs/python.md).
+option(BB_PYTHON "Build the Python module (python/, pybind11)" ON)
+if(BB_PYTHON AND NOT CMAKE_CROSSCOMPILING AND NOT BB_SANITIZE AND NOT BB_FUZZ)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-build)
+endif()
+
 if(BB_BENCH_OBJECTS)
   add_executable(balancebot_bench ${BB_BENCH_OBJECTS})
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)
