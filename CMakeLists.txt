@@ -45,6 +45,16 @@ include(cmake/sanitizers.cmake)  # BB_SANITIZE, BB_FUZZ: docs/testing.md
 # src/balancebot/<layer>), and a target's include path holds only its own and
 # its dependencies' roots. An #include against the layering does not compile —
 # in the layer's library, its tests and its benchmarks alike.
+# The Python module (python/) is built in the native Release-type trees, not in
+# the sanitizer, fuzz or cross builds; where it is, the layers' libraries are
+# compiled position-independent to link into it (cmake/layers.cmake), and only
+# there, so the other trees' objects stay as they were.
+option(BB_PYTHON "Build the Python module (python/, pybind11)" ON)
+if(BB_PYTHON AND NOT CMAKE_CROSSCOMPILING AND NOT BB_SANITIZE AND NOT BB_FUZZ)
+  set(BB_PYTHON_MODULE ON)
+else()
+  set(BB_PYTHON_MODULE OFF)
+endif()
 include(cmake/layers.cmake)
 bb_layer(core      DEPS LIBS Eigen3::Eigen)
 bb_layer(hal       DEPS core)
@@ -161,7 +171,7 @@ add_dependencies(balancebot_tests balancebot balancebot_live_demo balancebot_fau
 cmake_host_system_information(RESULT BB_CORES QUERY NUMBER_OF_LOGICAL_CORES)
 file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
      "{\"version\": {\"major\": 1, \"minor\": 0}, \"local\": [{\"cpus\": [{\"id\": \"0\", \"slots\": ${BB_CORES}}]}]}\n")
-set(BB_WALL_CLOCK_TESTS run_mocap_test run_pil_test live_protocol_test mocap_replay_test robot_radio_test
+set(BB_WALL_CLOCK_TESTS run_mocap_test live_protocol_test mocap_replay_test robot_radio_test
     progress_pty_test telemetry_crash_test)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES RESOURCE_GROUPS "cpus:1")
@@ -213,8 +223,7 @@ foreach(doc ${CMAKE_SOURCE_DIR}/README.md ${BB_DOCS})
 endforeach()
 
 # The Python module: build/python/balancebot*.so and its pytest tests (docs/python.md).
-option(BB_PYTHON "Build the Python module (python/, pybind11)" ON)
-if(BB_PYTHON AND NOT CMAKE_CROSSCOMPILING AND NOT BB_SANITIZE AND NOT BB_FUZZ)
+if(BB_PYTHON_MODULE)
   add_subdirectory(${CMAKE_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-build)
 endif()
 

@@ -30,10 +30,12 @@ function(bb_layer name)
   endif()
   target_include_directories(${target} ${scope} ${root})
   if(lib)
-    # Position-independent, so the same objects link into the program and into
-    # the Python module (python/, a shared object); x86-64 and armhf
-    # executables are position-independent (PIE) already.
-    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    # Position-independent where the Python module is built, so the same
+    # objects link into the program and into the module (python/, a shared
+    # object); x86-64 executables are position-independent (PIE) already.
+    if(BB_PYTHON_MODULE)
+      set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    endif()
     target_compile_options(${target} PRIVATE ${BB_WARNINGS})
     # Only the version: a library object must not depend on where the tree is,
     # so a build in another clone finds it in the compiler cache.
