@@ -14,8 +14,10 @@ option(BB_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 if(BB_SANITIZE OR BB_FUZZ)
   set(BB_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  # -O1 -g after the build type's flags: fast enough, exact stack traces.
-  add_compile_options(-O1 -g ${BB_SANITIZER_FLAGS})
+  # -O2 -g after the build type's flags: Eigen's templates need the inliner
+  # (at -O1 the motor identification ran 100x slower than in the Release
+  # build); frame pointers keep the stack traces whole.
+  add_compile_options(-O2 -g ${BB_SANITIZER_FLAGS})
   add_link_options(${BB_SANITIZER_FLAGS})
 endif()
 

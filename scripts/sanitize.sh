@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer build (docs/testing.md): builds
 # the program and the unit tests into build-asan/ with clang (-DBB_SANITIZE=ON,
-# -O1 -g, cmake/sanitizers.cmake), then runs the unit tests (balancebot_tests)
+# -O2 -g, cmake/sanitizers.cmake), then runs the unit tests (balancebot_tests)
 # and the command-line tests (tests/*_test.sh) with every sanitizer report
 # fatal: a report, a leak or a failed test makes this script exit non-zero.
 # The tree is configured with -DBB_FUZZ=ON too, so scripts/fuzz.sh builds the
@@ -36,5 +36,7 @@ export LSAN_OPTIONS="exitcode=86"
 
 skip=${BB_SANITIZE_SKIP-script\.report_browser_test}
 start=$SECONDS
-ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 1500 ${skip:+-E "$skip"}
+# One CPU slot per core, as in scripts/test.sh: the tests that wait on the wall clock run beside them.
+ctest --test-dir "$BUILD" --output-on-failure -j"$((JOBS + 4))" --resource-spec-file "$PWD/$BUILD/ctest-resources.json" \
+  --timeout 1500 ${skip:+-E "$skip"}
 echo "sanitize: tests passed under ASan+UBSan in $((SECONDS - start)) s${skip:+ (skipped: $skip)}"

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# One command: install what is missing, build, run every test; with
-# BB_TEST_SANITIZE=1 the AddressSanitizer + UndefinedBehaviorSanitizer build
-# then runs the unit and command-line tests again (scripts/sanitize.sh, build-asan/) and every fuzz
+# One command: install what is missing, build, run every test; then the
+# AddressSanitizer + UndefinedBehaviorSanitizer build runs the unit and
+# command-line tests again (scripts/sanitize.sh, build-asan/) and every fuzz
 # target runs for a bounded time from its seed corpus (scripts/fuzz.sh), any
 # report failing the run (docs/testing.md).
 #
 #   BB_FUZZ_TIME=S      seconds per fuzz target (default 10)
-#   BB_TEST_SANITIZE=1  also the sanitizer build and the fuzz targets (10 to 20
-#                       minutes on two cores; default 0, not yet in .ci/run)
+#   BB_TEST_SANITIZE=0  skip the sanitizer build and the fuzz targets (they add
+#                       several minutes on two cores; default 1, as in .ci/run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -17,8 +17,8 @@ bash scripts/build.sh
 start=$SECONDS
 ctest --test-dir build --output-on-failure -j"$(($(nproc) + 4))" --resource-spec-file "$PWD/build/ctest-resources.json"
 echo "test: the suite took $((SECONDS - start)) s"
-if [[ ${BB_TEST_SANITIZE:-0} != 1 ]]; then
-  echo "test: sanitizer build and fuzz targets not run (BB_TEST_SANITIZE=1 runs them)"
+if [[ ${BB_TEST_SANITIZE:-1} == 0 ]]; then
+  echo "test: sanitizer build and fuzz targets not run (BB_TEST_SANITIZE=0)"
   exit 0
 fi
 start=$SECONDS
