@@ -169,8 +169,13 @@ FirstOrderFit fit_first_order_step(const std::vector<double>& t_s, const std::ve
   Eigen::VectorXd y(static_cast<Eigen::Index>(n));
   for (std::size_t k = 0; k < n; ++k) y[static_cast<Eigen::Index>(k)] = theta_rad[k] - theta_rad[0];
 
-  auto basis = [&](double tau) {
-    Eigen::MatrixXd X(static_cast<Eigen::Index>(n), 3);
+  // The basis, its QR and the residual are allocated once for the ~130
+  // evaluations of the search below (each was a fresh n x 3 matrix, QR and
+  // residual: half the run time of the sanitizer build's motor tests).
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(n), 3);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(static_cast<Eigen::Index>(n), 3);
+  Eigen::VectorXd fit(static_cast<Eigen::Index>(n));
+  auto fill_basis = [&](double tau) {
     for (std::size_t k = 0; k < n; ++k) {
       const auto i = static_cast<Eigen::Index>(k);
       const double s = t_s[k] - t_step_s;
@@ -181,13 +186,14 @@ FirstOrderFit fit_first_order_step(const std::vector<double>& t_s, const std::ve
         X(i, 0) = 1.0, X(i, 1) = g, X(i, 2) = s - g;
       }
     }
-    return X;
   };
   auto ssr = [&](double tau, Eigen::Vector3d* p = nullptr) {
-    const Eigen::MatrixXd X = basis(tau);
-    const Eigen::Vector3d c = X.colPivHouseholderQr().solve(y);
+    fill_basis(tau);
+    qr.compute(X);
+    const Eigen::Vector3d c = qr.solve(y);
     if (p) *p = c;
-    return (y - X * c).squaredNorm();
+    fit.noalias() = X * c;
+    return (y - fit).squaredNorm();
   };
 
   // Coarse log grid, then golden section around the best grid point.
@@ -217,7 +223,8 @@ FirstOrderFit fit_first_order_step(const std::vector<double>& t_s, const std::ve
 
   // Gauss-Newton covariance of (theta0, omega_before, omega_after, tau).
   Eigen::MatrixXd J(static_cast<Eigen::Index>(n), 4);
-  J.leftCols(3) = basis(tau);
+  fill_basis(tau);
+  J.leftCols(3) = X;
   for (std::size_t k = 0; k < n; ++k) {
     const double s = t_s[k] - t_step_s;
     const double e = s < 0.0 ? 1.0 : std::exp(-s / tau);
