@@ -163,18 +163,30 @@ include(GoogleTest)
 add_executable(balancebot_tests ${BB_TEST_OBJECTS})
 target_link_libraries(balancebot_tests PRIVATE balancebot_core GTest::gtest_main GTest::gmock)
 add_dependencies(balancebot_tests balancebot balancebot_live_demo balancebot_fault_matrix)
-# CPU slots (scripts/test.sh passes build/ctest-resources.json, one slot per
-# core, to ctest): every test holds one, except the command-line tests that
-# mostly wait on the wall clock (paced loops, pseudo-terminals, motion-capture
-# streams), so those run beside the others instead of taking a core's turn.
-# Without the file ctest ignores the slots and -jN alone counts.
+# CPU slots (scripts/test.sh passes build/ctest-resources.json, two slots per
+# core, to ctest): a test that keeps a core busy holds two (BB_FULL_CPU), the
+# browser tests, whose processes use about half a core (measured with
+# `perf stat -e task-clock`: 23 s of CPU in 52 s for live_browser_test, 27 s
+# in 44 s for a half of report_browser_test), hold one, and the command-line
+# tests that mostly wait on the wall clock (paced loops, pseudo-terminals,
+# motion-capture streams; run_mocap_test: 3.3 s of CPU in 53 s) hold none, so
+# those run beside the others instead of taking a core's turn. Without the
+# file ctest ignores the slots and -jN alone counts.
 cmake_host_system_information(RESULT BB_CORES QUERY NUMBER_OF_LOGICAL_CORES)
+math(EXPR BB_SLOTS "2 * ${BB_CORES}")
 file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
-     "{\"version\": {\"major\": 1, \"minor\": 0}, \"local\": [{\"cpus\": [{\"id\": \"0\", \"slots\": ${BB_CORES}}]}]}\n")
+     "{\"version\": {\"major\": 1, \"minor\": 0}, \"local\": [{\"cpus\": [{\"id\": \"0\", \"slots\": ${BB_SLOTS}}]}]}\n")
+set(BB_FULL_CPU "cpus:2")
 set(BB_WALL_CLOCK_TESTS run_mocap_test live_protocol_test mocap_replay_test robot_radio_test
     progress_pty_test telemetry_crash_test)
+set(BB_HALF_CPU_TESTS live_browser_test)
+# Seconds each of the longest tests takes (a fresh clone has no timing
+# history): ctest starts the costliest first, so the longest do not start last.
+set(BB_TEST_COSTS script.run_mocap_test=53 script.live_browser_test=52 script.report_browser_test.1=44
+    script.report_browser_test.2=40 script.mcap_test=16 script.live_protocol_test=15 script.help_examples_test=14
+    script.run_pil_test=13 docs.commands=12 script.mocap_replay_test=10 script.robot_radio_test=10)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
-                     PROPERTIES RESOURCE_GROUPS "cpus:1")
+                     PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
 
 # Extra test scripts (command-line, browser, npm) live in tests/*.sh and are
 # registered here; each exits non-zero on failure.
@@ -196,15 +208,17 @@ list(REMOVE_ITEM BB_SCRIPT_TESTS ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh
 foreach(part 1 2)
   add_test(NAME script.report_browser_test.${part} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/report_browser_test.sh $<TARGET_FILE:balancebot> ${part}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(script.report_browser_test.${part} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "cpus:1")
+  set_tests_properties(script.report_browser_test.${part} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "cpus:1")  # half a core
 endforeach()
 foreach(script ${BB_SCRIPT_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:balancebot>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(script.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}")
-  if(NOT name IN_LIST BB_WALL_CLOCK_TESTS)
+  if(name IN_LIST BB_HALF_CPU_TESTS)
     set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "cpus:1")
+  elseif(NOT name IN_LIST BB_WALL_CLOCK_TESTS)
+    set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
   endif()
 endforeach()
 # The documents' examples (tests/docs_examples_test.sh): one test per document
@@ -219,7 +233,13 @@ foreach(doc ${CMAKE_SOURCE_DIR}/README.md ${BB_DOCS})
   get_filename_component(name ${doc} NAME_WE)
   add_test(NAME docs.${name} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh $<TARGET_FILE:balancebot> ${rel}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(docs.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "cpus:1")
+  set_tests_properties(docs.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "${BB_FULL_CPU}")
+endforeach()
+foreach(entry ${BB_TEST_COSTS})
+  string(REPLACE "=" ";" pair ${entry})
+  list(GET pair 0 test)
+  list(GET pair 1 cost)
+  set_tests_properties(${test} PROPERTIES COST ${cost})
 endforeach()
 
 # The Python module: build/python/balancebot*.so and its pytest tests (docs/python.md).

@@ -25,5 +25,5 @@ add_test(NAME python.pytest
          COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/python-tests-tmp
                  ${CMAKE_CURRENT_SOURCE_DIR}/tests
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(python.pytest PROPERTIES RESOURCE_GROUPS "cpus:1"
+set_tests_properties(python.pytest PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}"
   ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_BINARY_DIR}/python;BALANCEBOT=$<TARGET_FILE:balancebot>;BB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

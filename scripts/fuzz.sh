@@ -25,6 +25,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 export CCACHE_BASEDIR="$ROOT"
+# The build has debug info (-g), for which ccache by default also hashes the
+# working directory: every clone would compile from cold. The compiler cache
+# is shared across clones instead (the debug info's compilation directory is
+# then that of the clone that first compiled the file; the paths in it are
+# relative to the tree, CCACHE_BASEDIR).
+export CCACHE_NOHASHDIR=true
 BUILD=build-asan
 OUT=out/fuzz
 time_s=20

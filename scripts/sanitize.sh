@@ -18,6 +18,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CCACHE_BASEDIR="$PWD"
+# The build has debug info (-g), for which ccache by default also hashes the
+# working directory: every clone would compile from cold. The compiler cache
+# is shared across clones instead (the debug info's compilation directory is
+# then that of the clone that first compiled the file; the paths in it are
+# relative to the tree, CCACHE_BASEDIR).
+export CCACHE_NOHASHDIR=true
 BUILD=build-asan
 JOBS=$(nproc)
 
@@ -36,7 +42,7 @@ export LSAN_OPTIONS="exitcode=86"
 
 skip=${BB_SANITIZE_SKIP-script\.report_browser_test}
 start=$SECONDS
-# One CPU slot per core, as in scripts/test.sh: the tests that wait on the wall clock run beside them.
-ctest --test-dir "$BUILD" --output-on-failure -j"$((JOBS + 4))" --resource-spec-file "$PWD/$BUILD/ctest-resources.json" \
+# CPU slots as in scripts/test.sh: the tests that wait on the wall clock run beside the others.
+ctest --test-dir "$BUILD" --output-on-failure -j"$((2 * JOBS + 4))" --resource-spec-file "$PWD/$BUILD/ctest-resources.json" \
   --timeout 1500 ${skip:+-E "$skip"}
 echo "sanitize: tests passed under ASan+UBSan in $((SECONDS - start)) s${skip:+ (skipped: $skip)}"

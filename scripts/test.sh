@@ -12,10 +12,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
-# One CPU slot per core (build/ctest-resources.json, CMakeLists.txt): the tests
-# that mostly wait on the wall clock run beside them, up to 4 more at a time.
+# Two CPU slots per core (build/ctest-resources.json, CMakeLists.txt): a busy
+# test holds two, a browser test one, and the tests that mostly wait on the
+# wall clock none, so they run beside the others.
 start=$SECONDS
-ctest --test-dir build --output-on-failure -j"$(($(nproc) + 4))" --resource-spec-file "$PWD/build/ctest-resources.json"
+ctest --test-dir build --output-on-failure -j"$((2 * $(nproc) + 4))" --resource-spec-file "$PWD/build/ctest-resources.json"
 echo "test: the suite took $((SECONDS - start)) s"
 if [[ ${BB_TEST_SANITIZE:-1} == 0 ]]; then
   echo "test: sanitizer build and fuzz targets not run (BB_TEST_SANITIZE=0)"
