@@ -164,14 +164,15 @@ add_executable(balancebot_tests ${BB_TEST_OBJECTS})
 target_link_libraries(balancebot_tests PRIVATE balancebot_core GTest::gtest_main GTest::gmock)
 add_dependencies(balancebot_tests balancebot balancebot_live_demo balancebot_fault_matrix)
 # CPU slots (scripts/test.sh passes build/ctest-resources.json, two slots per
-# core, to ctest): a test that keeps a core busy holds two (BB_FULL_CPU), the
-# browser tests, whose processes use about half a core (measured with
-# `perf stat -e task-clock`: 23 s of CPU in 52 s for live_browser_test, 27 s
-# in 44 s for a half of report_browser_test), hold one, and the command-line
-# tests that mostly wait on the wall clock (paced loops, pseudo-terminals,
-# motion-capture streams; run_mocap_test: 3.3 s of CPU in 53 s) hold none, so
-# those run beside the others instead of taking a core's turn. Without the
-# file ctest ignores the slots and -jN alone counts.
+# core, to ctest): a test that keeps a core busy holds two (BB_FULL_CPU); the
+# halves of the report's browser test, whose processes use about half a core
+# (measured with `perf stat -e task-clock`: 27 s of CPU in 44 s), hold one;
+# the command-line tests that mostly wait on the wall clock (paced loops,
+# pseudo-terminals, motion-capture streams; run_mocap_test: 3.3 s of CPU in
+# 53 s) hold none, so those run beside the others instead of taking a core's
+# turn. live_browser_test (23 s of CPU in 52 s) holds two all the same: it
+# drives a paced loop through the browser and timed out beside seven other
+# tests. Without the file ctest ignores the slots and -jN alone counts.
 cmake_host_system_information(RESULT BB_CORES QUERY NUMBER_OF_LOGICAL_CORES)
 math(EXPR BB_SLOTS "2 * ${BB_CORES}")
 file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
@@ -179,7 +180,6 @@ file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
 set(BB_FULL_CPU "cpus:2")
 set(BB_WALL_CLOCK_TESTS run_mocap_test live_protocol_test mocap_replay_test robot_radio_test
     progress_pty_test telemetry_crash_test)
-set(BB_HALF_CPU_TESTS live_browser_test)
 # Seconds each of the longest tests takes (a fresh clone has no timing
 # history): ctest starts the costliest first, so the longest do not start last.
 set(BB_TEST_COSTS script.run_mocap_test=53 script.live_browser_test=52 script.report_browser_test.1=44
@@ -215,9 +215,7 @@ foreach(script ${BB_SCRIPT_TESTS})
   add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:balancebot>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(script.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}")
-  if(name IN_LIST BB_HALF_CPU_TESTS)
-    set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "cpus:1")
-  elseif(NOT name IN_LIST BB_WALL_CLOCK_TESTS)
+  if(NOT name IN_LIST BB_WALL_CLOCK_TESTS)
     set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
   endif()
 endforeach()

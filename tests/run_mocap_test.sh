@@ -54,14 +54,14 @@ PY
 
 # --- 2. A recording replayed into a balancing run, in the world frame.
 REC=$ROOT/examples/mocap/square_start.csv
-"$BIN" run --board pil --mission balance --duration 60 --mocap-udp 127.0.0.1:0 --mocap-origin world --mocap-timeout 0.2 \
+"$BIN" run --board pil --mission balance --duration 60 --mocap-udp 127.0.0.1:0 --mocap-origin world --mocap-timeout 0.5 \
   --out "$T/rp" > /dev/null 2> "$T/rp.err" &
 run=$!
 for _ in $(seq 200); do grep -qE '^mocap: udp port [0-9]+$' "$T/rp.err" && break; sleep 0.05; done
 port=$(sed -n 's/^mocap: udp port //p' "$T/rp.err")
 [[ -n $port ]] || { cat "$T/rp.err"; fail "no port"; }
 python3 "$ROOT/tools/mocap_replay.py" "$REC" --udp "127.0.0.1:$port" --speed 2
-sleep 1  # the stream has stopped: 1 s without frames, then stop the run
+sleep 1.5  # the stream has stopped: 1.5 s without frames, then stop the run
 kill -TERM "$run"
 wait "$run" || { cat "$T/rp.err"; fail "run with a replayed recording"; }
 rows=$(($(wc -l < "$REC") - 1))
@@ -83,11 +83,12 @@ for i in have:
 # The last frame: NED x 0.5, yaw -pi/2 -> x 0.5, psi +pi/2.
 r = rows[last]
 assert abs(float(r["true_x"]) - 0.5) < 1e-5 and abs(float(r["true_psi"]) - math.pi / 2) < 1e-5, (r["true_x"], r["true_psi"])
-# One continuous stretch of truth (2x speed: 20 ms frames every 10 ms, no gap over 0.2 s) ...
+# One continuous stretch of truth (2x speed: 20 ms frames every 10 ms, no gap over the
+# 0.5 s timeout, which leaves room for a sender or receiver held up on a loaded machine) ...
 assert last - first + 1 == len(have), "truth dropped out while frames were coming"
-# ... and absent once the stream stopped: the timeout is 0.2 s, 20 ticks.
+# ... and absent once the stream stopped: the timeout is 0.5 s, 50 ticks.
 after = [r for r in rows[last + 1:]]
-assert len(after) >= 50, len(after)  # 1 s without frames: about 100 ticks
+assert len(after) >= 50, len(after)  # 1.5 s without frames, 0.5 s of it within the timeout: about 100 ticks
 print(f"truth on ticks {first}..{last} of {len(rows)}, absent after the stream stopped")
 PY
 

@@ -114,8 +114,11 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
         forced = true;
       }
       if (o.requests) {
-        if (o.requests->take_arm()) ref.arm = true;
-        if (o.requests->take_disarm()) ref.disarm = true;
+        switch (o.requests->take()) {
+          case ArmRequests::Request::arm: ref.arm = true; break;
+          case ArmRequests::Request::disarm: ref.disarm = true; break;
+          case ArmRequests::Request::none: break;
+        }
       }
       if (overrun_limit > 0 && consecutive_overruns >= overrun_limit) ref.deadline_fault = true;
       const ControlOutputs out = control_step(c, state, s, ref);

@@ -17,6 +17,7 @@
 ///     tilt-by-hand: the robot is armed without the pick-up or soft start).
 
 #include <atomic>
+#include <cstdint>
 #include <limits>
 
 namespace bb {
@@ -28,18 +29,39 @@ struct StartupPlan {
 };
 
 /// Arm and disarm requests from outside the loop (buttons, a ground station):
-/// set from any thread, read by the tick loop.
+/// set from any thread, read by the tick loop, in the order they were made.
+/// Each request is stamped with a sequence number; when both are pending at a
+/// tick, the loop acts on the older one and the newer one stays for the next
+/// tick, so "Disarm, then Arm" within one period disarms and then arms (it
+/// used to disarm only: both flags were read in the same tick and the disarm
+/// won). A request repeated before the loop read it counts once.
 class ArmRequests {
  public:
-  void request_arm() noexcept { arm_.store(true, std::memory_order_relaxed); }
-  void request_disarm() noexcept { disarm_.store(true, std::memory_order_relaxed); }
-  /// Reads and clears the arm request.
-  bool take_arm() noexcept { return arm_.exchange(false, std::memory_order_relaxed); }
-  bool take_disarm() noexcept { return disarm_.exchange(false, std::memory_order_relaxed); }
+  enum class Request { none, arm, disarm };
+
+  void request_arm() noexcept { arm_.store(stamp(), std::memory_order_release); }
+  void request_disarm() noexcept { disarm_.store(stamp(), std::memory_order_release); }
+
+  /// The loop, once per tick: the oldest pending request, cleared; none when
+  /// nothing is pending. A request made while this runs is never lost (it is
+  /// taken at a later tick).
+  Request take() noexcept {
+    std::uint64_t a = arm_.load(std::memory_order_acquire);
+    std::uint64_t d = disarm_.load(std::memory_order_acquire);
+    if (a == 0 && d == 0) return Request::none;
+    if (d != 0 && (a == 0 || d < a)) {
+      disarm_.compare_exchange_strong(d, 0, std::memory_order_acq_rel);
+      return Request::disarm;
+    }
+    arm_.compare_exchange_strong(a, 0, std::memory_order_acq_rel);
+    return Request::arm;
+  }
 
  private:
-  std::atomic<bool> arm_{false};
-  std::atomic<bool> disarm_{false};
+  std::uint64_t stamp() noexcept { return next_.fetch_add(1, std::memory_order_relaxed) + 1; }
+  std::atomic<std::uint64_t> next_{0};
+  std::atomic<std::uint64_t> arm_{0};     ///< sequence number of the pending arm request, 0: none
+  std::atomic<std::uint64_t> disarm_{0};  ///< the same for disarm
 };
 
 }  // namespace bb
