@@ -164,15 +164,17 @@ add_executable(balancebot_tests ${BB_TEST_OBJECTS})
 target_link_libraries(balancebot_tests PRIVATE balancebot_core GTest::gtest_main GTest::gmock)
 add_dependencies(balancebot_tests balancebot balancebot_live_demo balancebot_fault_matrix)
 # CPU slots (scripts/test.sh passes build/ctest-resources.json, two slots per
-# core, to ctest): a test that keeps a core busy holds two (BB_FULL_CPU); the
-# halves of the report's browser test, whose processes use about half a core
-# (measured with `perf stat -e task-clock`: 27 s of CPU in 44 s), hold one;
-# the command-line tests that mostly wait on the wall clock (paced loops,
-# pseudo-terminals, motion-capture streams; run_mocap_test: 3.3 s of CPU in
-# 53 s) hold none, so those run beside the others instead of taking a core's
-# turn. live_browser_test (23 s of CPU in 52 s) holds two all the same: it
-# drives a paced loop through the browser and timed out beside seven other
-# tests. Without the file ctest ignores the slots and -jN alone counts.
+# core, to ctest, and runs at most 2 x cores tests at a time): a test that
+# keeps a core busy holds two (BB_FULL_CPU); the halves of the report's browser
+# test, whose processes use about half a core (measured with `perf stat -e
+# task-clock`: 27 s of CPU in 44 s), and the command-line tests that mostly
+# wait on the wall clock (paced loops, pseudo-terminals, motion-capture
+# streams; run_mocap_test: 3.3 s of CPU in 53 s) hold one, so they run beside
+# the others instead of taking a core's turn. They hold one, not none: with
+# none, up to eight tests at a time, the paced ones missed their timing bounds
+# (live_browser_test, robot_radio_test, run_mocap_test). live_browser_test
+# (23 s of CPU in 52 s) holds two: it drives a paced loop through the browser.
+# Without the file ctest ignores the slots and -jN alone counts.
 cmake_host_system_information(RESULT BB_CORES QUERY NUMBER_OF_LOGICAL_CORES)
 math(EXPR BB_SLOTS "2 * ${BB_CORES}")
 file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
@@ -215,7 +217,9 @@ foreach(script ${BB_SCRIPT_TESTS})
   add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:balancebot>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(script.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}")
-  if(NOT name IN_LIST BB_WALL_CLOCK_TESTS)
+  if(name IN_LIST BB_WALL_CLOCK_TESTS)
+    set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "cpus:1")
+  else()
     set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
   endif()
 endforeach()

@@ -43,6 +43,6 @@ export LSAN_OPTIONS="exitcode=86"
 skip=${BB_SANITIZE_SKIP-script\.report_browser_test}
 start=$SECONDS
 # CPU slots as in scripts/test.sh: the tests that wait on the wall clock run beside the others.
-ctest --test-dir "$BUILD" --output-on-failure -j"$((2 * JOBS + 2))" --resource-spec-file "$PWD/$BUILD/ctest-resources.json" \
+ctest --test-dir "$BUILD" --output-on-failure -j"$((2 * JOBS))" --resource-spec-file "$PWD/$BUILD/ctest-resources.json" \
   --timeout 1500 ${skip:+-E "$skip"}
 echo "sanitize: tests passed under ASan+UBSan in $((SECONDS - start)) s${skip:+ (skipped: $skip)}"

@@ -13,11 +13,10 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 # Two CPU slots per core (build/ctest-resources.json, CMakeLists.txt): a busy
-# test holds two, a half of the report's browser test one, and the tests that
-# mostly wait on the wall clock none, so they run beside the others (at most
-# 2 x cores + 2 tests at a time).
+# test holds two; a half of the report's browser test, or a test that mostly
+# waits on the wall clock, one; at most 2 x cores tests at a time.
 start=$SECONDS
-ctest --test-dir build --output-on-failure -j"$((2 * $(nproc) + 2))" --resource-spec-file "$PWD/build/ctest-resources.json"
+ctest --test-dir build --output-on-failure -j"$((2 * $(nproc)))" --resource-spec-file "$PWD/build/ctest-resources.json"
 echo "test: the suite took $((SECONDS - start)) s"
 if [[ ${BB_TEST_SANITIZE:-1} == 0 ]]; then
   echo "test: sanitizer build and fuzz targets not run (BB_TEST_SANITIZE=0)"
