@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <list>
 #include <map>
 #include <set>
 #include <sstream>
@@ -182,12 +183,17 @@ Config load_tree(YAML::Node root, const std::string& source, const std::vector<s
 /// thread because yaml-cpp's nodes are not safe to share between threads.
 /// A clone carries no marks (line numbers): a configuration with issues is
 /// loaded again from a fresh parse for its messages.
+/// A list, never a vector: erasing from a vector move-assigns the entries
+/// after it, and assigning a YAML::Node assigns into the node it refers to and
+/// merges the two documents' memory, so every document ever cached stayed
+/// alive (180 kB per configuration file loaded, found by the `config` fuzz
+/// target's memory growth; ConfigLoad.CacheKeepsNoDocumentItEvicted).
 YAML::Node load_yaml_cached(const std::string& text) {
-  thread_local std::vector<std::pair<std::string, YAML::Node>> cache;  // the most recent last
+  thread_local std::list<std::pair<std::string, YAML::Node>> cache;  // the most recent last
   for (const auto& [t, n] : cache)
     if (t == text) return YAML::Clone(n);
   YAML::Node n = YAML::Load(text);
-  if (cache.size() >= 4) cache.erase(cache.begin());
+  if (cache.size() >= 4) cache.pop_front();
   cache.emplace_back(text, n);
   return YAML::Clone(n);
 }

@@ -9,6 +9,19 @@
 #include <sstream>
 #include <string>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define BB_CONFIG_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BB_CONFIG_TEST_ASAN 1
+#endif
+#endif
+#ifdef BB_CONFIG_TEST_ASAN
+#include <sanitizer/allocator_interface.h>
+#else
+#include <malloc.h>
+#endif
+
 namespace bb {
 namespace {
 
@@ -200,5 +213,30 @@ TEST(Config, OdometrySectionLoadsAndIsChecked) {
   EXPECT_THROW(load_config("", {"odometry.model=kalman"}), ConfigError);
 }
 
+// Heap bytes in use (under ASan, the sanitizer allocator's own count).
+std::size_t heap_in_use() {
+#ifdef BB_CONFIG_TEST_ASAN
+  return __sanitizer_get_current_allocated_bytes();
+#else
+  return mallinfo2().uordblks;
+#endif
+}
+
+TEST(ConfigLoad, CacheKeepsNoDocumentItEvicted) {
+  // Loading many different configuration texts must not keep their parsed
+  // documents: the parse cache holds the last four. (It once kept every one,
+  // about 180 kB each: evicting by vector::erase move-assigned the YAML nodes,
+  // which merges their documents' memory.)
+  const std::string base = dump_config_yaml(Config{});
+  auto load = [&](int i) { (void)load_config_text(base + "# " + std::to_string(i) + "\n", "<test>"); };
+  for (int i = 0; i < 16; ++i) load(i);  // fill the caches
+  const std::size_t before = heap_in_use();
+  for (int i = 16; i < 216; ++i) load(i);
+  const std::size_t after = heap_in_use();
+  const double grown_mb = (static_cast<double>(after) - static_cast<double>(before)) / 1e6;
+  EXPECT_LT(grown_mb, 4.0) << "200 distinct configurations kept " << grown_mb << " MB";
+}
+
 }  // namespace
 }  // namespace bb
+
