@@ -8,7 +8,7 @@
 #include "balancebot/onboard/robot_run.hpp"
 #include "balancebot/robot/board.hpp"
 
-#include <cmath>
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <mutex>
