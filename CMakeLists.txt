@@ -206,21 +206,22 @@ file(CREATE_LINK ${BB_TEST_PYTHON} ${CMAKE_BINARY_DIR}/test-bin/python3 SYMBOLIC
 set(BB_TEST_ENV_PATH "PATH=path_list_prepend:${CMAKE_BINARY_DIR}/test-bin")
 file(GLOB BB_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.sh)
 list(REMOVE_ITEM BB_SCRIPT_TESTS ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh ${CMAKE_SOURCE_DIR}/tests/report_browser_test.sh)
-# The report's browser test in its two halves (each its own browser session).
+# bb_script_test(NAME SLOTS SCRIPT ARG...): a test that runs bash SCRIPT with
+# the built program and ARGs, on the tests' PATH, holding SLOTS CPU slots.
+function(bb_script_test name slots script)
+  add_test(NAME ${name} COMMAND bash ${script} $<TARGET_FILE:balancebot> ${ARGN} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "${slots}")
+endfunction()
+# The report's browser test in its two halves (each its own browser session, half a core).
 foreach(part 1 2)
-  add_test(NAME script.report_browser_test.${part} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/report_browser_test.sh $<TARGET_FILE:balancebot> ${part}
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(script.report_browser_test.${part} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "cpus:1")  # half a core
+  bb_script_test(script.report_browser_test.${part} "cpus:1" ${CMAKE_SOURCE_DIR}/tests/report_browser_test.sh ${part})
 endforeach()
 foreach(script ${BB_SCRIPT_TESTS})
   get_filename_component(name ${script} NAME_WE)
-  add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:balancebot>
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(script.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}")
   if(name IN_LIST BB_WALL_CLOCK_TESTS)
-    set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "cpus:1")
+    bb_script_test(script.${name} "cpus:1" ${script})
   else()
-    set_tests_properties(script.${name} PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
+    bb_script_test(script.${name} "${BB_FULL_CPU}" ${script})
   endif()
 endforeach()
 # The documents' examples (tests/docs_examples_test.sh): one test per document
@@ -233,9 +234,7 @@ foreach(doc ${CMAKE_SOURCE_DIR}/README.md ${BB_DOCS})
   endif()
   file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${doc})
   get_filename_component(name ${doc} NAME_WE)
-  add_test(NAME docs.${name} COMMAND bash ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh $<TARGET_FILE:balancebot> ${rel}
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(docs.${name} PROPERTIES ENVIRONMENT_MODIFICATION "${BB_TEST_ENV_PATH}" RESOURCE_GROUPS "${BB_FULL_CPU}")
+  bb_script_test(docs.${name} "${BB_FULL_CPU}" ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh ${rel})
 endforeach()
 foreach(entry ${BB_TEST_COSTS})
   string(REPLACE "=" ";" pair ${entry})
