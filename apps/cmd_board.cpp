@@ -100,7 +100,7 @@ void setup_board(CLI::App& root) {
         throw UsageError(e.what());
       }
       FakeTreeOptions fo;
-      fo.kernel_release = !o->kernel.empty() ? o->kernel : b.match.kernel_major_max <= 4 ? "4.19.94-ti-r73" : "5.10.168-ti-r73";
+      fo.kernel_release = !o->kernel.empty() ? o->kernel : fake_kernel_release(b);
       if (!o->model.empty()) fo.model = o->model;
       fo.kernel_imu_driver = o->kernel_imu_driver;
       write_fake_tree(b, o->fake_tree, fo);

@@ -4,6 +4,7 @@
 
 #include "balancebot/robot/board.hpp"
 #include "balancebot/robot/detect.hpp"
+#include "balancebot/robot/fake_kernel.hpp"
 #include "balancebot/robot/fake_tree.hpp"
 #include "balancebot/robot/hw_check.hpp"
 
@@ -73,7 +74,10 @@ void setup_hw_check(CLI::App& root) {
     }
     std::unique_ptr<GpioProvider> gpio;
     BusFactory bus;
+    // The fake devices refuse what the kernel refuses (robot/fake_kernel.hpp).
+    std::unique_ptr<FakeKernel> kernel;
     if (o->fake_devices) {
+      kernel = std::make_unique<FakeKernel>(o->root);
       gpio = make_fake_gpio(b);
       bus = [&b] { return std::unique_ptr<RegisterBus>(make_fake_mpu(b)); };
     } else {

@@ -77,7 +77,8 @@ grep -q "^ok      encoder_left" "$T/miss.txt" || fail "left encoder"
 set +e
 echo no | "$BIN" hw-check --root "$T/t4" --fake-devices --motors > /dev/null 2> "$T/confirm.err"; rc=$?; set -e
 [[ $rc -eq 2 ]] && grep -q "motor test not confirmed" "$T/confirm.err" || fail "motor test ran without confirmation"
-DUTY="$T/t4/sys/class/pwm/pwmchip0/pwm0/duty_cycle"
+# A 4.19-ti kernel names the exported channel pwm-N:M.
+DUTY="$T/t4/sys/class/pwm/pwmchip0/pwm-0:0/duty_cycle"
 POS="$T/t4/sys/devices/platform/ocp/48300000.epwmss/48300180.eqep/position"
 ( n=0; while :; do d=$(cat "$DUTY" 2>/dev/null || echo 0); if [[ -n "$d" && "$d" != 0 ]]; then n=$((n + 7)); printf '%010d\n' "$n" 1<> "$POS"; fi; sleep 0.01; done ) &
 set +e
@@ -87,5 +88,5 @@ kill %1 2>/dev/null || true
 grep -q "^ok      motor_test_left: moved forward: [0-9]* counts forward, right encoder 0" "$T/motors.txt" || { cat "$T/motors.txt"; fail "left wheel"; }
 grep -q "^PROBLEM motor_test_right: did not move: 0 counts forward, left encoder [0-9]*. Check motor M2, encoder E2" "$T/motors.txt" \
   || { cat "$T/motors.txt"; fail "right wheel"; }
-[[ $(cat "$T/t4/sys/class/pwm/pwmchip0/pwm0/enable") == 0 ]] || fail "left PWM left enabled after the test"
+[[ $(cat "$T/t4/sys/class/pwm/pwmchip0/pwm-0:0/enable") == 0 ]] || fail "left PWM left enabled after the test"
 echo "board and hw-check command line: ok"

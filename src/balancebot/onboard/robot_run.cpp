@@ -11,6 +11,7 @@
 #include "balancebot/robot/detect.hpp"
 #include "balancebot/robot/dsm_calibration_file.hpp"
 #include "balancebot/robot/dsm_receiver.hpp"
+#include "balancebot/robot/fake_kernel.hpp"
 #include "balancebot/robot/fake_tree.hpp"
 #include "balancebot/robot/motor.hpp"
 #include "balancebot/robot/panel.hpp"
@@ -532,19 +533,17 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
     cfg_out << dump_config_yaml(p.config);
     if (!cfg_out) throw std::runtime_error("cannot write " + (dir / "config.yaml").string());
   }
+  // The simulated robot's devices, with the kernel's rules for their files
+  // (inherited by the control process).
+  std::unique_ptr<FakeKernel> kernel;
   if (p.pil) {
     write_fake_tree(p.board, p.root);
+    kernel = std::make_unique<FakeKernel>(p.root);
   }
 
   // The cut-off the supervisor performs when the control process ends.
   MotorCutoff cutoff;
-  const MotorBoardParams* m[2] = {&p.board.motors.left, &p.board.motors.right};
-  const char* side[2] = {"left motor", "right motor"};
-  for (std::size_t i = 0; i < 2; ++i) {
-    const std::string ch = export_pwm_channel(p.root, *m[i], side[i]);
-    cutoff.add_write(ch + "/duty_cycle", "0");
-    cutoff.add_write(ch + "/enable", "0");
-  }
+  add_motor_cutoff(cutoff, p.root, p.board.motors);
   cutoff.prepare();
 
   SupervisedExit ex;

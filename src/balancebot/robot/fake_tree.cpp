@@ -44,12 +44,15 @@ std::set<std::string> gpio_chips(const Board& b) {
 
 }  // namespace
 
+std::string fake_kernel_release(const Board& b) { return b.match.kernel_major_max <= 4 ? "4.19.94-ti-r73" : "5.10.168-ti-r73"; }
+
 void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptions& o) {
   const fs::path root(dir);
+  const std::string release = o.kernel_release.empty() ? fake_kernel_release(b) : o.kernel_release;
   try {
     fs::create_directories(root);
     put(root / "proc/device-tree/model", o.model + std::string(1, '\0'));
-    put(root / "proc/sys/kernel/osrelease", o.kernel_release + "\n");
+    put(root / "proc/sys/kernel/osrelease", release + "\n");
 
     // IMU: the i2c-dev node (a stand-in) and the kernel's device directory.
     put(root / fs::path(b.imu.i2c_device).relative_path(), "");
@@ -95,34 +98,29 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
       }
     }
 
-    // PWM chips with both channels exported.
+    // PWM chips after boot: nothing exported (the channel directories appear on export).
     std::map<std::string, fs::path> chips;
     int pwm = 0;
     for (const MotorBoardParams* m : {&b.motors.left, &b.motors.right}) {
-      if (!chips.count(m->pwm_chip)) {
-        fs::path d;
-        if (!m->pwm_chip.empty() && m->pwm_chip.front() == '/') {
-          d = root / fs::path(m->pwm_chip).relative_path();
-        } else {
-          const std::string entry = "pwmchip" + std::to_string(pwm);
-          pwm += 2;
-          d = linked_device(root, "/sys/class/pwm", m->pwm_chip + ".pwm/pwm", entry);
-        }
-        put(d / "export", "");
-        put(d / "unexport", "");
-        put(d / "npwm", "2\n");
-        chips[m->pwm_chip] = d;
+      if (chips.count(m->pwm_chip)) continue;
+      fs::path d;
+      if (!m->pwm_chip.empty() && m->pwm_chip.front() == '/') {
+        d = root / fs::path(m->pwm_chip).relative_path();
+      } else {
+        const std::string entry = "pwmchip" + std::to_string(pwm);
+        pwm += 2;
+        d = linked_device(root, "/sys/class/pwm", m->pwm_chip + ".pwm/pwm", entry);
       }
-      const fs::path ch = chips[m->pwm_chip] / ("pwm" + std::to_string(m->pwm_channel));
-      put(ch / "period", "0\n");
-      put(ch / "duty_cycle", "0\n");
-      put(ch / "enable", "0\n");
-      put(ch / "polarity", "normal\n");
+      put(d / "export", "");
+      put(d / "unexport", "");
+      put(d / "npwm", "2\n");
+      chips[m->pwm_chip] = d;
     }
 
     // ADC.
     const fs::path iio = root / "sys/bus/iio/devices/iio:device0";
-    put(iio / "name", b.adc.iio_name + "\n");
+    // On 5.x kernels the ADC's platform device (and so its IIO name) has a suffix.
+    put(iio / "name", b.adc.iio_name + (release.rfind("4.", 0) == 0 ? "" : ".0.auto") + "\n");
     // Appended, not "literal" + std::to_string(): that trips GCC 12's
     // -Wrestrict false positive (bug 105329) on armhf.
     const auto raw_file = [&iio](int ch) {

@@ -18,13 +18,22 @@ namespace bb {
 
 struct FakeTreeOptions {
   std::string model = "TI AM335x BeagleBone Blue";
-  std::string kernel_release = "5.10.168-ti-r73";
+  /// Empty: one the board matches (fake_kernel_release).
+  std::string kernel_release;
   bool kernel_imu_driver = false;  ///< the IMU's I2C device has a driver link (inv-mpu6050-i2c)
   double battery_v = 7.4;
   double dc_jack_v = 0.0;
 };
 
-/// Writes the tree for `board` under `dir` (created if missing).
+/// A kernel release the board matches: 4.19.94-ti-r73 for a board of 4.x
+/// kernels, else 5.10.168-ti-r73.
+std::string fake_kernel_release(const Board& board);
+
+/// Writes the tree for `board` under `dir` (created if missing), as a kernel
+/// of `options.kernel_release` lays it out after boot: the PWM chips with no
+/// channel exported (FakeKernel makes a channel's directory when it is
+/// exported), the counters disabled with ceiling 0, the ADC's IIO name with
+/// the platform suffix of a 5.x kernel (".0.auto").
 /// @throws std::runtime_error on a file-system error.
 void write_fake_tree(const Board& board, const std::string& dir, const FakeTreeOptions& options = {});
 

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 namespace bb {
@@ -46,19 +47,78 @@ std::string export_pwm_channel(const std::string& root, const MotorBoardParams& 
   return dir;
 }
 
+std::string pwm_refusal_reason(const std::string& dir, const std::string& attr, std::int64_t value, int err) {
+  const auto num = [&dir](const char* a) -> std::optional<std::int64_t> {
+    SysfsFile f;
+    std::int64_t v = 0;
+    if (f.open(dir + "/" + a, O_RDONLY) != 0 || !f.read_int64(v)) return std::nullopt;
+    return v;
+  };
+  const auto period = num("period");
+  const auto duty = num("duty_cycle");
+  const std::string v = std::to_string(value);
+  if (err == ERANGE && attr == "period") return "period " + v + " ns is out of range (at most 1 s)";
+  if (err == EBUSY && attr == "polarity") return "the polarity cannot change while the channel is enabled: write enable 0 first";
+  if (err != EINVAL) return "the kernel refused " + attr + " " + v;
+  if (attr != "period" && period && *period == 0) return "period is 0: write period first";
+  if (attr == "duty_cycle" && period && value > *period) return "duty " + v + " ns is above the period " + std::to_string(*period) + " ns";
+  if (attr == "period" && duty && *duty > value)
+    return "period " + v + " ns is below the duty " + std::to_string(*duty) + " ns: lower the duty first";
+  if (attr == "period") {
+    // The other channel of the same chip: both share one time base.
+    const fs::path chip = fs::path(dir).parent_path();
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(chip, ec)) {
+      if (!e.is_directory(ec) || e.path() == fs::path(dir)) continue;
+      SysfsFile f;
+      std::int64_t other = 0;
+      if (f.open(e.path().string() + "/period", O_RDONLY) == 0 && f.read_int64(other) && other != 0 && other != value)
+        return "period " + v + " ns conflicts with " + e.path().filename().string() + ", which has " + std::to_string(other) +
+               " ns: the two channels of one PWM chip share one period (give both motors the same motors.*.period_ns)";
+    }
+  }
+  return "the kernel refused " + attr + " " + v;
+}
+
 PwmChannel::PwmChannel(const std::string& root, const MotorBoardParams& p, const std::string& name)
     : dir_(export_pwm_channel(root, p, name)), period_ns_(p.period_ns) {
   const char* hint = "run as root or add the user to the pwm group";
   duty_.open_or_throw(dir_ + "/duty_cycle", O_WRONLY, name, hint);
   enable_.open_or_throw(dir_ + "/enable", O_WRONLY, name, hint);
-  // Off first: duty 0, then the period (the kernel refuses a period below the duty).
-  if (!duty_.write_int64(0)) throw DeviceError(name, duty_.path(), duty_.last_error(), "cannot write duty 0");
-  last_duty_ns_ = 0;
   SysfsFile period;
-  period.open_or_throw(dir_ + "/period", O_WRONLY, name, hint);
-  if (!period.write_int64(period_ns_))
-    throw DeviceError(name, period.path(), period.last_error(), "cannot set the period (motors.*.period_ns)");
-  if (!enable(true)) throw DeviceError(name, enable_.path(), err_, "cannot enable the PWM");
+  period.open_or_throw(dir_ + "/period", O_RDWR, name, hint);
+  const auto refused = [&](const SysfsFile& f, const char* attr, std::int64_t value) {
+    return DeviceError(name, f.path(), f.last_error(),
+                       std::string("cannot write ") + attr + " " + std::to_string(value) + ": " +
+                           pwm_refusal_reason(dir_, attr, value, f.last_error()));
+  };
+  // A freshly exported channel reads period 0, and the kernel then refuses
+  // every duty, enable and polarity (a state with period 0 is invalid): the
+  // period comes first. A channel already configured (left by another
+  // program) gets duty 0 first, so a new, shorter period is never below it.
+  std::int64_t now = 0;
+  if (!period.read_int64(now)) now = -1;
+  if (now != 0) {
+    if (!duty_.write_int64(0)) throw refused(duty_, "duty_cycle", 0);
+    last_duty_ns_ = 0;
+  }
+  if (now != period_ns_ && !period.write_int64(period_ns_)) throw refused(period, "period", period_ns_);
+  if (last_duty_ns_ != 0) {
+    if (!duty_.write_int64(0)) throw refused(duty_, "duty_cycle", 0);
+    last_duty_ns_ = 0;
+  }
+  // Normal polarity (high = drive), as another program may have left it
+  // inversed; the kernel changes it only while the channel is disabled.
+  if (const auto pol = read_text_file(dir_ + "/polarity"); pol && *pol != "normal") {
+    if (!enable(false)) throw refused(enable_, "enable", 0);
+    SysfsFile polarity;
+    polarity.open_or_throw(dir_ + "/polarity", O_WRONLY, name, hint);
+    if (!polarity.write_text("normal")) {
+      throw DeviceError(name, polarity.path(), polarity.last_error(),
+                        "cannot set the polarity to normal: " + pwm_refusal_reason(dir_, "polarity", 0, polarity.last_error()));
+    }
+  }
+  if (!enable(true)) throw refused(enable_, "enable", 1);
 }
 
 bool PwmChannel::set_duty(double fraction) noexcept {
@@ -91,6 +151,16 @@ void PwmChannel::force_off() noexcept {
   (void)enable(false);
 }
 
+void add_motor_cutoff(MotorCutoff& cutoff, const std::string& root, const MotorsBoardParams& motors) {
+  const MotorBoardParams* m[2] = {&motors.left, &motors.right};
+  const char* side[2] = {"left motor", "right motor"};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::string ch = export_pwm_channel(root, *m[i], side[i]);
+    cutoff.add_write(ch + "/duty_cycle", "0");
+    cutoff.add_write(ch + "/enable", "0");
+  }
+}
+
 SysfsMotorDriver::SysfsMotorDriver(const std::string& root, const MotorsBoardParams& p, GpioProvider& gpio) {
   // Standby first, so nothing below can move a wheel.
   standby_ = gpio.output(p.standby, false, "balancebot motor standby");
@@ -104,7 +174,12 @@ SysfsMotorDriver::SysfsMotorDriver(const std::string& root, const MotorsBoardPar
     c.a = gpio.output(m[i]->dir_a, false, "balancebot " + name + " A");
     c.b = gpio.output(m[i]->dir_b, false, "balancebot " + name + " B");
     c.dir = 0;
-    c.pwm = std::make_unique<PwmChannel>(root, *m[i], name);
+    try {
+      c.pwm = std::make_unique<PwmChannel>(root, *m[i], name);
+    } catch (...) {
+      disable();  // the channel opened before this one goes off too, not only standby
+      throw;
+    }
   }
 }
 

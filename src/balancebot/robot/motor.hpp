@@ -10,11 +10,16 @@
 /// disable(): duty 0, A = B = 0, PWM enable 0, standby active (drivers off).
 ///
 /// At open the motors are forced off before anything else: standby active,
-/// both direction lines low, duty_cycle 0 (before the period is written, which
-/// the kernel refuses below the current duty), then the PWM enabled at duty 0.
+/// both direction lines low; then each PWM channel is set up as the kernel
+/// takes it (robot/fake_kernel.hpp has the rules): on a freshly exported
+/// channel, whose period reads 0 and which refuses any duty or enable until it
+/// has one, the period first, then duty 0; on a channel left configured,
+/// duty 0 first (the kernel refuses a period below the duty), then the period;
+/// polarity normal (changed only while disabled); then enable 1 at duty 0.
 
 #include "balancebot/robot/board.hpp"
 #include "balancebot/robot/gpio.hpp"
+#include "balancebot/robot/supervisor.hpp"
 #include "balancebot/robot/sysfs.hpp"
 
 #include <array>
@@ -39,7 +44,8 @@ class MotorDriver {
 /// One sysfs PWM channel.
 class PwmChannel {
  public:
-  /// Finds the chip, exports the channel if needed, writes duty 0, the period and enable 1.
+  /// Finds the chip, exports the channel if needed, writes the period and duty 0
+  /// in the order the kernel takes them (file comment), polarity normal, enable 1.
   /// @throws DeviceError naming `name`, the path and errno text.
   PwmChannel(const std::string& root, const MotorBoardParams& params, const std::string& name);
   bool set_duty(double fraction) noexcept;  ///< |fraction| of the period, fraction in [0, 1]
@@ -58,6 +64,11 @@ class PwmChannel {
   int err_ = 0;
 };
 
+/// Why the kernel refused writing `value` to the channel's attribute `attr`
+/// with `err`, from what the channel's files read now ("period is 0: write
+/// period first", "period 20000 ns conflicts with pwm1, which has 40000 ns: ...").
+std::string pwm_refusal_reason(const std::string& channel_dir, const std::string& attr, std::int64_t value, int err);
+
 /// The PWM channel directory: chip/pwmM or chip/pwm-N:M; empty when not exported.
 std::string pwm_channel_dir(const std::string& chip_dir, int channel);
 
@@ -65,6 +76,14 @@ std::string pwm_channel_dir(const std::string& chip_dir, int channel);
 /// when it is not (and waiting for udev to create it).
 /// @throws DeviceError naming `name`, the path and errno text.
 std::string export_pwm_channel(const std::string& root, const MotorBoardParams& params, const std::string& name);
+
+/// Registers the motors' part of the supervisor's cut-off (supervisor.hpp):
+/// for each wheel's PWM channel (exported here if it is not yet, so its files
+/// can be opened before the control process starts), duty_cycle 0, then
+/// enable 0: the duty alone would leave the channel enabled, the enable alone
+/// the last duty in place for the next program that enables it.
+/// @throws DeviceError when a channel cannot be found or exported.
+void add_motor_cutoff(MotorCutoff& cutoff, const std::string& root, const MotorsBoardParams& motors);
 
 class SysfsMotorDriver : public MotorDriver {
  public:

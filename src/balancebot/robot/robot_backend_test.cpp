@@ -227,6 +227,9 @@ TEST(RobotBackend, ReadAndWriteDoNotAllocate) {
   auto be = r.open();
   (void)be->read();
   be->write({0.1, 0.1, true});
+  // The drivers' own allocations: a real sysfs consults no rules (the fake
+  // kernel's checks read files and keep a log).
+  DeviceWriteRules* rules = install_device_write_rules(nullptr);
   long before = g_mallocs.load();
   g_count_mallocs = true;
   for (int k = 0; k < 200; ++k) {
@@ -234,6 +237,7 @@ TEST(RobotBackend, ReadAndWriteDoNotAllocate) {
     be->write({k % 2 ? 0.3 : -0.3, s.imu_valid ? 0.2 : 0.0, true});
   }
   g_count_mallocs = false;
+  install_device_write_rules(rules);
   EXPECT_EQ(g_mallocs.load() - before, 0);
   // The counter does count: one allocation is seen.
   g_count_mallocs = true;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -46,7 +47,26 @@ SysfsFile::~SysfsFile() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-SysfsFile::SysfsFile(SysfsFile&& o) noexcept : fd_(o.fd_), err_(o.err_), regular_(o.regular_), path_(std::move(o.path_)) { o.fd_ = -1; }
+namespace {
+std::atomic<DeviceWriteRules*> g_rules{nullptr};
+
+/// The installed rules when `path` is under their root.
+DeviceWriteRules* rules_for(const std::string& path) noexcept {
+  DeviceWriteRules* r = g_rules.load(std::memory_order_acquire);
+  if (r == nullptr) return nullptr;
+  const std::string& root = r->root();
+  if (path.size() <= root.size() || path.compare(0, root.size(), root) != 0 || path[root.size()] != '/') return nullptr;
+  return r;
+}
+}  // namespace
+
+DeviceWriteRules* install_device_write_rules(DeviceWriteRules* rules) noexcept { return g_rules.exchange(rules, std::memory_order_acq_rel); }
+DeviceWriteRules* installed_device_write_rules() noexcept { return g_rules.load(std::memory_order_acquire); }
+
+SysfsFile::SysfsFile(SysfsFile&& o) noexcept
+    : fd_(o.fd_), err_(o.err_), regular_(o.regular_), device_side_(o.device_side_), path_(std::move(o.path_)) {
+  o.fd_ = -1;
+}
 
 SysfsFile& SysfsFile::operator=(SysfsFile&& o) noexcept {
   if (this != &o) {
@@ -54,6 +74,7 @@ SysfsFile& SysfsFile::operator=(SysfsFile&& o) noexcept {
     fd_ = o.fd_;
     err_ = o.err_;
     regular_ = o.regular_;
+    device_side_ = o.device_side_;
     path_ = std::move(o.path_);
     o.fd_ = -1;
   }
@@ -122,6 +143,13 @@ bool SysfsFile::write_text(const char* text) noexcept {
     err_ = EBADF;
     return false;
   }
+  DeviceWriteRules* rules = regular_ && !device_side_ ? rules_for(path_) : nullptr;
+  if (rules != nullptr) {
+    if (const int refused = rules->check(path_, text); refused != 0) {
+      err_ = refused;
+      return false;
+    }
+  }
   const std::size_t len = std::strlen(text);
   const ssize_t n = ::pwrite(fd_, text, len, 0);
   if (n < 0 || static_cast<std::size_t>(n) != len) {
@@ -130,6 +158,7 @@ bool SysfsFile::write_text(const char* text) noexcept {
   }
   // A regular file (a fake tree) would keep stale bytes past the new value.
   if (regular_) (void)::ftruncate(fd_, static_cast<off_t>(len));
+  if (rules != nullptr) rules->written(path_, text);
   return true;
 }
 
@@ -155,12 +184,9 @@ std::optional<std::string> read_text_file(const std::string& path) {
 }
 
 int write_text_file(const std::string& path, const std::string& text) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) return errno;
-  const ssize_t n = ::write(fd, text.data(), text.size());
-  const int err = n < 0 ? errno : 0;
-  ::close(fd);
-  return err;
+  SysfsFile f;
+  if (const int err = f.open(path, O_WRONLY); err != 0) return err;
+  return f.write_text(text.c_str()) ? 0 : f.last_error();
 }
 
 bool path_exists(const std::string& path) {

@@ -32,6 +32,27 @@ class DeviceError : public std::runtime_error {
 /// strerror(err) as a string ("No such file or directory").
 std::string errno_text(int err);
 
+/// What the kernel would do with a write to an attribute, for device trees
+/// made of plain files (robot/fake_kernel.hpp): a plain file takes any bytes,
+/// where the kernel's attribute refuses some with an errno. While rules are
+/// installed, a write to a plain file under their root() is first put to
+/// check(), and refused with its errno (the bytes stay unwritten) unless it
+/// returns 0; written() follows a write that went through. A real sysfs
+/// attribute (not a plain file) never consults them.
+class DeviceWriteRules {
+ public:
+  virtual ~DeviceWriteRules() = default;
+  [[nodiscard]] virtual const std::string& root() const noexcept = 0;
+  /// 0 to let `text` be written to `path`, else the errno the kernel returns.
+  virtual int check(const std::string& path, const char* text) noexcept = 0;
+  virtual void written(const std::string& path, const char* text) noexcept = 0;
+};
+
+/// Installs `rules` for every SysfsFile and write_text_file of this process
+/// (nullptr removes them); returns the rules installed before.
+DeviceWriteRules* install_device_write_rules(DeviceWriteRules* rules) noexcept;
+[[nodiscard]] DeviceWriteRules* installed_device_write_rules() noexcept;
+
 /// One sysfs attribute (or any file), opened once.
 class SysfsFile {
  public:
@@ -59,12 +80,16 @@ class SysfsFile {
   bool write_text(const char* text) noexcept;
   bool write_int64(std::int64_t value) noexcept;
   [[nodiscard]] int last_error() const { return err_; }
+  /// The writer is the device itself (a simulated sensor filling in its
+  /// reading), not a user of the attribute: the installed rules are not asked.
+  void mark_device_side() noexcept { device_side_ = true; }
 
  private:
   int read_buf(char* buf, int size) noexcept;  // bytes read or -1
   int fd_ = -1;
   int err_ = 0;
   bool regular_ = false;  // a plain file (fake tree), not a sysfs attribute
+  bool device_side_ = false;
   std::string path_;
 };
 
