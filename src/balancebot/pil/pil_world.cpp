@@ -1,6 +1,7 @@
 #include "balancebot/pil/pil_world.hpp"
 
 #include "balancebot/robot/encoder.hpp"
+#include "balancebot/robot/fake_kernel.hpp"
 #include "balancebot/robot/motor.hpp"
 
 #include <fcntl.h>
@@ -77,10 +78,14 @@ void PilWorld::open_files() {
     out.eqep = e[i]->interface == EncoderInterface::eqep;
     out.sign = e[i]->sign;
     out.count.open_or_throw(*d + (out.eqep ? "/position" : "/count0/count"), O_WRONLY, name, "");
+    out.count.mark_device_side();  // the counter counting, not a user writing the count
+    out.enable.open_or_throw(*d + (out.eqep ? "/enabled" : "/count0/enable"), O_RDONLY, name, "");
+    if (!out.eqep) out.ceiling.open_or_throw(*d + "/count0/ceiling", O_RDONLY, name, "");
   }
   const auto iio = find_iio_device(dir_, board_.adc.iio_name);
   if (!iio) throw DeviceError("PIL battery", rooted(dir_, "/sys/bus/iio/devices"), ENOENT, "the fake tree has no ADC");
   battery_.open_or_throw(*iio + "/in_voltage" + std::to_string(board_.adc.battery.channel) + "_raw", O_WRONLY, "PIL battery", "");
+  battery_.mark_device_side();
   opened_ = true;
 }
 
@@ -96,9 +101,13 @@ ActuatorCommand PilWorld::read_motors() {
     const bool a = gpio_.active(w.a.chip, w.a.line);
     const bool b = gpio_.active(w.b.chip, w.b.line);
     motors_.pwm_enabled[i] = enable == 1;
+    // The bridge drives only out of standby with a direction line high. A
+    // disabled ehrpwm output is forced low: with A != B that is the TB6612's
+    // short brake (duty 0, driven), not a coasting wheel.
     double s = 0.0;
-    bool driven = motors_.standby_on && enable == 1 && (a || b);
-    if (driven && a != b && period > 0) s = std::clamp(static_cast<double>(duty) / static_cast<double>(period), 0.0, 1.0) * (a ? 1.0 : -1.0);
+    const bool driven = motors_.standby_on && (a || b);
+    if (driven && a != b && enable == 1 && period > 0)
+      s = std::clamp(static_cast<double>(duty) / static_cast<double>(period), 0.0, 1.0) * (a ? 1.0 : -1.0);
     // a == b == 1: short brake, duty 0 with the bridge driven.
     motors_.duty[i] = driven ? s * w.polarity : 0.0;
     any_driven = any_driven || driven;
@@ -124,9 +133,21 @@ void PilWorld::write_sensors(const SensorSample& s) {
       if (!e.count.write_text("garbled\n")) throw DeviceError("PIL encoder", e.count.path(), e.count.last_error(), "cannot write");
       continue;
     }
-    // The channel's own count: reported = sign x channel, on a 32-bit counter.
-    const auto raw = static_cast<std::uint32_t>(static_cast<std::uint64_t>(e.sign * counts[i]));
-    const bool ok = e.eqep ? e.count.write_int64(static_cast<std::int32_t>(raw)) : e.count.write_int64(static_cast<std::int64_t>(raw));
+    // The channel's own count (reported = sign x channel) advances the
+    // counter by the edges since the last tick, only while it is enabled,
+    // wrapping at its ceiling (0 after reset: an unconfigured counter stays 0);
+    // the legacy eQEP's position is a 32-bit register.
+    const std::int64_t channel = e.sign * counts[i];
+    const std::int64_t delta = e.started ? channel - e.last_channel : 0;
+    e.last_channel = channel;
+    e.started = true;
+    std::int64_t enabled = 0;
+    if (!e.enable.read_int64(enabled)) throw DeviceError("PIL encoder", e.enable.path(), e.enable.last_error(), "cannot read the enable");
+    std::uint64_t ceiling = 0xFFFFFFFFULL;
+    if (!e.eqep && !e.ceiling.read_uint64(ceiling)) throw DeviceError("PIL encoder", e.ceiling.path(), e.ceiling.last_error(), "cannot read the ceiling");
+    if (enabled == 1) e.value = counter_after(e.value, delta, ceiling);
+    const bool ok = e.eqep ? e.count.write_int64(static_cast<std::int32_t>(static_cast<std::uint32_t>(e.value)))
+                           : e.count.write_int64(static_cast<std::int64_t>(e.value));
     if (!ok) throw DeviceError("PIL encoder", e.count.path(), e.count.last_error(), "cannot write the simulated count");
   }
   const AdcInputParams& in = board_.adc.battery;

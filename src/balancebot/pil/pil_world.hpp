@@ -15,9 +15,10 @@
 ///      PWM `enable`, `period` and `duty_cycle` files and its two direction
 ///      lines, and the standby line, decoded with the inverse of motor.hpp's
 ///      mapping (s = duty_cycle / period, + with A high, - with B high; the
-///      wheel's duty is s times the board's polarity). Standby inactive, PWM
-///      disabled or both direction lines low is a coasting wheel; both high is
-///      a short brake (duty 0);
+///      wheel's duty is s times the board's polarity). Standby inactive or
+///      both direction lines low is a coasting wheel; both high, or a PWM
+///      disabled (its output forced low) with one line high, is a short brake
+///      (duty 0);
 ///   2. advances the plant one control period (not before tick 0);
 ///   3. with `realtime`, sleeps until k dt has passed on the wall clock since
 ///      tick 0 (the robot's pace);
@@ -25,8 +26,10 @@
 ///      (chip = R^T body, R the board's imu.rotation) into the FakeMpu (a
 ///      sample the simulator drops is not written, so the driver finds
 ///      RAW_DATA_RDY clear and marks it stale); each encoder's count times the
-///      board's sign, as the 32-bit counter shows it (`count0/count`, or the
-///      eQEP `position`); the battery voltage as the ADC's raw count;
+///      board's sign, as the counter shows it: it advances by the edges since
+///      the last tick only while its `enable` (`enabled`) is 1 and wraps at
+///      its `ceiling` (robot/fake_kernel.hpp, counter_after; the legacy eQEP's
+///      `position` at 32 bits); the battery voltage as the ADC's raw count;
 ///   5. sends the RC source's channels as a DSM frame (2048 mode, 11 ms) when
 ///      one is due, nothing while its link is down;
 ///   6. raises one edge on the IMU's data-ready line.
@@ -123,9 +126,12 @@ class PilWorld {
     int polarity = 1;
   };
   struct EncoderOut {
-    SysfsFile count;
+    SysfsFile count, enable, ceiling;
     bool eqep = false;
     int sign = 1;
+    bool started = false;
+    std::int64_t last_channel = 0;  ///< the plant's count at the last tick
+    std::uint64_t value = 0;        ///< what the counter holds
   };
 
   Board board_;

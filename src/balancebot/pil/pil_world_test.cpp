@@ -6,6 +6,7 @@
 #include "balancebot/config/config.hpp"
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/robot/dsm_receiver.hpp"
+#include "balancebot/robot/encoder.hpp"
 #include "balancebot/robot/robot_backend.hpp"
 #include "balancebot/robot/test_tree.hpp"
 #include "balancebot/runtime/runtime.hpp"
@@ -137,6 +138,61 @@ TEST(PilWorld, DecodesDutyDirectionAndStandbyFromTheDeviceFiles) {
   EXPECT_FALSE(r.world->motors().standby_on);
   EXPECT_FALSE(r.world->motors().command.motors_enabled);
   EXPECT_EQ(r.world->motors().duty[0], 0.0);
+}
+
+// The counter counts only while enabled (ti-eqep's PHEN; the legacy eQEP's
+// `enabled`): disabled, its count holds while the wheel turns, and enabled
+// again it goes on from there.
+TEST(PilWorld, ACounterCountsOnlyWhileEnabled) {
+  for (const char* board : {"bbblue-5x", "bbblue-4x-ti"}) {
+    PilRig r(board, fast());
+    PilBackend be(*r.robot, *r.world, r.ready, false);
+    const auto dir = resolve_encoder_dir(r.tree.root(), r.b.encoder_left);
+    ASSERT_TRUE(dir) << board;
+    const bool eqep = r.b.encoder_left.interface == EncoderInterface::eqep;
+    const std::string enable = *dir + (eqep ? "/enabled" : "/count0/enable");
+    const std::string count = *dir + (eqep ? "/position" : "/count0/count");
+    const auto drive = [&](int ticks) {
+      for (int k = 0; k < ticks; ++k) {
+        (void)be.read();
+        be.write(ActuatorCommand{0.8, 0.8, true});
+      }
+    };
+    drive(20);
+    ASSERT_EQ(write_text_file(enable, "0"), 0) << board;
+    const auto held = read_text_file(count);
+    ASSERT_TRUE(held) << board;
+    EXPECT_NE(*held, "0") << board;
+    drive(20);
+    EXPECT_EQ(read_text_file(count), held) << board << ": a disabled counter counted";
+    ASSERT_EQ(write_text_file(enable, "1"), 0) << board;
+    drive(2);
+    const auto resumed = read_text_file(count);
+    ASSERT_TRUE(resumed) << board;
+    // Two ticks of the wheel beyond where it held, not a jump to the plant's count.
+    const long long step = std::llabs(std::stoll(*resumed) - std::stoll(*held));
+    EXPECT_GT(step, 0) << board;
+    EXPECT_LT(step, std::llabs(std::stoll(*held)) / 4) << board;
+  }
+}
+
+// A disabled ehrpwm output is forced low: with a direction line high the
+// TB6612 short-brakes the wheel (driven at duty 0); it does not coast.
+TEST(PilWorld, ADisabledPwmWithADirectionLineHighIsAShortBrake) {
+  PilRig r("bbblue-5x", fast());
+  PilBackend be(*r.robot, *r.world, r.ready, false);
+  (void)be.read();
+  be.write(ActuatorCommand{0.5, 0.5, true});
+  (void)be.read();
+  ASSERT_TRUE(r.world->motors().command.motors_enabled);
+  for (int ch = 0; ch < 2; ++ch)
+    ASSERT_EQ(write_text_file(r.tree.path("/sys/class/pwm/pwmchip0/pwm" + std::to_string(ch) + "/enable"), "0"), 0);
+  (void)be.read();
+  const PilMotorState& m = r.world->motors();
+  EXPECT_FALSE(m.pwm_enabled[0]);
+  EXPECT_TRUE(m.command.motors_enabled);  // braked, not coasting
+  EXPECT_EQ(m.duty[0], 0.0);
+  EXPECT_EQ(m.duty[1], 0.0);
 }
 
 TEST(PilWorld, ADroppedSampleIsStaleToTheDriver) {
