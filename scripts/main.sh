@@ -4,7 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh
+# The program only: the main job runs no test or benchmark.
+bash scripts/build.sh --target balancebot
 OUT=${OUT:-out/square}
 ./build/balancebot sim --scenario square --out "$OUT" "$@"
 echo
