@@ -54,7 +54,7 @@ adc:
   battery: {channel: 6, scale_v: 0.004835164835164835, offset_v: -0.10}   # 1.8 V / 4095 x 11 divider
   dc_jack: {channel: 5, scale_v: 0.004835164835164835, offset_v: -0.15}
 dsm:
-  uart: /dev/ttyO4
+  uart: /dev/ttyS4   # the kernel's node; /dev/ttyO4 is a udev link some images lack
 buttons:
   pause: {chip: 481ac000.gpio, line: 5, active_low: true}   # gpio2.5, pressed = low
   mode: {chip: 481ac000.gpio, line: 4, active_low: true}    # gpio2.4

@@ -1,11 +1,12 @@
-# BeagleBone Blue on a 5.x or 6.x kernel (BeagleBoard Debian images with 5.10-ti and later).
+# BeagleBone Blue on a 5.10-ti kernel with BeagleBoard's v5.10.x-ti-unified device tree (Debian images from December 2023).
 # balancebot board file: every key is described in docs/robot.md.
 # The motor PWMs (ehrpwm1) need a device tree that enables them: BeagleBoard's
-# v5.10.x-ti-unified tree from December 2023 on does; the mainline tree does not.
+# v5.10.x-ti-unified tree from December 2023 on does; no 6.x Beagle tree and no
+# mainline tree does, so a 6.x kernel cannot drive the left/right motors.
 # The kernel's inv_mpu6050 driver claims the IMU on these trees: unbind it first
 # (hw-check says how).
 name: bbblue-5x
-description: BeagleBone Blue, 5.x/6.x kernel, counter-subsystem eQEP (ti-eqep), IMU read over i2c-dev
+description: BeagleBone Blue, 5.10-ti kernel (v5.10.x-ti-unified tree), counter-subsystem eQEP (ti-eqep), IMU read over i2c-dev
 match:
   model_contains: BeagleBone Blue
   kernel_major_min: 5

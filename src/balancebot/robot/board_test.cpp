@@ -44,7 +44,7 @@ TEST(Board, BuiltinBoardsLoad) {
   const Board b4 = load_board("bbblue-4x-ti");
   EXPECT_EQ(b4.name, "bbblue-4x-ti");
   EXPECT_EQ(b4.encoder_left.interface, EncoderInterface::eqep);
-  EXPECT_EQ(b4.dsm.uart, "/dev/ttyO4");
+  EXPECT_EQ(b4.dsm.uart, "/dev/ttyS4");
   const Board b5 = load_board("bbblue-5x");
   EXPECT_EQ(b5.encoder_left.interface, EncoderInterface::counter);
   EXPECT_EQ(b5.imu.i2c_address, 0x68);  // written 0x68 in the file: hex is read

@@ -1,5 +1,5 @@
-/// The built-in boards: the BeagleBone Blue on the 4.x-ti kernels and on the
-/// 5.x/6.x kernels. Shipped as files too (config/boards/*.yaml, checked equal
+/// The built-in boards: the BeagleBone Blue on the 4.x-ti kernels and on
+/// 5.10-ti with the v5.10.x-ti-unified device tree. Shipped as files too (config/boards/*.yaml, checked equal
 /// by tests/board_cli_test.sh). Each value's source is in docs/robot.md
 /// ("Built-in boards").
 #include "balancebot/robot/board.hpp"
@@ -70,7 +70,7 @@ adc:
   battery: {channel: 6, scale_v: 0.004835164835164835, offset_v: -0.10}   # 1.8 V / 4095 x 11 divider
   dc_jack: {channel: 5, scale_v: 0.004835164835164835, offset_v: -0.15}
 dsm:
-  uart: /dev/ttyO4
+  uart: /dev/ttyS4   # the kernel's node; /dev/ttyO4 is a udev link some images lack
 buttons:
   pause: {chip: 481ac000.gpio, line: 5, active_low: true}   # gpio2.5, pressed = low
   mode: {chip: 481ac000.gpio, line: 4, active_low: true}    # gpio2.4
@@ -79,14 +79,15 @@ leds:
   green: /sys/class/leds/green
 )";
 
-constexpr std::string_view kBbblue5x = R"(# BeagleBone Blue on a 5.x or 6.x kernel (BeagleBoard Debian images with 5.10-ti and later).
+constexpr std::string_view kBbblue5x = R"(# BeagleBone Blue on a 5.10-ti kernel with BeagleBoard's v5.10.x-ti-unified device tree (Debian images from December 2023).
 # balancebot board file: every key is described in docs/robot.md.
 # The motor PWMs (ehrpwm1) need a device tree that enables them: BeagleBoard's
-# v5.10.x-ti-unified tree from December 2023 on does; the mainline tree does not.
+# v5.10.x-ti-unified tree from December 2023 on does; no 6.x Beagle tree and no
+# mainline tree does, so a 6.x kernel cannot drive the left/right motors.
 # The kernel's inv_mpu6050 driver claims the IMU on these trees: unbind it first
 # (hw-check says how).
 name: bbblue-5x
-description: BeagleBone Blue, 5.x/6.x kernel, counter-subsystem eQEP (ti-eqep), IMU read over i2c-dev
+description: BeagleBone Blue, 5.10-ti kernel (v5.10.x-ti-unified tree), counter-subsystem eQEP (ti-eqep), IMU read over i2c-dev
 match:
   model_contains: BeagleBone Blue
   kernel_major_min: 5
