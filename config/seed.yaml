@@ -291,6 +291,10 @@ runtime:
   max_consecutive_overruns: 5
   # SCHED_FIFO priority of the control loop of `balancebot run` (its supervisor runs one above it); 0 keeps normal scheduling. Where the system does not permit it, run warns and carries on. (integer in [0, 98])
   rt_priority: 50
+  # Control periods without a tick after which the supervisor of `balancebot run` cuts the motors and kills the control process (hung: held by a debugger, deadlocked, in an endless loop); counted from the loop's first tick, so start-up is not watched. The cut comes this many periods after the last tick plus the supervisor's wake-up latency. 0 turns the watch off; so do --fast and --no-supervisor. (integer in [0, 100])
+  watchdog_periods: 3
+  # The PAUSE button's level must be steady this long (sampled once per tick) before a press or release counts, so contact bounce does not arm and disarm at once; 0 takes every sampled change. [s] (in [0, 1])
+  pause_debounce_s: 0.03
 
 # The simulated world: integration, ground contact, battery, drive train, IMU (read from the plant configuration). (optional section: keys left out keep these defaults)
 sim:

@@ -2,7 +2,8 @@
 # `balancebot run --board pil`: the robot's code path (drivers, runtime,
 # control step, supervisor) on simulated devices. Its metrics agree with
 # `balancebot sim` of the same mission within 10 %; a SIGKILL of the control
-# process leaves every PWM `enable` at 0 within 50 ms; signals stop it cleanly;
+# process leaves every PWM `enable` at 0 within 50 ms, and a debugger holding
+# it within 100 ms (no tick for 3 periods); signals stop it cleanly;
 # bad input is refused with exit code 2. $1 = path to the balancebot binary.
 set -euo pipefail
 BIN=${1:-build/balancebot}
@@ -28,7 +29,8 @@ compare() {  # compare KEY PIL_SUMMARY SIM_SUMMARY
 P=$T/pil-bal/summary.json S=$T/sim-bal/summary.json
 jq -e '.backend == "pil" and .board == "bbblue-5x" and .fell == false and .duration_s >= 60 and .safety.armed_at_end == true' "$P" > /dev/null ||
   fail "pil balance summary: $(jq -c '{backend, board, fell, duration_s, safety}' "$P")"
-jq -e '.supervisor.supervised == true and .supervisor.exit_status == 0' "$P" > /dev/null || fail "pil balance supervisor: $(jq -c .supervisor "$P")"
+jq -e '.supervisor.supervised == true and .supervisor.exit_status == 0 and .supervisor.watchdog_s == 0' "$P" > /dev/null ||
+  fail "pil balance supervisor (no heartbeat watch with --fast): $(jq -c .supervisor "$P")"
 for k in .max_abs_theta_rad .rms_displacement_m .max_displacement_m; do compare "$k" "$P" "$S"; done
 [[ -f $T/pil-bal/report.html ]] || fail "no report.html"
 [[ ! -e $T/pil-bal/run.pid ]] || fail "run.pid left behind after the run"
@@ -102,6 +104,60 @@ jq -e '.devices.dsm_frames_sent > 300 and .distance_m > 0.1 and .fell == false' 
   fail "rc run: $(jq -c '{devices, distance_m, fell, safety}' "$T/rc/summary.json")"
 awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "rc_valid") c = i } NR > 300 && $c == 1 { n++ } END { exit !(n > 100) }' "$T/rc/telemetry.csv" ||
   fail "rc_valid not 1 in telemetry"
+# Helper threads below the loop: the DSM reader and the telemetry writer keep
+# SCHED_OTHER while the loop runs SCHED_FIFO (they would inherit it if created after).
+jq -e '.realtime.helper_threads >= 2 and .realtime.helper_threads_realtime == 0' "$T/rc/summary.json" > /dev/null ||
+  fail "helper threads inherit the loop's real-time policy: $(jq -c .realtime "$T/rc/summary.json")"
+jq -r '"realtime: loop fifo \(.realtime.fifo), \(.realtime.helper_threads) helper threads, \(.realtime.helper_threads_realtime) of them real-time"' "$T/rc/summary.json"
+jq -e '.supervisor.watchdog_s > 0.0299 and .supervisor.watchdog_s < 0.0301 and .supervisor.hung == false' "$T/rc/summary.json" > /dev/null ||
+  fail "rc run supervisor: $(jq -c .supervisor "$T/rc/summary.json")"
+
+# --- Real time: a debugger seizes and interrupts the control process (its
+# parent never sees a ptrace stop); the heartbeat watch cuts the motors.
+"$BIN" run --board pil --mission balance --duration 30 --out "$T/hang" > /dev/null 2> "$T/hang.err" &
+parent=$!
+for _ in $(seq 200); do [[ -s $T/hang/run.pid ]] && break; sleep 0.05; done
+[[ -s $T/hang/run.pid ]] || { cat "$T/hang.err"; fail "no run.pid while running"; }
+mapfile -t enables < <(find "$T/hang/devices/sys/devices" -path '*/pwmchip*/pwm*/enable' | sort)
+set +e
+python3 - "$(cat "$T/hang/run.pid")" "${enables[@]}" <<'EOF'
+import ctypes, os, sys, time
+libc = ctypes.CDLL(None, use_errno=True)
+PTRACE_SEIZE, PTRACE_INTERRUPT, WALL = 0x4206, 0x4207, 0x40000000
+pid, files = int(sys.argv[1]), sys.argv[2:]
+def values(): return [open(f).read().strip() for f in files]
+deadline = time.monotonic() + 15.0
+while values() != ["1", "1"]:
+    if time.monotonic() > deadline: sys.exit("the motors were never enabled: %s" % values())
+    time.sleep(0.005)
+time.sleep(0.3)
+if libc.ptrace(PTRACE_SEIZE, pid, None, None) != 0:
+    print("ptrace refused: %s" % os.strerror(ctypes.get_errno())); sys.exit(77)
+t0 = time.monotonic()
+libc.ptrace(PTRACE_INTERRUPT, pid, None, None)
+while values() != ["0", "0"]:
+    if time.monotonic() - t0 > 1.0: sys.exit("still %s 1 s after the debugger stopped the control process" % values())
+    time.sleep(0.0005)
+ms = (time.monotonic() - t0) * 1e3
+while True:  # the tracer reaps first; then the supervisor hears of the death
+    _, st = os.waitpid(pid, WALL)
+    if os.WIFEXITED(st) or os.WIFSIGNALED(st): break
+print("PWM enable 0 %.1f ms after the debugger stopped the control process" % ms)
+sys.exit(0 if ms < 100.0 else "took %.1f ms" % ms)
+EOF
+rc=$?
+wait "$parent"; prc=$?
+set -e
+if [[ $rc -eq 77 ]]; then
+  echo "skipped: ptrace refused here"
+else
+  [[ $rc -eq 0 ]] || fail "hung control process: motors not cut"
+  [[ $prc -eq 1 ]] || fail "run with a hung control process: exit $prc, expected 1"
+  grep -q "control process stopped ticking (no tick for 30 ms, runtime.watchdog_periods 3" "$T/hang.err" || { cat "$T/hang.err"; fail "hang message"; }
+  jq -e '.supervisor.hung == true and .supervisor.signal == 9 and .supervisor.last_tick_to_cutoff_ms < 50' "$T/hang/summary.json" > /dev/null ||
+    fail "summary after a hang: $(jq -c .supervisor "$T/hang/summary.json")"
+  jq -r '"last tick -> cut-off \(.supervisor.last_tick_to_cutoff_ms) ms"' "$T/hang/summary.json"
+fi
 
 # --- Bad input: exit code 2 and a message naming the problem; motors never enabled.
 expect2() {  # expect2 PATTERN ARGS...

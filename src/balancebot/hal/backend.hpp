@@ -79,6 +79,11 @@ class Backend {
   /// The backend's clock [s]: simulated time in the simulator, CLOCK_MONOTONIC
   /// since start on the robot.
   [[nodiscard]] virtual double now_s() const = 0;
+  /// now_s()'s clock when the last read()'s sample was taken, before the
+  /// devices were read (the robot: its data-ready): a tick's duration is
+  /// measured from here, so it includes the read. Default: now_s() (a backend
+  /// whose read takes no time on its clock).
+  [[nodiscard]] virtual double sample_time_s() const { return now_s(); }
 
   /// Ground truth at the last read(), if this backend has any.
   [[nodiscard]] virtual std::optional<GroundTruth> truth() const { return std::nullopt; }

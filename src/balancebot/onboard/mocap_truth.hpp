@@ -62,6 +62,7 @@ class MocapTruthBackend final : public Backend {
   void write(const ActuatorCommand& cmd) override { inner_.write(cmd); }
   void halt() noexcept override { inner_.halt(); }
   [[nodiscard]] double now_s() const override { return inner_.now_s(); }
+  [[nodiscard]] double sample_time_s() const override { return inner_.sample_time_s(); }
   [[nodiscard]] std::optional<GroundTruth> truth() const override { return truth_; }
 
   /// Polls the input and updates truth() (read() calls it after the robot's read).

@@ -112,6 +112,25 @@ class StatusThread {
   std::thread thread_;
 };
 
+/// The loop's beats go to the supervisor's shared page (robot/supervisor.hpp).
+class SupervisorHeartbeat final : public LoopHeartbeat {
+ public:
+  explicit SupervisorHeartbeat(Heartbeat& hb) : hb_(hb) {}
+  void beat() noexcept override { hb_.beat(); }
+  void rest() noexcept override { hb_.rest(); }
+
+ private:
+  Heartbeat& hb_;
+};
+
+/// The supervisor's watch of the loop: runtime.watchdog_periods control
+/// periods without a tick. Off with --fast (the loop is not paced by the wall
+/// clock there) and without the supervisor.
+double watchdog_timeout_s(const RobotRunOptions& o, const Plan& p) {
+  if (!o.supervise || o.fast) return 0.0;
+  return p.config.runtime.watchdog_periods * p.config.control.dt_s;
+}
+
 Board pick_board(const RobotRunOptions& o, bool& pil) {
   pil = o.board == kPilPrefix || o.board.rfind(kPilPrefix + ":", 0) == 0;
   if (pil) return load_board(o.board.size() > kPilPrefix.size() ? o.board.substr(kPilPrefix.size() + 1) : kPilDefaultBoard);
@@ -197,7 +216,7 @@ class PanelMission final : public Mission {
     const SafetyState* s = in.state ? &in.state->safety : nullptr;
     const bool armed = s && s->mode != SafetyMode::disarmed;
     if (pause_) {
-      const int p = pause_->pressed();
+      const int p = pause_->state(in.t_s);  // debounced: runtime.pause_debounce_s
       if (p == 1 && last_ == 0) {
         if (armed) {
           out.ref.disarm = true;
@@ -270,7 +289,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }
 
 /// The control process: everything from the drivers to summary.json.
-int control_process(const RobotRunOptions& o, const Plan& p) {
+int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbeat) {
   const fs::path dir(o.out_dir);
   const std::string pid_path = (dir / "run.pid").string();
   {
@@ -298,9 +317,6 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   }
   std::unique_ptr<StatusThread> status;
   if (o.status) status = std::make_unique<StatusThread>(o.status, p.duration_s >= kUntilStopped_s ? 0.0 : p.duration_s);
-  const int priority = o.rt_priority.value_or(cfg.runtime.rt_priority);
-  const RealtimeStatus rt = setup_realtime(priority);
-  for (const auto& w : rt.warnings) say(o, "warning: " + w);
 
   // Devices: the real ones, or the simulated robot behind the same interfaces.
   std::unique_ptr<GpioProvider> gpio;
@@ -359,7 +375,7 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
 
   // PAUSE and the LEDs: useful, not required.
   auto pause = try_open<std::unique_ptr<Button>>(o, "PAUSE button",
-                                                 [&] { return std::make_unique<Button>(*gpio, p.board.buttons.pause, "PAUSE"); });
+                                                 [&] { return std::make_unique<Button>(*gpio, p.board.buttons.pause, "PAUSE", cfg.runtime.pause_debounce_s); });
   auto red = try_open<std::unique_ptr<Led>>(o, "red LED", [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p.root, p.board.leds.red, "red LED")); });
   auto green = try_open<std::unique_ptr<Led>>(o, "green LED",
                                               [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p.root, p.board.leds.green, "green LED")); });
@@ -425,6 +441,17 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
   const ControlConstants constants = make_control_constants(cfg);
   say(o, "run: " + o.mission + " on " + p.board.name + (p.pil ? " (processor in the loop, devices under " + p.root + ")" : "") +
              ", controller " + std::string(controller_name(cfg.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path);
+  std::unique_ptr<SupervisorHeartbeat> beats;
+  if (heartbeat) beats = std::make_unique<SupervisorHeartbeat>(*heartbeat);
+  ro.heartbeat = beats.get();
+  // Real time last, on this thread only: every helper thread (status line,
+  // DSM reader, telemetry writer, ground station) exists by now and keeps the
+  // normal policy it was created with; a thread created after this would
+  // inherit SCHED_FIFO.
+  const int priority = o.rt_priority.value_or(cfg.runtime.rt_priority);
+  const RealtimeStatus rt = setup_realtime(priority);
+  for (const auto& w : rt.warnings) say(o, "warning: " + w);
+  const ThreadPolicies threads = thread_policies();
   RunResult r;
   std::string failure;
   try {
@@ -478,7 +505,8 @@ int control_process(const RobotRunOptions& o, const Plan& p) {
     s["mocap"] = j;
   }
   s["deadline"] = {{"overruns", r.overruns}, {"max_tick_duration_s", r.max_tick_duration_s}};
-  s["realtime"] = {{"memory_locked", rt.memory_locked}, {"fifo", rt.fifo}, {"priority", rt.priority}, {"warnings", rt.warnings}};
+  s["realtime"] = {{"memory_locked", rt.memory_locked}, {"fifo", rt.fifo}, {"priority", rt.priority}, {"warnings", rt.warnings},
+                   {"helper_threads", threads.others}, {"helper_threads_realtime", threads.others_realtime}};
   s["devices"] = stats_json(robot.stats());
   if (world) s["devices"]["dsm_frames_sent"] = world->dsm_frames_sent();
   s["pause_presses"] = panel.presses();
@@ -548,13 +576,18 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
   cutoff.prepare();
 
   SupervisedExit ex;
+  const double watchdog_s = watchdog_timeout_s(o, p);
+  std::unique_ptr<Heartbeat> heartbeat;
+  if (watchdog_s > 0.0) heartbeat = std::make_unique<Heartbeat>();  // shared with the child: made before the fork
   if (o.supervise) {
     SupervisorOptions so;
     const int priority = o.rt_priority.value_or(p.config.runtime.rt_priority);
     so.parent_rt_priority = priority > 0 ? priority + 1 : 0;
-    ex = run_supervised(cutoff, [&] { return control_process(o, p); }, so);
+    so.heartbeat = heartbeat.get();
+    so.heartbeat_timeout_s = watchdog_s;
+    ex = run_supervised(cutoff, [&] { return control_process(o, p, heartbeat.get()); }, so);
   } else {
-    ex.exit_code = control_process(o, p);
+    ex.exit_code = control_process(o, p, nullptr);
     ex.failed_actions = cutoff.execute();
   }
 
@@ -574,6 +607,9 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
     sup["cutoff_ms"] = static_cast<double>(ex.cut_ns - ex.reaped_ns) * 1e-6;
     sup["parent_fifo"] = ex.parent_fifo;
     if (!ex.rt_warning.empty()) sup["rt_warning"] = ex.rt_warning;
+    sup["watchdog_s"] = watchdog_s;
+    sup["hung"] = ex.hung;
+    if (ex.hung) sup["last_tick_to_cutoff_ms"] = static_cast<double>(ex.cut_ns - ex.last_beat_ns) * 1e-6;
   }
   if (!s.is_object() || s.empty()) {
     // The control process died before it could write its summary.
@@ -589,7 +625,10 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
   if (ex.status() != 0) {
     std::ostringstream os;
     os << "run: the control process ";
-    if (ex.signal) {
+    if (ex.hung) {
+      os << "stopped ticking (no tick for " << watchdog_s * 1e3 << " ms, runtime.watchdog_periods "
+         << p.config.runtime.watchdog_periods << "; held by a debugger, deadlocked or looping) and was killed";
+    } else if (ex.signal) {
       os << "was ended by signal " << ex.signal << " (" << strsignal(ex.signal) << ")";
     } else {
       os << "exited with status " << ex.exit_code;

@@ -182,6 +182,7 @@ class PilBackend final : public Backend {
   void write(const ActuatorCommand& cmd) override;
   void halt() noexcept override { robot_.halt(); }
   [[nodiscard]] double now_s() const override { return realtime_ ? robot_.now_s() : world_.time_s(); }
+  [[nodiscard]] double sample_time_s() const override { return realtime_ ? robot_.sample_time_s() : world_.time_s(); }
   [[nodiscard]] std::optional<GroundTruth> truth() const override { return world_.truth(); }
 
  private:

@@ -1,11 +1,15 @@
 #include "balancebot/robot/realtime.hpp"
 
 #include <cerrno>
+#include <cstdlib>
+#include <dirent.h>
 #include <cstring>
 #include <pthread.h>
 #include <sched.h>
 #include <stdexcept>
 #include <sys/mman.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 namespace bb {
 
@@ -44,6 +48,27 @@ RealtimeStatus setup_realtime(int priority) {
     else s.warnings.push_back(std::move(w));
   }
   return s;
+}
+
+ThreadPolicies thread_policies() {
+  ThreadPolicies t;
+  const auto self = static_cast<pid_t>(::syscall(SYS_gettid));
+  DIR* d = ::opendir("/proc/self/task");
+  if (d == nullptr) return t;
+  while (const dirent* e = ::readdir(d)) {
+    if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
+    const auto tid = static_cast<pid_t>(std::strtol(e->d_name, nullptr, 10));
+    const int policy = ::sched_getscheduler(tid) & ~SCHED_RESET_ON_FORK;
+    const bool rt = policy == SCHED_FIFO || policy == SCHED_RR;
+    if (tid == self) {
+      t.self_realtime = rt;
+    } else {
+      ++t.others;
+      if (rt) ++t.others_realtime;
+    }
+  }
+  ::closedir(d);
+  return t;
 }
 
 }  // namespace bb

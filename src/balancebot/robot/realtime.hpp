@@ -30,4 +30,13 @@ std::string set_realtime_priority(int priority);
 /// Both of the above; `priority` 0 skips SCHED_FIFO.
 RealtimeStatus setup_realtime(int priority);
 
+/// The scheduling of this process's threads (/proc/self/task, sched_getscheduler
+/// per thread id), seen from the calling thread.
+struct ThreadPolicies {
+  int others = 0;           ///< threads other than the caller
+  int others_realtime = 0;  ///< of those, under SCHED_FIFO or SCHED_RR
+  bool self_realtime = false;
+};
+ThreadPolicies thread_policies();
+
 }  // namespace bb

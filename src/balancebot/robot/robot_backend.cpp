@@ -58,6 +58,7 @@ SensorSample RobotBackend::read() {
       break;
   }
   s.t_s = now_s();
+  sample_t_s_ = s.t_s;
   ++stats_.ticks;
   if (imu_ok) {
     ImuSample imu;

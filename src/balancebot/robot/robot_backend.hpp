@@ -78,6 +78,8 @@ class RobotBackend : public Backend {
   void write(const ActuatorCommand& cmd) override;
   void halt() noexcept override;
   [[nodiscard]] double now_s() const override;
+  /// The last sample's t_s: when its data-ready came, before the IMU, encoders and ADC were read.
+  [[nodiscard]] double sample_time_s() const override { return sample_t_s_; }
 
   [[nodiscard]] const RobotBackendStats& stats() const { return stats_; }
 
@@ -88,6 +90,7 @@ class RobotBackend : public Backend {
   RobotBackendStats stats_;
   std::array<std::int64_t, 2> last_counts_{};
   timespec t0_{};
+  double sample_t_s_ = 0.0;
   bool halted_ = false;
   bool enabled_ = false;
 };

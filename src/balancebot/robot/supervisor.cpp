@@ -8,12 +8,14 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <new>
 #include <fcntl.h>
 #include <poll.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/mman.h>
 #include <sys/signalfd.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -26,6 +28,33 @@ std::int64_t monotonic_ns() {
   ::clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
+
+Heartbeat::Heartbeat() {
+  void* m = ::mmap(nullptr, sizeof(Page), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (m == MAP_FAILED) throw SupervisorError(std::string("heartbeat: mmap of a shared page failed: ") + std::strerror(errno));
+  page_ = new (m) Page{};
+  reset();
+}
+
+Heartbeat::~Heartbeat() {
+  if (page_ != nullptr) ::munmap(page_, sizeof(Page));
+}
+
+void Heartbeat::beat() noexcept {
+  page_->count.fetch_add(1, std::memory_order_relaxed);
+  page_->last_ns.store(monotonic_ns(), std::memory_order_release);
+}
+
+void Heartbeat::rest() noexcept { page_->last_ns.store(0, std::memory_order_release); }
+
+void Heartbeat::reset() noexcept {
+  page_->count.store(0, std::memory_order_relaxed);
+  page_->last_ns.store(0, std::memory_order_release);
+}
+
+std::int64_t Heartbeat::last_beat_ns() const noexcept { return page_->last_ns.load(std::memory_order_acquire); }
+
+std::uint64_t Heartbeat::beats() const noexcept { return page_->count.load(std::memory_order_relaxed); }
 
 MotorCutoff::~MotorCutoff() {
   for (Action& a : actions_)
@@ -99,6 +128,9 @@ std::vector<std::string> MotorCutoff::describe() const {
 SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& child_main,
                               const SupervisorOptions& options) {
   if (!cutoff.prepared()) throw SupervisorError("motor cut-off not prepared: call prepare() before run_supervised");
+  Heartbeat* const heartbeat = options.heartbeat_timeout_s > 0.0 ? options.heartbeat : nullptr;
+  const auto timeout_ns = static_cast<std::int64_t>(options.heartbeat_timeout_s * 1e9);
+  if (heartbeat) heartbeat->reset();  // a previous child's beats must not count
   sigset_t set, old;
   sigemptyset(&set);
   for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&set, s);
@@ -156,10 +188,18 @@ SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& c
     result.parent_fifo = result.rt_warning.empty();
   }
   std::int64_t kill_at_ns = 0;
-  const int backstop_ms = std::max(1, static_cast<int>(options.backstop_s * 1e3));
+  const std::int64_t backstop_ns = std::max<std::int64_t>(1000000, static_cast<std::int64_t>(options.backstop_s * 1e9));
   for (;;) {
+    // Sleep until a signal, the backstop, or the moment the heartbeat would be
+    // late: the last beat plus the timeout.
+    std::int64_t wait_ns = backstop_ns;
+    if (heartbeat) {
+      if (const std::int64_t last = heartbeat->last_beat_ns(); last > 0)
+        wait_ns = std::clamp<std::int64_t>(last + timeout_ns - monotonic_ns(), 0, backstop_ns);
+    }
+    const timespec wait{static_cast<time_t>(wait_ns / 1000000000LL), static_cast<long>(wait_ns % 1000000000LL)};
     pollfd pfd{sfd, POLLIN, 0};
-    ::poll(&pfd, 1, backstop_ms);
+    ::ppoll(&pfd, 1, &wait, nullptr);
     signalfd_siginfo si{};
     while (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
       const int sig = static_cast<int>(si.ssi_signo);
@@ -196,11 +236,32 @@ SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& c
       result.cut_ns = monotonic_ns();
       break;
     }
+    if (heartbeat) {
+      const std::int64_t last = heartbeat->last_beat_ns();
+      const std::int64_t now = monotonic_ns();
+      if (last > 0 && now - last >= timeout_ns) {
+        // Alive but not ticking (a debugger's ptrace stop, a deadlock, an
+        // endless loop): the motors hold their last duty. Cut, then end it.
+        result.reaped_ns = now;
+        result.failed_actions = cutoff.execute();
+        result.cut_ns = monotonic_ns();
+        result.hung = true;
+        result.last_beat_ns = last;
+        result.beats = heartbeat->beats();
+        ::kill(pid, SIGKILL);
+        // A tracer reaps its tracee first; the parent is told after that.
+        while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+        }
+        result.signal = SIGKILL;
+        break;
+      }
+    }
     if (result.forwarded && !result.killed_after_grace && monotonic_ns() >= kill_at_ns) {
       ::kill(pid, SIGKILL);
       result.killed_after_grace = true;
     }
   }
+  if (heartbeat && !result.hung) result.beats = heartbeat->beats();
   // Signals that arrived meanwhile were consumed through the signalfd.
   signalfd_siginfo si{};
   while (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {

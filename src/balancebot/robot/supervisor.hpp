@@ -6,13 +6,24 @@
 /// killed (SIGKILL, a crash): the kernel keeps the exported channel's state.
 /// run_supervised() therefore forks the control process and keeps a small
 /// parent that waits for it; the moment the child ends (exit, any signal), the
-/// parent performs a MotorCutoff plan prepared before the fork: writes "0" to
-/// every PWM `enable` and `duty_cycle` file, drives the standby GPIO low, ...
+/// parent performs a MotorCutoff plan prepared before the fork: `balancebot
+/// run` writes "0" to each PWM channel's `duty_cycle` and `enable`. The parent
+/// does not drive the motor standby GPIO: the control process holds that line
+/// (and the direction lines), and when it dies the kernel releases them; the
+/// AM335x GPIO driver then makes the line an input (gpio-omap's free sets the
+/// direction to input), so STBY is left to the TB6612FNG's internal pull-downs
+/// (as BeagleBoard's device tree describes them; not measured on a board).
 /// Nothing is allocated, parsed or looked up after the child dies: the files
 /// were opened and the bytes to write prepared beforehand.
 ///
 /// A child that is stopped (SIGSTOP, SIGTSTP) no longer controls the robot
 /// either: the parent cuts the motors and kills it.
+///
+/// A child that hangs without ending or stopping (held by a debugger, whose
+/// ptrace stop the parent never sees; a deadlock; an endless loop) is caught by
+/// its Heartbeat: the control loop beats once per tick, and when no beat came
+/// for `heartbeat_timeout_s` the parent cuts the motors and kills it. The
+/// watch starts with the first beat, so a start-up of any length is not cut.
 ///
 /// Signals: the parent blocks SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGCHLD
 /// (in the calling thread, before the fork: call it before starting threads)
@@ -22,6 +33,7 @@
 /// when it ends. The child also gets PR_SET_PDEATHSIG(SIGTERM), so it halts if
 /// the parent itself is killed.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
@@ -43,7 +55,7 @@ class MotorCutoff {
   ~MotorCutoff();  ///< closes the files
 
   /// Writes `value` to `path` (e.g. "/sys/class/pwm/pwmchip4/pwm0/enable", "0").
-  /// Actions run in the order they were added: put the standby GPIO first.
+  /// Actions run in the order they were added.
   void add_write(std::string path, std::string value);
   /// Calls fn(ctx) (e.g. a libgpiod line request set low). fn must not
   /// allocate or block; it runs in the parent after the child died.
@@ -76,6 +88,39 @@ class MotorCutoff {
   bool prepared_ = false;
 };
 
+/// The control loop's heartbeat: one page shared by the supervisor and the
+/// control process (mmap MAP_SHARED | MAP_ANONYMOUS, made before the fork).
+/// The loop calls beat() after each tick's command went to the motors; the
+/// parent reads the time of the last beat (lock-free atomics: async-signal-safe,
+/// and nothing the hung child holds can block the parent).
+class Heartbeat {
+ public:
+  /// @throws SupervisorError when the page cannot be mapped.
+  Heartbeat();
+  Heartbeat(const Heartbeat&) = delete;
+  Heartbeat& operator=(const Heartbeat&) = delete;
+  ~Heartbeat();
+
+  /// The loop is alive now (CLOCK_MONOTONIC); the first beat starts the watch.
+  void beat() noexcept;
+  /// The loop has ended with the motors halted: no watch until the next beat.
+  void rest() noexcept;
+  /// Back to the state before the first beat, beats counted from 0.
+  void reset() noexcept;
+  /// CLOCK_MONOTONIC of the last beat [ns]; 0 before the first and after rest().
+  [[nodiscard]] std::int64_t last_beat_ns() const noexcept;
+  [[nodiscard]] std::uint64_t beats() const noexcept;
+
+ private:
+  struct Page {
+    std::atomic<std::int64_t> last_ns;
+    std::atomic<std::uint64_t> count;
+  };
+  static_assert(std::atomic<std::int64_t>::is_always_lock_free && std::atomic<std::uint64_t>::is_always_lock_free,
+                "the heartbeat is shared between processes: its atomics must be lock-free");
+  Page* page_ = nullptr;
+};
+
 struct SupervisorOptions {
   double halt_grace_s = 2.0;     ///< after forwarding SIGINT/SIGTERM, SIGKILL the child this much later [s]
   double backstop_s = 0.02;      ///< the parent also checks the child this often, should SIGCHLD be lost [s]
@@ -84,6 +129,13 @@ struct SupervisorOptions {
   /// (give it one above the control loop's). Without it a heavily loaded
   /// machine can delay the cut-off by tens of milliseconds (see docs/robot-radio.md).
   int parent_rt_priority = 0;
+  /// The control loop's heartbeat (may be null: no watch). With
+  /// heartbeat_timeout_s > 0, no beat for that long after the first one cuts
+  /// the motors and kills the child. The parent sleeps until the last beat
+  /// plus the timeout (at most backstop_s), so it sees a hang at the timeout
+  /// plus its own wake-up latency.
+  Heartbeat* heartbeat = nullptr;
+  double heartbeat_timeout_s = 0.0;  ///< [s]; `balancebot run`: runtime.watchdog_periods x control.dt_s
 };
 
 /// How the control process ended and what the parent did.
@@ -93,6 +145,9 @@ struct SupervisedExit {
   bool forwarded = false;      ///< the parent forwarded SIGINT/SIGTERM/SIGHUP/SIGQUIT
   bool stopped = false;        ///< the child was stopped, so the parent cut the motors and killed it
   bool killed_after_grace = false;
+  bool hung = false;           ///< no heartbeat for heartbeat_timeout_s, so the parent cut the motors and killed it
+  std::int64_t last_beat_ns = 0;  ///< with a heartbeat: CLOCK_MONOTONIC of the last beat the parent saw [ns]
+  std::uint64_t beats = 0;     ///< with a heartbeat: beats counted
   int failed_actions = 0;      ///< cut-off actions that failed
   bool parent_fifo = false;    ///< the parent got SCHED_FIFO at parent_rt_priority
   std::string rt_warning;      ///< why not, when it was asked for

@@ -4,16 +4,23 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/ptrace.h>
 #include <sys/wait.h>
+#include <sys/prctl.h>
 #include <thread>
+#include <vector>
 #include <unistd.h>
 
 namespace bb {
@@ -34,7 +41,10 @@ void write_file(const fs::path& p, const std::string& v) { std::ofstream(p) << v
 class FakeMotorTree : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / ("bb_supervisor_" + std::to_string(::getpid()) + "_" +
+    // In memory where there is a tmpfs, as sysfs is: a journalled /tmp under a
+    // busy disk can hold an ftruncate or write for hundreds of ms (seen: 978 ms).
+    const fs::path base = fs::is_directory("/dev/shm") ? fs::path("/dev/shm") : fs::temp_directory_path();
+    root_ = base / ("bb_supervisor_" + std::to_string(::getpid()) + "_" +
                                          ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(root_);
     for (const char* ch : {"pwm0", "pwm1"}) {
@@ -233,6 +243,168 @@ TEST_F(FakeMotorTree, AStoppedChildNoLongerControlsSoTheMotorsAreCut) {
   expect_fast(r, "SIGSTOP");
 }
 
+// The heartbeat watch: control period 10 ms, as the seed configuration's.
+constexpr double kDt = 0.01;
+constexpr int kWatchPeriods = 3;  // runtime.watchdog_periods' default
+
+SupervisorOptions watched(Heartbeat& hb) {
+  SupervisorOptions o;
+  o.parent_rt_priority = 60;
+  o.heartbeat = &hb;
+  o.heartbeat_timeout_s = kWatchPeriods * kDt;
+  return o;
+}
+
+/// The control loop's part: SCHED_FIFO 50 where permitted (as `balancebot run`'s
+/// loop), then `n` ticks one period apart, each one beat.
+void tick(Heartbeat& hb, int n) {
+  sched_param sp{};
+  sp.sched_priority = 50;
+  (void)::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
+  timespec next{};
+  ::clock_gettime(CLOCK_MONOTONIC, &next);
+  for (int i = 0; i < n; ++i) {
+    hb.beat();
+    next.tv_nsec += static_cast<long>(kDt * 1e9);
+    if (next.tv_nsec >= 1000000000L) {
+      next.tv_nsec -= 1000000000L;
+      ++next.tv_sec;
+    }
+    ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+}
+
+/// Busy for `s` seconds (never yields), as a loop stuck in a `while` would be.
+void spin_for(double s) {
+  const std::int64_t end = monotonic_ns() + static_cast<std::int64_t>(s * 1e9);
+  while (monotonic_ns() < end) {
+  }
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// A control process that hangs in an endless loop keeps both PWMs at their
+// last duty: without the heartbeat the parent sees nothing until it ends (here
+// after 2 s, so the test ends either way). Measured over 20 hangs.
+TEST_F(FakeMotorTree, AHungControlLoopIsCutWithinFivePeriodsOfItsLastTick) {
+  Heartbeat hb;
+  std::vector<double> latency_ms, seen_ms;  // last tick -> cut-off done; -> the parent saw the hang
+  for (int i = 0; i < 20; ++i) {
+    all_on();
+    *death_ns_ = 0;
+    const Run r = run(
+        [&] {
+          hold_motors_on();
+          tick(hb, 10);
+          spin_for(2.0);
+          return 0;
+        },
+        watched(hb));
+    ASSERT_TRUE(r.exit.hung) << "hang " << i << ": not cut for the missing heartbeat (exit " << r.exit.status() << ")";
+    EXPECT_EQ(r.exit.signal, SIGKILL);
+    EXPECT_TRUE(all_off());
+    EXPECT_EQ(r.exit.failed_actions, 0);
+    EXPECT_EQ(r.exit.beats, 10u);
+    const double ms = static_cast<double>(r.exit.cut_ns - r.exit.last_beat_ns) * 1e-6;
+    EXPECT_GE(ms, kWatchPeriods * kDt * 1e3) << "cut before the timeout";
+    EXPECT_LT(ms, 5 * kDt * 1e3) << "hang " << i;
+    latency_ms.push_back(ms);
+    seen_ms.push_back(static_cast<double>(r.exit.reaped_ns - r.exit.last_beat_ns) * 1e-6);
+  }
+  std::cout << "[ measured ] endless loop, last tick -> cut-off done over 20 hangs (period " << kDt * 1e3
+            << " ms, timeout " << kWatchPeriods << " periods" << (fifo_options().parent_rt_priority ? ", parent SCHED_FIFO 60" : "")
+            << "): median " << median(latency_ms) << " ms, worst " << *std::max_element(latency_ms.begin(), latency_ms.end())
+            << " ms (seen late: median " << median(seen_ms) << " ms, worst " << *std::max_element(seen_ms.begin(), seen_ms.end())
+            << " ms)\n";
+}
+
+// A debugger's ptrace stop is reported to the tracer, not to the parent: the
+// stopped child looks alive. Here a sibling process seizes and interrupts the
+// control process as `gdb -p` would, and detaches after 2 s (so the test ends
+// without the watch too).
+TEST_F(FakeMotorTree, AControlProcessHeldByADebuggerIsCutWithinFivePeriods) {
+  Heartbeat hb;
+  struct Shared {
+    std::atomic<int> pid;     // the control process, once it ticks
+    std::atomic<int> seized;  // 0 waiting, 1 interrupted, -errno refused
+  };
+  void* m = ::mmap(nullptr, sizeof(Shared), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(m, MAP_FAILED);
+  auto* sh = new (m) Shared{};
+  const pid_t debugger = ::fork();
+  ASSERT_GE(debugger, 0);
+  if (debugger == 0) {
+    while (sh->pid.load() == 0) ::usleep(200);
+    const pid_t pid = sh->pid.load();
+    if (::ptrace(PTRACE_SEIZE, pid, nullptr, nullptr) != 0 || ::ptrace(PTRACE_INTERRUPT, pid, nullptr, nullptr) != 0) {
+      sh->seized.store(-errno);
+      ::_exit(0);
+    }
+    sh->seized.store(1);
+    const std::int64_t until = monotonic_ns() + 2000000000LL;
+    for (;;) {
+      int st = 0;
+      const pid_t r = ::waitpid(pid, &st, WNOHANG | __WALL);
+      if (r == pid && (WIFEXITED(st) || WIFSIGNALED(st))) ::_exit(0);
+      if (monotonic_ns() > until) {
+        ::ptrace(PTRACE_DETACH, pid, nullptr, nullptr);
+        ::_exit(0);
+      }
+      ::usleep(500);
+    }
+  }
+  const Run r = run(
+      [&] {
+        hold_motors_on();
+        (void)::prctl(PR_SET_PTRACER, PR_SET_PTRACER_ANY);  // Yama's scope 1, where it is on
+        tick(hb, 10);
+        sh->pid.store(::getpid());
+        // Ticking on until the debugger holds it; refused: end at once.
+        for (int i = 0; i < 1000; ++i) {
+          if (sh->seized.load() < 0) return 0;
+          tick(hb, 1);
+        }
+        return 0;
+      },
+      watched(hb));
+  int st = 0;
+  ::waitpid(debugger, &st, 0);
+  const int seized = sh->seized.load();
+  ::munmap(m, sizeof(Shared));
+  if (seized < 0) GTEST_SKIP() << "ptrace refused here: " << std::strerror(-seized);
+  ASSERT_EQ(seized, 1);
+  ASSERT_TRUE(r.exit.hung) << "a child held by a debugger was not cut for the missing heartbeat";
+  EXPECT_FALSE(r.exit.stopped) << "the parent is not the tracer: it cannot see the stop";
+  EXPECT_TRUE(all_off());
+  const double ms = static_cast<double>(r.exit.cut_ns - r.exit.last_beat_ns) * 1e-6;
+  EXPECT_LT(ms, 5 * kDt * 1e3);
+  std::cout << "[ measured ] ptrace stop: last tick -> cut-off done " << ms << " ms\n";
+}
+
+// Ticking normally, after a start-up longer than the timeout and with a
+// wind-down after rest(): never cut.
+TEST_F(FakeMotorTree, AControlLoopTickingNormallyIsNotCut) {
+  Heartbeat hb;
+  const Run r = run(
+      [&] {
+        hold_motors_on();
+        ::usleep(300000);  // start-up: not watched before the first beat
+        tick(hb, 100);
+        hb.rest();         // the loop ended, motors halted
+        ::usleep(200000);  // the summary
+        return 0;
+      },
+      watched(hb));
+  EXPECT_FALSE(r.exit.hung);
+  EXPECT_EQ(r.exit.exit_code, 0);
+  EXPECT_EQ(r.exit.signal, 0);
+  EXPECT_EQ(r.exit.beats, 100u);
+  EXPECT_TRUE(all_off()) << "the cut-off still runs when the child ends";
+}
+
 TEST_F(FakeMotorTree, CallActionsRunInOrder) {
   MotorCutoff plan;
   static int calls[2];
@@ -300,6 +472,47 @@ TEST(Realtime, SetupReportsWhatItGotOrWarnsWithTheRemedy) {
   EXPECT_EQ(WEXITSTATUS(status), 0);
   EXPECT_THROW((void)set_realtime_priority(0), std::invalid_argument);
   EXPECT_THROW((void)set_realtime_priority(100), std::invalid_argument);
+}
+
+// A thread created after the caller took SCHED_FIFO inherits it; one created
+// before keeps SCHED_OTHER. thread_policies() tells them apart, which is what
+// `balancebot run` reports as realtime.helper_threads_realtime.
+TEST(Realtime, ThreadsCreatedAfterSchedFifoInheritItAndThreadPoliciesSeesThat) {
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::atomic<bool> stop{false};
+    std::thread before([&] {
+      while (!stop) ::usleep(1000);
+    });
+    sched_param sp{};
+    sp.sched_priority = 10;
+    if (::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp) != 0) {
+      const ThreadPolicies t = thread_policies();
+      stop = true;
+      before.join();
+      std::printf("[ measured ] SCHED_FIFO refused here: checked only that a helper is not realtime\n");
+      ::_exit(t.others == 1 && t.others_realtime == 0 && !t.self_realtime ? 77 : 4);
+    }
+    const ThreadPolicies t1 = thread_policies();
+    std::thread after([&] {
+      while (!stop) ::usleep(1000);
+    });
+    const ThreadPolicies t2 = thread_policies();
+    stop = true;
+    before.join();
+    after.join();
+    int code = 0;
+    if (!(t1.self_realtime && t1.others == 1 && t1.others_realtime == 0)) code = 1;
+    if (!(t2.self_realtime && t2.others == 2 && t2.others_realtime == 1)) code = 2;
+    std::fflush(nullptr);
+    ::_exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 77) GTEST_SKIP() << "SCHED_FIFO not permitted here";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "1: the thread made before was counted realtime; 2: the one made after not";
 }
 
 }  // namespace

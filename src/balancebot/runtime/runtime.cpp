@@ -9,10 +9,19 @@ namespace bb {
 
 namespace {
 
-/// Halts the backend on every way out of the loop.
+/// Halts the backend on every way out of the loop, then rests the heartbeat
+/// (the motors are off: nothing left for a watchdog to cut).
 struct HaltOnExit {
   Backend& backend;
-  ~HaltOnExit() { backend.halt(); }
+  LoopHeartbeat* heartbeat;
+  bool done = false;
+  void now() noexcept {
+    if (done) return;
+    done = true;
+    backend.halt();
+    if (heartbeat) heartbeat->rest();
+  }
+  ~HaltOnExit() { now(); }
 };
 
 }  // namespace
@@ -33,7 +42,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
   bool mission_running = live == nullptr;
   const bool gate = live != nullptr && live->gates_mission();  // else the caller gates (LiveGatedMission)
   if (live) live->set_mission_running(false);
-  HaltOnExit halt_on_exit{backend};
+  HaltOnExit halt_on_exit{backend, o.heartbeat};
   const double dt = o.dt_s;
   const auto n_ticks = static_cast<std::int64_t>(std::floor(o.duration_s / dt + 1e-9));
   const int overrun_limit = o.params.max_consecutive_overruns;
@@ -45,7 +54,8 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
 
   for (std::int64_t k = 0; k <= n_ticks; ++k) {
     const SensorSample s = backend.read();
-    const double tick_start = backend.now_s();
+    // From when the sample was taken: the tick's duration includes the read.
+    const double tick_start = backend.sample_time_s();
     const std::optional<GroundTruth> truth = backend.truth();
 
     TelemetryRow row;
@@ -133,6 +143,7 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
       cmd.motors_enabled = false;
     }
     backend.write(cmd);
+    if (o.heartbeat) o.heartbeat->beat();
     const double duration = backend.now_s() - tick_start;
     if (duration > dt) {
       ++res.overruns;
@@ -166,6 +177,8 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
   // The fall flag after the last tick, as the simulator saw it.
   res.fell = res.final_truth && res.final_truth->fallen;
   res.final_state = state;
+  // Motors off before the sink is flushed, which may wait for its writer.
+  halt_on_exit.now();
   if (o.sink) o.sink->flush();
   return res;
 }

@@ -5,21 +5,23 @@
 ///
 ///   1. sample = backend.read()              (robot: waits for the IMU's data-ready;
 ///                                            simulator: advances the physics)
-///      tick_start = backend.now_s()
+///      tick_start = backend.sample_time_s()  (robot: the data-ready, before the
+///                                            devices were read)
 ///   2. mission.update(t, state) -> reference; the start-up plan adds arm
 ///      requests (runtime/startup.hpp); too many consecutive overruns add a
 ///      deadline fault
 ///   3. outputs = control_step(constants, state, sample, reference)
 ///      (an open-loop mission's fixed command instead, without a controller)
-///   4. a non-finite command becomes "motors off"; backend.write(command)
-///      tick_duration = backend.now_s() - tick_start; an overrun is a
-///      duration above the control period
+///   4. a non-finite command becomes "motors off"; backend.write(command);
+///      the heartbeat beats (RuntimeOptions::heartbeat)
+///      tick_duration = backend.now_s() - tick_start (the read included); an
+///      overrun is a duration above the control period
 ///   5. the telemetry row (runtime/telemetry_map.hpp) goes to the sink
 ///
 /// It stops after the tick at which `duration_s` is reached, the mission is
 /// done, or (stop_on_fall) one tick (plus after_fall_s) after the ground truth
 /// says the body lies on the ground. Every way out of the loop, exceptions included, halts the
-/// backend (motors off).
+/// backend (motors off), then rests the heartbeat, then flushes the sink.
 
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/hal/backend.hpp"
@@ -37,6 +39,16 @@
 
 namespace bb {
 
+/// Told that the loop is alive, for a watchdog outside it (`balancebot run`:
+/// the supervisor's Heartbeat, robot/supervisor.hpp). Both calls must be cheap
+/// and must not block.
+class LoopHeartbeat {
+ public:
+  virtual ~LoopHeartbeat() = default;
+  virtual void beat() noexcept = 0;  ///< after each tick's command went to the backend
+  virtual void rest() noexcept = 0;  ///< once, when the loop has ended and halted the backend
+};
+
 struct RuntimeOptions {
   double dt_s = 0.01;          ///< control period
   double duration_s = 10.0;    ///< stop once the tick time reaches this
@@ -53,6 +65,7 @@ struct RuntimeOptions {
   /// A ground station (runtime/live_control.hpp; may be null): mission start
   /// and stop, driving with a deadman, new constants swapped in between ticks.
   LiveControl* live = nullptr;
+  LoopHeartbeat* heartbeat = nullptr;  ///< may be null
 };
 
 struct RunResult {

@@ -20,8 +20,10 @@ class FakeBackend final : public Backend {
   SensorSample read() override {
     if (throw_at_ >= 0 && k_ == throw_at_) throw BackendError("device gone");
     now_ = static_cast<double>(k_) * dt_;
+    sample_t_ = now_;
     SensorSample s;
     s.t_s = now_;
+    now_ += read_cost_s;
     s.accel_mps2 = {0.0, 0.0, 9.81};
     s.battery_v = 12.0;
     s.gyro_radps = {1e-4 * static_cast<double>(k_ % 3), 0.0, 0.0};  // never bit-identical twice in a row
@@ -35,6 +37,7 @@ class FakeBackend final : public Backend {
   }
   void halt() noexcept override { ++halts; }
   [[nodiscard]] double now_s() const override { return now_; }
+  [[nodiscard]] double sample_time_s() const override { return sample_t_; }
   [[nodiscard]] std::optional<GroundTruth> truth() const override {
     if (!with_truth) return std::nullopt;
     GroundTruth g;
@@ -43,6 +46,7 @@ class FakeBackend final : public Backend {
   }
 
   double write_cost_s = 0.0;
+  double read_cost_s = 0.0;  ///< the devices' read after the sample was taken (I2C, encoders, ADC)
   int throw_at_ = -1;
   bool with_truth = false;
   long fallen_from = -1;
@@ -54,6 +58,7 @@ class FakeBackend final : public Backend {
   double dt_;
   long k_ = 0;
   double now_ = 0.0;
+  double sample_t_ = 0.0;
 };
 
 RuntimeOptions options(double duration_s, std::vector<TelemetryRow>* rows = nullptr) {
@@ -103,6 +108,74 @@ TEST(Runtime, TickTimingIsMeasuredOnTheBackendClockAndOverrunsCounted) {
   r = run_mission(slow, m, c, o);
   EXPECT_EQ(r.overruns, r.ticks);
   EXPECT_EQ(rows.back().overruns, static_cast<double>(r.ticks));
+}
+
+TEST(Runtime, TickDurationIncludesTheSensorRead) {
+  // The tick starts when the sample is taken, not when read() returns: a slow
+  // I2C read is part of the tick, and of its overruns.
+  const ControlConstants c = make_control_constants(ControllerConfig{});
+  FakeBackend b(0.01);
+  b.read_cost_s = 0.003;
+  b.write_cost_s = 0.004;
+  HoldMission m;
+  std::vector<TelemetryRow> rows;
+  RuntimeOptions o = options(0.5, &rows);
+  RunResult r = run_mission(b, m, c, o);
+  EXPECT_EQ(r.overruns, 0);
+  EXPECT_NEAR(rows[10].tick_start, 0.10, 1e-12);
+  EXPECT_NEAR(rows[10].tick_duration, 0.007, 1e-12);
+  EXPECT_NEAR(r.max_tick_duration_s, 0.007, 1e-12);
+
+  FakeBackend slow(0.01);
+  slow.read_cost_s = 0.008;  // with the write, every tick overruns; the write alone would not
+  slow.write_cost_s = 0.004;
+  rows.clear();
+  o.params.max_consecutive_overruns = 0;
+  r = run_mission(slow, m, c, o);
+  EXPECT_EQ(r.overruns, r.ticks);
+}
+
+/// Counts beats and rests, and what the backend had seen at the rest.
+class CountingHeartbeat final : public LoopHeartbeat {
+ public:
+  explicit CountingHeartbeat(const FakeBackend& b) : b_(b) {}
+  void beat() noexcept override {
+    ++beats;
+    writes_at_beat = b_.writes;
+  }
+  void rest() noexcept override {
+    ++rests;
+    halts_at_rest = b_.halts;
+  }
+  int beats = 0, rests = 0, writes_at_beat = -1, halts_at_rest = -1;
+
+ private:
+  const FakeBackend& b_;
+};
+
+TEST(Runtime, HeartbeatBeatsAfterEachWriteAndRestsOnceTheBackendIsHalted) {
+  const ControlConstants c = make_control_constants(ControllerConfig{});
+  FakeBackend b(0.01);
+  CountingHeartbeat hb(b);
+  HoldMission m;
+  RuntimeOptions o = options(0.5);
+  o.heartbeat = &hb;
+  const RunResult r = run_mission(b, m, c, o);
+  EXPECT_EQ(hb.beats, r.ticks);
+  EXPECT_EQ(hb.writes_at_beat, b.writes) << "the last beat follows the last write";
+  EXPECT_EQ(hb.rests, 1);
+  EXPECT_EQ(hb.halts_at_rest, 1) << "rested after the halt";
+  EXPECT_EQ(b.halts, 1);
+
+  // A failing backend: halted and rested all the same.
+  FakeBackend bad(0.01);
+  bad.throw_at_ = 5;
+  CountingHeartbeat hb2(bad);
+  o.heartbeat = &hb2;
+  EXPECT_THROW(run_mission(bad, m, c, o), BackendError);
+  EXPECT_EQ(hb2.beats, 5);
+  EXPECT_EQ(hb2.rests, 1);
+  EXPECT_EQ(hb2.halts_at_rest, 1);
 }
 
 TEST(Runtime, ConsecutiveOverrunsDisarmAtTheLimitNotBefore) {
