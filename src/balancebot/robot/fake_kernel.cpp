@@ -164,8 +164,7 @@ int check_pwm_channel(const fs::path& dir, const std::string& attr, const std::s
   if (attr == "enable") {
     std::int64_t v = 0;
     if (const int err = parse_int(value, v); err != 0) return err;
-    if (v != 0 && v != 1) return EINVAL;
-    if (period == 0) return EINVAL;
+    if ((v != 0 && v != 1) || period == 0) return EINVAL;  // 0/1 only, and no state without a period
     return 0;
   }
   if (attr == "polarity") {
