@@ -51,7 +51,21 @@ TEST(Board, BuiltinBoardsLoad) {
   EXPECT_EQ(b5.imu.data_ready.gpio.line, 21);
   EXPECT_EQ(b5.motors.right.polarity, -1);
   EXPECT_NEAR(b5.adc.battery.scale_v * 4095.0, 1.8 * 11.0, 1e-9);
-  EXPECT_TRUE(b5.imu.rotation.isIdentity());
+}
+
+// Both librobotcontrol users balance about the chip's x axis (the ROB 550
+// template: ORIENTATION_Z_UP, theta = TB_PITCH_X), so on the built-in boards a
+// rotation about chip x must be pitch (about body y, the wheel axis) and chip
+// z must stay up. With the identity rotation chip x was body x: roll.
+TEST(Board, DefaultOrientationBalancesTheWrongAxis) {
+  for (const auto& name : builtin_board_names()) {
+    const Eigen::Matrix3d r = load_board(name).imu.rotation;
+    // A forward lean (+pitch about body y, left) is +rotation about chip x.
+    EXPECT_TRUE((r * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY())) << name << ":\n" << r;
+    EXPECT_TRUE((r * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitZ())) << name << ":\n" << r;
+    // Body forward is chip -y (chip y points backward).
+    EXPECT_TRUE((r.transpose() * Eigen::Vector3d::UnitX()).isApprox(-Eigen::Vector3d::UnitY())) << name << ":\n" << r;
+  }
 }
 
 TEST(Board, UnknownKeyNamesFileLineAndKey) {

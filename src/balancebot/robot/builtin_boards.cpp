@@ -29,8 +29,12 @@ imu:
   gyro_range_dps: 2000
   accel_range_g: 8
   dlpf_hz: 184
-  # Chip axes as the body axes (librobotcontrol's ORIENTATION_Z_UP, the ROB 550 template).
-  rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+  # ROB 550 mounting: board flat, components up (chip z up, librobotcontrol's ORIENTATION_Z_UP),
+  # chip x along the axle toward the left wheel, chip y backward. Body = R chip (x forward, y left,
+  # z up): a forward lean is +pitch about body y = chip x (the template's TB_PITCH_X). Board facing
+  # the other way (chip x toward the right wheel): [[0, 1, 0], [-1, 0, 0], [0, 0, 1]].
+  # docs/robot.md, "IMU orientation"; hw-check --orient measures it.
+  rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
   data_ready:
     mode: gpio
     gpio: {chip: 481ae000.gpio, line: 21, active_low: false}   # gpio3.21, IMU_INT
@@ -98,7 +102,12 @@ imu:
   gyro_range_dps: 2000
   accel_range_g: 8
   dlpf_hz: 184
-  rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+  # ROB 550 mounting: board flat, components up (chip z up, librobotcontrol's ORIENTATION_Z_UP),
+  # chip x along the axle toward the left wheel, chip y backward. Body = R chip (x forward, y left,
+  # z up): a forward lean is +pitch about body y = chip x (the template's TB_PITCH_X). Board facing
+  # the other way (chip x toward the right wheel): [[0, 1, 0], [-1, 0, 0], [0, 0, 1]].
+  # docs/robot.md, "IMU orientation"; hw-check --orient measures it.
+  rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
   data_ready:
     mode: gpio
     gpio: {chip: 481ae000.gpio, line: 21, active_low: false}   # gpio3.21, IMU_INT
