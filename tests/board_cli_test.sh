@@ -45,6 +45,9 @@ grep -q "^ok      encoder_left: count 0 at $T/tree/sys/bus/counter/devices/count
 grep -q "^all devices ok$" "$T/hw.txt" || fail "summary line"
 "$BIN" hw-check --root "$T/tree" --fake-devices --json | jq -e '.ok == true and (.devices | length) >= 12' > /dev/null || fail "hw-check --json"
 
+grep -q "^ok      pinmux: 14 pads in their modes ($T/tree/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins)$" "$T/hw.txt" \
+  || { cat "$T/hw.txt"; fail "pinmux line"; }
+
 # Without the in-process fakes the plain files are no character devices: named, with errno text, exit 1.
 set +e
 "$BIN" hw-check --root "$T/tree" --board bbblue-5x > "$T/real.txt" 2>&1; rc=$?

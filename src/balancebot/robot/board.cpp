@@ -83,6 +83,11 @@ void check_rules(const Board& b, Reporter& rep) {
     rep.add("match.kernel_major_min", "must not exceed match.kernel_major_max (" + std::to_string(b.match.kernel_major_max) + ")");
   if (b.adc.battery.channel == b.adc.dc_jack.channel) rep.add("adc.dc_jack.channel", "is the same channel as adc.battery.channel");
   if (b.imu.i2c_device.empty()) rep.add("imu.i2c_device", "must name the i2c-dev device");
+  b.pinmux.each_pad([&](const char* key, const PadParams& pad) {
+    if (pad.offset != 0 && (pad.mode & ~b.pinmux.mode_mask) != 0)
+      rep.add("pinmux." + std::string(key) + ".mode",
+              "must fit in pinmux.mode_mask (" + std::to_string(b.pinmux.mode_mask) + "), got " + std::to_string(pad.mode));
+  });
 }
 
 Board load_from_text(const std::string& text, const std::string& source) {

@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bb {
@@ -204,6 +205,70 @@ struct LedsBoardParams {
   }
 };
 
+/// One pad of the SoC's pin multiplexer that a device needs in a given mode.
+struct PadParams {
+  int offset = 0;  ///< pad register offset from pinmux.base; 0 = not checked
+  int mode = 0;    ///< mux mode the device needs
+  std::string name;
+  std::string fix;
+
+  template <class V>
+  void visit(V& v) {
+    v.integer("offset", offset, "", Range::closed(0, 0xFFFF), "Pad register offset from pinmux.base (e.g. 0x9a0); 0: not checked.");
+    v.integer("mode", mode, "", Range::closed(0, 255), "Mux mode the device needs (the value's bits under pinmux.mode_mask).");
+    v.text("name", name, "What the pad carries, as hw-check names it (e.g. 'E1 eQEP0A').");
+    v.text("fix", fix, "What to do when the pad is in another mode; empty: pinmux.fix.");
+  }
+};
+
+/// The pad modes hw-check reads from the pin controller's debugfs `pins` file
+/// (lines "pin N (NAME) [GPIO] ADDRESS VALUE pinctrl-single"); optional.
+struct PinmuxBoardParams {
+  std::string pins_file;
+  int base = 0;
+  int mode_mask = 7;
+  std::string fix;
+  PadParams motor_left_pwm, motor_right_pwm, motor_left_dir_a, motor_left_dir_b, motor_right_dir_a, motor_right_dir_b,
+      motor_standby, imu_interrupt, button_pause, button_mode, encoder_left_a, encoder_left_b, encoder_right_a, encoder_right_b;
+
+  template <class V>
+  void visit(V& v) {
+    v.text("pins_file", pins_file, "The pin controller's debugfs pins file (root and debugfs needed to read it); empty: no pad check.");
+    v.integer("base", base, "", Range::closed(0, 0x7FFFFFFF),
+              "Physical address the pad offsets are from (the AM335x control module, 0x44e10000).");
+    v.integer("mode_mask", mode_mask, "", Range::closed(1, 255), "Bits of a pad's value that hold its mux mode (7 on the AM335x).");
+    v.text("fix", fix, "What to do about a pad in the wrong mode, when the pad names no fix of its own.");
+    v.section("motor_left_pwm", motor_left_pwm, "Left motor's PWM output.");
+    v.section("motor_right_pwm", motor_right_pwm, "Right motor's PWM output.");
+    v.section("motor_left_dir_a", motor_left_dir_a, "Left motor's IN1 (GPIO).");
+    v.section("motor_left_dir_b", motor_left_dir_b, "Left motor's IN2 (GPIO).");
+    v.section("motor_right_dir_a", motor_right_dir_a, "Right motor's IN1 (GPIO).");
+    v.section("motor_right_dir_b", motor_right_dir_b, "Right motor's IN2 (GPIO).");
+    v.section("motor_standby", motor_standby, "H-bridge standby (GPIO).");
+    v.section("imu_interrupt", imu_interrupt, "IMU INT line (GPIO).");
+    v.section("button_pause", button_pause, "PAUSE button (GPIO).");
+    v.section("button_mode", button_mode, "MODE button (GPIO).");
+    v.section("encoder_left_a", encoder_left_a, "Left encoder's A input.");
+    v.section("encoder_left_b", encoder_left_b, "Left encoder's B input.");
+    v.section("encoder_right_a", encoder_right_a, "Right encoder's A input.");
+    v.section("encoder_right_b", encoder_right_b, "Right encoder's B input.");
+  }
+
+  /// Every pad with its key, in the file's order.
+  template <class F>
+  void each_pad(F&& f) const {
+    const std::pair<const char*, const PadParams*> pads[] = {
+        {"motor_left_pwm", &motor_left_pwm},       {"motor_right_pwm", &motor_right_pwm},
+        {"motor_left_dir_a", &motor_left_dir_a},   {"motor_left_dir_b", &motor_left_dir_b},
+        {"motor_right_dir_a", &motor_right_dir_a}, {"motor_right_dir_b", &motor_right_dir_b},
+        {"motor_standby", &motor_standby},         {"imu_interrupt", &imu_interrupt},
+        {"button_pause", &button_pause},           {"button_mode", &button_mode},
+        {"encoder_left_a", &encoder_left_a},       {"encoder_left_b", &encoder_left_b},
+        {"encoder_right_a", &encoder_right_a},     {"encoder_right_b", &encoder_right_b}};
+    for (const auto& [key, pad] : pads) f(key, *pad);
+  }
+};
+
 /// What `balancebot board --detect` checks before saying a board matches.
 struct BoardMatchParams {
   std::string model_contains;
@@ -230,6 +295,7 @@ struct Board {
   DsmBoardParams dsm;
   ButtonsBoardParams buttons;
   LedsBoardParams leds;
+  PinmuxBoardParams pinmux;
 
   template <class V>
   void visit(V& v) {
@@ -244,6 +310,7 @@ struct Board {
     v.section("dsm", dsm, "DSM radio receiver port.");
     v.section("buttons", buttons, "PAUSE and MODE buttons.");
     v.section("leds", leds, "Red and green LEDs.");
+    v.section("pinmux", pinmux, "Pad modes hw-check checks (optional section).", Presence::optional);
   }
 };
 

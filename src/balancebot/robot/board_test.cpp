@@ -117,6 +117,22 @@ TEST(Board, ValuesOutsideTheirSetsAreRefused) {
   EXPECT_NE(iface[0].reason.find("must be one of eqep, counter"), std::string::npos);
 }
 
+TEST(Board, PinmuxIsOptionalAndItsModesMustFitTheMask) {
+  // A board file written before the pinmux section still loads, with no pad to check.
+  std::string yaml = builtin_board_yaml("bbblue-5x");
+  const Board full = load_board_text(yaml, "b.yaml");
+  EXPECT_EQ(full.pinmux.encoder_left_a.offset, 0x9a0);
+  EXPECT_EQ(full.pinmux.encoder_left_a.mode, 1);
+  EXPECT_EQ(full.pinmux.base, 0x44e10000);
+  const Board none = load_board_text(yaml.substr(0, yaml.find("pinmux:")), "b.yaml");
+  EXPECT_TRUE(none.pinmux.pins_file.empty());
+  EXPECT_EQ(none.pinmux.encoder_left_a.offset, 0);
+  const auto issues = issues_of(board_with("  motor_standby:", "  motor_standby: {offset: 0x9b4, mode: 9}"));
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "pinmux.motor_standby.mode");
+  EXPECT_NE(issues[0].reason.find("must fit in pinmux.mode_mask (7), got 9"), std::string::npos) << issues[0].str();
+}
+
 TEST(Board, SameChannelForBothMotorsIsRefused) {
   const auto issues = issues_of(board_with("    pwm_channel: 1", "    pwm_channel: 0"));
   ASSERT_EQ(issues.size(), 1u);

@@ -14,7 +14,7 @@ namespace {
 
 // Wiring both assume (docs/robot.md): left motor on M1, right motor on M2,
 // left encoder on E1 (eQEP0), right encoder on E2 (eQEP1), IMU on the board.
-constexpr std::string_view kBbblue4xTi = R"(# BeagleBone Blue on a 4.x-ti kernel (4.9 to 4.19 -ti BeagleBoard images; librobotcontrol's era).
+constexpr std::string_view kBbblue4xTi = R"board(# BeagleBone Blue on a 4.x-ti kernel (4.9 to 4.19 -ti BeagleBoard images; librobotcontrol's era).
 # balancebot board file: every key is described in docs/robot.md.
 name: bbblue-4x-ti
 description: BeagleBone Blue, 4.x-ti kernel, legacy tieqep driver and userspace MPU-9250 (no kernel IMU driver bound)
@@ -81,9 +81,34 @@ buttons:
 leds:
   red: /sys/class/leds/red
   green: /sys/class/leds/green
-)";
+pinmux:
+  # Pad modes, read by hw-check from debugfs (AM335x control module 0x44e10000 + offset; mode = bits 0-2).
+  # Before 5.x the kernel names the directory without "-pinctrl-single" (ls /sys/kernel/debug/pinctrl).
+  pins_file: /sys/kernel/debug/pinctrl/44e10800.pinmux/pins
+  base: 0x44e10000
+  mode_mask: 7
+  fix: boot a device tree that muxes the pad (librobotcontrol's 4.14 tree or BeagleBoard's v4.19.x-ti-overlays), or add an overlay
+  motor_left_pwm: {offset: 0x848, mode: 6, name: "M1 PWM (ehrpwm1A, U14 gpmc_a2)"}
+  motor_right_pwm: {offset: 0x84c, mode: 6, name: "M2 PWM (ehrpwm1B, T14 gpmc_a3)"}
+  motor_left_dir_a: {offset: 0x888, mode: 7, name: "MDIR_1A (gpio2.0, T13 gpmc_csn3)"}
+  motor_left_dir_b: {offset: 0x874, mode: 7, name: "MDIR_1B (gpio0.31, U17 gpmc_wpn)"}
+  motor_right_dir_a: {offset: 0x840, mode: 7, name: "MDIR_2A (gpio1.16, R13 gpmc_a0)"}
+  motor_right_dir_b: {offset: 0x8d8, mode: 7, name: "MDIR_2B (gpio0.10, V4 lcd_data14)"}
+  motor_standby: {offset: 0x9b4, mode: 7, name: "MOT_STBY (gpio0.20, D14 xdma_event_intr1)"}
+  imu_interrupt: {offset: 0x9ac, mode: 7, name: "IMU_INT (gpio3.21, A14 mcasp0_ahclkx)"}
+  button_pause: {offset: 0x89c, mode: 7, name: "PAUSE button (gpio2.5, T6 gpmc_be0n_cle)"}
+  button_mode: {offset: 0x898, mode: 7, name: "MODE button (gpio2.4, U6 gpmc_wen)"}
+  encoder_left_a:
+    offset: 0x9a0
+    mode: 1
+    name: E1 eQEP0A (B12 mcasp0_aclkr)
+    fix: use the v5.10-ti unified device tree (v5.10.x-ti-unified), an overlay that muxes B12 to mode 1, or move the encoder to E3 (eQEP2)
+  encoder_left_b: {offset: 0x9a4, mode: 1, name: "E1 eQEP0B (C13 mcasp0_fsr)"}
+  encoder_right_a: {offset: 0x8d0, mode: 2, name: "E2 eQEP1A (V2 lcd_data12)"}
+  encoder_right_b: {offset: 0x8d4, mode: 2, name: "E2 eQEP1B (V3 lcd_data13)"}
+)board";
 
-constexpr std::string_view kBbblue5x = R"(# BeagleBone Blue on a 5.x or 6.x kernel (BeagleBoard Debian images with 5.10-ti and later).
+constexpr std::string_view kBbblue5x = R"board(# BeagleBone Blue on a 5.x or 6.x kernel (BeagleBoard Debian images with 5.10-ti and later).
 # balancebot board file: every key is described in docs/robot.md.
 # The motor PWMs (ehrpwm1) need a device tree that enables them: BeagleBoard's
 # v5.10.x-ti-unified tree from December 2023 on does; the mainline tree does not.
@@ -154,7 +179,31 @@ buttons:
 leds:
   red: /sys/class/leds/red
   green: /sys/class/leds/green
-)";
+pinmux:
+  # Pad modes, read by hw-check from debugfs (AM335x control module 0x44e10000 + offset; mode = bits 0-2).
+  pins_file: /sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins
+  base: 0x44e10000
+  mode_mask: 7
+  fix: boot BeagleBoard's v5.10.x-ti-unified device tree, or add an overlay that muxes the pad
+  motor_left_pwm: {offset: 0x848, mode: 6, name: "M1 PWM (ehrpwm1A, U14 gpmc_a2)"}
+  motor_right_pwm: {offset: 0x84c, mode: 6, name: "M2 PWM (ehrpwm1B, T14 gpmc_a3)"}
+  motor_left_dir_a: {offset: 0x888, mode: 7, name: "MDIR_1A (gpio2.0, T13 gpmc_csn3)"}
+  motor_left_dir_b: {offset: 0x874, mode: 7, name: "MDIR_1B (gpio0.31, U17 gpmc_wpn)"}
+  motor_right_dir_a: {offset: 0x840, mode: 7, name: "MDIR_2A (gpio1.16, R13 gpmc_a0)"}
+  motor_right_dir_b: {offset: 0x8d8, mode: 7, name: "MDIR_2B (gpio0.10, V4 lcd_data14)"}
+  motor_standby: {offset: 0x9b4, mode: 7, name: "MOT_STBY (gpio0.20, D14 xdma_event_intr1)"}
+  imu_interrupt: {offset: 0x9ac, mode: 7, name: "IMU_INT (gpio3.21, A14 mcasp0_ahclkx)"}
+  button_pause: {offset: 0x89c, mode: 7, name: "PAUSE button (gpio2.5, T6 gpmc_be0n_cle)"}
+  button_mode: {offset: 0x898, mode: 7, name: "MODE button (gpio2.4, U6 gpmc_wen)"}
+  encoder_left_a:
+    offset: 0x9a0
+    mode: 1
+    name: E1 eQEP0A (B12 mcasp0_aclkr)
+    fix: use the v5.10-ti unified device tree (v5.10.x-ti-unified), an overlay that muxes B12 to mode 1, or move the encoder to E3 (eQEP2)
+  encoder_left_b: {offset: 0x9a4, mode: 1, name: "E1 eQEP0B (C13 mcasp0_fsr)"}
+  encoder_right_a: {offset: 0x8d0, mode: 2, name: "E2 eQEP1A (V2 lcd_data12)"}
+  encoder_right_b: {offset: 0x8d4, mode: 2, name: "E2 eQEP1B (V3 lcd_data13)"}
+)board";
 
 constexpr std::array<std::pair<std::string_view, std::string_view>, 2> kBoards{{
     {"bbblue-4x-ti", kBbblue4xTi},

@@ -3,6 +3,7 @@
 #include "balancebot/robot/mpu.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -139,6 +140,22 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
     put(root / fs::path(b.leds.red).relative_path() / "brightness", "0\n");
     put(root / fs::path(b.leds.green).relative_path() / "brightness", "0\n");
     put(root / fs::path(b.dsm.uart).relative_path(), "");
+
+    // The pin controller's debugfs pins file, every pad the board names in its mode.
+    if (o.pinmux_debugfs && !b.pinmux.pins_file.empty()) {
+      std::string pins = "registered pins: 14\n";
+      int pin = 0;
+      b.pinmux.each_pad([&](const char*, const PadParams& pad) {
+        if (pad.offset == 0) return;
+        char line[96];
+        std::snprintf(line, sizeof line, "pin %d (PIN%d) %d:? %llx %08x pinctrl-single \n", pin, pin, pin,
+                      static_cast<unsigned long long>(b.pinmux.base) + static_cast<unsigned>(pad.offset),
+                      static_cast<unsigned>(pad.mode | 0x20));
+        pins += line;
+        ++pin;
+      });
+      put(root / fs::path(b.pinmux.pins_file).relative_path(), pins);
+    }
   } catch (const fs::filesystem_error& e) {
     throw std::runtime_error(std::string("cannot write the fake device tree: ") + e.what());
   }

@@ -22,6 +22,7 @@ struct FakeTreeOptions {
   bool kernel_imu_driver = false;  ///< the IMU's I2C device has a driver link (inv-mpu6050-i2c)
   double battery_v = 7.4;
   double dc_jack_v = 0.0;
+  bool pinmux_debugfs = true;  ///< write the board's pinmux.pins_file, each pad in its mode (debugfs mounted, root)
 };
 
 /// Writes the tree for `board` under `dir` (created if missing).

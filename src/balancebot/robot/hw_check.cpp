@@ -12,8 +12,12 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdarg>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,7 +39,71 @@ __attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+std::string hex(std::uint64_t v) { return fmt("0x%llx", static_cast<unsigned long long>(v)); }
+
+/// The pad lines: one per pad in the wrong mode, one ok line otherwise; without
+/// the debugfs file an ok line saying why the pads were not read and how to.
+void check_pads(const Board& b, const std::string& root, std::vector<HwCheckLine>& out) {
+  const PinmuxBoardParams& pm = b.pinmux;
+  if (pm.pins_file.empty()) return;
+  const std::string path = rooted(root, pm.pins_file);
+  std::ifstream in(path);
+  if (!in) {
+    const int err = errno;
+    out.push_back({"pinmux", true,
+                   "pad modes not checked: " + path + ": " + errno_text(err) +
+                       " (debugfs is root only: run hw-check with sudo, and mount it if needed: "
+                       "sudo mount -t debugfs none /sys/kernel/debug)"});
+    return;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const auto pads = parse_pinctrl_pins(ss.str());
+  int checked = 0, wrong = 0;
+  pm.each_pad([&](const char* key, const PadParams& pad) {
+    if (pad.offset == 0) return;
+    const std::uint64_t addr = static_cast<std::uint64_t>(pm.base) + static_cast<std::uint64_t>(pad.offset);
+    const std::string dev = std::string("pad_") + key;
+    const std::string name = pad.name.empty() ? std::string(key) : pad.name;
+    const auto it = pads.find(addr);
+    if (it == pads.end()) {
+      ++wrong;
+      out.push_back({dev, false, name + ": pad " + hex(addr) + " is not in " + path + " (check pinmux.base and pinmux." + key + ".offset)"});
+      return;
+    }
+    ++checked;
+    const int mode = static_cast<int>(it->second & static_cast<std::uint32_t>(pm.mode_mask));
+    if (mode != pad.mode) {
+      ++wrong;
+      out.push_back({dev, false, name + " mis-muxed: pad " + hex(addr) + fmt(" (value 0x%08x) is in mode %d, needs mode %d: ", it->second, mode, pad.mode) +
+                                     (pad.fix.empty() ? pm.fix : pad.fix)});
+    }
+  });
+  if (wrong == 0) out.push_back({"pinmux", true, std::to_string(checked) + " pads in their modes (" + path + ")"});
+}
+
 }  // namespace
+
+std::map<std::uint64_t, std::uint32_t> parse_pinctrl_pins(const std::string& text) {
+  std::map<std::uint64_t, std::uint32_t> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::vector<std::string> tok;
+    for (std::string t; ls >> t;) tok.push_back(t);
+    if (tok.size() < 6 || tok[0] != "pin" || tok.back() != "pinctrl-single") continue;
+    const std::string& a = tok[tok.size() - 3];
+    const std::string& v = tok[tok.size() - 2];
+    char* end = nullptr;
+    const unsigned long long addr = std::strtoull(a.c_str(), &end, 16);
+    if (a.empty() || *end != '\0') continue;
+    const unsigned long long val = std::strtoull(v.c_str(), &end, 16);
+    if (v.empty() || *end != '\0' || val > 0xFFFFFFFFull) continue;
+    out[addr] = static_cast<std::uint32_t>(val);
+  }
+  return out;
+}
 
 HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider& gpio, const BusFactory& bus_factory,
                            const HwCheckOptions& o) {
@@ -54,6 +122,7 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
   r.lines.push_back({"machine", true,
                      "model '" + (facts.model.empty() ? std::string("unknown") : facts.model) + "', kernel " +
                          (facts.kernel_release.empty() ? std::string("unknown") : facts.kernel_release) + ", board " + b.name});
+  check_pads(b, root, r.lines);
 
   // Motors first, forced off, and kept for the motor test.
   std::unique_ptr<SysfsMotorDriver> motors;

@@ -5,12 +5,15 @@
 /// live reading, or what is missing or misconfigured with the path, errno text
 /// and what to try. The motor test spins each wheel at low duty and checks
 /// that its encoder moved the configured way, and that the other did not.
+/// With the board's pinmux section it also reads the pad modes from debugfs.
 
 #include "balancebot/robot/board.hpp"
 #include "balancebot/robot/gpio.hpp"
 #include "balancebot/robot/register_bus.hpp"
 
+#include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,6 +48,11 @@ struct HwCheckResult {
 /// How the check reaches the I2C bus: null = open i2c-dev; otherwise the
 /// function returns the bus to use (a FakeMpu).
 using BusFactory = std::function<std::unique_ptr<RegisterBus>()>;
+
+/// Address -> value of each pad in the text of a pinctrl-single debugfs `pins`
+/// file: lines "pin N (NAME) ADDRESS VALUE pinctrl-single", with a GPIO
+/// column ("0:? ", "21:gpio-96-127 ") between NAME and ADDRESS on newer kernels.
+std::map<std::uint64_t, std::uint32_t> parse_pinctrl_pins(const std::string& text);
 
 HwCheckResult run_hw_check(const Board& board, const std::string& root, GpioProvider& gpio, const BusFactory& bus,
                            const HwCheckOptions& options);

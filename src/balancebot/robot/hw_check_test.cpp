@@ -13,6 +13,8 @@
 
 #include <atomic>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 namespace bb {
@@ -130,6 +132,71 @@ TEST(HwCheck, MotorTestUsesTheRobotPolarity) {
   o.encoder_polarity[0] = -1;  // the robot's left encoder counts down going forward
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, o);
   EXPECT_TRUE(find(res, "motor_test_left")->ok) << find(res, "motor_test_left")->text;
+}
+
+TEST(HwCheck, PinctrlPinsLinesOfOldAndNewKernels) {
+  const auto pads = parse_pinctrl_pins(
+      "registered pins: 142\n"
+      "pin 104 (PIN104) 44e109a0 00000027 pinctrl-single \n"        // 4.19: no GPIO column
+      "pin 105 (PIN105) 105:? 44e109a4 00000021 pinctrl-single \n"  // 5.10+: GPIO column
+      "pin 18 (PIN18) 18:gpio-32-63 44e10848 0000000e pinctrl-single\n"
+      "pin 1 (PIN1) zz 12 pinctrl-single\n"                          // not hex: skipped
+      "garbage\n");
+  ASSERT_EQ(pads.size(), 3u);
+  EXPECT_EQ(pads.at(0x44e109a0), 0x27u);
+  EXPECT_EQ(pads.at(0x44e109a4), 0x21u);
+  EXPECT_EQ(pads.at(0x44e10848), 0x0eu);
+}
+
+TEST(HwCheck, PadModesOfACompleteTreeAreOk) {
+  Rig r;
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
+  EXPECT_TRUE(find(res, "pinmux")->ok);
+  EXPECT_NE(find(res, "pinmux")->text.find("14 pads in their modes"), std::string::npos) << find(res, "pinmux")->text;
+}
+
+TEST(HwCheck, MisMuxedPadsAreEachNamedWithTheirFix) {
+  Rig r;
+  const std::string pins = "/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins";
+  std::string text;
+  {
+    std::ifstream in(r.tree.path(pins));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  // Most device trees mux eQEP0A on MCASP0_AXR0: B12 stays in mode 7; and a PWM pad left as GPIO.
+  const std::pair<std::string, std::string> edits[] = {{"44e109a0 00000021", "44e109a0 00000027"},
+                                                       {"44e10848 00000026", "44e10848 00000027"}};
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from << " in\n" << text;
+    text.replace(at, from.size(), to);
+  }
+  r.tree.write(pins, text);
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
+  EXPECT_FALSE(res.all_ok());
+  const std::string& e1 = find(res, "pad_encoder_left_a")->text;
+  EXPECT_NE(e1.find("E1 eQEP0A (B12 mcasp0_aclkr) mis-muxed: pad 0x44e109a0 (value 0x00000027) is in mode 7, needs mode 1: use the "
+                    "v5.10-ti unified device tree"),
+            std::string::npos)
+      << e1;
+  EXPECT_NE(e1.find("or move the encoder to E3"), std::string::npos) << e1;
+  const std::string& pwm = find(res, "pad_motor_left_pwm")->text;
+  EXPECT_NE(pwm.find("M1 PWM (ehrpwm1A, U14 gpmc_a2) mis-muxed"), std::string::npos) << pwm;
+  EXPECT_NE(pwm.find("boot BeagleBoard's v5.10.x-ti-unified device tree"), std::string::npos) << pwm;
+  EXPECT_FALSE(find(res, "pinmux")->ok) << "no all-ok pad line beside wrong pads";
+  EXPECT_EQ(find(res, "pad_encoder_left_b")->text, "no line for pad_encoder_left_b") << "a pad in its mode has no line";
+}
+
+TEST(HwCheck, NoDebugfsIsSaidAndNotAProblem) {
+  Rig r;
+  std::filesystem::remove(r.tree.path("/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins"));
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
+  EXPECT_TRUE(res.all_ok());
+  const std::string& t = find(res, "pinmux")->text;
+  EXPECT_NE(t.find("pad modes not checked"), std::string::npos) << t;
+  EXPECT_NE(t.find("sudo mount -t debugfs none /sys/kernel/debug"), std::string::npos) << t;
 }
 
 TEST(Detect, EachKernelGenerationMatchesItsBoard) {
