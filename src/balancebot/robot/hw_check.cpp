@@ -270,7 +270,23 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
         // Forward for this wheel as the robot configuration has it.
         const double u = o.duty * o.motor_polarity[i];
         const bool set_ok = i == 0 ? motors->set(u, 0.0) : motors->set(0.0, u);
-        sleep_s(o.spin_s);
+        // This wheel's count while it spins: its range and how often it changed
+        // tell an encoder that counts only +-1 (one input missing) from a still one.
+        std::int64_t lo = 0, hi = 0, last = before[i];
+        int changes = 0;
+        const auto t_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.spin_s);
+        while (std::chrono::steady_clock::now() < t_end) {
+          sleep_s(std::min(0.005, o.spin_s));
+          std::int64_t c = 0;
+          if (!enc[i]->read(c)) {
+            read_ok = false;
+            break;
+          }
+          if (c != last) ++changes;
+          last = c;
+          lo = std::min(lo, c - before[i]);
+          hi = std::max(hi, c - before[i]);
+        }
         read_ok = enc[0]->read(after[0]) && enc[1]->read(after[1]) && read_ok;
         motors->disable();
         if (!set_ok || !read_ok) {
@@ -290,6 +306,15 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
                        ".motor_polarity / encoder_polarity)");
         } else if (std::abs(other) >= o.min_counts) {
           bad(dev, "the other wheel's encoder moved: " + counts + ". Motors or encoders are swapped (" + where + ")");
+        } else if (changes >= 2 && hi - lo <= 2) {
+          // A quadrature counter that sees only one of its inputs steps up and
+          // back on each edge: -1, 0, +1 while the wheel turns.
+          const PadParams& pad_a = i == 0 ? b.pinmux.encoder_left_a : b.pinmux.encoder_right_a;
+          const std::string fix = pad_a.offset != 0 && !pad_a.fix.empty() ? pad_a.fix : b.pinmux.fix;
+          bad(dev, "counts only +-1: encoder " + ep[i]->connector + " changed " + std::to_string(changes) + " times between " +
+                       std::to_string(lo) + " and " + std::to_string(hi) + " while the wheel turned (" + counts +
+                       "). One of its A/B inputs does not reach the counter: a mis-muxed pad (the pad_ lines, run as root) or a loose "
+                       "encoder wire" + (fix.empty() ? std::string(".") : ". " + (pad_a.name.empty() ? std::string("Pad") : pad_a.name) + ": " + fix));
         } else {
           bad(dev, "did not move: " + counts + ". Check " + where + ", the battery and the wheel (duty " + fmt("%.2f", o.duty) + ")");
         }

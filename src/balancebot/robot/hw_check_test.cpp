@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 namespace bb {
 namespace {
@@ -67,7 +68,10 @@ TEST(HwCheck, MissingDevicesAreEachNamed) {
 class FakeWheel {
  public:
   FakeWheel(const testing::TempTree& t, std::string duty_file, std::string count_file, int step)
-      : t_(t), duty_(std::move(duty_file)), count_(std::move(count_file)), step_(step), th_([this] { run(); }) {}
+      : FakeWheel(t, std::move(duty_file), std::move(count_file), std::vector<int>{step}) {}
+  /// Steps taken in turn, one per 5 ms while driven ({1, -1, -1, 1}: -1, 0, +1 as a counter seeing one input).
+  FakeWheel(const testing::TempTree& t, std::string duty_file, std::string count_file, std::vector<int> steps)
+      : t_(t), duty_(std::move(duty_file)), count_(std::move(count_file)), steps_(std::move(steps)), th_([this] { run(); }) {}
   ~FakeWheel() {
     stop_ = true;
     th_.join();
@@ -78,10 +82,11 @@ class FakeWheel {
     // Fixed-width writes in place, so a concurrent read never sees a cut value.
     const int fd = ::open(t_.path(count_).c_str(), O_WRONLY);
     long long c = 0;
+    std::size_t k = 0;
     while (!stop_) {
       const std::string duty = t_.read(duty_);
       if (!duty.empty() && duty != "0") {
-        c += step_;
+        c += steps_[k++ % steps_.size()];
         char buf[16];
         std::snprintf(buf, sizeof buf, "%010llu\n", static_cast<unsigned long long>(c) & 0xFFFFFFFFull);
         (void)::pwrite(fd, buf, 11, 0);
@@ -92,7 +97,7 @@ class FakeWheel {
   }
   const testing::TempTree& t_;
   std::string duty_, count_;
-  int step_;
+  std::vector<int> steps_;
   std::atomic<bool> stop_{false};
   std::thread th_;
 };
@@ -132,6 +137,23 @@ TEST(HwCheck, MotorTestUsesTheRobotPolarity) {
   o.encoder_polarity[0] = -1;  // the robot's left encoder counts down going forward
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, o);
   EXPECT_TRUE(find(res, "motor_test_left")->ok) << find(res, "motor_test_left")->text;
+}
+
+// An encoder on a mis-muxed eQEP0A pad sees only its B input and toggles
+// between -1, 0 and +1 while the wheel turns; the motor test called that
+// "did not move", which sends one to the battery and the motor wiring.
+TEST(HwCheck, MotorTestTellsCountsOnlyPlusMinusOneFromDoesNotCount) {
+  Rig r;
+  FakeWheel left(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter0/count0/count",
+                 std::vector<int>{1, -1, -1, 1});
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, motor_test());
+  const std::string& t = find(res, "motor_test_left")->text;
+  EXPECT_FALSE(find(res, "motor_test_left")->ok);
+  EXPECT_NE(t.find("counts only +-1: encoder E1 changed"), std::string::npos) << t;
+  EXPECT_NE(t.find("between -1 and 1"), std::string::npos) << t;
+  EXPECT_NE(t.find("E1 eQEP0A (B12 mcasp0_aclkr): use the v5.10-ti unified device tree"), std::string::npos) << t;
+  // The right wheel, never driven, still "did not move".
+  EXPECT_NE(find(res, "motor_test_right")->text.find("did not move"), std::string::npos) << find(res, "motor_test_right")->text;
 }
 
 TEST(HwCheck, PinctrlPinsLinesOfOldAndNewKernels) {
