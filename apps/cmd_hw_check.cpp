@@ -6,11 +6,16 @@
 #include "balancebot/robot/detect.hpp"
 #include "balancebot/robot/fake_tree.hpp"
 #include "balancebot/robot/hw_check.hpp"
+#include "balancebot/robot/orient.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 namespace bb::app {
@@ -19,20 +24,74 @@ namespace {
 struct HwCheckCliOptions {
   CommonOptions common;
   std::string board, root = "/";
-  bool motors = false, yes = false, fake_devices = false;
+  bool motors = false, yes = false, fake_devices = false, orient = false, force = false;
   double duty = 0.2, spin_s = 0.5;
+  std::string write;
 };
 
-/// The board to check: --board, or the one --detect finds.
-Board pick_board(const HwCheckCliOptions& o) {
+/// The board to check: --board, or the one --detect finds; `text` gets its YAML.
+Board pick_board(const HwCheckCliOptions& o, std::string* text = nullptr) {
+  std::string name = o.board;
+  if (name.empty()) {
+    for (const auto& c : detect_builtin_boards(o.root))
+      if (c.matches()) {
+        name = c.board;
+        break;
+      }
+    if (name.empty())
+      throw UsageError("hw-check: no built-in board matches this machine (balancebot board --detect says why): give --board FILE|NAME");
+  }
+  Board b;
   try {
-    if (!o.board.empty()) return load_board(o.board);
+    b = load_board(name);
   } catch (const BoardError& e) {
     throw UsageError(e.what());
   }
-  for (const auto& c : detect_builtin_boards(o.root))
-    if (c.matches()) return load_board(c.board);
-  throw UsageError("hw-check: no built-in board matches this machine (balancebot board --detect says why): give --board FILE|NAME");
+  if (text) {
+    *text = builtin_board_yaml(name);
+    if (text->empty()) {
+      std::ifstream in(name);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      *text = ss.str();
+    }
+  }
+  return b;
+}
+
+/// --orient: the three poses, the rotation they give, and the board file written with it.
+void run_orient_step(const HwCheckCliOptions& o, double rate_hz) {
+  std::string text;
+  const Board b = pick_board(o, &text);
+  std::unique_ptr<RegisterBus> bus;
+  FakeMpu* fake = nullptr;
+  if (o.fake_devices) {
+    auto f = make_fake_mpu(b);
+    fake = f.get();
+    bus = std::move(f);
+  } else {
+    bus = open_i2c_register_bus(o.root, b.imu);
+  }
+  ImuBoardParams chip = b.imu;  // read in the chip frame
+  chip.rotation = Eigen::Matrix3d::Identity();
+  Mpu9250::Options mo;
+  mo.rate_hz = rate_hz;
+  mo.data_ready_interrupt = false;
+  Mpu9250 mpu(*bus, chip, mo);
+  TimerDataReady ready(1.0 / rate_hz);
+  // With --fake-devices a scripted user tilts a robot built as the board says.
+  const OrientScript script = fake ? scripted_orient_user(*fake, b.imu.rotation) : OrientScript{};
+  std::cerr << "hw-check --orient: board " << b.name << ", " << mpu.describe() << ". Three poses, each confirmed with Enter.\n";
+  const OrientDerivation d = run_orient(mpu, ready, STDIN_FILENO, std::cerr, script);
+  if (!d.ok) throw std::runtime_error("hw-check --orient: " + d.message);
+  std::cout << d.message << "\n";
+  std::cout << (d.rotation.isApprox(b.imu.rotation) ? "the board " + b.name + " has this rotation\n"
+                                                     : "the board " + b.name + " has " + rotation_yaml(b.imu.rotation) +
+                                                           ": write the measured one with --write FILE\n");
+  if (!o.write.empty()) {
+    write_file_replacing(o.write, board_yaml_with_rotation(text, d.rotation, o.write), o.force);
+    std::cout << "wrote " << o.write << " (board " << b.name << " with the measured imu.rotation)\n";
+  }
 }
 
 void setup_hw_check(CLI::App& root) {
@@ -46,15 +105,26 @@ void setup_hw_check(CLI::App& root) {
   sub->add_flag("--yes", o->yes, "Do not ask before --motors spins the wheels");
   sub->add_option("--duty", o->duty, "Motor test duty (default 0.2)")->check(CLI::Range(0.05, 0.6));
   sub->add_option("--spin-s", o->spin_s, "Motor test time per wheel [s] (default 0.5)")->check(CLI::Range(0.05, 3.0));
+  sub->add_flag("--orient", o->orient,
+                "Measure imu.rotation instead: hold the robot upright, tilted forward, tilted onto the right wheel (Enter after each)");
+  sub->add_option("--write", o->write, "With --orient: write the board with the measured imu.rotation to FILE")->type_name("FILE");
+  sub->add_flag("--force", o->force, "With --write: replace FILE if it exists");
   sub->add_flag("--fake-devices", o->fake_devices,
                 "Use in-process fakes for the I2C IMU and the GPIO lines (a fake tree from `board --fake-tree` has no character devices)");
   sub->footer(
       "\nExamples:\n"
       "  balancebot board --fake-tree fake --board bbblue-5x > /dev/null  # a fake device tree\n"
       "  balancebot hw-check --root fake --fake-devices                   # probe it\n"
-      "  sudo balancebot hw-check --motors                                # on the robot: also spin each wheel (not run by the tests)\n");
+      "  sudo balancebot hw-check --motors                                # on the robot: also spin each wheel (not run by the tests)\n"
+      "  sudo balancebot hw-check --orient --write myboard.yaml           # on the robot: measure the IMU's mounting\n");
   sub->callback([o] {
     const Config cfg = o->common.load();
+    if (!o->write.empty() && !o->orient) throw UsageError("hw-check: --write goes with --orient");
+    if (o->orient && o->motors) throw UsageError("hw-check: --orient and --motors run one at a time");
+    if (o->orient) {
+      run_orient_step(*o, 1.0 / cfg.control.dt_s);
+      return;
+    }
     const Board b = pick_board(*o);
     HwCheckOptions ho;
     ho.rate_hz = 1.0 / cfg.control.dt_s;

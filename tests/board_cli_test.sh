@@ -48,6 +48,37 @@ grep -q "^all devices ok$" "$T/hw.txt" || fail "summary line"
 grep -q "^ok      pinmux: 14 pads in their modes ($T/tree/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins)$" "$T/hw.txt" \
   || { cat "$T/hw.txt"; fail "pinmux line"; }
 
+# hw-check --orient (docs/robot.md, "IMU orientation"): the poses confirmed through a pipe, a scripted
+# user tilting the fake MPU of a robot built as the board says; the measured board written whole.
+printf '\n\n\n' | "$BIN" hw-check --root "$T/tree" --board bbblue-5x --fake-devices --orient --write "$T/b.yaml" > "$T/orient.txt" 2> "$T/orient.err" \
+  || { cat "$T/orient.txt" "$T/orient.err"; fail "hw-check --orient"; }
+grep -q '^imu.rotation: \[\[0, -1, 0\], \[1, 0, 0\], \[0, 0, 1\]\] (forward tilt 25.0 deg, right-wheel tilt 25.0 deg, axes 90 deg apart, 0.0 deg from the chip axes at most; gyro turned 2[456] and 2[456] deg)$' "$T/orient.txt" \
+  || { cat "$T/orient.txt"; fail "orient result line"; }
+grep -q "^the board bbblue-5x has this rotation$" "$T/orient.txt" || fail "orient comparison line"
+grep -q "^wrote $T/b.yaml (board bbblue-5x with the measured imu.rotation)$" "$T/orient.txt" || fail "orient wrote line"
+grep -q "^Pose 2 of 3: tilt the robot forward (top toward its front, nose down) by 20-30 degrees" "$T/orient.err" || { cat "$T/orient.err"; fail "orient prompts"; }
+# The 180-degree twin is measured as such and written; an existing file is kept unless --force.
+sed 's/^  rotation: .*/  rotation: [[0, 1, 0], [-1, 0, 0], [0, 0, 1]]/' config/boards/bbblue-5x.yaml > "$T/twin.yaml"
+set +e
+printf '\n\n\n' | "$BIN" hw-check --board "$T/twin.yaml" --fake-devices --orient --write "$T/b.yaml" > "$T/again.txt" 2> "$T/again.err"; rc=$?
+set -e
+[[ $rc -eq 1 ]] && grep -q "$T/b.yaml: exists; give --force to replace it" "$T/again.err" || { cat "$T/again.err"; fail "orient overwrote without --force"; }
+grep -q '^  rotation: \[\[0, -1, 0\], \[1, 0, 0\], \[0, 0, 1\]\]$' "$T/b.yaml" || fail "the refused write changed the file"
+printf '\n\n\n' | "$BIN" hw-check --board "$T/twin.yaml" --fake-devices --orient --write "$T/b.yaml" --force > "$T/again.txt" 2> /dev/null || fail "orient --force"
+grep -q '^  rotation: \[\[0, 1, 0\], \[-1, 0, 0\], \[0, 0, 1\]\]$' "$T/b.yaml" || { cat "$T/b.yaml"; fail "twin not written"; }
+"$BIN" board --check "$T/b.yaml" | grep -q "^ok: bbblue-5x$" || fail "the written board does not load"
+ls "$T" | grep -q '^b.yaml.' && fail "a temporary file was left beside b.yaml"
+# Input that ends before the last pose: refused, nothing written.
+set +e
+printf '\n' | "$BIN" hw-check --board bbblue-5x --fake-devices --orient --write "$T/none.yaml" > /dev/null 2> "$T/ended.err"; rc=$?
+set -e
+[[ $rc -eq 1 ]] && grep -q "the input ended before pose 2 was confirmed with Enter" "$T/ended.err" || { cat "$T/ended.err"; fail "ended input"; }
+[[ ! -e "$T/none.yaml" ]] || fail "a board was written from two poses"
+set +e
+"$BIN" hw-check --board bbblue-5x --write "$T/none.yaml" > /dev/null 2> "$T/usage.err"; rc=$?
+set -e
+[[ $rc -eq 2 ]] && grep -q "\-\-write goes with \-\-orient" "$T/usage.err" || fail "--write without --orient"
+
 # Without the in-process fakes the plain files are no character devices: named, with errno text, exit 1.
 set +e
 "$BIN" hw-check --root "$T/tree" --board bbblue-5x > "$T/real.txt" 2>&1; rc=$?
