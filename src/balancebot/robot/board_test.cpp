@@ -51,7 +51,21 @@ TEST(Board, BuiltinBoardsLoad) {
   EXPECT_EQ(b5.imu.data_ready.gpio.line, 21);
   EXPECT_EQ(b5.motors.right.polarity, -1);
   EXPECT_NEAR(b5.adc.battery.scale_v * 4095.0, 1.8 * 11.0, 1e-9);
-  EXPECT_TRUE(b5.imu.rotation.isIdentity());
+}
+
+// Both librobotcontrol users balance about the chip's x axis (the ROB 550
+// template: ORIENTATION_Z_UP, theta = TB_PITCH_X), so on the built-in boards a
+// rotation about chip x must be pitch (about body y, the wheel axis) and chip
+// z must stay up. With the identity rotation chip x was body x: roll.
+TEST(Board, DefaultOrientationBalancesTheWrongAxis) {
+  for (const auto& name : builtin_board_names()) {
+    const Eigen::Matrix3d r = load_board(name).imu.rotation;
+    // A forward lean (+pitch about body y, left) is +rotation about chip x.
+    EXPECT_TRUE((r * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY())) << name << ":\n" << r;
+    EXPECT_TRUE((r * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitZ())) << name << ":\n" << r;
+    // Body forward is chip -y (chip y points backward).
+    EXPECT_TRUE((r.transpose() * Eigen::Vector3d::UnitX()).isApprox(-Eigen::Vector3d::UnitY())) << name << ":\n" << r;
+  }
 }
 
 TEST(Board, UnknownKeyNamesFileLineAndKey) {
@@ -101,6 +115,22 @@ TEST(Board, ValuesOutsideTheirSetsAreRefused) {
   const auto iface = issues_of(board_with("  interface: counter", "  interface: quadrature"));
   ASSERT_EQ(iface.size(), 1u);
   EXPECT_NE(iface[0].reason.find("must be one of eqep, counter"), std::string::npos);
+}
+
+TEST(Board, PinmuxIsOptionalAndItsModesMustFitTheMask) {
+  // A board file written before the pinmux section still loads, with no pad to check.
+  std::string yaml = builtin_board_yaml("bbblue-5x");
+  const Board full = load_board_text(yaml, "b.yaml");
+  EXPECT_EQ(full.pinmux.encoder_left_a.offset, 0x9a0);
+  EXPECT_EQ(full.pinmux.encoder_left_a.mode, 1);
+  EXPECT_EQ(full.pinmux.base, 0x44e10000);
+  const Board none = load_board_text(yaml.substr(0, yaml.find("pinmux:")), "b.yaml");
+  EXPECT_TRUE(none.pinmux.pins_file.empty());
+  EXPECT_EQ(none.pinmux.encoder_left_a.offset, 0);
+  const auto issues = issues_of(board_with("  motor_standby:", "  motor_standby: {offset: 0x9b4, mode: 9}"));
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "pinmux.motor_standby.mode");
+  EXPECT_NE(issues[0].reason.find("must fit in pinmux.mode_mask (7), got 9"), std::string::npos) << issues[0].str();
 }
 
 TEST(Board, SameChannelForBothMotorsIsRefused) {

@@ -12,8 +12,12 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdarg>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,7 +39,71 @@ __attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+std::string hex(std::uint64_t v) { return fmt("0x%llx", static_cast<unsigned long long>(v)); }
+
+/// The pad lines: one per pad in the wrong mode, one ok line otherwise; without
+/// the debugfs file an ok line saying why the pads were not read and how to.
+void check_pads(const Board& b, const std::string& root, std::vector<HwCheckLine>& out) {
+  const PinmuxBoardParams& pm = b.pinmux;
+  if (pm.pins_file.empty()) return;
+  const std::string path = rooted(root, pm.pins_file);
+  std::ifstream in(path);
+  if (!in) {
+    const int err = errno;
+    out.push_back({"pinmux", true,
+                   "pad modes not checked: " + path + ": " + errno_text(err) +
+                       " (debugfs is root only: run hw-check with sudo, and mount it if needed: "
+                       "sudo mount -t debugfs none /sys/kernel/debug)"});
+    return;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const auto pads = parse_pinctrl_pins(ss.str());
+  int checked = 0, wrong = 0;
+  pm.each_pad([&](const char* key, const PadParams& pad) {
+    if (pad.offset == 0) return;
+    const std::uint64_t addr = static_cast<std::uint64_t>(pm.base) + static_cast<std::uint64_t>(pad.offset);
+    const std::string dev = std::string("pad_") + key;
+    const std::string name = pad.name.empty() ? std::string(key) : pad.name;
+    const auto it = pads.find(addr);
+    if (it == pads.end()) {
+      ++wrong;
+      out.push_back({dev, false, name + ": pad " + hex(addr) + " is not in " + path + " (check pinmux.base and pinmux." + key + ".offset)"});
+      return;
+    }
+    ++checked;
+    const int mode = static_cast<int>(it->second & static_cast<std::uint32_t>(pm.mode_mask));
+    if (mode != pad.mode) {
+      ++wrong;
+      out.push_back({dev, false, name + " mis-muxed: pad " + hex(addr) + fmt(" (value 0x%08x) is in mode %d, needs mode %d: ", it->second, mode, pad.mode) +
+                                     (pad.fix.empty() ? pm.fix : pad.fix)});
+    }
+  });
+  if (wrong == 0) out.push_back({"pinmux", true, std::to_string(checked) + " pads in their modes (" + path + ")"});
+}
+
 }  // namespace
+
+std::map<std::uint64_t, std::uint32_t> parse_pinctrl_pins(const std::string& text) {
+  std::map<std::uint64_t, std::uint32_t> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::vector<std::string> tok;
+    for (std::string t; ls >> t;) tok.push_back(t);
+    if (tok.size() < 6 || tok[0] != "pin" || tok.back() != "pinctrl-single") continue;
+    const std::string& a = tok[tok.size() - 3];
+    const std::string& v = tok[tok.size() - 2];
+    char* end = nullptr;
+    const unsigned long long addr = std::strtoull(a.c_str(), &end, 16);
+    if (a.empty() || *end != '\0') continue;
+    const unsigned long long val = std::strtoull(v.c_str(), &end, 16);
+    if (v.empty() || *end != '\0' || val > 0xFFFFFFFFull) continue;
+    out[addr] = static_cast<std::uint32_t>(val);
+  }
+  return out;
+}
 
 HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider& gpio, const BusFactory& bus_factory,
                            const HwCheckOptions& o) {
@@ -54,6 +122,7 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
   r.lines.push_back({"machine", true,
                      "model '" + (facts.model.empty() ? std::string("unknown") : facts.model) + "', kernel " +
                          (facts.kernel_release.empty() ? std::string("unknown") : facts.kernel_release) + ", board " + b.name});
+  check_pads(b, root, r.lines);
 
   // Motors first, forced off, and kept for the motor test.
   std::unique_ptr<SysfsMotorDriver> motors;
@@ -201,7 +270,23 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
         // Forward for this wheel as the robot configuration has it.
         const double u = o.duty * o.motor_polarity[i];
         const bool set_ok = i == 0 ? motors->set(u, 0.0) : motors->set(0.0, u);
-        sleep_s(o.spin_s);
+        // This wheel's count while it spins: its range and how often it changed
+        // tell an encoder that counts only +-1 (one input missing) from a still one.
+        std::int64_t lo = 0, hi = 0, last = before[i];
+        int changes = 0;
+        const auto t_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.spin_s);
+        while (std::chrono::steady_clock::now() < t_end) {
+          sleep_s(std::min(0.005, o.spin_s));
+          std::int64_t c = 0;
+          if (!enc[i]->read(c)) {
+            read_ok = false;
+            break;
+          }
+          if (c != last) ++changes;
+          last = c;
+          lo = std::min(lo, c - before[i]);
+          hi = std::max(hi, c - before[i]);
+        }
         read_ok = enc[0]->read(after[0]) && enc[1]->read(after[1]) && read_ok;
         motors->disable();
         if (!set_ok || !read_ok) {
@@ -221,6 +306,15 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
                        ".motor_polarity / encoder_polarity)");
         } else if (std::abs(other) >= o.min_counts) {
           bad(dev, "the other wheel's encoder moved: " + counts + ". Motors or encoders are swapped (" + where + ")");
+        } else if (changes >= 2 && hi - lo <= 2) {
+          // A quadrature counter that sees only one of its inputs steps up and
+          // back on each edge: -1, 0, +1 while the wheel turns.
+          const PadParams& pad_a = i == 0 ? b.pinmux.encoder_left_a : b.pinmux.encoder_right_a;
+          const std::string fix = pad_a.offset != 0 && !pad_a.fix.empty() ? pad_a.fix : b.pinmux.fix;
+          bad(dev, "counts only +-1: encoder " + ep[i]->connector + " changed " + std::to_string(changes) + " times between " +
+                       std::to_string(lo) + " and " + std::to_string(hi) + " while the wheel turned (" + counts +
+                       "). One of its A/B inputs does not reach the counter: a mis-muxed pad (the pad_ lines, run as root) or a loose "
+                       "encoder wire" + (fix.empty() ? std::string(".") : ". " + (pad_a.name.empty() ? std::string("Pad") : pad_a.name) + ": " + fix));
         } else {
           bad(dev, "did not move: " + counts + ". Check " + where + ", the battery and the wheel (duty " + fmt("%.2f", o.duty) + ")");
         }

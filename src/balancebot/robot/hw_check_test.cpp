@@ -13,7 +13,10 @@
 
 #include <atomic>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <thread>
+#include <vector>
 
 namespace bb {
 namespace {
@@ -65,7 +68,10 @@ TEST(HwCheck, MissingDevicesAreEachNamed) {
 class FakeWheel {
  public:
   FakeWheel(const testing::TempTree& t, std::string duty_file, std::string count_file, int step)
-      : t_(t), duty_(std::move(duty_file)), count_(std::move(count_file)), step_(step), th_([this] { run(); }) {}
+      : FakeWheel(t, std::move(duty_file), std::move(count_file), std::vector<int>{step}) {}
+  /// Steps taken in turn, one per 5 ms while driven ({1, -1, -1, 1}: -1, 0, +1 as a counter seeing one input).
+  FakeWheel(const testing::TempTree& t, std::string duty_file, std::string count_file, std::vector<int> steps)
+      : t_(t), duty_(std::move(duty_file)), count_(std::move(count_file)), steps_(std::move(steps)), th_([this] { run(); }) {}
   ~FakeWheel() {
     stop_ = true;
     th_.join();
@@ -76,10 +82,11 @@ class FakeWheel {
     // Fixed-width writes in place, so a concurrent read never sees a cut value.
     const int fd = ::open(t_.path(count_).c_str(), O_WRONLY);
     long long c = 0;
+    std::size_t k = 0;
     while (!stop_) {
       const std::string duty = t_.read(duty_);
       if (!duty.empty() && duty != "0") {
-        c += step_;
+        c += steps_[k++ % steps_.size()];
         char buf[16];
         std::snprintf(buf, sizeof buf, "%010llu\n", static_cast<unsigned long long>(c) & 0xFFFFFFFFull);
         (void)::pwrite(fd, buf, 11, 0);
@@ -90,7 +97,7 @@ class FakeWheel {
   }
   const testing::TempTree& t_;
   std::string duty_, count_;
-  int step_;
+  std::vector<int> steps_;
   std::atomic<bool> stop_{false};
   std::thread th_;
 };
@@ -130,6 +137,88 @@ TEST(HwCheck, MotorTestUsesTheRobotPolarity) {
   o.encoder_polarity[0] = -1;  // the robot's left encoder counts down going forward
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, o);
   EXPECT_TRUE(find(res, "motor_test_left")->ok) << find(res, "motor_test_left")->text;
+}
+
+// An encoder on a mis-muxed eQEP0A pad sees only its B input and toggles
+// between -1, 0 and +1 while the wheel turns; the motor test called that
+// "did not move", which sends one to the battery and the motor wiring.
+TEST(HwCheck, MotorTestTellsCountsOnlyPlusMinusOneFromDoesNotCount) {
+  Rig r;
+  FakeWheel left(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter0/count0/count",
+                 std::vector<int>{1, -1, -1, 1});
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, motor_test());
+  const std::string& t = find(res, "motor_test_left")->text;
+  EXPECT_FALSE(find(res, "motor_test_left")->ok);
+  EXPECT_NE(t.find("counts only +-1: encoder E1 changed"), std::string::npos) << t;
+  EXPECT_NE(t.find("between -1 and 1"), std::string::npos) << t;
+  EXPECT_NE(t.find("E1 eQEP0A (B12 mcasp0_aclkr): use the v5.10-ti unified device tree"), std::string::npos) << t;
+  // The right wheel, never driven, still "did not move".
+  EXPECT_NE(find(res, "motor_test_right")->text.find("did not move"), std::string::npos) << find(res, "motor_test_right")->text;
+}
+
+TEST(HwCheck, PinctrlPinsLinesOfOldAndNewKernels) {
+  const auto pads = parse_pinctrl_pins(
+      "registered pins: 142\n"
+      "pin 104 (PIN104) 44e109a0 00000027 pinctrl-single \n"        // 4.19: no GPIO column
+      "pin 105 (PIN105) 105:? 44e109a4 00000021 pinctrl-single \n"  // 5.10+: GPIO column
+      "pin 18 (PIN18) 18:gpio-32-63 44e10848 0000000e pinctrl-single\n"
+      "pin 1 (PIN1) zz 12 pinctrl-single\n"                          // not hex: skipped
+      "garbage\n");
+  ASSERT_EQ(pads.size(), 3u);
+  EXPECT_EQ(pads.at(0x44e109a0), 0x27u);
+  EXPECT_EQ(pads.at(0x44e109a4), 0x21u);
+  EXPECT_EQ(pads.at(0x44e10848), 0x0eu);
+}
+
+TEST(HwCheck, PadModesOfACompleteTreeAreOk) {
+  Rig r;
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
+  EXPECT_TRUE(find(res, "pinmux")->ok);
+  EXPECT_NE(find(res, "pinmux")->text.find("14 pads in their modes"), std::string::npos) << find(res, "pinmux")->text;
+}
+
+TEST(HwCheck, MisMuxedPadsAreEachNamedWithTheirFix) {
+  Rig r;
+  const std::string pins = "/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins";
+  std::string text;
+  {
+    std::ifstream in(r.tree.path(pins));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  // Most device trees mux eQEP0A on MCASP0_AXR0: B12 stays in mode 7; and a PWM pad left as GPIO.
+  const std::pair<std::string, std::string> edits[] = {{"44e109a0 00000021", "44e109a0 00000027"},
+                                                       {"44e10848 00000026", "44e10848 00000027"}};
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from << " in\n" << text;
+    text.replace(at, from.size(), to);
+  }
+  r.tree.write(pins, text);
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
+  EXPECT_FALSE(res.all_ok());
+  const std::string& e1 = find(res, "pad_encoder_left_a")->text;
+  EXPECT_NE(e1.find("E1 eQEP0A (B12 mcasp0_aclkr) mis-muxed: pad 0x44e109a0 (value 0x00000027) is in mode 7, needs mode 1: use the "
+                    "v5.10-ti unified device tree"),
+            std::string::npos)
+      << e1;
+  EXPECT_NE(e1.find("or move the encoder to E3"), std::string::npos) << e1;
+  const std::string& pwm = find(res, "pad_motor_left_pwm")->text;
+  EXPECT_NE(pwm.find("M1 PWM (ehrpwm1A, U14 gpmc_a2) mis-muxed"), std::string::npos) << pwm;
+  EXPECT_NE(pwm.find("boot BeagleBoard's v5.10.x-ti-unified device tree"), std::string::npos) << pwm;
+  EXPECT_FALSE(find(res, "pinmux")->ok) << "no all-ok pad line beside wrong pads";
+  EXPECT_EQ(find(res, "pad_encoder_left_b")->text, "no line for pad_encoder_left_b") << "a pad in its mode has no line";
+}
+
+TEST(HwCheck, NoDebugfsIsSaidAndNotAProblem) {
+  Rig r;
+  std::filesystem::remove(r.tree.path("/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins"));
+  const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
+  EXPECT_TRUE(res.all_ok());
+  const std::string& t = find(res, "pinmux")->text;
+  EXPECT_NE(t.find("pad modes not checked"), std::string::npos) << t;
+  EXPECT_NE(t.find("sudo mount -t debugfs none /sys/kernel/debug"), std::string::npos) << t;
 }
 
 TEST(Detect, EachKernelGenerationMatchesItsBoard) {
