@@ -174,6 +174,8 @@ expect2 "--mission must be one of balance, square, waypoints, rc; got 'dance'" -
 expect2 "mission rc with --board pil needs --rc-script FILE" --board pil --mission rc --out "$T/x"
 expect2 "mission waypoints needs --waypoints FILE" --board pil --mission waypoints --out "$T/x"
 expect2 "--duration must be > 0" --board pil --duration -1 --out "$T/x"
+expect2 "runtime.watchdog_periods 2 (20 ms) is too short for the board's imu.data_ready.timeout_s (20 ms)" \
+  --board pil --set runtime.watchdog_periods=2 --duration 1 --out "$T/x"
 # A real board over an empty root: the first device that is missing is named, with its path and errno text.
 mkdir -p "$T/empty"
 set +e

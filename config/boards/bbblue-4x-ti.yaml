@@ -23,7 +23,7 @@ imu:
     mode: gpio
     gpio: {chip: 481ae000.gpio, line: 21, active_low: false}   # gpio3.21, IMU_INT
     edge: falling
-    timeout_s: 0.05
+    timeout_s: 0.02   # a missing edge: the loop ticks on, stale, well inside the watchdog (runtime.watchdog_periods)
 encoder_left:
   interface: eqep
   path: /sys/devices/platform/ocp/48300000.epwmss/48300180.eqep

@@ -193,6 +193,17 @@ Plan make_plan(const RobotRunOptions& o) {
   if (o.pil_mocap && (!o.mocap || o.mocap->udp.empty())) throw RobotRunError("--pil-mocap needs --mocap-udp ADDR:PORT (the relay sends there)");
   if (o.pil_mocap && o.fast) throw RobotRunError("--pil-mocap needs real time (pose time stamps are on the wall clock): drop --fast");
   if (!o.rc_calibration.empty()) p.rc_calibration = load_dsm_calibration(o.rc_calibration);
+  // With the data-ready edges gone the loop still ticks, once a data-ready
+  // timeout, and sees a stale IMU (its safety reaction): the watchdog must
+  // not take that for a hung loop.
+  if (const double w = watchdog_timeout_s(o, p);
+      w > 0.0 && p.board.imu.data_ready.mode == DataReadyMode::gpio && w < p.board.imu.data_ready.timeout_s + 0.5 * p.config.control.dt_s) {
+    std::ostringstream os;
+    os << "runtime.watchdog_periods " << p.config.runtime.watchdog_periods << " (" << w * 1e3 << " ms) is too short for the board's "
+       << "imu.data_ready.timeout_s (" << p.board.imu.data_ready.timeout_s * 1e3 << " ms): it must exceed it by half a control period, "
+       << "or a missing data-ready edge is taken for a hung loop; raise runtime.watchdog_periods or lower imu.data_ready.timeout_s";
+    throw RobotRunError(os.str());
+  }
   p.root = p.pil ? (fs::path(o.out_dir) / "devices").string() : o.root;
   if (o.duration_s) {
     p.duration_s = *o.duration_s;

@@ -54,7 +54,7 @@ struct DataReadyParams {
   DataReadyMode mode = DataReadyMode::gpio;
   GpioRef gpio;
   Edge edge = Edge::falling;
-  double timeout_s = 0.05;  // s
+  double timeout_s = 0.02;  // s: two periods at 100 Hz, under the supervisor's watchdog (runtime.watchdog_periods)
 
   template <class V>
   void visit(V& v) {
