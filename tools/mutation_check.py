@@ -57,6 +57,15 @@ FAST_SCRIPTS = [
     "tests/scenario_defaults_test.sh",
 ]
 
+# Command-line tests run, after the fast suite, only for the mutants of the
+# layers they exercise: the robot's code path on simulated devices, whose
+# start-up, supervisor and bad-input checks no unit test reaches (about 15 s).
+LAYER_SCRIPTS = {
+    "robot": ["tests/run_pil_test.sh", "tests/board_cli_test.sh"],
+    "pil": ["tests/run_pil_test.sh"],
+    "onboard": ["tests/run_pil_test.sh"],
+}
+
 
 class Mutant:
     def __init__(self, ident, op, path, line_no):
@@ -277,13 +286,15 @@ def gtest_shards(tree, build, shards, timeout, log):
     return result, time.monotonic() - t0
 
 
-def fast_suite(tree, build, args, log):
-    """Returns (None, seconds) when everything passed, else (what failed, seconds)."""
+def fast_suite(tree, build, args, log, layer=None):
+    """Returns (None, seconds) when everything passed, else (what failed, seconds).
+    `layer`: the mutant's layer, whose LAYER_SCRIPTS run last ("*": all of them)."""
     t0 = time.monotonic()
     rc, _ = gtest_shards(tree, build, args.shards, args.test_timeout, log)
     if rc != 0:
         return f"balancebot_tests ({rc})", time.monotonic() - t0
-    for script in FAST_SCRIPTS:
+    extra = sorted({x for v in LAYER_SCRIPTS.values() for x in v}) if layer == "*" else LAYER_SCRIPTS.get(layer, [])
+    for script in FAST_SCRIPTS + extra:
         rc, _ = run(["bash", script, str(build / "balancebot")], tree, args.test_timeout, log=log)
         if rc != 0:
             return f"{Path(script).name} ({rc})", time.monotonic() - t0
@@ -369,7 +380,7 @@ def main():
     if not args.test_timeout:
         args.test_timeout = 600.0
     if not args.skip_baseline:
-        failed, secs = fast_suite(tree, build, args, log)
+        failed, secs = fast_suite(tree, build, args, log, layer="*")
         if failed:
             print(f"mutation check: the fast suite fails on the unmutated copy: {failed}; see {log}")
             return 2
@@ -398,7 +409,7 @@ def main():
             elif rc != 0:
                 status, why, test_s = "stillborn", f"build {rc}", 0.0
             else:
-                failed, test_s = fast_suite(tree, build, args, log)
+                failed, test_s = fast_suite(tree, build, args, log, layer=m.layer)
                 status, why = ("killed", failed) if failed else ("survived", "")
         finally:
             restorer.restore()
