@@ -87,6 +87,8 @@ void setup_run(CLI::App& root) {
   sub->add_option("--mocap-origin", o->mocap_origin, "first: truth relative to the first valid pose; world: the motion capture's frame")
       ->capture_default_str()->check(CLI::IsMember({"first", "world"}));
   sub->add_option("--mocap-timeout", m.timeout_s, "Truth is absent after this long without a valid frame [s]")->capture_default_str();
+  sub->add_flag("--pil-watchdog", o->run.pil_watchdog,
+                "pil: the supervisor watches the loop's ticks (runtime.watchdog_periods) as on a robot; off by default on simulated devices");
   sub->add_flag("--pil-mocap", o->run.pil_mocap, "pil: send the simulated robot's pose as relay frames to the --mocap-udp port");
   sub->footer(
       "\nExamples:\n"

@@ -98,7 +98,7 @@ for f in $(find "$T/term/devices/sys/devices" -path '*/pwmchip*/pwm*/enable'); d
 
 # --- Driving by radio: DSM frames over a pseudo-terminal from an RC script (real time).
 printf 't,throttle,turn\n0,0,0\n2.0,0.6,0\n4.0,0,0\n' > "$T/rc.txt"
-"$BIN" run --board pil --mission rc --rc-script "$T/rc.txt" --duration 5 --out "$T/rc" > /dev/null 2> "$T/rc.err" ||
+"$BIN" run --board pil --mission rc --rc-script "$T/rc.txt" --duration 5 --pil-watchdog --out "$T/rc" > /dev/null 2> "$T/rc.err" ||
   { cat "$T/rc.err"; fail "run --mission rc"; }
 jq -e '.devices.dsm_frames_sent > 300 and .distance_m > 0.1 and .fell == false' "$T/rc/summary.json" > /dev/null ||
   fail "rc run: $(jq -c '{devices, distance_m, fell, safety}' "$T/rc/summary.json")"
@@ -114,7 +114,7 @@ jq -e '.supervisor.watchdog_s > 0.0299 and .supervisor.watchdog_s < 0.0301 and .
 
 # --- Real time: a debugger seizes and interrupts the control process (its
 # parent never sees a ptrace stop); the heartbeat watch cuts the motors.
-"$BIN" run --board pil --mission balance --duration 30 --out "$T/hang" > /dev/null 2> "$T/hang.err" &
+"$BIN" run --board pil --mission balance --duration 30 --pil-watchdog --out "$T/hang" > /dev/null 2> "$T/hang.err" &
 parent=$!
 for _ in $(seq 200); do [[ -s $T/hang/run.pid ]] && break; sleep 0.05; done
 [[ -s $T/hang/run.pid ]] || { cat "$T/hang.err"; fail "no run.pid while running"; }
@@ -175,7 +175,8 @@ expect2 "mission rc with --board pil needs --rc-script FILE" --board pil --missi
 expect2 "mission waypoints needs --waypoints FILE" --board pil --mission waypoints --out "$T/x"
 expect2 "--duration must be > 0" --board pil --duration -1 --out "$T/x"
 expect2 "runtime.watchdog_periods 2 (20 ms) is too short for the board's imu.data_ready.timeout_s (20 ms)" \
-  --board pil --set runtime.watchdog_periods=2 --duration 1 --out "$T/x"
+  --board pil --pil-watchdog --set runtime.watchdog_periods=2 --duration 1 --out "$T/x"
+expect2 "--pil-watchdog needs real time" --board pil --pil-watchdog --fast --out "$T/x"
 # A real board over an empty root: the first device that is missing is named, with its path and errno text.
 mkdir -p "$T/empty"
 set +e

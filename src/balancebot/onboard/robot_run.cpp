@@ -126,11 +126,18 @@ class SupervisorHeartbeat final : public LoopHeartbeat {
 
 /// The supervisor's watch of the loop: runtime.watchdog_periods control
 /// periods without a tick. Off with --fast (the loop is not paced by the wall
-/// clock there) and without the supervisor.
+/// clock there), without the supervisor, and on simulated devices unless
+/// --pil-watchdog asks for it.
 double watchdog_timeout_s(const RobotRunOptions& o, const Plan& p) {
-  if (!o.supervise || o.fast) return 0.0;
+  if (!o.supervise || o.fast || (p.pil && !o.pil_watchdog)) return 0.0;
   return p.config.runtime.watchdog_periods * p.config.control.dt_s;
 }
+
+/// The loop's SCHED_FIFO priority (0: the normal scheduler). --fast is not
+/// paced by the wall clock: at SCHED_FIFO a loop that never sleeps would take
+/// a core from everything else on the machine, other runs' real-time loops
+/// included, so it keeps the normal policy.
+int loop_rt_priority(const RobotRunOptions& o, const Config& cfg) { return o.fast ? 0 : o.rt_priority.value_or(cfg.runtime.rt_priority); }
 
 Board pick_board(const RobotRunOptions& o, bool& pil) {
   pil = o.board == kPilPrefix || o.board.rfind(kPilPrefix + ":", 0) == 0;
@@ -189,6 +196,8 @@ Plan make_plan(const RobotRunOptions& o) {
     }
     if (!(o.mocap->timeout_s > 0.0) || !std::isfinite(o.mocap->timeout_s)) throw RobotRunError("--mocap-timeout must be > 0 (s)");
   }
+  if (o.pil_watchdog && !p.pil) throw RobotRunError("--pil-watchdog needs --board pil (on a robot the watchdog is on: runtime.watchdog_periods)");
+  if (o.pil_watchdog && o.fast) throw RobotRunError("--pil-watchdog needs real time (the watchdog watches the wall clock): drop --fast");
   if (o.pil_mocap && !p.pil) throw RobotRunError("--pil-mocap needs --board pil (on the robot the motion-capture relay sends the poses)");
   if (o.pil_mocap && (!o.mocap || o.mocap->udp.empty())) throw RobotRunError("--pil-mocap needs --mocap-udp ADDR:PORT (the relay sends there)");
   if (o.pil_mocap && o.fast) throw RobotRunError("--pil-mocap needs real time (pose time stamps are on the wall clock): drop --fast");
@@ -460,8 +469,7 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
   // DSM reader, telemetry writer, ground station) exists by now and keeps the
   // normal policy it was created with; a thread created after this would
   // inherit SCHED_FIFO.
-  const int priority = o.rt_priority.value_or(cfg.runtime.rt_priority);
-  const RealtimeStatus rt = setup_realtime(priority);
+  const RealtimeStatus rt = setup_realtime(loop_rt_priority(o, cfg));
   for (const auto& w : rt.warnings) say(o, "warning: " + w);
   const ThreadPolicies threads = thread_policies();
   RunResult r;
@@ -591,7 +599,7 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
   if (watchdog_s > 0.0) heartbeat = std::make_unique<Heartbeat>();  // shared with the child: made before the fork
   if (o.supervise) {
     SupervisorOptions so;
-    const int priority = o.rt_priority.value_or(p.config.runtime.rt_priority);
+    const int priority = loop_rt_priority(o, p.config);
     so.parent_rt_priority = priority > 0 ? priority + 1 : 0;
     so.heartbeat = heartbeat.get();
     so.heartbeat_timeout_s = watchdog_s;

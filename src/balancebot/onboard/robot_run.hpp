@@ -73,6 +73,11 @@ struct RobotRunOptions {
   std::function<void(const TelemetryRow& row, double end_s)> status;
   std::optional<StationOptions> live;  ///< --live / --listen: the ground station, in the control process (docs/live.md)
   std::optional<MocapSourceOptions> mocap;  ///< --mocap-udp / --mocap-serial: truth from motion capture
+  /// pil: the supervisor watches the loop's ticks as on a robot (off by
+  /// default there: the machine running the simulated devices is no
+  /// real-time machine, and one stall of its scheduler past the watchdog
+  /// would end the run)
+  bool pil_watchdog = false;
   bool pil_mocap = false;        ///< pil: the simulated robot's pose is sent as relay frames to the --mocap-udp port
 };
 

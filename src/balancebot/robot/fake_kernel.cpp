@@ -1,6 +1,10 @@
 #include "balancebot/robot/fake_kernel.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <map>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -80,11 +84,42 @@ int parse_bool(const std::string& s, bool& out) {
   }
 }
 
+/// Attribute files opened once and read with pread, as SysfsFile does: the
+/// checks run on every write a driver makes, and an open(2) per check can
+/// wait tens of milliseconds on a busy disk. Used under FakeKernel's lock.
+std::map<std::string, int>& open_files() {
+  static std::map<std::string, int> files;
+  return files;
+}
+
+/// Forgets the files under `dir` (a channel directory removed or made anew).
+void forget_files(const std::string& dir) {
+  auto& files = open_files();
+  for (auto it = files.lower_bound(dir); it != files.end() && it->first.compare(0, dir.size(), dir) == 0;) {
+    ::close(it->second);
+    it = files.erase(it);
+  }
+}
+
+void close_files() {
+  for (auto& [path, fd] : open_files()) ::close(fd);
+  open_files().clear();
+}
+
 std::optional<std::string> file_text(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) return std::nullopt;
-  std::string s;
-  std::getline(in, s);
+  auto& files = open_files();
+  const std::string key = p.string();
+  auto it = files.find(key);
+  if (it == files.end()) {
+    const int fd = ::open(key.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return std::nullopt;
+    it = files.emplace(key, fd).first;
+  }
+  char buf[256];
+  const ssize_t n = ::pread(it->second, buf, sizeof buf, 0);
+  if (n < 0) return std::nullopt;
+  std::string s(buf, static_cast<std::size_t>(n));
+  if (const auto nl = s.find('\n'); nl != std::string::npos) s.resize(nl);
   return s;
 }
 
@@ -258,17 +293,39 @@ FakeKernel::FakeKernel(std::string root) : root_(std::move(root)) {
 
 FakeKernel::~FakeKernel() {
   if (installed_device_write_rules() == this) install_device_write_rules(previous_);
+  const std::lock_guard<std::mutex> lock(mu_);
+  close_files();
 }
 
-int FakeKernel::check_locked(const std::string& path, const std::string& value) const {
+FakeKernel::Kind FakeKernel::kind_of(const fs::path& dir) {
+  const std::string key = dir.string();
+  if (const auto it = kinds_.find(key); it != kinds_.end()) return it->second;
+  std::error_code ec;
+  Kind k = Kind::other;
+  if (fs::exists(dir / "npwm", ec)) {
+    k = Kind::pwm_chip;
+  } else if (fs::exists(dir.parent_path() / "npwm", ec) && channel_of(dir.filename().string()) >= 0) {
+    k = Kind::pwm_channel;
+  } else if (dir.filename() == "count0") {
+    k = Kind::counter;
+  } else if (fs::exists(dir / "position", ec) && fs::exists(dir / "enabled", ec)) {
+    k = Kind::legacy_eqep;
+  }
+  kinds_.emplace(key, k);
+  return k;
+}
+
+int FakeKernel::check_locked(const std::string& path, const std::string& value) {
   const fs::path p(path);
   const fs::path dir = p.parent_path();
   const std::string attr = p.filename().string();
-  std::error_code ec;
-  if (fs::exists(dir / "npwm", ec)) return check_pwm_chip(dir, attr, value);
-  if (fs::exists(dir.parent_path() / "npwm", ec) && channel_of(dir.filename().string()) >= 0) return check_pwm_channel(dir, attr, value);
-  if (dir.filename() == "count0") return check_counter(dir, attr, value);
-  if (fs::exists(dir / "position", ec) && fs::exists(dir / "enabled", ec)) return check_legacy_eqep(attr, value);
+  switch (kind_of(dir)) {
+    case Kind::pwm_chip: return check_pwm_chip(dir, attr, value);
+    case Kind::pwm_channel: return check_pwm_channel(dir, attr, value);
+    case Kind::counter: return check_counter(dir, attr, value);
+    case Kind::legacy_eqep: return check_legacy_eqep(attr, value);
+    case Kind::other: break;
+  }
   return 0;
 }
 
@@ -301,12 +358,14 @@ void FakeKernel::written(const std::string& path, const char* text) noexcept {
     if (parse_u64(value, channel) != 0) return;
     if (attr == "export") {
       const fs::path d = chip / channel_dir_name(chip, static_cast<int>(channel), vendor_names_);
+      forget_files(d.string() + "/");
       fs::create_directories(d, ec);
       put(d / "period", "0\n");
       put(d / "duty_cycle", "0\n");
       put(d / "enable", "0\n");
       put(d / "polarity", "normal\n");
     } else if (const auto d = exported(chip, static_cast<int>(channel))) {
+      forget_files(d->string() + "/");
       fs::remove_all(*d, ec);
     }
   } catch (...) {

@@ -42,6 +42,8 @@
 #include "balancebot/robot/sysfs.hpp"
 
 #include <cstdint>
+#include <filesystem>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -86,7 +88,10 @@ class FakeKernel final : public DeviceWriteRules {
   [[nodiscard]] int refusals() const;
 
  private:
-  int check_locked(const std::string& path, const std::string& value) const;
+  enum class Kind { other, pwm_chip, pwm_channel, counter, legacy_eqep };
+  /// What the directory holding an attribute is (cached: looked up once per directory).
+  Kind kind_of(const std::filesystem::path& dir);
+  int check_locked(const std::string& path, const std::string& value);
   void log(const std::string& path, const char* text, int err) noexcept;
   std::string root_;
   bool vendor_names_ = false;
@@ -94,6 +99,7 @@ class FakeKernel final : public DeviceWriteRules {
   mutable std::mutex mu_;
   std::vector<FakeKernelEvent> events_;
   int refusals_ = 0;
+  std::map<std::string, Kind> kinds_;
 };
 
 }  // namespace bb
