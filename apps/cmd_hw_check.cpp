@@ -74,8 +74,9 @@ void setup_hw_check(CLI::App& root) {
     std::unique_ptr<GpioProvider> gpio;
     BusFactory bus;
     if (o->fake_devices) {
-      gpio = make_fake_gpio(b);
-      bus = [&b] { return std::unique_ptr<RegisterBus>(make_fake_mpu(b)); };
+      auto fake = make_fake_gpio(b);
+      bus = [&b, g = fake.get()] { return std::unique_ptr<RegisterBus>(make_fake_mpu(b, g)); };  // INT wired to the data-ready line
+      gpio = std::move(fake);
     } else {
       gpio = make_libgpiod_provider(o->root);
     }

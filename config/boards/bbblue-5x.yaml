@@ -16,7 +16,7 @@ imu:
   sysfs_device: /sys/bus/i2c/devices/2-0068
   gyro_range_dps: 2000
   accel_range_g: 8
-  dlpf_hz: 184
+  dlpf_hz: 41   # below the 50 Hz Nyquist frequency of 100 Hz sampling; 184 lets motor and gearbox vibration alias
   rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
   data_ready:
     mode: gpio

@@ -32,8 +32,10 @@ std::uint16_t dsm_counts(const DsmChannelCalibration& cal, double v) {
 
 PilWorld::PilWorld(const Board& board, std::string devices_dir, Simulator& sim, FakeGpio& gpio, FakeMpu& mpu, PilWorldOptions options)
     : board_(board), dir_(std::move(devices_dir)), sim_(sim), gpio_(gpio), mpu_(mpu), o_(std::move(options)) {
-  // The data-ready line gets one edge per tick from tick(), not one per wait.
-  gpio_.line(board_.imu.data_ready.gpio.chip, board_.imu.data_ready.gpio.line).auto_edge = false;
+  // The chip's samples are the world's, one per tick (none before tick 0,
+  // while the drivers set it up), and its INT pin drives the data-ready line.
+  mpu_.clear_hold();
+  mpu_.connect_int(gpio_, board_.imu.data_ready.gpio);
   if (o_.rc) {
     pty_master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
     if (pty_master_ < 0) throw DeviceError("PIL radio", "/dev/ptmx", errno, "cannot open a pseudo-terminal for the DSM frames");
@@ -167,11 +169,13 @@ void PilWorld::tick() {
     if (k_ == 0) wall0_ = std::chrono::steady_clock::now();
     std::this_thread::sleep_until(wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t)));
   }
+  // No data-ready: the INT pin's wire is cut (the line follows its pull).
+  if (faults_.no_data_ready && mpu_.int_connected()) mpu_.disconnect_int();
+  if (!faults_.no_data_ready && !mpu_.int_connected()) mpu_.connect_int(gpio_, board_.imu.data_ready.gpio);
   if (o_.hook) o_.hook(sim_, t);
   write_sensors(sim_.sample());
   truth_ = sim_.truth();
   send_rc(t);
-  if (!faults_.no_data_ready) ++gpio_.line(board_.imu.data_ready.gpio.chip, board_.imu.data_ready.gpio.line).edges_pending;
   ++k_;
 }
 

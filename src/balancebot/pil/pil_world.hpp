@@ -8,9 +8,11 @@
 /// The devices are where the drivers look for them: a fake sysfs tree
 /// (robot/fake_tree.hpp) under `devices_dir`, a register-level FakeMpu for the
 /// IMU's I2C bus, FakeGpio lines for the direction, standby, button and
-/// data-ready lines, and a pseudo-terminal carrying DSM frames in place of the
-/// radio's UART. The IMU's data-ready wait drives the world (PilDataReady):
-/// every wait is one tick k of the world, which
+/// data-ready lines, the FakeMpu's INT pin wired to the data-ready line, and a
+/// pseudo-terminal carrying DSM frames in place of the radio's UART. The
+/// FakeMpu has no samples but the world's (none before tick 0, while the
+/// drivers set the chip up). The IMU's data-ready wait drives the world
+/// (PilDataReady): every wait is one tick k of the world, which
 ///   1. reads what the drivers wrote during the tick before: each channel's
 ///      PWM `enable`, `period` and `duty_cycle` files and its two direction
 ///      lines, and the standby line, decoded with the inverse of motor.hpp's
@@ -22,14 +24,15 @@
 ///   3. with `realtime`, sleeps until k dt has passed on the wall clock since
 ///      tick 0 (the robot's pace);
 ///   4. runs the set-up's hook (a hand holding the robot), then writes the sensors: the IMU sample rotated into the chip frame
-///      (chip = R^T body, R the board's imu.rotation) into the FakeMpu (a
-///      sample the simulator drops is not written, so the driver finds
-///      RAW_DATA_RDY clear and marks it stale); each encoder's count times the
+///      (chip = R^T body, R the board's imu.rotation) into the FakeMpu, which
+///      sets RAW_DATA_RDY and asserts its INT pin: the data-ready line's edge,
+///      as on the robot (a sample the simulator drops is not written: no edge,
+///      the driver's wait times out and it finds RAW_DATA_RDY clear, stale);
+///      each encoder's count times the
 ///      board's sign, as the 32-bit counter shows it (`count0/count`, or the
 ///      eQEP `position`); the battery voltage as the ADC's raw count;
 ///   5. sends the RC source's channels as a DSM frame (2048 mode, 11 ms) when
-///      one is due, nothing while its link is down;
-///   6. raises one edge on the IMU's data-ready line.
+///      one is due, nothing while its link is down.
 /// The time of the world is k dt (sim time); truth() is the plant's state.
 
 #include "balancebot/hal/backend.hpp"
@@ -78,7 +81,7 @@ struct PilMotorState {
 /// reactions; each holds until cleared).
 struct PilDeviceFaults {
   bool imu_bus_fails = false;                 ///< every I2C transaction fails (EIO): the chip is gone
-  bool no_data_ready = false;                 ///< no edge on the data-ready line: the driver's wait times out
+  bool no_data_ready = false;                 ///< the INT pin's wire cut: no edge, the driver's wait times out
   std::array<bool, 2> encoder_unreadable{};   ///< the count file holds text that is not a number
   bool battery_out_of_range = false;          ///< the ADC reads above its raw_max
   bool radio_silent = false;                  ///< no DSM frames

@@ -156,6 +156,42 @@ TEST(PilWorld, ADroppedSampleIsStaleToTheDriver) {
   EXPECT_GT(r.robot->stats().imu_stale, 0);
 }
 
+TEST(PilWorld, TheDataReadyEdgeIsTheImuIntPin) {
+  // Each tick's sample asserts the FakeMpu's INT (latched, active low); the
+  // driver's read releases it; the line's falling edge paces the driver.
+  PilRig r("bbblue-5x", fast());
+  PilBackend be(*r.robot, *r.world, r.ready, false);
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(be.read().imu_valid) << "tick " << k;
+    EXPECT_FALSE(r.mpu->int_asserted()) << "tick " << k;
+  }
+  EXPECT_EQ(r.mpu->int_assertions(), 10);
+  EXPECT_EQ(r.robot->stats().ready_timeouts, 0);
+  // The wire cut: no edge; the chip is still read after the timeout.
+  r.world->faults().no_data_ready = true;
+  EXPECT_TRUE(be.read().imu_valid);
+  EXPECT_FALSE(be.read().imu_valid);
+  EXPECT_EQ(r.robot->stats().ready_timeouts, 2);
+  r.world->faults().no_data_ready = false;
+  EXPECT_TRUE(be.read().imu_valid);
+  EXPECT_EQ(r.robot->stats().ready_timeouts, 2);
+}
+
+TEST(PilWorld, OneFailedImuReadDoesNotStallTheRun) {
+  // The failed read leaves INT latched, so the next sample makes no edge: the
+  // tick after times out, and its read of the chip clears the latch.
+  PilRig r("bbblue-5x", fast());
+  PilBackend be(*r.robot, *r.world, r.ready, false);
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(be.read().imu_valid);
+  r.world->faults().imu_bus_fails = true;
+  EXPECT_FALSE(be.read().imu_valid);
+  r.world->faults().imu_bus_fails = false;
+  std::vector<bool> valid;
+  for (int k = 0; k < 20; ++k) valid.push_back(be.read().imu_valid);
+  EXPECT_EQ(std::count(valid.begin(), valid.end(), true), 20) << "the IMU stayed invalid after one failed read";
+  EXPECT_EQ(r.robot->stats().ready_timeouts, 1);
+}
+
 TEST(PilWorld, AMissingDeviceFileEndsTheRunNamingIt) {
   // The world opens its files at its first tick (after the drivers exported the PWM channels).
   PilRig fresh("bbblue-5x", fast());

@@ -63,7 +63,7 @@ struct DataReadyParams {
     v.choice("edge", edge, {{"falling", Edge::falling}, {"rising", Edge::rising}},
              "Edge that signals data ready; falling programs the pin active-low (INT_PIN_CFG ACTL).");
     v.num("timeout_s", timeout_s, "s", Range::open_closed(0.0, 1.0),
-          "Longest wait for a data-ready edge; past it the tick's IMU sample is marked invalid (stale).");
+          "Longest wait for a data-ready edge; past it the IMU is read anyway (which clears a latched INT) and its new sample is used once, not after a second timeout in a row.");
   }
 };
 
@@ -73,7 +73,11 @@ struct ImuBoardParams {
   std::string sysfs_device = "/sys/bus/i2c/devices/2-0068";
   int gyro_range_dps = 2000;    // deg/s
   int accel_range_g = 8;        // g
-  int dlpf_hz = 184;            // Hz
+  // Hz. 41, not 184: below the 50 Hz Nyquist frequency of the 100 Hz control
+  // rate, so the chip's filter removes motor and gearbox vibration before
+  // sampling instead of letting it alias into the band the controller sees
+  // (gyro delay 5.9 ms, register map 4.5).
+  int dlpf_hz = 41;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   DataReadyParams data_ready;
 

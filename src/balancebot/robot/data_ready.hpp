@@ -4,6 +4,12 @@
 /// (libgpiod events), or, without the INT line, an absolute-deadline timer
 /// (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) on t0 + k period, so a
 /// late tick does not shift the ones after it).
+///
+/// An edge event exists only for a transition while the line is requested:
+/// the line is requested before the IMU enables RAW_RDY (open_robot_devices),
+/// and the IMU's INT is latched until its status is read, so an edge missed
+/// once (INT held) means no edges until the chip is read; the backend reads it
+/// after a timeout too (robot_backend.hpp).
 
 #include "balancebot/robot/gpio.hpp"
 
@@ -22,7 +28,7 @@ class DataReady {
   [[nodiscard]] virtual int last_error() const noexcept = 0;
 };
 
-/// Waits for an edge, at most `timeout_s`.
+/// Waits for an edge, at most `timeout_s` (timeout: no edge, whatever the chip holds).
 class GpioDataReady : public DataReady {
  public:
   GpioDataReady(std::unique_ptr<GpioEdge> edge, double timeout_s) : edge_(std::move(edge)), timeout_s_(timeout_s) {}

@@ -147,16 +147,20 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
 std::unique_ptr<FakeGpio> make_fake_gpio(const Board& b) {
   auto g = std::make_unique<FakeGpio>();
   for (const auto& chip : gpio_chips(b)) g->add_chip(chip);
-  g->line(b.imu.data_ready.gpio.chip, b.imu.data_ready.gpio.line).auto_edge = true;
-  // Buttons released: the inactive level.
-  for (const GpioRef* r : {&b.buttons.pause, &b.buttons.mode}) g->line(r->chip, r->line).level = r->active_low;
+  // The data-ready line pulled to the INT pin's idle level (high for an
+  // active-low INT): with the pin unwired it makes no edges.
+  const GpioRef& ready = b.imu.data_ready.gpio;
+  g->set_pull(ready.chip, ready.line, b.imu.data_ready.edge == Edge::falling);
+  // Buttons released: pulled to the inactive level.
+  for (const GpioRef* r : {&b.buttons.pause, &b.buttons.mode}) g->set_pull(r->chip, r->line, r->active_low);
   return g;
 }
 
-std::unique_ptr<FakeMpu> make_fake_mpu(const Board& b) {
+std::unique_ptr<FakeMpu> make_fake_mpu(const Board& b, FakeGpio* gpio) {
   auto mpu = std::make_unique<FakeMpu>(mpu_reg::kWhoAmI9250);
   const Eigen::Vector3d chip = b.imu.rotation.transpose() * Eigen::Vector3d(0.0, 0.0, mpu_reg::kStandardGravity);
   mpu->hold_sample({chip(0), chip(1), chip(2)}, {0.0, 0.0, 0.0}, 25.0);
+  if (gpio) mpu->connect_int(*gpio, b.imu.data_ready.gpio);
   return mpu;
 }
 

@@ -28,13 +28,15 @@ struct FakeTreeOptions {
 /// @throws std::runtime_error on a file-system error.
 void write_fake_tree(const Board& board, const std::string& dir, const FakeTreeOptions& options = {});
 
-/// A FakeGpio holding every chip the board names; the IMU's data-ready line
-/// raises an edge at every wait and the buttons read released.
+/// A FakeGpio holding every chip the board names; the buttons are pulled to
+/// their released level. The IMU's data-ready line has no edges of its own:
+/// a FakeMpu's INT pin wired to it makes them (make_fake_mpu with the gpio).
 std::unique_ptr<FakeGpio> make_fake_gpio(const Board& board);
 
-/// A FakeMpu (WHO_AM_I 0x71) holding the robot standing still and upright:
-/// body accel (0, 0, +g) rotated into the chip frame with the board's rotation,
-/// zero rates, 25 degC (FakeMpu::hold_sample).
-std::unique_ptr<FakeMpu> make_fake_mpu(const Board& board);
+/// A FakeMpu (WHO_AM_I 0x71) streaming the robot standing still and upright at
+/// its configured rate: body accel (0, 0, +g) rotated into the chip frame with
+/// the board's rotation, zero rates, 25 degC (FakeMpu::hold_sample). With
+/// `gpio`, its INT pin is wired to the board's imu.data_ready.gpio line there.
+std::unique_ptr<FakeMpu> make_fake_mpu(const Board& board, FakeGpio* gpio = nullptr);
 
 }  // namespace bb

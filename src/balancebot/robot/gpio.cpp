@@ -167,78 +167,125 @@ class LibgpiodProvider : public GpioProvider {
 // ---------------------------------------------------------------------------
 // Fake
 
-class FakeOut : public GpioOut {
+/// A request: releasing it (the handle destroyed) makes the line an input
+/// again that follows its driver or pull, and drops its queued events.
+class FakeHandle {
  public:
-  explicit FakeOut(FakeGpio::Line& l) : l_(l) {}
-  bool set(bool active) noexcept override {
-    if (l_.fail) return false;
-    l_.level = active != l_.active_low;
-    ++l_.writes;
-    return true;
+  explicit FakeHandle(std::shared_ptr<FakeGpio::Line> l) : l_(std::move(l)) {}
+  FakeHandle(const FakeHandle&) = delete;
+  FakeHandle& operator=(const FakeHandle&) = delete;
+  ~FakeHandle() {
+    l_->requested = false;
+    l_->output = false;
+    l_->edge.reset();
+    l_->edges_pending = 0;
+    l_->consumer.clear();
+    l_->settle();
   }
 
- private:
-  FakeGpio::Line& l_;
+ protected:
+  std::shared_ptr<FakeGpio::Line> l_;
 };
 
-class FakeIn : public GpioIn {
+class FakeOut : public GpioOut, FakeHandle {
  public:
-  explicit FakeIn(FakeGpio::Line& l) : l_(l) {}
-  int get() noexcept override { return l_.fail ? -1 : (l_.level != l_.active_low ? 1 : 0); }
-
- private:
-  FakeGpio::Line& l_;
+  using FakeHandle::FakeHandle;
+  bool set(bool active) noexcept override {
+    if (l_->fail) return false;
+    l_->out_level = active != l_->active_low;
+    ++l_->writes;
+    l_->settle();
+    return true;
+  }
 };
 
-class FakeEdge : public GpioEdge {
+class FakeIn : public GpioIn, FakeHandle {
  public:
-  explicit FakeEdge(FakeGpio::Line& l) : l_(l) {}
-  int wait(double) noexcept override {
-    if (l_.fail) return -1;
-    if (l_.auto_edge) return 1;
-    if (l_.edges_pending > 0) {
-      --l_.edges_pending;
+  using FakeHandle::FakeHandle;
+  int get() noexcept override { return l_->fail ? -1 : (l_->level != l_->active_low ? 1 : 0); }
+};
+
+class FakeEdge : public GpioEdge, FakeHandle {
+ public:
+  using FakeHandle::FakeHandle;
+  int wait(double timeout_s) noexcept override {
+    if (l_->fail) return -1;
+    if (l_->edges_pending == 0 && l_->on_wait) l_->on_wait(timeout_s);
+    if (l_->edges_pending > 0) {
+      --l_->edges_pending;
       return 1;
     }
     return 0;
   }
-  [[nodiscard]] int last_error() const noexcept override { return l_.fail ? EIO : 0; }
-
- private:
-  FakeGpio::Line& l_;
+  [[nodiscard]] int last_error() const noexcept override { return l_->fail ? EIO : 0; }
 };
 
 }  // namespace
 
 std::unique_ptr<GpioProvider> make_libgpiod_provider(const std::string& root) { return std::make_unique<LibgpiodProvider>(root); }
 
-FakeGpio::Line& FakeGpio::request(const GpioRef& ref, const std::string& consumer) {
+void FakeGpio::Line::settle() {
+  const bool now = output ? out_level : driven ? driven_level : pull_high;
+  if (now == level) return;
+  level = now;
+  // gpiolib-cdev (v1 lineevent) queues 16 events; a full queue drops the new one.
+  if (requested && edge && (*edge == Edge::rising) == now && edges_pending < 16) ++edges_pending;
+}
+
+std::shared_ptr<FakeGpio::Line> FakeGpio::line_ptr(const std::string& chip, int offset) {
+  std::shared_ptr<Line>& l = lines_[{chip, offset}];
+  if (!l) l = std::make_shared<Line>();
+  return l;
+}
+
+void FakeGpio::set_pull(const std::string& chip, int offset, bool high) {
+  Line& l = line(chip, offset);
+  l.pull_high = high;
+  l.settle();
+}
+
+void FakeGpio::drive(const std::string& chip, int offset, bool level) {
+  Line& l = line(chip, offset);
+  l.driven = true;
+  l.driven_level = level;
+  l.settle();
+}
+
+void FakeGpio::release_drive(const std::string& chip, int offset) {
+  Line& l = line(chip, offset);
+  l.driven = false;
+  l.settle();
+}
+
+std::shared_ptr<FakeGpio::Line> FakeGpio::request(const GpioRef& ref, const std::string& consumer) {
   auto chip = chips_.find(ref.chip);
   if (chip == chips_.end()) throw DeviceError(line_name(ref), "/dev/gpiochip*", ENODEV, "no GPIO chip has that label or controller name");
-  if (ref.line >= chip->second) throw DeviceError(line_name(ref), ref.chip, EINVAL, "the chip has no such line");
-  Line& l = line(ref.chip, ref.line);
-  if (l.requested) throw DeviceError(line_name(ref), ref.chip, EBUSY, "held by " + l.consumer);
-  l.requested = true;
-  l.consumer = consumer;
-  l.active_low = ref.active_low;
+  if (ref.line < 0 || ref.line >= chip->second) throw DeviceError(line_name(ref), ref.chip, EINVAL, "the chip has no such line");
+  std::shared_ptr<Line> l = line_ptr(ref.chip, ref.line);
+  if (l->requested)
+    throw DeviceError(line_name(ref), ref.chip, EBUSY, "another program or a kernel driver holds the line (" + l->consumer + "); see `gpioinfo`");
+  l->requested = true;
+  l->consumer = consumer;
+  l->active_low = ref.active_low;
   return l;
 }
 
 std::unique_ptr<GpioOut> FakeGpio::output(const GpioRef& ref, bool initial_active, const std::string& consumer) {
-  Line& l = request(ref, consumer);
-  l.output = true;
-  l.level = initial_active != l.active_low;
-  return std::make_unique<FakeOut>(l);
+  std::shared_ptr<Line> l = request(ref, consumer);
+  l->output = true;
+  l->out_level = initial_active != l->active_low;
+  l->settle();
+  return std::make_unique<FakeOut>(std::move(l));
 }
 
 std::unique_ptr<GpioIn> FakeGpio::input(const GpioRef& ref, const std::string& consumer) {
-  Line& l = request(ref, consumer);
-  return std::make_unique<FakeIn>(l);
+  return std::make_unique<FakeIn>(request(ref, consumer));
 }
 
-std::unique_ptr<GpioEdge> FakeGpio::edge(const GpioRef& ref, Edge, const std::string& consumer) {
-  Line& l = request(ref, consumer);
-  return std::make_unique<FakeEdge>(l);
+std::unique_ptr<GpioEdge> FakeGpio::edge(const GpioRef& ref, Edge e, const std::string& consumer) {
+  std::shared_ptr<Line> l = request(ref, consumer);
+  l->edge = e;  // armed now: the level the line already has makes no event
+  return std::make_unique<FakeEdge>(std::move(l));
 }
 
 }  // namespace bb

@@ -81,7 +81,6 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
     Mpu9250::Options mo;
     mo.rate_hz = o.rate_hz;
     mo.data_ready_interrupt = b.imu.data_ready.mode == DataReadyMode::gpio;
-    Mpu9250 mpu(*bus, b.imu, mo);
     std::unique_ptr<DataReady> ready;
     std::string ready_text = "timer at " + fmt("%.0f Hz", o.rate_hz);
     bool ready_ok = true;
@@ -95,6 +94,8 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
         bad("imu_data_ready", std::string(e.what()) + "; the robot can run with imu.data_ready.mode: timer");
       }
     }
+    // After the line's request (mpu.hpp: an INT latched before it makes no edge).
+    Mpu9250 mpu(*bus, b.imu, mo);
     if (!ready) ready = std::make_unique<TimerDataReady>(1.0 / o.rate_hz);
     constexpr int kSamples = 20;
     int got = 0, timeouts = 0, stale = 0;

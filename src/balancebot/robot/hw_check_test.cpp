@@ -31,7 +31,7 @@ struct Rig {
   Board b = load_board("bbblue-5x");
   testing::TempTree tree{b};
   std::unique_ptr<FakeGpio> gpio = make_fake_gpio(b);
-  BusFactory bus = [this] { return std::unique_ptr<RegisterBus>(make_fake_mpu(b)); };
+  BusFactory bus = [this] { return std::unique_ptr<RegisterBus>(make_fake_mpu(b, gpio.get())); };
 };
 
 TEST(HwCheck, EveryDeviceOkOnACompleteTree) {

@@ -90,6 +90,11 @@ Mpu9250::Mpu9250(RegisterBus& bus, const ImuBoardParams& p, const Options& o) : 
                                                      mpu_reg::kLatchInt | mpu_reg::kAnyReadClear);
   write_checked(mpu_reg::kIntPinCfg, pin, true);
   write_checked(mpu_reg::kIntEnable, o.data_ready_interrupt ? mpu_reg::kRawRdyEn : 0, true);
+  // A sample since RAW_RDY was enabled latched INT; reading INT_STATUS
+  // releases it, so the next sample makes an edge on the (already requested) line.
+  std::uint8_t status = 0;
+  if (!bus_.read_regs(mpu_reg::kIntStatus, &status, 1))
+    throw DeviceError("IMU", bus_.describe(), bus_.last_error(), "reading INT_STATUS (0x3a) failed");
 
   accel_scale_ = p.accel_range_g * mpu_reg::kStandardGravity / 32768.0;
   gyro_scale_ = p.gyro_range_dps / 32768.0 * std::numbers::pi / 180.0;

@@ -6,11 +6,19 @@
 /// values: the kernel's inv_mpu6050 driver (inv_mpu_iio.h).
 ///
 /// Set-up (Mpu9250 constructor): WHO_AM_I check, device reset (PWR_MGMT_1
-/// H_RESET), clock from the gyro PLL, full-scale ranges, the same digital
-/// low-pass on gyro (CONFIG) and accelerometer (ACCEL_CONFIG_2), the sample-rate
-/// divider SMPLRT_DIV = 1000 Hz / rate - 1 (the internal rate is 1 kHz with the
-/// low-pass on), the INT pin (active-low for a falling edge, latched until any
-/// read) and RAW_RDY interrupt; every configuration register is read back.
+/// H_RESET, then Options::reset_wait_s: the chip does not answer during its
+/// start-up, 11 ms typical, 100 ms max), clock from the gyro PLL, full-scale
+/// ranges, the same digital low-pass on gyro (CONFIG) and accelerometer
+/// (ACCEL_CONFIG_2), the sample-rate divider SMPLRT_DIV = 1000 Hz / rate - 1
+/// (the internal rate is 1 kHz with the low-pass on), the INT pin (active-low
+/// for a falling edge, latched until any read) and the RAW_RDY interrupt;
+/// every configuration register is read back; last, one read of INT_STATUS,
+/// which releases an INT latched by a sample during the set-up.
+///
+/// The data-ready line must be requested before the constructor runs (the
+/// order of librobotcontrol's mpu.c: rc_gpio_init_event before __reset_mpu):
+/// a latched INT asserted before the line is requested makes no edge the line
+/// sees, and while it stays asserted later samples make none either.
 ///
 /// read(): one I2C transaction of 15 registers from INT_STATUS (0x3A): the
 /// status byte, then the 14-byte block accel x,y,z, temperature, gyro x,y,z
@@ -50,6 +58,7 @@ inline constexpr std::uint8_t kHReset = 0x80;        // PWR_MGMT_1
 inline constexpr std::uint8_t kSleep = 0x40;         // PWR_MGMT_1
 inline constexpr std::uint8_t kClkPll = 0x01;        // PWR_MGMT_1 CLKSEL: best available (PLL)
 inline constexpr std::uint8_t kActlLow = 0x80;       // INT_PIN_CFG
+inline constexpr std::uint8_t kIntOpenDrain = 0x40;  // INT_PIN_CFG OPEN
 inline constexpr std::uint8_t kLatchInt = 0x20;      // INT_PIN_CFG
 inline constexpr std::uint8_t kAnyReadClear = 0x10;  // INT_PIN_CFG
 inline constexpr std::uint8_t kRawRdyEn = 0x01;      // INT_ENABLE
@@ -96,9 +105,9 @@ class Mpu9250 : public Imu {
   struct Options {
     double rate_hz = 100.0;        ///< sample rate (the control rate)
     bool data_ready_interrupt = true;
-    double reset_wait_s = 0.1;     ///< wait after H_RESET
+    double reset_wait_s = 0.1;     ///< wait after H_RESET (the start-up: 11 ms typical, 100 ms max)
   };
-  /// Identifies and configures the chip.
+  /// Identifies and configures the chip (request the data-ready line first: see the file comment).
   /// @throws DeviceError (bus error, wrong WHO_AM_I, a register that does not read back)
   /// @throws std::invalid_argument for a rate or setting the chip cannot do
   Mpu9250(RegisterBus& bus, const ImuBoardParams& params, const Options& options);

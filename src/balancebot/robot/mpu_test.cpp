@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
+#include <chrono>
 #include <numbers>
 
 namespace bb {
@@ -17,24 +19,53 @@ namespace {
 Mpu9250::Options fast(double rate_hz = 100.0) {
   Mpu9250::Options o;
   o.rate_hz = rate_hz;
-  o.reset_wait_s = 0.0;
+  o.reset_wait_s = 0.015;  // the chip answers 11 ms after H_RESET (FakeMpu::kStartUp)
   return o;
 }
 
 TEST(Mpu, SetUpWritesRangesLowPassAndDivider) {
   FakeMpu chip;
-  ImuBoardParams p;  // 2000 deg/s, 8 g, 184 Hz, falling edge
+  ImuBoardParams p;  // 2000 deg/s, 8 g, 41 Hz, falling edge
   Mpu9250 mpu(chip, p, fast(100.0));
   EXPECT_EQ(chip.resets(), 1);
   EXPECT_EQ(chip.reg(mpu_reg::kSmplrtDiv), 9);           // 1000 / (1 + 9) = 100 Hz
   EXPECT_EQ(chip.reg(mpu_reg::kGyroConfig), 3 << 3);     // FS_SEL 3 = 2000 deg/s
   EXPECT_EQ(chip.reg(mpu_reg::kAccelConfig), 2 << 3);    // 8 g
-  EXPECT_EQ(chip.reg(mpu_reg::kConfig), 1);              // DLPF_CFG 1 = 184 Hz
-  EXPECT_EQ(chip.reg(mpu_reg::kAccelConfig2), 1);
+  EXPECT_EQ(chip.reg(mpu_reg::kConfig), 3);              // DLPF_CFG 3 = 41 Hz
+  EXPECT_EQ(chip.reg(mpu_reg::kAccelConfig2), 3);
   EXPECT_EQ(chip.reg(mpu_reg::kIntPinCfg), 0x80 | 0x20 | 0x10);  // active low, latched, any-read clear
   EXPECT_EQ(chip.reg(mpu_reg::kIntEnable), 0x01);
   EXPECT_EQ(chip.reg(mpu_reg::kPwrMgmt1), 0x01);
   EXPECT_EQ(mpu.who_am_i(), 0x71);
+}
+
+TEST(Mpu, ResetWaitShorterThanTheStartUpIsRefused) {
+  // After H_RESET the chip does not answer for its start-up time (11 ms typical).
+  FakeMpu chip;
+  Mpu9250::Options o = fast();
+  o.reset_wait_s = 0.0;
+  try {
+    Mpu9250 mpu(chip, ImuBoardParams{}, o);
+    FAIL() << "set up a chip that was not answering";
+  } catch (const DeviceError& e) {
+    EXPECT_EQ(e.error_number(), EREMOTEIO);
+    EXPECT_NE(std::string(e.what()).find("writing register 0x6b failed"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Mpu, SetUpLeavesIntReleased) {
+  // A sample at every transaction of the set-up (the clock runs 10 ms a look,
+  // the sample period once SMPLRT_DIV is set): whatever latched INT during
+  // it, the set-up ends with the pin released.
+  FakeMpu chip;
+  auto t = FakeMpu::Clock::time_point{} + std::chrono::hours(1);
+  chip.set_clock([&t] { return t += std::chrono::milliseconds(10); });
+  chip.hold_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+  Mpu9250::Options o = fast();
+  o.reset_wait_s = 0.0;  // the fake clock runs past the start-up on its own
+  Mpu9250 mpu(chip, ImuBoardParams{}, o);
+  EXPECT_GT(chip.int_assertions(), 0) << "no sample landed after RAW_RDY_EN: the test proves nothing";
+  EXPECT_FALSE(chip.int_asserted());
 }
 
 TEST(Mpu, RateDivider) {

@@ -17,13 +17,16 @@ RobotDevices open_robot_devices(const Board& board, const std::string& root, Gpi
   d.battery = std::make_unique<IioVoltage>(root, board.adc, board.adc.battery, "battery voltage");
   d.imu_bus = imu_bus ? std::move(imu_bus) : open_i2c_register_bus(root, board.imu);
   const bool gpio_ready = board.imu.data_ready.mode == DataReadyMode::gpio;
+  // The data-ready line before the chip's set-up enables RAW_RDY (librobotcontrol's
+  // order): the set-up ends by clearing the latch, and every INT edge after it is seen.
+  std::unique_ptr<GpioEdge> edge;
+  if (gpio_ready) edge = gpio.edge(board.imu.data_ready.gpio, board.imu.data_ready.edge, "balancebot IMU data-ready");
   Mpu9250::Options o;
   o.rate_hz = rate_hz;
   o.data_ready_interrupt = gpio_ready;
   d.imu = std::make_unique<Mpu9250>(*d.imu_bus, board.imu, o);
   if (gpio_ready) {
-    d.data_ready = std::make_unique<GpioDataReady>(gpio.edge(board.imu.data_ready.gpio, board.imu.data_ready.edge, "balancebot IMU data-ready"),
-                                                   board.imu.data_ready.timeout_s);
+    d.data_ready = std::make_unique<GpioDataReady>(std::move(edge), board.imu.data_ready.timeout_s);
   } else {
     d.data_ready = std::make_unique<TimerDataReady>(1.0 / rate_hz);
   }
@@ -47,31 +50,38 @@ double RobotBackend::now_s() const {
 SensorSample RobotBackend::read() {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   SensorSample s;
-  bool imu_ok = false;
+  // The chip is read at every tick: after a data-ready timeout too, since the
+  // read clears a latched INT (which, held, would make no edge for the rest of the run).
+  bool paced = true;  // the sample's tick was paced by the data-ready or the timer
   switch (d_.data_ready->wait()) {
-    case DataReady::Result::ready: imu_ok = true; break;
-    case DataReady::Result::timeout: ++stats_.ready_timeouts; break;
+    case DataReady::Result::ready: timeouts_in_row_ = 0; break;
+    case DataReady::Result::timeout:
+      ++stats_.ready_timeouts;
+      // One timeout: a latch recovered, the sample is used. Timeouts in a row: the
+      // line does not pace the loop (the control step assumes its period).
+      paced = ++timeouts_in_row_ <= 1;
+      break;
     case DataReady::Result::error:
       ++stats_.ready_errors;
+      timeouts_in_row_ = 0;
       (void)fallback_.wait();
-      imu_ok = true;  // the sample itself says whether it is new (RAW_DATA_RDY)
       break;
   }
   s.t_s = now_s();
   ++stats_.ticks;
-  if (imu_ok) {
-    ImuSample imu;
-    if (!d_.imu->read(imu)) {
-      ++stats_.imu_errors;
-      imu_ok = false;
-    } else if (!imu.fresh) {
-      ++stats_.imu_stale;
-      imu_ok = false;
-    } else {
-      s.gyro_radps = imu.gyro_radps;
-      s.accel_mps2 = imu.accel_mps2;
-      stats_.temp_c = imu.temp_c;
-    }
+  bool imu_ok = false;
+  ImuSample imu;
+  if (!d_.imu->read(imu)) {
+    ++stats_.imu_errors;
+  } else if (!imu.fresh) {
+    ++stats_.imu_stale;
+  } else if (!paced) {
+    ++stats_.imu_unpaced;
+  } else {
+    imu_ok = true;
+    s.gyro_radps = imu.gyro_radps;
+    s.accel_mps2 = imu.accel_mps2;
+    stats_.temp_c = imu.temp_c;
   }
   if (!imu_ok) {
     s.gyro_radps = {kNaN, kNaN, kNaN};

@@ -3,10 +3,16 @@
 /// The robot: bb::Backend over the board's drivers.
 ///
 /// read(): waits for the IMU's data-ready (or the fallback timer), then reads
-/// the IMU, both encoders and the battery, and polls the RC source. A device
-/// that fails this tick shows in the sample instead of throwing:
-///   - IMU bus error, no new sample (RAW_DATA_RDY clear) or no data-ready edge
-///     within imu.data_ready.timeout_s: imu_valid = false, gyro/accel NaN;
+/// the IMU, both encoders and the battery, and polls the RC source. The IMU is
+/// read after a data-ready timeout too: the read clears a latched INT, whose
+/// edge the line missed (held, it makes no new edge). A device that fails this
+/// tick shows in the sample instead of throwing:
+///   - IMU bus error, or no new sample (RAW_DATA_RDY clear; after a timeout
+///     too): imu_valid = false, gyro/accel NaN;
+///   - no data-ready edge within imu.data_ready.timeout_s: the new sample read
+///     then is used after one timeout, not after the second and later in a row
+///     (the line is not pacing the loop, whose control step assumes its
+///     period): imu_valid = false;
 ///   - encoder read error: enc_valid[i] = false for that encoder only, its
 ///     count keeps its last good value; stats() counts the errors per encoder.
 ///     The control step holds on the other encoder (one lost) or disarms (both);
@@ -47,7 +53,9 @@ struct RobotDevices {
   std::unique_ptr<VoltageSensor> battery;
 };
 
-/// Opens every driver of `board` under `root`, motors first (forced off).
+/// Opens every driver of `board` under `root`, motors first (forced off); the
+/// IMU's data-ready line is requested before the IMU is reset and configured
+/// (mpu.hpp: an INT latched before the request would make no edge).
 /// `imu_bus`: the bus to use instead of opening i2c-dev (a FakeMpu), or null.
 /// `rate_hz`: the IMU sample rate (the control rate).
 /// @throws DeviceError naming the device, path and errno text; the motors are
@@ -60,7 +68,8 @@ struct RobotBackendStats {
   std::int64_t ticks = 0;
   std::int64_t imu_errors = 0;         ///< I2C transaction failed
   std::int64_t imu_stale = 0;          ///< no new sample (RAW_DATA_RDY clear)
-  std::int64_t ready_timeouts = 0;     ///< no data-ready edge in time
+  std::int64_t imu_unpaced = 0;        ///< a new sample not used: the second or later data-ready timeout in a row
+  std::int64_t ready_timeouts = 0;     ///< no data-ready edge in time (the chip is read anyway)
   std::int64_t ready_errors = 0;       ///< the data-ready line failed (timer used)
   std::array<std::int64_t, 2> encoder_errors{};
   std::int64_t battery_errors = 0;
@@ -87,6 +96,7 @@ class RobotBackend : public Backend {
   TimerDataReady fallback_;
   RobotBackendStats stats_;
   std::array<std::int64_t, 2> last_counts_{};
+  int timeouts_in_row_ = 0;
   timespec t0_{};
   bool halted_ = false;
   bool enabled_ = false;

@@ -15,7 +15,7 @@ void BM_MpuRead(benchmark::State& state) {
   const Board b = load_board("bbblue-5x");
   auto chip = make_fake_mpu(b);
   Mpu9250::Options o;
-  o.reset_wait_s = 0.0;
+  o.reset_wait_s = 0.02;  // the fake, like the chip, does not answer for 11 ms after H_RESET
   Mpu9250 mpu(*chip, b.imu, o);
   ImuSample s;
   for (auto _ : state) {
@@ -53,11 +53,15 @@ void BM_RobotBackendTick(benchmark::State& state) {
   const Board b = load_board("bbblue-5x");
   testing::TempTree tree(b);
   auto gpio = make_fake_gpio(b);
-  RobotDevices d = open_robot_devices(b, tree.root(), *gpio, make_fake_mpu(b), 100.0);
+  auto chip = make_fake_mpu(b, gpio.get());
+  FakeMpu* mpu = chip.get();
+  RobotDevices d = open_robot_devices(b, tree.root(), *gpio, std::move(chip), 100.0);
   NoRc rc;
   RobotBackend be(std::move(d), &rc, 0.01);
   ActuatorCommand cmd{0.1, -0.1, true};
   for (auto _ : state) {
+    // A new sample (its INT edge) each tick: not the held one's 100 Hz pace.
+    mpu->set_sample({0.0, 0.0, 9.80665}, {0.0, 0.0, 0.0}, 25.0);
     SensorSample s = be.read();
     benchmark::DoNotOptimize(s);
     cmd.duty_left = -cmd.duty_left;  // a direction change every tick: the worst case

@@ -62,8 +62,11 @@ struct Rig {
   FakeMpu* mpu = nullptr;
   ScriptedRc rc;
 
-  std::unique_ptr<RobotBackend> open() {
-    auto chip = make_fake_mpu(b);
+  /// `streaming`: the chip streams the robot standing still at 100 Hz; else
+  /// it has only the samples the test gives it (set_sample).
+  std::unique_ptr<RobotBackend> open(bool streaming = true) {
+    auto chip = make_fake_mpu(b, gpio.get());  // INT wired to the data-ready line
+    if (!streaming) chip->clear_hold();
     mpu = chip.get();
     RobotDevices d = open_robot_devices(b, tree.root(), *gpio, std::move(chip), 100.0);
     return std::make_unique<RobotBackend>(std::move(d), &rc, 0.01);
@@ -105,7 +108,7 @@ TEST(RobotBackend, I2cErrorMarksTheImuInvalid) {
 
 TEST(RobotBackend, StaleImuMarksTheSampleInvalid) {
   Rig r;
-  auto be = r.open();
+  auto be = r.open(/*streaming=*/false);
   r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);  // one sample, then nothing new
   EXPECT_TRUE(be->read().imu_valid);
   const SensorSample s = be->read();
@@ -114,15 +117,26 @@ TEST(RobotBackend, StaleImuMarksTheSampleInvalid) {
   EXPECT_EQ(be->stats().imu_stale, 1);
 }
 
-TEST(RobotBackend, MissingDataReadyEdgeMarksTheSampleInvalid) {
+TEST(RobotBackend, MissingDataReadyEdgesInARowMarkTheSampleInvalid) {
   Rig r;
-  auto be = r.open();
-  r.ready_line().auto_edge = false;  // no edge: the wait times out
+  auto be = r.open(/*streaming=*/false);
+  r.mpu->disconnect_int();  // the INT wire cut: every wait times out
+  r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+  // One timeout: the chip is read anyway and its new sample used.
+  EXPECT_TRUE(be->read().imu_valid);
+  EXPECT_EQ(be->stats().ready_timeouts, 1);
+  // A second in a row: the line does not pace the loop; the new sample is not used.
+  r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
   const SensorSample s = be->read();
   EXPECT_FALSE(s.imu_valid);
-  EXPECT_EQ(be->stats().ready_timeouts, 1);
-  r.ready_line().edges_pending = 1;
+  EXPECT_TRUE(std::isnan(s.gyro_radps[0]));
+  EXPECT_EQ(be->stats().ready_timeouts, 2);
+  EXPECT_EQ(be->stats().imu_unpaced, 1);
+  // The wire back: edge-paced again.
+  r.mpu->connect_int(*r.gpio, r.b.imu.data_ready.gpio);
+  r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
   EXPECT_TRUE(be->read().imu_valid);
+  EXPECT_EQ(be->stats().ready_timeouts, 2);
 }
 
 TEST(RobotBackend, EncoderReadErrorMarksThatEncoderOnlyAndKeepsTheCount) {
@@ -224,12 +238,14 @@ TEST(RobotBackend, StartUpFailureNamesTheDeviceAndLeavesMotorsOff) {
 
 TEST(RobotBackend, ReadAndWriteDoNotAllocate) {
   Rig r;
-  auto be = r.open();
+  auto be = r.open(/*streaming=*/false);
+  r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
   (void)be->read();
   be->write({0.1, 0.1, true});
   long before = g_mallocs.load();
   g_count_mallocs = true;
   for (int k = 0; k < 200; ++k) {
+    r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);  // an edge now, not the held sample's every 10 ms
     const SensorSample s = be->read();
     be->write({k % 2 ? 0.3 : -0.3, s.imu_valid ? 0.2 : 0.0, true});
   }
@@ -252,6 +268,75 @@ TEST(RobotBackend, TimerModeIsPacedByAbsoluteDeadlines) {
   for (int k = 0; k < 5; ++k) t = be->read().t_s;
   EXPECT_NEAR(t - t0, 0.05, 0.02);  // 5 periods of 10 ms
   EXPECT_EQ(r.mpu->reg(mpu_reg::kIntEnable), 0);
+}
+
+/// The FakeGpio, with a sample landing on the IMU just before the data-ready
+/// line is requested (between the chip's set-up and the request, in the order
+/// that requested the line last).
+class SampleAtLineRequest final : public GpioProvider {
+ public:
+  SampleAtLineRequest(FakeGpio& g, FakeMpu*& mpu) : g_(g), mpu_(mpu) {}
+  std::unique_ptr<GpioOut> output(const GpioRef& ref, bool initial_active, const std::string& consumer) override {
+    return g_.output(ref, initial_active, consumer);
+  }
+  std::unique_ptr<GpioIn> input(const GpioRef& ref, const std::string& consumer) override { return g_.input(ref, consumer); }
+  std::unique_ptr<GpioEdge> edge(const GpioRef& ref, Edge e, const std::string& consumer) override {
+    mpu_->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+    return g_.edge(ref, e, consumer);
+  }
+
+ private:
+  FakeGpio& g_;
+  FakeMpu*& mpu_;
+};
+
+TEST(ImuDataReady, SampleBeforeLineRequestDoesNotStallTheRun) {
+  // Requested after the chip enabled RAW_RDY, the line would come up with INT
+  // already latched low: no edge then, and none for the samples after (INT
+  // held), so without a read of the chip every tick would time out.
+  Rig r;
+  auto chip = make_fake_mpu(r.b, r.gpio.get());
+  chip->clear_hold();  // only the test's samples
+  r.mpu = chip.get();
+  SampleAtLineRequest gpio(*r.gpio, r.mpu);
+  RobotDevices d = open_robot_devices(r.b, r.tree.root(), gpio, std::move(chip), 100.0);
+  RobotBackend be(std::move(d), &r.rc, 0.01);
+  EXPECT_FALSE(r.mpu->int_asserted()) << "the set-up left INT latched";
+  for (int k = 0; k < 20; ++k) {
+    r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+    const SensorSample s = be.read();
+    EXPECT_TRUE(s.imu_valid) << "tick " << k;
+  }
+  EXPECT_EQ(be.stats().ready_timeouts, 0);
+  EXPECT_EQ(be.stats().imu_stale, 0);
+}
+
+TEST(ImuDataReady, TimeoutReadsTheChipAndClearsTheLatch) {
+  // A read that fails leaves INT latched: the next sample makes no edge and
+  // the wait times out. Reading the chip then clears the latch and gives the
+  // new sample; the tick after is edge-paced again.
+  Rig r;
+  auto be = r.open(/*streaming=*/false);
+  r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+  r.mpu->fail_next(1, EIO);
+  EXPECT_FALSE(be->read().imu_valid);
+  EXPECT_EQ(be->stats().imu_errors, 1);
+  EXPECT_TRUE(r.mpu->int_asserted()) << "the failed read released INT";
+  r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+  const SensorSample s = be->read();
+  EXPECT_EQ(be->stats().ready_timeouts, 1);
+  EXPECT_TRUE(s.imu_valid) << "the sample read after the timeout is new";
+  EXPECT_FALSE(r.mpu->int_asserted()) << "the timeout's read did not clear the latch";
+  for (int k = 0; k < 10; ++k) {
+    r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
+    EXPECT_TRUE(be->read().imu_valid) << "tick " << k;
+  }
+  EXPECT_EQ(be->stats().ready_timeouts, 1) << "not edge-paced again";
+  // A timeout with nothing new: read, counted stale.
+  const SensorSample stale = be->read();
+  EXPECT_FALSE(stale.imu_valid);
+  EXPECT_EQ(be->stats().ready_timeouts, 2);
+  EXPECT_EQ(be->stats().imu_stale, 1);
 }
 
 }  // namespace
