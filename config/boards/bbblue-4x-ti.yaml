@@ -12,7 +12,7 @@ imu:
   sysfs_device: /sys/bus/i2c/devices/2-0068
   gyro_range_dps: 2000
   accel_range_g: 8
-  dlpf_hz: 184
+  dlpf_hz: 41   # below the 50 Hz Nyquist frequency of 100 Hz sampling; 184 lets motor and gearbox vibration alias
   # ROB 550 mounting: board flat, components up (chip z up, librobotcontrol's ORIENTATION_Z_UP),
   # chip x along the axle toward the left wheel, chip y backward. Body = R chip (x forward, y left,
   # z up): a forward lean is +pitch about body y = chip x (the template's TB_PITCH_X). Board facing
