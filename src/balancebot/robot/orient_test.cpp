@@ -151,7 +151,7 @@ TEST(Orient, StepThroughAPipeAgainstTheFakeMpu) {
   FakeMpu fake(mpu_reg::kWhoAmI9250);
   Mpu9250::Options mo;
   mo.data_ready_interrupt = false;
-  mo.reset_wait_s = 0.0;
+  mo.reset_wait_s = 0.015;  // the chip answers 11 ms after H_RESET (FakeMpu::kStartUp)
   Mpu9250 mpu(fake, chip, mo);
   TimerDataReady ready(0.005);
   Keys keys("\n\n\n");
@@ -168,7 +168,7 @@ TEST(Orient, StepRefusesASmallScriptedTiltAndEndedInput) {
   FakeMpu fake(mpu_reg::kWhoAmI9250);
   Mpu9250::Options mo;
   mo.data_ready_interrupt = false;
-  mo.reset_wait_s = 0.0;
+  mo.reset_wait_s = 0.015;  // the chip answers 11 ms after H_RESET (FakeMpu::kStartUp)
   Mpu9250 mpu(fake, chip, mo);
   TimerDataReady ready(0.005);
   std::ostringstream prompts;
