@@ -20,7 +20,14 @@ RobotDevices open_robot_devices(const Board& board, const std::string& root, Gpi
   // The data-ready line before the chip's set-up enables RAW_RDY (librobotcontrol's
   // order): the set-up ends by clearing the latch, and every INT edge after it is seen.
   std::unique_ptr<GpioEdge> edge;
-  if (gpio_ready) edge = gpio.edge(board.imu.data_ready.gpio, board.imu.data_ready.edge, "balancebot IMU data-ready");
+  if (gpio_ready) {
+    try {
+      edge = gpio.edge(board.imu.data_ready.gpio, board.imu.data_ready.edge, "balancebot IMU data-ready");
+    } catch (const DeviceError& e) {
+      throw DeviceError("IMU data-ready line (imu.data_ready.gpio: " + e.device() + ")", e.path(), e.error_number(),
+                        e.hint() + "; check imu.data_ready.gpio in the board file, or run without the INT line: imu.data_ready.mode: timer");
+    }
+  }
   Mpu9250::Options o;
   o.rate_hz = rate_hz;
   o.data_ready_interrupt = gpio_ready;

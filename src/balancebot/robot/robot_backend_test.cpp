@@ -236,6 +236,20 @@ TEST(RobotBackend, StartUpFailureNamesTheDeviceAndLeavesMotorsOff) {
   EXPECT_EQ(r.tree.read("/sys/class/pwm/pwmchip0/pwm0/enable"), "0");
 }
 
+TEST(RobotBackend, ADataReadyLineThatCannotBeRequestedNamesTheBoardKey) {
+  Rig r;
+  r.b.imu.data_ready.gpio.line = 99;  // past the chip's 32 lines
+  try {
+    (void)r.open();
+    FAIL() << "a data-ready line that does not exist was taken";
+  } catch (const DeviceError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("IMU data-ready line (imu.data_ready.gpio: "), std::string::npos) << w;
+    EXPECT_NE(w.find("imu.data_ready.mode: timer"), std::string::npos) << w;
+  }
+  EXPECT_FALSE(r.gpio->active(r.b.motors.standby.chip, r.b.motors.standby.line));
+}
+
 TEST(RobotBackend, ReadAndWriteDoNotAllocate) {
   Rig r;
   auto be = r.open(/*streaming=*/false);
