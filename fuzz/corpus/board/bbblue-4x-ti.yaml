@@ -10,13 +10,13 @@ imu:
   sysfs_device: /sys/bus/i2c/devices/2-0068
   gyro_range_dps: 2000
   accel_range_g: 8
-  dlpf_hz: 184
-  rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+  dlpf_hz: 41
+  rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
   data_ready:
     mode: gpio
     gpio: {chip: 481ae000.gpio, line: 21, active_low: false}
     edge: falling
-    timeout_s: 0.05
+    timeout_s: 0.02
 encoder_left:
   interface: eqep
   path: /sys/devices/platform/ocp/48300000.epwmss/48300180.eqep
@@ -51,10 +51,33 @@ adc:
   battery: {channel: 6, scale_v: 0.004835164835164835, offset_v: -0.10}
   dc_jack: {channel: 5, scale_v: 0.004835164835164835, offset_v: -0.15}
 dsm:
-  uart: /dev/ttyO4
+  uart: /dev/ttyS4
 buttons:
   pause: {chip: 481ac000.gpio, line: 5, active_low: true}
   mode: {chip: 481ac000.gpio, line: 4, active_low: true}
 leds:
   red: /sys/class/leds/red
   green: /sys/class/leds/green
+pinmux:
+  pins_file: /sys/kernel/debug/pinctrl/44e10800.pinmux/pins
+  base: 0x44e10000
+  mode_mask: 7
+  fix: boot a device tree that muxes the pad (librobotcontrol's 4.14 tree or BeagleBoard's v4.19.x-ti-overlays), or add an overlay
+  motor_left_pwm: {offset: 0x848, mode: 6, name: "M1 PWM (ehrpwm1A, U14 gpmc_a2)"}
+  motor_right_pwm: {offset: 0x84c, mode: 6, name: "M2 PWM (ehrpwm1B, T14 gpmc_a3)"}
+  motor_left_dir_a: {offset: 0x888, mode: 7, name: "MDIR_1A (gpio2.0, T13 gpmc_csn3)"}
+  motor_left_dir_b: {offset: 0x874, mode: 7, name: "MDIR_1B (gpio0.31, U17 gpmc_wpn)"}
+  motor_right_dir_a: {offset: 0x840, mode: 7, name: "MDIR_2A (gpio1.16, R13 gpmc_a0)"}
+  motor_right_dir_b: {offset: 0x8d8, mode: 7, name: "MDIR_2B (gpio0.10, V4 lcd_data14)"}
+  motor_standby: {offset: 0x9b4, mode: 7, name: "MOT_STBY (gpio0.20, D14 xdma_event_intr1)"}
+  imu_interrupt: {offset: 0x9ac, mode: 7, name: "IMU_INT (gpio3.21, A14 mcasp0_ahclkx)"}
+  button_pause: {offset: 0x89c, mode: 7, name: "PAUSE button (gpio2.5, T6 gpmc_be0n_cle)"}
+  button_mode: {offset: 0x898, mode: 7, name: "MODE button (gpio2.4, U6 gpmc_wen)"}
+  encoder_left_a:
+    offset: 0x9a0
+    mode: 1
+    name: E1 eQEP0A (B12 mcasp0_aclkr)
+    fix: use the v5.10-ti unified device tree (v5.10.x-ti-unified), an overlay that muxes B12 to mode 1, or move the encoder to E3 (eQEP2)
+  encoder_left_b: {offset: 0x9a4, mode: 1, name: "E1 eQEP0B (C13 mcasp0_fsr)"}
+  encoder_right_a: {offset: 0x8d0, mode: 2, name: "E2 eQEP1A (V2 lcd_data12)"}
+  encoder_right_b: {offset: 0x8d4, mode: 2, name: "E2 eQEP1B (V3 lcd_data13)"}

@@ -15,7 +15,7 @@ namespace {
 [[noreturn]] void fail(const std::string& device, const char* call, int err) {
   std::string msg = device + ": " + call + ": " + std::strerror(err);
   if (err == EACCES) msg += " (add the user to the dialout group, or run as root)";
-  if (err == ENOENT) msg += " (no such device: check the board file's DSM device; on 5.x/6.x kernels UART4 is /dev/ttyS4)";
+  if (err == ENOENT) msg += " (no such device: check the board file's dsm.uart; UART4 is /dev/ttyS4 on every kernel)";
   if (err == ENOTTY) msg += " (not a serial port)";
   throw DsmUartError(msg);
 }

@@ -3,7 +3,7 @@
 /// Wheel encoders read through the kernel:
 ///  - eqep (4.x-ti kernels' tieqep driver): DIR/enabled <- 1, read DIR/position
 ///    (a signed 32-bit "%d"; absolute mode, the probe default);
-///  - counter (Generic Counter subsystem, ti-eqep on 5.x/6.x): DIR/count0/ceiling
+///  - counter (Generic Counter subsystem, ti-eqep on 5.x and later): DIR/count0/ceiling
 ///    <- 4294967295 and DIR/count0/enable <- 1 (that driver sets neither at
 ///    probe), read DIR/count0/count (unsigned, 0..ceiling).
 /// Either way the hardware counter is 32 bits wide; unwrap_count() extends it to

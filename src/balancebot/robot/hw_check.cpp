@@ -255,7 +255,7 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
   guard("dsm", [&] {
     const std::string path = rooted(root, b.dsm.uart);
     const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
-    if (fd < 0) throw DeviceError("DSM receiver port", path, errno, "check dsm.uart (/dev/ttyS4 on 5.x/6.x, /dev/ttyO4 on 4.x-ti)");
+    if (fd < 0) throw DeviceError("DSM receiver port", path, errno, "check dsm.uart (UART4 is /dev/ttyS4 on every kernel; /dev/ttyO4 is a link some 4.x images add)");
     ::close(fd);
     ok("dsm", path + " opens (the radio's frames are checked by the DSM receiver's own test)");
   });
