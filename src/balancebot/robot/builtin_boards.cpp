@@ -120,7 +120,7 @@ description: BeagleBone Blue, 5.10-ti kernel (v5.10.x-ti-unified tree), counter-
 match:
   model_contains: BeagleBone Blue
   kernel_major_min: 5
-  kernel_major_max: 6
+  kernel_major_max: 5   # no 6.x or mainline tree enables ehrpwm1, the motor PWM: --board bbblue-5x to use one anyway
 imu:
   i2c_device: /dev/i2c-2
   i2c_address: 0x68

@@ -239,6 +239,19 @@ TEST(Detect, EachKernelGenerationMatchesItsBoard) {
   }
 }
 
+// No 6.x or mainline device tree enables ehrpwm1 (the left and right motor
+// PWM): a 6.x Blue matches no built-in board, and says why.
+TEST(Detect, ASixKernelMatchesNoBoardSinceItHasNoMotorPwm) {
+  FakeTreeOptions o;
+  o.kernel_release = "6.6.58-ti-arm32-r12";
+  testing::TempTree t(load_board("bbblue-5x"), o);
+  const auto checks = detect_builtin_boards(t.root());
+  for (const auto& c : checks) EXPECT_FALSE(c.matches()) << c.board;
+  bool said = false;
+  for (const auto& f : checks[1].findings) said |= !f.ok && f.what.find("kernel 6.6.58-ti-arm32-r12 is outside major versions 5..5") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
 TEST(Detect, NonBlueMachineMatchesNothingAndSaysWhy) {
   FakeTreeOptions o;
   o.model = "TI AM335x BeagleBone Black";
