@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdarg>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -28,18 +27,9 @@ namespace bb {
 
 namespace {
 
-__attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
-  char buf[160];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return buf;
-}
-
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
-std::string hex(std::uint64_t v) { return fmt("0x%llx", static_cast<unsigned long long>(v)); }
+std::string hex(std::uint64_t v) { return format_text("0x%llx", static_cast<unsigned long long>(v)); }
 
 /// The pad lines: one per pad in the wrong mode, one ok line otherwise; without
 /// the debugfs file an ok line saying why the pads were not read and how to.
@@ -75,7 +65,7 @@ void check_pads(const Board& b, const std::string& root, std::vector<HwCheckLine
     const int mode = static_cast<int>(it->second & static_cast<std::uint32_t>(pm.mode_mask));
     if (mode != pad.mode) {
       ++wrong;
-      out.push_back({dev, false, name + " mis-muxed: pad " + hex(addr) + fmt(" (value 0x%08x) is in mode %d, needs mode %d: ", it->second, mode, pad.mode) +
+      out.push_back({dev, false, name + " mis-muxed: pad " + hex(addr) + format_text(" (value 0x%08x) is in mode %d, needs mode %d: ", it->second, mode, pad.mode) +
                                      (pad.fix.empty() ? pm.fix : pad.fix)});
     }
   });
@@ -151,7 +141,7 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
     mo.rate_hz = o.rate_hz;
     mo.data_ready_interrupt = b.imu.data_ready.mode == DataReadyMode::gpio;
     std::unique_ptr<DataReady> ready;
-    std::string ready_text = "timer at " + fmt("%.0f Hz", o.rate_hz);
+    std::string ready_text = "timer at " + format_text("%.0f Hz", o.rate_hz);
     bool ready_ok = true;
     if (mo.data_ready_interrupt) {
       try {
@@ -190,7 +180,7 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
     if (ready_ok && mo.data_ready_interrupt) {
       if (timeouts > 0)
         bad("imu_data_ready", std::to_string(timeouts) + " of " + std::to_string(kSamples) + " waits saw no edge within " +
-                                  fmt("%g s", b.imu.data_ready.timeout_s) +
+                                  format_text("%g s", b.imu.data_ready.timeout_s) +
                                   ": check imu.data_ready (chip, line, edge) or use imu.data_ready.mode: timer");
       else
         ok("imu_data_ready", ready_text);
@@ -211,9 +201,9 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
     };
     const double pitch = deg(std::atan2(-acc[0], acc[2]));
     const double roll = deg(std::atan2(acc[1], acc[2]));
-    ok("imu", mpu.describe() + ": accel " + fmt("[%.2f, %.2f, %.2f] m/s^2", acc[0], acc[1], acc[2]) + ", gyro " +
-                  fmt("[%.3f, %.3f, %.3f] rad/s", gyr[0], gyr[1], gyr[2]) + ", pitch " + fmt("%.1f deg, roll %.1f deg", pitch, roll) +
-                  ", " + fmt("%.1f degC", temp));
+    ok("imu", mpu.describe() + ": accel " + format_text("[%.2f, %.2f, %.2f] m/s^2", acc[0], acc[1], acc[2]) + ", gyro " +
+                  format_text("[%.3f, %.3f, %.3f] rad/s", gyr[0], gyr[1], gyr[2]) + ", pitch " + format_text("%.1f deg, roll %.1f deg", pitch, roll) +
+                  ", " + format_text("%.1f degC", temp));
   });
 
   const std::pair<const char*, const AdcInputParams*> adcs[] = {{"battery", &b.adc.battery}, {"dc_jack", &b.adc.dc_jack}};
@@ -226,7 +216,7 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
       IioVoltage v(root, b.adc, *in, std::string(name) + " voltage");
       double volts = 0.0;
       v.read(volts);
-      ok(name, fmt("%.2f V", volts) + " (" + v.path() + ")");
+      ok(name, format_text("%.2f V", volts) + " (" + v.path() + ")");
     });
   }
 
@@ -317,7 +307,7 @@ HwCheckResult run_hw_check(const Board& b, const std::string& root, GpioProvider
                        "). One of its A/B inputs does not reach the counter: a mis-muxed pad (the pad_ lines, run as root) or a loose "
                        "encoder wire" + (fix.empty() ? std::string(".") : ". " + (pad_a.name.empty() ? std::string("Pad") : pad_a.name) + ": " + fix));
         } else {
-          bad(dev, "did not move: " + counts + ". Check " + where + ", the battery and the wheel (duty " + fmt("%.2f", o.duty) + ")");
+          bad(dev, "did not move: " + counts + ". Check " + where + ", the battery and the wheel (duty " + format_text("%.2f", o.duty) + ")");
         }
       }
     }

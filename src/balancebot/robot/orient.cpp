@@ -13,7 +13,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <numbers>
 #include <ostream>
@@ -27,15 +26,6 @@ namespace bb {
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-__attribute__((format(printf, 1, 2))) std::string fmt(const char* f, ...) {
-  char buf[200];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return buf;
-}
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * kDeg;
@@ -61,7 +51,7 @@ Eigen::Vector3d snap(const Eigen::Vector3d& v, unsigned exclude, int* index) {
 
 std::string number(double x) {
   const double r = std::round(x);
-  return r == 0.0 ? "0" : fmt("%.0f", r);
+  return r == 0.0 ? "0" : format_text("%.0f", r);
 }
 
 }  // namespace
@@ -87,7 +77,7 @@ OrientDerivation derive_imu_rotation(const OrientPose& upright, const OrientPose
   const double g = mpu_reg::kStandardGravity;
   const double up_norm = upright.accel_mps2.norm();
   if (std::abs(up_norm - g) > lim.gravity_tolerance * g)
-    return fail(fmt("upright pose: the accelerometer read %.2f m/s^2, not about %.2f: hold the robot still (not moving) and repeat",
+    return fail(format_text("upright pose: the accelerometer read %.2f m/s^2, not about %.2f: hold the robot still (not moving) and repeat",
                     up_norm, g));
   if (forward.accel_mps2.norm() < 0.5 * g || right.accel_mps2.norm() < 0.5 * g)
     return fail("a tilted pose read almost no gravity (the robot was falling or the IMU stopped): repeat");
@@ -98,11 +88,11 @@ OrientDerivation derive_imu_rotation(const OrientPose& upright, const OrientPose
   const std::pair<const char*, double> tilts[] = {{"forward", d.forward_tilt_deg}, {"right-wheel", d.right_tilt_deg}};
   for (const auto& [what, deg] : tilts) {
     if (deg < lim.min_tilt_deg)
-      return fail(fmt("the %s tilt was %.1f deg, too small to tell the axes apart (at least %.0f): tilt the robot by 20-30 degrees "
+      return fail(format_text("the %s tilt was %.1f deg, too small to tell the axes apart (at least %.0f): tilt the robot by 20-30 degrees "
                       "and repeat",
                       what, deg, lim.min_tilt_deg));
     if (deg > lim.max_tilt_deg)
-      return fail(fmt("the %s tilt was %.1f deg (at most %.0f): tilt the robot by 20-30 degrees and repeat", what, deg, lim.max_tilt_deg));
+      return fail(format_text("the %s tilt was %.1f deg (at most %.0f): tilt the robot by 20-30 degrees and repeat", what, deg, lim.max_tilt_deg));
   }
 
   // Upright gravity is body z. A forward lean of theta reads g (-sin theta, 0,
@@ -113,7 +103,7 @@ OrientDerivation derive_imu_rotation(const OrientPose& upright, const OrientPose
   const Eigen::Vector3d y = (r - r.dot(z) * z).normalized();
   d.axes_deg = angle_deg(x, y);
   if (std::abs(d.axes_deg - 90.0) > lim.max_skew_deg)
-    return fail(fmt("the forward and the right-wheel tilts were %.0f deg apart, not about 90 (at most %.0f off): tilt straight forward "
+    return fail(format_text("the forward and the right-wheel tilts were %.0f deg apart, not about 90 (at most %.0f off): tilt straight forward "
                     "(about the wheel axle) and straight onto the right wheel, and repeat",
                     d.axes_deg, lim.max_skew_deg));
 
@@ -127,7 +117,7 @@ OrientDerivation derive_imu_rotation(const OrientPose& upright, const OrientPose
                 "wheel, seen from behind): repeat");
   d.off_axis_deg = std::max({angle_deg(z, zs), angle_deg(x, xs), angle_deg(y, ys)});
   if (d.off_axis_deg > lim.max_off_axis_deg)
-    return fail(fmt("a measured axis is %.0f deg from the nearest chip axis (at most %.0f): the robot was not upright or not tilted "
+    return fail(format_text("a measured axis is %.0f deg from the nearest chip axis (at most %.0f): the robot was not upright or not tilted "
                     "straight, or the board is mounted at an angle (write imu.rotation by hand then): repeat",
                     d.off_axis_deg, lim.max_off_axis_deg));
   d.rotation.row(0) = xs.transpose();
@@ -142,17 +132,17 @@ OrientDerivation derive_imu_rotation(const OrientPose& upright, const OrientPose
       {"forward", "pitch (about body y)", turn_pitch, d.forward_tilt_deg}, {"right-wheel", "roll (about body x)", turn_roll, d.right_tilt_deg}};
   for (const auto& [what, axis, turned, tilt] : turns) {
     if (turned <= -lim.min_gyro_fraction * tilt)
-      return fail(fmt("the gyro turned %.0f deg in %s during the %s tilt, the accelerometer says %+.0f: they disagree (the robot "
+      return fail(format_text("the gyro turned %.0f deg in %s during the %s tilt, the accelerometer says %+.0f: they disagree (the robot "
                       "went the other way first, or the gyro's axes differ from the accelerometer's): repeat, moving only into the pose",
                       turned, axis, what, tilt));
     if (turned < lim.min_gyro_fraction * tilt)
-      return fail(fmt("the gyro saw %.0f deg of the %.0f deg %s tilt in %s: tilt the robot after its prompt (not before), hold it, "
+      return fail(format_text("the gyro saw %.0f deg of the %.0f deg %s tilt in %s: tilt the robot after its prompt (not before), hold it, "
                       "then press Enter; repeat",
                       turned, tilt, what, axis));
   }
   d.ok = true;
   d.message = "imu.rotation: " + rotation_yaml(d.rotation) +
-              fmt(" (forward tilt %.1f deg, right-wheel tilt %.1f deg, axes %.0f deg apart, %.1f deg from the chip axes at most; "
+              format_text(" (forward tilt %.1f deg, right-wheel tilt %.1f deg, axes %.0f deg apart, %.1f deg from the chip axes at most; "
                   "gyro turned %.0f and %.0f deg)",
                   d.forward_tilt_deg, d.right_tilt_deg, d.axes_deg, d.off_axis_deg, turn_pitch, turn_roll);
   return d;
@@ -240,13 +230,13 @@ OrientDerivation run_orient(Imu& imu, DataReady& ready, int input_fd, std::ostre
         still_s = 0.0;
       }
       if (std::chrono::duration<double>(now - t_enter).count() > o.settle_timeout_s)
-        throw std::runtime_error(fmt("hw-check --orient: pose %d: the robot was not still (gyro under %.2f rad/s) for %.1f s within "
+        throw std::runtime_error(format_text("hw-check --orient: pose %d: the robot was not still (gyro under %.2f rad/s) for %.1f s within "
                                      "%.0f s of Enter: hold it still and run again",
                                      pose + 1, o.still_gyro_radps, o.hold_s, o.settle_timeout_s));
     }
     poses[pose].accel_mps2 = sum / static_cast<double>(n);
     poses[pose].gyro_turn_rad = turn;
-    prompts << fmt("  gravity in the chip frame [%.2f, %.2f, %.2f] m/s^2", poses[pose].accel_mps2(0), poses[pose].accel_mps2(1),
+    prompts << format_text("  gravity in the chip frame [%.2f, %.2f, %.2f] m/s^2", poses[pose].accel_mps2(0), poses[pose].accel_mps2(1),
                    poses[pose].accel_mps2(2))
             << std::endl;
   }

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdarg>
+#include <cstdio>
 #include <charconv>
 #include <cstring>
 #include <filesystem>
@@ -42,6 +44,19 @@ DeviceError::DeviceError(std::string device, std::string path, int err, std::str
       hint_(std::move(hint)) {}
 
 std::string errno_text(int err) { return std::strerror(err); }
+
+std::string format_text(const char* format, ...) {
+  va_list ap;
+  va_start(ap, format);
+  va_list again;
+  va_copy(again, ap);
+  const int n = std::vsnprintf(nullptr, 0, format, ap);
+  va_end(ap);
+  std::string out(n > 0 ? static_cast<std::size_t>(n) : 0U, '\0');
+  if (n > 0) std::vsnprintf(out.data(), out.size() + 1, format, again);
+  va_end(again);
+  return out;
+}
 
 SysfsFile::~SysfsFile() {
   if (fd_ >= 0) ::close(fd_);

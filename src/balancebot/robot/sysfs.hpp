@@ -32,6 +32,9 @@ class DeviceError : public std::runtime_error {
 /// strerror(err) as a string ("No such file or directory").
 std::string errno_text(int err);
 
+/// printf-style text, of any length (the messages of hw-check and its steps).
+__attribute__((format(printf, 1, 2))) std::string format_text(const char* format, ...);
+
 /// What the kernel would do with a write to an attribute, for device trees
 /// made of plain files (robot/fake_kernel.hpp): a plain file takes any bytes,
 /// where the kernel's attribute refuses some with an errno. While rules are
