@@ -297,7 +297,7 @@ T try_open(const RobotRunOptions& o, const std::string& what, const std::functio
 }
 
 nlohmann::json stats_json(const RobotBackendStats& s) {
-  return {{"imu_errors", s.imu_errors},           {"imu_stale", s.imu_stale},
+  return {{"imu_errors", s.imu_errors},           {"imu_stale", s.imu_stale},           {"imu_unpaced", s.imu_unpaced},
           {"ready_timeouts", s.ready_timeouts},   {"ready_errors", s.ready_errors},
           {"encoder_errors", s.encoder_errors},   {"battery_errors", s.battery_errors},
           {"imu_temp_c", s.temp_c}};
