@@ -86,7 +86,13 @@ int parse_bool(const std::string& s, bool& out) {
 
 /// Attribute files opened once and read with pread, as SysfsFile does: the
 /// checks run on every write a driver makes, and an open(2) per check can
-/// wait tens of milliseconds on a busy disk. Used under FakeKernel's lock.
+/// wait tens of milliseconds on a busy disk. A cache of descriptors shared by
+/// every FakeKernel of the process, under its own lock (a file closed by one
+/// is opened again by the next that reads it).
+std::mutex& files_mutex() {
+  static std::mutex m;
+  return m;
+}
 std::map<std::string, int>& open_files() {
   static std::map<std::string, int> files;
   return files;
@@ -94,6 +100,7 @@ std::map<std::string, int>& open_files() {
 
 /// Forgets the files under `dir` (a channel directory removed or made anew).
 void forget_files(const std::string& dir) {
+  const std::lock_guard<std::mutex> lock(files_mutex());
   auto& files = open_files();
   for (auto it = files.lower_bound(dir); it != files.end() && it->first.compare(0, dir.size(), dir) == 0;) {
     ::close(it->second);
@@ -102,11 +109,13 @@ void forget_files(const std::string& dir) {
 }
 
 void close_files() {
+  const std::lock_guard<std::mutex> lock(files_mutex());
   for (auto& [path, fd] : open_files()) ::close(fd);
   open_files().clear();
 }
 
 std::optional<std::string> file_text(const fs::path& p) {
+  const std::lock_guard<std::mutex> lock(files_mutex());
   auto& files = open_files();
   const std::string key = p.string();
   auto it = files.find(key);
