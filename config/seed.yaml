@@ -157,25 +157,25 @@ estimation:
 safety:
   # Pick-up to arm, step 1: |theta| above this counts as lying down. [rad] (in (0, 1.6])
   pickup_lying_angle_rad: 0.6
-  # Pick-up to arm: time lying down. [s] (>= 0)
+  # Pick-up to arm: time lying down. [s] (in [0, 3600])
   pickup_lying_time_s: 0.5
   # Pick-up to arm, step 2 (and arm command): |theta| below this counts as upright. [rad] (in (0, 1])
   pickup_upright_angle_rad: 0.1
-  # Pick-up to arm: time held upright. [s] (>= 0)
+  # Pick-up to arm: time held upright. [s] (in [0, 3600])
   pickup_upright_time_s: 0.5
-  # After arming, the duty limit ramps from 0 to control.limits.duty_max over this time. [s] (>= 0)
+  # After arming, the duty limit ramps from 0 to control.limits.duty_max over this time. [s] (in [0, 3600])
   soft_start_s: 0.3
-  # Disarm when the inner balance loop stays saturated longer than this. [s] (> 0)
+  # Disarm when the inner balance loop stays saturated longer than this. [s] (in (0, 3600])
   saturation_time_s: 1.0
-  # Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this. [s] (> 0)
+  # Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this. [s] (in (0, 3600])
   sensor_timeout_s: 0.02
-  # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz). [s] (> 0)
+  # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz). [s] (in (0, 3600])
   stuck_time_s: 0.01
   # Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ... [rad] (> 0)
   disagree_angle_rad: 0.35
-  # ... for longer than this. [s] (> 0)
+  # ... for longer than this. [s] (in (0, 3600])
   disagree_time_s: 0.5
-  # RC link lost while driving by RC: controlled stop and hold, balancing; after this time the reason becomes rc_timeout (still holding, never disarmed). [s] (> 0)
+  # RC link lost while driving by RC: controlled stop and hold, balancing; after this time the reason becomes rc_timeout (still holding, never disarmed). [s] (in (0, 3600])
   rc_timeout_s: 1.0
   # Battery below this: warning flag; arming is refused; armed, the low-passed reading below it: controlled stop and hold. [V] (> 0)
   battery_low_v: 10.5

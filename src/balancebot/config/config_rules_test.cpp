@@ -80,6 +80,17 @@ TEST(ConfigRules, SensorTimeoutAtLeastOnePeriod) {
   EXPECT_TRUE(issues_with({"safety.sensor_timeout_s=0.01"}).empty());
 }
 
+// The safety's times are counted in control periods: each has a finite
+// range (an hour), so none can pass the tick counter (3e7 s wrapped to 1 tick).
+TEST(ConfigRules, SafetyTimesAreBoundedSoTheyFitTheTickCounter) {
+  for (const char* key : {"sensor_timeout_s", "rc_timeout_s", "saturation_time_s", "stuck_time_s", "disagree_time_s",
+                          "pickup_lying_time_s", "pickup_upright_time_s", "soft_start_s"}) {
+    const std::string k = std::string("safety.") + key;
+    expect_only(issues_with({k + "=3e7"}), k, "must be in");
+    EXPECT_TRUE(issues_with({k + "=3600"}).empty()) << k;
+  }
+}
+
 TEST(ConfigRules, DerivativeFilterAtLeastHalfAPeriod) {
   expect_only(issues_with({"control.pid.heading.tf_s=0.0049"}), "control.pid.heading.tf_s", "must be at least dt/2 = 0.005 s");
   EXPECT_TRUE(issues_with({"control.pid.heading.tf_s=0.005"}).empty());

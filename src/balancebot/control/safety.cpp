@@ -2,6 +2,7 @@
 
 #include "balancebot/control/control_params.hpp"
 #include "balancebot/control/safety_params.hpp"
+#include "balancebot/hal/backend.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -56,9 +57,6 @@ const char* to_string(SafetyReason r) noexcept {
   return "?";
 }
 
-namespace {
-int ticks(double seconds, double dt) { return std::max(1, static_cast<int>(std::lround(seconds / dt))); }
-}  // namespace
 
 SafetyConstants make_safety_constants(const SafetyParams& p, const LimitParams& limits, double dt) {
   SafetyConstants c;
@@ -70,14 +68,14 @@ SafetyConstants make_safety_constants(const SafetyParams& p, const LimitParams& 
   c.battery_stop_v = p.battery_stop_v;
   c.battery_min_v = p.battery_min_v;
   c.battery_max_v = p.battery_max_v;
-  c.lying_ticks = ticks(p.pickup_lying_time_s, dt);
-  c.upright_ticks = ticks(p.pickup_upright_time_s, dt);
-  c.soft_start_ticks = p.soft_start_s > 0.0 ? ticks(p.soft_start_s, dt) : 0;
-  c.saturation_ticks = ticks(p.saturation_time_s, dt);
-  c.stale_ticks = ticks(p.sensor_timeout_s, dt);
-  c.stuck_ticks = ticks(p.stuck_time_s, dt);
-  c.disagree_ticks = ticks(p.disagree_time_s, dt);
-  c.rc_timeout_ticks = ticks(p.rc_timeout_s, dt);
+  c.lying_ticks = seconds_to_ticks(p.pickup_lying_time_s, dt, "safety.pickup_lying_time_s");
+  c.upright_ticks = seconds_to_ticks(p.pickup_upright_time_s, dt, "safety.pickup_upright_time_s");
+  c.soft_start_ticks = p.soft_start_s > 0.0 ? seconds_to_ticks(p.soft_start_s, dt, "safety.soft_start_s") : 0;
+  c.saturation_ticks = seconds_to_ticks(p.saturation_time_s, dt, "safety.saturation_time_s");
+  c.stale_ticks = seconds_to_ticks(p.sensor_timeout_s, dt, "safety.sensor_timeout_s");
+  c.stuck_ticks = seconds_to_ticks(p.stuck_time_s, dt, "safety.stuck_time_s");
+  c.disagree_ticks = seconds_to_ticks(p.disagree_time_s, dt, "safety.disagree_time_s");
+  c.rc_timeout_ticks = seconds_to_ticks(p.rc_timeout_s, dt, "safety.rc_timeout_s");
   return c;
 }
 

@@ -43,18 +43,18 @@ struct SafetyParams {
   void visit(V& v) {
     v.num("pickup_lying_angle_rad", pickup_lying_angle_rad, "rad", Range::open_closed(0.0, 1.6),
           "Pick-up to arm, step 1: |theta| above this counts as lying down.");
-    v.num("pickup_lying_time_s", pickup_lying_time_s, "s", Range::non_negative(), "Pick-up to arm: time lying down.");
+    v.num("pickup_lying_time_s", pickup_lying_time_s, "s", Range::closed(0.0, 3600.0), "Pick-up to arm: time lying down.");
     v.num("pickup_upright_angle_rad", pickup_upright_angle_rad, "rad", Range::open_closed(0.0, 1.0),
           "Pick-up to arm, step 2 (and arm command): |theta| below this counts as upright.");
-    v.num("pickup_upright_time_s", pickup_upright_time_s, "s", Range::non_negative(), "Pick-up to arm: time held upright.");
-    v.num("soft_start_s", soft_start_s, "s", Range::non_negative(), "After arming, the duty limit ramps from 0 to control.limits.duty_max over this time.");
-    v.num("saturation_time_s", saturation_time_s, "s", Range::positive(), "Disarm when the inner balance loop stays saturated longer than this.");
-    v.num("sensor_timeout_s", sensor_timeout_s, "s", Range::positive(), "Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this.");
-    v.num("stuck_time_s", stuck_time_s, "s", Range::positive(), "Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz).");
+    v.num("pickup_upright_time_s", pickup_upright_time_s, "s", Range::closed(0.0, 3600.0), "Pick-up to arm: time held upright.");
+    v.num("soft_start_s", soft_start_s, "s", Range::closed(0.0, 3600.0), "After arming, the duty limit ramps from 0 to control.limits.duty_max over this time.");
+    v.num("saturation_time_s", saturation_time_s, "s", Range::open_closed(0.0, 3600.0), "Disarm when the inner balance loop stays saturated longer than this.");
+    v.num("sensor_timeout_s", sensor_timeout_s, "s", Range::open_closed(0.0, 3600.0), "Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this.");
+    v.num("stuck_time_s", stuck_time_s, "s", Range::open_closed(0.0, 3600.0), "Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz).");
     v.num("disagree_angle_rad", disagree_angle_rad, "rad", Range::positive(),
           "Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ...");
-    v.num("disagree_time_s", disagree_time_s, "s", Range::positive(), "... for longer than this.");
-    v.num("rc_timeout_s", rc_timeout_s, "s", Range::positive(), "RC link lost while driving by RC: controlled stop and hold, balancing; after this time the reason becomes rc_timeout (still holding, never disarmed).");
+    v.num("disagree_time_s", disagree_time_s, "s", Range::open_closed(0.0, 3600.0), "... for longer than this.");
+    v.num("rc_timeout_s", rc_timeout_s, "s", Range::open_closed(0.0, 3600.0), "RC link lost while driving by RC: controlled stop and hold, balancing; after this time the reason becomes rc_timeout (still holding, never disarmed).");
     v.num("battery_low_v", battery_low_v, "V", Range::positive(), "Battery below this: warning flag; arming is refused; armed, the low-passed reading below it: controlled stop and hold.");
     v.num("battery_stop_v", battery_stop_v, "V", Range::positive(), "Armed, the low-passed battery reading below this: disarm (the battery is spent).");
     v.num("battery_filter_s", battery_filter_s, "s", Range::positive(), "Time constant of the low-pass on the battery reading for battery_low_v and battery_stop_v (a 2 V step crosses a 0.5 V margin after 1.4 of it).");

@@ -7,10 +7,13 @@
 #include "balancebot/control/control_step.hpp"
 #include "balancebot/control/controller_config.hpp"
 #include "balancebot/control/safety.hpp"
+#include "balancebot/hal/backend.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace bb {
 namespace {
@@ -132,6 +135,24 @@ TEST(SafetyThresholds, StuckImuSaturationAndDisagreementFireOnTheFirstTickPastTh
       EXPECT_EQ(s2.mode, SafetyMode::armed) << k.name << " x" << scale << ": the count did not start over";
     }
   }
+}
+
+// 3e7 s at 100 Hz is 3e9 ticks: an int cast wrapped it to one tick, so a
+// 30 ms IMU gap disarmed. The conversion refuses what it cannot hold.
+TEST(SafetyThresholds, AHugeTimeoutIsRefusedNeverOneTick) {
+  SafetyParams p;
+  p.sensor_timeout_s = 3e7;
+  try {
+    (void)make_safety_constants(p, LimitParams{}, 0.01);
+    FAIL() << "3e9 ticks taken";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("safety.sensor_timeout_s = 3e+07 s"), std::string::npos) << e.what();
+  }
+  p.sensor_timeout_s = 3600.0;  // the configuration's bound: 360000 ticks
+  EXPECT_EQ(make_safety_constants(p, LimitParams{}, 0.01).stale_ticks, 360000);
+  EXPECT_EQ(seconds_to_ticks(0.004, 0.01, "x"), 1);  // at least one
+  EXPECT_THROW((void)seconds_to_ticks(std::nan(""), 0.01, "x"), std::out_of_range);
+  EXPECT_THROW((void)seconds_to_ticks(1.0, 0.0, "x"), std::out_of_range);
 }
 
 TEST(SafetyThresholds, PickUpCountsOnlyPastTheLyingAngleAndBelowTheUprightAngle) {

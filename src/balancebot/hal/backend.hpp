@@ -17,10 +17,13 @@
 
 #include "balancebot/hal/hal.hpp"
 
+#include "balancebot/core/text.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 namespace bb {
 
@@ -31,6 +34,20 @@ inline double tick_time(std::int64_t k, double dt_s) noexcept {
   const double rate = std::round(1.0 / dt_s);
   if (rate >= 1.0 && std::abs(1.0 / rate - dt_s) <= 1e-12 * dt_s) return static_cast<double>(k) / rate;
   return static_cast<double>(k) * dt_s;
+}
+
+/// Whole control periods of `dt_s` in `seconds`, rounded to the nearest and
+/// at least `at_least`: a timeout or a hold time as the control step counts
+/// it. A count past 2^31 - 1 ticks, a period that is not positive or a time
+/// that is not finite throws std::out_of_range naming `what` (a
+/// configuration key): the conversion never wraps (3e7 s at 100 Hz is 3e9
+/// ticks, which an int cast made one tick).
+inline int seconds_to_ticks(double seconds, double dt_s, const char* what, int at_least = 1) {
+  const double n = std::round(seconds / dt_s);
+  if (!(dt_s > 0.0) || !std::isfinite(n) || n > 2147483647.0)
+    throw std::out_of_range(std::string(what) + " = " + num_text(seconds) + " s is not a count of control periods of " +
+                            num_text(dt_s) + " s that fits the tick counter (at most 2^31 - 1 ticks)");
+  return n < static_cast<double>(at_least) ? at_least : static_cast<int>(n);
 }
 
 /// What motion capture (or the simulator, which knows the truth) reports.

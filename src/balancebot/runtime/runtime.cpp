@@ -1,5 +1,7 @@
 #include "balancebot/runtime/runtime.hpp"
 
+#include "balancebot/core/text.hpp"
+
 #include "balancebot/runtime/telemetry_map.hpp"
 
 #include <algorithm>
@@ -44,7 +46,13 @@ RunResult run_mission(Backend& backend, Mission& mission, const ControlConstants
   if (live) live->set_mission_running(false);
   HaltOnExit halt_on_exit{backend, o.heartbeat};
   const double dt = o.dt_s;
-  const auto n_ticks = static_cast<std::int64_t>(std::floor(o.duration_s / dt + 1e-9));
+  // A duration past the tick counter (or not a number) would wrap to a run of
+  // no ticks reported as a success: refused (2^53: every tick time exact).
+  const double periods = std::floor(o.duration_s / dt + 1e-9);
+  if (!(dt > 0.0) || !(periods >= 0.0) || periods > 9007199254740992.0)
+    throw std::out_of_range("run duration " + num_text(o.duration_s) + " s is not a count of control periods of " + num_text(dt) +
+                            " s that the tick counter holds (at most 2^53)");
+  const auto n_ticks = static_cast<std::int64_t>(periods);
   const int overrun_limit = o.params.max_consecutive_overruns;
   int consecutive_overruns = 0;
   bool pulse_done = false;

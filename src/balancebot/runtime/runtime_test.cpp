@@ -88,6 +88,21 @@ TEST(Runtime, RunsOneTickPerPeriodUpToAndIncludingTheDuration) {
   EXPECT_TRUE(b.last.motors_enabled);
 }
 
+// 1e17 s is 1e19 periods: the cast to the tick counter wrapped and the run
+// had no tick, reported as a success.
+TEST(Runtime, ADurationPastTheTickCounterIsRefused) {
+  const ControlConstants c = make_control_constants(ControllerConfig{});
+  FakeBackend b(0.01);
+  HoldMission m;
+  try {
+    (void)run_mission(b, m, c, options(1e17));
+    FAIL() << "a run of 1e19 ticks started";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("run duration"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(b.writes, 0);
+}
+
 TEST(Runtime, TickTimingIsMeasuredOnTheBackendClockAndOverrunsCounted) {
   const ControlConstants c = make_control_constants(ControllerConfig{});
   FakeBackend b(0.01);
