@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <zstd.h>
 
@@ -25,6 +27,14 @@
 
 namespace bb {
 namespace {
+
+/// A file of this test's own: ctest runs the tests as processes in parallel,
+/// and two of them writing one path could race.
+std::string own_path(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+}
+
 
 /// CRC-32/ISO-HDLC bit by bit: reflected polynomial 0xEDB88320, init and final xor ~0.
 std::uint32_t bitwise_crc32(std::string_view data) {
@@ -317,7 +327,7 @@ TEST(McapReferenceReader, BitwiseCrcHasTheStandardCheckValue) {
 }
 
 std::string write_sample(std::size_t chunk_bytes, McapCompression compression = McapCompression::none) {
-  const std::string path = ::testing::TempDir() + "crc_" + std::to_string(chunk_bytes) + to_string(compression) + ".mcap";
+  const std::string path = own_path("crc_" + std::to_string(chunk_bytes) + to_string(compression) + ".mcap");
   McapWriterOptions o;
   o.chunk_bytes = chunk_bytes;
   o.compression = compression;
@@ -381,7 +391,7 @@ TEST(McapReferenceReader, TelemetryExportCarriesEveryValueExactly) {
       if (col.member != &TelemetryRow::t) r.*(col.member) = hard[(static_cast<std::size_t>(i) + c++) % 8];
     log.rows.push_back(r);
   }
-  const std::string path = ::testing::TempDir() + "telemetry_crc.mcap";
+  const std::string path = own_path("telemetry_crc.mcap");
   (void)write_telemetry_mcap(log, path);
   const Reading rd = read_mcap(slurp(path));
   for (const auto& p : rd.problems) ADD_FAILURE() << p;

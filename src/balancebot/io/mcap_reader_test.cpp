@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <bit>
 #include <cfloat>
 #include <cmath>
@@ -25,8 +27,15 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
+/// A file of this test's own: ctest runs the tests as processes in parallel,
+/// and two of them writing one path raced (one read the other's half-written file).
+std::string own_path(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+}
+
 std::string write_sample(McapCompression compression, std::size_t chunk_bytes = 300) {
-  const std::string path = ::testing::TempDir() + "reader_" + to_string(compression) + ".mcap";
+  const std::string path = own_path(std::string("reader_") + to_string(compression) + ".mcap");
   McapWriterOptions o;
   o.chunk_bytes = chunk_bytes;
   o.compression = compression;
@@ -101,7 +110,7 @@ TEST(McapReader, TelemetryReadsBackBitForBit) {
     log.rows.push_back(r);
   }
   for (const auto compression : {McapCompression::none, McapCompression::zstd}) {
-    const std::string path = ::testing::TempDir() + "telemetry_back.mcap";
+    const std::string path = own_path("telemetry_back.mcap");
     McapExportOptions o;
     o.compression = compression;
     (void)write_telemetry_mcap(log, path, o);

@@ -2,6 +2,10 @@
 #include "balancebot/io/telemetry_mcap.hpp"
 
 #include <gtest/gtest.h>
+
+#include <string>
+
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -11,6 +15,14 @@
 
 namespace bb {
 namespace {
+
+/// A file of this test's own: ctest runs the tests as processes in parallel,
+/// and two of them writing one path could race.
+std::string own_path(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+}
+
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -32,7 +44,7 @@ TEST(Mcap, Crc32MatchesTheStandardCheckValue) {
 // Walks the records from the start, checking each record's length lands on the
 // next opcode, the order of sections, and the footer's pointers.
 TEST(Mcap, FileIsAWellFormedSequenceOfRecords) {
-  const std::string path = ::testing::TempDir() + "t.mcap";
+  const std::string path = own_path("t.mcap");
   {
     McapWriter w(path, "", 200);  // tiny chunks: several chunks and indexes
     const auto s = w.add_schema("s", "jsonschema", "{}");
@@ -83,7 +95,7 @@ TEST(Mcap, TelemetryExportWritesOnePoseMessagePerRowWithAPose) {
     r.true_psi = i < 5 ? 0.0 : TelemetryRow::kNaN;  // half the rows without a heading
     log.rows.push_back(r);
   }
-  const auto res = write_telemetry_mcap(log, ::testing::TempDir() + "telemetry.mcap");
+  const auto res = write_telemetry_mcap(log, own_path("telemetry.mcap"));
   std::map<std::string, std::uint64_t> counts(res.topic_messages.begin(), res.topic_messages.end());
   EXPECT_EQ(counts.at("/telemetry"), 10u);
   EXPECT_EQ(counts.at("/pose/truth"), 5u);

@@ -6,6 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
+#include <unistd.h>
+
 #include <bit>
 #include <cfloat>
 #include <cmath>
@@ -18,6 +22,14 @@
 
 namespace bb {
 namespace {
+
+/// A file of this test's own: ctest runs the tests as processes in parallel,
+/// and two of them writing one path could race.
+std::string own_path(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+}
+
 
 /// True when printing with 16 significant digits loses the value.
 bool needs_17_digits(double v) {
@@ -58,7 +70,7 @@ TEST(TelemetryRoundTrip, EveryColumnGivesBackEveryBitOfWorstCaseDoubles) {
   ASSERT_GE(need17, 400u);  // the test really holds values 16 digits cannot carry
   ASSERT_TRUE(needs_17_digits(0.1 + 0.2));
 
-  const std::string path = ::testing::TempDir() + "roundtrip17.csv";
+  const std::string path = own_path("roundtrip17.csv");
   // Rows: each column takes the values in turn, shifted by one per column so
   // that every column sees every value.
   const std::size_t cols = kTelemetryColumnCount;
@@ -96,7 +108,7 @@ TEST(TelemetryRoundTrip, EveryColumnGivesBackEveryBitOfWorstCaseDoubles) {
 TEST(TelemetryRoundTrip, FieldsAreTheShortestExactForm) {
   // Round trip alone would also pass with 40 digits: the fields must be the
   // shortest text that reads back exactly (a 17-digit value takes 17 digits, 0.25 takes 4 characters).
-  const std::string path = ::testing::TempDir() + "shortest.csv";
+  const std::string path = own_path("shortest.csv");
   TelemetryRow r;
   r.t = 0.25;
   r.theta = 0.1 + 0.2;
