@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <map>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <vector>
 
 namespace bb {
 
@@ -293,15 +295,38 @@ std::uint64_t counter_after(std::uint64_t count, std::int64_t delta, std::uint64
   return c >= d ? c - d : m - (d - c);
 }
 
+namespace {
+/// The FakeKernels alive, the newest installed: destroyed in any order, the
+/// newest that is left takes over (never one already destroyed).
+std::mutex& kernels_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<FakeKernel*>& kernels() {
+  static std::vector<FakeKernel*> k;
+  return k;
+}
+}  // namespace
+
 FakeKernel::FakeKernel(std::string root) : root_(std::move(root)) {
   while (root_.size() > 1 && root_.back() == '/') root_.pop_back();
   const auto release = file_text(fs::path(root_) / "proc/sys/kernel/osrelease");
   vendor_names_ = release && pwm_vendor_channel_names(*release);
+  const std::lock_guard<std::mutex> lock(kernels_mutex());
   previous_ = install_device_write_rules(this);
+  if (!kernels().empty()) previous_ = nullptr;  // the rules below the first kernel are the first's to put back
+  kernels().push_back(this);
 }
 
 FakeKernel::~FakeKernel() {
-  if (installed_device_write_rules() == this) install_device_write_rules(previous_);
+  {
+    const std::lock_guard<std::mutex> lock(kernels_mutex());
+    auto& k = kernels();
+    const bool bottom = !k.empty() && k.front() == this;
+    k.erase(std::remove(k.begin(), k.end(), this), k.end());
+    if (bottom && !k.empty()) k.front()->previous_ = previous_;
+    if (installed_device_write_rules() == this || k.empty()) install_device_write_rules(k.empty() ? previous_ : k.back());
+  }
   const std::lock_guard<std::mutex> lock(mu_);
   close_files();
 }

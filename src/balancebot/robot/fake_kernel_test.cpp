@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <fcntl.h>
 #include <filesystem>
+#include <memory>
 
 namespace bb {
 namespace {
@@ -152,6 +153,24 @@ TEST(FakeKernel, DeviceSideWritesAndOtherTreesAreNotAsked) {
   std::filesystem::create_directories(beside);
   EXPECT_EQ(write_text_file(beside + "/duty_cycle", "1"), ENOENT);
   std::filesystem::remove_all(beside);
+}
+
+TEST(FakeKernel, KernelsDestroyedInAnyOrderLeaveNoneDangling) {
+  DeviceWriteRules* const before = installed_device_write_rules();
+  const Board b = load_board("bbblue-5x");
+  {
+    auto ta = std::make_unique<testing::TempTree>(b);
+    auto tb = std::make_unique<testing::TempTree>(b);  // each installs a kernel: tb's is the newest
+    ASSERT_EQ(installed_device_write_rules(), &tb->kernel());
+    auto c = std::make_unique<FakeKernel>(tb->root());
+    EXPECT_EQ(installed_device_write_rules(), c.get());
+    ta.reset();  // the oldest first: the newest stays installed
+    EXPECT_EQ(installed_device_write_rules(), c.get());
+    c.reset();
+    EXPECT_EQ(installed_device_write_rules(), &tb->kernel());
+    tb.reset();
+  }
+  EXPECT_EQ(installed_device_write_rules(), before);  // the rules below the first kernel, not a destroyed one
 }
 
 TEST(FakeKernel, EventsKeepEveryWriteInOrder) {
