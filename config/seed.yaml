@@ -19,6 +19,10 @@ robot:
   encoder_counts_per_rev: 979.62
   # Gravitational acceleration g. [m/s^2] (> 0)
   gravity_mps2: 9.81
+  # Each wheel's own inertia about its axle (J_w: wheel and tyre, turning with the wheel). The rest of motors.<side>.inertia_kgm2 is the motor's rotor and gears, turning with the motor relative to the body. [kg m^2] (>= 0)
+  wheel_inertia_kgm2: 8.911e-06
+  # Gearbox ratio G (motor turns per wheel turn): the rotor turns at theta_dot + G (phi_dot - theta_dot). 1 puts the rotor on the absolute wheel angle; a large value gives the large-ratio limit. (in [1, 1e+06])
+  gear_ratio: 20.4
 
 # Motor parameters per side, at the wheel shaft (report Table III).
 motors:
@@ -36,7 +40,7 @@ motors:
     no_load_speed_radps: 42.76
     # Voltage at which stall torque and no-load speed hold. [V] (> 0)
     nominal_voltage_v: 12.0
-    # Inertia of wheel, gearbox and armature at the wheel shaft, I = tau_m (b + K^2/R). The model's wheel-side inertia I_w is the sum over both motors. [kg m^2] (> 0)
+    # Inertia of wheel, gearbox and armature at the wheel shaft with the body held, as a bench test measures it (I = tau_m (b + K^2/R)). The model splits it: robot.wheel_inertia_kgm2 turns with the wheel, the rest (the rotor J_r, reflected through the gearbox) with the motor relative to the body. [kg m^2] (> 0)
     inertia_kgm2: 0.0012
     # +1 or -1: sign from positive duty to forward wheel torque. (integer in [-1, 1])
     motor_polarity: 1
@@ -56,7 +60,7 @@ motors:
     no_load_speed_radps: 42.56
     # Voltage at which stall torque and no-load speed hold. [V] (> 0)
     nominal_voltage_v: 12.0
-    # Inertia of wheel, gearbox and armature at the wheel shaft, I = tau_m (b + K^2/R). The model's wheel-side inertia I_w is the sum over both motors. [kg m^2] (> 0)
+    # Inertia of wheel, gearbox and armature at the wheel shaft with the body held, as a bench test measures it (I = tau_m (b + K^2/R)). The model splits it: robot.wheel_inertia_kgm2 turns with the wheel, the rest (the rotor J_r, reflected through the gearbox) with the motor relative to the body. [kg m^2] (> 0)
     inertia_kgm2: 0.0012
     # +1 or -1: sign from positive duty to forward wheel torque. (integer in [-1, 1])
     motor_polarity: 1
@@ -320,16 +324,20 @@ sim:
     empty_voltage_v: 10.0
     # White noise (standard deviation) of the battery-voltage reading. [V] (>= 0)
     sensor_noise_v: 0.0
-  # Optional drive-train effects (all off by default). (optional section: keys left out keep these defaults)
+  # Drive-train effects: current limit, Coulomb friction, deadband, gearbox play. (optional section: keys left out keep these defaults)
   drive:
     # Coulomb (dry) friction torque of each gearbox at the wheel shaft, opposing the wheel's motion relative to the body (0 = off). [N m] (>= 0)
     coulomb_friction_nm: 0.0
     # Duty deadband: |duty| below this drives nothing, above it the duty is used as given (0 = off). (in [0, 0.5])
     deadband_duty: 0.0
-    # Gearbox backlash (total play) at the wheel shaft: inside it the motor side turns without driving the wheel; the encoders, on the motor shaft, see the motor side (0 = rigid gearbox). [rad] (in [0, 0.5])
+    # Gearbox backlash (total play) at the wheel shaft: inside it the motor side (the rotor, motors.<side>.inertia_kgm2 less robot.wheel_inertia_kgm2) turns without driving the wheel; the encoders, on the motor shaft, see the motor side (0 = rigid gearbox). [rad] (in [0, 0.5])
     backlash_rad: 0.0
-    # With backlash: fraction of each motor's wheel-shaft inertia (reflected armature and gears) on the motor side of the play; the rest turns with the wheel. (in [0.01, 0.99])
-    backlash_motor_inertia_fraction: 0.9
+    # Largest current each motor's H-bridge channel passes: the motor's electrical torque is held to +-K I (the TB6612FNG's 3.2 A peak rating; 0 = no limit). [A] (in [0, 100])
+    current_limit_a: 3.2
+  # Tyre-floor contact (slip). (optional section: keys left out keep these defaults)
+  ground:
+    # Friction coefficient mu between tyre and floor: a wheel rolls while the forward force it needs is at most mu N/2 (N the load on both wheels), and slides beyond, its spin and its ground speed parting; the encoders see the spin (0 = the tyres never slip). (in [0, 10])
+    friction_coefficient: 0.8
   # IMU mounting point and error model (MPU-9250 defaults). (optional section: keys left out keep these defaults)
   imu:
     # IMU position from the axle midpoint along the body's forward axis. [m] (any finite value)

@@ -113,6 +113,9 @@ void check_rules(const Config& c, Reporter& rep) {
   for (const auto& [key, m] : motors) {
     if (m->motor_polarity == 0) rep.add(std::string(key) + ".motor_polarity", "must be +1 or -1, got 0");
     if (m->encoder_polarity == 0) rep.add(std::string(key) + ".encoder_polarity", "must be +1 or -1, got 0");
+    if (c.robot.wheel_inertia_kgm2 > m->inertia_kgm2)
+      rep.add("robot.wheel_inertia_kgm2", "must not exceed " + std::string(key) + ".inertia_kgm2 (" + short_number(m->inertia_kgm2) +
+                                              "), the wheel-shaft inertia it is part of");
   }
 }
 

@@ -13,12 +13,32 @@ struct Sections {
   MotorPair motors;
 };
 
-/// The reading notes' check case: Table IV with r = 0.04 m and I_w = 0.0024 kg m^2,
-/// and the seed robot's per-side motors.
+/// The reading notes' check case: Table IV with r = 0.04 m and I_w = 0.0024 kg m^2
+/// on the absolute wheel angle (as the report's MATLAB model has it: gear ratio 1
+/// puts the rotors there), and the seed robot's per-side motors.
 Sections table_iv() {
   Sections c;
   c.robot.wheel_radius_m = 0.04;
+  c.robot.gear_ratio = 1.0;
   return c;
+}
+
+TEST(PlanarModel, TheRotorsTurningWithTheMotorsHalveTheDutyToPitchGain) {
+  // Table IV's robot with its rotors placed (large-ratio limit): the mass
+  // matrix at upright is [[a, c - J_rot], [c - J_rot, d + J_rot]], and
+  // B(theta_dot) = -(a + c - J_rot) g / det. Closed form, evaluated by hand:
+  Sections c = table_iv();
+  c.robot.gear_ratio = 1.0e6;
+  const double r = 0.04, mb = 1.062, mw = 0.022, L = 0.14, jrot = 0.0024 - 2 * c.robot.wheel_inertia_kgm2;
+  const double a = 0.0024 + (mb + mw) * r * r, c0 = mb * r * L - jrot * (1 - 1e-6);
+  const double d = 0.00376 + mb * L * L + jrot * (1 - 1e-6) * (1 - 1e-6);
+  const double g = (0.56 / 12.0 + 0.54 / 12.0) * 12.0;
+  const LinearModel lin = linearize_upright(c.robot, c.motors);
+  EXPECT_NEAR(lin.B[kThetaDot], -(a + c0) * g / (a * d - c0 * c0), 1e-9);
+  EXPECT_NEAR(lin.A(kThetaDot, kTheta), a * mb * 9.81 * L / (a * d - c0 * c0), 1e-9);
+  // Against the rotor on the wheel (Table IV's reading), the duty moves the body about half as hard.
+  const LinearModel old = linearize_upright(table_iv().robot, table_iv().motors);
+  EXPECT_LT(std::abs(lin.B[kThetaDot]), 0.6 * std::abs(old.B[kThetaDot]));
 }
 
 TEST(PlanarModel, AnalyticLinearisationMatchesFiniteDifferences) {

@@ -20,6 +20,8 @@ struct RobotParams {
   double baseline_m = 0.206;               ///< distance between the wheel contact points
   double encoder_counts_per_rev = 979.62;  ///< encoder counts per wheel revolution (48 CPR x 20.4)
   double gravity_mps2 = 9.81;              ///< g
+  double wheel_inertia_kgm2 = 8.911e-6;    ///< J_w, each wheel's own inertia about its axle (11 g disc, r 4.025 cm)
+  double gear_ratio = 20.4;                ///< G, motor turns per wheel turn
 
   template <class V>
   void visit(V& v) {
@@ -35,6 +37,12 @@ struct RobotParams {
     v.num("encoder_counts_per_rev", encoder_counts_per_rev, "counts", Range::positive(),
           "Encoder counts per wheel revolution (after the gearbox).");
     v.num("gravity_mps2", gravity_mps2, "m/s^2", Range::positive(), "Gravitational acceleration g.");
+    v.num("wheel_inertia_kgm2", wheel_inertia_kgm2, "kg m^2", Range::positive(),
+          "Each wheel's own inertia about its axle (J_w: wheel and tyre, turning with the wheel). The rest of "
+          "motors.<side>.inertia_kgm2 is the motor's rotor and gears, turning with the motor relative to the body.");
+    v.num("gear_ratio", gear_ratio, "", Range::closed(1.0, 1.0e6),
+          "Gearbox ratio G (motor turns per wheel turn): the rotor turns at theta_dot + G (phi_dot - theta_dot). "
+          "1 puts the rotor on the absolute wheel angle; a large value gives the large-ratio limit.");
   }
 };
 
@@ -47,7 +55,7 @@ struct MotorParams {
   double stall_torque_nm = 0.56;        ///< tau_s at the nominal voltage
   double no_load_speed_radps = 42.76;   ///< omega_NL at the nominal voltage
   double nominal_voltage_v = 12.0;      ///< voltage at which tau_s and omega_NL hold
-  double inertia_kgm2 = 0.0012;         ///< wheel, gearbox and armature inertia at the wheel shaft
+  double inertia_kgm2 = 0.0012;         ///< wheel, gearbox and armature inertia at the wheel shaft, body held (bench)
   int motor_polarity = 1;               ///< +1 or -1: sign from duty to forward wheel torque
   int encoder_polarity = 1;             ///< +1 or -1: sign from forward wheel rotation to counts
 
@@ -63,11 +71,24 @@ struct MotorParams {
           "No-load wheel speed omega_NL at the nominal voltage (K V / (K^2 + R b)).");
     v.num("nominal_voltage_v", nominal_voltage_v, "V", Range::positive(), "Voltage at which stall torque and no-load speed hold.");
     v.num("inertia_kgm2", inertia_kgm2, "kg m^2", Range::positive(),
-          "Inertia of wheel, gearbox and armature at the wheel shaft, I = tau_m (b + K^2/R). The model's wheel-side inertia I_w is the sum over both motors.");
+          "Inertia of wheel, gearbox and armature at the wheel shaft with the body held, as a bench test measures it "
+          "(I = tau_m (b + K^2/R)). The model splits it: robot.wheel_inertia_kgm2 turns with the wheel, the rest (the rotor "
+          "J_r, reflected through the gearbox) with the motor relative to the body.");
     v.integer("motor_polarity", motor_polarity, "", Range::closed(-1, 1), "+1 or -1: sign from positive duty to forward wheel torque.");
     v.integer("encoder_polarity", encoder_polarity, "", Range::closed(-1, 1), "+1 or -1: sign from forward wheel rotation to encoder counts.");
   }
 };
+
+/// The rotor's share of a motor's wheel-shaft inertia, J_r = inertia_kgm2 - J_w
+/// (never below 0).
+inline double rotor_inertia(const RobotParams& robot, const MotorParams& motor) {
+  const double j = motor.inertia_kgm2 - robot.wheel_inertia_kgm2;
+  return j > 0.0 ? j : 0.0;
+}
+
+/// kappa = 1 - 1/G: the rotor's kinetic energy is 1/2 J_r (phi_dot - kappa theta_dot)^2
+/// (its absolute speed theta_dot + G (phi_dot - theta_dot), over G; docs/model.md).
+inline double rotor_coupling(const RobotParams& robot) { return 1.0 - 1.0 / robot.gear_ratio; }
 
 /// `motors`: the left and right motor (Table III gives both).
 struct MotorPair {

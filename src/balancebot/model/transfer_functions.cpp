@@ -14,7 +14,8 @@ TransferFunction phi_per_duty(const LinearModel& m) {
   return ss_to_tf(m.A, m.B, C);
 }
 
-TransferFunction g2_phi_per_theta(const PlanarCoefficients& k) {
+TransferFunction g2_phi_per_theta(const PlanarCoefficients& k_in) {
+  const PlanarCoefficients k = upright_coefficients(k_in);
   const double den_lead = k.a + k.c;
   return {{-(k.c + k.d) / den_lead, 0.0, k.mgl / den_lead}, {1.0, 0.0, 0.0}};
 }

@@ -1,5 +1,7 @@
 #include "balancebot/sim/plant.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,15 +10,14 @@ namespace bb {
 namespace {
 constexpr double kCoulombSmoothingRadps = 0.05;
 
-/// Solves the 3x3 system M q = f with M symmetric, M23 = 0 (Cramer's rule).
-void solve_mass(double m11, double m12, double m13, double m22, double m33, const double f[3], double q[3]) {
-  // M = [[m11, m12, m13], [m12, m22, 0], [m13, 0, m33]]
-  const double det = m11 * m22 * m33 - m12 * m12 * m33 - m13 * m13 * m22;
-  const double c11 = m22 * m33, c12 = -m12 * m33, c13 = -m13 * m22;
-  const double c22 = m11 * m33 - m13 * m13, c23 = m12 * m13, c33 = m11 * m22 - m12 * m12;
-  q[0] = (c11 * f[0] + c12 * f[1] + c13 * f[2]) / det;
-  q[1] = (c12 * f[0] + c22 * f[1] + c23 * f[2]) / det;
-  q[2] = (c13 * f[0] + c23 * f[1] + c33 * f[2]) / det;
+/// Solves the 3x3 system M q = f with M symmetric (cofactors, Cramer's rule).
+void solve_mass(double m11, double m12, double m13, double m22, double m23, double m33, const double f[3], double q[3]) {
+  const double c11 = m22 * m33 - m23 * m23, c12 = m13 * m23 - m12 * m33, c13 = m12 * m23 - m13 * m22;
+  const double c22 = m11 * m33 - m13 * m13, c23 = m12 * m13 - m11 * m23, c33 = m11 * m22 - m12 * m12;
+  const double inv_det = 1.0 / (m11 * c11 + m12 * c12 + m13 * c13);
+  q[0] = (c11 * f[0] + c12 * f[1] + c13 * f[2]) * inv_det;
+  q[1] = (c12 * f[0] + c22 * f[1] + c23 * f[2]) * inv_det;
+  q[2] = (c13 * f[0] + c23 * f[1] + c33 * f[2]) * inv_det;
 }
 
 /// sin and cos of a + d from sin a, cos a and Taylor series of sin d, cos d:
@@ -49,6 +50,8 @@ struct RigidState {
 
 template <class S>
 constexpr bool kHasGear = requires(const S& s) { s.gear_left_rad; };
+template <class S>
+constexpr bool kHasSlip = requires(const S& s) { s.slip_left_mps; };
 
 template <class S>
 S axpy(const S& a, double h, const S& d) {
@@ -68,6 +71,12 @@ S axpy(const S& a, double h, const S& d) {
     o.gear_left_dot_radps = a.gear_left_dot_radps + h * d.gear_left_dot_radps;
     o.gear_right_dot_radps = a.gear_right_dot_radps + h * d.gear_right_dot_radps;
   }
+  if constexpr (kHasSlip<S>) {
+    o.slip_left_mps = a.slip_left_mps + h * d.slip_left_mps;
+    o.slip_right_mps = a.slip_right_mps + h * d.slip_right_mps;
+    o.slide_left = a.slide_left;
+    o.slide_right = a.slide_right;
+  }
   return o;
 }
 }  // namespace
@@ -85,31 +94,49 @@ Plant::Plant(const PlantConfig& c) : cfg_(c) {
   Ixx_ = c.sim.body_roll_inertia_kgm2;
   Iyy_ = rb.body_pitch_inertia_kgm2;
   Izz_ = rb.body_yaw_inertia_kgm2;
-  Jl_ = c.motors.left.inertia_kgm2;
-  Jr_ = c.motors.right.inertia_kgm2;
+  kappa_ = rotor_coupling(rb);
   const MotorParams* m[2] = {&c.motors.left, &c.motors.right};
-  for (int i = 0; i < 2; ++i) {
+  for (std::size_t i = 0; i < 2; ++i) {
     gain_[i] = m[i]->stall_torque_nm / m[i]->nominal_voltage_v;
     visc_[i] = m[i]->friction_nms_per_rad;
     damp_e_[i] = std::max(0.0, m[i]->stall_torque_nm / m[i]->no_load_speed_radps - visc_[i]);
     kt_[i] = m[i]->torque_constant_nm_per_a;
     pol_[i] = m[i]->motor_polarity;
+    jrot_[i] = rotor_inertia(rb, *m[i]);
+    jw_[i] = m[i]->inertia_kgm2 - jrot_[i];
+    tmax_[i] = c.sim.drive.current_limit_a > 0.0 ? kt_[i] * c.sim.drive.current_limit_a : 0.0;
   }
   coulomb_ = c.sim.drive.coulomb_friction_nm;
   deadband_ = c.sim.drive.deadband_duty;
-  if (c.sim.drive.backlash_rad > 0.0) {
+  // Rigid gearbox: the rotor is part of the rigid system (its kinetic energy
+  // 1/2 J_r (phi_dot - kappa theta_dot)^2 adds J_r to the wheel's inertia and
+  // the cross and pitch terms below). With play it is a body of its own.
+  double jl = jw_[0] + jrot_[0], jr = jw_[1] + jrot_[1];
+  double rot_l = jrot_[0], rot_r = jrot_[1];
+  if (c.sim.drive.backlash_rad > 0.0 && jrot_[0] > 0.0 && jrot_[1] > 0.0) {
     backlash_half_ = 0.5 * c.sim.drive.backlash_rad;
-    const double frac = c.sim.drive.backlash_motor_inertia_fraction;
     const double rate = c.sim.physics_rate_hz;
-    const double jtot[2] = {Jl_, Jr_};
     for (std::size_t i = 0; i < 2; ++i) {
-      jm_[i] = frac * jtot[i];
+      jm_[i] = jrot_[i];
       kc_[i] = jm_[i] * (rate / 3.0) * (rate / 3.0);
       cc_[i] = 2.0 * 0.7 * std::sqrt(kc_[i] * jm_[i]);
     }
-    Jl_ = jtot[0] - jm_[0];
-    Jr_ = jtot[1] - jm_[1];
+    jl = jw_[0];
+    jr = jw_[1];
+    rot_l = rot_r = 0.0;
+    // A sliding wheel meets the contact with its own J_w only: the pair's
+    // reduced inertia sets the contact's rate and, for the same damping ratio,
+    // its damping.
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double reduced = jm_[i] * jw_[i] / (jm_[i] + jw_[i]);
+      cc_slide_[i] = 2.0 * 0.7 * std::sqrt(kc_[i] * reduced);
+      slide_contact_omega_ = std::max(slide_contact_omega_, std::sqrt(kc_[i] / reduced));
+    }
   }
+  Jl_ = jl;
+  Jr_ = jr;
+  rot_ = {rot_l, rot_r};
+  mu_ = c.sim.ground.friction_coefficient;
   // Wheel inertia reflected to the axle per side, g_i = J_i / r_i^2 (equal radii: J / r^2).
   const double gl = Jl_ / (rl_ * rl_), gr = Jr_ / (rr_ * rr_);
   inv_b_ = 1.0 / b_;
@@ -120,9 +147,16 @@ Plant::Plant(const PlantConfig& c) : cfg_(c) {
   lean_ = Ixx_ - Izz_ + mb_ * L_ * L_;
   m11_ = mb_ + mw_ + gl + gr;
   m12_ = (gr - gl) * b_ / 2.0;
-  m33_ = Iyy_ + mb_ * L_ * L_;
+  m13_rotor_ = -kappa_ * (rot_l * inv_rl_ + rot_r * inv_rr_);
+  m23_ = -kappa_ * 0.5 * b_ * (rot_r * inv_rr_ - rot_l * inv_rl_);
+  m33_ = Iyy_ + mb_ * L_ * L_ + kappa_ * kappa_ * (rot_l + rot_r);
   m22_lean_ = Ixx_ + mb_ * L_ * L_;
   m22_const_ = mw_ * b_ * b_ / 4.0 + (gl + gr) * b_ * b_ / 4.0;
+}
+
+double Plant::electrical(std::size_t i, double tau0, double damp_e, double w) const {
+  const double e = tau0 - damp_e * w;
+  return tmax_[i] > 0.0 ? std::clamp(e, -tmax_[i], tmax_[i]) : e;
 }
 
 double Plant::motor_torque(int side, double duty, double w, const DriveInput& in, double* current_a) const {
@@ -134,7 +168,7 @@ double Plant::motor_torque(int side, double duty, double w, const DriveInput& in
     double d = std::clamp(std::isfinite(duty) ? duty : 0.0, -1.0, 1.0);
     if (std::abs(d) < deadband_) d = 0.0;
     const double volts = side == 0 ? in.voltage_left_v : in.voltage_right_v;
-    tau_e = k * (gain_[i] * pol_[i] * d * volts - damp_e_[i] * w);
+    tau_e = electrical(i, k * gain_[i] * pol_[i] * d * volts, k * damp_e_[i], w);
     current = tau_e / kt_[i];
   }
   if (current_a) *current_a = current;
@@ -171,8 +205,8 @@ PlantRates Plant::rates(const PlantState& s, const DriveInput& in, const Trig& t
   PlantRates o = rates(s, d, t);
   const double w[2] = {s.phi_left_dot_radps + s.gear_left_dot_radps - s.theta_dot_radps,
                        s.phi_right_dot_radps + s.gear_right_dot_radps - s.theta_dot_radps};
-  o.current_left_a = (d.tau0[0] - d.damp_e[0] * w[0]) / kt_[0];
-  o.current_right_a = (d.tau0[1] - d.damp_e[1] * w[1]) / kt_[1];
+  o.current_left_a = electrical(0, d.tau0[0], d.damp_e[0], w[0]) / kt_[0];
+  o.current_right_a = electrical(1, d.tau0[1], d.damp_e[1], w[1]) / kt_[1];
   return o;
 }
 
@@ -183,8 +217,15 @@ PlantRates Plant::rates_t(const S& s, const Drive& d, const Trig& t) const {
   PlantRates o;
   const double thd = s.theta_dot_radps;
   const double sn = t.s_th, cs = t.c_th;
-  const double v = 0.5 * (rl_ * s.phi_left_dot_radps + rr_ * s.phi_right_dot_radps);
-  const double psid = (rr_ * s.phi_right_dot_radps - rl_ * s.phi_left_dot_radps) * inv_b_;
+  double vl = rl_ * s.phi_left_dot_radps, vr = rr_ * s.phi_right_dot_radps;  // wheel centres' ground speeds
+  bool sliding = false;
+  if constexpr (kHasSlip<S>) {
+    vl += s.slip_left_mps;
+    vr += s.slip_right_mps;
+    sliding = s.slide_left != 0 || s.slide_right != 0;
+  }
+  const double v = 0.5 * (vl + vr);
+  const double psid = (vr - vl) * inv_b_;
   o.v_mps = v;
   o.psi_dot_radps = psid;
   const bool play = kHasGear<S> && backlash_half_ > 0.0;
@@ -194,8 +235,14 @@ PlantRates Plant::rates_t(const S& s, const Drive& d, const Trig& t) const {
     wl += s.gear_left_dot_radps;
     wr += s.gear_right_dot_radps;
   }
-  double ml = d.tau0[0] - d.damp[0] * wl;  // motor torques
-  double mr = d.tau0[1] - d.damp[1] * wr;
+  double ml = 0.0, mr = 0.0;  // motor torques
+  if (tmax_[0] > 0.0 || tmax_[1] > 0.0) {
+    ml = electrical(0, d.tau0[0], d.damp_e[0], wl) - visc_[0] * wl;
+    mr = electrical(1, d.tau0[1], d.damp_e[1], wr) - visc_[1] * wr;
+  } else {
+    ml = d.tau0[0] - d.damp[0] * wl;
+    mr = d.tau0[1] - d.damp[1] * wr;
+  }
   if (coulomb_ > 0.0) {
     ml -= coulomb_ * std::tanh(wl / kCoulombSmoothingRadps);
     mr -= coulomb_ * std::tanh(wr / kCoulombSmoothingRadps);
@@ -203,39 +250,115 @@ PlantRates Plant::rates_t(const S& s, const Drive& d, const Trig& t) const {
   double tl = ml, tr = mr;  // torques on the wheels
   if constexpr (kHasGear<S>) {
     if (play) {
-      tl = gear_torque(s.gear_left_rad, s.gear_left_dot_radps, 0);
-      tr = gear_torque(s.gear_right_rad, s.gear_right_dot_radps, 1);
+      bool slide_l = false, slide_r = false;
+      if constexpr (kHasSlip<S>) {
+        slide_l = s.slide_left != 0;
+        slide_r = s.slide_right != 0;
+      }
+      tl = gear_torque(s.gear_left_rad, s.gear_left_dot_radps, 0, slide_l);
+      tr = gear_torque(s.gear_right_rad, s.gear_right_dot_radps, 1, slide_r);
     }
   }
   o.tau_left_nm = tl;
   o.tau_right_nm = tr;
-  const double tau_body = -(ml + mr);  // reaction on the body
+  // Reaction on the body: the motors' torques; with play, the rotor's share
+  // kappa of them reaches the body through the gear contact instead.
+  const double tau_body = play ? -(1.0 - kappa_) * (ml + mr) - kappa_ * (tl + tr) : -(ml + mr);
   // Mass matrix (see the header): constants precomputed in the constructor.
-  const double m13 = mbL_ * cs;
+  const double m13 = mbL_ * cs + m13_rotor_;
   const double m22 = m22_lean_ * sn * sn + Izz_ * cs * cs + m22_const_;
   const double sc = sn * cs;
   const double fl = tl * inv_rl_, fr = tr * inv_rr_;  // wheel torques as axle forces
   const double f0 = fl + fr + mbL_ * sn * (thd * thd + psid * psid);
   const double f1 = 0.5 * b_ * (fr - fl) - 2.0 * lean_ * sc * thd * psid - mbL_ * sn * v * psid;
   const double f2 = mbgL_ * sn + tau_body + lean_ * sc * psid * psid;
-  // Cramer's rule for M = [[m11, m12, m13], [m12, m22, 0], [m13, 0, m33]].
-  const double m11 = m11_, m12 = m12_, m33 = m33_;
-  const double c11 = m22 * m33, c12 = -m12 * m33, c13 = -m13 * m22;
-  const double c22 = m11 * m33 - m13 * m13, c23 = m12 * m13, c33 = m11 * m22 - m12 * m12;
-  const double inv_det = 1.0 / (m11 * c11 + m12 * c12 + m13 * c13);
-  o.v_dot_mps2 = (c11 * f0 + c12 * f1 + c13 * f2) * inv_det;
-  o.psi_ddot_radps2 = (c12 * f0 + c22 * f1 + c23 * f2) * inv_det;
-  o.theta_ddot_radps2 = (c13 * f0 + c23 * f1 + c33 * f2) * inv_det;
+  if (sliding) {
+    if constexpr (kHasSlip<S>) {
+      const double f[3] = {f0 - fl - fr, f1 - 0.5 * b_ * (fr - fl), f2};
+      slide_rates(s.slide_left, s.slide_right, tl, tr, f, sn, cs, thd, o);
+    }
+  } else {
+    // Cramer's rule for M = [[m11, m12, m13], [m12, m22, m23], [m13, m23, m33]].
+    const double m11 = m11_, m12 = m12_, m23 = m23_, m33 = m33_;
+    const double c11 = m22 * m33 - m23 * m23, c12 = m13 * m23 - m12 * m33, c13 = m12 * m23 - m13 * m22;
+    const double c22 = m11 * m33 - m13 * m13, c23 = m12 * m13 - m11 * m23, c33 = m11 * m22 - m12 * m12;
+    const double inv_det = 1.0 / (m11 * c11 + m12 * c12 + m13 * c13);
+    o.v_dot_mps2 = (c11 * f0 + c12 * f1 + c13 * f2) * inv_det;
+    o.psi_ddot_radps2 = (c12 * f0 + c22 * f1 + c23 * f2) * inv_det;
+    o.theta_ddot_radps2 = (c13 * f0 + c23 * f1 + c33 * f2) * inv_det;
+    o.phi_left_ddot_radps2 = (o.v_dot_mps2 - 0.5 * b_ * o.psi_ddot_radps2) * inv_rl_;
+    o.phi_right_ddot_radps2 = (o.v_dot_mps2 + 0.5 * b_ * o.psi_ddot_radps2) * inv_rr_;
+    if (mu_ > 0.0) {  // what rolling needs of the floor (docs/model.md)
+      o.traction_left_n = (tl - Jl_ * o.phi_left_ddot_radps2 + kappa_ * rot_[0] * o.theta_ddot_radps2) * inv_rl_;
+      o.traction_right_n = (tr - Jr_ * o.phi_right_ddot_radps2 + kappa_ * rot_[1] * o.theta_ddot_radps2) * inv_rr_;
+      o.normal_n = (mb_ + mw_) * g_ - mbL_ * (o.theta_ddot_radps2 * sn + thd * thd * cs);
+    }
+  }
   if (play) {
-    const double pl = (o.v_dot_mps2 - 0.5 * b_ * o.psi_ddot_radps2) * inv_rl_;
-    const double pr = (o.v_dot_mps2 + 0.5 * b_ * o.psi_ddot_radps2) * inv_rr_;
-    o.gear_left_ddot_radps2 = (ml - tl) / jm_[0] - pl;
-    o.gear_right_ddot_radps2 = (mr - tr) / jm_[1] - pr;
+    const double pl = o.phi_left_ddot_radps2, pr = o.phi_right_ddot_radps2;
+    // J_r (alpha_dd - kappa theta_dd) = tau_m - tau_g, alpha = phi + delta.
+    o.gear_left_ddot_radps2 = (ml - tl) / jm_[0] + kappa_ * o.theta_ddot_radps2 - pl;
+    o.gear_right_ddot_radps2 = (mr - tr) / jm_[1] + kappa_ * o.theta_ddot_radps2 - pr;
   }
   return o;
 }
 
-double Plant::gear_torque(double delta, double delta_dot, std::size_t side) const {
+void Plant::slide_rates(int slide_l, int slide_r, double tl, double tr, const double f[3], double sn, double cs, double thd,
+                        PlantRates& o) const {
+  // Unknowns [v_dot, psi_dd, theta_dd, phi_L_dd, phi_R_dd, F_L, F_R]: the five
+  // speeds' equations with the floor forces F_i, and one row per wheel.
+  Eigen::Matrix<double, 7, 7> a = Eigen::Matrix<double, 7, 7>::Zero();
+  Eigen::Matrix<double, 7, 1> rhs;
+  const double m13 = mbL_ * cs, hb = 0.5 * b_;
+  a(0, 0) = mb_ + mw_;
+  a(0, 2) = m13;
+  a(0, 5) = -1.0;
+  a(0, 6) = -1.0;
+  rhs(0) = f[0];
+  a(1, 1) = m22_lean_ * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0;
+  a(1, 5) = hb;
+  a(1, 6) = -hb;
+  rhs(1) = f[1];
+  a(2, 0) = m13;
+  a(2, 2) = m33_;
+  a(2, 3) = a(3, 2) = -kappa_ * rot_[0];
+  a(2, 4) = a(4, 2) = -kappa_ * rot_[1];
+  rhs(2) = f[2];
+  a(3, 3) = Jl_;
+  a(3, 5) = rl_;
+  rhs(3) = tl;
+  a(4, 4) = Jr_;
+  a(4, 6) = rr_;
+  rhs(4) = tr;
+  const double n0 = (mb_ + mw_) * g_ - mbL_ * thd * thd * cs;  // N = n0 - m_b L s theta_dd
+  const int slide[2] = {slide_l, slide_r};
+  const double side[2] = {-hb, hb}, radius[2] = {rl_, rr_};
+  for (int i = 0; i < 2; ++i) {
+    const int row = 5 + i;
+    if (slide[i] == 0) {  // rolling: v_dot -+ b/2 psi_dd = r_i phi_i_dd
+      a(row, 0) = 1.0;
+      a(row, 1) = side[i];
+      a(row, 3 + i) = -radius[i];
+      rhs(row) = 0.0;
+    } else {  // sliding: F_i = -mu sign(sigma_i) N / 2
+      const double k = 0.5 * mu_ * slide[i];
+      a(row, 5 + i) = 1.0;
+      a(row, 2) = -k * mbL_ * sn;
+      rhs(row) = -k * n0;
+    }
+  }
+  const Eigen::Matrix<double, 7, 1> q = a.partialPivLu().solve(rhs);
+  o.v_dot_mps2 = q(0);
+  o.psi_ddot_radps2 = q(1);
+  o.theta_ddot_radps2 = q(2);
+  o.phi_left_ddot_radps2 = q(3);
+  o.phi_right_ddot_radps2 = q(4);
+  o.traction_left_n = q(5);
+  o.traction_right_n = q(6);
+  o.normal_n = n0 - mbL_ * sn * q(2);
+}
+
+double Plant::gear_torque(double delta, double delta_dot, std::size_t side, bool sliding) const {
   double pen = 0.0;
   if (delta > backlash_half_) {
     pen = delta - backlash_half_;
@@ -244,7 +367,7 @@ double Plant::gear_torque(double delta, double delta_dot, std::size_t side) cons
   } else {
     return 0.0;
   }
-  const double t = kc_[side] * pen + cc_[side] * delta_dot;
+  const double t = kc_[side] * pen + (sliding ? cc_slide_[side] : cc_[side]) * delta_dot;
   return (t > 0.0) == (pen > 0.0) ? t : 0.0;  // contact pushes, never pulls
 }
 
@@ -269,13 +392,20 @@ S Plant::derivative_t(const S& s, const Drive& dr, const Trig& t) const {
   d.phi_left_rad = s.phi_left_dot_radps;
   d.phi_right_rad = s.phi_right_dot_radps;
   d.theta_dot_radps = k.theta_ddot_radps2;
-  d.phi_left_dot_radps = (k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2) * inv_rl_;
-  d.phi_right_dot_radps = (k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2) * inv_rr_;
+  d.phi_left_dot_radps = k.phi_left_ddot_radps2;
+  d.phi_right_dot_radps = k.phi_right_ddot_radps2;
   if constexpr (kHasGear<S>) {
     d.gear_left_rad = s.gear_left_dot_radps;
     d.gear_right_rad = s.gear_right_dot_radps;
     d.gear_left_dot_radps = k.gear_left_ddot_radps2;
     d.gear_right_dot_radps = k.gear_right_ddot_radps2;
+  }
+  if constexpr (kHasSlip<S>) {
+    // sigma_i = v_i - r_i phi_i_dot; 0 for a rolling wheel (to rounding).
+    d.slip_left_mps = s.slide_left != 0 ? k.v_dot_mps2 - 0.5 * b_ * k.psi_ddot_radps2 - rl_ * k.phi_left_ddot_radps2 : 0.0;
+    d.slip_right_mps = s.slide_right != 0 ? k.v_dot_mps2 + 0.5 * b_ * k.psi_ddot_radps2 - rr_ * k.phi_right_ddot_radps2 : 0.0;
+    d.slide_left = s.slide_left;
+    d.slide_right = s.slide_right;
   }
   return d;
 }
@@ -291,8 +421,39 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h) const {
   rk4_step(s, dr, h, t);
 }
 
+void Plant::update_contact(PlantState& s, const Drive& dr, const Trig& t) const {
+  double* slip[2] = {&s.slip_left_mps, &s.slip_right_mps};
+  int* slide[2] = {&s.slide_left, &s.slide_right};
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (*slide[i] != 0 && *slip[i] * *slide[i] <= 0.0) {  // the slip came back through 0: rolling again
+      *slide[i] = 0;
+      *slip[i] = 0.0;
+    }
+  }
+  if (s.slide_left != 0 && s.slide_right != 0) return;
+  const PlantRates k = rates_t(s, dr, t);  // one wheel sliding: the other's need from the sliding system
+  const double grip = 0.5 * mu_ * std::max(0.0, k.normal_n);
+  const double f[2] = {k.traction_left_n, k.traction_right_n};
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (*slide[i] == 0 && std::abs(f[i]) > grip) *slide[i] = f[i] > 0.0 ? -1 : 1;
+  }
+}
+
 void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const {
-  if (backlash_half_ > 0.0) {
+  if (mu_ > 0.0 && backlash_half_ > 0.0) {
+    // With play, a wheel off the gear contact is a light body of its own (J_w):
+    // a contact closing on it asks the floor for a short, large force, and a
+    // sliding wheel rings on the contact's stiffness. Sub-steps short enough
+    // for it (h omega <= 1), the contact decided at each.
+    const int n = std::max(1, static_cast<int>(std::ceil(h * slide_contact_omega_)));
+    for (int i = 0; i < n; ++i) {
+      update_contact(s, dr, trig);
+      rk4_impl(s, dr, h / n, trig);
+    }
+    return;
+  }
+  if (mu_ > 0.0) update_contact(s, dr, trig);
+  if (backlash_half_ > 0.0 || s.slide_left != 0 || s.slide_right != 0) {
     rk4_impl(s, dr, h, trig);
     return;
   }
@@ -343,12 +504,13 @@ double Plant::energy(const PlantState& s) const {
   const double vg2 = v * v + 2.0 * v * L_ * cs * thd + L_ * L_ * thd * thd + L_ * L_ * sn * sn * psid * psid;
   const double body = 0.5 * mb_ * vg2 + 0.5 * (Ixx_ * sn * sn * psid * psid + Iyy_ * thd * thd + Izz_ * cs * cs * psid * psid);
   const double vl = v - 0.5 * b_ * psid, vr = v + 0.5 * b_ * psid;
-  const double wheels = 0.25 * mw_ * (vl * vl + vr * vr) +
-                        0.5 * (Jl_ * s.phi_left_dot_radps * s.phi_left_dot_radps + Jr_ * s.phi_right_dot_radps * s.phi_right_dot_radps);
-  double gears = 0.0;
+  const double wheels = 0.25 * mw_ * (vl * vl + vr * vr) + 0.5 * (jw_[0] * s.phi_left_dot_radps * s.phi_left_dot_radps +
+                                                                  jw_[1] * s.phi_right_dot_radps * s.phi_right_dot_radps);
+  // Rotors: 1/2 J_r (alpha_dot - kappa theta_dot)^2, alpha the motor side (the wheel without play).
+  const double al = s.phi_left_dot_radps + s.gear_left_dot_radps - kappa_ * thd;
+  const double ar = s.phi_right_dot_radps + s.gear_right_dot_radps - kappa_ * thd;
+  double gears = 0.5 * (jrot_[0] * al * al + jrot_[1] * ar * ar);
   if (backlash_half_ > 0.0) {
-    const double al = s.phi_left_dot_radps + s.gear_left_dot_radps, ar = s.phi_right_dot_radps + s.gear_right_dot_radps;
-    gears = 0.5 * (jm_[0] * al * al + jm_[1] * ar * ar);
     const double d[2] = {s.gear_left_rad, s.gear_right_rad};
     for (std::size_t i = 0; i < 2; ++i) {
       const double pen = std::max(0.0, std::abs(d[i]) - backlash_half_);
@@ -361,22 +523,20 @@ double Plant::energy(const PlantState& s) const {
 void Plant::apply_impulse(PlantState& s, double p, double h) const {
   const double th = s.theta_rad;
   const double sn = std::sin(th), cs = std::cos(th);
-  const double gl = Jl_ / (rl_ * rl_), gr = Jr_ / (rr_ * rr_);
-  const double m11 = mb_ + mw_ + gl + gr;
-  const double m12 = (gr - gl) * b_ / 2.0;
-  const double m13 = mb_ * L_ * cs;
-  const double m22 = (Ixx_ + mb_ * L_ * L_) * sn * sn + Izz_ * cs * cs + mw_ * b_ * b_ / 4.0 + (gl + gr) * b_ * b_ / 4.0;
-  const double m33 = Iyy_ + mb_ * L_ * L_;
+  // The rates' mass matrix: with play the rotors are bodies of their own, on
+  // which the push acts only through the pitch: J_r (d alpha_dot - kappa d theta_dot) = 0.
+  const double m13 = mb_ * L_ * cs + m13_rotor_;
+  const double m22 = m22_lean_ * sn * sn + Izz_ * cs * cs + m22_const_;
   const double f[3] = {p, 0.0, p * h * cs};
   double dq[3];
-  solve_mass(m11, m12, m13, m22, m33, f, dq);
+  solve_mass(m11_, m12_, m13, m22, m23_, m33_, f, dq);
   s.theta_dot_radps += dq[2];
   const double dl = (dq[0] - 0.5 * b_ * dq[1]) / rl_, dr = (dq[0] + 0.5 * b_ * dq[1]) / rr_;
   s.phi_left_dot_radps += dl;
   s.phi_right_dot_radps += dr;
-  if (backlash_half_ > 0.0) {  // the push acts on the wheels' side of the play only
-    s.gear_left_dot_radps -= dl;
-    s.gear_right_dot_radps -= dr;
+  if (backlash_half_ > 0.0) {
+    s.gear_left_dot_radps += kappa_ * dq[2] - dl;
+    s.gear_right_dot_radps += kappa_ * dq[2] - dr;
   }
 }
 

@@ -6,9 +6,13 @@
 /// Bodies: the body (mass m_b, centre of mass at height L above the axle along
 /// its own up axis, principal inertias J_xx roll, I_b pitch, J_zz yaw about its
 /// centre of mass); two wheels of mass m_w/2 each at +-b/2 on the axle, each
-/// with wheel-side inertia J_i about the axle (motors.<side>.inertia_kgm2: wheel,
-/// gearbox and reflected armature, treated as turning with the wheel, as the
-/// planar model does). Flat ground, rolling without slip, no lateral slip.
+/// with its own inertia J_w about the axle (robot.wheel_inertia_kgm2); and per
+/// side the motor's rotor and gears, J_r = motors.<side>.inertia_kgm2 - J_w
+/// reflected to the wheel shaft, turning with the motor relative to the body:
+/// the rotor's absolute speed is theta_dot + G (phi_i_dot - theta_dot), so its
+/// kinetic energy is 1/2 J_r (phi_i_dot - kappa theta_dot)^2, kappa = 1 - 1/G
+/// (robot.gear_ratio G; exact, and kappa -> 1 is the large-ratio limit;
+/// docs/model.md). Flat ground, rolling without slip, no lateral slip.
 /// The wheels may differ in radius (sim.wheel_radius_left_m / _right_m, for
 /// odometry calibration): then v = (r_L phi_L_dot + r_R phi_R_dot) / 2,
 /// psi_dot = (r_R phi_R_dot - r_L phi_L_dot) / b, and below J / r^2 becomes
@@ -24,17 +28,19 @@
 /// Generalised speeds (Kane's method): forward speed of the axle midpoint
 /// v = r (phi_L_dot + phi_R_dot) / 2, yaw rate psi_dot = r (phi_R_dot - phi_L_dot) / b
 /// and pitch rate theta_dot. With s = sin(theta), c = cos(theta),
-/// J = J_L + J_R, dJ = J_R - J_L, tau = tau_L + tau_R (motor torques on the
-/// wheels, reaction on the body):
+/// J_i = J_w + J_r,i (the bench inertia), J = J_L + J_R, dJ = J_R - J_L,
+/// J_rot = J_r,L + J_r,R, dJ_rot = J_r,R - J_r,L, tau = tau_L + tau_R (motor
+/// torques on the wheels, reaction on the body):
 ///
 ///   M(theta) [v_dot, psi_dd, theta_dd]' = f
-///   M11 = m_b + m_w + J / r^2          M12 = dJ b / (2 r^2)      M13 = m_b L c
+///   M11 = m_b + m_w + J / r^2          M12 = dJ b / (2 r^2)      M13 = m_b L c - kappa J_rot / r
 ///   M22 = (J_xx + m_b L^2) s^2 + J_zz c^2 + m_w b^2 / 4 + J b^2 / (4 r^2)
-///   M33 = I_b + m_b L^2                M23 = 0
+///   M33 = I_b + m_b L^2 + kappa^2 J_rot M23 = -kappa dJ_rot b / (2 r)
 ///   f1 = tau / r + m_b L s (theta_d^2 + psi_d^2)
 ///   f2 = b (tau_R - tau_L) / (2 r) - 2 (J_xx - J_zz + m_b L^2) s c theta_d psi_d - m_b L s v psi_d
 ///   f3 = m_b g L s - tau + (J_xx - J_zz + m_b L^2) s c psi_d^2
 ///
+/// (the rotor terms have constant coefficients: they add no velocity terms).
 /// M is the Hessian of the kinetic energy in (v, psi_dot, theta_dot), so
 /// E = 1/2 q' M q + m_b g L cos(theta) is conserved when tau = 0. With equal
 /// wheels (psi_dot = 0, dJ = 0) and v = r phi_dot, rows 1 and 3 times (r, 1)
@@ -49,21 +55,36 @@
 /// a weakened motor or connection has its circuit resistance raised to R / k,
 /// so stall torque falls by k and the no-load speed stays; 0 = failed open
 /// circuit) and tau_c the
-/// optional Coulomb friction (smoothed over w_c = 0.05 rad/s). Motors disabled
+/// optional Coulomb friction (smoothed over w_c = 0.05 rad/s). With a current
+/// limit I_lim (sim.drive.current_limit_a) tau_e is held to +-K I_lim. Motors disabled
 /// (driver in standby, free spin) give tau_e = 0: only friction remains.
 /// tau_s / omega_NL = K^2/R + b, so the driven total damping is the planar
 /// model's tau_s / omega_NL.
 ///
+/// Tyre slip (sim.ground.friction_coefficient = mu > 0): each wheel rolls
+/// while the floor's forward force on it, F_i, what rolling needs, is at most
+/// mu N / 2, N = (m_b + m_w) g - m_b L (theta_dd s + theta_d^2 c) the load on
+/// both wheels (shared equally: the load shift in turns is neglected). Beyond,
+/// it slides: its spin phi_i and the ground speed of its centre v_i part by the
+/// slip sigma_i = v_i - r_i phi_i_dot, F_i = -mu N/2 sign(sigma_i), until the slip
+/// returns through 0. Sliding, the accelerations solve the five-speed system
+/// (v, psi, theta, phi_L, phi_R) with the floor forces as unknowns (one row per
+/// wheel: rolling, v_i_dot = r_i phi_i_dd; sliding, the friction law). Lateral
+/// slip is not modelled. The mode is decided at the start of each physics step.
+///
 /// Gearbox backlash (sim.drive.backlash_rad = B > 0, off by default): each
-/// motor side (inertia J_m = fraction x J_i, angle alpha_i = phi_i + delta_i)
-/// is a separate body; the wheel keeps J_i - J_m. The motor torque tau_m (of
-/// w = alpha_i_dot - theta_dot) acts between body and motor side; the gear
-/// torque tau_g between motor side and wheel is zero while |delta| < B/2 and
-/// a stiff spring-damper beyond (stiffness J_m (physics rate / 3)^2, so
+/// rotor (J_r, angle alpha_i = phi_i + delta_i at the wheel shaft) is a body
+/// of its own; the wheel keeps J_w. The motor torque tau_m (of
+/// w = alpha_i_dot - theta_dot) acts between body and rotor; the gear
+/// torque tau_g between rotor and wheel is zero while |delta| < B/2 and
+/// a stiff spring-damper beyond (stiffness J_r (physics rate / 3)^2, so
 /// RK4 resolves the contact over several sub-steps; damping ratio 0.7;
-/// never pulling). Then the wheel rows use tau_g, the pitch row
-/// -sum tau_m, and J_m (phi_dd + delta_dd) = tau_m - tau_g. Rigid contact
-/// gives back the model above. Encoders (on the motor shaft) see alpha.
+/// never pulling; while the wheel slides, the same ratio of the pair's
+/// reduced inertia, and with slip on, sub-steps of h omega <= 1 for the light
+/// wheel). Then M and f above have J_w for J and no rotor terms, the
+/// wheel rows use tau_g, the pitch row -(1 - kappa) sum tau_m - kappa sum tau_g,
+/// and J_r (alpha_dd - kappa theta_dd) = tau_m - tau_g. Rigid contact gives
+/// back the model above. Encoders (on the motor shaft) see alpha.
 
 #include "balancebot/model/robot_params.hpp"
 #include "balancebot/sim/sim_params.hpp"
@@ -96,6 +117,10 @@ struct PlantState {
   double gear_right_rad = 0.0;
   double gear_left_dot_radps = 0.0;
   double gear_right_dot_radps = 0.0;
+  double slip_left_mps = 0.0;         ///< tyre slip: the wheel centre's ground speed minus r phi_dot (0 while rolling)
+  double slip_right_mps = 0.0;
+  int slide_left = 0;                 ///< 0 rolling; +1 or -1 sliding, with slip of that sign
+  int slide_right = 0;
 };
 
 /// What reaches the motors during one integration step.
@@ -122,6 +147,11 @@ struct PlantRates {
   double gear_right_ddot_radps2 = 0.0;
   double current_left_a = 0.0;  ///< motor currents (driven motors; 0 in standby)
   double current_right_a = 0.0;
+  double phi_left_ddot_radps2 = 0.0;    ///< wheel spin accelerations
+  double phi_right_ddot_radps2 = 0.0;
+  double traction_left_n = 0.0;         ///< forward force of the floor on each tyre (what rolling needs, or mu N/2 sliding)
+  double traction_right_n = 0.0;
+  double normal_n = 0.0;                ///< load of the floor on both wheels
 };
 
 class Plant {
@@ -186,7 +216,16 @@ class Plant {
  private:
   [[nodiscard]] PlantRates rates(const PlantState& s, const DriveInput& in, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const DriveInput& in, const Trig& t) const;
-  [[nodiscard]] double gear_torque(double delta, double delta_dot, std::size_t side) const;
+  [[nodiscard]] double gear_torque(double delta, double delta_dot, std::size_t side, bool sliding) const;
+  /// Electrical torque tau0 - damp_e w of motor i, held to the current limit.
+  [[nodiscard]] double electrical(std::size_t i, double tau0, double damp_e, double w) const;
+  /// Tyre slip: ends slides whose slip has come back through 0 and starts those
+  /// whose rolling needs more than mu N/2 (at the step's start state).
+  void update_contact(PlantState& s, const Drive& d, const Trig& t) const;
+  /// The accelerations and floor forces while a wheel slides (see above);
+  /// f the rigid system's right-hand sides without the wheel torques.
+  void slide_rates(int slide_l, int slide_r, double tl, double tr, const double f[3], double sn, double cs, double thd,
+                   PlantRates& o) const;
   // Templates over the integrated state (PlantState, or its nine rigid-body
   // members when there is no backlash); defined and used in plant.cpp only.
   template <class S>
@@ -207,7 +246,14 @@ class Plant {
   double coulomb_ = 0.0, deadband_ = 0.0;
   double backlash_half_ = 0.0;               // B / 2; 0 = rigid gearbox
   std::array<double, 2> jm_{}, kc_{}, cc_{};  // motor-side inertia, contact stiffness and damping
-  double inv_b_, inv_rl_, inv_rr_, mbL_, mbgL_, lean_, m11_, m12_, m33_, m22_lean_, m22_const_;
+  std::array<double, 2> cc_slide_{};         // contact damping while the wheel slides
+  std::array<double, 2> jrot_{}, jw_{};        // rotor J_r and wheel J_w per side
+  std::array<double, 2> tmax_{};               // K I_limit per motor (0 = no limit)
+  double kappa_ = 1.0;                         // 1 - 1/G
+  std::array<double, 2> rot_{};                // rotor J_r in the rigid system (0 with play)
+  double mu_ = 0.0;                            // tyre friction coefficient (0 = no slip)
+  double slide_contact_omega_ = 0.0;           // with play: the rate of a sliding wheel on the gear contact [1/s]
+  double inv_b_, inv_rl_, inv_rr_, mbL_, mbgL_, lean_, m11_, m12_, m13_rotor_, m23_, m33_, m22_lean_, m22_const_;
 };
 
 }  // namespace bb

@@ -76,7 +76,7 @@ TEST(Plant, EnergyIsConservedWithMotorsDisconnectedAndNoFriction) {
   // all, so E = T + V is an invariant of the 3D dynamics (including the yaw
   // and lean gyroscopic terms). Different wheel inertias exercise M12.
   Config cfg = load_config("", {"motors.left.friction_nms_per_rad=0", "motors.right.friction_nms_per_rad=0",
-                                "motors.right.inertia_kgm2=0.0015"});
+                                "motors.right.inertia_kgm2=0.0015", "sim.ground.friction_coefficient=0"});
   const Plant plant(plant_config(cfg));
   PlantState s;
   s.theta_rad = 0.4;
@@ -142,9 +142,11 @@ TEST(Plant, ImpulseChangesMomentumByTheImpulse) {
   const auto& rb = cfg.robot;
   const double r = rb.wheel_radius_m;
   const double v = 0.5 * r * (after.phi_left_dot_radps + after.phi_right_dot_radps);
+  // The rotors (J_r, turning at phi_dot - kappa theta_dot) carry -kappa J_r theta_dot / r of it.
   const double J = cfg.motors.left.inertia_kgm2 + cfg.motors.right.inertia_kgm2;
+  const double rotors = rotor_inertia(rb, cfg.motors.left) + rotor_inertia(rb, cfg.motors.right);
   const double p1 = (rb.body_mass_kg + rb.wheel_mass_kg + J / (r * r)) * v +
-                    rb.body_mass_kg * rb.com_height_m * std::cos(s.theta_rad) * after.theta_dot_radps;
+                    (rb.body_mass_kg * rb.com_height_m * std::cos(s.theta_rad) - rotor_coupling(rb) * rotors / r) * after.theta_dot_radps;
   EXPECT_NEAR(p1, 0.3, 1e-12);
 }
 
@@ -189,8 +191,8 @@ TEST(PlantBacklash, TheMotorSidesCrossThePlayThenTurnTheRobotAtTheRigidRate) {
       EXPECT_LT(s.gear_right_rad, B / 2);
     }
   }
-  // The motor side (J_m = 0.9 x 0.0012 kg m^2) under 0.3 x 0.56 N m crosses
-  // 0.03 rad in about sqrt(2 x 0.03 J_m / 0.168) = 20 ms (back-EMF slows it a little).
+  // The motor side (the rotor, J_r = 0.0012 - 8.9e-6 kg m^2) under 0.3 x 0.56 N m crosses
+  // 0.03 rad in about sqrt(2 x 0.03 J_r / 0.168) = 21 ms (back-EMF slows it a little).
   EXPECT_GT(first_motion_s, 0.018);
   EXPECT_LT(first_motion_s, 0.03);
   const double want = 2.0 * cfg.robot.wheel_radius_m * 0.3 * 42.76 / cfg.robot.baseline_m;
@@ -218,7 +220,7 @@ TEST(PlantBacklash, WithoutDriveTheGearContactOnlyDissipates) {
   // beyond the fixed-step integration error of the non-smooth contact
   // (measured: at most a few 1e-4 of the total per impact) and falls overall.
   Config cfg = load_config("", {"sim.drive.backlash_rad=0.05", "motors.left.friction_nms_per_rad=0",
-                                "motors.right.friction_nms_per_rad=0"});
+                                "motors.right.friction_nms_per_rad=0", "sim.ground.friction_coefficient=0"});
   const Plant plant(plant_config(cfg));
   PlantState s;
   s.theta_rad = 0.2;

@@ -14,7 +14,7 @@ namespace {
 TEST(PlantWheels, EnergyIsConservedWithUnequalWheels) {
   // No motor or friction torque: E = T + V is invariant whatever the radii (the
   // mass matrix is the Hessian of T with J_i / r_i^2 per side).
-  Config cfg = load_config("", {"motors.left.friction_nms_per_rad=0", "motors.right.friction_nms_per_rad=0",
+  Config cfg = load_config("", {"motors.left.friction_nms_per_rad=0", "motors.right.friction_nms_per_rad=0", "sim.ground.friction_coefficient=0",
                                 "sim.wheel_radius_left_m=0.0410", "sim.wheel_radius_right_m=0.0395"});
   const Plant plant(plant_config(cfg));
   PlantState s;

@@ -36,12 +36,12 @@ struct SimBatteryParams {
   }
 };
 
-/// `sim.drive`: non-ideal drive-train effects, all off by default.
+/// `sim.drive`: non-ideal drive-train effects (docs/model.md).
 struct SimDriveParams {
   double coulomb_friction_nm = 0.0;  ///< dry friction torque per wheel at the wheel shaft
   double deadband_duty = 0.0;        ///< |duty| below this gives no drive (driver/motor deadband)
   double backlash_rad = 0.0;         ///< total gearbox play at the wheel shaft (0 = rigid)
-  double backlash_motor_inertia_fraction = 0.9;  ///< share of motors.<side>.inertia_kgm2 on the motor side of the play
+  double current_limit_a = 3.2;      ///< largest motor current the H-bridge passes (0 = no limit)
 
   template <class V>
   void visit(V& v) {
@@ -50,9 +50,25 @@ struct SimDriveParams {
     v.num("deadband_duty", deadband_duty, "", Range::closed(0.0, 0.5),
           "Duty deadband: |duty| below this drives nothing, above it the duty is used as given (0 = off).");
     v.num("backlash_rad", backlash_rad, "rad", Range::closed(0.0, 0.5),
-          "Gearbox backlash (total play) at the wheel shaft: inside it the motor side turns without driving the wheel; the encoders, on the motor shaft, see the motor side (0 = rigid gearbox).");
-    v.num("backlash_motor_inertia_fraction", backlash_motor_inertia_fraction, "", Range::closed(0.01, 0.99),
-          "With backlash: fraction of each motor's wheel-shaft inertia (reflected armature and gears) on the motor side of the play; the rest turns with the wheel.");
+          "Gearbox backlash (total play) at the wheel shaft: inside it the motor side (the rotor, motors.<side>.inertia_kgm2 "
+          "less robot.wheel_inertia_kgm2) turns without driving the wheel; the encoders, on the motor shaft, see the motor "
+          "side (0 = rigid gearbox).");
+    v.num("current_limit_a", current_limit_a, "A", Range::closed(0.0, 100.0),
+          "Largest current each motor's H-bridge channel passes: the motor's electrical torque is held to +-K I (the "
+          "TB6612FNG's 3.2 A peak rating; 0 = no limit).");
+  }
+};
+
+/// `sim.ground`: the contact between tyres and floor.
+struct SimGroundParams {
+  double friction_coefficient = 0.8;  ///< mu between tyre and floor (0 = the tyres never slip)
+
+  template <class V>
+  void visit(V& v) {
+    v.num("friction_coefficient", friction_coefficient, "", Range::closed(0.0, 10.0),
+          "Friction coefficient mu between tyre and floor: a wheel rolls while the forward force it needs is at most "
+          "mu N/2 (N the load on both wheels), and slides beyond, its spin and its ground speed parting; the encoders "
+          "see the spin (0 = the tyres never slip).");
   }
 };
 
@@ -108,6 +124,7 @@ struct SimParams {
   double wheel_radius_right_m = 0.0;  ///< true right wheel radius; 0 = robot.wheel_radius_m
   SimBatteryParams battery;
   SimDriveParams drive;
+  SimGroundParams ground;
   SimImuParams imu;
 
   template <class V>
@@ -123,7 +140,8 @@ struct SimParams {
     v.num("wheel_radius_right_m", wheel_radius_right_m, "m", Range::non_negative(),
           "True radius of the simulated right wheel; 0 = robot.wheel_radius_m.");
     v.section("battery", battery, "Battery seen by the motors and the voltage sensor.", Presence::optional);
-    v.section("drive", drive, "Optional drive-train effects (all off by default).", Presence::optional);
+    v.section("drive", drive, "Drive-train effects: current limit, Coulomb friction, deadband, gearbox play.", Presence::optional);
+    v.section("ground", ground, "Tyre-floor contact (slip).", Presence::optional);
     v.section("imu", imu, "IMU mounting point and error model (MPU-9250 defaults).", Presence::optional);
   }
 };

@@ -170,6 +170,8 @@ void Simulator::advance(double dt_s) {
       state_.phi_right_dot_radps = 0.0;
       state_.gear_left_dot_radps = 0.0;
       state_.gear_right_dot_radps = 0.0;
+      state_.slip_left_mps = state_.slip_right_mps = 0.0;
+      state_.slide_left = state_.slide_right = 0;
       battery_current_a_ = 0.0;
     }
   }
