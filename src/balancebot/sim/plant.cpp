@@ -116,22 +116,28 @@ Plant::Plant(const PlantConfig& c) : cfg_(c) {
   if (c.sim.drive.backlash_rad > 0.0 && jrot_[0] > 0.0 && jrot_[1] > 0.0) {
     backlash_half_ = 0.5 * c.sim.drive.backlash_rad;
     const double rate = c.sim.physics_rate_hz;
+    // The contact (stiffness J_r (rate / 3)^2) joins the rotor to the wheel
+    // side, whose lightest mode rolling is the turn (J_w, the wheel's mass
+    // and its share of the yaw inertia, 2 J_zz r^2 / b^2) and sliding the
+    // wheel alone (J_w). Each mode's reduced inertia with J_r sets the
+    // contact's rate and, at damping ratio 0.7, its damping; the step is cut
+    // into sub-steps of h omega <= 1 for the fastest mode in use.
+    const double radius[2] = {rl_, rr_};
     for (std::size_t i = 0; i < 2; ++i) {
       jm_[i] = jrot_[i];
       kc_[i] = jm_[i] * (rate / 3.0) * (rate / 3.0);
-      cc_[i] = 2.0 * 0.7 * std::sqrt(kc_[i] * jm_[i]);
+      const double r2 = radius[i] * radius[i];
+      const double rolling = jw_[i] + 0.5 * mw_ * r2 + 2.0 * Izz_ * r2 / (b_ * b_);
+      const double reduced_roll = jm_[i] * rolling / (jm_[i] + rolling);
+      const double reduced_slide = jm_[i] * jw_[i] / (jm_[i] + jw_[i]);
+      cc_[i] = 2.0 * 0.7 * std::sqrt(kc_[i] * reduced_roll);
+      cc_slide_[i] = 2.0 * 0.7 * std::sqrt(kc_[i] * reduced_slide);
+      roll_contact_omega_ = std::max(roll_contact_omega_, std::sqrt(kc_[i] / reduced_roll));
+      slide_contact_omega_ = std::max(slide_contact_omega_, std::sqrt(kc_[i] / reduced_slide));
     }
     jl = jw_[0];
     jr = jw_[1];
     rot_l = rot_r = 0.0;
-    // A sliding wheel meets the contact with its own J_w only: the pair's
-    // reduced inertia sets the contact's rate and, for the same damping ratio,
-    // its damping.
-    for (std::size_t i = 0; i < 2; ++i) {
-      const double reduced = jm_[i] * jw_[i] / (jm_[i] + jw_[i]);
-      cc_slide_[i] = 2.0 * 0.7 * std::sqrt(kc_[i] * reduced);
-      slide_contact_omega_ = std::max(slide_contact_omega_, std::sqrt(kc_[i] / reduced));
-    }
   }
   Jl_ = jl;
   Jr_ = jr;
@@ -452,8 +458,13 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const
     }
     return;
   }
+  if (backlash_half_ > 0.0) {
+    const int n = std::max(1, static_cast<int>(std::ceil(h * roll_contact_omega_)));
+    for (int i = 0; i < n; ++i) rk4_impl(s, dr, h / n, trig);
+    return;
+  }
   if (mu_ > 0.0) update_contact(s, dr, trig);
-  if (backlash_half_ > 0.0 || s.slide_left != 0 || s.slide_right != 0) {
+  if (s.slide_left != 0 || s.slide_right != 0) {
     rk4_impl(s, dr, h, trig);
     return;
   }

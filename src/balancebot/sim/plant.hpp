@@ -77,11 +77,10 @@
 /// of its own; the wheel keeps J_w. The motor torque tau_m (of
 /// w = alpha_i_dot - theta_dot) acts between body and rotor; the gear
 /// torque tau_g between rotor and wheel is zero while |delta| < B/2 and
-/// a stiff spring-damper beyond (stiffness J_r (physics rate / 3)^2, so
-/// RK4 resolves the contact over several sub-steps; damping ratio 0.7;
-/// never pulling; while the wheel slides, the same ratio of the pair's
-/// reduced inertia, and with slip on, sub-steps of h omega <= 1 for the light
-/// wheel). Then M and f above have J_w for J and no rotor terms, the
+/// a stiff spring-damper beyond (stiffness J_r (physics rate / 3)^2; never
+/// pulling; damping ratio 0.7 for the rotor against the wheel side's lightest
+/// mode, the turn while rolling, the wheel alone while sliding; each physics
+/// step cut into sub-steps of h omega <= 1 for that mode's rate). Then M and f above have J_w for J and no rotor terms, the
 /// wheel rows use tau_g, the pitch row -(1 - kappa) sum tau_m - kappa sum tau_g,
 /// and J_r (alpha_dd - kappa theta_dd) = tau_m - tau_g. Rigid contact gives
 /// back the model above. Encoders (on the motor shaft) see alpha.
@@ -252,7 +251,8 @@ class Plant {
   double kappa_ = 1.0;                         // 1 - 1/G
   std::array<double, 2> rot_{};                // rotor J_r in the rigid system (0 with play)
   double mu_ = 0.0;                            // tyre friction coefficient (0 = no slip)
-  double slide_contact_omega_ = 0.0;           // with play: the rate of a sliding wheel on the gear contact [1/s]
+  double slide_contact_omega_ = 0.0;           // with play: the contact's rate with a sliding wheel [1/s]
+  double roll_contact_omega_ = 0.0;            // ... with a rolling one (its lightest mode, the turn)
   double inv_b_, inv_rl_, inv_rr_, mbL_, mbgL_, lean_, m11_, m12_, m13_rotor_, m23_, m33_, m22_lean_, m22_const_;
 };
 
