@@ -3,8 +3,10 @@
 #   excluded; compiled -fPIC for the Python module), seeing only its own headers and those of DEPS, linking LIBS.
 #   Its *_test.cpp and *_bench.cpp become object libraries with the same view
 #   (plus bb_layer_tests EXTRA), collected in BB_TEST_OBJECTS / BB_BENCH_OBJECTS.
-# bb_layer_tests(NAME EXTRA layer...)
-#   Lets NAME's tests and benchmarks also see EXTRA layers.
+# bb_layer_tests(NAME EXTRA layer... SEPARATE file...)
+#   Lets NAME's tests and benchmarks also see EXTRA layers. SEPARATE test files
+#   (names in the layer's directory) are left out of the layer's test objects:
+#   they are built as test programs of their own (CMakeLists.txt).
 set(BB_LAYER_TARGETS "")
 set(BB_TEST_OBJECTS "")
 set(BB_BENCH_OBJECTS "")
@@ -52,8 +54,9 @@ function(bb_layer name)
 endfunction()
 
 function(bb_layer_tests name)
-  cmake_parse_arguments(L "" "" "EXTRA" ${ARGN})
+  cmake_parse_arguments(L "" "" "EXTRA;SEPARATE" ${ARGN})
   set_property(GLOBAL PROPERTY BB_LAYER_EXTRA_${name} ${L_EXTRA})
+  set_property(GLOBAL PROPERTY BB_LAYER_SEPARATE_${name} ${L_SEPARATE})
 endfunction()
 
 # Called once every layer is declared: the test and benchmark object libraries.
@@ -64,8 +67,12 @@ function(bb_layer_checks)
     string(REGEX REPLACE "^bb_" "" name ${target})
     get_property(dir GLOBAL PROPERTY BB_LAYER_DIR_${name})
     get_property(extra GLOBAL PROPERTY BB_LAYER_EXTRA_${name})
+    get_property(separate GLOBAL PROPERTY BB_LAYER_SEPARATE_${name})
     foreach(kind test bench)
       file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*_${kind}.cpp)
+      foreach(file ${separate})
+        list(REMOVE_ITEM srcs ${dir}/${file})
+      endforeach()
       if(NOT srcs)
         continue()
       endif()
