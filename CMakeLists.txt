@@ -77,7 +77,7 @@ bb_layer(pil       DEPS core hal model sim robot config)
 bb_layer(sweep     DEPS core hal model estimation planning control io analysis sim runtime config station scenarios)
 bb_layer(onboard   DEPS core hal model estimation planning control io analysis sim runtime config robot pil scenarios station live)
 # Tests and benchmarks of a layer may use the layers above it only where said here.
-bb_layer_tests(sim EXTRA config)
+bb_layer_tests(sim EXTRA config SEPARATE mujoco_compare_test.cpp)
 bb_layer_checks()
 add_library(balancebot_core INTERFACE)
 target_link_libraries(balancebot_core INTERFACE ${BB_LAYER_TARGETS})
@@ -189,6 +189,23 @@ set(BB_TEST_COSTS script.run_mocap_test=53 script.live_browser_test=52 script.re
     script.run_pil_test=13 docs.commands=12 script.mocap_replay_test=10 script.robot_radio_test=10)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
+
+# The simulated plant checked against MuJoCo, a physics engine written
+# elsewhere (src/balancebot/sim/mujoco_compare_test.cpp, docs/mujoco.md): a
+# test program of its own, so that only it links libmujoco (Debian's
+# libmujoco-dev; found directly: its CMake package wants OpenGL and an include
+# directory Debian does not ship). Native trees only, as the Python module:
+# not the cross (no armhf MuJoCo), sanitizer or fuzz builds.
+if(NOT CMAKE_CROSSCOMPILING AND NOT BB_SANITIZE AND NOT BB_FUZZ)
+  find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+  find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+  add_executable(mujoco_compare_tests ${CMAKE_SOURCE_DIR}/src/balancebot/sim/mujoco_compare_test.cpp)
+  target_compile_options(mujoco_compare_tests PRIVATE ${BB_WARNINGS})
+  target_include_directories(mujoco_compare_tests SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(mujoco_compare_tests PRIVATE bb_sim bb_config ${MUJOCO_LIBRARY} GTest::gtest_main)
+  gtest_discover_tests(mujoco_compare_tests TEST_PREFIX mujoco. WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                       DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
+endif()
 
 # Extra test scripts (command-line, browser, npm) live in tests/*.sh and are
 # registered here; each exits non-zero on failure.

@@ -14,6 +14,7 @@ PACKAGES=(
   libzstd-dev            # zstd-compressed MCAP chunks (writer and reader)
   libboost-dev           # Boost.Beast/Asio (header-only): the live server (docs/live.md)
   libgtest-dev libgmock-dev  # unit tests
+  libmujoco-dev          # MuJoCo: the physics engine the simulated plant is checked against (docs/mujoco.md)
   libbenchmark-dev       # benchmarks
   jq                     # command-line tests read --json output and summary.json
   python3-dev pybind11-dev python3-pybind11  # the Python module (python/, docs/python.md): headers, pybind11
