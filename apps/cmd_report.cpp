@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "run_outputs.hpp"
 
+#include "balancebot/analysis/run_targets.hpp"
 #include "balancebot/io/mcap_reader.hpp"
 
 #include <filesystem>
@@ -49,11 +50,14 @@ std::string fallback_source(const CommonOptions& c) {
 }
 
 nlohmann::json run_json(const ReportRun& r) {
+  // The verdict the headline shows (and a sweep counts a success by): PASS when every target is met.
+  const RunVerdict v = run_verdict(r.summary, r.label);
   return {{"label", r.label},
           {"rows", r.log.rows.size()},
           {"stopped_early", r.log.stopped_early},
           {"problem", r.log.problem},
-          {"config_source", r.config_source}};
+          {"config_source", r.config_source},
+          {"verdict", {{"pass", v.pass}, {"failed_targets", v.failed_targets()}}}};
 }
 
 void setup_report(CLI::App& root) {

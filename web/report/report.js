@@ -128,28 +128,6 @@
   }
 
   // ---------- headline: the answer first ----------
-  // Targets of the key metrics (docs/reports.md, "Headline"): [summary key, label,
-  // unit, test, target text]. A key the run's summary lacks is left out.
-  const TARGETS = {
-    "*": [["fell", "fell", "", (v) => v === false, "false"]],
-    "step-position": [["stepinfo.settling_time_s", "settling time", "s", (v) => v !== null && v <= 5, "≤ 5 s"],
-      ["stepinfo.overshoot_pct", "overshoot", "%", (v) => v <= 20, "≤ 20 %"],
-      ["stepinfo.steady_state_error", "steady-state error", "m", (v) => Math.abs(v) <= 0.01, "≤ 0.01 m"]],
-    "step-heading": [["stepinfo.settling_time_s", "settling time", "s", (v) => v !== null && v <= 5, "≤ 5 s"],
-      ["stepinfo.overshoot_pct", "overshoot", "%", (v) => v <= 20, "≤ 20 %"]],
-    "step-velocity": [["stepinfo.settling_time_s", "settling time", "s", (v) => v !== null && v <= 5, "≤ 5 s"]],
-    "balance": [["max_displacement_m", "max displacement", "m", (v) => v <= 0.05, "≤ 0.05 m"],
-      ["max_abs_theta_rad", "max |θ|", "rad", (v) => v <= 0.05, "≤ 0.05 rad"]],
-    "push": [["recovered", "recovered", "", (v) => v === true, "yes"],
-      ["max_displacement_m", "max displacement", "m", (v) => v <= 0.5, "≤ 0.5 m"]],
-    "tilt-recovery": [["recovered", "recovered", "", (v) => v === true, "yes"]],
-    "square": [["square.completed", "completed", "", (v) => v === true, "yes"],
-      ["path.max_cross_track_m", "max cross-track error", "m", (v) => v <= 0.05, "≤ 0.05 m"],
-      ["end_error.distance_m", "end position error", "m", (v) => v <= 0.05, "≤ 0.05 m"]],
-    "waypoints": [["waypoints.completed", "completed", "", (v) => v === true, "yes"],
-      ["path.max_cross_track_m", "max cross-track error", "m", (v) => v <= 0.05, "≤ 0.05 m"],
-      ["end_error.distance_m", "end position error", "m", (v) => v <= 0.05, "≤ 0.05 m"]],
-  };
   function headlineOf(r) {
     const s = r.summary || {};
     const m = flatten(s, "", new Map());
@@ -165,12 +143,12 @@
     else if (r.problem) outcome = "telemetry stopped early";
     else outcome = "completed";
     lines.push({ text: outcome, cls: outcome === "completed" ? "pass" : "fail" });
-    const checks = [...(TARGETS["*"] || []), ...(TARGETS[sc] || [])];
-    for (const [key, label, unit, test, target] of checks) {
-      if (!m.has(key) || lines.length >= 10) continue;
-      const v = m.get(key);
-      const ok = !!test(v);
-      lines.push({ text: `${label}: ${fmt(v)}${unit && typeof v === "number" ? " " + unit : ""} (target ${target})`, cls: ok ? "pass" : "fail", verdict: ok ? "pass" : "fail" });
+    // The run's verdict (src/balancebot/analysis/run_targets.hpp, in the data): each
+    // target the summary has a value for, PASS or FAIL, as a sweep judges the run.
+    for (const c of (r.verdict && r.verdict.checks) || []) {
+      if (lines.length >= 10) break;
+      const v = c.value;
+      lines.push({ text: `${c.label}: ${fmt(v)}${c.unit && typeof v === "number" ? " " + c.unit : ""} (target ${c.target})`, cls: c.pass ? "pass" : "fail", verdict: c.pass ? "pass" : "fail" });
     }
     return lines.slice(0, 10);
   }

@@ -1,5 +1,6 @@
 #include "balancebot/report/report.hpp"
 
+#include "balancebot/analysis/run_targets.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/report/design_page.hpp"
 #include "balancebot/io/embedded_files.hpp"
@@ -131,6 +132,8 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
     nlohmann::json r;
     r["label"] = run.label;
     r["summary"] = run.summary.is_object() ? run.summary : nlohmann::json::object();
+    // The headline's PASS/FAIL lines: the run's verdict, the one a sweep counts successes by.
+    r["verdict"] = run_verdict_json(run_verdict(r["summary"], run.label));
     r["config_source"] = run.config_source;
     nlohmann::json flat = nlohmann::json::array();
     flatten_yaml(YAML::Load(dump_config_yaml(run.config)), "", flat);

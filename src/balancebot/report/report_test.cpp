@@ -1,5 +1,7 @@
 #include "balancebot/report/report.hpp"
 
+#include "balancebot/analysis/run_targets.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,6 +78,39 @@ TEST(Report, PageIsSelfContainedAndCarriesTheData) {
   EXPECT_EQ(v, static_cast<float>(std::sin(3.7)));
   // columns without any value are left out of the page
   EXPECT_FALSE(std::regex_search(html, std::regex("\"psi\":\"[A-Za-z0-9+/=]{100,}\"")));
+}
+
+/// The data the page carries (script#bb-data).
+nlohmann::json page_data(const std::string& html) {
+  const std::string open = "<script id=\"bb-data\" type=\"application/json\">";
+  const auto a = html.find(open);
+  const auto b = html.find("</script>", a);
+  if (a == std::string::npos || b == std::string::npos) return nullptr;
+  return nlohmann::json::parse(html.substr(a + open.size(), b - a - open.size()));
+}
+
+TEST(Report, TheHeadlinesVerdictIsTheRunsVerdict) {
+  // A square that completed but went 62 mm off its line: the headline's checks
+  // are run_verdict's (the sweep's success), the cross-track one failed.
+  ReportRun run = sample_run();
+  run.summary = {{"scenario", "square"},
+                 {"fell", false},
+                 {"safety", {{"armed_at_end", true}}},
+                 {"square", {{"completed", true}}},
+                 {"path", {{"max_cross_track_m", 0.062}}},
+                 {"end_error", {{"distance_m", 0.01}}}};
+  ReportRun other = sample_run();
+  other.label = "balance";
+  other.summary = {{"fell", false}, {"max_displacement_m", 0.01}, {"max_abs_theta_rad", 0.02}};  // named by its label
+  const nlohmann::json data = page_data(render_report_html({run, other}, "t"));
+  ASSERT_TRUE(data.is_object());
+  ASSERT_EQ(data["runs"].size(), 2u);
+  EXPECT_EQ(data["runs"][0]["verdict"], run_verdict_json(run_verdict(run.summary)));
+  EXPECT_EQ(data["runs"][0]["verdict"]["pass"], false);
+  EXPECT_EQ(data["runs"][0]["verdict"]["failed_targets"], nlohmann::json({"path.max_cross_track_m"}));
+  EXPECT_EQ(data["runs"][1]["verdict"], run_verdict_json(run_verdict(other.summary, "balance")));
+  EXPECT_EQ(data["runs"][1]["verdict"]["pass"], true);
+  EXPECT_EQ(data["runs"][1]["verdict"]["checks"].size(), 3u);  // fell and the balance targets
 }
 
 }  // namespace

@@ -311,6 +311,15 @@ async function checkReport(report, shot, flags) {
       for (const l of lines.slice(2)) if (!/^(PASS|FAIL)/.test(l.text)) fail(`headline line without a verdict: ${l.text}`);
     }
     if (head.metricsOpen) fail("the full metrics are not collapsed");
+    // The verdict lines are the program's verdict on each run (run_verdict, carried in
+    // the data), in its order: the one a sweep counts a success by.
+    const verdicts = await page.evaluate(() => JSON.parse(document.getElementById("bb-data").textContent).runs.map((r) => r.verdict));
+    head.lines.forEach((lines, i) => {
+      const checks = ((verdicts[i] && verdicts[i].checks) || []).slice(0, Math.max(0, lines.length - 2));
+      const shown = lines.slice(2).map((l) => l.text.startsWith("PASS"));
+      if (shown.length !== Math.min(8, ((verdicts[i] && verdicts[i].checks) || []).length) || checks.some((c, k) => c.pass !== shown[k] || !lines[k + 2].text.includes(c.label)))
+        fail(`headline ${i} does not show the run's verdict: ${JSON.stringify(lines)} vs ${JSON.stringify(verdicts[i])}`);
+    });
     const hi = flags.indexOf("--expect-headline");
     if (hi >= 0) {
       // e.g. --expect-headline "completed|PASSstayed up" : each |-separated text must be a headline line
