@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # balancebot sweep from the command line (docs/sweeps.md): a failed run's
 # printed command reproduces it; --jobs and --shard change nothing in
-# runs.csv (byte for byte, after merge); bad input is refused with exit code 2.
+# runs.csv (byte for byte, after merge); the report of a kept run gives the
+# verdict of its row (success, failed_targets); bad input is refused with exit
+# code 2.
 set -uo pipefail
 BIN=$(realpath "$1")
 TMP=$(mktemp -d)
@@ -18,9 +20,10 @@ check "sweep exits 0" "[ $? -eq 0 ]"
 check "runs.csv has a header and 8 rows" "[ \$(wc -l < whole/runs.csv) -eq 9 ]"
 check "sweep.html and sweep.json written" "[ -s whole/sweep.html ] && [ -s whole/sweep.json ]"
 check "no progress when stderr is no terminal" "[ ! -s whole.err ]"
-check "header" "head -1 whole/runs.csv | grep -q '^index,seed,initial-tilt,robot.body_mass_kg,fell,fall_time_s,max_abs_true_theta_rad,recovered,upright_time_s,success,error,command$'"
+check "header" "head -1 whole/runs.csv | grep -q '^index,seed,initial-tilt,robot.body_mass_kg,fell,fall_time_s,max_abs_true_theta_rad,recovered,upright_time_s,success,failed_targets,error,command$'"
 check "summary line" "grep -Eq '^sweep tilt-recovery: 8 runs, [0-9]+ succeeded' whole.txt"
-check "some runs failed, some succeeded" "grep -q ',0,,balancebot sim' whole/runs.csv && grep -q ',1,,balancebot sim' whole/runs.csv"
+check "some runs failed, some succeeded" "grep -q ',0,fell safety.armed_at_end recovered,,balancebot sim' whole/runs.csv && grep -q ',1,,,balancebot sim' whole/runs.csv"
+check "a failed run's targets on stdout" "grep -q '^    failed targets: fell safety.armed_at_end recovered$' whole.txt"
 check "the text map" "grep -q '^| initial-tilt | 0.2 | 0.5 | 0.8 | 1.1 |' whole.txt"
 
 # The first failed run's command, printed on stdout, reproduces it: same
@@ -67,6 +70,37 @@ kidx=$(ls kept/worst | head -1 | sed 's/run-//')
 kcmd=$(python3 -c "import csv,sys; print(next(r['command'] for r in csv.DictReader(open('whole/runs.csv')) if r['index'] == sys.argv[1]))" "$kidx")
 eval "${kcmd/balancebot/$BIN}" > /dev/null 2>&1
 check "a kept run = its command's run" "cmp -s run-$kidx/telemetry.csv kept/worst/run-$kidx/telemetry.csv"
+
+# The report and the sweep judge a run alike: the PID cascade on the square
+# with the centre of mass low completes every lap, but one run strays past the
+# report's 0.05 m cross-track target. For every run kept with its files, the
+# verdict of `report --json` and the one in its report.html (the headline's
+# PASS/FAIL lines) are the row's success and failed_targets.
+"$BIN" sweep --scenario square --controller pid --vary robot.com_height_m=grid:0.098:0.182:3 --keep-telemetry worst:3 --out agree > agree.txt 2>&1
+check "agreement sweep exits 0" "[ $? -eq 0 ]"
+check "one run completed but fails on the cross-track target alone" "[ \$(awk -F, '\$7 == 1 && \$12 == 0 && \$13 == \"path.max_cross_track_m\"' agree/runs.csv | wc -l) -eq 1 ]"
+for d in agree/worst/run-*; do "$BIN" report "$d" --out "$d/again.html" --json > "$d/report.json" || fail=1; done
+python3 - agree/runs.csv agree/worst <<'PY' || { echo "FAIL: report and sweep disagree"; fail=1; }
+import csv, json, os, re, sys
+rows = {r["index"]: r for r in csv.DictReader(open(sys.argv[1]))}
+kept = sorted(os.listdir(sys.argv[2]))
+assert len(kept) == 3, kept
+verdicts = set()
+for name in kept:
+    row = rows[name.split("-")[1]]
+    want = {"pass": row["success"] == "1", "failed_targets": row["failed_targets"].split()}
+    got = json.load(open(os.path.join(sys.argv[2], name, "report.json")))["run"]["verdict"]
+    assert got == want, (name, got, want)
+    for page in ("report.html", "again.html"):
+        html = open(os.path.join(sys.argv[2], name, page)).read()
+        data = json.loads(re.search(r'<script id="bb-data" type="application/json">(.*?)</script>', html, re.S).group(1))
+        v = data["runs"][0]["verdict"]
+        assert {"pass": v["pass"], "failed_targets": v["failed_targets"]} == want, (name, page, v, want)
+        assert [c["key"] for c in v["checks"] if not c["pass"]] == want["failed_targets"], (name, page, v)
+    verdicts.add(want["pass"])
+assert verdicts == {True, False}, verdicts  # a run of each kind
+print("report and sweep agree on", len(kept), "runs")
+PY
 
 # On a terminal (a pty from script(1)), the progress goes to stderr; --quiet silences it.
 if command -v script > /dev/null; then

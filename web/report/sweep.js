@@ -97,7 +97,7 @@
     const tb = el("tbody");
     for (const w of S.worst) {
       tb.append(el("tr", {}, el("th", { text: String(w.index) }), el("td", { text: w.seed }), ...keys.map((k) => el("td", { text: w.values[k] })),
-        el("td", { text: w[S.primary_metric] || "–" }), el("td", { text: w.success ? "yes" : "no" + (w.error ? ": " + w.error : "") }), el("td", { class: "mono", text: w.command })));
+        el("td", { text: w[S.primary_metric] || "–" }), el("td", { text: w.success ? "yes" : "no" + ((w.failed_targets || []).length ? ": " + w.failed_targets.join(", ") : "") + (w.error ? ": " + w.error : "") }), el("td", { class: "mono", text: w.command })));
     }
     t.append(tb);
     s.append(t);

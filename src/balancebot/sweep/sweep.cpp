@@ -378,13 +378,7 @@ std::string sweep_primary_metric(std::string_view scenario) {
   return "fall_time_s";
 }
 
-bool sweep_success(const nlohmann::json& s) {
-  if (!s.is_object() || s.value("fell", true)) return false;
-  using P = nlohmann::json::json_pointer;
-  for (const char* k : {"/safety/armed_at_end", "/recovered", "/square/completed"})
-    if (s.contains(P(k)) && !(s[P(k)].is_boolean() && s[P(k)].get<bool>())) return false;
-  return true;
-}
+bool sweep_success(const nlohmann::json& s) { return run_verdict(s).pass; }
 
 SweepRun run_sweep_index(const SweepSpec& spec, std::int64_t index) {
   SweepRun r;
@@ -394,7 +388,9 @@ SweepRun run_sweep_index(const SweepSpec& spec, std::int64_t index) {
   try {
     const nlohmann::json s = run_scenario(sweep_run_options(spec, r.draw), nullptr);
     for (std::size_t i = 0; i < metrics.size(); ++i) r.metrics[i] = json_number(s, metrics[i].pointer);
-    r.success = sweep_success(s);
+    const RunVerdict v = run_verdict(s);
+    r.success = v.pass;
+    r.failed_targets = v.failed_targets();
   } catch (const std::exception& e) {
     r.error = e.what();
     std::replace(r.error.begin(), r.error.end(), '\n', ' ');
@@ -461,7 +457,7 @@ SweepTable sweep_table(const SweepSpec& spec, const std::vector<SweepRun>& runs)
   t.header = {"index", "seed"};
   for (const auto& p : spec.params) t.header.push_back(p.key);
   for (const auto& m : sweep_metrics(spec.base.scenario)) t.header.push_back(m.name);
-  t.header.insert(t.header.end(), {"success", "error", "command"});
+  t.header.insert(t.header.end(), {"success", "failed_targets", "error", "command"});
   std::vector<const SweepRun*> sorted;
   for (const auto& r : runs) sorted.push_back(&r);
   std::sort(sorted.begin(), sorted.end(), [](const SweepRun* a, const SweepRun* b) { return a->draw.index < b->draw.index; });
@@ -470,6 +466,9 @@ SweepTable sweep_table(const SweepSpec& spec, const std::vector<SweepRun>& runs)
     for (double v : r->draw.values) row.push_back(num(v));
     for (double v : r->metrics) row.push_back(num(v));
     row.push_back(r->success ? "1" : "0");
+    std::string failed;
+    for (const auto& k : r->failed_targets) failed += (failed.empty() ? "" : " ") + k;
+    row.push_back(failed);
     row.push_back(r->error);
     ScenarioOptions o = sweep_run_options(spec, r->draw);
     o.out_dir = "run-" + std::to_string(r->draw.index);
@@ -627,7 +626,15 @@ nlohmann::json sweep_summary(const nlohmann::json& meta, const SweepTable& table
     const auto it = std::find(table.header.begin(), table.header.end(), name);
     return it == table.header.end() ? -1 : it - table.header.begin();
   };
-  const std::ptrdiff_t c_success = col("success"), c_error = col("error"), c_command = col("command");
+  const std::ptrdiff_t c_success = col("success"), c_error = col("error"), c_command = col("command"), c_targets = col("failed_targets");
+  // The keys of a row's missed targets (none in a table from before the column).
+  auto missed = [&](const std::vector<std::string>& r) {
+    nlohmann::json keys = nlohmann::json::array();
+    if (c_targets >= 0)
+      for (auto& k : split(r[static_cast<std::size_t>(c_targets)], ' '))
+        if (!k.empty()) keys.push_back(k);
+    return keys;
+  };
   const std::size_t n = table.rows.size();
   std::int64_t ok = 0, errors = 0;
   for (const auto& r : table.rows) {
@@ -641,6 +648,11 @@ nlohmann::json sweep_summary(const nlohmann::json& meta, const SweepTable& table
   s["failed"] = static_cast<std::int64_t>(n) - ok;
   s["errors"] = errors;
   s["success_rate"] = n ? static_cast<double>(ok) / static_cast<double>(n) : 0.0;
+  // How many runs missed each target.
+  nlohmann::json by_target = nlohmann::json::object();
+  for (const auto& r : table.rows)
+    for (const auto& k : missed(r)) by_target[k.get<std::string>()] = by_target.value(k.get<std::string>(), std::int64_t{0}) + 1;
+  s["target_failures"] = by_target;
   // Per-metric statistics.
   nlohmann::json stats = nlohmann::json::object();
   for (const auto& m : meta.value("metrics", nlohmann::json::array())) {
@@ -685,7 +697,8 @@ nlohmann::json sweep_summary(const nlohmann::json& meta, const SweepTable& table
   for (std::size_t k = 0; k < order.size(); ++k) {
     const auto& r = table.rows[order[k]];
     nlohmann::json j = {{"index", std::stoll(r[0])}, {"seed", r[1]}, {"success", r[static_cast<std::size_t>(c_success)] == "1"},
-                        {"error", r[static_cast<std::size_t>(c_error)]}, {"command", r[static_cast<std::size_t>(c_command)]}};
+                        {"failed_targets", missed(r)}, {"error", r[static_cast<std::size_t>(c_error)]},
+                        {"command", r[static_cast<std::size_t>(c_command)]}};
     nlohmann::json values = nlohmann::json::object();
     for (const auto& p : params) values[p["key"].get<std::string>()] = r[static_cast<std::size_t>(col(p["key"].get<std::string>()))];
     j["values"] = values;
@@ -794,6 +807,11 @@ std::string sweep_text(const nlohmann::json& s, int max_failed) {
         break;
       }
       os << "  run " << f["index"] << ": " << f["command"].get<std::string>() << "\n";
+      if (f.contains("failed_targets") && !f["failed_targets"].empty()) {
+        os << "    failed targets:";
+        for (const auto& key : f["failed_targets"]) os << " " << key.get<std::string>();
+        os << "\n";
+      }
       if (!f["error"].get<std::string>().empty()) os << "    error: " << f["error"].get<std::string>() << "\n";
     }
   }

@@ -12,6 +12,7 @@
 /// sweep's base seed and i alone (sweep_run_seed), so a run does not depend
 /// on the order, the threads or the shard it runs in.
 
+#include "balancebot/analysis/run_targets.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
 #include <nlohmann/json.hpp>
@@ -138,13 +139,16 @@ std::string sweep_primary_metric(std::string_view scenario);
 /// One finished run.
 struct SweepRun {
   SweepDraw draw;
-  std::vector<double> metrics;  ///< one per sweep_metrics()
-  bool success = false;         ///< did not fall, armed at the end, and recovered / completed where the scenario says
-  std::string error;            ///< the run's exception, if it threw (then success is false)
+  std::vector<double> metrics;              ///< one per sweep_metrics()
+  bool success = false;                     ///< every target of the run's verdict met (sweep_success)
+  std::vector<std::string> failed_targets;  ///< the summary keys of the targets it missed (RunVerdict::failed_targets)
+  std::string error;                        ///< the run's exception, if it threw (then success is false)
 };
 
-/// Success of a run from its summary: not fallen, and "safety.armed_at_end",
-/// "recovered" and "square.completed" true where present.
+/// Success of a run from its summary: the report's verdict passes
+/// (run_verdict, analysis/run_targets.hpp): not fallen, armed at the end,
+/// recovered / completed where the summary says, and the scenario's targets
+/// (overshoot, settling, cross-track error, ...) met.
 bool sweep_success(const nlohmann::json& summary);
 
 /// Runs draw `index` (never throws: a failure of the run is in SweepRun::error).
@@ -163,7 +167,8 @@ std::vector<SweepRun> run_sweep(const SweepSpec& spec, const std::vector<std::in
 
 /// A sweep's results as text, the way DIR/runs.csv holds them: a header and
 /// one row of cells per run, sorted by index. Columns: index, seed, one per
-/// parameter (its key), one per metric, success (0/1), error, command.
+/// parameter (its key), one per metric, success (0/1), failed_targets (the
+/// keys of the missed targets, space-separated), error, command.
 struct SweepTable {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;

@@ -18,7 +18,7 @@ std::string render_sweep_html(const nlohmann::json& meta, const SweepTable& tabl
   nlohmann::json cols = nlohmann::json::object();
   for (std::size_t c = 0; c < table.header.size(); ++c) {
     const std::string& name = table.header[c];
-    if (name == "error" || name == "command" || name == "index" || name == "seed") continue;
+    if (name == "error" || name == "failed_targets" || name == "command" || name == "index" || name == "seed") continue;
     nlohmann::json v = nlohmann::json::array();
     for (const auto& r : table.rows) {
       double x = 0.0;

@@ -236,7 +236,58 @@ TEST(SweepSuccess, FromTheSummary) {
   EXPECT_FALSE(sweep_success({{"fell", false}, {"recovered", false}}));
   EXPECT_FALSE(sweep_success({{"fell", false}, {"safety", {{"armed_at_end", false}}}}));
   EXPECT_FALSE(sweep_success({{"fell", false}, {"square", {{"completed", false}}}}));
+  EXPECT_FALSE(sweep_success(nlohmann::json()));
   EXPECT_TRUE(sweep_success({{"fell", false}, {"recovered", true}, {"safety", {{"armed_at_end", true}}}, {"square", {{"completed", true}}}}));
+}
+
+TEST(SweepSuccess, ARunTheReportFailsIsNoSuccess) {
+  // Stayed up, armed at the end, the square completed (the old criterion met),
+  // but the true path 62 mm off the planned line: the report's FAIL.
+  nlohmann::json square = {{"scenario", "square"},
+                           {"fell", false},
+                           {"safety", {{"armed_at_end", true}}},
+                           {"square", {{"completed", true}}},
+                           {"path", {{"rms_cross_track_m", 0.021}, {"max_cross_track_m", 0.062}}},
+                           {"end_error", {{"distance_m", 0.01}}}};
+  EXPECT_FALSE(sweep_success(square));
+  EXPECT_EQ(run_verdict(square).failed_targets(), std::vector<std::string>{"path.max_cross_track_m"});
+  square["path"]["max_cross_track_m"] = 0.049;
+  EXPECT_TRUE(sweep_success(square));
+  // A position step that overshoots 27 % (the target is 20 %).
+  nlohmann::json step = {{"scenario", "step-position"},
+                         {"fell", false},
+                         {"safety", {{"armed_at_end", true}}},
+                         {"stepinfo", {{"settling_time_s", 2.1}, {"overshoot_pct", 27.0}, {"steady_state_error", 0.002}}}};
+  EXPECT_FALSE(sweep_success(step));
+  step["stepinfo"]["overshoot_pct"] = 12.0;
+  EXPECT_TRUE(sweep_success(step));
+}
+
+TEST(SweepRuns, ARunsSuccessIsTheVerdictOnItsSummary) {
+  // A position step on a light, high body: the verdict on the run's own
+  // summary (what the report shows) and the sweep's row say the same.
+  SweepSpec spec;
+  spec.base.scenario = "step-position";
+  spec.base.controller = ControllerKind::pid;
+  spec.params = {parse_sweep_param("robot.com_height_m=grid:0.1:0.18:3", false)};
+  check_sweep(spec);
+  for (std::int64_t i = 0; i < total_runs(spec); ++i) {
+    const SweepRun r = run_sweep_index(spec, i);
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    const RunVerdict v = run_verdict(run_scenario(sweep_run_options(spec, r.draw), nullptr));
+    EXPECT_EQ(r.success, v.pass) << "run " << i;
+    EXPECT_EQ(r.failed_targets, v.failed_targets()) << "run " << i;
+  }
+  // The table's column holds them, space-separated.
+  std::vector<SweepRun> runs(1);
+  runs[0].draw = sweep_draw(spec, 0);
+  runs[0].metrics.assign(sweep_metrics(spec.base.scenario).size(), std::nan(""));
+  runs[0].failed_targets = {"fell", "stepinfo.overshoot_pct"};
+  const SweepTable t = sweep_table(spec, runs);
+  const auto at = std::find(t.header.begin(), t.header.end(), "failed_targets");
+  ASSERT_NE(at, t.header.end());
+  EXPECT_EQ(*(at - 1), "success");
+  EXPECT_EQ(t.rows[0][static_cast<std::size_t>(at - t.header.begin())], "fell stepinfo.overshoot_pct");
 }
 
 TEST(SweepCsv, RoundTripsQuotedCells) {
@@ -349,30 +400,43 @@ TEST(SweepMerge, ShardsMergeToTheUnshardedFilesByteForByte) {
 
 TEST(SweepSummary, CountsWorstAndMaps) {
   SweepTable t;
-  t.header = {"index", "seed", "a", "b", "m", "success", "error", "command"};
-  // a on a grid of 2, b on a grid of 2, one run per point; run 3 failed.
-  t.rows = {{"0", "1", "0", "10", "0.5", "1", "", "c0"}, {"1", "1", "1", "10", "0.9", "1", "", "c1"},
-            {"2", "1", "0", "20", "0.1", "1", "", "c2"}, {"3", "1", "1", "20", "", "0", "boom", "c3"}};
+  t.header = {"index", "seed", "a", "b", "m", "success", "failed_targets", "error", "command"};
+  // a on a grid of 2, b on a grid of 2, one run per point; run 3 failed to run, run 1 missed two targets.
+  t.rows = {{"0", "1", "0", "10", "0.5", "1", "", "", "c0"}, {"1", "1", "1", "10", "0.9", "0", "fell recovered", "", "c1"},
+            {"2", "1", "0", "20", "0.1", "1", "", "", "c2"}, {"3", "1", "1", "20", "", "0", "", "boom", "c3"}};
   const nlohmann::json meta = {{"scenario", "x"},
                                {"metrics", {"m"}},
                                {"primary_metric", "m"},
                                {"params", {{{"key", "a"}, {"kind", "grid"}, {"values", {0, 1}}}, {{"key", "b"}, {"kind", "grid"}, {"values", {10, 20}}}}}};
   const nlohmann::json s = sweep_summary(meta, t, 3);
   EXPECT_EQ(s["runs"], 4);
-  EXPECT_EQ(s["succeeded"], 3);
+  EXPECT_EQ(s["succeeded"], 2);
   EXPECT_EQ(s["errors"], 1);
-  EXPECT_DOUBLE_EQ(s["success_rate"].get<double>(), 0.75);
+  EXPECT_DOUBLE_EQ(s["success_rate"].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(s["metrics"]["m"]["mean"].get<double>(), 0.5);  // (0.5 + 0.9 + 0.1) / 3
+  EXPECT_EQ(s["target_failures"], nlohmann::json({{"fell", 1}, {"recovered", 1}}));
   ASSERT_EQ(s["worst"].size(), 3u);
-  EXPECT_EQ(s["worst"][0]["index"], 3);  // the failed one first
-  EXPECT_EQ(s["worst"][1]["index"], 1);  // then m = 0.9
-  EXPECT_EQ(s["worst"][2]["index"], 0);  // m = 0.5
+  EXPECT_EQ(s["worst"][0]["index"], 1);  // the failed ones first, by index
+  EXPECT_EQ(s["worst"][1]["index"], 3);
+  EXPECT_EQ(s["worst"][2]["index"], 0);  // then by m: 0.5
+  EXPECT_EQ(s["worst"][0]["failed_targets"], nlohmann::json({"fell", "recovered"}));
+  EXPECT_EQ(s["worst"][2]["failed_targets"], nlohmann::json::array());
+  ASSERT_EQ(s["failed_runs"].size(), 2u);
+  EXPECT_EQ(s["failed_runs"][1]["failed_targets"], nlohmann::json::array());  // an error, no target
   ASSERT_EQ(s["maps"].size(), 1u);
-  EXPECT_EQ(s["maps"][0]["succeeded"], nlohmann::json({1, 1, 1, 0}));
+  EXPECT_EQ(s["maps"][0]["succeeded"], nlohmann::json({1, 0, 1, 0}));
   const std::string text = sweep_text(s);
-  EXPECT_NE(text.find("4 runs, 3 succeeded (75.0 %), 1 failed"), std::string::npos) << text;
-  EXPECT_NE(text.find("run 3: c3"), std::string::npos) << text;
+  EXPECT_NE(text.find("4 runs, 2 succeeded (50.0 %), 2 failed"), std::string::npos) << text;
+  EXPECT_NE(text.find("  run 1: c1\n    failed targets: fell recovered\n  run 3: c3\n    error: boom\n"), std::string::npos) << text;
   EXPECT_NE(text.find("| 20 | 1/1 | 0/1 |"), std::string::npos) << text;
+  // A table from before the column: no targets named, the rest the same.
+  SweepTable old = t;
+  old.header.erase(old.header.begin() + 6);
+  for (auto& r : old.rows) r.erase(r.begin() + 6);
+  const nlohmann::json so = sweep_summary(meta, old, 3);
+  EXPECT_EQ(so["succeeded"], 2);
+  EXPECT_EQ(so["target_failures"], nlohmann::json::object());
+  EXPECT_EQ(so["worst"][0]["failed_targets"], nlohmann::json::array());
 }
 
 TEST(SweepSummary, PercentilesAreTheNearestRankOfTheSortedValues) {

@@ -10,7 +10,8 @@
 /// Score of a candidate, compared in this order:
 ///   1. feasible: the nominal step-position run settles with overshoot at most
 ///      max_overshoot_pct and settling time at most max_settling_s;
-///   2. the number of mismatch runs that succeed (sweep_success);
+///   2. the number of mismatch runs that succeed (sweep_success: every target
+///      of the run's verdict met, as the report judges it);
 ///   3. the worst primary metric of the succeeded runs (sweep_primary_metric,
 ///      e.g. RMS cross-track on the square), the lower the better.
 ///
