@@ -19,7 +19,7 @@ robot:
   encoder_counts_per_rev: 979.62
   # Gravitational acceleration g. [m/s^2] (> 0)
   gravity_mps2: 9.81
-  # Each wheel's own inertia about its axle (J_w: wheel and tyre, turning with the wheel). The rest of motors.<side>.inertia_kgm2 is the motor's rotor and gears, turning with the motor relative to the body. [kg m^2] (>= 0)
+  # Each wheel's own inertia about its axle (J_w: wheel and tyre, turning with the wheel). The rest of motors.<side>.inertia_kgm2 is the motor's rotor and gears, turning with the motor relative to the body. [kg m^2] (> 0)
   wheel_inertia_kgm2: 8.911e-06
   # Gearbox ratio G (motor turns per wheel turn): the rotor turns at theta_dot + G (phi_dot - theta_dot). 1 puts the rotor on the absolute wheel angle; a large value gives the large-ratio limit. (in [1, 1e+06])
   gear_ratio: 20.4
@@ -71,28 +71,28 @@ motors:
 control:
   # Control period DT (report: 0.01 s, 100 Hz). [s] (in (0, 1])
   dt_s: 0.01
-  # Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback). (pid | lqr)
-  controller: pid
-  # PID gains: D1 is report Table I; D2 and D3 are tuned (Table I: phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).
+  # Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback; the default: it meets the report's targets in the +-30 % mass x centre-of-mass corners, where the cascade does not). (pid | lqr)
+  controller: lqr
+  # PID gains, designed on the corrected model (report Table I: theta 3/14/0.05, phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).
   pid:
     # D1, inner loop: body-angle error (rad) to duty.
     theta:
       # Proportional gain K_P. (any finite value)
-      kp: 3.0
+      kp: 2.8
       # Integral gain K_I. [1/s] (any finite value)
-      ki: 14.0
+      ki: 40.0
       # Derivative gain K_D. [s] (any finite value)
-      kd: 0.05
+      kd: 0.37
       # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
       tf_s: 0.02
     # D2, outer loop: wheel-position error (rad) to body-angle reference (rad).
     phi:
       # Proportional gain K_P. (any finite value)
-      kp: 0.005
+      kp: 0.00039
       # Integral gain K_I. [1/s] (any finite value)
-      ki: 0.001
+      ki: 0.00029
       # Derivative gain K_D. [s] (any finite value)
-      kd: 0.01
+      kd: 0.0078
       # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
       tf_s: 0.05
     # D3: heading error (rad) to differential duty u3 (report eq. 31-32).

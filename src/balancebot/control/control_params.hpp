@@ -13,12 +13,15 @@ enum class ControllerKind { pid, lqr };
 
 /// `control.pid`: the cascade of report Fig. 1 and the heading loop (Table I).
 struct PidParams {
-  PidGains theta{3.0, 14.0, 0.05, 0.02};       ///< D1: body angle error (rad) -> duty
-  // Shipped D2 and D3 are tuned in the simulator (seed robot, sensor noise on);
-  // report Table I: D2 = {0.005, 0.0003, 0.003}, D3 = {0.01, 0.0003, 0.003}. With
-  // Table I's D2 a 0.3 m step rings for > 15 s (~5 s period); with Table I's D3 a
-  // 1 rad heading step takes ~4 s to rise (the report measured 3.5 s rise, 9.5 s settling).
-  PidGains phi{0.005, 0.001, 0.01, 0.05};      ///< D2: wheel position error (rad) -> body angle reference (rad)
+  // D1 and D2 are designed on the model with the rotors turning with the motors
+  // (docs/model.md; docs/control.md, "The PID cascade"): both loops at least
+  // 6 dB of gain margin and 60 deg (inner) / 85 deg (outer) of phase margin,
+  // the 0.3 m position step at 19 % overshoot, 4.8 s settling. Report Table I:
+  // D1 = {3, 14, 0.05}, D2 = {0.005, 0.0003, 0.003}, D3 = {0.01, 0.0003, 0.003};
+  // on the corrected model Table I's D1 with the previously shipped D2 is an
+  // unstable closed loop.
+  PidGains theta{2.8, 40.0, 0.37, 0.02};       ///< D1: body angle error (rad) -> duty
+  PidGains phi{0.00039, 0.00029, 0.0078, 0.05};  ///< D2: wheel position error (rad) -> body angle reference (rad)
   PidGains heading{0.4, 0.0, 0.03, 0.02};      ///< D3: heading error (rad) -> differential duty
   double theta_trim_rad = 0.0;                 ///< constant body-angle offset added to the reference
 
@@ -62,7 +65,7 @@ struct LimitParams {
 
 struct ControlParams {
   double dt_s = 0.01;
-  ControllerKind controller = ControllerKind::pid;
+  ControllerKind controller = ControllerKind::lqr;
   PidParams pid;
   LqrParams lqr;
   LimitParams limits;
@@ -72,8 +75,9 @@ struct ControlParams {
   void visit(V& v) {
     v.num("dt_s", dt_s, "s", Range::open_closed(0.0, 1.0), "Control period DT (report: 0.01 s, 100 Hz).");
     v.choice("controller", controller, ChoiceList<ControllerKind>{{"pid", ControllerKind::pid}, {"lqr", ControllerKind::lqr}},
-             "Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback).");
-    v.section("pid", pid, "PID gains: D1 is report Table I; D2 and D3 are tuned (Table I: phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).");
+             "Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback; the default: it meets the "
+             "report's targets in the +-30 % mass x centre-of-mass corners, where the cascade does not).");
+    v.section("pid", pid, "PID gains, designed on the corrected model (report Table I: theta 3/14/0.05, phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).");
     v.section("lqr", lqr, "LQR weights (report eq. 28).");
     v.section("limits", limits, "Actuator and safety limits.");
     v.section("recovery", recovery, "Large-angle recovery: a righting law far from upright and the fall prediction (docs/control.md).",
