@@ -113,7 +113,14 @@ def tabulate(runs):
                 problems.append(f"{case} {ctl}: motors driven while down for {driven} ticks")
             others = set()
             for r in rs:
+                # A run that fell: what is detected from the tip-over on is the
+                # fall's doing (a falling robot's tyres slide, and the encoder
+                # checks assume they roll), not the fault's.
+                tips = [d["t_s"] for d in r["safety_log"]["detections"] if d["reason"] == "tip_over"]
+                fell_at = min(tips) if r["fell"] and tips else None
                 for d in r["safety_log"]["detections"]:
+                    if fell_at is not None and d["t_s"] >= fell_at and d["reason"] not in expected:
+                        continue
                     if d["reason"] not in expected and d["reason"] not in CONSEQUENCES and d["reason"] not in precursors:
                         others.add(d["reason"])
                         problems.append(f"{case} {ctl} {r['scenario']} seed {r['seed']}: unexpected detection {d['reason']}")

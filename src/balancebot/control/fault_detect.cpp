@@ -35,6 +35,12 @@ FaultDetectConstants make_fault_detect_constants(const SafetyParams& p, const Ro
   c.mbl2 = c.mbl * robot.com_height_m;
   c.jzz = robot.body_yaw_inertia_kgm2;
   c.m22_const = robot.wheel_mass_kg * b * b / 4.0 + (gl + gr) * b * b / 4.0;
+  // The rotors turn with the motors relative to the body (docs/model.md):
+  // M13 = m_b L cos(theta) - kappa J_rot / r, M23 = -kappa dJ_rot b / (2 r).
+  const double kappa = rotor_coupling(robot);
+  const double jl = rotor_inertia(robot, motors.left), jr = rotor_inertia(robot, motors.right);
+  c.m13_rotor = -kappa * (jl + jr) / r;
+  c.m23 = -kappa * (jr - jl) * b / (2.0 * r);
   const MotorParams* m[2] = {&motors.left, &motors.right};
   for (std::size_t i = 0; i < 2; ++i) {
     c.gain[i] = m[i]->stall_torque_nm / m[i]->nominal_voltage_v;
@@ -70,7 +76,8 @@ void motor_observer(const FaultDetectConstants& c, FaultDetectState& s, const Fa
   const double psid = 0.5 * (gz + s.gyro_prev[2]) / cs;
   const double v = r * (0.5 * (delta[0] + delta[1]) / dt + thd);
   const double m22 = c.jzz * cs * cs + c.mbl2 * sn * sn + c.m22_const;
-  const std::array<double, 2> p{c.m11 * v + c.m12 * psid + c.mbl * cs * thd, (2.0 / b) * (c.m12 * v + m22 * psid)};
+  const std::array<double, 2> p{c.m11 * v + c.m12 * psid + (c.mbl * cs + c.m13_rotor) * thd,
+                                (2.0 / b) * (c.m12 * v + m22 * psid + c.m23 * thd)};
   std::array<double, 2> e{}, tau{};
   for (std::size_t i = 0; i < 2; ++i) {
     const double w = delta[i] / dt;

@@ -23,8 +23,9 @@
 ///   the last good value) is latched as stuck in that tick, the same reaction
 ///   as a stuck count: hold on the other encoder, disarm when both are lost.
 /// Motors (generalised-momentum observer, De Luca's residual): with the plant's
-/// mass matrix (sim/plant.hpp) the momenta p1 = M11 v + M12 psi_dot + m_b L
-/// cos(theta) theta_dot and p2 = M12 v + M22(theta) psi_dot obey
+/// mass matrix (sim/plant.hpp) the momenta p1 = M11 v + M12 psi_dot + M13(theta)
+/// theta_dot and p2 = M12 v + M22(theta) psi_dot + M23 theta_dot (M13 = m_b L
+/// cos(theta) - kappa J_rot / r and M23 with the rotors turning with the motors) obey
 ///   dp1/dt = (tau_L + tau_R) / r + m_b L sin(theta) psi_dot^2,
 ///   dp2/dt = b (tau_R - tau_L) / (2 r) - m_b L sin(theta) v psi_dot,
 /// whatever the body does. The residual rho (gain safety.motor_observer_gain)
@@ -65,7 +66,7 @@ struct FaultDetectConstants {
   double enc_stuck_yaw_rad = 0.02;
   double enc_stuck_keep = 1.0;             ///< per-tick leak factor of the stuck sums
   // motors (plant model)
-  double m11 = 0.0, m12 = 0.0, mbl = 0.0, mbl2 = 0.0, m22_const = 0.0, jzz = 0.0;
+  double m11 = 0.0, m12 = 0.0, mbl = 0.0, mbl2 = 0.0, m22_const = 0.0, jzz = 0.0, m13_rotor = 0.0, m23 = 0.0;
   std::array<double, 2> gain{};            ///< tau_s / V_nom [N m / V]
   std::array<double, 2> damp_e{};          ///< tau_s / omega_NL - b
   std::array<double, 2> visc{};            ///< b
