@@ -16,7 +16,7 @@ assert len(l["closed_loop_poles"]) == 4 and all(math.hypot(*p) < 1 for p in l["c
 p = d["pid"]
 for k in ["gains", "D1", "D2", "D3", "closed_loop_poles", "stable", "inner_loop_margins"]:
     assert k in p, f"missing pid.{k}"
-assert p["gains"]["theta"]["kp"] == 3.0
+assert p["gains"]["theta"]["kp"] == 2.8  # control.pid.theta.kp, the seed's D1 designed on the corrected model (Table I: 3.0)
 assert p["D1"]["num"] and p["D1"]["den"][0] == 1.0
 assert p["stable"] is True and all(math.hypot(*z) < 1 for z in p["closed_loop_poles"])
 m = p["inner_loop_margins"]

@@ -53,6 +53,18 @@ cfg["sim"].setdefault("ground", {})["friction_coefficient"] = 0.0
 yaml.safe_dump(cfg, open(sys.argv[2], "w"))
 PY
 python3 tools/recovery_bound.py "$TMP/keys.yaml" "${COARSE[@]}" --json "$TMP/keys.json" > "$TMP/keys.txt" 2>&1 || { echo "FAIL: keys.yaml"; fail=1; }
+# A configuration without the new keys takes the tool's defaults (config/seed.yaml now sets them all,
+# robot.wheel_inertia_kgm2 rounded to 8.911e-06, so the defaults are checked on the seed with them removed).
+python3 - config/seed.yaml "$TMP/nokeys.yaml" <<'PY'
+import sys, yaml
+cfg = yaml.safe_load(open(sys.argv[1]))
+for section, key in [("robot", "wheel_inertia_kgm2"), ("robot", "gear_ratio")]:
+    del cfg[section][key]
+del cfg["sim"]["drive"]["current_limit_a"]
+del cfg["sim"]["ground"]["friction_coefficient"]
+yaml.safe_dump(cfg, open(sys.argv[2], "w"))
+PY
+python3 tools/recovery_bound.py "$TMP/nokeys.yaml" --no-region --json "$TMP/nokeys.json" > "$TMP/nokeys.txt" 2>&1 || { echo "FAIL: nokeys.yaml"; fail=1; }
 # Refusals.
 if python3 tools/recovery_bound.py config/seed.yaml --gear-ratio 0.5 > "$TMP/bad.txt" 2>&1; then
   echo "FAIL: --gear-ratio 0.5 accepted"; fail=1
@@ -80,7 +92,7 @@ def check(name, ok, detail=""):
 
 TOL = 1e-3  # the bisections' resolution
 R = {n: load(n) for n in ["old", "exact", "large", "inf", "default", "limit15", "v20", "v20free",
-                          "mu0.8", "mu0.5", "mu0.4", "mu100", "search", "keys"]}
+                          "mu0.8", "mu0.5", "mu0.4", "mu100", "search", "keys", "nokeys"]}
 
 # Closed forms at rest (pure rolling): static and instant.
 for n in ["old", "exact", "large", "inf", "limit15", "v20", "v20free", "keys"]:
@@ -113,15 +125,26 @@ for q in ["instant", "from_rest"]:
     check(f"{q} falls as kappa rises", R["inf"][q] <= R["exact"][q] + TOL and R["exact"][q] < o[q],
           (o[q], R["exact"][q], R["inf"][q]))
 seed = yaml.safe_load(open("config/seed.yaml"))
-J_w = 0.5 * (seed["robot"]["wheel_mass_kg"] / 2) * seed["robot"]["wheel_radius_m"] ** 2
-check("wheel inertia default", abs(R["exact"]["model"]["wheel_inertia_kgm2"] - J_w) < 1e-15 and abs(J_w - 8.911e-6) < 1e-9, J_w)
+# config/seed.yaml sets robot.wheel_inertia_kgm2 (8.911e-06, the uniform disc 0.5 (m_w/2) r^2 = 8.9103e-06
+# rounded): the tool reads the key; a configuration without it gets the disc exactly.
+J_disc = 0.5 * (seed["robot"]["wheel_mass_kg"] / 2) * seed["robot"]["wheel_radius_m"] ** 2
+J_w = seed["robot"]["wheel_inertia_kgm2"]
+check("wheel inertia of the seed", R["exact"]["model"]["wheel_inertia_kgm2"] == J_w and abs(J_w - J_disc) < 1e-9
+      and abs(J_w - 8.911e-6) < 1e-9, (R["exact"]["model"]["wheel_inertia_kgm2"], J_w, J_disc))
+check("wheel inertia default", abs(R["nokeys"]["model"]["wheel_inertia_kgm2"] - J_disc) < 1e-15,
+      (R["nokeys"]["model"]["wheel_inertia_kgm2"], J_disc))
 check("rotor inertia", abs(R["exact"]["model"]["J_R_kgm2"] - (seed["motors"]["left"]["inertia_kgm2"]
-                                                            + seed["motors"]["right"]["inertia_kgm2"] - 2 * J_w)) < 1e-15)
+                                                            + seed["motors"]["right"]["inertia_kgm2"] - 2 * J_w)) < 1e-15,
+      R["exact"]["model"]["J_R_kgm2"])
+check("rotor inertia default", abs(R["nokeys"]["model"]["J_R_kgm2"] - (seed["motors"]["left"]["inertia_kgm2"]
+                                                                     + seed["motors"]["right"]["inertia_kgm2"] - 2 * J_disc)) < 1e-15,
+      R["nokeys"]["model"]["J_R_kgm2"])
 
-# The defaults of a configuration without the new keys.
-m = R["default"]["model"]
-check("defaults", (m["gear_ratio"], m["current_limit_a"], m["friction_coefficient"], m["battery_v"]) == (20.4, 3.2, 0.8, 12.0),
-      (m["gear_ratio"], m["current_limit_a"], m["friction_coefficient"], m["battery_v"]))
+# The defaults of a configuration without the new keys; the seed sets the same values.
+for n in ["nokeys", "default"]:
+    m = R[n]["model"]
+    check(f"{n} defaults", (m["gear_ratio"], m["current_limit_a"], m["friction_coefficient"], m["battery_v"]) == (20.4, 3.2, 0.8, 12.0),
+          (m["gear_ratio"], m["current_limit_a"], m["friction_coefficient"], m["battery_v"]))
 check("default grid", [p["theta_dot0"] for p in R["default"]["region"]] == [-3 + 0.5 * i for i in range(13)])
 
 # The region: its theta_dot0 = 0 point is from rest, and it shrinks towards the fall.

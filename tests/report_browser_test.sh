@@ -51,20 +51,22 @@ if part 1; then
 fi
 
 if part 1 && has step-position; then
+  # the default controller (control.controller) is the LQR
   "$BIN" sim --scenario step-position --out "$TMP/step" >/dev/null
   # the design section against `design --json` of the run's own configuration
   "$BIN" design --config "$TMP/step/config.yaml" --json >"$TMP/step-design.json"
   check "$TMP/step/report.html" "$ART/report_step.png" --expect-step --expect-prediction \
-    --expect-headline "step-position (pid)|completed|PASSfell: false" --expect-events 2 "armed" --expect-design "$TMP/step-design.json"
-  "$BIN" sim --scenario step-position --controller lqr --out "$TMP/step-lqr" >/dev/null
-  "$BIN" compare "$TMP/step" "$TMP/step-lqr" --label PID --label LQR --out "$TMP/step-cmp" >/dev/null
+    --expect-headline "step-position (lqr)|completed|PASSfell: false" --expect-events 2 "armed" --expect-design "$TMP/step-design.json"
+  # the PID cascade's run first: the comparison's prediction is the cascade's
+  "$BIN" sim --scenario step-position --controller pid --out "$TMP/step-pid" >/dev/null
+  "$BIN" compare "$TMP/step-pid" "$TMP/step" --label PID --label LQR --out "$TMP/step-cmp" >/dev/null
   check "$TMP/step-cmp/report.html" "$ART/report_step_compare.png" --expect-step --expect-prediction --runs 2
 fi
 if part 2 && has square; then
   # exports (PNG, SVG, CSV of a zoomed plot), print stylesheet, corner insets
   "$BIN" sim --scenario square --out "$TMP/square" >/dev/null
   check "$TMP/square/report.html" "$ART/report_square.png" --expect-path --expect-crosstrack --expect-insets 4 \
-    --expect-headline "square (pid)|completed|PASScompleted: true" --expect-events 2 "armed" --check-exports --check-print
+    --expect-headline "square (lqr)|completed|PASScompleted: true" --expect-events 2 "armed" --check-exports --check-print
 fi
 
 if part 2; then

@@ -34,7 +34,8 @@ jq -e '.supervisor.supervised == true and .supervisor.exit_status == 0 and .supe
 for k in .max_abs_theta_rad .rms_displacement_m .max_displacement_m; do compare "$k" "$P" "$S"; done
 [[ -f $T/pil-bal/report.html ]] || fail "no report.html"
 [[ ! -e $T/pil-bal/run.pid ]] || fail "run.pid left behind after the run"
-grep -q "^run balance on bbblue-5x (pil), controller pid$" "$T/pil-bal.txt" || { cat "$T/pil-bal.txt"; fail "text output"; }
+# The default controller (control.controller) is the LQR.
+grep -q "^run balance on bbblue-5x (pil), controller lqr$" "$T/pil-bal.txt" || { cat "$T/pil-bal.txt"; fail "text output"; }
 # The same telemetry columns as sim, from the same code.
 [[ $(head -1 "$T/pil-bal/telemetry.csv") == "$(head -1 "$T/sim-bal/telemetry.csv")" ]] || fail "telemetry header differs from sim's"
 

@@ -6,14 +6,18 @@
 # telemetry.csv with an independent closest-point search against the square
 # derived by hand: (0,0) (s,0) (s,+-s) (0,+-s) (0,0). The path samples are the rows
 # that carry a travelled-distance reference (ref_d), i.e. from the start of the path on.
+# Both controllers: the default (control.controller, the LQR) and the PID cascade.
 set -uo pipefail
 BIN=${1:?usage: square_metrics_test.sh path/to/balancebot}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 fail=0
+for ctl in default pid; do
 for dir in ccw cw; do
-  "$BIN" sim --scenario square --side 0.4 --direction "$dir" --out "$TMP/$dir" > /dev/null || { echo "FAIL: square $dir"; exit 1; }
-  python3 - "$TMP/$dir" "$dir" <<'PY' || fail=1
+  opt=()
+  [ "$ctl" = default ] || opt=(--controller "$ctl")
+  "$BIN" sim --scenario square --side 0.4 --direction "$dir" "${opt[@]}" --out "$TMP/$ctl-$dir" > /dev/null || { echo "FAIL: square $ctl $dir"; exit 1; }
+  python3 - "$TMP/$ctl-$dir" "$dir" <<'PY' || fail=1
 import csv, json, math, sys
 
 run, direction = sys.argv[1], sys.argv[2]
@@ -105,9 +109,13 @@ else:
         en = m["end_error"]
         close(f"odometry.{model}.end_error.x_m", en["x_m"], -pose[0])
         close(f"odometry.{model}.end_error.heading_rad", en["heading_rad"], wrap(-pose[2]))
-    # The metrics are not trivially zero: the robot really went round the square.
-    if not (0.001 < s["path"]["rms_cross_track_m"] < 0.05):
-        fails.append(f"rms cross-track {s['path']['rms_cross_track_m']} outside (1 mm, 5 cm)")
+    # The metrics are not trivially zero: the robot really went round the square. The PID cascade's
+    # rms cross-track is 9 mm; the LQR (the default since the controllers were redesigned on the
+    # corrected model) tracks the 0.4 m square at 1.0 mm rms (0.97 mm ccw, 1.01 mm cw) and 4 mm at most,
+    # so for it the same (1 mm, 5 cm) band holds the largest cross-track distance instead.
+    which = "max_cross_track_m" if s["controller"] == "lqr" else "rms_cross_track_m"
+    if not (0.001 < s["path"][which] < 0.05):
+        fails.append(f"{s['controller']}: {which} {s['path'][which]} outside (1 mm, 5 cm)")
     far = max(abs(num(r, "true_y")) for r in path_rows)
     if abs(far - side) > 0.1:
         fails.append(f"the run reached |y| = {far}, the square's side is {side}")
@@ -115,11 +123,12 @@ else:
     if sign * sum(ys) / len(ys) < 0.2 * side:
         fails.append(f"{direction}: the path lies on the wrong side of the x axis (mean y {sum(ys) / len(ys)})")
 if fails:
-    print(f"FAIL: square {direction}: metrics differ from their recomputation:")
+    print(f"FAIL: square {direction} ({s['controller']}): metrics differ from their recomputation:")
     for f in fails:
         print("  " + f)
     sys.exit(1)
-print(f"square {direction}: {len(path_rows)} path samples, every metric recomputed")
+print(f"square {direction} ({s['controller']}): {len(path_rows)} path samples, every metric recomputed")
 PY
+done
 done
 exit $fail

@@ -72,13 +72,18 @@ eval "${kcmd/balancebot/$BIN}" > /dev/null 2>&1
 check "a kept run = its command's run" "cmp -s run-$kidx/telemetry.csv kept/worst/run-$kidx/telemetry.csv"
 
 # The report and the sweep judge a run alike: the PID cascade on the square
-# with the centre of mass low completes every lap, but one run strays past the
-# report's 0.05 m cross-track target. For every run kept with its files, the
-# verdict of `report --json` and the one in its report.html (the headline's
-# PASS/FAIL lines) are the row's success and failed_targets.
+# completes every lap, but on the corrected model (the rotors turning with the
+# motors, the cascade redesigned on it) the run with the centre of mass high
+# (0.182 m, believed 0.14 m) rocks up to 0.42 rad and strays past the report's
+# 0.05 m cross-track target (0.38 m) and its 0.05 m end-error target (0.11 m)
+# without falling; the low one (0.098 m) now keeps within 38 mm. For every run
+# kept with its files, the verdict of `report --json` and the one in its
+# report.html (the headline's PASS/FAIL lines) are the row's success and
+# failed_targets.
 "$BIN" sweep --scenario square --controller pid --vary robot.com_height_m=grid:0.098:0.182:3 --keep-telemetry worst:3 --out agree > agree.txt 2>&1
 check "agreement sweep exits 0" "[ $? -eq 0 ]"
-check "one run completed but fails on the cross-track target alone" "[ \$(awk -F, '\$7 == 1 && \$12 == 0 && \$13 == \"path.max_cross_track_m\"' agree/runs.csv | wc -l) -eq 1 ]"
+check "one run completed but fails on the cross-track and end-error targets alone" "[ \$(awk -F, '\$4 == 0 && \$7 == 1 && \$12 == 0 && \$13 == \"path.max_cross_track_m end_error.distance_m\"' agree/runs.csv | wc -l) -eq 1 ]"
+check "every lap completed" "[ \$(awk -F, 'NR > 1 && \$7 == 1' agree/runs.csv | wc -l) -eq 3 ]"
 for d in agree/worst/run-*; do "$BIN" report "$d" --out "$d/again.html" --json > "$d/report.json" || fail=1; done
 python3 - agree/runs.csv agree/worst <<'PY' || { echo "FAIL: report and sweep disagree"; fail=1; }
 import csv, json, os, re, sys

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every scenario run through the runtime and the simulator backend writes, for
-# the same seed, the telemetry bytes that the simulator wrote before the tick
-# loop moved into runtime/: each case of tests/fixtures/telemetry_cases.txt,
+# the same seed, the recorded telemetry bytes (first those the simulator wrote
+# before the tick loop moved into runtime/; recorded again on the corrected
+# plant and the redesigned controllers): each case of tests/fixtures/telemetry_cases.txt,
 # projected onto the columns recorded then, must hash to the recorded SHA-256
 # (tests/fixtures/telemetry_hashes.txt, made by
 # tools/fixtures/record_telemetry_hashes.sh). Columns added since are not compared.

@@ -172,14 +172,31 @@ TEST(Damp, AnalyticSecondOrderPairAndRealPoles) {
   EXPECT_THROW((void)damp(poles, 0.0), std::invalid_argument);
 }
 
-TEST(Cascade, TableIGainsBalanceTheSeedModelSlowly) {
+TEST(Cascade, ShippedGainsBalanceTheSeedModel) {
   const DesignResult d = design(ControllerConfig{});
   ASSERT_EQ(d.pid.closed_loop_poles.size(), 8u);  // 4 plant + 2 (D1) + 2 (D2)
   EXPECT_TRUE(d.pid.stable);
-  EXPECT_GT(std::abs(d.pid.closed_loop_poles.front()), 0.99);  // slow: a pole close to z = 1
-  // The verdict agrees with a simulation: the phi step settles on the reference.
-  const auto y = linear_step_response(ControllerConfig{}, ControllerKind::pid, StepTarget::phi, 1.0, 120.0);
+  // slow: a lightly damped pair close to z = 1 (time constant 70 s at dt = 0.01 s)
+  EXPECT_GT(std::abs(d.pid.closed_loop_poles.front()), 0.999);
+  // The verdict agrees with a simulation: the phi step settles on the reference
+  // (its last part at the slow pair's pace), overshooting by less than the report's 20 %.
+  const auto y = linear_step_response(ControllerConfig{}, ControllerKind::pid, StepTarget::phi, 1.0, 600.0);
   EXPECT_NEAR(y.back().phi_rad, 1.0, 1e-3);
+  double peak = 0.0;
+  for (const auto& p : y) peak = std::max(peak, p.phi_rad);
+  EXPECT_LT(peak, 1.2);
+}
+
+TEST(Cascade, TableIGainsAreUnstableOnTheCorrectedModel) {
+  // Report Table I's D1 with the D2 shipped before the rotors were placed
+  // (docs/model.md): on the model with the rotors turning with the motors the
+  // cascade's closed loop has a pole outside the unit circle.
+  ControllerConfig cfg;
+  cfg.control.pid.theta = {3.0, 14.0, 0.05, 0.02};
+  cfg.control.pid.phi = {0.005, 0.001, 0.01, 0.05};
+  EXPECT_FALSE(design(cfg).pid.stable);
+  cfg.robot.gear_ratio = 1.0;  // the rotors on the absolute wheel angle: stable, as it was
+  EXPECT_TRUE(design(cfg).pid.stable);
 }
 
 TEST(Cascade, WrongSignInnerLoopIsUnstable) {
@@ -237,7 +254,10 @@ TEST(LoopMargins, InnerLoopOfTheSeedRobotHasFiniteMargins) {
     double radius_theta = 0.0;  // ignore the marginal phi integrator at z = 1 (unobservable from theta)
     for (auto z : eigenvalues_by_modulus(cl.A))
       if (std::abs(z - 1.0) > 1e-6) radius_theta = std::max(radius_theta, std::abs(z));
-    if (f < 1.0) EXPECT_LT(radius_theta, 1.0); else EXPECT_GT(radius_theta, 1.0);
+    // An upper margin (> 1) loses stability above it; a lower one (< 1, the
+    // open-loop unstable plant's) below it.
+    const bool stable = (f < 1.0) == (gm > 1.0);
+    if (stable) EXPECT_LT(radius_theta, 1.0) << f; else EXPECT_GT(radius_theta, 1.0) << f;
   }
 }
 

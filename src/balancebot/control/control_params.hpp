@@ -16,7 +16,11 @@ struct PidParams {
   // D1 and D2 are designed on the model with the rotors turning with the motors
   // (docs/model.md; docs/control.md, "The PID cascade"): both loops at least
   // 6 dB of gain margin and 60 deg (inner) / 85 deg (outer) of phase margin,
-  // the 0.3 m position step at 19 % overshoot, 4.8 s settling. Report Table I:
+  // the 0.3 m position step at 19 % overshoot, 4.8 s settling. It leaves one
+  // pole pair damped only 0.07 at 0.2 rad/s (70 s): after a large tilt the
+  // position wanders up to 0.6 m for a minute. A search with every pole damped
+  // at least 0.4 found none under 28 % overshoot (e.g. D1 5.9/62/0.38,
+  // D2 0.0017/0.00014/0.0059: 31 %, 6.8 s). Report Table I:
   // D1 = {3, 14, 0.05}, D2 = {0.005, 0.0003, 0.003}, D3 = {0.01, 0.0003, 0.003};
   // on the corrected model Table I's D1 with the previously shipped D2 is an
   // unstable closed loop.

@@ -34,16 +34,17 @@ TEST(RecoveryLaw, FullRightingDutyFarFromUprightThenBrakesOntoTheApproachCurve) 
 }
 
 TEST(FallPrediction, FromRestAgreesWithTheIndependentBound) {
-  // tools/recovery_bound.py (its own planar model, RK4 at 1 ms) finds 0.876 rad
-  // for the seed robot: the largest tilt from which full duty held brings the
+  // tools/recovery_bound.py (its own planar model, RK4 at 1 ms) finds 0.678 rad
+  // for the seed robot with its rotors turning with the motors (0.876 rad with
+  // them on the wheels): the largest tilt from which full duty held brings the
   // body through upright, and no duty sequence it searched does better.
   const RecoveryConstants c = seed_constants();
-  EXPECT_FALSE(recovery_fall_predicted(c, 0.85, 0.0, 0.0, 12.0));
-  EXPECT_FALSE(recovery_fall_predicted(c, -0.85, 0.0, 0.0, 12.0));
-  EXPECT_TRUE(recovery_fall_predicted(c, 0.90, 0.0, 0.0, 12.0));
-  EXPECT_TRUE(recovery_fall_predicted(c, -0.90, 0.0, 0.0, 12.0));
-  // A weaker battery gives less torque: 0.85 rad is then out of reach.
-  EXPECT_TRUE(recovery_fall_predicted(c, 0.85, 0.0, 0.0, 10.0));
+  EXPECT_FALSE(recovery_fall_predicted(c, 0.65, 0.0, 0.0, 12.0));
+  EXPECT_FALSE(recovery_fall_predicted(c, -0.65, 0.0, 0.0, 12.0));
+  EXPECT_TRUE(recovery_fall_predicted(c, 0.70, 0.0, 0.0, 12.0));
+  EXPECT_TRUE(recovery_fall_predicted(c, -0.70, 0.0, 0.0, 12.0));
+  // A weaker battery gives less torque (at 10 V the bound is 0.582 rad): 0.65 rad is then out of reach.
+  EXPECT_TRUE(recovery_fall_predicted(c, 0.65, 0.0, 0.0, 10.0));
 }
 
 TEST(FallPrediction, ABodySwingingBackIsRecoverableAndOneFallingFastIsNot) {
@@ -63,13 +64,14 @@ TEST(FallPrediction, ABodySwingingBackIsRecoverableAndOneFallingFastIsNot) {
 
 TEST(FallPrediction, AFallIsTheRolloutReachingTheFallAngleWithinTheHorizon) {
   // Falling at 3 rad/s from 1.2 rad the planar model passes 1.35 rad after
-  // about 0.05 s (tools/recovery_bound.py's model, RK4 at 1 ms): a fall for a
-  // 0.08 s horizon; with the fall angle at 1.5 rad, not yet when it ends.
+  // about 0.045 s and is at 1.51 rad at 0.08 s (tools/recovery_bound.py's
+  // model, RK4 at 1 ms): a fall for a 0.08 s horizon; with the fall angle at
+  // 1.55 rad, not yet when it ends.
   RecoveryConstants c = seed_constants();
   c.horizon_steps = 4;  // 4 x 20 ms
   EXPECT_TRUE(recovery_fall_predicted(c, 1.2, 3.0, 3.0, 12.0));
   RecoveryConstants later = c;
-  later.fall_rad = 1.5;
+  later.fall_rad = 1.55;
   EXPECT_FALSE(recovery_fall_predicted(later, 1.2, 3.0, 3.0, 12.0));
 }
 
@@ -124,12 +126,12 @@ struct TiltLoop {
 
 TEST(RecoveryClosedLoop, BothControllersRecoverFromALargeTiltThatTheLqrAloneCannot) {
   // Without the recovery law the LQR's wheel terms take duty away from righting
-  // the body as the wheels speed up: from 0.8 rad at rest it falls.
-  TiltLoop bare(ControllerKind::lqr, false, 0.8);
+  // the body as the wheels speed up: from 0.6 rad at rest it falls.
+  TiltLoop bare(ControllerKind::lqr, false, 0.6);
   bare.run(300);
   EXPECT_TRUE(bare.fell);
   for (ControllerKind kind : {ControllerKind::lqr, ControllerKind::pid}) {
-    TiltLoop loop(kind, true, 0.8);
+    TiltLoop loop(kind, true, 0.6);
     loop.run(1500);
     const char* name = kind == ControllerKind::lqr ? "lqr" : "pid";
     EXPECT_TRUE(loop.engaged) << name;
@@ -137,19 +139,21 @@ TEST(RecoveryClosedLoop, BothControllersRecoverFromALargeTiltThatTheLqrAloneCann
     EXPECT_EQ(loop.disarm_tick, -1) << name << ": " << to_string(loop.reason);
     EXPECT_FALSE(loop.s.recovering) << name << ": the linear controller has the channel back";
     EXPECT_LT(std::abs(loop.plant.x[kTheta]), 0.02) << name;
-    EXPECT_LT(std::abs(loop.plant.x[kPhiDot]), 0.5) << name << ": the wheels have stopped";
+    // The cascade's lightly damped position mode (docs/control.md) leaves the
+    // wheels swinging slowly (measured 2.1 rad/s at 15 s); the LQR stops them.
+    EXPECT_LT(std::abs(loop.plant.x[kPhiDot]), kind == ControllerKind::pid ? 3.0 : 0.5) << name << ": the wheels have (nearly) stopped";
   }
 }
 
 TEST(RecoveryClosedLoop, ACertainFallDisarmsAtOnceNotAtTheTipAngle) {
-  // 1.0 rad at rest is beyond the from-rest bound (0.876 rad): the first tick
+  // 1.0 rad at rest is beyond the from-rest bound (0.678 rad): the first tick
   // disarms (tip_over), long before the body passes the tip angle.
   TiltLoop loop(ControllerKind::lqr, true, 1.0);
   loop.run(5);
   EXPECT_EQ(loop.disarm_tick, 0);
   EXPECT_EQ(loop.reason, SafetyReason::tip_over);
   // Inside the bound it keeps trying.
-  TiltLoop inside(ControllerKind::lqr, true, 0.8);
+  TiltLoop inside(ControllerKind::lqr, true, 0.6);
   inside.run(5);
   EXPECT_EQ(inside.disarm_tick, -1);
 }

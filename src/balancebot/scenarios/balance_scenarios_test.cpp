@@ -221,7 +221,7 @@ TEST(SafetyWithSimulator, RcLossStopsAndHoldsBalancingNeverDisarms) {
   b.sim.set_rc(ch, true);
   b.arm_and_balance();
   b.ref.use_rc = true;
-  for (int i = 0; i < 100; ++i) b.tick();
+  for (int i = 0; i < 300; ++i) b.tick();  // 3 s: the speed has caught up with the stick's ramp
   const double v0 = b.sim.truth().v_mps;
   EXPECT_GT(v0, 0.05);  // driving on the stick
   b.fault(FaultKind::rc_loss);

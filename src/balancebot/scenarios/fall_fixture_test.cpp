@@ -26,6 +26,10 @@ TEST(FallFixture, FallMatchesAnIndependentIntegrationOfThePlanarModel) {
   ScenarioOptions o;
   o.scenario = "fall";
   o.initial_tilt_rad = fx["initial_tilt_rad"].get<double>();
+  // The fixture is the rolling model; falling fast, the body unloads the wheels
+  // (N = (m_b + m_w) g - m_b L (theta_dd s + theta_d^2 c)) and from 0.4 s on the
+  // tyres would slide on a mu = 0.8 floor: compare with rolling tyres.
+  o.plant_sets = {"sim.ground.friction_coefficient=0"};
   RowSink sink;
   const nlohmann::json s = run_scenario(o, &sink);
   ASSERT_EQ(s["control_dt_s"].get<double>(), fx["dt_s"].get<double>());

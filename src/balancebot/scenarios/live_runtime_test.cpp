@@ -28,9 +28,11 @@ struct ActionSink final : TelemetrySink {
 };
 
 std::vector<TelemetryRow> run(const std::string& scenario, double duration, LiveControl* live, ArmRequests* req,
-                              std::function<void(std::int64_t, const TelemetryRow&)> action, ScenarioOutcome* out = nullptr) {
+                              std::function<void(std::int64_t, const TelemetryRow&)> action, ScenarioOutcome* out = nullptr,
+                              std::vector<std::string> sets = {}) {
   ScenarioOptions o;
   o.scenario = scenario;
+  o.sets = std::move(sets);
   o.duration_s = duration;
   ScenarioContext ctx = make_context(o);
   ActionSink sink;
@@ -51,9 +53,10 @@ std::unique_ptr<TunedController> tuned(const std::vector<std::string>& sets) {
 }
 
 TEST(LiveRuntime, GainSwapTakesEffectOnTheNextTickAndIsCounted) {
-  const auto base = run("balance", 4.0, nullptr, nullptr, {});
+  const std::vector<std::string> pid = {"control.controller=pid"};  // D1's gain is swapped: the cascade balances
+  const auto base = run("balance", 4.0, nullptr, nullptr, {}, nullptr, pid);
   LiveControl live;
-  const auto t = tuned({"control.pid.theta.kp=6"});
+  const auto t = tuned({"control.controller=pid", "control.pid.theta.kp=6"});
   const std::int64_t at = 300;  // balancing, released
   ScenarioOutcome out;
   const auto rows = run("balance", 4.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
@@ -61,7 +64,7 @@ TEST(LiveRuntime, GainSwapTakesEffectOnTheNextTickAndIsCounted) {
       EXPECT_TRUE(live.offer_constants(t.get()));
       EXPECT_FALSE(live.offer_constants(t.get()));  // one offer at a time
     }
-  }, &out);
+  }, &out, pid);
   ASSERT_EQ(rows.size(), base.size());
   for (std::size_t k = 0; k <= static_cast<std::size_t>(at); ++k) {
     ASSERT_EQ(rows[k].u_balance, base[k].u_balance) << "tick " << k;

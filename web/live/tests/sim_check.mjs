@@ -77,7 +77,7 @@ async function during(url, outPath) {
   c.client.getParameters([], "all");
   const all = await c.until(() => c.heard.params.find((p) => p.id === "all"), "getParameters reply");
   const kp = all.parameters.find((p) => p.name === "control.pid.theta.kp");
-  check(kp && kp.value === 3, `control.pid.theta.kp is ${kp && kp.value}`);
+  check(kp && kp.value === 2.8, `control.pid.theta.kp is ${kp && kp.value}`);  // the seed's D1 (config/seed.yaml)
   const q = all.parameters.find((p) => p.name === "control.lqr.q");
   check(q && Array.isArray(q.value) && q.value.length === 4, "control.lqr.q is a 4-vector");
   c.client.setParameters([{ name: "control.pid.theta.kp", value: 3.5 }], "set1");
@@ -104,7 +104,7 @@ async function during(url, outPath) {
   await refused([{ name: "estimation.theta_dot_cutoff_hz", value: 0 }], "cutoff", "theta_dot_cutoff_hz");
   // A whole request with one bad item changes nothing.
   const r2 = await refused([{ name: "control.pid.theta.kd", value: 0.06 }, { name: "drive.max_speed_mps", value: -2 }], "whole", "max_speed_mps");
-  check(r2.parameters.find((p) => p.name === "control.pid.theta.kd").value === 0.05, "kd unchanged by the refused request");
+  check(r2.parameters.find((p) => p.name === "control.pid.theta.kd").value === 0.37, "kd unchanged by the refused request");
   // A bad frame and an oversized message: error status, still connected.
   const before = c.heard.statuses.length;
   c.ws.send("{not json");
