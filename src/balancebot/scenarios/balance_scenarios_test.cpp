@@ -534,3 +534,29 @@ TEST(SafetyStateMachine, DisarmCommand) {
 
 }  // namespace
 }  // namespace bb
+
+namespace bb {
+namespace {
+
+TEST(SafetyWithSimulator, HealthyMotorsKeepTheirStrengthThroughHardPitching) {
+  // Velocity steps back and forth pitch the body hard (theta_dot up to a few
+  // rad/s); the momentum observer's mass matrix must then carry the rotors'
+  // terms (-kappa J_rot / r theta_dot in p1: docs/model.md), or it reads the
+  // pitching as torque the motors did not give.
+  Bench b;
+  b.arm_and_balance();
+  b.ref.linear = LinearRef::velocity;
+  double worst = 0.0;
+  for (int i = 0; i < 1200; ++i) {
+    b.ref.velocity_mps = (i / 150) % 2 ? -0.5 : 0.5;
+    b.tick();
+    ASSERT_TRUE(b.armed()) << i;
+    if (i > 300)
+      for (double k : b.loop.state().detect.strength) worst = std::max(worst, std::abs(k - 1.0));
+  }
+  // Measured: 0.0010 with the rotors' terms, 0.0085 without them.
+  EXPECT_LT(worst, 0.004);
+}
+
+}  // namespace
+}  // namespace bb
