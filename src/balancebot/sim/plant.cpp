@@ -389,7 +389,11 @@ PlantState Plant::derivative(const PlantState& s, const Drive& dr, const Trig& t
 
 template <class S>
 S Plant::derivative_t(const S& s, const Drive& dr, const Trig& t) const {
-  const PlantRates k = rates_t(s, dr, t);
+  return derivative_of(s, rates_t(s, dr, t), t);
+}
+
+template <class S>
+S Plant::derivative_of(const S& s, const PlantRates& k, const Trig& t) const {
   S d;
   d.x_m = k.v_mps * t.c_psi;
   d.y_m = k.v_mps * t.s_psi;
@@ -427,7 +431,7 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h) const {
   rk4_step(s, dr, h, t);
 }
 
-void Plant::update_contact(PlantState& s, const Drive& dr, const Trig& t) const {
+bool Plant::update_contact(PlantState& s, const Drive& dr, const Trig& t, PlantRates& rates) const {
   double* slip[2] = {&s.slip_left_mps, &s.slip_right_mps};
   int* slide[2] = {&s.slide_left, &s.slide_right};
   for (std::size_t i = 0; i < 2; ++i) {
@@ -436,13 +440,18 @@ void Plant::update_contact(PlantState& s, const Drive& dr, const Trig& t) const 
       *slip[i] = 0.0;
     }
   }
-  if (s.slide_left != 0 && s.slide_right != 0) return;
-  const PlantRates k = rates_t(s, dr, t);  // one wheel sliding: the other's need from the sliding system
-  const double grip = 0.5 * mu_ * std::max(0.0, k.normal_n);
-  const double f[2] = {k.traction_left_n, k.traction_right_n};
+  if (s.slide_left != 0 && s.slide_right != 0) return false;
+  rates = rates_t(s, dr, t);  // one wheel sliding: the other's need from the sliding system
+  const double grip = 0.5 * mu_ * std::max(0.0, rates.normal_n);
+  const double f[2] = {rates.traction_left_n, rates.traction_right_n};
+  bool changed = false;
   for (std::size_t i = 0; i < 2; ++i) {
-    if (*slide[i] == 0 && std::abs(f[i]) > grip) *slide[i] = f[i] > 0.0 ? -1 : 1;
+    if (*slide[i] == 0 && std::abs(f[i]) > grip) {
+      *slide[i] = f[i] > 0.0 ? -1 : 1;
+      changed = true;
+    }
   }
+  return !changed;
 }
 
 void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const {
@@ -453,8 +462,9 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const
     // for it (h omega <= 1), the contact decided at each.
     const int n = std::max(1, static_cast<int>(std::ceil(h * slide_contact_omega_)));
     for (int i = 0; i < n; ++i) {
-      update_contact(s, dr, trig);
-      rk4_impl(s, dr, h / n, trig);
+      PlantRates r1;
+      const bool fresh = update_contact(s, dr, trig, r1);
+      rk4_impl(s, dr, h / n, trig, fresh ? &r1 : nullptr);
     }
     return;
   }
@@ -463,14 +473,17 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const
     for (int i = 0; i < n; ++i) rk4_impl(s, dr, h / n, trig);
     return;
   }
-  if (mu_ > 0.0) update_contact(s, dr, trig);
+  // The contact check's rates are the step's first stage when it changed
+  // nothing (rolling, no play: the rigid state's rates are the same numbers).
+  PlantRates r1;
+  const bool fresh = mu_ > 0.0 && update_contact(s, dr, trig, r1);
   if (s.slide_left != 0 || s.slide_right != 0) {
-    rk4_impl(s, dr, h, trig);
+    rk4_impl(s, dr, h, trig, fresh ? &r1 : nullptr);
     return;
   }
   RigidState q{s.x_m, s.y_m, s.psi_rad, s.theta_rad, s.phi_left_rad, s.phi_right_rad,
                s.theta_dot_radps, s.phi_left_dot_radps, s.phi_right_dot_radps};
-  rk4_impl(q, dr, h, trig);
+  rk4_impl(q, dr, h, trig, fresh ? &r1 : nullptr);
   s.x_m = q.x_m;
   s.y_m = q.y_m;
   s.psi_rad = q.psi_rad;
@@ -483,7 +496,7 @@ void Plant::rk4_step(PlantState& s, const Drive& dr, double h, Trig& trig) const
 }
 
 template <class S>
-void Plant::rk4_impl(S& s, const Drive& dr, double h, Trig& trig) const {
+void Plant::rk4_impl(S& s, const Drive& dr, double h, Trig& trig, const PlantRates* first) const {
   const Trig t0 = trig;
   auto at = [&](const S& x) {
     Trig t;
@@ -491,7 +504,7 @@ void Plant::rk4_impl(S& s, const Drive& dr, double h, Trig& trig) const {
     rotate(t0.s_psi, t0.c_psi, x.psi_rad - s.psi_rad, x.psi_rad, t.s_psi, t.c_psi);
     return t;
   };
-  const S k1 = derivative_t(s, dr, t0);
+  const S k1 = first ? derivative_of(s, *first, t0) : derivative_t(s, dr, t0);
   const S s2 = axpy(s, 0.5 * h, k1);
   const S k2 = derivative_t(s2, dr, at(s2));
   const S s3 = axpy(s, 0.5 * h, k2);

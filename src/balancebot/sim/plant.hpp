@@ -219,8 +219,10 @@ class Plant {
   /// Electrical torque tau0 - damp_e w of motor i, held to the current limit.
   [[nodiscard]] double electrical(std::size_t i, double tau0, double damp_e, double w) const;
   /// Tyre slip: ends slides whose slip has come back through 0 and starts those
-  /// whose rolling needs more than mu N/2 (at the step's start state).
-  void update_contact(PlantState& s, const Drive& d, const Trig& t) const;
+  /// whose rolling needs more than mu N/2 (at the step's start state). True
+  /// when `rates` holds the rates of `s` as it leaves (a slide it started, or
+  /// both wheels sliding, leaves them unset: false).
+  bool update_contact(PlantState& s, const Drive& d, const Trig& t, PlantRates& rates) const;
   /// The accelerations and floor forces while a wheel slides (see above);
   /// f the rigid system's right-hand sides without the wheel torques.
   void slide_rates(int slide_l, int slide_r, double tl, double tr, const double f[3], double sn, double cs, double thd,
@@ -228,11 +230,14 @@ class Plant {
   // Templates over the integrated state (PlantState, or its nine rigid-body
   // members when there is no backlash); defined and used in plant.cpp only.
   template <class S>
-  void rk4_impl(S& s, const Drive& drive, double h_s, Trig& trig) const;
+  /// `first`, when given, is rates_t at `s` (the first stage's, computed already).
+  void rk4_impl(S& s, const Drive& drive, double h_s, Trig& trig, const PlantRates* first = nullptr) const;
   template <class S>
   [[nodiscard]] PlantRates rates_t(const S& s, const Drive& d, const Trig& t) const;
   template <class S>
   [[nodiscard]] S derivative_t(const S& s, const Drive& d, const Trig& t) const;
+  template <class S>
+  [[nodiscard]] S derivative_of(const S& s, const PlantRates& k, const Trig& t) const;
   [[nodiscard]] PlantState derivative(const PlantState& s, const Drive& d, const Trig& t) const;
 
   PlantConfig cfg_;
