@@ -5,7 +5,10 @@
 set -euo pipefail
 BIN=${1:-build/balancebot}
 T=$(mktemp -d)
-trap 'jobs -p | xargs -r kill 2>/dev/null; rm -rf "$T"' EXIT
+# Cleanup never fails: under set -e a failing trap command would turn a passing run into exit 1
+# (a background job already killed but not yet reaped makes kill fail).
+cleanup() { local p; for p in $(jobs -p); do kill -9 "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; rm -rf "$T" || true; }
+trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # The shipped board files are the built-in boards, and docs/robot.md carries the current reference.
@@ -117,7 +120,7 @@ POS="$T/t4/sys/devices/platform/ocp/48300000.epwmss/48300180.eqep/position"
 ( n=0; while :; do d=$(cat "$DUTY" 2>/dev/null || echo 0); if [[ -n "$d" && "$d" != 0 ]]; then n=$((n + 7)); printf '%010d\n' "$n" 1<> "$POS"; fi; sleep 0.01; done ) &
 set +e
 echo yes | "$BIN" hw-check --root "$T/t4" --fake-devices --motors --spin-s 0.4 > "$T/motors.txt" 2>/dev/null; rc=$?; set -e
-kill %1 2>/dev/null || true
+kill %1 2>/dev/null || true; wait %1 2>/dev/null || true
 [[ $rc -eq 1 ]] || fail "motor test: exit $rc, expected 1 (the right wheel does not move)"
 grep -q "^ok      motor_test_left: moved forward: [0-9]* counts forward, right encoder 0" "$T/motors.txt" || { cat "$T/motors.txt"; fail "left wheel"; }
 grep -q "^PROBLEM motor_test_right: did not move: 0 counts forward, left encoder [0-9]*. Check motor M2, encoder E2" "$T/motors.txt" \

@@ -14,7 +14,10 @@ set -euo pipefail
 BIN=${1:-build/balancebot}
 ROOT=$(pwd)
 T=$(mktemp -d)
-trap 'jobs -p | xargs -r kill -9 2>/dev/null; rm -rf "$T"' EXIT
+# Cleanup never fails: under set -e a failing trap command would turn a passing run into exit 1
+# (a background job already killed but not yet reaped makes kill fail).
+cleanup() { local p; for p in $(jobs -p); do kill -9 "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; rm -rf "$T" || true; }
+trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # --- 1. The square judged by motion capture, in the loop (real time, 0.5 m side).

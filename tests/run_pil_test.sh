@@ -8,7 +8,10 @@
 set -euo pipefail
 BIN=${1:-build/balancebot}
 T=$(mktemp -d)
-trap 'jobs -p | xargs -r kill -9 2>/dev/null; rm -rf "$T"' EXIT
+# Cleanup never fails: under set -e a failing trap command would turn a passing run into exit 1
+# (a background job already killed but not yet reaped makes kill fail).
+cleanup() { local p; for p in $(jobs -p); do kill -9 "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; rm -rf "$T" || true; }
+trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # within A B FRACTION: |A - B| <= FRACTION * max(|A|, |B|)
