@@ -13,6 +13,9 @@
 #   docs_examples_test.sh BIN             every document (README.md, docs/*.md)
 #   docs_examples_test.sh BIN DOC...      only these (ctest runs one per document)
 # BB_DOCS_TIMES=1 prints each block's wall time (to find the slow ones).
+# BB_DOCS_UPDATE=1 writes the current output into the document in place of a
+# shown output that differs (never where the shown output has a "..." line:
+# those are reported as usual), for a deliberate change; review the diff.
 set -uo pipefail
 BIN=$(realpath "$1")
 shift
@@ -41,7 +44,7 @@ sys.exit(0 if m(0, 0) else 1)
 PY
 }
 
-blocks=0 commands=0 failed=0
+blocks=0 commands=0 failed=0 updates=0
 docs=("$@")
 ((${#docs[@]})) || docs=(README.md docs/*.md)
 for doc in "${docs[@]}"; do
@@ -73,6 +76,11 @@ for doc in "${docs[@]}"; do
       commands=$((commands + 1))
       (cd "$work" && bash -o pipefail "$tmp/cmd$i" > "$tmp/act" 2>&1)
       if ! match "$tmp/exp$i" "$tmp/act"; then
+        if [[ ${BB_DOCS_UPDATE:-0} == 1 ]] && ! grep -qx '\.\.\.' "$tmp/exp$i"; then
+          updates=$((updates + 1))
+          cp "$tmp/act" "$tmp/upd.$line.$i"
+          continue
+        fi
         failed=$((failed + 1))
         echo "FAIL $doc:$line: \$ $(cat "$tmp/cmd$i")"
         diff <(cat "$tmp/exp$i") <(cat "$tmp/act") | head -20
@@ -81,6 +89,38 @@ for doc in "${docs[@]}"; do
     rm -f "$tmp"/cmd* "$tmp"/exp*
     [[ ${BB_DOCS_TIMES:-0} == 1 ]] && awk -v a="$t0" -v b="$EPOCHREALTIME" -v w="$doc:$line" 'BEGIN { printf "time %6.2f s  %s\n", b - a, w }'
   done
+  if compgen -G "$tmp/upd.*" > /dev/null; then
+    # Rewrite the document: the output of command i of the block opened at line L is upd.L.i.
+    python3 - "$doc" "$tmp" <<'PY'
+import glob, os, sys
+doc, tmp = sys.argv[1], sys.argv[2]
+lines = open(doc).read().split("\n")
+upd = {}
+for p in glob.glob(os.path.join(tmp, "upd.*")):
+    _, l, i = os.path.basename(p).split(".")
+    upd[(int(l), int(i))] = open(p).read().rstrip("\n").split("\n")
+out, k = [], 0
+while k < len(lines):
+    out.append(lines[k])
+    if lines[k].rstrip() == "```console":
+        start, k, n, skip = k + 1, k + 1, 0, False
+        while k < len(lines) and not lines[k].startswith("```"):
+            l = lines[k]
+            if l.startswith("$ "):
+                n += 1
+                out.append(l)
+                skip = (start, n) in upd
+                if skip: out.extend(x for x in upd[(start, n)] if True)
+            elif not skip:
+                out.append(l)
+            k += 1
+        continue
+    k += 1
+open(doc, "w").write("\n".join(out))
+PY
+    echo "updated $doc: $(ls "$tmp"/upd.* | wc -l) outputs"
+    rm -f "$tmp"/upd.*
+  fi
 done
-echo "documented examples: $((commands - failed)) passed, $failed failed ($blocks blocks)"
+echo "documented examples: $((commands - failed - updates)) passed, $updates updated, $failed failed ($blocks blocks)"
 [[ $failed -eq 0 && $commands -gt 0 ]]

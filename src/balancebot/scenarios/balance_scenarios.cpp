@@ -155,52 +155,65 @@ ScenarioOutcome run_push(ScenarioContext& ctx) {
 }
 
 ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
-  // Held upright and still to calibrate, tilted by hand over 0.5 s to
-  // --initial-tilt (the gyro sees the rotation), then released already armed.
-  // With --initial-rate the hand moves the body at that rate over the last
-  // held tick (the gyro sees it), so that it leaves the hand turning; with
-  // --impulse it is pushed at the release.
+  // Held upright and still to calibrate, tilted by hand over 0.5 s, then let go
+  // already armed: the controller arms at the last held tick, so that its first
+  // duty drives the wheels from the moment the hand lets go (the plant steps
+  // free from that tick). The last held tick is the release state: the body at
+  // --initial-tilt turning at --initial-rate, the wheels at rest on the ground
+  // (the release tools/recovery_bound.py bounds). With a rate the hand tilts to
+  // initial-tilt - rate T / 2 and then, over the T = 0.1 s - one tick before the
+  // release, turns the body about the axle up to the rate (a smooth ramp, no
+  // jerk at the end), the wheels still, so that the gyro and the estimator see
+  // the motion as they would a real hand's. With --impulse it is pushed at the
+  // release.
   const double tilt = ctx.options.initial_tilt_rad;
   const double rate = ctx.options.initial_rate_radps;
   const std::optional<double> impulse = ctx.options.impulse_ns;
   const Timeline tl = timeline(ctx.config);
   const double tilt_end = tl.arm_s + 0.5;
   const double release = tilt_end + 0.1;
+  const double dt = ctx.dt_s();
+  const double last_held = release - dt;
+  const double ramp = last_held - tilt_end;
+  const double tilt_start = tilt - rate * ramp / 2;  // where the ramp starts
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});
   bool pushed = false;
-  const double dt = ctx.dt_s();
   SimBackend backend(
       sim, ctx.dt_s(),
-      [tl, tilt, rate, impulse, tilt_end, release, dt, &pushed](Simulator& s, double t) {
+      [tl, tilt_start, rate, impulse, tilt_end, release, last_held, ramp, &pushed](Simulator& s, double t) {
         if (impulse && !pushed && t >= release - 1e-9) {
           s.apply_impulse(*impulse);
           pushed = true;
         }
-        if (t < release - 1e-9) {
-          PlantState p;
-          const double f = std::clamp((t - tl.arm_s) / (tilt_end - tl.arm_s), 0.0, 1.0);
-          const double sm = f * f * (3 - 2 * f);  // smooth 0 -> 1
+        if (t >= release - 1e-9) return;
+        PlantState p;
+        double theta_ddot = 0.0;
+        if (t < tilt_end - 1e-9 || rate == 0.0 || ramp <= 0.0) {
           const double span = tilt_end - tl.arm_s;
+          const double f = std::clamp((t - tl.arm_s) / span, 0.0, 1.0);
           const bool tilting = t > tl.arm_s && t < tilt_end;
-          const double dsm = tilting ? 6 * f * (1 - f) / span : 0.0;
-          double ddsm = tilting ? (6 - 12 * f) / (span * span) : 0.0;
-          p.theta_rad = tilt * sm;
-          p.theta_dot_radps = tilt * dsm;
+          p.theta_rad = tilt_start * f * f * (3 - 2 * f);  // smooth 0 -> 1
+          p.theta_dot_radps = tilting ? tilt_start * 6 * f * (1 - f) / span : 0.0;
+          theta_ddot = tilting ? tilt_start * (6 - 12 * f) / (span * span) : 0.0;
           p.phi_left_rad = p.phi_right_rad = p.theta_rad;  // wheels held relative to the body
-          if (rate != 0.0 && t >= release - dt - 1e-9) {
-            p.theta_dot_radps = rate;
-            ddsm = 0.0;
-          }
           p.phi_left_dot_radps = p.phi_right_dot_radps = p.theta_dot_radps;
-          s.hold(p, tilt * ddsm);
+        } else {
+          // The ramp: rate (3 g^2 - 2 g^3), g from 0 at the tilt's end to 1 at
+          // the last held tick; the wheels stay where the tilt left them.
+          const double g = std::clamp((t - tilt_end) / ramp, 0.0, 1.0);
+          p.theta_rad = tilt_start + rate * ramp * (g * g * g - g * g * g * g / 2);
+          p.theta_dot_radps = rate * g * g * (3 - 2 * g);
+          theta_ddot = t < last_held - 1e-9 ? rate * 6 * g * (1 - g) / ramp : 0.0;
+          p.phi_left_rad = p.phi_right_rad = tilt_start;
         }
+        s.hold(p, theta_ddot);
       },
       ctx.options.realtime);
   HoldMission mission;
   TelemetryRows rows = reserved_rows(ctx);
   RuntimeOptions ro = make_runtime_options(ctx, &rows);
-  ro.startup.force_armed_at_s = release;
+  ro.startup.force_armed_at_s = last_held;
   ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
   const RecoveryMetrics m = recovery_metrics(rows, release);
   const bool recovered = !out.run.fell && is_armed(out.run.final_state.safety.mode) && m.upright_time_s.has_value();

@@ -228,9 +228,41 @@ TEST(Scenario, InitialRateStartsTheBodyTurning) {
   EXPECT_NEAR(sink.rows[k - 1].true_theta, 0.2, 1e-9);  // held at the tilt up to the release
   const double rate = (sink.rows[k].true_theta - sink.rows[k - 1].true_theta) / dt;
   EXPECT_NEAR(rate, 2.0, 0.5) << "theta " << sink.rows[k - 1].true_theta << " -> " << sink.rows[k].true_theta;
+  // The last held tick is the release state: turning at the rate about the axle,
+  // the wheels at rest on the ground, and the controller armed with its first duty
+  // already out, so the motors drive from the moment the hand lets go.
+  EXPECT_NEAR(sink.rows[k - 1].true_theta_dot, 2.0, 1e-9);
+  EXPECT_NEAR(sink.rows[k - 1].true_phi_dot, 0.0, 1e-9);
+  EXPECT_EQ(sink.rows[k - 1].armed, 1.0);
+  EXPECT_EQ(sink.rows[k - 2].armed, 0.0);
+  EXPECT_GT(sink.rows[k - 1].u_left, 0.5);  // leaning forward, falling forward: driven forward hard
+  // The hand brought it there smoothly: the estimate followed the rate's ramp.
+  EXPECT_NEAR(sink.rows[k - 1].theta_dot, 2.0, 0.3);
 
   o.initial_rate_radps = 60.0;
   EXPECT_THAT(option_error(o), HasSubstr("--initial-rate must be a finite rate with |rate| <= 50 rad/s"));
+}
+
+TEST(Scenario, TiltRecoveryReachesNinetyFivePercentOfThePhysicalBound) {
+  // tools/recovery_bound.py config/seed.yaml --rates -2:2:1 (its own planar
+  // model, RK4 at 1 ms): the largest tilt from which full righting duty held
+  // from the release brings the body through upright, released turning at
+  // theta_dot0 with the wheels at rest. Both shipped controllers recover 95 % of
+  // it at every rate, and none recovers 3 % beyond it (the 3-D plant agrees with
+  // the bound).
+  const std::pair<double, double> bound[] = {{-2.0, 0.904}, {-1.0, 0.794}, {0.0, 0.678}, {1.0, 0.564}, {2.0, 0.450}};
+  for (const ControllerKind kind : {ControllerKind::lqr, ControllerKind::pid}) {
+    for (const auto& [rate, theta_max] : bound) {
+      ScenarioOptions o;
+      o.scenario = "tilt-recovery";
+      o.controller = kind;
+      o.initial_rate_radps = rate;
+      o.initial_tilt_rad = 0.95 * theta_max;
+      EXPECT_TRUE(run_scenario(o, nullptr)["recovered"].get<bool>()) << (kind == ControllerKind::lqr ? "lqr" : "pid") << " at " << rate << " rad/s";
+      o.initial_tilt_rad = 1.03 * theta_max;
+      EXPECT_FALSE(run_scenario(o, nullptr)["recovered"].get<bool>()) << (kind == ControllerKind::lqr ? "lqr" : "pid") << " at " << rate << " rad/s";
+    }
+  }
 }
 
 TEST(Scenario, TiltRecoveryPushedAtTheRelease) {

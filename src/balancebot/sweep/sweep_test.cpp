@@ -353,8 +353,10 @@ TEST(SweepRuns, SameIndexSameMetricsWhateverTheJobsAndShards) {
   // The run is the `sim` run of its options: run_scenario gives the same numbers.
   const nlohmann::json direct = run_scenario(sweep_run_options(spec, sweep_draw(spec, 4)), nullptr);
   EXPECT_EQ(direct["safety_log"]["max_abs_true_theta_rad"].get<double>(), one[4].metrics[2]);
-  // Seeds differ between runs, so noise differs: two runs at the same grid point are not identical.
-  EXPECT_NE(one[0].metrics[2], one[3].metrics[2]);
+  // Seeds and masses differ between runs: two runs at the same grid point are not identical
+  // (the largest tilt is the release tilt in both, the time to upright differs).
+  EXPECT_EQ(one[0].draw.values[0], one[3].draw.values[0]);
+  EXPECT_NE(one[0].metrics[4], one[3].metrics[4]);
 }
 
 TEST(SweepMerge, ShardsMergeToTheUnshardedFilesByteForByte) {
