@@ -82,6 +82,19 @@ StepResponse step_response(const TelemetryRows& rows, StepSignal signal, double 
     t.push_back(r.t);
     y.push_back(signal_of(r, signal, wheel_radius_m));
   }
+  if (signal == StepSignal::true_v) {
+    // Trailing mean over the rows of the last kSpeedWindowS (the first rows: what there is).
+    constexpr double kSpeedWindowS = 0.1;
+    std::vector<double> mean(y.size());
+    double sum = 0.0;
+    std::size_t j = 0;
+    for (std::size_t k = 0; k < y.size(); ++k) {
+      sum += y[k];
+      while (t[k] - t[j] > kSpeedWindowS - 1e-9) sum -= y[j++];
+      mean[k] = sum / static_cast<double>(k - j + 1);
+    }
+    y = std::move(mean);
+  }
   std::vector<double> ts, ys;
   double y_init = y.empty() ? 0.0 : y.front();
   for (std::size_t k = 0; k < t.size(); ++k) {

@@ -53,7 +53,13 @@ enum class StepSignal { true_theta, true_x, true_v, true_psi };
 /// stepinfo (MATLAB definitions) of `signal` after a reference step at
 /// `step_s` to `target`, from the rows with t >= step_s - 1 s: y_init = the
 /// last sample before the step, y_final = the mean of the last 0.5 s; times
-/// from the step. true_v = true_phi_dot * wheel_radius_m.
+/// from the step. true_v = the robot's true speed over the last 0.1 s: the
+/// mean of true_phi_dot * wheel_radius_m over the rows of the 0.1 s up to each
+/// row (the distance the axle covered in that time over the time). The
+/// wheels' instantaneous rate carries the balance loop's response to sensor
+/// noise (about 3 mm/s RMS at 30 Hz on the seed robot, peaks past 2 % of a
+/// 0.3 m/s step), which is no change of the robot's speed and would keep a 2 %
+/// band from ever holding.
 struct StepResponse {
   StepInfo info;
   double initial_value = 0.0;

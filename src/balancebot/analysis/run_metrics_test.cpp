@@ -77,5 +77,41 @@ TEST(HoldMetrics, DisplacementFromTheOriginAfterTheStart) {
   EXPECT_NEAR(distance_travelled_m(rows), std::hypot(4.97, 0.04) + std::hypot(0.04, 0.04), 1e-12);
 }
 
+TEST(StepMetrics, SpeedIsTheMeanOverTheLastTenthOfASecond) {
+  // 100 Hz rows, a first-order speed step of 0.3 m/s at t = 2 s (tau 0.2 s),
+  // r = 0.04 m. A 30 Hz ripple of 10 mm/s (past the 2 % band of 6 mm/s) makes
+  // three whole periods in each 0.1 s, so the speed over 0.1 s is the clean
+  // one's exactly; a 1 Hz wobble of the same size is a change of speed and
+  // keeps the band from holding while it lasts.
+  constexpr double r = 0.04, step_s = 2.0, kPi = 3.14159265358979323846;
+  auto rows_with = [&](double ripple_hz, double wobble_until_s) {
+    TelemetryRows rows;
+    for (int k = 0; k <= 1000; ++k) {
+      TelemetryRow row;
+      row.t = 0.01 * k;
+      double v = row.t < step_s ? 0.0 : 0.3 * (1.0 - std::exp(-(row.t - step_s) / 0.2));
+      if (ripple_hz > 0.0) v += 0.01 * std::sin(2.0 * kPi * ripple_hz * row.t);
+      if (row.t >= 1.0 && row.t < wobble_until_s) v += 0.01 * std::sin(2.0 * kPi * 1.0 * row.t);
+      row.true_phi_dot = v / r;
+      rows.push_back(row);
+    }
+    return rows;
+  };
+  const StepResponse clean = step_response(rows_with(0.0, 0.0), StepSignal::true_v, r, step_s, 0.3);
+  const StepResponse rippled = step_response(rows_with(30.0, 0.0), StepSignal::true_v, r, step_s, 0.3);
+  ASSERT_TRUE(clean.info.settling_time_s.has_value());
+  ASSERT_TRUE(rippled.info.settling_time_s.has_value());
+  EXPECT_NEAR(*rippled.info.settling_time_s, *clean.info.settling_time_s, 1e-9);
+  EXPECT_NEAR(rippled.final_value, clean.final_value, 1e-9);
+  // The mean lags the speed by about half its window: the first-order step
+  // reaches 2 % at tau ln 50 = 0.78 s, its mean over 0.1 s about 0.05 s later.
+  EXPECT_GT(*clean.info.settling_time_s, 0.2 * std::log(50.0));
+  EXPECT_LT(*clean.info.settling_time_s, 0.2 * std::log(50.0) + 0.1);
+  // A wobble at 1 Hz until t = 6.5 s: out of the band until about then.
+  const StepResponse wobbly = step_response(rows_with(0.0, 6.5), StepSignal::true_v, r, step_s, 0.3);
+  ASSERT_TRUE(wobbly.info.settling_time_s.has_value());
+  EXPECT_GT(*wobbly.info.settling_time_s, 4.0);
+}
+
 }  // namespace
 }  // namespace bb

@@ -265,6 +265,20 @@ TEST(Scenario, TiltRecoveryReachesNinetyFivePercentOfThePhysicalBound) {
   }
 }
 
+TEST(Scenario, StepScenariosRunWellPastTheSettlingTarget) {
+  // Settling is the last time the signal leaves its band, so a run that ends
+  // less than the report's 5 s after the step "settles" in time whatever it
+  // does. Every step scenario with a settling target runs at least 3 s past it.
+  for (const char* name : {"step-position", "step-velocity", "step-heading"}) {
+    ScenarioOptions o;
+    o.scenario = name;
+    const nlohmann::json s = run_scenario(o, nullptr);
+    const double after_step = s["duration_s"].get<double>() - s["event_time_s"].get<double>();
+    EXPECT_GE(after_step, 5.0 + 3.0) << name;
+    EXPECT_LE(s["stepinfo"]["settling_time_s"].get<double>(), 5.0) << name;
+  }
+}
+
 TEST(Scenario, TiltRecoveryPushedAtTheRelease) {
   ScenarioOptions o;
   o.scenario = "tilt-recovery";
