@@ -86,7 +86,9 @@ void setup_sim(CLI::App& root) {
     }
     ScenarioOptions opts = scenario_options_from_cli(sub, o->run);
     if (sub->count("--mcap-compression") > 0 && !opts.mcap) throw UsageError("--mcap-compression needs --mcap");
-    opts.live = live_station_options(sub, o->live);
+    // The ground station is composed here, at the edge: the scenario library knows only RunAttachment.
+    if (const std::optional<StationOptions> live = live_station_options(sub, o->live))
+      opts.live = [so = *live](const Config& config, const std::string& out_dir) { return attach_station(so, config, out_dir); };
     nlohmann::json summary;
     {
       ProgressLine line(ProgressLine::on_terminal(o->run.common.quiet));

@@ -160,7 +160,7 @@ void setup_tune(CLI::App& root) {
       write_sweep_outputs((dir / name).string(), meta, table);
       maps[name] = sweep_summary(meta, table);
     }
-    nlohmann::json j = {{"controller", spec.controller == ControllerKind::lqr ? "lqr" : "pid"},
+    nlohmann::json j = {{"controller", to_string(spec.controller)},
                         {"scenario", spec.base.scenario},
                         {"primary_metric", primary},
                         {"iterations", spec.iterations},

@@ -67,8 +67,9 @@ void add_common_options(CLI::App* sub, CommonOptions& opts) {
 
 std::optional<ControllerKind> parse_controller_option(const std::string& value) {
   if (value.empty()) return std::nullopt;
-  if (value != "pid" && value != "lqr") throw UsageError("--controller must be pid or lqr, got '" + value + "'");
-  return value == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
+  const std::optional<ControllerKind> kind = parse_controller_kind(value);
+  if (!kind) throw UsageError("--controller must be pid or lqr, got '" + value + "'");
+  return kind;
 }
 
 }  // namespace bb::app

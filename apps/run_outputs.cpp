@@ -38,7 +38,8 @@ void add_linear_prediction(ReportRun& run) {
   if (!s.is_object() || !s.contains("signal") || !s["signal"].is_string() || !s.contains("step") || !s["step"].is_number()) return;
   const std::string signal = s["signal"].get<std::string>();
   const std::string controller = s.value("controller", std::string());
-  if (controller != "pid" && controller != "lqr") return;
+  const std::optional<ControllerKind> parsed = parse_controller_kind(controller);
+  if (!parsed) return;
   const double step = s["step"].get<double>();
   const double t0 = number_or(s, "event_time_s", 0.0);
   const auto& rows = run.log.rows;
@@ -69,7 +70,7 @@ void add_linear_prediction(ReportRun& run) {
   options.rate_filters = true;  // the LQR sees the estimator's low-passed rates
   const nlohmann::json info = s.value("stepinfo", nlohmann::json::object());
   const double y0 = number_or(info, "initial_value", 0.0);
-  const ControllerKind kind = controller == "lqr" ? ControllerKind::lqr : ControllerKind::pid;
+  const ControllerKind kind = *parsed;
 
   // The run's reference from the event on, one sample per row (rows are ticks).
   std::size_t k0 = 0;

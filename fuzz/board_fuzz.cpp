@@ -4,7 +4,7 @@
 // its own round trip: written by the same declarations (yaml_visit::Dumper,
 // numbers in shortest round-trip form) and loaded again it is accepted and
 // writes the same text, so every value it holds is one the loader accepts.
-#include "balancebot/config/yaml_visitors.hpp"
+#include "balancebot/params/yaml_visitors.hpp"
 #include "balancebot/robot/board.hpp"
 
 #include "fuzz_input.hpp"

@@ -1,6 +1,6 @@
 // Fuzz target: the RC script of `sim --rc-script FILE` (load_rc_script in
-// scenarios/scenario.cpp), then played into the simulator by rc_script_hook at each
-// line's time. A refused script is a ScenarioOptionError (std::exception): clean.
+// missions/input_files.cpp), then played into the simulator by rc_script_hook at each
+// line's time. A refused script is an InputFileError (std::exception): clean.
 #include "balancebot/config/config.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 #include "balancebot/sim/simulator.hpp"

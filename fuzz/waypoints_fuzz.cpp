@@ -1,8 +1,9 @@
 // Fuzz target: the waypoint file of the waypoints mission (load_waypoints in
-// planning/rtr.cpp; CSV, or YAML for names ending in .yaml: the input's first
+// missions/input_files.cpp; CSV, or YAML for names ending in .yaml: the input's first
 // byte picks the format), then followed by the rotate-translate-rotate planner
 // with an ideal robot that sits on the reference, for at most 2000 ticks.
-// A refused file is std::runtime_error (std::exception): clean.
+// A refused file is an InputFileError (std::exception): clean.
+#include "balancebot/missions/input_files.hpp"
 #include "balancebot/planning/rtr.hpp"
 
 #include "fuzz_input.hpp"

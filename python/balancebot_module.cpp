@@ -339,8 +339,8 @@ py::dict sim(const SimArgs& a) {
   bb::ScenarioOptions o;
   o.scenario = a.scenario;
   if (a.controller) {
-    if (*a.controller != "pid" && *a.controller != "lqr") throw bb::ScenarioOptionError("--controller must be pid or lqr, got '" + *a.controller + "'");
-    o.controller = *a.controller == "lqr" ? bb::ControllerKind::lqr : bb::ControllerKind::pid;
+    o.controller = bb::parse_controller_kind(*a.controller);
+    if (!o.controller) throw bb::ScenarioOptionError("--controller must be pid or lqr, got '" + *a.controller + "'");
   }
   o.seed = a.seed;
   o.duration_s = a.duration;

@@ -1,13 +1,11 @@
 #include "balancebot/config/config.hpp"
-#include "balancebot/config/yaml_visitors.hpp"
+#include "balancebot/params/yaml_visitors.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
 
-#include <array>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -19,49 +17,7 @@
 
 namespace bb {
 
-std::string format_number(double x);  // shortest text that reads back as x
-
-std::string format_number(double x) {
-  std::array<char, 64> buf{};
-  auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  std::string s(buf.data(), end);
-  if (ec != std::errc{}) return "nan";
-  // Keep it a YAML float, not an int, so the type reads back the same.
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
-
 namespace {
-using yaml_visit::short_number;
-}  // namespace
-
-std::string Range::describe() const {
-  const bool has_lo = std::isfinite(lo);
-  const bool has_hi = std::isfinite(hi);
-  if (!has_lo && !has_hi) return "any finite value";
-  if (has_lo && !has_hi) return std::string(lo_closed ? ">= " : "> ") + short_number(lo);
-  if (!has_lo && has_hi) return std::string(hi_closed ? "<= " : "< ") + short_number(hi);
-  return std::string("in ") + (lo_closed ? "[" : "(") + short_number(lo) + ", " + short_number(hi) +
-         (hi_closed ? "]" : ")");
-}
-
-std::string ConfigIssue::str() const {
-  std::ostringstream os;
-  os << source;
-  if (line > 0) os << ':' << line << ':' << column;
-  os << ": ";
-  if (!key.empty()) os << key << ": ";
-  os << reason;
-  return os.str();
-}
-
-namespace {
-
-std::string join_issues(const std::vector<ConfigIssue>& issues) {
-  std::string out = "invalid configuration:";
-  for (const auto& i : issues) out += "\n  " + i.str();
-  return out;
-}
 
 using yaml_visit::DocWriter;
 using yaml_visit::Dumper;
@@ -242,9 +198,6 @@ Config load_from_text_uncached(const std::string& text, const std::string& sourc
 }
 
 }  // namespace
-
-ConfigError::ConfigError(std::vector<ConfigIssue> issues)
-    : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
 
 Config load_config_text(const std::string& yaml_text, const std::string& source_name,
                         const std::vector<std::string>& overrides) {

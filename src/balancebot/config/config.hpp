@@ -9,6 +9,7 @@
 /// controller) or to Config (the simulated world only) and one line to Config::visit.
 
 #include "balancebot/control/controller_config.hpp"
+#include "balancebot/params/issues.hpp"
 #include "balancebot/runtime/runtime_params.hpp"
 #include "balancebot/sim/bench_params.hpp"
 #include "balancebot/sim/plant.hpp"
@@ -48,26 +49,6 @@ struct Config : ControllerConfig {
 
 /// The simulated robot's sections of `config` (the simulator's input).
 [[nodiscard]] inline PlantConfig plant_config(const Config& config) { return {config.robot, config.motors, config.sim}; }
-
-/// One problem found in a configuration.
-struct ConfigIssue {
-  std::string source;  ///< file name, "--set" or "<built-in>"
-  int line = 0;        ///< 1-based; 0 when unknown
-  int column = 0;      ///< 1-based; 0 when unknown
-  std::string key;     ///< dotted path, e.g. "motors.left.resistance_ohm"
-  std::string reason;
-  [[nodiscard]] std::string str() const;  ///< "file:line:col: key: reason"
-};
-
-/// Thrown for any bad configuration; what() lists every issue, one per line.
-class ConfigError : public std::runtime_error {
- public:
-  explicit ConfigError(std::vector<ConfigIssue> issues);
-  [[nodiscard]] const std::vector<ConfigIssue>& issues() const { return issues_; }
-
- private:
-  std::vector<ConfigIssue> issues_;
-};
 
 /// Loads `path` (empty: the built-in seed robot), applies `overrides` of the form
 /// "key.path=value" (the value is read as YAML, so lists work: "control.lqr.q=[1,2,3,4]"),

@@ -139,79 +139,85 @@ double rc_stick(double x, double dz) noexcept {
   return std::copysign(std::min(y, 1.0), x);
 }
 
-ControlOutputs control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
-                            const ControlReference& ref_in) noexcept {
-  ++s.ticks;
-  const bool was_armed = is_armed(s.safety.mode);
-  const bool all_finite = finite_sample(in);
-  // ---- fault detectors (control/fault_detect.hpp), before the estimator: a
-  // bad encoder count found this tick never reaches the wheel-angle estimate.
-  {
-    FaultDetectInputs fi;
-    fi.sample = &in;
-    fi.theta_rad = s.est.est.theta_rad;
-    fi.gyro_bias = s.est.bias_radps;
-    fi.duty_forward = s.duty_forward_prev;
-    fi.motors_were_enabled = s.motors_enabled_prev;
-    fi.active = was_armed && in.imu_valid && all_finite && s.est.initialised;
-    fault_detect_update(c.detect, s.detect, fi);
-    unsigned use = 3u;
-    if (s.detect.enc_jump[0] || s.detect.enc_stuck[0]) use &= ~1u;
-    if (s.detect.enc_jump[1] || s.detect.enc_stuck[1]) use &= ~2u;
-    estimator_use_encoders(s.est, use);
-  }
-  // ---- estimation
-  estimator_update(c.estimator, s.est, in, !was_armed);
-  const Estimate& e = s.est.est;
-  const double accel_lp = s.accel_angle_lp.march(e.theta_accel_rad);
+namespace {
 
-  // ---- odometry: the three models of report §II.C, every tick (estimator's gyro bias removed)
-  {
-    OdometryInput oi;
-    oi.enc_left = c.encoder_polarity_left * in.enc_left;
-    oi.enc_right = c.encoder_polarity_right * in.enc_right;
-    oi.gyro_x_radps = in.gyro_radps[0] - s.est.bias_radps[0];
-    oi.gyro_z_radps = in.gyro_radps[2] - s.est.bias_radps[2];
-    oi.theta_rad = e.theta_rad;
-    oi.dt_s = c.dt_s;
-    oi.gyro_valid = in.imu_valid;
-    s.odo.update(oi);
-  }
+// ---- the stages of control_step, in the order it runs them.
 
-  // ---- sensor health, for safety
-  const bool imu_fresh = in.imu_valid && in.t_s > s.last_imu_t_s;
-  bool repeated = false;
+/// Fault detectors (control/fault_detect.hpp), before the estimator: a bad
+/// encoder count found this tick never reaches the wheel-angle estimate.
+void detect_faults(const ControlConstants& c, ControlState& s, const SensorSample& in, bool was_armed, bool all_finite) noexcept {
+  FaultDetectInputs fi;
+  fi.sample = &in;
+  fi.theta_rad = s.est.est.theta_rad;
+  fi.gyro_bias = s.est.bias_radps;
+  fi.duty_forward = s.duty_forward_prev;
+  fi.motors_were_enabled = s.motors_enabled_prev;
+  fi.active = was_armed && in.imu_valid && all_finite && s.est.initialised;
+  fault_detect_update(c.detect, s.detect, fi);
+  unsigned use = 3u;
+  if (s.detect.enc_jump[0] || s.detect.enc_stuck[0]) use &= ~1u;
+  if (s.detect.enc_jump[1] || s.detect.enc_stuck[1]) use &= ~2u;
+  estimator_use_encoders(s.est, use);
+}
+
+/// Odometry: the three models of report §II.C, every tick (the estimator's gyro bias removed).
+void update_odometry(const ControlConstants& c, ControlState& s, const SensorSample& in) noexcept {
+  OdometryInput oi;
+  oi.enc_left = c.encoder_polarity_left * in.enc_left;
+  oi.enc_right = c.encoder_polarity_right * in.enc_right;
+  oi.gyro_x_radps = in.gyro_radps[0] - s.est.bias_radps[0];
+  oi.gyro_z_radps = in.gyro_radps[2] - s.est.bias_radps[2];
+  oi.theta_rad = s.est.est.theta_rad;
+  oi.dt_s = c.dt_s;
+  oi.gyro_valid = in.imu_valid;
+  s.odo.update(oi);
+}
+
+struct SensorHealth {
+  bool imu_fresh = false;  ///< a valid reading newer than the last
+  bool repeated = false;   ///< bit for bit the last reading (a stuck IMU)
+};
+
+/// Sensor health, for safety.
+SensorHealth sensor_health(ControlState& s, const SensorSample& in, bool all_finite) noexcept {
+  SensorHealth h;
+  h.imu_fresh = in.imu_valid && in.t_s > s.last_imu_t_s;
   if (in.imu_valid) {
     // Non-finite values are their own fault (sensor_nonfinite), not a repeat.
-    repeated = all_finite && s.have_last_imu && std::memcmp(in.gyro_radps.data(), s.last_gyro.data(), sizeof(s.last_gyro)) == 0 &&
-               std::memcmp(in.accel_mps2.data(), s.last_accel.data(), sizeof(s.last_accel)) == 0;
+    h.repeated = all_finite && s.have_last_imu && std::memcmp(in.gyro_radps.data(), s.last_gyro.data(), sizeof(s.last_gyro)) == 0 &&
+                 std::memcmp(in.accel_mps2.data(), s.last_accel.data(), sizeof(s.last_accel)) == 0;
     s.last_gyro = in.gyro_radps;
     s.last_accel = in.accel_mps2;
     s.have_last_imu = true;
   }
-  if (imu_fresh) s.last_imu_t_s = in.t_s;
+  if (h.imu_fresh) s.last_imu_t_s = in.t_s;
+  return h;
+}
 
-  // ---- references
-  ControlReference ref = ref_in;
-  bool arm_request = ref.arm, disarm_request = ref.disarm;
-  if (ref.use_rc) {
-    ref.linear = LinearRef::velocity;
-    ref.turn = TurnRef::rate;
-    if (in.rc_valid) {
-      ref.velocity_mps = rc_stick(in.rc[kRcThrottle], c.rc_deadzone) * c.max_speed_mps;
-      ref.turn_rate_radps = rc_stick(in.rc[kRcTurn], c.rc_deadzone) * c.max_turn_rate_radps;
-      arm_request = arm_request || in.rc[kRcArm] > 0.5;
-    } else {
-      ref.velocity_mps = 0.0;
-      ref.turn_rate_radps = 0.0;
-    }
+/// The RC sticks as the reference (ref.use_rc): speed and turn rate, and the arm switch.
+void rc_reference(const ControlConstants& c, const SensorSample& in, ControlReference& ref, bool& arm_request) noexcept {
+  if (!ref.use_rc) return;
+  ref.linear = LinearRef::velocity;
+  ref.turn = TurnRef::rate;
+  if (in.rc_valid) {
+    ref.velocity_mps = rc_stick(in.rc[kRcThrottle], c.rc_deadzone) * c.max_speed_mps;
+    ref.turn_rate_radps = rc_stick(in.rc[kRcTurn], c.rc_deadzone) * c.max_turn_rate_radps;
+    arm_request = arm_request || in.rc[kRcArm] > 0.5;
+  } else {
+    ref.velocity_mps = 0.0;
+    ref.turn_rate_radps = 0.0;
   }
+}
 
-  // ---- safety (uses last tick's saturation of the balance loop)
+/// Safety (uses last tick's saturation of the balance loop); on arming, the
+/// estimator and the controllers start afresh from this sample.
+SafetyDecision run_safety(const ControlConstants& c, ControlState& s, const SensorSample& in, const ControlReference& ref,
+                          const SensorHealth& health, double accel_lp, bool arm_request, bool was_armed, bool all_finite) noexcept {
+  const Estimate& e = s.est.est;
   SafetyInputs si;
-  si.imu_fresh = imu_fresh;
+  si.imu_fresh = health.imu_fresh;
   si.all_finite = all_finite;
-  si.imu_repeated = repeated;
+  si.imu_repeated = health.repeated;
   si.theta_rad = e.theta_rad;
   si.theta_accel_rad = accel_lp;
   si.inner_saturated = std::abs(s.u1) >= c.duty_max * (1.0 - 1e-9);
@@ -219,7 +225,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   si.rc_in_use = ref.use_rc || ref.remote_lost;
   si.rc_valid = in.rc_valid && !ref.remote_lost;
   si.arm_request = arm_request;
-  si.disarm_request = disarm_request;
+  si.disarm_request = ref.disarm;
   si.bias_ready = s.est.bias_ready(c.estimator);
   si.deadline_fault = ref.deadline_fault;
   // Large-angle recovery (control/recovery.hpp): engaged beyond engage_rad
@@ -240,179 +246,189 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
     estimator_update(c.estimator, s.est, in, false);
     restart_controllers(c, s);
   }
-  ActuatorCommand cmd;
-  double u_left = 0.0, u_right = 0.0;
+  return sd;
+}
+
+/// Controlled stop (rc_hold, fault_hold): the references keep moving at their
+/// last rates, which fall to zero at safety.stop_decel_mps2 and
+/// stop_yaw_decel_radps2; then they stay: the robot holds where it stopped.
+void controlled_stop(const ControlConstants& c, ControlState& s, const Estimate& e, ControlReference& ref) noexcept {
+  if (!s.stopping) {
+    s.stopping = true;
+    s.stop_v_radps = s.ref_speed_radps;
+    s.stop_w_radps = s.ref_turn_radps;
+    if (s.last_linear == LinearRef::none) s.phi_ref_rad = e.phi_rad;
+    if (s.last_turn == TurnRef::path) s.psi_ref_rad = e.psi_rad;  // from the odometry frame to the estimator's
+  }
+  s.stop_v_radps = toward_zero(s.stop_v_radps, c.stop_dv_radps);
+  s.stop_w_radps = toward_zero(s.stop_w_radps, c.stop_dw_radps);
+  s.phi_ref_rad += s.stop_v_radps * c.dt_s;
+  s.phi_dot_ref_radps = s.stop_v_radps;
+  s.psi_ref_rad += s.stop_w_radps * c.dt_s;
+  s.ref_speed_radps = s.stop_v_radps;
+  s.ref_turn_radps = s.stop_w_radps;
+  ref.linear = LinearRef::velocity;  // the controllers' view: position loop on phi_ref, speed phi_dot_ref
+  ref.turn = TurnRef::hold;
+  s.last_linear = LinearRef::hold;
+  s.last_turn = TurnRef::hold;
+}
+
+/// Reference shaping: the mission's references -> phi_ref, phi_dot_ref, psi_ref.
+void shape_references(const ControlConstants& c, ControlState& s, const Estimate& e, const ControlReference& ref) noexcept {
   const double r = c.wheel_radius_m;
-  if (sd.motors_enabled && sd.hold_position) {
-    // ---- controlled stop (rc_hold, fault_hold): the references keep moving at
-    // their last rates, which fall to zero at safety.stop_decel_mps2 and
-    // stop_yaw_decel_radps2; then they stay: the robot holds where it stopped.
-    if (!s.stopping) {
-      s.stopping = true;
-      s.stop_v_radps = s.ref_speed_radps;
-      s.stop_w_radps = s.ref_turn_radps;
-      if (s.last_linear == LinearRef::none) s.phi_ref_rad = e.phi_rad;
-      if (s.last_turn == TurnRef::path) s.psi_ref_rad = e.psi_rad;  // from the odometry frame to the estimator's
+  s.stopping = false;
+  if (ref.linear == LinearRef::hold && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
+  switch (ref.linear) {
+    case LinearRef::hold:
+      // After a recovery the reference rolls on at the wheels' speed, which
+      // falls to 0 at the controlled-stop deceleration (0 otherwise).
+      s.settle_v_radps = toward_zero(s.settle_v_radps, c.stop_dv_radps);
+      s.phi_ref_rad += s.settle_v_radps * c.dt_s;
+      s.phi_dot_ref_radps = s.settle_v_radps;
+      s.ref_speed_radps = s.settle_v_radps;
+      break;
+    case LinearRef::position: {
+      // Approach the target at no more than max_speed_mps (a step becomes a ramp):
+      // a raw 0.3 m step is a 7.5 rad wheel error, far past the duty limit.
+      const double target = ref.position_m / r;
+      const double max_step = c.max_speed_mps / r * c.dt_s;
+      const double d = std::clamp(target - s.phi_ref_rad, -max_step, max_step);
+      s.phi_ref_rad += d;
+      s.phi_dot_ref_radps = 0.0;
+      s.ref_speed_radps = d / c.dt_s;
+      break;
     }
-    s.stop_v_radps = toward_zero(s.stop_v_radps, c.stop_dv_radps);
-    s.stop_w_radps = toward_zero(s.stop_w_radps, c.stop_dw_radps);
-    s.phi_ref_rad += s.stop_v_radps * c.dt_s;
-    s.phi_dot_ref_radps = s.stop_v_radps;
-    s.psi_ref_rad += s.stop_w_radps * c.dt_s;
-    s.ref_speed_radps = s.stop_v_radps;
-    s.ref_turn_radps = s.stop_w_radps;
-    ref.linear = LinearRef::velocity;  // the controllers' view: position loop on phi_ref, speed phi_dot_ref
-    ref.turn = TurnRef::hold;
-    s.last_linear = LinearRef::hold;
-    s.last_turn = TurnRef::hold;
-  } else if (sd.motors_enabled) {
-    s.stopping = false;
-    // ---- references -> phi_ref, psi_ref
-    if (ref.linear == LinearRef::hold && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
-    switch (ref.linear) {
-      case LinearRef::hold:
-        // After a recovery the reference rolls on at the wheels' speed, which
-        // falls to 0 at the controlled-stop deceleration (0 otherwise).
-        s.settle_v_radps = toward_zero(s.settle_v_radps, c.stop_dv_radps);
-        s.phi_ref_rad += s.settle_v_radps * c.dt_s;
-        s.phi_dot_ref_radps = s.settle_v_radps;
-        s.ref_speed_radps = s.settle_v_radps;
-        break;
-      case LinearRef::position: {
-        // Approach the target at no more than max_speed_mps (a step becomes a ramp):
-        // a raw 0.3 m step is a 7.5 rad wheel error, far past the duty limit.
-        const double target = ref.position_m / r;
-        const double max_step = c.max_speed_mps / r * c.dt_s;
-        const double d = std::clamp(target - s.phi_ref_rad, -max_step, max_step);
-        s.phi_ref_rad += d;
-        s.phi_dot_ref_radps = 0.0;
-        s.ref_speed_radps = d / c.dt_s;
-        break;
-      }
-      case LinearRef::velocity: {
-        if (s.last_linear != LinearRef::velocity && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
-        // Speed changes at no more than max_accel_mps2: a balancing robot must lean
-        // before it can accelerate, and a raw step asks for more than the motors have.
-        const double max_dv = c.max_accel_mps2 / r * c.dt_s;
-        s.phi_dot_ref_radps += std::clamp(ref.velocity_mps / r - s.phi_dot_ref_radps, -max_dv, max_dv);
-        s.phi_ref_rad += s.phi_dot_ref_radps * c.dt_s;
-        s.ref_speed_radps = s.phi_dot_ref_radps;
-        break;
-      }
-      case LinearRef::none:
-        s.phi_ref_rad = e.phi_rad;
-        s.phi_dot_ref_radps = 0.0;
-        s.ref_speed_radps = 0.0;
-        break;
-      case LinearRef::path:
-        // Outer loop on the travelled distance (§II.C.4): phi_ref - phi = (d_ref - d) / r.
-        s.phi_ref_rad = e.phi_rad + (ref.position_m - s.odo.distance_m()) / r;
-        s.phi_dot_ref_radps = ref.velocity_mps / r;
-        s.ref_speed_radps = s.phi_dot_ref_radps;
-        break;
+    case LinearRef::velocity: {
+      if (s.last_linear != LinearRef::velocity && s.last_linear != LinearRef::hold) s.phi_ref_rad = e.phi_rad;
+      // Speed changes at no more than max_accel_mps2: a balancing robot must lean
+      // before it can accelerate, and a raw step asks for more than the motors have.
+      const double max_dv = c.max_accel_mps2 / r * c.dt_s;
+      s.phi_dot_ref_radps += std::clamp(ref.velocity_mps / r - s.phi_dot_ref_radps, -max_dv, max_dv);
+      s.phi_ref_rad += s.phi_dot_ref_radps * c.dt_s;
+      s.ref_speed_radps = s.phi_dot_ref_radps;
+      break;
     }
-    s.last_linear = ref.linear;
-    if (ref.turn == TurnRef::hold && s.last_turn != TurnRef::hold) s.psi_ref_rad = e.psi_rad;
-    if (ref.turn == TurnRef::heading) s.psi_ref_rad = ref.heading_rad;
-    if (ref.turn == TurnRef::rate) s.psi_ref_rad += ref.turn_rate_radps * c.dt_s;
-    if (ref.turn == TurnRef::path) s.psi_ref_rad = ref.heading_rad;  // odometry frame
-    s.ref_turn_radps = ref.turn == TurnRef::rate || ref.turn == TurnRef::path ? ref.turn_rate_radps : 0.0;
-    s.last_turn = ref.turn;
+    case LinearRef::none:
+      s.phi_ref_rad = e.phi_rad;
+      s.phi_dot_ref_radps = 0.0;
+      s.ref_speed_radps = 0.0;
+      break;
+    case LinearRef::path:
+      // Outer loop on the travelled distance (§II.C.4): phi_ref - phi = (d_ref - d) / r.
+      s.phi_ref_rad = e.phi_rad + (ref.position_m - s.odo.distance_m()) / r;
+      s.phi_dot_ref_radps = ref.velocity_mps / r;
+      s.ref_speed_radps = s.phi_dot_ref_radps;
+      break;
   }
-  if (sd.motors_enabled) {
+  s.last_linear = ref.linear;
+  if (ref.turn == TurnRef::hold && s.last_turn != TurnRef::hold) s.psi_ref_rad = e.psi_rad;
+  if (ref.turn == TurnRef::heading) s.psi_ref_rad = ref.heading_rad;
+  if (ref.turn == TurnRef::rate) s.psi_ref_rad += ref.turn_rate_radps * c.dt_s;
+  if (ref.turn == TurnRef::path) s.psi_ref_rad = ref.heading_rad;  // odometry frame
+  s.ref_turn_radps = ref.turn == TurnRef::rate || ref.turn == TurnRef::path ? ref.turn_rate_radps : 0.0;
+  s.last_turn = ref.turn;
+}
 
-    // ---- large-angle recovery: engage, or hand back to the linear controller.
-    if (c.recovery.enabled) {
-      const double a = std::abs(e.theta_rad);
-      if (!s.recovering && a > c.recovery.engage_rad) {
-        s.recovering = true;
-      } else if (s.recovering && a < c.recovery.release_rad) {
-        s.recovering = false;
-        s.d1.reset();
-        // The PID cascade keeps its references: its outer loop, run all along,
-        // asks for the lean back (up to drive.max_lean_rad) that brakes the
-        // wheels. The LQR's full-state error from a reference left far behind
-        // would saturate the duty the wrong way: its references start where the
-        // robot is, rolling on at the wheels' speed, which falls at the
-        // controlled-stop deceleration (hold) or the drive acceleration (velocity).
-        if (c.controller == ControllerKind::lqr && ref.linear != LinearRef::path && ref.linear != LinearRef::none) {
-          s.phi_ref_rad = e.phi_rad;
-          if (ref.linear == LinearRef::hold) s.settle_v_radps = e.phi_dot_radps;
-          if (ref.linear == LinearRef::velocity) s.phi_dot_ref_radps = e.phi_dot_radps;
-        }
-      }
-    }
-
-    // ---- balance controller u1
-    double u1 = 0.0;
-    // The PID outer loop runs every tick, also during a recovery (its filters
-    // stay continuous for the hand back); the recovery law ignores its output.
-    const double lean = c.controller != ControllerKind::pid || ref.linear == LinearRef::none ? 0.0
-                        : ref.linear == LinearRef::path ? s.d2_path.march(s.phi_ref_rad - e.phi_rad)
-                                                        : s.d2.march(s.phi_ref_rad - e.phi_rad);
-    if (s.recovering) {
-      s.theta_ref_rad = 0.0;
-      u1 = recovery_duty(c.recovery, e.theta_rad, e.theta_dot_radps);
-    } else if (c.controller == ControllerKind::pid) {
-      s.theta_ref_rad = lean + c.theta_trim_rad + ref.theta_offset_rad;
-      u1 = s.d1.march(e.theta_rad - s.theta_ref_rad);
-      // Following a path: the duty that holds the planned wheel speed against the
-      // back-EMF (as the LQR's u_ff), so the cascade need not wind up its integrators
-      // to cruise.
-      if (ref.linear == LinearRef::path) u1 += c.velocity_ff * s.phi_dot_ref_radps;
-    } else {
-      s.theta_ref_rad = ref.theta_offset_rad;
-      const bool pos = ref.linear != LinearRef::none;
-      const double x_err[4] = {e.theta_rad - s.theta_ref_rad, e.theta_dot_radps, pos ? e.phi_rad - s.phi_ref_rad : 0.0,
-                               pos ? e.phi_dot_radps - s.phi_dot_ref_radps : 0.0};
-      for (std::size_t i = 0; i < 4; ++i) u1 -= c.lqr_k[i] * x_err[i];
-      u1 += c.velocity_ff * s.phi_dot_ref_radps;
-    }
-    u1 = s.balance_limit.apply(u1);
-
-    // ---- heading u3 and mixing (eq. 32), battery compensation
-    double u3 = 0.0;
-    if (ref.turn == TurnRef::path) {
-      // Heading loop on the odometry heading (§II.C.4) with the yaw-rate feedforward.
-      const double ff = c.yaw_ff * ref.turn_rate_radps;
-      u3 = std::clamp(s.d3_path.march(ref.heading_rad - s.odo.pose().psi_rad) + ff, -c.turn_duty_max, c.turn_duty_max);
-    } else {
-      u3 = s.d3.march(s.psi_ref_rad - e.psi_rad);
-    }
-    const double comp = c.v_nominal / in.battery_v;  // plausible here: safety checked the range
-    s.u1 = u1;
-    s.u3 = u3;
-    if (sd.dead_motor >= 0) {
-      // One motor gives no torque: the other wheel alone carries the balance
-      // torque of both (the heading cannot be held).
-      u3 = 0.0;
-      s.u3 = 0.0;
-      const double u = std::clamp(2.0 * u1 * comp, -c.duty_max, c.duty_max);
-      u_left = sd.dead_motor == 0 ? 0.0 : u;
-      u_right = sd.dead_motor == 1 ? 0.0 : u;
-    } else {
-      u_left = std::clamp((u1 - u3) * comp, -c.duty_max, c.duty_max);
-      u_right = std::clamp((u1 + u3) * comp, -c.duty_max, c.duty_max);
-    }
-    if (!(u_left == u_left) || !(u_right == u_right)) u_left = u_right = 0.0;
-    cmd.duty_left = c.motor_polarity_left * u_left;
-    cmd.duty_right = c.motor_polarity_right * u_right;
-    cmd.motors_enabled = true;
-  } else {
-    s.u1 = s.u3 = 0.0;
+/// Large-angle recovery: engage, or hand back to the linear controller.
+void update_recovery(const ControlConstants& c, ControlState& s, const Estimate& e, const ControlReference& ref) noexcept {
+  if (!c.recovery.enabled) return;
+  const double a = std::abs(e.theta_rad);
+  if (!s.recovering && a > c.recovery.engage_rad) {
+    s.recovering = true;
+  } else if (s.recovering && a < c.recovery.release_rad) {
     s.recovering = false;
-    s.settle_v_radps = 0.0;
-    s.phi_ref_rad = e.phi_rad;
-    s.psi_ref_rad = e.psi_rad;
-    s.theta_ref_rad = 0.0;
-    s.stopping = false;
+    s.d1.reset();
+    // The PID cascade keeps its references: its outer loop, run all along,
+    // asks for the lean back (up to drive.max_lean_rad) that brakes the
+    // wheels. The LQR's full-state error from a reference left far behind
+    // would saturate the duty the wrong way: its references start where the
+    // robot is, rolling on at the wheels' speed, which falls at the
+    // controlled-stop deceleration (hold) or the drive acceleration (velocity).
+    if (c.controller == ControllerKind::lqr && ref.linear != LinearRef::path && ref.linear != LinearRef::none) {
+      s.phi_ref_rad = e.phi_rad;
+      if (ref.linear == LinearRef::hold) s.settle_v_radps = e.phi_dot_radps;
+      if (ref.linear == LinearRef::velocity) s.phi_dot_ref_radps = e.phi_dot_radps;
+    }
   }
-  s.duty_forward_prev = {u_left, u_right};
-  s.motors_enabled_prev = cmd.motors_enabled;
+}
 
+/// The balance law: the balance controller's duty u1 (recovery, PID cascade or
+/// LQR), through the duty limit and the soft start.
+double balance_law(const ControlConstants& c, ControlState& s, const Estimate& e, const ControlReference& ref) noexcept {
+  double u1 = 0.0;
+  // The PID outer loop runs every tick, also during a recovery (its filters
+  // stay continuous for the hand back); the recovery law ignores its output.
+  const double lean = c.controller != ControllerKind::pid || ref.linear == LinearRef::none ? 0.0
+                      : ref.linear == LinearRef::path ? s.d2_path.march(s.phi_ref_rad - e.phi_rad)
+                                                      : s.d2.march(s.phi_ref_rad - e.phi_rad);
+  if (s.recovering) {
+    s.theta_ref_rad = 0.0;
+    u1 = recovery_duty(c.recovery, e.theta_rad, e.theta_dot_radps);
+  } else if (c.controller == ControllerKind::pid) {
+    s.theta_ref_rad = lean + c.theta_trim_rad + ref.theta_offset_rad;
+    u1 = s.d1.march(e.theta_rad - s.theta_ref_rad);
+    // Following a path: the duty that holds the planned wheel speed against the
+    // back-EMF (as the LQR's u_ff), so the cascade need not wind up its integrators
+    // to cruise.
+    if (ref.linear == LinearRef::path) u1 += c.velocity_ff * s.phi_dot_ref_radps;
+  } else {
+    s.theta_ref_rad = ref.theta_offset_rad;
+    const bool pos = ref.linear != LinearRef::none;
+    const double x_err[4] = {e.theta_rad - s.theta_ref_rad, e.theta_dot_radps, pos ? e.phi_rad - s.phi_ref_rad : 0.0,
+                             pos ? e.phi_dot_radps - s.phi_dot_ref_radps : 0.0};
+    for (std::size_t i = 0; i < 4; ++i) u1 -= c.lqr_k[i] * x_err[i];
+    u1 += c.velocity_ff * s.phi_dot_ref_radps;
+  }
+  return s.balance_limit.apply(u1);
+}
+
+/// The heading loop's u3 and the mixing of eq. 32 with battery compensation:
+/// the forward duties of the two wheels (one wheel alone with a dead motor).
+std::array<double, 2> mix(const ControlConstants& c, ControlState& s, const Estimate& e, const ControlReference& ref,
+                          const SensorSample& in, const SafetyDecision& sd, double u1) noexcept {
+  double u3 = 0.0;
+  if (ref.turn == TurnRef::path) {
+    // Heading loop on the odometry heading (§II.C.4) with the yaw-rate feedforward.
+    const double ff = c.yaw_ff * ref.turn_rate_radps;
+    u3 = std::clamp(s.d3_path.march(ref.heading_rad - s.odo.pose().psi_rad) + ff, -c.turn_duty_max, c.turn_duty_max);
+  } else {
+    u3 = s.d3.march(s.psi_ref_rad - e.psi_rad);
+  }
+  const double comp = c.v_nominal / in.battery_v;  // plausible here: safety checked the range
+  s.u1 = u1;
+  s.u3 = u3;
+  double u_left = 0.0, u_right = 0.0;
+  if (sd.dead_motor >= 0) {
+    // One motor gives no torque: the other wheel alone carries the balance
+    // torque of both (the heading cannot be held).
+    s.u3 = 0.0;
+    const double u = std::clamp(2.0 * u1 * comp, -c.duty_max, c.duty_max);
+    u_left = sd.dead_motor == 0 ? 0.0 : u;
+    u_right = sd.dead_motor == 1 ? 0.0 : u;
+  } else {
+    u_left = std::clamp((u1 - u3) * comp, -c.duty_max, c.duty_max);
+    u_right = std::clamp((u1 + u3) * comp, -c.duty_max, c.duty_max);
+  }
+  if (!(u_left == u_left) || !(u_right == u_right)) u_left = u_right = 0.0;
+  return {u_left, u_right};
+}
+
+/// Motors off: nothing runs; the references follow the robot.
+void rest_disarmed(ControlState& s, const Estimate& e) noexcept {
+  s.u1 = s.u3 = 0.0;
+  s.recovering = false;
+  s.settle_v_radps = 0.0;
+  s.phi_ref_rad = e.phi_rad;
+  s.psi_ref_rad = e.psi_rad;
+  s.theta_ref_rad = 0.0;
+  s.stopping = false;
+}
+
+/// What the tick hands on: the command, the estimates, the odometry, the references.
+ControlOutputs outputs(const ControlConstants& c, const ControlState& s, const ActuatorCommand& cmd, const ControlReference& ref) noexcept {
   ControlOutputs out;
   out.command = cmd;
-  out.estimate = e;
+  out.estimate = s.est.est;
   out.pose = s.odo.pose();
   out.distance_m = s.odo.distance_m();
   out.arc = s.odo.arc();
@@ -427,10 +443,49 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   out.ref_theta_rad = s.theta_ref_rad;
   out.ref_phi_rad = s.phi_ref_rad;
   out.ref_psi_rad = s.psi_ref_rad;
-  out.ref_v_mps = s.phi_dot_ref_radps * r;
+  out.ref_v_mps = s.phi_dot_ref_radps * c.wheel_radius_m;
   if (ref.linear == LinearRef::path) out.ref_d_m = ref.position_m;
   out.recovering = s.recovering;
   return out;
+}
+
+}  // namespace
+
+ControlOutputs control_step(const ControlConstants& c, ControlState& s, const SensorSample& in,
+                            const ControlReference& ref_in) noexcept {
+  ++s.ticks;
+  const bool was_armed = is_armed(s.safety.mode);
+  const bool all_finite = finite_sample(in);
+  detect_faults(c, s, in, was_armed, all_finite);
+  estimator_update(c.estimator, s.est, in, !was_armed);
+  const double accel_lp = s.accel_angle_lp.march(s.est.est.theta_accel_rad);
+  update_odometry(c, s, in);
+  const SensorHealth health = sensor_health(s, in, all_finite);
+  ControlReference ref = ref_in;
+  bool arm_request = ref.arm;
+  rc_reference(c, in, ref, arm_request);
+  const SafetyDecision sd = run_safety(c, s, in, ref, health, accel_lp, arm_request, was_armed, all_finite);
+  const Estimate& e = s.est.est;
+  ActuatorCommand cmd;
+  std::array<double, 2> duty{0.0, 0.0};
+  if (sd.motors_enabled) {
+    if (sd.hold_position) {
+      controlled_stop(c, s, e, ref);
+    } else {
+      shape_references(c, s, e, ref);
+    }
+    update_recovery(c, s, e, ref);
+    const double u1 = balance_law(c, s, e, ref);
+    duty = mix(c, s, e, ref, in, sd, u1);
+    cmd.duty_left = c.motor_polarity_left * duty[0];
+    cmd.duty_right = c.motor_polarity_right * duty[1];
+    cmd.motors_enabled = true;
+  } else {
+    rest_disarmed(s, e);
+  }
+  s.duty_forward_prev = duty;
+  s.motors_enabled_prev = cmd.motors_enabled;
+  return outputs(c, s, cmd, ref);
 }
 
 }  // namespace bb

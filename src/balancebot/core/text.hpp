@@ -12,6 +12,14 @@ namespace bb {
 /// `v` with up to `significant` significant digits (%g); "nan", "inf", "-inf".
 std::string num_text(double v, int significant = 6);
 
+/// The shortest text that reads back as exactly `x` (std::to_chars), always
+/// with a point or an exponent ("2.0", "0.1", "1e-05") so that YAML reads it
+/// back as a float; "nan" if it cannot be written.
+std::string format_number(double x);
+
+/// format_number without a trailing ".0" ("2", "0.1"): a bound or a value in a message.
+std::string short_number(double x);
+
 /// `v` with exactly `decimals` digits after the point (%.*f), e.g. for a column of times.
 std::string fixed_text(double v, int decimals);
 

@@ -12,6 +12,7 @@
 #define BOOST_BEAST_USE_STD_STRING_VIEW 1
 #include "balancebot/live/live_server.hpp"
 
+#include "balancebot/core/text.hpp"
 #include "balancebot/io/embedded_files.hpp"
 #include "balancebot/io/spsc_ring.hpp"
 #include "balancebot/live/live_embedded_files.hpp"
@@ -72,13 +73,6 @@ const char* parameter_type_name(ParameterType t) {
     case ParameterType::float64_array: return "float64_array";
   }
   return "?";
-}
-
-std::string format_number(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
 }
 
 class WsSession;
@@ -378,8 +372,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       for (std::size_t i = 0; i < v.values.size(); ++i)
         if (!(v.values[i] >= sp.min && v.values[i] <= sp.max))
           return item.name + (v.values.size() > 1 ? "[" + std::to_string(i) + "]" : std::string()) +
-                 ": must be in [" + format_number(sp.min) + ", " + format_number(sp.max) + "], got " +
-                 format_number(v.values[i]);
+                 ": must be in [" + num_text(sp.min, 12) + ", " + num_text(sp.max, 12) + "], got " +
+                 num_text(v.values[i], 12);
     if (s_.validator) {
       const std::string reason = s_.validator(v);
       if (!reason.empty()) return item.name + ": " + reason;

@@ -5,6 +5,10 @@
 #include "balancebot/control/safety.hpp"
 #include "balancebot/io/telemetry_tap.hpp"
 #include "balancebot/io/telemetry_writer.hpp"
+#include "balancebot/missions/input_files.hpp"
+#include "balancebot/missions/missions.hpp"
+#include "balancebot/missions/startup.hpp"
+#include "balancebot/missions/summaries.hpp"
 #include "balancebot/pil/pil_world.hpp"
 #include "balancebot/planning/rtr.hpp"
 #include "balancebot/robot/board.hpp"
@@ -19,9 +23,6 @@
 #include "balancebot/robot/robot_backend.hpp"
 #include "balancebot/robot/supervisor.hpp"
 #include "balancebot/runtime/runtime.hpp"
-#include "balancebot/scenarios/balance_scenarios.hpp"
-#include "balancebot/scenarios/scenario.hpp"
-#include "balancebot/scenarios/square_scenario.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -173,16 +174,16 @@ Plan make_plan(const RobotRunOptions& o) {
   }
   if (o.mission == "waypoints") {
     try {
-      p.waypoints = load_waypoints_option(o.waypoints_path);  // the same loader and messages as sim --waypoints
-    } catch (const ScenarioOptionError& e) {
-      throw RobotRunError(e.what());
+      p.waypoints = load_waypoints(o.waypoints_path);  // the same loader and messages as sim --waypoints
+    } catch (const InputFileError& e) {
+      throw RobotRunError(std::string("--waypoints ") + e.what());
     }
   }
   if (!o.rc_script.empty()) {
     try {
       p.rc_script = load_rc_script(o.rc_script);
-    } catch (const ScenarioOptionError& e) {
-      throw RobotRunError(e.what());
+    } catch (const InputFileError& e) {
+      throw RobotRunError(std::string("--rc-script ") + e.what());
     }
   }
   if (o.mocap) {
@@ -219,8 +220,7 @@ Plan make_plan(const RobotRunOptions& o) {
   } else if (p.pil) {
     // In the loop, the simulator scenario's length (a path ends sooner, when done);
     // on the robot, until done or stopped.
-    const ScenarioInfo* sc = find_scenario(o.mission == "waypoints" ? "square" : o.mission);
-    p.duration_s = sc ? sc->default_duration_s : 60.0;
+    p.duration_s = mission_default_duration_s(o.mission);
   }
   return p;
 }
@@ -275,11 +275,7 @@ class PanelMission final : public Mission {
 PilRcFn script_rc(const std::vector<RcScriptLine>& script) {
   if (script.empty()) return {};
   return [script](double t, std::array<double, kRcChannels>& ch) {
-    const RcScriptLine* line = nullptr;
-    for (const auto& l : script) {
-      if (l.t_s > t + 1e-9) break;
-      line = &l;
-    }
+    const RcScriptLine* line = rc_script_line_at(script, t);
     if (!line) return false;
     ch = line->channels;
     return line->valid;
@@ -326,15 +322,11 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
   const double dt = cfg.control.dt_s;
   // The ground station (--live) starts before the loop thread takes SCHED_FIFO,
   // so its threads keep the normal policy and never compete with the loop.
-  std::unique_ptr<Station> station;
+  std::unique_ptr<RunAttachment> station;
   if (o.live) {
     StationOptions so = *o.live;
-    so.save_path = (dir / "tuned.yaml").string();
     so.gate_mission = false;  // the mission inside PAUSE and the LEDs waits for Start (LiveGatedMission)
-    station = std::make_unique<Station>(so, cfg);
-    station->start();
-    std::fprintf(stderr, "live: %s\n", station->url().c_str());
-    std::fflush(stderr);
+    station = attach_station(so, cfg, dir.string());
   }
   std::unique_ptr<StatusThread> status;
   if (o.status) status = std::make_unique<StatusThread>(o.status, p.duration_s >= kUntilStopped_s ? 0.0 : p.duration_s);
@@ -362,7 +354,7 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
     const bool hold = o.mission == "balance" || o.mission == "rc";
     if (hold || o.pil_mocap)
       wo.hook = [tl, hold, &relay](Simulator& s, double t) {
-        if (hold) hold_until_release(s, t, tl);
+        if (hold) hold_before_release(s, t, tl.release_s);
         if (relay) relay->send(s.truth(), t);
       };
     world = std::make_unique<PilWorld>(p.board, p.root, *sim, *fake, *mpu, std::move(wo));
@@ -461,7 +453,7 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
   }
   const ControlConstants constants = make_control_constants(cfg);
   say(o, "run: " + o.mission + " on " + p.board.name + (p.pil ? " (processor in the loop, devices under " + p.root + ")" : "") +
-             ", controller " + std::string(controller_name(cfg.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path);
+             ", controller " + std::string(to_string(cfg.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path);
   std::unique_ptr<SupervisorHeartbeat> beats;
   if (heartbeat) beats = std::make_unique<SupervisorHeartbeat>(*heartbeat);
   ro.heartbeat = beats.get();
@@ -490,7 +482,7 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
   s["mission"] = o.mission;
   s["board"] = p.board.name;
   s["backend"] = p.pil ? "pil" : "robot";
-  s["controller"] = controller_name(cfg.control.controller);
+  s["controller"] = to_string(cfg.control.controller);
   if (p.pil) s["seed"] = o.seed;
   s["duration_s"] = r.end_time_s;
   s["ticks"] = r.ticks;
@@ -545,9 +537,7 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
     if (o.mission == "waypoints") s.erase("square");
   }
   s["telemetry_dropped_rows"] = writer.dropped_rows();
-  if (station)
-    s["live"] = {{"changes_accepted", station->changes_accepted()}, {"switches", ro.live->switches()},
-                 {"rows_dropped", station->rows_dropped()}};
+  if (station) s["live"] = station->summary();
   s["outputs"] = {{"telemetry_csv", csv_path},
                   {"config_yaml", (dir / "config.yaml").string()},
                   {"summary_json", (dir / "summary.json").string()}};
@@ -564,7 +554,11 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
 }  // namespace
 
 const std::vector<std::string>& robot_missions() {
-  static const std::vector<std::string> m = {"balance", "square", "waypoints", "rc"};
+  static const std::vector<std::string> m = [] {
+    std::vector<std::string> names;
+    for (const auto& mission : shared_missions()) names.emplace_back(mission.name);
+    return names;
+  }();
   return m;
 }
 

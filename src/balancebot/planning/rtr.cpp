@@ -1,11 +1,7 @@
 #include "balancebot/planning/rtr.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 namespace bb {
@@ -175,123 +171,6 @@ std::vector<Waypoint> square_waypoints(double side_m, int laps, bool ccw) {
 std::vector<Waypoint> square_corners(double side_m, bool ccw) {
   const double s = ccw ? 1.0 : -1.0;
   return {{0.0, 0.0}, {side_m, 0.0}, {side_m, s * side_m}, {0.0, s * side_m}, {0.0, 0.0}};
-}
-
-namespace {
-
-std::runtime_error file_error(const std::string& path, int line, const std::string& reason) {
-  return std::runtime_error(path + (line > 0 ? ":" + std::to_string(line) : "") + ": " + reason);
-}
-
-bool parse_number(const std::string& text, double& out) {
-  std::size_t pos = 0;
-  std::string t = text;
-  t.erase(0, t.find_first_not_of(" \t\r"));
-  t.erase(t.find_last_not_of(" \t\r") + 1);
-  if (t.empty()) return false;
-  try {
-    out = std::stod(t, &pos);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return pos == t.size();
-}
-
-std::vector<Waypoint> load_yaml_waypoints(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw file_error(path, 0, "cannot open the waypoint file");
-  } catch (const YAML::ParserException& e) {
-    throw file_error(path, e.mark.line + 1, "malformed YAML: " + e.msg);
-  }
-  if (!root.IsSequence()) throw file_error(path, root.Mark().line + 1, "expected a list of waypoints");
-  std::vector<Waypoint> out;
-  for (const YAML::Node& item : root) {
-    const int line = item.Mark().line + 1;
-    auto num = [&](const YAML::Node& n, const char* what) {
-      double v = 0.0;
-      if (!n || !n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v))
-        throw file_error(path, n ? n.Mark().line + 1 : line, std::string(what) + ": expected a finite number");
-      return v;
-    };
-    Waypoint w;
-    if (item.IsSequence()) {
-      if (item.size() < 2 || item.size() > 3)
-        throw file_error(path, line, "a waypoint is [x, y] or [x, y, heading], got " + std::to_string(item.size()) + " items");
-      w.x_m = num(item[0], "x");
-      w.y_m = num(item[1], "y");
-      if (item.size() == 3) w.heading_rad = num(item[2], "heading");
-    } else if (item.IsMap()) {
-      for (const auto& kv : item) {
-        const std::string k = kv.first.as<std::string>();
-        if (k != "x" && k != "y" && k != "heading")
-          throw file_error(path, kv.first.Mark().line + 1, "unknown key '" + k + "' (expected x, y, heading)");
-      }
-      w.x_m = num(item["x"], "x");
-      w.y_m = num(item["y"], "y");
-      if (item["heading"]) w.heading_rad = num(item["heading"], "heading");
-    } else {
-      throw file_error(path, line, "a waypoint is [x, y], [x, y, heading] or {x:, y:, heading:}");
-    }
-    out.push_back(w);
-  }
-  if (out.empty()) throw file_error(path, 0, "no waypoints");
-  return out;
-}
-
-}  // namespace
-
-std::vector<Waypoint> load_waypoints(const std::string& path) {
-  const auto ends_with = [&](const char* suffix) {
-    const std::string s(suffix);
-    return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
-  };
-  if (ends_with(".yaml") || ends_with(".yml")) return load_yaml_waypoints(path);
-  std::ifstream in(path);
-  if (!in) throw file_error(path, 0, "cannot open the waypoint file");
-  std::vector<Waypoint> out;
-  std::string line;
-  int n = 0;
-  bool seen_data = false;
-  while (std::getline(in, line)) {
-    ++n;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    std::string f;
-    while (std::getline(ss, f, ',')) fields.push_back(f);
-    std::vector<double> v;
-    bool numeric = true;
-    for (const auto& field : fields) {
-      double x = 0.0;
-      if (!parse_number(field, x)) {
-        numeric = false;
-        break;
-      }
-      v.push_back(x);
-    }
-    if (!numeric) {
-      if (!seen_data && out.empty()) {  // a header line of names
-        seen_data = true;
-        continue;
-      }
-      throw file_error(path, n, "expected numbers x_m,y_m[,heading_rad], got '" + line + "'");
-    }
-    seen_data = true;
-    if (v.size() < 2 || v.size() > 3)
-      throw file_error(path, n, "expected 2 or 3 values (x_m,y_m[,heading_rad]), got " + std::to_string(v.size()));
-    for (double x : v)
-      if (!std::isfinite(x)) throw file_error(path, n, "values must be finite");
-    Waypoint w{v[0], v[1]};
-    if (v.size() == 3) w.heading_rad = v[2];
-    out.push_back(w);
-  }
-  if (out.empty()) throw file_error(path, 0, "no waypoints");
-  return out;
 }
 
 }  // namespace bb

@@ -101,12 +101,4 @@ std::vector<Waypoint> square_waypoints(double side_m, int laps, bool ccw);
 /// The closed reference polyline of that square (one lap: 5 points).
 std::vector<Waypoint> square_corners(double side_m, bool ccw);
 
-/// Reads waypoints from a file: CSV (`x_m,y_m[,heading_rad]` per line; an
-/// optional header line of names; '#' comments and blank lines skipped) or, for
-/// names ending in .yaml/.yml, YAML: a list whose items are `[x, y]`,
-/// `[x, y, heading]` or maps `{x: , y: , heading: }`.
-/// @throws std::runtime_error "FILE:LINE: reason" for an unreadable file, a
-///         malformed line, a non-finite number, or an empty list.
-std::vector<Waypoint> load_waypoints(const std::string& path);
-
 }  // namespace bb

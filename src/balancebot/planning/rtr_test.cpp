@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <numbers>
 
 namespace bb {
@@ -193,52 +192,6 @@ TEST(Waypoints, SquareWaypointsAndCorners) {
   EXPECT_EQ(square_corners(1.0, false)[2].y_m, -1.0);
   EXPECT_THROW(square_waypoints(0.0, 1, true), std::invalid_argument);
   EXPECT_THROW(square_waypoints(1.0, 0, true), std::invalid_argument);
-}
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-TEST(Waypoints, CsvWithHeaderCommentsAndHeadings) {
-  const auto w = load_waypoints(write_temp("wp.csv", "x_m,y_m,heading_rad\n# a comment\n1, 0\n\n1,1,1.5708 # turn\n"));
-  ASSERT_EQ(w.size(), 2u);
-  EXPECT_EQ(w[0].x_m, 1.0);
-  EXPECT_TRUE(std::isnan(w[0].heading_rad));
-  EXPECT_EQ(w[1].heading_rad, 1.5708);
-}
-
-TEST(Waypoints, CsvErrorsNameTheLine) {
-  try {
-    load_waypoints(write_temp("bad.csv", "1,0\n2,x\n"));
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.csv:2:"), std::string::npos) << e.what();
-  }
-  try {
-    load_waypoints(write_temp("bad2.csv", "1,0\n1,2,3,4\n"));
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(":2: expected 2 or 3 values"), std::string::npos) << e.what();
-  }
-  EXPECT_THROW(load_waypoints(write_temp("empty.csv", "# nothing\n")), std::runtime_error);
-  EXPECT_THROW(load_waypoints("/nonexistent/wp.csv"), std::runtime_error);
-  EXPECT_THROW(load_waypoints(write_temp("inf.csv", "1,inf\n")), std::runtime_error);
-}
-
-TEST(Waypoints, Yaml) {
-  const auto w = load_waypoints(write_temp("wp.yaml", "- [1, 0]\n- {x: 1, y: 1, heading: 3.14}\n- [0, 1, 0]\n"));
-  ASSERT_EQ(w.size(), 3u);
-  EXPECT_EQ(w[1].heading_rad, 3.14);
-  EXPECT_EQ(w[2].heading_rad, 0.0);
-  try {
-    load_waypoints(write_temp("bad.yaml", "- [1, 0]\n- {x: 1, z: 2}\n"));
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.yaml:2:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("unknown key 'z'"), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace

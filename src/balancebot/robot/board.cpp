@@ -1,6 +1,6 @@
 #include "balancebot/robot/board.hpp"
 
-#include "balancebot/config/yaml_visitors.hpp"
+#include "balancebot/params/yaml_visitors.hpp"
 
 #include <Eigen/LU>
 

@@ -2,7 +2,7 @@
 /// @file board.hpp
 /// The board file: where each device of the robot is (docs/robot.md). One YAML
 /// file, declared once with param_visitor.hpp like the robot configuration and
-/// loaded by the same machinery (config/yaml_visitors.hpp), so a bad file is
+/// loaded by the same machinery (params/yaml_visitors.hpp), so a bad file is
 /// refused with file:line:col, key and reason for every problem.
 ///
 /// Every path in a board file is absolute as seen on the robot ("/dev/i2c-2",
@@ -22,7 +22,7 @@
 /// mounted on the robot, applied by the control step. A stock BBBlue needs the
 /// board values below and nothing else changed.
 
-#include "balancebot/config/config.hpp"
+#include "balancebot/params/issues.hpp"
 #include "balancebot/core/param_visitor.hpp"
 
 #include <Eigen/Core>

@@ -1,33 +1,13 @@
 #include "balancebot/scenarios/balance_scenarios.hpp"
 
 #include "balancebot/analysis/run_metrics.hpp"
+#include "balancebot/missions/summaries.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
 namespace bb {
-
-BalanceTimeline balance_timeline(const Config& cfg) {
-  BalanceTimeline tl;
-  const double dt = cfg.control.dt_s;
-  tl.arm_s = std::ceil((cfg.estimation.bias_time_s + 0.1) / dt) * dt;
-  tl.release_s = tl.arm_s + 0.05;
-  tl.event_s = tl.release_s + 2.0;
-  return tl;
-}
-
-void hold_until_release(Simulator& sim, double t_s, const BalanceTimeline& tl) {
-  if (t_s < tl.release_s - 1e-9) sim.hold(PlantState{}, 0.0);
-}
-
-nlohmann::json safety_summary(const RunResult& run) {
-  const SafetyState& s = run.final_state.safety;
-  return {{"final_mode", to_string(s.mode)},
-          {"final_reason", to_string(s.reason)},
-          {"armed_at_end", is_armed(s.mode)},
-          {"transitions", s.transitions}};
-}
 
 namespace {
 
@@ -48,7 +28,7 @@ Timeline timeline(const Config& cfg) { return balance_timeline(cfg); }
 SimBackend::Hook held_until(const ScenarioContext& ctx, const PlantState& held, double release_s, SimBackend::Hook extra = {}) {
   SimBackend::Hook rc = rc_script_hook(ctx.rc_script);
   return [rc, extra = std::move(extra), held, release_s](Simulator& s, double t) {
-    if (t < release_s - 1e-9) s.hold(held, 0.0);
+    hold_before_release(s, t, release_s, held);
     if (rc) rc(s, t);
     if (extra) extra(s, t);
   };

@@ -12,28 +12,13 @@
 /// Step metrics use analysis/stepinfo.hpp on the ground truth.
 
 #include "balancebot/control/control_step.hpp"
+#include "balancebot/missions/startup.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
 #include <functional>
 #include <vector>
 
 namespace bb {
-
-/// The start-up every balance scenario shares: arm command at `arm_s` (the
-/// first tick after the gyro-bias calibration and 0.1 s more), release 0.05 s
-/// later, the scenario's event 2 s after the release.
-struct BalanceTimeline {
-  double arm_s = 0.0;      ///< arm command (still held)
-  double release_s = 0.0;  ///< the hand lets go
-  double event_s = 0.0;    ///< the scenario's step, push, ...
-};
-BalanceTimeline balance_timeline(const Config& config);
-
-/// The hand of the held scenarios: holds the plant upright at rest until the release.
-void hold_until_release(Simulator& sim, double t_s, const BalanceTimeline& timeline);
-
-/// summary.json's "safety": final_mode, final_reason, armed_at_end, transitions.
-nlohmann::json safety_summary(const RunResult& run);
 
 ScenarioOutcome run_balance(ScenarioContext& ctx);
 ScenarioOutcome run_step_theta(ScenarioContext& ctx);

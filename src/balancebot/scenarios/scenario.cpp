@@ -15,66 +15,12 @@
 
 namespace bb {
 
-std::string_view controller_name(ControllerKind kind) { return kind == ControllerKind::lqr ? "lqr" : "pid"; }
-
 const ScenarioInfo* find_scenario(std::string_view name) {
   for (const auto& s : scenarios())
     if (s.name == name) return &s;
   return nullptr;
 }
 
-std::vector<RcScriptLine> load_rc_script(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioOptionError("--rc-script " + path + ": cannot open the file");
-  std::vector<RcScriptLine> out;
-  std::string line;
-  int no = 0;
-  while (std::getline(in, line)) {
-    ++no;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream is(line);
-    std::vector<double> v;
-    std::string tok;
-    if (out.empty() && (line.find("throttle") != std::string::npos)) continue;  // header line t,throttle,turn[,arm]
-    while (is >> tok) {
-      double x = 0.0;
-      auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), x);
-      if (ec != std::errc{} || p != tok.data() + tok.size() || !std::isfinite(x))
-        throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": '" + tok + "' is not a number");
-      v.push_back(x);
-    }
-    if (v.empty()) continue;
-    if (v.size() == 3 || v.size() == 4) {
-      // Short form t,throttle,turn[,arm] (link valid).
-      RcScriptLine l;
-      l.t_s = v[0];
-      l.channels[kRcThrottle] = v[1];
-      l.channels[kRcTurn] = v[2];
-      if (v.size() == 4) l.channels[kRcArm] = v[3];
-      for (std::size_t i = 1; i < v.size(); ++i)
-        if (std::abs(v[i]) > 1.0)
-          throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": channel value " + num_text(v[i]) +
-                                    " outside [-1, 1]");
-      if (!out.empty() && l.t_s <= out.back().t_s)
-        throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": times must increase");
-      out.push_back(l);
-      continue;
-    }
-    if (v.size() != 1 + kRcChannels && v.size() != 2 + kRcChannels)
-      throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": expected t,throttle,turn[,arm] or t and " +
-                                std::to_string(kRcChannels) + " channels (and optionally valid), got " +
-                                std::to_string(v.size()) + " numbers");
-    RcScriptLine l;
-    l.t_s = v[0];
-    for (int i = 0; i < kRcChannels; ++i) l.channels[static_cast<std::size_t>(i)] = v[static_cast<std::size_t>(i + 1)];
-    l.valid = v.size() == 1 + kRcChannels || v.back() != 0.0;
-    if (!out.empty() && l.t_s <= out.back().t_s)
-      throw ScenarioOptionError("--rc-script " + path + ":" + std::to_string(no) + ": times must increase");
-    out.push_back(l);
-  }
-  return out;
-}
 
 SimBackend::Hook rc_script_hook(std::vector<RcScriptLine> script) {
   if (script.empty()) return {};
@@ -210,7 +156,7 @@ nlohmann::json base_summary(const ScenarioContext& ctx, const ScenarioOutcome& o
   const GroundTruth g = r.final_truth.value_or(GroundTruth{});
   nlohmann::json j;
   j["scenario"] = ctx.options.scenario;
-  j["controller"] = uses_controller ? std::string(controller_name(ctx.config.control.controller)) : std::string("none");
+  j["controller"] = uses_controller ? std::string(to_string(ctx.config.control.controller)) : std::string("none");
   j["seed"] = ctx.options.seed;
   j["duration_s"] = r.end_time_s;
   j["ticks"] = r.ticks;
@@ -340,7 +286,13 @@ ScenarioContext make_context(const ScenarioOptions& o) {
                                 num_text(run_end) + " s)");
     ctx.faults.push_back(e);
   }
-  if (!o.rc_script.empty()) ctx.rc_script = load_rc_script(o.rc_script);
+  if (!o.rc_script.empty()) {
+    try {
+      ctx.rc_script = load_rc_script(o.rc_script);
+    } catch (const InputFileError& e) {
+      throw ScenarioOptionError(std::string("--rc-script ") + e.what());
+    }
+  }
   return ctx;
 }
 
@@ -379,14 +331,9 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
     AsyncTelemetryWriter writer(csv_path, wopt);
     ctx.sink = &writer;
     // The ground station (--live): rows teed to it, its commands read by the loop.
-    std::unique_ptr<Station> station;
+    std::unique_ptr<RunAttachment> station;
     if (options.live) {
-      StationOptions so = *options.live;
-      so.save_path = (std::filesystem::path(options.out_dir) / "tuned.yaml").string();
-      station = std::make_unique<Station>(so, ctx.config);
-      station->start();
-      std::fprintf(stderr, "live: %s\n", station->url().c_str());
-      std::fflush(stderr);
+      station = options.live(ctx.config, options.out_dir);
       ctx.sink = station->tee(&writer);
       ctx.requests = &station->arm_requests();
       ctx.live = &station->control();
@@ -397,9 +344,7 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
     summary = base_summary(ctx, out, info->uses_controller);
     for (const auto& [k, v] : out.metrics.items()) summary[k] = v;
     summary["telemetry_dropped_rows"] = writer.dropped_rows();
-    if (station)
-      summary["live"] = {{"changes_accepted", station->changes_accepted()}, {"switches", ctx.live->switches()},
-                         {"rows_dropped", station->rows_dropped()}};
+    if (station) summary["live"] = station->summary();
   }
   summary["outputs"] = {{"telemetry_csv", csv_path}, {"config_yaml", config_path}};
   const std::string summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();

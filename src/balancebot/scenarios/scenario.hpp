@@ -37,11 +37,12 @@
 #include "balancebot/config/config.hpp"
 #include "balancebot/io/telemetry.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
+#include "balancebot/missions/input_files.hpp"
 #include "balancebot/runtime/runtime.hpp"
 #include "balancebot/sim/faults.hpp"
 #include "balancebot/sim/sim_backend.hpp"
 #include "balancebot/sim/simulator.hpp"
-#include "balancebot/station/station.hpp"
+#include "balancebot/runtime/run_attachment.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -81,7 +82,10 @@ struct ScenarioOptions {
   double duty = 0.0;                          ///< --duty D (open-loop: duty on both wheels, forward +)
   double turn_duty = 0.0;                     ///< --turn-duty T (open-loop: right += T, left -= T)
   double after_fall_s = 0.0;                  ///< --after-fall S: keep running S after the body touches the ground
-  std::optional<StationOptions> live;         ///< --live [PORT] / --listen ADDR:PORT (needs --realtime): the ground station
+  /// --live [PORT] / --listen ADDR:PORT (needs --realtime): makes the ground station of the run from the
+  /// controller's configuration and the output folder, composed by the command line (station/station.hpp
+  /// attach_station); empty: none.
+  std::function<std::unique_ptr<RunAttachment>(const Config& config, const std::string& out_dir)> live;
   /// The scenario-specific options (kScenarioSpecificOptions) given on the command
   /// line: each must be one the scenario uses (ScenarioInfo::options).
   std::vector<std::string> given_options;
@@ -100,19 +104,7 @@ struct ScenarioOptionError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// RC script (--rc-script FILE): text lines `t ch0 ch1 ch2 ch3 ch4 ch5 [valid]`
-/// or the short form `t,throttle,turn[,arm]` (channels in [-1, 1], link valid;
-/// a first line naming the columns is skipped) (whitespace or commas; '#' starts
-/// a comment), times increasing; channels hold from each line's time until the
-/// next (valid defaults to 1).
-struct RcScriptLine {
-  double t_s = 0.0;
-  std::array<double, kRcChannels> channels{};
-  bool valid = true;
-};
-/// @throws ScenarioOptionError naming the file, line and reason.
-std::vector<RcScriptLine> load_rc_script(const std::string& path);
-/// A simulator hook (SimBackend::Hook) that applies `script` (empty script: no hook).
+/// A simulator hook (SimBackend::Hook) that applies an RC script (missions/input_files.hpp; empty script: no hook).
 SimBackend::Hook rc_script_hook(std::vector<RcScriptLine> script);
 
 /// Everything a scenario function gets.
@@ -223,7 +215,5 @@ nlohmann::json run_scenario(const ScenarioOptions& options);
 /// Runs a scenario into `sink` (may be nullptr) without touching files.
 nlohmann::json run_scenario(const ScenarioOptions& options, TelemetrySink* sink);
 
-/// Names of ControllerKind ("pid", "lqr").
-std::string_view controller_name(ControllerKind kind);
 
 }  // namespace bb

@@ -188,7 +188,7 @@ TEST(Scenario, RcScriptIsHeldFromEachLineToTheNext) {
     std::ofstream f(path);
     f << "0 0 0 1 0 0\n";
   }
-  EXPECT_THROW((void)load_rc_script(path), ScenarioOptionError);
+  EXPECT_THROW((void)load_rc_script(path), InputFileError);
 }
 
 }  // namespace

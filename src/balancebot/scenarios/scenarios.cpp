@@ -1,6 +1,7 @@
 /// The scenario table of `balancebot sim` and the simulator's own scenarios.
 /// To add a scenario, append one line to the table in scenarios() (see
 /// scenarios/scenario.hpp, "Adding a scenario").
+#include "balancebot/missions/missions.hpp"
 #include "balancebot/scenarios/balance_scenarios.hpp"
 #include "balancebot/scenarios/bench.hpp"
 #include "balancebot/scenarios/scenario.hpp"
@@ -77,18 +78,18 @@ const std::vector<ScenarioInfo>& scenarios() {
        false, 600.0, run_motor_test, ""},
       {"bifilar", "Body hung from two strings (bench.bifilar), released from a twist; writes the gyro trace DIR/bifilar.csv for inertia (default 60 s).",
        false, 60.0, run_bifilar, ""},
-      {"balance", "Held upright to calibrate, armed, released; holds its position (60 s).", true, 62.0, run_balance, ""},
+      {"balance", "Held upright to calibrate, armed, released; holds its position (60 s).", true, mission_default_duration_s("balance"), run_balance, ""},
       {"step-theta", "Body-angle reference step --step RAD (default 0.1) with the position loop off; the robot runs off, so keep it short.", true, 4.0, run_step_theta, "--step"},
       {"step-position", "Wheel-position step --step M (default 0.3) at the event time; stepinfo of true x.", true, 12.0, run_step_position, "--step"},
       {"step-velocity", "Forward-velocity step --step M/S (default 0.3); stepinfo of the true speed (over 0.1 s).", true, 12.0, run_step_velocity, "--step"},
       {"step-heading", "Heading step --step RAD (default 1); stepinfo of the true heading.", true, 12.0, run_step_heading, "--step"},
       {"push", "Balancing, then a horizontal push --impulse N*S (default 0.2) at the centre of mass; recovery result.", true, 10.0, run_push, "--impulse"},
       {"tilt-recovery", "Calibrated upright, tilted by hand to --initial-tilt RAD, released armed (turning at --initial-rate RAD/S, pushed by --impulse N*S); recovery result.", true, 6.0, run_tilt_recovery, "--initial-tilt --initial-rate --impulse"},
-      {"rc", "Driven by an RC script --rc-script FILE (lines t,throttle,turn[,arm]); link loss -> hold, then disarm.", true, 30.0, run_rc, ""},
+      {"rc", "Driven by an RC script --rc-script FILE (lines t,throttle,turn[,arm]); link loss -> hold, then disarm.", true, mission_default_duration_s("rc"), run_rc, ""},
       {"square", "Rotate-translate-rotate around a square on odometry (--side M, default 1; --laps N, default 1; --direction ccw|cw), from the origin facing +x, until done.",
-       true, 300.0, run_square, "--side --laps --direction"},
+       true, mission_default_duration_s("square"), run_square, "--side --laps --direction"},
       {"waypoints", "Rotate-translate-rotate through the waypoints of --waypoints FILE (CSV x_m,y_m[,heading_rad] or YAML), from the origin facing +x, until done.",
-       true, 300.0, run_waypoints, "--waypoints"},
+       true, mission_default_duration_s("waypoints"), run_waypoints, "--waypoints"},
       // Other issues: append one line here, e.g.
       // {"balance", "...", true, 10.0, run_balance, "--option-it-reads"},
   };

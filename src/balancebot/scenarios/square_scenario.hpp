@@ -8,7 +8,7 @@
 /// odometry heading (control step LinearRef::path, TurnRef::path). It runs until
 /// the planner is done (or --duration, or a fall).
 ///
-/// summary.json adds, against ground truth (analysis/path_metrics.hpp):
+/// summary.json adds, against ground truth (missions/summaries.hpp square_metrics):
 ///   square: side_m, laps, direction, completed, follow_time_s
 ///   path: eq46_error_m, eq47_dx_m, eq47_dy_m, rms_cross_track_m, max_cross_track_m, samples
 ///         (true path against the reference square)
@@ -17,8 +17,7 @@
 ///   odometry.{arc,icr,gyro}: path (the model's own trajectory against the square),
 ///         end_error (goal minus the model's final pose), drift (model minus truth at the end)
 
-#include "balancebot/analysis/run_metrics.hpp"
-#include "balancebot/runtime/mission.hpp"
+#include "balancebot/planning/rtr.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
 #include <string>
@@ -28,20 +27,14 @@ namespace bb {
 ScenarioOutcome run_square(ScenarioContext& ctx);
 
 /// `waypoints`: rotate-translate-rotate through the waypoints of --waypoints FILE
-/// (planning/rtr.hpp load_waypoints: CSV or YAML), from the origin facing +x.
+/// (missions/input_files.hpp load_waypoints: CSV or YAML), from the origin facing +x.
 /// Metrics: "waypoints" {file, count, completed, follow_time_s}, "path" (cross-track
 /// error of the true path against the polyline origin -> waypoints), "end_error"
 /// (true final pose against the last waypoint).
 ScenarioOutcome run_waypoints(ScenarioContext& ctx);
 
-/// The waypoints of a --waypoints FILE option, for `sim` and `run`.
+/// The waypoints of sim's --waypoints FILE option.
 /// @throws ScenarioOptionError "--waypoints FILE:LINE: reason" (or "needs FILE" if empty).
 std::vector<Waypoint> load_waypoints_option(const std::string& path);
-
-/// The keys above from a square's run (shared with `balancebot run`): truth
-/// keys (path, end_error, odometry.*.drift) only where the run had ground truth
-/// (the simulator, processor in the loop, motion capture).
-nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& mission, double side_m, int laps,
-                              const std::string& direction, const Config& config, const RunResult& run);
 
 }  // namespace bb

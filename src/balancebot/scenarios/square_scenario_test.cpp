@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 namespace bb {
 namespace {
@@ -50,6 +51,22 @@ void expect_done(ControllerKind k) {
 
 TEST(SquareScenario, PidDrivesTheMetreSquareWithModelMismatchAndNoise) { expect_done(ControllerKind::pid); }
 TEST(SquareScenario, LqrDrivesTheMetreSquareWithModelMismatchAndNoise) { expect_done(ControllerKind::lqr); }
+
+TEST(SquareScenario, WaypointsCompletedOnlyWhenTheLastIsReached) {
+  const std::string path = ::testing::TempDir() + "one_waypoint.csv";
+  std::ofstream(path) << "0.3,0\n";
+  ScenarioOptions o;
+  o.scenario = "waypoints";
+  o.waypoints_path = path;
+  const nlohmann::json done = run_scenario(o, nullptr);
+  EXPECT_TRUE(done["waypoints"]["completed"].get<bool>());
+  EXPECT_LT(done["end_error"]["distance_m"].get<double>(), 0.05);
+  // Cut short while it drives (the path starts about 2.2 s in): not completed.
+  o.duration_s = 3.0;
+  const nlohmann::json cut = run_scenario(o, nullptr);
+  EXPECT_FALSE(cut["waypoints"]["completed"].get<bool>());
+  EXPECT_TRUE(cut["waypoints"]["follow_time_s"].is_null());
+}
 
 TEST(SquareScenario, RefusesBadOptions) {
   ScenarioOptions o;

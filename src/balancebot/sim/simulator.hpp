@@ -166,4 +166,10 @@ class Simulator {
   std::vector<Scheduled> faults_;
 };
 
+/// The hand of a held start: pins the body at `held` (upright at rest unless
+/// given) on every tick before `release_s`, then lets go.
+inline void hold_before_release(Simulator& sim, double t_s, double release_s, const PlantState& held = PlantState{}) {
+  if (t_s < release_s - 1e-9) sim.hold(held, 0.0);
+}
+
 }  // namespace bb

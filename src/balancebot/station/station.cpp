@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <list>
 #include <map>
@@ -133,7 +134,7 @@ StationCommand parse_station_command(std::uint32_t topic_index, std::string_view
     }
     case 2: {
       c.controller = text("controller");
-      if (c.controller != "pid" && c.controller != "lqr") throw StationCommandError("expected {\"controller\": \"pid\"|\"lqr\"}");
+      if (!parse_controller_kind(c.controller)) throw StationCommandError("expected {\"controller\": \"pid\"|\"lqr\"}");
       c.kind = K::controller;
       return c;
     }
@@ -262,7 +263,7 @@ struct Station::Impl final : TelemetrySink {
     rebuild = true;
     accepted.fetch_add(1, std::memory_order_relaxed);
     nlohmann::json j = nlohmann::json::object();
-    for (const auto& [k, v] : changes) j[k] = nlohmann::json::parse(v == "pid" || v == "lqr" ? "\"" + v + "\"" : v, nullptr, false);
+    for (const auto& [k, v] : changes) j[k] = nlohmann::json::parse(parse_controller_kind(v) ? "\"" + v + "\"" : v, nullptr, false);
     event("parameter", what, {{"changes", j}, {"switch", control.switches() + 1}});
     return true;
   }
@@ -487,6 +488,18 @@ Config Station::tuned_config() const {
 }
 std::uint64_t Station::rows_dropped() const { return impl_->dropped.load(); }
 std::uint64_t Station::changes_accepted() const { return impl_->accepted.load(); }
+nlohmann::json Station::summary() const {
+  return {{"changes_accepted", changes_accepted()}, {"switches", impl_->control.switches()}, {"rows_dropped", rows_dropped()}};
+}
+
+std::unique_ptr<RunAttachment> attach_station(StationOptions options, const Config& config, const std::string& out_dir) {
+  options.save_path = (std::filesystem::path(out_dir) / "tuned.yaml").string();
+  auto station = std::make_unique<Station>(std::move(options), config);
+  station->start();
+  std::fprintf(stderr, "live: %s\n", station->url().c_str());
+  std::fflush(stderr);
+  return station;
+}
 
 namespace {
 std::vector<double> current_values(const Config& c, const Tunable& t) {

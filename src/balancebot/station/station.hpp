@@ -29,6 +29,7 @@
 #include "balancebot/config/config.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 #include "balancebot/runtime/live_control.hpp"
+#include "balancebot/runtime/run_attachment.hpp"
 #include "balancebot/runtime/startup.hpp"
 
 #include <cstdint>
@@ -88,12 +89,12 @@ StationCommand parse_station_command(std::uint32_t topic_index, std::string_view
 /// drive limits). Each is checked by the configuration's rules when set.
 std::vector<std::string> station_parameter_names();
 
-class Station {
+class Station final : public RunAttachment {
  public:
   /// @param config the controller's configuration of the run (the base of every change)
   /// @throws std::invalid_argument for bad options.
   Station(StationOptions options, const Config& config);
-  ~Station();  ///< stop()
+  ~Station() override;  ///< stop()
   Station(const Station&) = delete;
   Station& operator=(const Station&) = delete;
 
@@ -101,15 +102,17 @@ class Station {
   /// @throws std::runtime_error if the address cannot be bound.
   void start();
   /// Stops the worker and the server. Idempotent.
-  void stop();
+  void stop() override;
 
   [[nodiscard]] std::string url() const;
   [[nodiscard]] std::uint16_t port() const;
 
   /// A sink that forwards each row to `inner` (may be null) and to the station.
-  [[nodiscard]] TelemetrySink* tee(TelemetrySink* inner);
-  [[nodiscard]] ArmRequests& arm_requests();
-  [[nodiscard]] LiveControl& control();
+  [[nodiscard]] TelemetrySink* tee(TelemetrySink* inner) override;
+  [[nodiscard]] ArmRequests& arm_requests() override;
+  [[nodiscard]] LiveControl& control() override;
+  /// summary.json's "live": changes_accepted, switches, rows_dropped.
+  [[nodiscard]] nlohmann::json summary() const override;
 
   /// The configuration with every accepted change (what /cmd/save writes).
   [[nodiscard]] Config tuned_config() const;
@@ -123,5 +126,10 @@ class Station {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+/// The station of a run writing into `out_dir` (its /cmd/save writes
+/// out_dir/tuned.yaml), started, its address on stderr ("live: URL").
+/// @throws as Station and Station::start.
+std::unique_ptr<RunAttachment> attach_station(StationOptions options, const Config& config, const std::string& out_dir);
 
 }  // namespace bb

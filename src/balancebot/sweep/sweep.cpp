@@ -269,7 +269,7 @@ std::string sim_command(const ScenarioOptions& o) {
     a.push_back(v);
   };
   if (!o.config_path.empty()) add("--config", o.config_path);
-  if (o.controller) add("--controller", std::string(controller_name(*o.controller)));
+  if (o.controller) add("--controller", std::string(to_string(*o.controller)));
   add("--seed", std::to_string(o.seed));
   if (o.duration_s) add("--duration", num(*o.duration_s));
   if (o.initial_tilt_rad != d.initial_tilt_rad) add("--initial-tilt", num(o.initial_tilt_rad));

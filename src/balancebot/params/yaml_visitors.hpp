@@ -2,7 +2,8 @@
 /// @file yaml_visitors.hpp
 /// The YAML machinery behind the parameter declarations of param_visitor.hpp,
 /// shared by every file format declared that way (the robot configuration,
-/// config/config.cpp, and the board file, robot/board.cpp):
+/// config/config.cpp, and the board file, robot/board.cpp), the parameters
+/// layer both build on:
 ///
 ///   Reporter   collects ConfigIssue records (file:line:col, key, reason) and
 ///              knows which keys came from --set
@@ -13,8 +14,9 @@
 ///
 /// Only .cpp files include this header (it brings in yaml-cpp).
 
-#include "balancebot/config/config.hpp"
 #include "balancebot/core/param_visitor.hpp"
+#include "balancebot/core/text.hpp"
+#include "balancebot/params/issues.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -29,15 +31,9 @@
 
 namespace bb {
 
-std::string format_number(double x);  // shortest text that reads back as x (config.cpp)
-
 namespace yaml_visit {
 
-inline std::string short_number(double x) {
-  std::string s = format_number(x);
-  if (s.size() > 2 && s.compare(s.size() - 2, 2, ".0") == 0) s.resize(s.size() - 2);
-  return s;
-}
+using bb::short_number;
 
 inline std::string scalar_text(const YAML::Node& n) {
   if (n.IsScalar()) return "'" + n.Scalar() + "'";
@@ -100,7 +96,7 @@ inline bool overflows_double(const std::string& text) {
   return end == text.c_str() + text.size() && errno == ERANGE && std::isinf(v);
 }
 
-/// Reads a YAML tree into a Config, checking types, presence, ranges and unknown keys.
+/// Reads a YAML tree into a declared struct, checking types, presence, ranges and unknown keys.
 class Loader {
  public:
   Loader(const YAML::Node& root, Reporter& rep) : rep_(rep) { frames_.push_back({root, "", true, {}}); }
@@ -230,7 +226,7 @@ class Loader {
     frames_.pop_back();
   }
 
-  /// Unknown keys at the top level; call after Config::visit.
+  /// Unknown keys at the top level; call after the struct's visit().
   void finish() { finish_frame(); }
 
  private:

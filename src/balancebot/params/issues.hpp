@@ -1,0 +1,34 @@
+#pragma once
+/// @file issues.hpp
+/// What a file declared with core/param_visitor.hpp (the robot configuration,
+/// the board file) reports when it is wrong: one ConfigIssue per problem, with
+/// where it is (file, line, column, or the --set that gave it), the key and the
+/// reason, all of them thrown together as a ConfigError.
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace bb {
+
+/// One problem found in a configuration.
+struct ConfigIssue {
+  std::string source;  ///< file name, "--set" or "<built-in>"
+  int line = 0;        ///< 1-based; 0 when unknown
+  int column = 0;      ///< 1-based; 0 when unknown
+  std::string key;     ///< dotted path, e.g. "motors.left.resistance_ohm"
+  std::string reason;
+  [[nodiscard]] std::string str() const;  ///< "file:line:col: key: reason"
+};
+
+/// Thrown for any bad configuration; what() lists every issue, one per line.
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(std::vector<ConfigIssue> issues);
+  [[nodiscard]] const std::vector<ConfigIssue>& issues() const { return issues_; }
+
+ private:
+  std::vector<ConfigIssue> issues_;
+};
+
+}  // namespace bb
