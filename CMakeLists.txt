@@ -274,4 +274,8 @@ if(BB_BENCH_OBJECTS)
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)
   add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2
                     DEPENDS balancebot_bench USES_TERMINAL)
+  # Every benchmark once (one iteration each, about 3 s): one that throws or
+  # aborts fails the suite. The figures come from the bench target, not here.
+  add_test(NAME bench.each_runs COMMAND balancebot_bench --benchmark_min_time=0)
+  set_tests_properties(bench.each_runs PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
 endif()

@@ -35,7 +35,7 @@ void run(benchmark::State& state, bb::ControllerKind kind) {
   cfg.control.controller = kind;
   // The stream is open loop (the command does not move the robot), so a PID
   // integrator may wind up to the limit: keep the saturation timer from disarming.
-  cfg.safety.saturation_time_s = 1e9;
+  cfg.safety.saturation_time_s = 1e6;  // 10^8 ticks: longer than any run here, within the tick counter
   const bb::ControlConstants c = bb::make_control_constants(cfg);
   bb::ControlState s = bb::make_control_state(c);
   bb::force_armed(c, s);
@@ -64,8 +64,8 @@ void run(benchmark::State& state, bb::ControllerKind kind) {
 void BM_ControlStepLqrRecovering(benchmark::State& state) {
   bb::ControllerConfig cfg;
   cfg.control.controller = bb::ControllerKind::lqr;
-  cfg.safety.saturation_time_s = 1e9;
-  cfg.safety.disagree_time_s = 1e9;
+  cfg.safety.saturation_time_s = 1e6;  // 10^8 ticks: longer than any run here, within the tick counter
+  cfg.safety.disagree_time_s = 1e6;
   const bb::ControlConstants c = bb::make_control_constants(cfg);
   bb::ControlState s = bb::make_control_state(c);
   bb::force_armed(c, s);
