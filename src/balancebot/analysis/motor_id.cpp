@@ -242,17 +242,31 @@ FirstOrderFit fit_first_order_step(const std::vector<double>& t_s, const std::ve
   return f;
 }
 
-MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
+namespace {
+
+// ---- the stages of identify_motor, in the order it runs them.
+
+/// What every stage reads: the log, the options and the log converted once.
+struct MotorIdInput {
+  const MotorLog& log;
+  const MotorIdOptions& opt;
+  double rad_per_count = 0.0;
+  double dt = 0.0;             ///< the median sample period
+  std::vector<double> theta;   ///< wheel angle, rad
+  std::vector<double> v_app;   ///< duty x battery voltage, V
+};
+
+void check_motor_id_options(const MotorIdOptions& opt) {
   require_positive(opt.resistance_ohm, "resistance (R)");
   require_positive(opt.counts_per_rev, "counts per revolution");
   require_positive(opt.nominal_voltage_v, "nominal voltage");
   if (std::isfinite(opt.settle_time_s) && opt.settle_time_s < 0.0)
     throw std::invalid_argument("settle time must be >= 0, got " + num(opt.settle_time_s));
   if (!(opt.duty_tolerance >= 0.0)) throw std::invalid_argument("duty tolerance must be >= 0");
-  check_motor_log(log);
+}
 
+MotorIdInput prepare_motor_log(const MotorLog& log, const MotorIdOptions& opt) {
   const std::size_t n = log.size();
-  const double R = opt.resistance_ohm;
   const double rad_per_count = 2.0 * std::numbers::pi / opt.counts_per_rev;
   std::vector<double> theta(n), v_app(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -261,55 +275,60 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
   }
   std::vector<double> dts;
   for (std::size_t k = 1; k < n; ++k) dts.push_back(log.t_s[k] - log.t_s[k - 1]);
-  const double dt = median(dts);
+  return MotorIdInput{log, opt, rad_per_count, median(dts), std::move(theta), std::move(v_app)};
+}
 
-  MotorIdResult r;
-  r.resistance_ohm = R;
-  r.nominal_voltage_v = opt.nominal_voltage_v;
-  r.counts_per_rev = opt.counts_per_rev;
-
-  // 1. Segments of constant duty.
+/// 1. Segments of constant duty.
+std::vector<MotorSegment> constant_duty_segments(const MotorLog& log, double duty_tolerance) {
+  std::vector<MotorSegment> out;
+  const std::size_t n = log.size();
   for (std::size_t k = 0; k < n;) {
     std::size_t e = k;
-    while (e + 1 < n && std::abs(log.duty[e + 1] - log.duty[k]) <= opt.duty_tolerance) ++e;
-    MotorSegment s;
-    s.first = k;
-    s.last = e;
-    s.duty = log.duty[k];
-    s.t_first_s = log.t_s[k];
-    s.t_last_s = log.t_s[e];
-    r.segments.push_back(s);
+    while (e + 1 < n && std::abs(log.duty[e + 1] - log.duty[k]) <= duty_tolerance) ++e;
+    MotorSegment seg;
+    seg.first = k;
+    seg.last = e;
+    seg.duty = log.duty[k];
+    seg.t_first_s = log.t_s[k];
+    seg.t_last_s = log.t_s[e];
+    out.push_back(seg);
     k = e + 1;
   }
-  const std::size_t nseg = r.segments.size();
-  auto seg_t0 = [&](std::size_t s) { return log.t_s[r.segments[s].first]; };
-  auto seg_t1 = [&](std::size_t s) { return log.t_s[r.segments[s].last]; };
+  return out;
+}
 
-  // 2. Step fits. Pass 1 (tau unknown): half the previous segment and all of the
-  // new one. Pass 2: windows scaled by the typical tau, previous part settled.
-  auto fit_step = [&](std::size_t s, std::size_t pre_first, std::size_t post_last) {
-    std::vector<double> tt(log.t_s.begin() + static_cast<std::ptrdiff_t>(pre_first),
-                           log.t_s.begin() + static_cast<std::ptrdiff_t>(post_last + 1));
-    std::vector<double> th(theta.begin() + static_cast<std::ptrdiff_t>(pre_first),
-                           theta.begin() + static_cast<std::ptrdiff_t>(post_last + 1));
-    const double t_step = seg_t0(s);
-    const double span = log.t_s[post_last] - t_step;
-    return fit_first_order_step(tt, th, t_step, std::max(dt / 5.0, 1e-6), std::max(span, 2.0 * dt));
-  };
+/// The step into segment `s`, fitted over the rows pre_first..post_last.
+FirstOrderFit fit_step_into(const MotorIdInput& in, const MotorSegment& seg, std::size_t pre_first, std::size_t post_last) {
+  const auto& t = in.log.t_s;
+  std::vector<double> tt(t.begin() + static_cast<std::ptrdiff_t>(pre_first), t.begin() + static_cast<std::ptrdiff_t>(post_last + 1));
+  std::vector<double> th(in.theta.begin() + static_cast<std::ptrdiff_t>(pre_first),
+                         in.theta.begin() + static_cast<std::ptrdiff_t>(post_last + 1));
+  const double t_step = seg.t_first_s;
+  const double span = t[post_last] - t_step;
+  return fit_first_order_step(tt, th, t_step, std::max(in.dt / 5.0, 1e-6), std::max(span, 2.0 * in.dt));
+}
+
+/// 2. Step fits, pass 1 (tau unknown: half the previous segment and all of the
+/// new one): the typical tau_m, NaN when no step gives one.
+double typical_tau(const MotorIdInput& in, const std::vector<MotorSegment>& segs) {
   std::vector<double> tau_pass1;
-  for (std::size_t s = 1; s < nseg; ++s) {
-    const auto& prev = r.segments[s - 1];
-    const auto& cur = r.segments[s];
+  for (std::size_t s = 1; s < segs.size(); ++s) {
+    const auto& prev = segs[s - 1];
+    const auto& cur = segs[s];
     if (cur.last - cur.first + 1 < 6) continue;
     const std::size_t pre_first = prev.first + (prev.last - prev.first) / 2;
     try {
-      const FirstOrderFit f = fit_step(s, pre_first, cur.last);
-      const bool interior = f.tau_s.value > 2.0 * dt / 5.0 && f.tau_s.value < 0.5 * (seg_t1(s) - seg_t0(s));
+      const FirstOrderFit f = fit_step_into(in, cur, pre_first, cur.last);
+      const bool interior = f.tau_s.value > 2.0 * in.dt / 5.0 && f.tau_s.value < 0.5 * (cur.t_last_s - cur.t_first_s);
       if (interior && f.omega_before * f.omega_after >= 0.0 && f.omega_after != 0.0) tau_pass1.push_back(f.tau_s.value);
     } catch (const std::invalid_argument&) {
     }
   }
-  const double tau_typ = median(tau_pass1);
+  return median(tau_pass1);
+}
+
+/// The settle time: given, 10 tau_m, or 0.5 s with a warning.
+void choose_settle_time(const MotorIdOptions& opt, double tau_typ, MotorIdResult& r) {
   if (std::isfinite(opt.settle_time_s)) {
     r.settle_time_s = opt.settle_time_s;
   } else if (std::isfinite(tau_typ)) {
@@ -318,15 +337,20 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     r.settle_time_s = 0.5;
     r.warnings.push_back("no usable duty step to estimate tau_m: settle time 0.5 s assumed (set it with --settle)");
   }
+}
 
-  // 3. Steady parts of the non-zero segments.
+/// 3. Steady parts of the non-zero segments: each level's speed, voltage and
+/// current. @throws MeasurementError when a level does not turn or none is steady.
+std::vector<std::size_t> steady_levels(const MotorIdInput& in, MotorIdResult& r) {
+  const MotorLog& log = in.log;
+  const MotorIdOptions& opt = in.opt;
   std::vector<std::size_t> level_segments;
   double longest = 0.0;
-  for (std::size_t s = 0; s < nseg; ++s) {
+  for (std::size_t s = 0; s < r.segments.size(); ++s) {
     MotorSegment& seg = r.segments[s];
-    longest = std::max(longest, seg_t1(s) - seg_t0(s));
+    longest = std::max(longest, seg.t_last_s - seg.t_first_s);
     std::size_t k = seg.first;
-    while (k <= seg.last && log.t_s[k] < seg_t0(s) + r.settle_time_s) ++k;
+    while (k <= seg.last && log.t_s[k] < seg.t_first_s + r.settle_time_s) ++k;
     seg.steady_first = k;
     seg.steady_samples = k <= seg.last ? seg.last - k + 1 : 0;
     seg.t_steady_s = k <= seg.last ? log.t_s[k] : seg.t_last_s;
@@ -339,15 +363,15 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
                              num(dcounts) +
                              " counts over the steady part); every non-zero duty level must turn the wheel: raise the "
                              "duty above the dead band, check the encoder, or remove the segment");
-    seg.speed_radps = slope_estimate(log.t_s, theta, a, b, seg.speed_fit_rms_counts);
-    seg.speed_fit_rms_counts /= rad_per_count;
-    seg.voltage_v = mean_estimate(v_app, a, b);
+    seg.speed_radps = slope_estimate(log.t_s, in.theta, a, b, seg.speed_fit_rms_counts);
+    seg.speed_fit_rms_counts /= in.rad_per_count;
+    seg.voltage_v = mean_estimate(in.v_app, a, b);
     seg.current_a = mean_estimate(log.current_a, a, b);
     seg.steady = true;
     level_segments.push_back(s);
   }
   if (level_segments.empty()) {
-    std::string why = "no steady segment in " + log.source + ": " + std::to_string(nseg) +
+    std::string why = "no steady segment in " + log.source + ": " + std::to_string(r.segments.size()) +
                       " constant-duty segment(s), the longest lasts " + num(longest) + " s; a level needs its duty held non-zero for the settle time (" +
                       num(r.settle_time_s) + " s) plus at least " + std::to_string(opt.min_steady_samples) + " samples";
     bool any_nonzero = false;
@@ -355,37 +379,42 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     if (!any_nonzero) why += " (every row has duty 0)";
     throw MeasurementError(why);
   }
+  return level_segments;
+}
 
-  // Direction: speeds must have the sign of the applied voltage.
+/// Direction: speeds must have the sign of the applied voltage.
+void orient_levels(const MotorLog& log, const std::vector<std::size_t>& levels, MotorIdResult& r) {
   double dot = 0.0;
-  for (std::size_t s : level_segments) dot += r.segments[s].voltage_v.value * r.segments[s].speed_radps.value;
+  for (std::size_t s : levels) dot += r.segments[s].voltage_v.value * r.segments[s].speed_radps.value;
   r.encoder_sign = dot < 0.0 ? -1 : 1;
   if (r.encoder_sign < 0) {
     r.warnings.push_back("encoder counts decrease for positive duty: speeds negated (in the robot configuration, "
                          "motor_polarity x encoder_polarity must then be -1 for this side)");
-    for (std::size_t s : level_segments) r.segments[s].speed_radps.value = -r.segments[s].speed_radps.value;
+    for (std::size_t s : levels) r.segments[s].speed_radps.value = -r.segments[s].speed_radps.value;
   }
-  for (std::size_t s : level_segments) {
+  for (std::size_t s : levels) {
     const auto& seg = r.segments[s];
     if (seg.speed_radps.value * seg.voltage_v.value <= 0.0)
       throw MeasurementError(rows_text(log, seg.first, seg.last) + ": wheel speed " + num(seg.speed_radps.value) +
                              " rad/s has the opposite sign to the applied voltage " + num(seg.voltage_v.value) +
                              " V, unlike the other levels");
   }
-  r.levels = level_segments.size();
-  const auto L = static_cast<Eigen::Index>(r.levels);
+  r.levels = levels.size();
+}
 
-  // 4a. K from V - R i = K omega (through the origin), errors in both V and omega.
+/// 4a. K from V - R i = K omega (through the origin), errors in both V and omega.
+Lsq fit_back_emf(const MotorLog& log, const std::vector<std::size_t>& levels, double R, MotorIdResult& r) {
+  const auto L = static_cast<Eigen::Index>(levels.size());
   Eigen::MatrixXd Xw(L, 1);
   Eigen::VectorXd yk(L), sk(L);
   for (Eigen::Index j = 0; j < L; ++j) {
-    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    const auto& seg = r.segments[levels[static_cast<std::size_t>(j)]];
     Xw(j, 0) = seg.speed_radps.value;
     yk[j] = seg.voltage_v.value - R * seg.current_a.value;
   }
   const double K0 = (Xw.col(0).dot(yk)) / Xw.col(0).squaredNorm();
   for (Eigen::Index j = 0; j < L; ++j) {
-    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    const auto& seg = r.segments[levels[static_cast<std::size_t>(j)]];
     sk[j] = std::sqrt(std::pow(seg.voltage_v.std_error, 2) + std::pow(R * seg.current_a.std_error, 2) +
                       std::pow(K0 * seg.speed_radps.std_error, 2));
   }
@@ -394,28 +423,34 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
   r.K = {K, std::sqrt(kfit.cov(0, 0))};
   r.K_residual_rms_v = rms(kfit.residual);
   if (!(K > 0.0)) throw MeasurementError(log.source + ": fitted K = " + num(K) + " is not positive; check the columns");
+  return kfit;
+}
 
-  // 4b. beta = b/K from i = beta omega [+ gamma sgn omega].
-  const Eigen::Index p = opt.coulomb ? 2 : 1;
+/// 4b. beta = b/K from i = beta omega [+ gamma sgn omega]; b and the Coulomb torque follow.
+Lsq fit_friction(const MotorIdInput& in, const std::vector<std::size_t>& levels, MotorIdResult& r) {
+  const bool coulomb = in.opt.coulomb;
+  const double K = r.K.value;
+  const auto L = static_cast<Eigen::Index>(levels.size());
+  const Eigen::Index p = coulomb ? 2 : 1;
   Eigen::MatrixXd Xi(L, p);
   Eigen::VectorXd yi(L), si(L);
   for (Eigen::Index j = 0; j < L; ++j) {
-    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    const auto& seg = r.segments[levels[static_cast<std::size_t>(j)]];
     Xi(j, 0) = seg.speed_radps.value;
-    if (opt.coulomb) Xi(j, 1) = seg.speed_radps.value > 0 ? 1.0 : -1.0;
+    if (coulomb) Xi(j, 1) = seg.speed_radps.value > 0 ? 1.0 : -1.0;
     yi[j] = seg.current_a.value;
   }
-  if (opt.coulomb) {
+  if (coulomb) {
     Eigen::MatrixXd Xs = Xi;
     Xs.col(0) /= Xs.col(0).cwiseAbs().maxCoeff();
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(Xs);
     if (L < 2 || svd.singularValues()[1] < 1e-3 * svd.singularValues()[0])
-      throw MeasurementError(log.source + ": the Coulomb friction fit needs steady levels at two or more different speeds (" +
+      throw MeasurementError(in.log.source + ": the Coulomb friction fit needs steady levels at two or more different speeds (" +
                              std::to_string(r.levels) + " level(s))");
   }
   const Eigen::VectorXd beta_pass0 = Xi.colPivHouseholderQr().solve(yi);
   for (Eigen::Index j = 0; j < L; ++j) {
-    const auto& seg = r.segments[level_segments[static_cast<std::size_t>(j)]];
+    const auto& seg = r.segments[levels[static_cast<std::size_t>(j)]];
     si[j] = std::hypot(seg.current_a.std_error, beta_pass0[0] * seg.speed_radps.std_error);
   }
   const Lsq ifit = weighted_lsq(Xi, yi, si);
@@ -423,16 +458,22 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
   r.current_residual_rms_a = rms(ifit.residual);
   // b = K beta with K and beta independent fits (errors add in quadrature).
   r.b = {K * r.beta.value, std::hypot(r.beta.value * r.K.std_error, K * r.beta.std_error)};
-  if (opt.coulomb) {
+  if (coulomb) {
     r.coulomb_current_a = {ifit.beta[1], std::sqrt(ifit.cov(1, 1))};
     r.coulomb_torque_nm = {K * ifit.beta[1], std::hypot(ifit.beta[1] * r.K.std_error, K * r.coulomb_current_a.std_error)};
   }
-  if (std::all_of(log.current_a.begin(), log.current_a.end(), [](double i) { return i == 0.0; }))
+  return ifit;
+}
+
+/// The fits' warnings: no current, scatter beyond the noise, a negative b.
+void warn_about_fits(const MotorIdInput& in, const Lsq& kfit, const Lsq& ifit, MotorIdResult& r) {
+  const auto& current = in.log.current_a;
+  if (std::all_of(current.begin(), current.end(), [](double i) { return i == 0.0; }))
     r.warnings.push_back("the current column is zero throughout: b cannot be measured (reported as 0) and K assumes no R i drop");
   if (ifit.dof > 0 && ifit.chi2 / ifit.dof > 9.0)
     r.warnings.push_back("the current fit's scatter is " + num(std::sqrt(ifit.chi2 / ifit.dof)) +
                          "x what the current noise explains: the friction is not purely viscous" +
-                         (opt.coulomb ? std::string() : std::string(" (try --coulomb for a constant friction torque)")));
+                         (in.opt.coulomb ? std::string() : std::string(" (try --coulomb for a constant friction torque)")));
   if (kfit.dof > 0 && kfit.chi2 / kfit.dof > 9.0)
     r.warnings.push_back("the K fit's scatter is " + num(std::sqrt(kfit.chi2 / kfit.dof)) +
                          "x what the noise explains: V - R i is not proportional to the speed (wrong R? a driver voltage drop?)");
@@ -440,72 +481,75 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
     r.warnings.push_back("fitted friction b = " + num(r.b.value) +
                          " N m s/rad is negative (current noise or offset larger than the friction current); "
                          "hold the levels longer or check the current sensor's zero");
+}
 
-  // 5a. Step fits, pass 2.
+/// Why a fitted step is not used for tau_m (empty: it is used).
+std::string step_note(const MotorIdInput& in, const MotorSegment& prev, const MotorSegment& cur, const FirstOrderFit& f,
+                      double window, bool prev_settled) {
+  const double tol = in.opt.duty_tolerance;
+  const double dw = std::abs(f.omega_after - f.omega_before);
+  // A start from rest fits omega_before ~ 0 of either sign: not a reversal.
+  const double still = 0.02 * std::max(std::abs(f.omega_before), std::abs(f.omega_after));
+  const bool reverses = f.omega_before * f.omega_after < 0.0 && std::abs(f.omega_before) > still && std::abs(f.omega_after) > still;
+  if (!prev_settled) return "previous segment too short to settle";
+  if (std::abs(cur.duty) <= tol) return "step to rest (friction decides the end of the decay)";
+  if (reverses) return "speed reverses (friction and backlash are not first order)";
+  if (!(f.tau_s.value < 0.25 * window) || !(f.tau_s.value > in.dt / 2.0)) return "tau outside the fit window";
+  if (dw * f.tau_s.value < 20.0 * in.rad_per_count) return "step too small for the encoder resolution";
+  // At standstill static friction holds the wheel and the encoder's count
+  // sits at an arbitrary fraction of a count: a start from rest is less
+  // clean than a step between two turning levels.
+  if (std::abs(prev.duty) <= tol) return "start from rest (used only when no step between turning levels is)";
+  return "";
+}
+
+/// 5a. Step fits, pass 2: windows scaled by the typical tau, the previous part settled.
+void fit_steps(const MotorIdInput& in, double tau_typ, MotorIdResult& r) {
+  const auto& t = in.log.t_s;
   const double tau_w = std::isfinite(tau_typ) ? tau_typ : r.settle_time_s / 10.0;
   std::size_t short_segments = 0;
-  for (std::size_t s = 1; s < nseg; ++s) {
+  for (std::size_t s = 1; s < r.segments.size(); ++s) {
     const auto& prev = r.segments[s - 1];
     const auto& cur = r.segments[s];
     StepFit sf;
     sf.row = cur.first;
-    sf.t_step_s = seg_t0(s);
+    sf.t_step_s = cur.t_first_s;
     sf.duty_before = prev.duty;
     sf.duty_after = cur.duty;
     const bool prev_settled = prev.steady_samples >= 3;
     std::size_t pre_first = prev.first + (prev.last - prev.first) / 2;
     if (prev_settled) {
       pre_first = prev.steady_first;
-      while (pre_first < prev.last && log.t_s[pre_first] < sf.t_step_s - 10.0 * tau_w) ++pre_first;
+      while (pre_first < prev.last && t[pre_first] < sf.t_step_s - 10.0 * tau_w) ++pre_first;
     }
     std::size_t post_last = cur.first;
-    while (post_last < cur.last && log.t_s[post_last + 1] <= sf.t_step_s + 30.0 * tau_w) ++post_last;
+    while (post_last < cur.last && t[post_last + 1] <= sf.t_step_s + 30.0 * tau_w) ++post_last;
     sf.samples = post_last - pre_first + 1;
     if (post_last - cur.first + 1 < 6) {
       ++short_segments;
       continue;
     }
-    const FirstOrderFit f = fit_step(s, pre_first, post_last);
+    const FirstOrderFit f = fit_step_into(in, cur, pre_first, post_last);
     sf.speed_before_radps = r.encoder_sign * f.omega_before;
     sf.speed_after_radps = r.encoder_sign * f.omega_after;
     sf.tau_s = f.tau_s;
-    sf.rms_residual_counts = f.rms_residual_rad / rad_per_count;
-    const double window = log.t_s[post_last] - sf.t_step_s;
-    const double dw = std::abs(f.omega_after - f.omega_before);
-    // A start from rest fits omega_before ~ 0 of either sign: not a reversal.
-    const double still = 0.02 * std::max(std::abs(f.omega_before), std::abs(f.omega_after));
-    const bool reverses = f.omega_before * f.omega_after < 0.0 && std::abs(f.omega_before) > still &&
-                          std::abs(f.omega_after) > still;
-    if (!prev_settled) {
-      sf.note = "previous segment too short to settle";
-    } else if (std::abs(cur.duty) <= opt.duty_tolerance) {
-      sf.note = "step to rest (friction decides the end of the decay)";
-    } else if (reverses) {
-      sf.note = "speed reverses (friction and backlash are not first order)";
-    } else if (!(f.tau_s.value < 0.25 * window) || !(f.tau_s.value > dt / 2.0)) {
-      sf.note = "tau outside the fit window";
-    } else if (dw * f.tau_s.value < 20.0 * rad_per_count) {
-      sf.note = "step too small for the encoder resolution";
-    } else if (std::abs(prev.duty) <= opt.duty_tolerance) {
-      // At standstill static friction holds the wheel and the encoder's count
-      // sits at an arbitrary fraction of a count: a start from rest is less
-      // clean than a step between two turning levels.
-      sf.note = "start from rest (used only when no step between turning levels is)";
-    } else {
-      sf.used = true;
-    }
+    sf.rms_residual_counts = f.rms_residual_rad / in.rad_per_count;
+    sf.note = step_note(in, prev, cur, f, t[post_last] - sf.t_step_s, prev_settled);
+    sf.used = sf.note.empty();
     r.steps.push_back(sf);
   }
   if (short_segments > 0)
     r.warnings.push_back(std::to_string(short_segments) + " duty change(s) into segments shorter than 6 samples were not fitted");
-  if (std::none_of(r.steps.begin(), r.steps.end(), [](const StepFit& s) { return s.used; })) {
+  if (std::none_of(r.steps.begin(), r.steps.end(), [](const StepFit& sf) { return sf.used; })) {
     for (auto& sf : r.steps)
       if (sf.note.rfind("start from rest", 0) == 0) sf.used = true, sf.note.clear();
-    if (std::any_of(r.steps.begin(), r.steps.end(), [](const StepFit& s) { return s.used; }))
+    if (std::any_of(r.steps.begin(), r.steps.end(), [](const StepFit& sf) { return sf.used; }))
       r.warnings.push_back("tau_m from starts from rest only: add steps between two turning levels for a cleaner fit");
   }
+}
 
-  // 5b. tau_m: weighted mean of the used steps.
+/// 5b. tau_m, the weighted mean of the used steps, and the inertia I = tau_m K (beta + K/R).
+void tau_and_inertia(double R, MotorIdResult& r) {
   double sw = 0.0, swx = 0.0;
   std::vector<std::pair<double, double>> used;
   for (const auto& sf : r.steps)
@@ -515,33 +559,58 @@ MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
       sw += 1.0 / (se * se);
       swx += sf.tau_s.value / (se * se);
     }
-  if (!used.empty()) {
-    const double m = swx / sw;
-    double var = 1.0 / sw;
-    if (used.size() > 1) {
-      double chi2 = 0.0;
-      for (const auto& [v, se] : used) chi2 += (v - m) * (v - m) / (se * se);
-      var *= std::max(1.0, chi2 / static_cast<double>(used.size() - 1));
-    }
-    r.tau_m_s = {m, std::sqrt(var)};
-    // I = tau_m K (beta + K/R): partial derivatives w.r.t. tau_m, K, beta.
-    const double beta = r.beta.value;
-    const double I = m * K * (beta + K / R);
-    const double dI_dtau = K * (beta + K / R);
-    const double dI_dK = m * (beta + 2.0 * K / R);
-    const double dI_dbeta = m * K;
-    r.inertia_kgm2 = {I, std::sqrt(std::pow(dI_dtau * r.tau_m_s.std_error, 2) + std::pow(dI_dK * r.K.std_error, 2) +
-                                   std::pow(dI_dbeta * r.beta.std_error, 2))};
-  } else {
+  if (used.empty()) {
     r.warnings.push_back("no usable duty step between two turning levels of the same direction: inertia not determined");
+    return;
   }
+  const double m = swx / sw;
+  double var = 1.0 / sw;
+  if (used.size() > 1) {
+    double chi2 = 0.0;
+    for (const auto& [v, se] : used) chi2 += (v - m) * (v - m) / (se * se);
+    var *= std::max(1.0, chi2 / static_cast<double>(used.size() - 1));
+  }
+  r.tau_m_s = {m, std::sqrt(var)};
+  // Partial derivatives of I with respect to tau_m, K and beta.
+  const double K = r.K.value, beta = r.beta.value;
+  const double I = m * K * (beta + K / R);
+  const double dI_dtau = K * (beta + K / R);
+  const double dI_dK = m * (beta + 2.0 * K / R);
+  const double dI_dbeta = m * K;
+  r.inertia_kgm2 = {I, std::sqrt(std::pow(dI_dtau * r.tau_m_s.std_error, 2) + std::pow(dI_dK * r.K.std_error, 2) +
+                                 std::pow(dI_dbeta * r.beta.std_error, 2))};
+}
 
-  // 5c. Stall torque and no-load speed at the nominal voltage (eq. 12-13);
-  // omega_NL = V / (K + R beta) keeps K and beta independent.
-  const double V = opt.nominal_voltage_v;
+/// 5c. Stall torque and no-load speed at the nominal voltage (eq. 12-13);
+/// omega_NL = V / (K + R beta) keeps K and beta independent.
+void nominal_figures(double V, double R, MotorIdResult& r) {
+  const double K = r.K.value;
   r.stall_torque_nm = {K * V / R, V / R * r.K.std_error};
   const double den = K + R * r.beta.value;
   r.no_load_speed_radps = {V / den, V / (den * den) * std::hypot(r.K.std_error, R * r.beta.std_error)};
+}
+
+}  // namespace
+
+MotorIdResult identify_motor(const MotorLog& log, const MotorIdOptions& opt) {
+  check_motor_id_options(opt);
+  check_motor_log(log);
+  const MotorIdInput in = prepare_motor_log(log, opt);
+  MotorIdResult r;
+  r.resistance_ohm = opt.resistance_ohm;
+  r.nominal_voltage_v = opt.nominal_voltage_v;
+  r.counts_per_rev = opt.counts_per_rev;
+  r.segments = constant_duty_segments(log, opt.duty_tolerance);
+  const double tau_typ = typical_tau(in, r.segments);
+  choose_settle_time(opt, tau_typ, r);
+  const std::vector<std::size_t> levels = steady_levels(in, r);
+  orient_levels(log, levels, r);
+  const Lsq kfit = fit_back_emf(log, levels, opt.resistance_ohm, r);
+  const Lsq ifit = fit_friction(in, levels, r);
+  warn_about_fits(in, kfit, ifit, r);
+  fit_steps(in, tau_typ, r);
+  tau_and_inertia(opt.resistance_ohm, r);
+  nominal_figures(opt.nominal_voltage_v, opt.resistance_ohm, r);
   return r;
 }
 
