@@ -17,6 +17,7 @@ PACKAGES=(
   libmujoco-dev          # MuJoCo: the physics engine the simulated plant is checked against (docs/mujoco.md)
   libbenchmark-dev       # benchmarks
   jq                     # command-line tests read --json output and summary.json
+  universal-ctags        # function extents for tools/check_function_length.py
   python3-dev pybind11-dev python3-pybind11  # the Python module (python/, docs/python.md): headers, pybind11
   python3-numpy python3-pytest  # the module's arrays and its tests (run with /usr/bin/python3)
   chromium               # headless browser for the report's end-to-end test
