@@ -621,171 +621,214 @@ std::pair<nlohmann::json, SweepTable> merge_sweep_dirs(const std::vector<std::st
 
 // --- summary ---------------------------------------------------------------------------------------
 
-nlohmann::json sweep_summary(const nlohmann::json& meta, const SweepTable& table, int worst) {
-  auto col = [&table](const std::string& name) -> std::ptrdiff_t {
+namespace {
+
+/// runs.csv as the summary reads it: columns by name, a row's verdict and
+/// missed targets, the primary metric of a row.
+struct SummaryView {
+  const SweepTable& table;
+  std::ptrdiff_t c_success, c_error, c_command, c_targets, c_primary;
+
+  SummaryView(const SweepTable& t, const std::string& primary)
+      : table(t), c_success(col("success")), c_error(col("error")), c_command(col("command")), c_targets(col("failed_targets")),
+        c_primary(col(primary)) {}
+  [[nodiscard]] std::ptrdiff_t col(const std::string& name) const {
     const auto it = std::find(table.header.begin(), table.header.end(), name);
     return it == table.header.end() ? -1 : it - table.header.begin();
-  };
-  const std::ptrdiff_t c_success = col("success"), c_error = col("error"), c_command = col("command"), c_targets = col("failed_targets");
-  // The keys of a row's missed targets (none in a table from before the column).
-  auto missed = [&](const std::vector<std::string>& r) {
+  }
+  [[nodiscard]] std::size_t size() const { return table.rows.size(); }
+  [[nodiscard]] const std::string& cell(std::size_t row, std::ptrdiff_t c) const { return table.rows[row][static_cast<std::size_t>(c)]; }
+  [[nodiscard]] bool success(std::size_t row) const { return cell(row, c_success) == "1"; }
+  /// The keys of a row's missed targets (none in a table from before the column).
+  [[nodiscard]] nlohmann::json missed(std::size_t row) const {
     nlohmann::json keys = nlohmann::json::array();
     if (c_targets >= 0)
-      for (auto& k : split(r[static_cast<std::size_t>(c_targets)], ' '))
+      for (auto& k : split(cell(row, c_targets), ' '))
         if (!k.empty()) keys.push_back(k);
     return keys;
-  };
-  const std::size_t n = table.rows.size();
-  std::int64_t ok = 0, errors = 0;
-  for (const auto& r : table.rows) {
-    ok += r[static_cast<std::size_t>(c_success)] == "1";
-    errors += !r[static_cast<std::size_t>(c_error)].empty();
   }
-  nlohmann::json s;
-  s["scenario"] = meta.value("scenario", std::string());
+  /// The row's primary metric (NaN without one).
+  [[nodiscard]] double key(std::size_t row) const { return c_primary < 0 ? std::nan("") : cell_number(cell(row, c_primary)); }
+};
+
+/// runs, succeeded, failed, errors, success_rate and how many runs missed each target.
+void count_runs(const SummaryView& v, nlohmann::json& s) {
+  const std::size_t n = v.size();
+  std::int64_t ok = 0, errors = 0;
+  nlohmann::json by_target = nlohmann::json::object();
+  for (std::size_t i = 0; i < n; ++i) {
+    ok += v.success(i);
+    errors += !v.cell(i, v.c_error).empty();
+    for (const auto& k : v.missed(i)) by_target[k.get<std::string>()] = by_target.value(k.get<std::string>(), std::int64_t{0}) + 1;
+  }
   s["runs"] = n;
   s["succeeded"] = ok;
   s["failed"] = static_cast<std::int64_t>(n) - ok;
   s["errors"] = errors;
   s["success_rate"] = n ? static_cast<double>(ok) / static_cast<double>(n) : 0.0;
-  // How many runs missed each target.
-  nlohmann::json by_target = nlohmann::json::object();
-  for (const auto& r : table.rows)
-    for (const auto& k : missed(r)) by_target[k.get<std::string>()] = by_target.value(k.get<std::string>(), std::int64_t{0}) + 1;
   s["target_failures"] = by_target;
-  // Per-metric statistics.
+}
+
+/// Per-metric statistics: n, min, mean, p50, p95, max of the finite values.
+nlohmann::json metric_statistics(const SummaryView& v, const nlohmann::json& metrics) {
   nlohmann::json stats = nlohmann::json::object();
-  for (const auto& m : meta.value("metrics", nlohmann::json::array())) {
-    const std::ptrdiff_t c = col(m.get<std::string>());
+  for (const auto& m : metrics) {
+    const std::ptrdiff_t c = v.col(m.get<std::string>());
     if (c < 0) continue;
-    std::vector<double> v;
-    for (const auto& r : table.rows) {
-      const double x = cell_number(r[static_cast<std::size_t>(c)]);
-      if (std::isfinite(x)) v.push_back(x);
+    std::vector<double> xs;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const double x = cell_number(v.cell(i, c));
+      if (std::isfinite(x)) xs.push_back(x);
     }
-    nlohmann::json j = {{"n", v.size()}};
-    if (!v.empty()) {
-      std::sort(v.begin(), v.end());
+    nlohmann::json j = {{"n", xs.size()}};
+    if (!xs.empty()) {
+      std::sort(xs.begin(), xs.end());
       double sum = 0.0;
-      for (double x : v) sum += x;
-      auto q = [&v](double p) { return v[static_cast<std::size_t>(std::llround(p * static_cast<double>(v.size() - 1)))]; };
-      j["min"] = v.front();
-      j["mean"] = sum / static_cast<double>(v.size());
+      for (double x : xs) sum += x;
+      auto q = [&xs](double p) { return xs[static_cast<std::size_t>(std::llround(p * static_cast<double>(xs.size() - 1)))]; };
+      j["min"] = xs.front();
+      j["mean"] = sum / static_cast<double>(xs.size());
       j["p50"] = q(0.5);
       j["p95"] = q(0.95);
-      j["max"] = v.back();
+      j["max"] = xs.back();
     }
     stats[m.get<std::string>()] = j;
   }
-  s["metrics"] = stats;
-  // The worst runs: the failed ones by index, then by the primary metric, highest first.
-  const std::string primary = meta.value("primary_metric", std::string());
-  const std::ptrdiff_t c_primary = col(primary);
+  return stats;
+}
+
+/// The worst runs (the failed ones by index, then by the primary metric,
+/// highest first; `worst` of them) and every failed run.
+void worst_runs(const SummaryView& v, const nlohmann::json& params, const std::string& primary, int worst, nlohmann::json& s) {
+  const std::size_t n = v.size();
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
-  auto key = [&](std::size_t i) { return c_primary < 0 ? std::nan("") : cell_number(table.rows[i][static_cast<std::size_t>(c_primary)]); };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    const bool fa = table.rows[a][static_cast<std::size_t>(c_success)] != "1", fb = table.rows[b][static_cast<std::size_t>(c_success)] != "1";
+    const bool fa = !v.success(a), fb = !v.success(b);
     if (fa != fb) return fa;
     if (fa) return false;  // failed: by index (stable)
-    const double ka = key(a), kb = key(b);
+    const double ka = v.key(a), kb = v.key(b);
     if (std::isnan(ka) || std::isnan(kb)) return !std::isnan(ka) && std::isnan(kb);
     return ka > kb;
   });
-  const auto params = meta.value("params", nlohmann::json::array());
   nlohmann::json w = nlohmann::json::array(), failed = nlohmann::json::array();
   for (std::size_t k = 0; k < order.size(); ++k) {
-    const auto& r = table.rows[order[k]];
-    nlohmann::json j = {{"index", std::stoll(r[0])}, {"seed", r[1]}, {"success", r[static_cast<std::size_t>(c_success)] == "1"},
-                        {"failed_targets", missed(r)}, {"error", r[static_cast<std::size_t>(c_error)]},
-                        {"command", r[static_cast<std::size_t>(c_command)]}};
+    const std::size_t i = order[k];
+    const auto& r = v.table.rows[i];
+    nlohmann::json j = {{"index", std::stoll(r[0])}, {"seed", r[1]}, {"success", v.success(i)},
+                        {"failed_targets", v.missed(i)}, {"error", v.cell(i, v.c_error)},
+                        {"command", v.cell(i, v.c_command)}};
     nlohmann::json values = nlohmann::json::object();
-    for (const auto& p : params) values[p["key"].get<std::string>()] = r[static_cast<std::size_t>(col(p["key"].get<std::string>()))];
+    for (const auto& p : params) values[p["key"].get<std::string>()] = v.cell(i, v.col(p["key"].get<std::string>()));
     j["values"] = values;
-    if (c_primary >= 0) j[primary] = r[static_cast<std::size_t>(c_primary)];
+    if (v.c_primary >= 0) j[primary] = v.cell(i, v.c_primary);
     if (static_cast<int>(k) < worst) w.push_back(j);
     if (!j["success"].get<bool>()) failed.push_back(j);
   }
   s["primary_metric"] = primary;
   s["worst"] = w;
   s["failed_runs"] = failed;
-  // Maps: success over each pair of parameters (each parameter alone when there is one).
-  auto axis = [&](const nlohmann::json& p, std::vector<double>& centres, std::vector<std::size_t>& bin_of_row) {
-    const std::ptrdiff_t c = col(p["key"].get<std::string>());
-    bin_of_row.assign(n, 0);
-    if (p.value("kind", std::string()) == "grid") {
-      for (const auto& v : p["values"]) centres.push_back(v.get<double>());
-      for (std::size_t i = 0; i < n; ++i) {
-        const double x = cell_number(table.rows[i][static_cast<std::size_t>(c)]);
-        std::size_t best = 0;
-        for (std::size_t k = 1; k < centres.size(); ++k)
-          if (std::abs(centres[k] - x) < std::abs(centres[best] - x)) best = k;
-        bin_of_row[i] = best;
-      }
-      return true;
-    }
-    double lo = INFINITY, hi = -INFINITY;
-    for (const auto& r : table.rows) {
-      const double x = cell_number(r[static_cast<std::size_t>(c)]);
-      lo = std::min(lo, x);
-      hi = std::max(hi, x);
-    }
-    const int bins = 10;
-    if (!(hi > lo)) hi = lo + 1.0;
-    for (int k = 0; k < bins; ++k) centres.push_back(lo + (hi - lo) * (k + 0.5) / bins);
+}
+
+/// A map's axis over parameter `p`: its grid values, or 10 bins over the drawn
+/// range; each row's bin. True for a grid.
+bool map_axis(const SummaryView& v, const nlohmann::json& p, std::vector<double>& centres, std::vector<std::size_t>& bin_of_row) {
+  const std::size_t n = v.size();
+  const std::ptrdiff_t c = v.col(p["key"].get<std::string>());
+  bin_of_row.assign(n, 0);
+  if (p.value("kind", std::string()) == "grid") {
+    for (const auto& x : p["values"]) centres.push_back(x.get<double>());
     for (std::size_t i = 0; i < n; ++i) {
-      const double x = cell_number(table.rows[i][static_cast<std::size_t>(c)]);
-      bin_of_row[i] = static_cast<std::size_t>(std::clamp(static_cast<int>((x - lo) / (hi - lo) * bins), 0, bins - 1));
+      const double x = cell_number(v.cell(i, c));
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < centres.size(); ++k)
+        if (std::abs(centres[k] - x) < std::abs(centres[best] - x)) best = k;
+      bin_of_row[i] = best;
     }
-    return false;
-  };
+    return true;
+  }
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = cell_number(v.cell(i, c));
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  const int bins = 10;
+  if (!(hi > lo)) hi = lo + 1.0;
+  for (int k = 0; k < bins; ++k) centres.push_back(lo + (hi - lo) * (k + 0.5) / bins);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = cell_number(v.cell(i, c));
+    bin_of_row[i] = static_cast<std::size_t>(std::clamp(static_cast<int>((x - lo) / (hi - lo) * bins), 0, bins - 1));
+  }
+  return false;
+}
+
+/// Success (and the primary metric's mean) over one parameter, or over a pair.
+nlohmann::json success_map(const SummaryView& v, const nlohmann::json* px, const nlohmann::json* py, const std::string& primary) {
+  const std::size_t n = v.size();
+  std::vector<double> xc, yc = {0.0};
+  std::vector<std::size_t> xb, yb(n, 0);
+  const bool xgrid = map_axis(v, *px, xc, xb);
+  bool ygrid = true;
+  if (py) {
+    yc.clear();
+    ygrid = map_axis(v, *py, yc, yb);
+  }
+  std::vector<std::int64_t> total(xc.size() * yc.size(), 0), good(total.size(), 0);
+  std::vector<double> metric_sum(total.size(), 0.0);
+  std::vector<std::int64_t> metric_n(total.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t cell = yb[i] * xc.size() + xb[i];
+    ++total[cell];
+    good[cell] += v.success(i);
+    const double m = v.key(i);
+    if (std::isfinite(m)) {
+      metric_sum[cell] += m;
+      ++metric_n[cell];
+    }
+  }
+  nlohmann::json j = {{"x", (*px)["key"]}, {"x_values", xc}, {"x_grid", xgrid}, {"runs", total}, {"succeeded", good}};
+  if (py) {
+    j["y"] = (*py)["key"];
+    j["y_values"] = yc;
+    j["y_grid"] = ygrid;
+  }
+  nlohmann::json mm = nlohmann::json::array();
+  for (std::size_t k = 0; k < total.size(); ++k)
+    mm.push_back(metric_n[k] ? nlohmann::json(metric_sum[k] / static_cast<double>(metric_n[k])) : nlohmann::json(nullptr));
+  j["metric"] = primary;
+  j["metric_mean"] = mm;
+  const bool roa = py && (((*px)["key"] == "initial-tilt" && (*py)["key"] == "initial-rate") ||
+                          ((*px)["key"] == "initial-rate" && (*py)["key"] == "initial-tilt"));
+  j["region_of_attraction"] = roa;
+  return j;
+}
+
+/// The maps: over each pair of parameters; one parameter alone over itself;
+/// one grid among drawn parameters over the grid too.
+nlohmann::json success_maps(const SummaryView& v, const nlohmann::json& params, const std::string& primary) {
   nlohmann::json maps = nlohmann::json::array();
-  auto add_map = [&](const nlohmann::json* px, const nlohmann::json* py) {
-    std::vector<double> xc, yc = {0.0};
-    std::vector<std::size_t> xb, yb(n, 0);
-    const bool xgrid = axis(*px, xc, xb);
-    bool ygrid = true;
-    if (py) {
-      yc.clear();
-      ygrid = axis(*py, yc, yb);
-    }
-    std::vector<std::int64_t> total(xc.size() * yc.size(), 0), good(total.size(), 0);
-    std::vector<double> metric_sum(total.size(), 0.0);
-    std::vector<std::int64_t> metric_n(total.size(), 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t cell = yb[i] * xc.size() + xb[i];
-      ++total[cell];
-      good[cell] += table.rows[i][static_cast<std::size_t>(c_success)] == "1";
-      const double m = key(i);
-      if (std::isfinite(m)) {
-        metric_sum[cell] += m;
-        ++metric_n[cell];
-      }
-    }
-    nlohmann::json j = {{"x", (*px)["key"]}, {"x_values", xc}, {"x_grid", xgrid}, {"runs", total}, {"succeeded", good}};
-    if (py) {
-      j["y"] = (*py)["key"];
-      j["y_values"] = yc;
-      j["y_grid"] = ygrid;
-    }
-    nlohmann::json mm = nlohmann::json::array();
-    for (std::size_t k = 0; k < total.size(); ++k)
-      mm.push_back(metric_n[k] ? nlohmann::json(metric_sum[k] / static_cast<double>(metric_n[k])) : nlohmann::json(nullptr));
-    j["metric"] = primary;
-    j["metric_mean"] = mm;
-    const bool roa = py && (((*px)["key"] == "initial-tilt" && (*py)["key"] == "initial-rate") ||
-                            ((*px)["key"] == "initial-rate" && (*py)["key"] == "initial-tilt"));
-    j["region_of_attraction"] = roa;
-    maps.push_back(j);
-  };
-  // One parameter alone: over it; one grid among drawn parameters: over the grid too.
   std::size_t grids = 0;
   for (const auto& p : params) grids += p.value("kind", std::string()) == "grid";
   for (const auto& p : params)
-    if (params.size() == 1 || (grids == 1 && p.value("kind", std::string()) == "grid")) add_map(&p, nullptr);
+    if (params.size() == 1 || (grids == 1 && p.value("kind", std::string()) == "grid")) maps.push_back(success_map(v, &p, nullptr, primary));
   for (std::size_t a = 0; a < params.size(); ++a)
-    for (std::size_t b = a + 1; b < params.size(); ++b) add_map(&params[a], &params[b]);
-  s["maps"] = maps;
+    for (std::size_t b = a + 1; b < params.size(); ++b) maps.push_back(success_map(v, &params[a], &params[b], primary));
+  return maps;
+}
+
+}  // namespace
+
+nlohmann::json sweep_summary(const nlohmann::json& meta, const SweepTable& table, int worst) {
+  const std::string primary = meta.value("primary_metric", std::string());
+  const SummaryView v(table, primary);
+  const auto params = meta.value("params", nlohmann::json::array());
+  nlohmann::json s;
+  s["scenario"] = meta.value("scenario", std::string());
+  count_runs(v, s);
+  s["metrics"] = metric_statistics(v, meta.value("metrics", nlohmann::json::array()));
+  worst_runs(v, params, primary, worst, s);
+  s["maps"] = success_maps(v, params, primary);
   return s;
 }
 
