@@ -23,7 +23,6 @@ STILL_LONG = {
     "src/balancebot/runtime/runtime.cpp:run_mission": 162,
     "src/balancebot/analysis/bifilar.cpp:fit_bifilar_trace": 162,
     "src/balancebot/robot/supervisor.cpp:run_supervised": 146,
-    "src/balancebot/control/safety.cpp:safety_update": 143,
 }
 
 

@@ -91,24 +91,25 @@ int count(int n, bool cond) noexcept { return cond ? std::min(n + 1, 1 << 30) : 
 
 }  // namespace
 
-SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const SafetyInputs& in) noexcept {
-  SafetyDecision d;
-  const double th = std::abs(in.theta_rad);
-  const bool battery_plausible = in.battery_v >= c.battery_min_v && in.battery_v <= c.battery_max_v;
+namespace {
 
+// ---- the stages of safety_update, in the order it runs them.
+
+/// The timers of the sensor and loop checks, and this tick's warnings.
+void count_and_warn(const SafetyConstants& c, SafetyState& s, const SafetyInputs& in, bool armed, bool battery_plausible) noexcept {
   s.stale = count(s.stale, !in.imu_fresh);
   s.stuck = count(s.stuck, in.imu_repeated);
   s.disagree = count(s.disagree, std::abs(in.theta_rad - in.theta_accel_rad) > c.disagree_angle_rad);
-  const bool armed = is_armed(s.mode);
   s.sat = count(s.sat, armed && in.inner_saturated);
   s.rc_lost = count(s.rc_lost, armed && in.rc_in_use && !in.rc_valid);
-
   s.warnings = 0;
   if (battery_plausible && in.battery_v < c.battery_low_v) s.warnings |= kWarnBatteryLow;
   if (!in.bias_ready) s.warnings |= kWarnBiasNotReady;
+}
 
-  // Every fault present this tick (telemetry `detected`), then the first of
-  // each class in the documented order.
+/// Every fault present this tick (telemetry `detected`).
+std::uint32_t detect(const SafetyConstants& c, const SafetyState& s, const SafetyInputs& in, bool armed, bool battery_plausible) noexcept {
+  const double th = std::abs(in.theta_rad);
   const bool enc_bad[2] = {in.enc_jump[0] || in.enc_stuck[0], in.enc_jump[1] || in.enc_stuck[1]};
   std::uint32_t det = 0;
   auto flag = [&det](bool cond, SafetyReason r) {
@@ -134,8 +135,19 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
   flag(in.motor_weak[1] && !in.motor_dead[1], SafetyReason::motor_right_weak);
   flag(armed && battery_plausible && in.battery_filtered_v < c.battery_low_v, SafetyReason::battery_low_hold);
   flag(s.rc_lost > 0, SafetyReason::rc_link_lost);
-  s.detected = det;
+  return det;
+}
 
+/// The first of each class in the documented order: a disarming fault, and a
+/// holding fault not latched before.
+struct Faults {
+  bool faulted = false;
+  SafetyReason fault = SafetyReason::startup;
+  bool hold_new = false;
+  SafetyReason hold = SafetyReason::startup;
+};
+
+Faults first_faults(std::uint32_t det, std::uint32_t hold_seen) noexcept {
   static constexpr SafetyReason kDisarmOrder[] = {
       SafetyReason::sensor_nonfinite, SafetyReason::battery_implausible, SafetyReason::imu_stale,
       SafetyReason::imu_stuck,        SafetyReason::tip_over,            SafetyReason::encoders_lost,
@@ -145,86 +157,102 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
       SafetyReason::encoder_left_jump, SafetyReason::encoder_right_jump, SafetyReason::encoder_left_stuck,
       SafetyReason::encoder_right_stuck, SafetyReason::motor_left_dead, SafetyReason::motor_right_dead,
       SafetyReason::motor_left_weak, SafetyReason::motor_right_weak, SafetyReason::battery_low_hold};
-  SafetyReason fault = SafetyReason::startup;
-  bool faulted = false;
+  Faults f;
   for (SafetyReason r : kDisarmOrder) {
     if (det & reason_bit(r)) {
-      fault = r;
-      faulted = true;
+      f.fault = r;
+      f.faulted = true;
       break;
     }
   }
-  SafetyReason hold = SafetyReason::startup;
-  bool hold_new = false;
   for (SafetyReason r : kHoldOrder) {
-    if ((det & reason_bit(r)) && !(s.hold_seen & reason_bit(r))) {
-      hold = r;
-      hold_new = true;
+    if ((det & reason_bit(r)) && !(hold_seen & reason_bit(r))) {
+      f.hold = r;
+      f.hold_new = true;
       break;
     }
   }
+  return f;
+}
 
+/// Armed: a fault or a disarm command disarms; a new holding fault holds;
+/// the RC link's loss holds and its return re-arms; the soft start ends.
+void step_armed(const SafetyConstants& c, SafetyState& s, const SafetyInputs& in, const Faults& f) noexcept {
+  if (f.faulted) {
+    enter(s, SafetyMode::disarmed, f.fault);
+  } else if (in.disarm_request) {
+    enter(s, SafetyMode::disarmed, SafetyReason::disarm_command);
+  } else if (f.hold_new) {
+    // A holding fault (latched): controlled stop, then hold, balancing. A
+    // later one only updates the reason.
+    s.hold_seen |= reason_bit(f.hold);
+    enter(s, SafetyMode::fault_hold, f.hold);
+  } else if (s.mode == SafetyMode::fault_hold) {
+    // stays until disarmed
+  } else if (s.rc_lost > 0) {
+    if (s.mode != SafetyMode::rc_hold) enter(s, SafetyMode::rc_hold, SafetyReason::rc_link_lost);
+    else if (s.rc_lost == c.rc_timeout_ticks + 1) s.reason = SafetyReason::rc_timeout;  // still holding
+  } else if (s.mode == SafetyMode::rc_hold) {
+    enter(s, SafetyMode::armed, SafetyReason::rc_link_restored);
+  } else if (s.mode == SafetyMode::soft_start) {
+    if (++s.soft >= c.soft_start_ticks) enter(s, SafetyMode::armed, SafetyReason::soft_start_done);
+  }
+  if (!is_armed(s.mode)) {
+    // Start the pick-up sequence over.
+    s.lying_seen = false;
+    s.lying = s.upright = 0;
+  }
+}
+
+/// Disarmed: the pick-up sequence (rc_balance: lying down for a while, then
+/// upright for a while) or an arm command arms, unless a check refuses it.
+/// True when it armed.
+bool step_disarmed(const SafetyConstants& c, SafetyState& s, const SafetyInputs& in, const Faults& f, bool arm_edge) noexcept {
+  const double th = std::abs(in.theta_rad);
+  s.lying = count(s.lying, th > c.lying_angle_rad);
+  if (s.lying >= c.lying_ticks) s.lying_seen = true;
+  s.upright = count(s.upright, s.lying_seen && th < c.upright_angle_rad);
+  const bool picked_up = s.lying_seen && s.upright >= c.upright_ticks;
+  if (!picked_up && !arm_edge) return false;
+  SafetyReason refuse = SafetyReason::startup;
+  bool refused = true;
+  // Tip-over, both encoders and a spent battery are judged while armed
+  // (the pick-up and the battery_low check cover them here).
+  if (f.faulted && f.fault != SafetyReason::tip_over && f.fault != SafetyReason::encoders_lost && f.fault != SafetyReason::battery_empty)
+    refuse = SafetyReason::fault_active;
+  else if (th >= c.upright_angle_rad) refuse = SafetyReason::not_upright;
+  else if (in.battery_v < c.battery_low_v) refuse = SafetyReason::battery_low;
+  else if (!in.bias_ready) refuse = SafetyReason::bias_not_ready;
+  else refused = false;
+  if (refused) {
+    s.reason = refuse;  // stays disarmed; a pick-up keeps trying while held upright
+    return false;
+  }
+  enter(s, c.soft_start_ticks > 0 ? SafetyMode::soft_start : SafetyMode::armed, picked_up ? SafetyReason::picked_up : SafetyReason::arm_command);
+  s.soft = 0;
+  s.sat = s.rc_lost = 0;
+  s.hold_seen = 0;
+  s.lying_seen = false;
+  s.lying = s.upright = 0;
+  return true;
+}
+
+}  // namespace
+
+SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const SafetyInputs& in) noexcept {
+  const bool battery_plausible = in.battery_v >= c.battery_min_v && in.battery_v <= c.battery_max_v;
+  const bool armed = is_armed(s.mode);
+  count_and_warn(c, s, in, armed, battery_plausible);
+  s.detected = detect(c, s, in, armed, battery_plausible);
+  const Faults f = first_faults(s.detected, s.hold_seen);
   const bool arm_edge = in.arm_request && !s.arm_prev;
   s.arm_prev = in.arm_request;
-
+  SafetyDecision d;
   if (armed) {
-    if (faulted) {
-      enter(s, SafetyMode::disarmed, fault);
-    } else if (in.disarm_request) {
-      enter(s, SafetyMode::disarmed, SafetyReason::disarm_command);
-    } else if (hold_new) {
-      // A holding fault (latched): controlled stop, then hold, balancing. A
-      // later one only updates the reason.
-      s.hold_seen |= reason_bit(hold);
-      enter(s, SafetyMode::fault_hold, hold);
-    } else if (s.mode == SafetyMode::fault_hold) {
-      // stays until disarmed
-    } else if (s.rc_lost > 0) {
-      if (s.mode != SafetyMode::rc_hold) enter(s, SafetyMode::rc_hold, SafetyReason::rc_link_lost);
-      else if (s.rc_lost == c.rc_timeout_ticks + 1) s.reason = SafetyReason::rc_timeout;  // still holding
-    } else if (s.mode == SafetyMode::rc_hold) {
-      enter(s, SafetyMode::armed, SafetyReason::rc_link_restored);
-    } else if (s.mode == SafetyMode::soft_start) {
-      if (++s.soft >= c.soft_start_ticks) enter(s, SafetyMode::armed, SafetyReason::soft_start_done);
-    }
-    if (!is_armed(s.mode)) {
-      // Start the pick-up sequence over.
-      s.lying_seen = false;
-      s.lying = s.upright = 0;
-    }
+    step_armed(c, s, in, f);
   } else {
-    // Pick-up sequence (rc_balance): lying down for a while, then upright for a while.
-    s.lying = count(s.lying, th > c.lying_angle_rad);
-    if (s.lying >= c.lying_ticks) s.lying_seen = true;
-    s.upright = count(s.upright, s.lying_seen && th < c.upright_angle_rad);
-    const bool picked_up = s.lying_seen && s.upright >= c.upright_ticks;
-    if (picked_up || arm_edge) {
-      SafetyReason refuse = SafetyReason::startup;
-      bool refused = true;
-      // Tip-over, both encoders and a spent battery are judged while armed
-      // (the pick-up and the battery_low check cover them here).
-      if (faulted && fault != SafetyReason::tip_over && fault != SafetyReason::encoders_lost &&
-          fault != SafetyReason::battery_empty)
-        refuse = SafetyReason::fault_active;
-      else if (th >= c.upright_angle_rad) refuse = SafetyReason::not_upright;
-      else if (in.battery_v < c.battery_low_v) refuse = SafetyReason::battery_low;
-      else if (!in.bias_ready) refuse = SafetyReason::bias_not_ready;
-      else refused = false;
-      if (refused) {
-        s.reason = refuse;  // stays disarmed; a pick-up keeps trying while held upright
-      } else {
-        enter(s, c.soft_start_ticks > 0 ? SafetyMode::soft_start : SafetyMode::armed,
-              picked_up ? SafetyReason::picked_up : SafetyReason::arm_command);
-        s.soft = 0;
-        s.sat = s.rc_lost = 0;
-        s.hold_seen = 0;
-        s.lying_seen = false;
-        s.lying = s.upright = 0;
-        d.just_armed = true;
-      }
-    }
+    d.just_armed = step_disarmed(c, s, in, f, arm_edge);
   }
-
   if (s.mode == SafetyMode::soft_start) s.warnings |= kWarnSoftStart;
   d.motors_enabled = is_armed(s.mode);
   d.hold_position = s.mode == SafetyMode::rc_hold || s.mode == SafetyMode::fault_hold;
