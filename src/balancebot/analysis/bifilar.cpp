@@ -104,8 +104,11 @@ double small_amplitude_period(double period_s, double amplitude_rad) {
   return period_s * std::numbers::pi / (2.0 * ellip_k(std::sin(amplitude_rad / 2.0)));
 }
 
-BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vector<double>& gyro,
-                                  const std::string& source) {
+namespace {
+
+// ---- the stages of fit_bifilar_trace, in the order it runs them.
+
+void check_trace(const std::vector<double>& t, const std::vector<double>& gyro, const std::string& source) {
   const std::size_t n = t.size();
   if (gyro.size() != n) throw MeasurementError(source + ": time and gyro columns differ in length");
   if (n < 20) throw MeasurementError(source + ": too few samples: " + std::to_string(n) + " (need at least 20)");
@@ -116,25 +119,46 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
       throw MeasurementError(source + ": time does not increase at sample " + std::to_string(k + 1) + " (t = " + num(t[k]) +
                              " s)");
   }
+}
 
-  // Noise from second differences (robust: median absolute value).
+/// The rate's noise from second differences (robust: median absolute value).
+double trace_noise(const std::vector<double>& gyro) {
   std::vector<double> d2;
-  for (std::size_t k = 1; k + 1 < n; ++k) d2.push_back(std::abs(gyro[k + 1] - 2.0 * gyro[k] + gyro[k - 1]));
-  const double sigma = 1.4826 * median_of(d2) / std::sqrt(6.0);
+  for (std::size_t k = 1; k + 1 < gyro.size(); ++k) d2.push_back(std::abs(gyro[k + 1] - 2.0 * gyro[k] + gyro[k - 1]));
+  return 1.4826 * median_of(d2) / std::sqrt(6.0);
+}
 
-  BifilarTraceFit fit;
-  fit.noise_radps = sigma;
-  double bias = median_of(gyro);
-  std::vector<double> x(n);
+/// The swing's true mean rate over whole cycles, (psi(end) - psi(start)) /
+/// duration. The rate's zero crossings are the swing's turning points, psi =
+/// +-(peak rate)/omega there; with damping they shrink, so it is not zero.
+double true_mean_rate(const Crossings& c, std::size_t last) {
+  const double omega = std::numbers::pi * static_cast<double>(last) / (c.t[last] - c.t[0]);
+  // psi at crossing j: the lobe after it has the sign of the rate, so psi is
+  // at the opposite turning point: psi_j = -sign(P_j) |P|/omega.
+  auto turning = [&](std::size_t j) {
+    const double p_after = j < c.peak.size() ? c.peak[j] : -c.peak[j - 1];
+    const double mag = j == 0 ? std::abs(c.peak[0])
+                              : (j < c.peak.size() ? 0.5 * (std::abs(c.peak[j - 1]) + std::abs(c.peak[j])) : std::abs(c.peak[j - 1]));
+    return -(p_after > 0 ? 1.0 : -1.0) * mag / omega;
+  };
+  return (turning(last) - turning(0)) / (c.t[last] - c.t[0]);
+}
+
+/// The gyro bias and the half cycles well above the noise, in three passes
+/// (each removes the bias left over whole cycles). `x` is the rate less the bias.
+Crossings debiased_crossings(const std::vector<double>& t, const std::vector<double>& gyro, double sigma, double& bias,
+                             std::vector<double>& x) {
+  const std::size_t n = t.size();
+  bias = median_of(gyro);
+  x.assign(n, 0.0);
   Crossings c;
-  double h = 0.0;
   for (int pass = 0; pass < 3; ++pass) {
     double a0 = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
       x[k] = gyro[k] - bias;
       a0 = std::max(a0, std::abs(x[k]));
     }
-    h = std::max(4.0 * sigma, 0.02 * a0);
+    const double h = std::max(4.0 * sigma, 0.02 * a0);
     c = find_crossings(t, x, h, a0);
     // Keep the half cycles whose peak stands well above the noise.
     std::size_t keep = 0;
@@ -142,28 +166,122 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
     c.peak.resize(keep);
     c.t.resize(keep > 0 ? keep + 1 : std::min<std::size_t>(c.t.size(), 1));
     if (c.peak.size() < 4) break;
-    // Remaining bias: the mean rate over whole cycles, less the true mean rate
-    // (psi(end) - psi(start)) / duration. The rate's zero crossings are the
-    // swing's turning points, psi = +-(peak rate)/omega there; with damping
-    // they shrink, so the true mean rate over whole cycles is not zero.
+    // Remaining bias: the mean rate over whole cycles, less the true mean rate.
     const std::size_t last = c.t.size() - 1 - ((c.t.size() - 1) % 2);
     double s = 0.0;
     std::size_t m = 0;
     for (std::size_t k = 0; k < n; ++k)
       if (t[k] >= c.t[0] && t[k] < c.t[last]) s += x[k], ++m;
-    const double omega = std::numbers::pi * static_cast<double>(last) / (c.t[last] - c.t[0]);
-    // psi at crossing j: the lobe after it has the sign of the rate, so psi is
-    // at the opposite turning point: psi_j = -sign(P_j) |P|/omega.
-    auto turning = [&](std::size_t j) {
-      const double p_after = j < c.peak.size() ? c.peak[j] : -c.peak[j - 1];
-      const double mag = j == 0 ? std::abs(c.peak[0])
-                                : (j < c.peak.size() ? 0.5 * (std::abs(c.peak[j - 1]) + std::abs(c.peak[j]))
-                                                     : std::abs(c.peak[j - 1]));
-      return -(p_after > 0 ? 1.0 : -1.0) * mag / omega;
-    };
-    const double true_mean = (turning(last) - turning(0)) / (c.t[last] - c.t[0]);
-    if (m > 0) bias += s / static_cast<double>(m) - true_mean;
+    if (m > 0) bias += s / static_cast<double>(m) - true_mean_rate(c, last);
   }
+  return c;
+}
+
+/// The decay rate sigma_d from the peaks: ln|P| = c - sigma_d t.
+double decay_rate(const Crossings& c) {
+  double tm = 0.0, lm = 0.0;
+  const double m = static_cast<double>(c.peak.size());
+  for (std::size_t j = 0; j < c.peak.size(); ++j) tm += 0.5 * (c.t[j] + c.t[j + 1]), lm += std::log(std::abs(c.peak[j]));
+  tm /= m, lm /= m;
+  double stt = 0.0, stl = 0.0;
+  for (std::size_t j = 0; j < c.peak.size(); ++j) {
+    const double tj = 0.5 * (c.t[j] + c.t[j + 1]) - tm;
+    stt += tj * tj, stl += tj * (std::log(std::abs(c.peak[j])) - lm);
+  }
+  return stt > 0.0 ? -stl / stt : 0.0;
+}
+
+/// omega_0 of a full cycle from T = (4/omega_0) K(Omega/(2 omega_0)).
+double small_amplitude_w0(double T, double Omega) {
+  double w0 = 2.0 * std::numbers::pi / T;
+  for (int it = 0; it < 100; ++it) {
+    const double k = std::min(Omega / (2.0 * w0), 0.999);
+    const double w_new = 4.0 * ellip_k(k) / T;
+    if (std::abs(w_new - w0) < 1e-14 * w0) break;
+    w0 = w_new;
+  }
+  return w0;
+}
+
+/// Each full cycle (non-overlapping): its small-amplitude period, measured
+/// period, amplitude and the small-amplitude period's error from the peak rate's.
+struct Cycles {
+  std::vector<double> t0s, tms, amps, t0_amp_err;
+};
+
+Cycles full_cycles(const Crossings& c, double sigma, double sigma_d, double dt_mean, BifilarTraceFit& fit) {
+  Cycles cy;
+  for (std::size_t j = 0; j + 1 < c.peak.size(); j += 2) {
+    const double T = c.t[j + 2] - c.t[j];
+    const double Omega = 0.5 * (std::abs(c.peak[j]) + std::abs(c.peak[j + 1]));
+    const double w0 = small_amplitude_w0(T, Omega);
+    auto t0_of = [&](double w) { return 2.0 * std::numbers::pi / std::sqrt(w * w + sigma_d * sigma_d); };
+    cy.t0s.push_back(t0_of(w0));
+    cy.tms.push_back(T);
+    cy.amps.push_back(2.0 * std::asin(std::min(Omega / (2.0 * w0), 1.0)));
+    // The peak rate's error: a least-squares half sine over m samples has variance
+    // 2 sigma^2 / m; Omega averages two half cycles.
+    const double m1 = std::max(1.0, (c.t[j + 1] - c.t[j]) / dt_mean), m2 = std::max(1.0, (c.t[j + 2] - c.t[j + 1]) / dt_mean);
+    const double s_omega = 0.5 * std::sqrt(2.0 * sigma * sigma / m1 + 2.0 * sigma * sigma / m2);
+    cy.t0_amp_err.push_back(0.5 * std::abs(t0_of(small_amplitude_w0(T, Omega + s_omega)) -
+                                           t0_of(small_amplitude_w0(T, std::max(Omega - s_omega, 0.0)))));
+    const double wd = 2.0 * std::numbers::pi / T;
+    fit.cycle_period_s.push_back(2.0 * std::numbers::pi / std::sqrt(wd * wd + sigma_d * sigma_d));
+    fit.cycle_amplitude_rad.push_back(cy.amps.back());
+  }
+  return cy;
+}
+
+MeasuredValue mean_se(const std::vector<double>& v) {
+  const double m = static_cast<double>(v.size());
+  double s = 0.0;
+  for (double a : v) s += a;
+  const double mean = s / m;
+  double ss = 0.0;
+  for (double a : v) ss += (a - mean) * (a - mean);
+  return MeasuredValue{mean, v.size() > 1 ? std::sqrt(ss / (m - 1) / m) : std::numeric_limits<double>::quiet_NaN()};
+}
+
+/// Standard errors of the mean periods. Cycle j runs from crossing 2j to 2j+2:
+/// consecutive cycles share a crossing, so the mean of the measured periods
+/// telescopes to (c_2n - c_0)/n and its error is that of two crossings over n,
+/// not the cycles' scatter over sqrt(n) (which overstates it about sqrt(n)-fold).
+/// The crossing error sigma_c comes from the second differences of the measured
+/// periods, T_{j+1} - 2 T_j + T_{j-1} = c_{2j+4} - 3 c_{2j+2} + 3 c_{2j} - c_{2j-2}
+/// (variance 20 sigma_c^2; a steady drift of the period as the swing decays cancels). The small-amplitude
+/// period t0_j = k_j T_j moves with each crossing c_2j by k_{j-1} - k_j, and each
+/// cycle's amplitude correction adds its own, independent peak-rate error.
+/// Fewer than 5 cycles: the cycles' scatter (conservative), left as it is.
+void period_errors(const Cycles& cy, BifilarTraceFit& fit) {
+  const std::size_t nc = cy.t0s.size();
+  if (nc < 5) return;
+  double s3 = 0.0;
+  for (std::size_t j = 1; j + 1 < nc; ++j) {
+    const double dd = cy.tms[j + 1] - 2.0 * cy.tms[j] + cy.tms[j - 1];
+    s3 += dd * dd;
+  }
+  const double var_c = s3 / (20.0 * static_cast<double>(nc - 2));
+  const double n2 = static_cast<double>(nc) * static_cast<double>(nc);
+  auto k = [&](std::size_t j) { return cy.t0s[j] / cy.tms[j]; };
+  double kk = k(0) * k(0) + k(nc - 1) * k(nc - 1);
+  for (std::size_t j = 1; j < nc; ++j) kk += (k(j) - k(j - 1)) * (k(j) - k(j - 1));
+  double amp = 0.0;
+  for (double e : cy.t0_amp_err) amp += e * e;
+  fit.period_s.std_error = std::sqrt(var_c * kk / n2 + amp / n2);
+  fit.measured_period_s.std_error = std::sqrt(2.0 * var_c / n2);
+}
+
+}  // namespace
+
+BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vector<double>& gyro, const std::string& source) {
+  check_trace(t, gyro, source);
+  const std::size_t n = t.size();
+  BifilarTraceFit fit;
+  const double sigma = trace_noise(gyro);
+  fit.noise_radps = sigma;
+  double bias = 0.0;
+  std::vector<double> x;
+  const Crossings c = debiased_crossings(t, gyro, sigma, bias, x);
   fit.gyro_bias_radps = bias;
   if (c.peak.size() < 4) {
     double a0 = 0.0;
@@ -172,98 +290,19 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
                            " usable zero crossing(s) of the rate (amplitude " + num(a0) + " rad/s, noise " + num(sigma) +
                            " rad/s): need at least 2 full cycles of oscillation well above the noise");
   }
-
-  // Decay rate sigma_d from the peaks: ln|P| = c - sigma_d t.
-  {
-    double tm = 0.0, lm = 0.0;
-    const double m = static_cast<double>(c.peak.size());
-    for (std::size_t j = 0; j < c.peak.size(); ++j) tm += 0.5 * (c.t[j] + c.t[j + 1]), lm += std::log(std::abs(c.peak[j]));
-    tm /= m, lm /= m;
-    double stt = 0.0, stl = 0.0;
-    for (std::size_t j = 0; j < c.peak.size(); ++j) {
-      const double tj = 0.5 * (c.t[j] + c.t[j + 1]) - tm;
-      stt += tj * tj, stl += tj * (std::log(std::abs(c.peak[j])) - lm);
-    }
-    fit.damping_ratio = stt > 0.0 ? -stl / stt : 0.0;  // sigma_d for now
-  }
-  const double sigma_d = std::max(fit.damping_ratio, 0.0);
-
-  // Per full cycle (non-overlapping): omega_0 from T = (4/omega_0) K(Omega/(2 omega_0)).
-  auto small_amplitude_w0 = [](double T, double Omega) {
-    double w0 = 2.0 * std::numbers::pi / T;
-    for (int it = 0; it < 100; ++it) {
-      const double k = std::min(Omega / (2.0 * w0), 0.999);
-      const double w_new = 4.0 * ellip_k(k) / T;
-      if (std::abs(w_new - w0) < 1e-14 * w0) break;
-      w0 = w_new;
-    }
-    return w0;
-  };
+  const double sigma_d = std::max(decay_rate(c), 0.0);
   const double dt_mean = (t.back() - t.front()) / static_cast<double>(n - 1);
-  std::vector<double> t0s, tms, amps, t0_amp_err;
-  for (std::size_t j = 0; j + 1 < c.peak.size(); j += 2) {
-    const double T = c.t[j + 2] - c.t[j];
-    const double Omega = 0.5 * (std::abs(c.peak[j]) + std::abs(c.peak[j + 1]));
-    const double w0 = small_amplitude_w0(T, Omega);
-    auto t0_of = [&](double w) { return 2.0 * std::numbers::pi / std::sqrt(w * w + sigma_d * sigma_d); };
-    t0s.push_back(t0_of(w0));
-    tms.push_back(T);
-    amps.push_back(2.0 * std::asin(std::min(Omega / (2.0 * w0), 1.0)));
-    // The peak rate's error: a least-squares half sine over m samples has variance
-    // 2 sigma^2 / m; Omega averages two half cycles.
-    const double m1 = std::max(1.0, (c.t[j + 1] - c.t[j]) / dt_mean), m2 = std::max(1.0, (c.t[j + 2] - c.t[j + 1]) / dt_mean);
-    const double s_omega = 0.5 * std::sqrt(2.0 * sigma * sigma / m1 + 2.0 * sigma * sigma / m2);
-    t0_amp_err.push_back(0.5 * std::abs(t0_of(small_amplitude_w0(T, Omega + s_omega)) -
-                                        t0_of(small_amplitude_w0(T, std::max(Omega - s_omega, 0.0)))));
-    const double wd = 2.0 * std::numbers::pi / T;
-    fit.cycle_period_s.push_back(2.0 * std::numbers::pi / std::sqrt(wd * wd + sigma_d * sigma_d));
-    fit.cycle_amplitude_rad.push_back(amps.back());
-  }
-  auto mean_se = [](const std::vector<double>& v) {
-    const double m = static_cast<double>(v.size());
-    double s = 0.0;
-    for (double a : v) s += a;
-    const double mean = s / m;
-    double ss = 0.0;
-    for (double a : v) ss += (a - mean) * (a - mean);
-    return MeasuredValue{mean, v.size() > 1 ? std::sqrt(ss / (m - 1) / m) : std::numeric_limits<double>::quiet_NaN()};
-  };
-  fit.period_s = mean_se(t0s);
-  fit.measured_period_s = mean_se(tms);
-  // Standard errors of the mean periods. Cycle j runs from crossing 2j to 2j+2:
-  // consecutive cycles share a crossing, so the mean of the measured periods
-  // telescopes to (c_2n - c_0)/n and its error is that of two crossings over n,
-  // not the cycles' scatter over sqrt(n) (which overstates it about sqrt(n)-fold).
-  // The crossing error sigma_c comes from the second differences of the measured
-  // periods, T_{j+1} - 2 T_j + T_{j-1} = c_{2j+4} - 3 c_{2j+2} + 3 c_{2j} - c_{2j-2}
-  // (variance 20 sigma_c^2; a steady drift of the period as the swing decays cancels). The small-amplitude
-  // period t0_j = k_j T_j moves with each crossing c_2j by k_{j-1} - k_j, and each
-  // cycle's amplitude correction adds its own, independent peak-rate error.
-  // Fewer than 5 cycles: the cycles' scatter (conservative).
-  const std::size_t nc = t0s.size();
-  if (nc >= 5) {
-    double s3 = 0.0;
-    for (std::size_t j = 1; j + 1 < nc; ++j) {
-      const double dd = tms[j + 1] - 2.0 * tms[j] + tms[j - 1];
-      s3 += dd * dd;
-    }
-    const double var_c = s3 / (20.0 * static_cast<double>(nc - 2));
-    const double n2 = static_cast<double>(nc) * static_cast<double>(nc);
-    auto k = [&](std::size_t j) { return t0s[j] / tms[j]; };
-    double kk = k(0) * k(0) + k(nc - 1) * k(nc - 1);
-    for (std::size_t j = 1; j < nc; ++j) kk += (k(j) - k(j - 1)) * (k(j) - k(j - 1));
-    double amp = 0.0;
-    for (double e : t0_amp_err) amp += e * e;
-    fit.period_s.std_error = std::sqrt(var_c * kk / n2 + amp / n2);
-    fit.measured_period_s.std_error = std::sqrt(2.0 * var_c / n2);
-  }
-  fit.amplitude_rad = mean_se(amps).value;
-  fit.first_amplitude_rad = amps.front();
-  fit.last_amplitude_rad = amps.back();
-  fit.cycles = static_cast<int>(t0s.size());
+  const Cycles cy = full_cycles(c, sigma, sigma_d, dt_mean, fit);
+  fit.period_s = mean_se(cy.t0s);
+  fit.measured_period_s = mean_se(cy.tms);
+  period_errors(cy, fit);
+  fit.amplitude_rad = mean_se(cy.amps).value;
+  fit.first_amplitude_rad = cy.amps.front();
+  fit.last_amplitude_rad = cy.amps.back();
+  fit.cycles = static_cast<int>(cy.t0s.size());
   fit.damping_ratio = sigma_d * fit.period_s.value / (2.0 * std::numbers::pi);
   fit.t_first_s = c.t.front();
-  fit.t_last_s = c.t[2 * t0s.size()];
+  fit.t_last_s = c.t[2 * cy.t0s.size()];
   return fit;
 }
 
