@@ -20,7 +20,6 @@ LIMIT = 120
 STILL_LONG = {
     "src/balancebot/onboard/robot_run.cpp:control_process": 244,
     "src/balancebot/robot/hw_check.cpp:run_hw_check": 219,
-    "src/balancebot/robot/supervisor.cpp:run_supervised": 146,
 }
 
 

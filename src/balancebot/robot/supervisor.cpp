@@ -125,15 +125,18 @@ std::vector<std::string> MotorCutoff::describe() const {
   return out;
 }
 
-SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& child_main,
-                              const SupervisorOptions& options) {
-  if (!cutoff.prepared()) throw SupervisorError("motor cut-off not prepared: call prepare() before run_supervised");
-  Heartbeat* const heartbeat = options.heartbeat_timeout_s > 0.0 ? options.heartbeat : nullptr;
-  const auto timeout_ns = static_cast<std::int64_t>(options.heartbeat_timeout_s * 1e9);
-  if (heartbeat) heartbeat->reset();  // a previous child's beats must not count
-  sigset_t set, old;
+namespace {
+
+// ---- the stages of run_supervised.
+
+constexpr int kSupervisedSignals[] = {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+
+/// Blocks the signals the supervisor handles (the caller's mask in `old`) and
+/// opens a signalfd for them.
+int open_signal_fd(sigset_t& old) {
+  sigset_t set;
   sigemptyset(&set);
-  for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&set, s);
+  for (int s : kSupervisedSignals) sigaddset(&set, s);
   if (::pthread_sigmask(SIG_BLOCK, &set, &old) != 0) throw SupervisorError("pthread_sigmask failed");
   const int sfd = ::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
   if (sfd < 0) {
@@ -141,6 +144,157 @@ SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& c
     ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
     throw SupervisorError(std::string("signalfd: ") + std::strerror(err));
   }
+  return sfd;
+}
+
+/// The control process: the caller's mask with the forwarded signals
+/// deliverable (it must see them to halt itself), ended with its parent, no
+/// core dump unless asked for, `child_main`'s exit code.
+[[noreturn]] void control_process_main(const std::function<int()>& child_main, const sigset_t& old, pid_t parent, bool core_dumps) {
+  sigset_t child_mask = old;
+  for (int s : kSupervisedSignals) sigdelset(&child_mask, s);
+  ::pthread_sigmask(SIG_SETMASK, &child_mask, nullptr);
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (::getppid() != parent) ::_exit(1);  // the parent died before prctl
+  if (!core_dumps) {
+    rlimit none{0, 0};
+    ::setrlimit(RLIMIT_CORE, &none);
+  }
+  int code = 1;
+  try {
+    code = child_main();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "balancebot: control process: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "balancebot: control process: unknown exception\n");
+  }
+  std::fflush(nullptr);
+  ::_exit(code);
+}
+
+/// The motors off, timed from `reaped_ns`.
+void cut_motors(MotorCutoff& cutoff, SupervisedExit& result, std::int64_t reaped_ns) noexcept {
+  result.reaped_ns = reaped_ns;
+  result.failed_actions = cutoff.execute();
+  result.cut_ns = monotonic_ns();
+}
+
+/// The supervisor's watch over the control process `pid`.
+class Watch {
+ public:
+  Watch(MotorCutoff& cutoff, const SupervisorOptions& options, pid_t pid, int sfd, SupervisedExit& result)
+      : cutoff_(cutoff), options_(options), pid_(pid), sfd_(sfd), result_(result),
+        heartbeat_(options.heartbeat_timeout_s > 0.0 ? options.heartbeat : nullptr),
+        timeout_ns_(static_cast<std::int64_t>(options.heartbeat_timeout_s * 1e9)),
+        backstop_ns_(std::max<std::int64_t>(1000000, static_cast<std::int64_t>(options.backstop_s * 1e9))) {}
+
+  /// Until the control process is gone, stopped or hung: the motors are cut then.
+  void run() {
+    for (;;) {
+      sleep_until_due();
+      forward_signals();
+      if (child_ended()) break;
+      if (heartbeat_late()) break;
+      if (result_.forwarded && !result_.killed_after_grace && monotonic_ns() >= kill_at_ns_) {
+        ::kill(pid_, SIGKILL);
+        result_.killed_after_grace = true;
+      }
+    }
+    if (heartbeat_ && !result_.hung) result_.beats = heartbeat_->beats();
+  }
+
+ private:
+  /// Sleep until a signal, the backstop, or the moment the heartbeat would be
+  /// late: the last beat plus the timeout.
+  void sleep_until_due() const {
+    std::int64_t wait_ns = backstop_ns_;
+    if (heartbeat_) {
+      if (const std::int64_t last = heartbeat_->last_beat_ns(); last > 0)
+        wait_ns = std::clamp<std::int64_t>(last + timeout_ns_ - monotonic_ns(), 0, backstop_ns_);
+    }
+    const timespec wait{static_cast<time_t>(wait_ns / 1000000000LL), static_cast<long>(wait_ns % 1000000000LL)};
+    pollfd pfd{sfd_, POLLIN, 0};
+    ::ppoll(&pfd, 1, &wait, nullptr);
+  }
+
+  /// Every signal but SIGCHLD goes on to the control process, which halts
+  /// itself first; the grace for that starts with the first.
+  void forward_signals() {
+    signalfd_siginfo si{};
+    while (::read(sfd_, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
+      const int sig = static_cast<int>(si.ssi_signo);
+      if (sig == SIGCHLD) continue;
+      ::kill(pid_, sig);
+      if (!result_.forwarded) kill_at_ns_ = monotonic_ns() + static_cast<std::int64_t>(options_.halt_grace_s * 1e9);
+      result_.forwarded = true;
+    }
+  }
+
+  /// Exited, killed, stopped (a stopped controller does not control: motors
+  /// off, then end it) or reaped by someone else: the motors are cut.
+  bool child_ended() {
+    int status = 0;
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG | WUNTRACED);
+    if (r == pid_ && WIFSTOPPED(status)) {
+      cut_motors(cutoff_, result_, monotonic_ns());
+      result_.stopped = true;
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, &status, 0);
+      result_.signal = SIGKILL;
+      return true;
+    }
+    if (r == pid_) {
+      cut_motors(cutoff_, result_, monotonic_ns());
+      if (WIFEXITED(status)) result_.exit_code = WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) result_.signal = WTERMSIG(status);
+      return true;
+    }
+    if (r < 0 && errno == ECHILD) {
+      // Someone else reaped it: it is gone all the same.
+      cut_motors(cutoff_, result_, monotonic_ns());
+      return true;
+    }
+    return false;
+  }
+
+  /// Alive but not ticking (a debugger's ptrace stop, a deadlock, an endless
+  /// loop): the motors hold their last duty. Cut, then end it.
+  bool heartbeat_late() {
+    if (!heartbeat_) return false;
+    const std::int64_t last = heartbeat_->last_beat_ns();
+    const std::int64_t now = monotonic_ns();
+    if (!(last > 0 && now - last >= timeout_ns_)) return false;
+    cut_motors(cutoff_, result_, now);
+    result_.hung = true;
+    result_.last_beat_ns = last;
+    result_.beats = heartbeat_->beats();
+    ::kill(pid_, SIGKILL);
+    // A tracer reaps its tracee first; the parent is told after that.
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    result_.signal = SIGKILL;
+    return true;
+  }
+
+  MotorCutoff& cutoff_;
+  const SupervisorOptions& options_;
+  const pid_t pid_;
+  const int sfd_;
+  SupervisedExit& result_;
+  Heartbeat* const heartbeat_;
+  const std::int64_t timeout_ns_;
+  const std::int64_t backstop_ns_;
+  std::int64_t kill_at_ns_ = 0;
+};
+
+}  // namespace
+
+SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& child_main, const SupervisorOptions& options) {
+  if (!cutoff.prepared()) throw SupervisorError("motor cut-off not prepared: call prepare() before run_supervised");
+  if (options.heartbeat_timeout_s > 0.0 && options.heartbeat) options.heartbeat->reset();  // a previous child's beats must not count
+  sigset_t old;
+  const int sfd = open_signal_fd(old);
   std::fflush(nullptr);  // the child must not print the parent's buffered output again
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
@@ -151,31 +305,9 @@ SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& c
     throw SupervisorError(std::string("fork: ") + std::strerror(err));
   }
   if (pid == 0) {
-    // The control process.
     ::close(sfd);
-    // The caller's mask, but with the signals the parent forwards deliverable:
-    // the control process must see them to halt itself.
-    sigset_t child_mask = old;
-    for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigdelset(&child_mask, s);
-    ::pthread_sigmask(SIG_SETMASK, &child_mask, nullptr);
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(1);  // the parent died before prctl
-    if (!options.core_dumps) {
-      rlimit none{0, 0};
-      ::setrlimit(RLIMIT_CORE, &none);
-    }
-    int code = 1;
-    try {
-      code = child_main();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "balancebot: control process: %s\n", e.what());
-    } catch (...) {
-      std::fprintf(stderr, "balancebot: control process: unknown exception\n");
-    }
-    std::fflush(nullptr);
-    ::_exit(code);
+    control_process_main(child_main, old, parent, options.core_dumps);
   }
-
   // The supervisor. Under SCHED_FIFO it reacts within microseconds however
   // loaded the machine is; under SCHED_OTHER a busy machine can delay it by
   // tens of milliseconds. The caller's scheduling is restored on return.
@@ -187,81 +319,7 @@ SupervisedExit run_supervised(MotorCutoff& cutoff, const std::function<int()>& c
     result.rt_warning = set_realtime_priority(options.parent_rt_priority);
     result.parent_fifo = result.rt_warning.empty();
   }
-  std::int64_t kill_at_ns = 0;
-  const std::int64_t backstop_ns = std::max<std::int64_t>(1000000, static_cast<std::int64_t>(options.backstop_s * 1e9));
-  for (;;) {
-    // Sleep until a signal, the backstop, or the moment the heartbeat would be
-    // late: the last beat plus the timeout.
-    std::int64_t wait_ns = backstop_ns;
-    if (heartbeat) {
-      if (const std::int64_t last = heartbeat->last_beat_ns(); last > 0)
-        wait_ns = std::clamp<std::int64_t>(last + timeout_ns - monotonic_ns(), 0, backstop_ns);
-    }
-    const timespec wait{static_cast<time_t>(wait_ns / 1000000000LL), static_cast<long>(wait_ns % 1000000000LL)};
-    pollfd pfd{sfd, POLLIN, 0};
-    ::ppoll(&pfd, 1, &wait, nullptr);
-    signalfd_siginfo si{};
-    while (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
-      const int sig = static_cast<int>(si.ssi_signo);
-      if (sig == SIGCHLD) continue;
-      ::kill(pid, sig);  // the control process halts itself first
-      if (!result.forwarded) kill_at_ns = monotonic_ns() + static_cast<std::int64_t>(options.halt_grace_s * 1e9);
-      result.forwarded = true;
-    }
-    int status = 0;
-    const pid_t r = ::waitpid(pid, &status, WNOHANG | WUNTRACED);
-    if (r == pid && WIFSTOPPED(status)) {
-      // A stopped controller does not control: motors off, then end it.
-      result.reaped_ns = monotonic_ns();
-      result.failed_actions = cutoff.execute();
-      result.cut_ns = monotonic_ns();
-      result.stopped = true;
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      result.signal = SIGKILL;
-      break;
-    }
-    if (r == pid) {
-      result.reaped_ns = monotonic_ns();
-      result.failed_actions = cutoff.execute();
-      result.cut_ns = monotonic_ns();
-      if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-      if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
-      break;
-    }
-    if (r < 0 && errno == ECHILD) {
-      // Someone else reaped it: it is gone all the same.
-      result.reaped_ns = monotonic_ns();
-      result.failed_actions = cutoff.execute();
-      result.cut_ns = monotonic_ns();
-      break;
-    }
-    if (heartbeat) {
-      const std::int64_t last = heartbeat->last_beat_ns();
-      const std::int64_t now = monotonic_ns();
-      if (last > 0 && now - last >= timeout_ns) {
-        // Alive but not ticking (a debugger's ptrace stop, a deadlock, an
-        // endless loop): the motors hold their last duty. Cut, then end it.
-        result.reaped_ns = now;
-        result.failed_actions = cutoff.execute();
-        result.cut_ns = monotonic_ns();
-        result.hung = true;
-        result.last_beat_ns = last;
-        result.beats = heartbeat->beats();
-        ::kill(pid, SIGKILL);
-        // A tracer reaps its tracee first; the parent is told after that.
-        while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-        }
-        result.signal = SIGKILL;
-        break;
-      }
-    }
-    if (result.forwarded && !result.killed_after_grace && monotonic_ns() >= kill_at_ns) {
-      ::kill(pid, SIGKILL);
-      result.killed_after_grace = true;
-    }
-  }
-  if (heartbeat && !result.hung) result.beats = heartbeat->beats();
+  Watch(cutoff, options, pid, sfd, result).run();
   // Signals that arrived meanwhile were consumed through the signalfd.
   signalfd_siginfo si{};
   while (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
