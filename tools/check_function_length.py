@@ -19,7 +19,6 @@ LIMIT = 120
 # path:function -> its length today (lines, first to last).
 STILL_LONG = {
     "src/balancebot/onboard/robot_run.cpp:control_process": 244,
-    "src/balancebot/robot/hw_check.cpp:run_hw_check": 219,
 }
 
 
