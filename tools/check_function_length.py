@@ -2,9 +2,9 @@
 """No library function longer than 120 lines (src/balancebot, tests and benchmarks aside).
 
 Function extents come from Universal Ctags (--fields=+ne: start and end line).
-The functions still over the limit are listed below with the length they have
-now; each may shrink, never grow, and one at or under the limit must leave the
-list (an error says so), so the list only gets shorter.
+A function still over the limit, while one is being split, is listed in
+STILL_LONG with the length it has; it may shrink, never grow, and one at or
+under the limit must leave the list (an error says so). The list is empty.
 
   python3 tools/check_function_length.py      exit 1 with every problem
 """
@@ -17,9 +17,7 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 LIMIT = 120
 # path:function -> its length today (lines, first to last).
-STILL_LONG = {
-    "src/balancebot/onboard/robot_run.cpp:control_process": 244,
-}
+STILL_LONG: dict = {}
 
 
 def functions():
@@ -54,7 +52,10 @@ def main():
         print(p, file=sys.stderr)
     if problems:
         return 1
-    print(f"function length: every library function is within {LIMIT} lines but the {len(STILL_LONG)} still listed, none of them grown")
+    if STILL_LONG:
+        print(f"function length: every library function is within {LIMIT} lines but the {len(STILL_LONG)} still listed, none of them grown")
+    else:
+        print(f"function length: every library function is within {LIMIT} lines")
     return 0
 
 

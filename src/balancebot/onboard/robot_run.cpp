@@ -306,203 +306,205 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }
 
 /// The control process: everything from the drivers to summary.json.
-int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbeat) {
-  const fs::path dir(o.out_dir);
-  const std::string pid_path = (dir / "run.pid").string();
-  {
-    std::ofstream pid(pid_path);
-    pid << ::getpid() << "\n";
-  }
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) ::sigaction(sig, &sa, nullptr);
+/// The control process of `balancebot run`: its stages in the order it runs
+/// them. The members are declared in the order the stages make them, so they
+/// go in the reverse order (the loop's consumers before what they read from).
+class ControlProcess {
+ public:
+  ControlProcess(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbeat)
+      : o_(o), p_(p), cfg_(p.config), dt_(p.config.control.dt_s), dir_(o.out_dir), pid_path_((dir_ / "run.pid").string()),
+        tl_(balance_timeline(p.config)), heartbeat_(heartbeat) {}
 
-  const Config& cfg = p.config;
-  const double dt = cfg.control.dt_s;
-  // The ground station (--live) starts before the loop thread takes SCHED_FIFO,
-  // so its threads keep the normal policy and never compete with the loop.
-  std::unique_ptr<RunAttachment> station;
-  if (o.live) {
-    StationOptions so = *o.live;
-    so.gate_mission = false;  // the mission inside PAUSE and the LEDs waits for Start (LiveGatedMission)
-    station = attach_station(so, cfg, dir.string());
-  }
-  std::unique_ptr<StatusThread> status;
-  if (o.status) status = std::make_unique<StatusThread>(o.status, p.duration_s >= kUntilStopped_s ? 0.0 : p.duration_s);
-
-  // Devices: the real ones, or the simulated robot behind the same interfaces.
-  std::unique_ptr<GpioProvider> gpio;
-  std::unique_ptr<RegisterBus> bus;
-  std::unique_ptr<Simulator> sim;
-  std::unique_ptr<PilWorld> world;
-  const BalanceTimeline tl = balance_timeline(cfg);
-  std::unique_ptr<PilMocapRelay> relay;  // made once the mocap port is bound; the world's hook sends through it
-  if (p.pil) {
-    auto fake = make_fake_gpio(p.board);
-    auto mpu = make_fake_mpu(p.board);
-    SimOptions so;
-    so.seed = o.seed;
-    so.control_dt_s = dt;
-    sim = std::make_unique<Simulator>(plant_config(cfg), so);
-    sim->reset(PlantState{});
-    PilWorldOptions wo;
-    wo.dt_s = dt;
-    wo.realtime = !o.fast;
-    wo.rc = script_rc(p.rc_script);
-    wo.rc_calibration = p.rc_calibration;
-    const bool hold = o.mission == "balance" || o.mission == "rc";
-    if (hold || o.pil_mocap)
-      wo.hook = [tl, hold, &relay](Simulator& s, double t) {
-        if (hold) hold_before_release(s, t, tl.release_s);
-        if (relay) relay->send(s.truth(), t);
-      };
-    world = std::make_unique<PilWorld>(p.board, p.root, *sim, *fake, *mpu, std::move(wo));
-    gpio = std::move(fake);
-    bus = std::move(mpu);
-  } else {
-    gpio = make_libgpiod_provider(p.root);
-  }
-  RobotDevices devices = open_robot_devices(p.board, p.root, *gpio, std::move(bus), 1.0 / dt);
-  PilDataReady* pil_ready = nullptr;
-  if (world) {
-    auto r = std::make_unique<PilDataReady>(*world, std::move(devices.data_ready));
-    pil_ready = r.get();
-    devices.data_ready = std::move(r);
+  int run() {
+    write_pid_and_handle_signals();
+    start_station_and_status();
+    open_devices();
+    open_radio_and_panel();
+    make_backends();
+    make_mission();
+    open_telemetry();
+    loop();
+    write_json((dir_ / "summary.json").string(), summary());
+    std::error_code ec;
+    fs::remove(pid_path_, ec);
+    if (!failure_.empty()) {
+      std::fprintf(stderr, "balancebot: run: %s\n", failure_.c_str());
+      return 1;
+    }
+    return 0;
   }
 
-  // The radio: required for mission rc, optional otherwise.
-  std::unique_ptr<DsmReceiver> radio;
-  const std::string uart = world ? world->dsm_device() : rooted(p.root, p.board.dsm.uart);
-  auto open_radio = [&] {
-    DsmReceiverConfig rc;
-    rc.device = uart;
-    rc.calibration = p.rc_calibration;
-    return std::make_unique<DsmReceiver>(rc);
-  };
-  if (o.mission == "rc") {
-    radio = open_radio();
-  } else if (!world) {
-    radio = try_open<std::unique_ptr<DsmReceiver>>(o, "DSM radio on " + uart, open_radio);
+ private:
+  void write_pid_and_handle_signals() {
+    {
+      std::ofstream pid(pid_path_);
+      pid << ::getpid() << "\n";
+    }
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) ::sigaction(sig, &sa, nullptr);
   }
 
-  // PAUSE and the LEDs: useful, not required.
-  auto pause = try_open<std::unique_ptr<Button>>(o, "PAUSE button",
-                                                 [&] { return std::make_unique<Button>(*gpio, p.board.buttons.pause, "PAUSE", cfg.runtime.pause_debounce_s); });
-  auto red = try_open<std::unique_ptr<Led>>(o, "red LED", [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p.root, p.board.leds.red, "red LED")); });
-  auto green = try_open<std::unique_ptr<Led>>(o, "green LED",
-                                              [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p.root, p.board.leds.green, "green LED")); });
+  /// The ground station (--live) starts before the loop thread takes SCHED_FIFO,
+  /// so its threads keep the normal policy and never compete with the loop.
+  void start_station_and_status() {
+    if (o_.live) {
+      StationOptions so = *o_.live;
+      so.gate_mission = false;  // the mission inside PAUSE and the LEDs waits for Start (LiveGatedMission)
+      station_ = attach_station(so, cfg_, dir_.string());
+    }
+    if (o_.status) status_ = std::make_unique<StatusThread>(o_.status, p_.duration_s >= kUntilStopped_s ? 0.0 : p_.duration_s);
+  }
 
-  RobotBackend robot(std::move(devices), radio.get(), dt);
-  std::unique_ptr<PilBackend> pil_backend;
-  if (world) pil_backend = std::make_unique<PilBackend>(robot, *world, pil_ready, !o.fast);
-  Backend& device_backend = pil_backend ? static_cast<Backend&>(*pil_backend) : robot;
-  std::unique_ptr<MocapTruthBackend> mocap;
-  if (o.mocap) {
-    mocap = std::make_unique<MocapTruthBackend>(device_backend, *o.mocap);
-    say(o, o.mocap->udp.empty() ? "mocap: serial " + o.mocap->serial : "mocap: udp port " + std::to_string(mocap->udp_port()));
-    if (o.pil_mocap) relay = std::make_unique<PilMocapRelay>(mocap->udp_port());
-  }
-  Backend& backend = mocap ? static_cast<Backend&>(*mocap) : device_backend;
-
-  // The mission and its start-up.
-  std::unique_ptr<Mission> mission;
-  WaypointMission* path = nullptr;
-  RuntimeOptions ro;
-  ro.dt_s = dt;
-  ro.duration_s = p.duration_s;
-  ro.stop_on_fall = p.pil;  // in the loop, as in sim; a real robot's truth never says fallen
-  ro.params = cfg.runtime;
-  ro.stop = &g_stop;
-  if (o.mission == "balance") {
-    mission = std::make_unique<HoldMission>();
-    if (p.pil) ro.startup.arm_at_s = tl.arm_s;
-  } else if (o.mission == "rc") {
-    mission = std::make_unique<RcMission>(p.pil ? tl.release_s : 0.0);
-    if (p.pil) ro.startup.arm_at_s = tl.arm_s;
-  } else {
-    auto w = std::make_unique<WaypointMission>(cfg.planning, p.waypoints);
-    path = w.get();
-    mission = std::move(w);
-    if (p.pil) ro.startup.pulse_until_armed = true;
-  }
-  std::unique_ptr<LiveGatedMission> gated;
-  if (station) gated = std::make_unique<LiveGatedMission>(*mission, station->control());
-  PanelMission panel(gated ? static_cast<Mission&>(*gated) : *mission, pause.get(), red.get(), green.get(), dt);
-
-  const std::string csv_path = (dir / "telemetry.csv").string();
-  // Rows kept for the metrics where there are any (a bounded run); a long
-  // run on the robot keeps only the file.
-  TelemetryRows rows;
-  if (p.pil || path) {
-    rows.reserve(static_cast<std::size_t>(std::min(p.duration_s, 600.0) / dt) + 16);
-    ro.record = &rows;
-  }
-  AsyncTelemetryOptions wopt;
-  wopt.overflow = o.fast ? AsyncTelemetryOptions::Overflow::wait : AsyncTelemetryOptions::Overflow::drop;
-  AsyncTelemetryWriter writer(csv_path, wopt);
-  ro.sink = &writer;
-  if (station) {
-    ro.sink = station->tee(&writer);
-    ro.requests = &station->arm_requests();
-    ro.live = &station->control();
-  }
-  if (status) {
-    status->tap().set_inner(ro.sink);
-    ro.sink = &status->tap();
-  }
-  const ControlConstants constants = make_control_constants(cfg);
-  say(o, "run: " + o.mission + " on " + p.board.name + (p.pil ? " (processor in the loop, devices under " + p.root + ")" : "") +
-             ", controller " + std::string(to_string(cfg.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path);
-  std::unique_ptr<SupervisorHeartbeat> beats;
-  if (heartbeat) beats = std::make_unique<SupervisorHeartbeat>(*heartbeat);
-  ro.heartbeat = beats.get();
-  // Real time last, on this thread only: every helper thread (status line,
-  // DSM reader, telemetry writer, ground station) exists by now and keeps the
-  // normal policy it was created with; a thread created after this would
-  // inherit SCHED_FIFO.
-  const RealtimeStatus rt = setup_realtime(loop_rt_priority(o, cfg));
-  for (const auto& w : rt.warnings) say(o, "warning: " + w);
-  const ThreadPolicies threads = thread_policies();
-  RunResult r;
-  std::string failure;
-  try {
-    r = run_mission(backend, panel, constants, ro);
-  } catch (const std::exception& e) {
-    failure = e.what();
-  }
-  if (status) status->stop();
-  panel.lights_off();
-  if (station) station->stop();
-  writer.close();
-
-  nlohmann::json s;
-  s["command"] = "run";
-  s["scenario"] = o.mission;
-  s["mission"] = o.mission;
-  s["board"] = p.board.name;
-  s["backend"] = p.pil ? "pil" : "robot";
-  s["controller"] = to_string(cfg.control.controller);
-  if (p.pil) s["seed"] = o.seed;
-  s["duration_s"] = r.end_time_s;
-  s["ticks"] = r.ticks;
-  s["control_dt_s"] = dt;
-  s["stopped_by_signal"] = r.stopped;
-  if (!failure.empty()) s["failure"] = failure;
-  if (mocap || p.pil) s["truth_source"] = mocap ? "mocap" : "simulator";
-  if (r.final_truth) {
-    const GroundTruth& g = *r.final_truth;
-    if (g.pose_only) {
-      s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"t", g.t_s}};
+  /// Devices: the real ones, or the simulated robot behind the same interfaces.
+  void open_devices() {
+    std::unique_ptr<RegisterBus> bus;
+    if (p_.pil) {
+      auto fake = make_fake_gpio(p_.board);
+      auto mpu = make_fake_mpu(p_.board);
+      SimOptions so;
+      so.seed = o_.seed;
+      so.control_dt_s = dt_;
+      sim_ = std::make_unique<Simulator>(plant_config(cfg_), so);
+      sim_->reset(PlantState{});
+      PilWorldOptions wo;
+      wo.dt_s = dt_;
+      wo.realtime = !o_.fast;
+      wo.rc = script_rc(p_.rc_script);
+      wo.rc_calibration = p_.rc_calibration;
+      const bool hold = o_.mission == "balance" || o_.mission == "rc";
+      if (hold || o_.pil_mocap)
+        wo.hook = [tl = tl_, hold, &relay = relay_](Simulator& s, double t) {
+          if (hold) hold_before_release(s, t, tl.release_s);
+          if (relay) relay->send(s.truth(), t);
+        };
+      world_ = std::make_unique<PilWorld>(p_.board, p_.root, *sim_, *fake, *mpu, std::move(wo));
+      gpio_ = std::move(fake);
+      bus = std::move(mpu);
     } else {
-      s["fell"] = r.fell;
-      s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"theta", g.theta_rad}, {"phi", g.phi_rad}};
+      gpio_ = make_libgpiod_provider(p_.root);
+    }
+    devices_ = open_robot_devices(p_.board, p_.root, *gpio_, std::move(bus), 1.0 / dt_);
+    if (world_) {
+      auto r = std::make_unique<PilDataReady>(*world_, std::move(devices_.data_ready));
+      pil_ready_ = r.get();
+      devices_.data_ready = std::move(r);
     }
   }
-  if (mocap) {
-    const auto& c = mocap->counters();
-    const MocapTruthStats& ms = mocap->stats();
-    nlohmann::json j = {{"source", o.mocap->udp.empty() ? "serial " + o.mocap->serial : "udp " + o.mocap->udp},
+
+  /// The radio (required for mission rc, optional otherwise), PAUSE and the
+  /// LEDs (useful, not required).
+  void open_radio_and_panel() {
+    const std::string uart = world_ ? world_->dsm_device() : rooted(p_.root, p_.board.dsm.uart);
+    auto open_radio = [&] {
+      DsmReceiverConfig rc;
+      rc.device = uart;
+      rc.calibration = p_.rc_calibration;
+      return std::make_unique<DsmReceiver>(rc);
+    };
+    if (o_.mission == "rc") {
+      radio_ = open_radio();
+    } else if (!world_) {
+      radio_ = try_open<std::unique_ptr<DsmReceiver>>(o_, "DSM radio on " + uart, open_radio);
+    }
+    pause_ = try_open<std::unique_ptr<Button>>(
+        o_, "PAUSE button", [&] { return std::make_unique<Button>(*gpio_, p_.board.buttons.pause, "PAUSE", cfg_.runtime.pause_debounce_s); });
+    red_ = try_open<std::unique_ptr<Led>>(o_, "red LED",
+                                          [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p_.root, p_.board.leds.red, "red LED")); });
+    green_ = try_open<std::unique_ptr<Led>>(
+        o_, "green LED", [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p_.root, p_.board.leds.green, "green LED")); });
+  }
+
+  /// The robot's backend, in the loop the simulated world's, with motion capture's truth on top.
+  void make_backends() {
+    robot_ = std::make_unique<RobotBackend>(std::move(devices_), radio_.get(), dt_);
+    if (world_) pil_backend_ = std::make_unique<PilBackend>(*robot_, *world_, pil_ready_, !o_.fast);
+    Backend& device_backend = pil_backend_ ? static_cast<Backend&>(*pil_backend_) : *robot_;
+    if (o_.mocap) {
+      mocap_ = std::make_unique<MocapTruthBackend>(device_backend, *o_.mocap);
+      say(o_, o_.mocap->udp.empty() ? "mocap: serial " + o_.mocap->serial : "mocap: udp port " + std::to_string(mocap_->udp_port()));
+      if (o_.pil_mocap) relay_ = std::make_unique<PilMocapRelay>(mocap_->udp_port());
+    }
+    backend_ = mocap_ ? static_cast<Backend*>(mocap_.get()) : &device_backend;
+  }
+
+  /// The mission and its start-up, inside the ground station's gate and PAUSE.
+  void make_mission() {
+    ro_.dt_s = dt_;
+    ro_.duration_s = p_.duration_s;
+    ro_.stop_on_fall = p_.pil;  // in the loop, as in sim; a real robot's truth never says fallen
+    ro_.params = cfg_.runtime;
+    ro_.stop = &g_stop;
+    if (o_.mission == "balance") {
+      mission_ = std::make_unique<HoldMission>();
+      if (p_.pil) ro_.startup.arm_at_s = tl_.arm_s;
+    } else if (o_.mission == "rc") {
+      mission_ = std::make_unique<RcMission>(p_.pil ? tl_.release_s : 0.0);
+      if (p_.pil) ro_.startup.arm_at_s = tl_.arm_s;
+    } else {
+      auto w = std::make_unique<WaypointMission>(cfg_.planning, p_.waypoints);
+      path_ = w.get();
+      mission_ = std::move(w);
+      if (p_.pil) ro_.startup.pulse_until_armed = true;
+    }
+    if (station_) gated_ = std::make_unique<LiveGatedMission>(*mission_, station_->control());
+    panel_ = std::make_unique<PanelMission>(gated_ ? static_cast<Mission&>(*gated_) : *mission_, pause_.get(), red_.get(), green_.get(), dt_);
+  }
+
+  /// The telemetry file, teed to the station and the status line. Rows are
+  /// kept for the metrics where there are any (a bounded run); a long run on
+  /// the robot keeps only the file.
+  void open_telemetry() {
+    csv_path_ = (dir_ / "telemetry.csv").string();
+    if (p_.pil || path_) {
+      rows_.reserve(static_cast<std::size_t>(std::min(p_.duration_s, 600.0) / dt_) + 16);
+      ro_.record = &rows_;
+    }
+    AsyncTelemetryOptions wopt;
+    wopt.overflow = o_.fast ? AsyncTelemetryOptions::Overflow::wait : AsyncTelemetryOptions::Overflow::drop;
+    writer_ = std::make_unique<AsyncTelemetryWriter>(csv_path_, wopt);
+    ro_.sink = writer_.get();
+    if (station_) {
+      ro_.sink = station_->tee(writer_.get());
+      ro_.requests = &station_->arm_requests();
+      ro_.live = &station_->control();
+    }
+    if (status_) {
+      status_->tap().set_inner(ro_.sink);
+      ro_.sink = &status_->tap();
+    }
+  }
+
+  /// Real time last, on this thread only: every helper thread (status line,
+  /// DSM reader, telemetry writer, ground station) exists by now and keeps the
+  /// normal policy it was created with; a thread created after this would
+  /// inherit SCHED_FIFO. Then the loop, and everything stopped after it.
+  void loop() {
+    const ControlConstants constants = make_control_constants(cfg_);
+    say(o_, "run: " + o_.mission + " on " + p_.board.name + (p_.pil ? " (processor in the loop, devices under " + p_.root + ")" : "") +
+                ", controller " + std::string(to_string(cfg_.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path_);
+    std::unique_ptr<SupervisorHeartbeat> beats;
+    if (heartbeat_) beats = std::make_unique<SupervisorHeartbeat>(*heartbeat_);
+    ro_.heartbeat = beats.get();
+    rt_ = setup_realtime(loop_rt_priority(o_, cfg_));
+    for (const auto& w : rt_.warnings) say(o_, "warning: " + w);
+    threads_ = thread_policies();
+    try {
+      r_ = run_mission(*backend_, *panel_, constants, ro_);
+    } catch (const std::exception& e) {
+      failure_ = e.what();
+    }
+    if (status_) status_->stop();
+    panel_->lights_off();
+    if (station_) station_->stop();
+    writer_->close();
+  }
+
+  nlohmann::json mocap_json() const {
+    const auto& c = mocap_->counters();
+    const MocapTruthStats& ms = mocap_->stats();
+    nlohmann::json j = {{"source", o_.mocap->udp.empty() ? "serial " + o_.mocap->serial : "udp " + o_.mocap->udp},
                         {"frames", c.frames},
                         {"checksum_errors", c.checksum_errors},
                         {"skipped_bytes", c.skipped_bytes},
@@ -510,46 +512,111 @@ int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbea
                         {"read_errors", ms.read_errors},
                         {"ticks_with_truth", ms.ticks_with_truth},
                         {"ticks_without_truth", ms.ticks_without_truth},
-                        {"origin", o.mocap->origin == MocapOrigin::first ? "first" : "world"}};
+                        {"origin", o_.mocap->origin == MocapOrigin::first ? "first" : "world"}};
     if (!ms.first_error.empty()) j["first_error"] = ms.first_error;
     if (ms.origin) j["origin_pose"] = {{"x", ms.origin->x_m}, {"y", ms.origin->y_m}, {"psi", ms.origin->psi_rad}};
-    if (relay) j["relay_frames_sent"] = relay->sent();
-    s["mocap"] = j;
+    if (relay_) j["relay_frames_sent"] = relay_->sent();
+    return j;
   }
-  s["deadline"] = {{"overruns", r.overruns}, {"max_tick_duration_s", r.max_tick_duration_s}};
-  s["realtime"] = {{"memory_locked", rt.memory_locked}, {"fifo", rt.fifo}, {"priority", rt.priority}, {"warnings", rt.warnings},
-                   {"helper_threads", threads.others}, {"helper_threads_realtime", threads.others_realtime}};
-  s["devices"] = stats_json(robot.stats());
-  if (world) s["devices"]["dsm_frames_sent"] = world->dsm_frames_sent();
-  s["pause_presses"] = panel.presses();
-  s["safety"] = safety_summary(r);
-  if (o.mission == "balance" && r.final_truth) {
-    const HoldMetrics m = hold_metrics(rows, tl.release_s);
-    s["release_time_s"] = tl.release_s;
-    s["max_displacement_m"] = m.max_displacement_m;
-    s["rms_displacement_m"] = m.rms_displacement_m;
-    if (!r.final_truth->pose_only) s["max_abs_theta_rad"] = m.max_abs_theta_rad;
+
+  /// The mission's own keys: the hold's displacement, the rc drive's distance, the path's metrics.
+  void mission_metrics(nlohmann::json& s) const {
+    if (o_.mission == "balance" && r_.final_truth) {
+      const HoldMetrics m = hold_metrics(rows_, tl_.release_s);
+      s["release_time_s"] = tl_.release_s;
+      s["max_displacement_m"] = m.max_displacement_m;
+      s["rms_displacement_m"] = m.rms_displacement_m;
+      if (!r_.final_truth->pose_only) s["max_abs_theta_rad"] = m.max_abs_theta_rad;
+    }
+    if (o_.mission == "rc" && ro_.record) s["distance_m"] = distance_travelled_m(rows_);
+    if (path_) {
+      const nlohmann::json m = square_metrics(rows_, *path_, o_.side_m, o_.laps, o_.direction, cfg_, r_);
+      for (const auto& [k, v] : m.items()) s[k] = v;
+      if (o_.mission == "waypoints") s.erase("square");
+    }
   }
-  if (o.mission == "rc" && ro.record) s["distance_m"] = distance_travelled_m(rows);
-  if (path) {
-    const nlohmann::json m = square_metrics(rows, *path, o.side_m, o.laps, o.direction, cfg, r);
-    for (const auto& [k, v] : m.items()) s[k] = v;
-    if (o.mission == "waypoints") s.erase("square");
+
+  /// summary.json.
+  nlohmann::json summary() const {
+    nlohmann::json s;
+    s["command"] = "run";
+    s["scenario"] = o_.mission;
+    s["mission"] = o_.mission;
+    s["board"] = p_.board.name;
+    s["backend"] = p_.pil ? "pil" : "robot";
+    s["controller"] = to_string(cfg_.control.controller);
+    if (p_.pil) s["seed"] = o_.seed;
+    s["duration_s"] = r_.end_time_s;
+    s["ticks"] = r_.ticks;
+    s["control_dt_s"] = dt_;
+    s["stopped_by_signal"] = r_.stopped;
+    if (!failure_.empty()) s["failure"] = failure_;
+    if (mocap_ || p_.pil) s["truth_source"] = mocap_ ? "mocap" : "simulator";
+    if (r_.final_truth) {
+      const GroundTruth& g = *r_.final_truth;
+      if (g.pose_only) {
+        s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"t", g.t_s}};
+      } else {
+        s["fell"] = r_.fell;
+        s["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"theta", g.theta_rad}, {"phi", g.phi_rad}};
+      }
+    }
+    if (mocap_) s["mocap"] = mocap_json();
+    s["deadline"] = {{"overruns", r_.overruns}, {"max_tick_duration_s", r_.max_tick_duration_s}};
+    s["realtime"] = {{"memory_locked", rt_.memory_locked}, {"fifo", rt_.fifo}, {"priority", rt_.priority}, {"warnings", rt_.warnings},
+                     {"helper_threads", threads_.others}, {"helper_threads_realtime", threads_.others_realtime}};
+    s["devices"] = stats_json(robot_->stats());
+    if (world_) s["devices"]["dsm_frames_sent"] = world_->dsm_frames_sent();
+    s["pause_presses"] = panel_->presses();
+    s["safety"] = safety_summary(r_);
+    mission_metrics(s);
+    s["telemetry_dropped_rows"] = writer_->dropped_rows();
+    if (station_) s["live"] = station_->summary();
+    s["outputs"] = {{"telemetry_csv", csv_path_},
+                    {"config_yaml", (dir_ / "config.yaml").string()},
+                    {"summary_json", (dir_ / "summary.json").string()}};
+    return s;
   }
-  s["telemetry_dropped_rows"] = writer.dropped_rows();
-  if (station) s["live"] = station->summary();
-  s["outputs"] = {{"telemetry_csv", csv_path},
-                  {"config_yaml", (dir / "config.yaml").string()},
-                  {"summary_json", (dir / "summary.json").string()}};
-  write_json((dir / "summary.json").string(), s);
-  std::error_code ec;
-  fs::remove(pid_path, ec);
-  if (!failure.empty()) {
-    std::fprintf(stderr, "balancebot: run: %s\n", failure.c_str());
-    return 1;
-  }
-  return 0;
-}
+
+  const RobotRunOptions& o_;
+  const Plan& p_;
+  const Config& cfg_;
+  const double dt_;
+  const fs::path dir_;
+  const std::string pid_path_;
+  const BalanceTimeline tl_;
+  Heartbeat* const heartbeat_;
+  // In the order the stages make them (destroyed in reverse).
+  std::unique_ptr<RunAttachment> station_;
+  std::unique_ptr<StatusThread> status_;
+  std::unique_ptr<GpioProvider> gpio_;
+  std::unique_ptr<Simulator> sim_;
+  std::unique_ptr<PilWorld> world_;
+  std::unique_ptr<PilMocapRelay> relay_;  ///< made once the mocap port is bound; the world's hook sends through it
+  RobotDevices devices_;
+  PilDataReady* pil_ready_ = nullptr;
+  std::unique_ptr<DsmReceiver> radio_;
+  std::unique_ptr<Button> pause_;
+  std::unique_ptr<Led> red_, green_;
+  std::unique_ptr<RobotBackend> robot_;
+  std::unique_ptr<PilBackend> pil_backend_;
+  std::unique_ptr<MocapTruthBackend> mocap_;
+  Backend* backend_ = nullptr;
+  std::unique_ptr<Mission> mission_;
+  WaypointMission* path_ = nullptr;
+  RuntimeOptions ro_;
+  std::unique_ptr<LiveGatedMission> gated_;
+  std::unique_ptr<PanelMission> panel_;
+  std::string csv_path_;
+  TelemetryRows rows_;
+  std::unique_ptr<AsyncTelemetryWriter> writer_;
+  RealtimeStatus rt_;
+  ThreadPolicies threads_;
+  RunResult r_;
+  std::string failure_;
+};
+
+int control_process(const RobotRunOptions& o, const Plan& p, Heartbeat* heartbeat) { return ControlProcess(o, p, heartbeat).run(); }
 
 }  // namespace
 
