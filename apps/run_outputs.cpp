@@ -1,4 +1,5 @@
 #include "run_outputs.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/control/design.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
@@ -186,11 +187,7 @@ void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& su
   // summary.json first, so that the report shows it as `balancebot report` will.
   const std::string path = (dir / "summary.json").string();
   summary["outputs"]["summary_json"] = path;
-  {
-    std::ofstream out(path);
-    out << summary.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + path);
-  }
+  write_file_atomically(path, summary.dump(2) + "\n");
   const ReportRun run = load_run_for_report(out_dir, Config{}, "built-in seed robot");
   write_report_html(report, {run}, report_title(run));
   if (mcap) write_run_mcap(out_dir, run, mcap_compression);

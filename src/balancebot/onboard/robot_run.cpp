@@ -1,4 +1,5 @@
 #include "balancebot/onboard/robot_run.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/analysis/run_metrics.hpp"
 #include "balancebot/core/suggest.hpp"
@@ -299,11 +300,7 @@ nlohmann::json stats_json(const RobotBackendStats& s) {
           {"imu_temp_c", s.temp_c}};
 }
 
-void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error("cannot write " + path);
-}
+void write_json(const std::string& path, const nlohmann::json& j) { write_file_atomically(path, j.dump(2) + "\n"); }
 
 /// The control process: everything from the drivers to summary.json.
 /// The control process of `balancebot run`: its stages in the order it runs
@@ -636,11 +633,7 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create the output directory " + o.out_dir + ": " + ec.message());
   fs::remove(dir / "summary.json", ec);
-  {
-    std::ofstream cfg_out(dir / "config.yaml");
-    cfg_out << dump_config_yaml(p.config);
-    if (!cfg_out) throw std::runtime_error("cannot write " + (dir / "config.yaml").string());
-  }
+  write_file_atomically((dir / "config.yaml").string(), dump_config_yaml(p.config));
   // The simulated robot's devices, with the kernel's rules for their files
   // (inherited by the control process).
   std::unique_ptr<FakeKernel> kernel;

@@ -1,4 +1,5 @@
 #include "balancebot/report/design_page.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/io/embedded_files.hpp"
 
@@ -89,12 +90,7 @@ std::string render_design_html(const DesignPlots& p, const std::string& title) {
 }
 
 void write_design_html(const std::string& path, const DesignPlots& p, const std::string& title) {
-  const std::string html = render_design_html(p, title);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
-  out.write(html.data(), static_cast<std::streamsize>(html.size()));
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path);
+  write_file_atomically(path, render_design_html(p, title));
 }
 
 }  // namespace bb

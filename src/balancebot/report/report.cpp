@@ -1,4 +1,5 @@
 #include "balancebot/report/report.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/analysis/run_targets.hpp"
 #include "balancebot/control/safety.hpp"
@@ -178,12 +179,7 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
 }
 
 void write_report_html(const std::string& path, const std::vector<ReportRun>& runs, const std::string& title) {
-  const std::string html = render_report_html(runs, title);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
-  out.write(html.data(), static_cast<std::streamsize>(html.size()));
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path);
+  write_file_atomically(path, render_report_html(runs, title));
 }
 
 }  // namespace bb

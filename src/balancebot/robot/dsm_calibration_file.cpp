@@ -1,4 +1,5 @@
 #include "balancebot/robot/dsm_calibration_file.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -151,18 +152,10 @@ std::string format_dsm_calibration(const DsmCalibration& cal, std::uint16_t seen
 
 void save_dsm_calibration(const std::string& path, const DsmCalibration& cal, std::uint16_t seen_mask,
                           DsmResolution resolution) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw DsmCalibrationError(path + ": cannot write: " + std::strerror(errno));
-    out << format_dsm_calibration(cal, seen_mask, resolution);
-    out.flush();
-    if (!out) throw DsmCalibrationError(path + ": write failed: " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw DsmCalibrationError(path + ": cannot rename " + tmp + ": " + std::strerror(err));
+  try {
+    write_file_atomically(path, format_dsm_calibration(cal, seen_mask, resolution));
+  } catch (const std::runtime_error& e) {
+    throw DsmCalibrationError(e.what());
   }
 }
 

@@ -1,4 +1,5 @@
 #include "balancebot/scenarios/scenario.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/core/suggest.hpp"
 #include "balancebot/core/text.hpp"
@@ -315,11 +316,7 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
   const std::string csv_path = (std::filesystem::path(options.out_dir) / "telemetry.csv").string();
   // The configuration beside the telemetry, so the run can be re-reported.
   const std::string config_path = (std::filesystem::path(options.out_dir) / "config.yaml").string();
-  {
-    std::ofstream cfg_out(config_path);
-    cfg_out << dump_config_yaml(ctx.config);
-    if (!cfg_out) throw std::runtime_error("cannot write " + config_path);
-  }
+  write_file_atomically(config_path, dump_config_yaml(ctx.config));
   nlohmann::json summary;
   {
     // Rows leave the control loop through a ring drained by a writer thread
@@ -349,9 +346,7 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
   summary["outputs"] = {{"telemetry_csv", csv_path}, {"config_yaml", config_path}};
   const std::string summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
   summary["outputs"]["summary_json"] = summary_path;
-  std::ofstream out(summary_path);
-  out << summary.dump(2) << "\n";
-  if (!out) throw std::runtime_error("cannot write " + summary_path);
+  write_file_atomically(summary_path, summary.dump(2) + "\n");
   return summary;
 }
 

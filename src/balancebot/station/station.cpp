@@ -1,4 +1,5 @@
 #include "balancebot/station/station.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/control/safety.hpp"
 #include "balancebot/io/spsc_ring.hpp"
@@ -371,9 +372,11 @@ struct Station::Impl final : TelemetrySink {
           std::lock_guard lock(mutex);
           text = dump_config_yaml(config);
         }
-        std::ofstream out(opt.save_path);
-        out << text;
-        if (!out) return event("error", topic + ": cannot write " + opt.save_path);
+        try {
+          write_file_atomically(opt.save_path, text);
+        } catch (const std::runtime_error& e) {
+          return event("error", topic + ": " + e.what());
+        }
         event("save", "wrote " + opt.save_path, {{"path", opt.save_path}});
         return;
       }

@@ -1,4 +1,5 @@
 #include "balancebot/sweep/sweep.hpp"
+#include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/core/suggest.hpp"
 #include "balancebot/sim/random.hpp"
@@ -888,14 +889,9 @@ void write_sweep_outputs(const std::string& dir, const nlohmann::json& meta, con
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create the output directory " + dir + ": " + ec.message());
-  auto write = [](const fs::path& p, const std::string& text) {
-    std::ofstream out(p, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + p.string());
-  };
-  write(fs::path(dir) / "runs.csv", format_sweep_csv(table));
-  write(fs::path(dir) / "sweep.json", meta.dump(2) + "\n");
-  write(fs::path(dir) / "sweep.html", render_sweep_html(meta, table));
+  write_file_atomically((fs::path(dir) / "runs.csv").string(), format_sweep_csv(table));
+  write_file_atomically((fs::path(dir) / "sweep.json").string(), meta.dump(2) + "\n");
+  write_file_atomically((fs::path(dir) / "sweep.html").string(), render_sweep_html(meta, table));
 }
 
 }  // namespace bb
