@@ -1,4 +1,5 @@
 #include "balancebot/analysis/stepinfo.hpp"
+#include "balancebot/core/bisect.hpp"
 
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -177,20 +178,8 @@ StepInfo stepinfo(const TransferFunction& sys, const StepInfoOptions& options, s
   auto refine_level = [&](double guess, double level, double) {
     double a = std::max(0.0, guess - h), b = std::min(t_end, guess + h);
     auto f = [&](double tt) { return exact(tt) / yf - level; };
-    double fa = f(a);
-    const double fb = f(b);
-    if ((fa < 0) == (fb < 0)) return guess;
-    for (int it = 0; it < 100 && b - a > 1e-13 * t_end; ++it) {
-      const double mid = 0.5 * (a + b);
-      const double fm = f(mid);
-      if ((fm < 0) == (fa < 0)) {
-        a = mid;
-        fa = fm;
-      } else {
-        b = mid;
-      }
-    }
-    return 0.5 * (a + b);
+    if ((f(a) < 0) == (f(b) < 0)) return guess;
+    return bisect(a, b, f, {1e-13 * t_end, 0.0, 100});
   };
   // Peak: golden-section search for max |y| on the neighbouring grid interval.
   auto refine_peak = [&](std::size_t k) {

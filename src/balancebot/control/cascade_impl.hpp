@@ -3,6 +3,7 @@
 /// Template definition of loop_margins (included by cascade.hpp).
 
 #include <cmath>
+#include "balancebot/core/bisect.hpp"
 #include <numbers>
 
 namespace bb {
@@ -13,20 +14,7 @@ LoopMargins loop_margins(F&& loop, double dt_s) {
   const double w_lo = 1e-3, w_hi = std::numbers::pi / dt_s;
   const double ratio = std::log(w_hi / w_lo);
   auto w_at = [&](int i) { return w_lo * std::exp(ratio * i / (kPoints - 1)); };
-  auto bisect = [&](double a, double b, auto&& f) {
-    double fa = f(a);
-    for (int it = 0; it < 200 && (b - a) > 1e-10 * b; ++it) {
-      const double mid = 0.5 * (a + b);
-      const double fm = f(mid);
-      if ((fm < 0) == (fa < 0)) {
-        a = mid;
-        fa = fm;
-      } else {
-        b = mid;
-      }
-    }
-    return 0.5 * (a + b);
-  };
+  auto bisect_w = [&](double a, double b, auto&& f) { return bisect(a, b, f, {0.0, 1e-10, 200}); };
   auto im = [&](double w) { return std::imag(loop(w)); };
   auto mag = [&](double w) { return std::abs(loop(w)) - 1.0; };
   LoopMargins m;
@@ -48,9 +36,9 @@ LoopMargins loop_margins(F&& loop, double dt_s) {
   for (int i = 1; i < kPoints; ++i) {
     const double w = w_at(i);
     const std::complex<double> l = loop(w);
-    if ((std::imag(l) < 0) != (std::imag(l_prev) < 0) && (std::real(l) < 0 || std::real(l_prev) < 0)) take_gm(bisect(w_prev, w, im));
+    if ((std::imag(l) < 0) != (std::imag(l_prev) < 0) && (std::real(l) < 0 || std::real(l_prev) < 0)) take_gm(bisect_w(w_prev, w, im));
     if ((std::abs(l) < 1.0) != (std::abs(l_prev) < 1.0)) {
-      const double wc = bisect(w_prev, w, mag);
+      const double wc = bisect_w(w_prev, w, mag);
       double pm = 180.0 + std::arg(loop(wc)) * 180.0 / std::numbers::pi;
       if (pm > 180.0) pm -= 360.0;
       if (std::abs(pm) < best_pm) {

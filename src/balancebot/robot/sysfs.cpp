@@ -123,34 +123,34 @@ int SysfsFile::read_buf(char* buf, int size) noexcept {
   return static_cast<int>(n);
 }
 
-bool SysfsFile::read_int64(std::int64_t& value) noexcept {
-  char buf[32];
-  const int n = read_buf(buf, sizeof buf);
-  if (n < 0) return false;
+namespace {
+
+/// One integer of type T, with blanks around it and nothing else (EINVAL otherwise).
+template <class T>
+bool parse_integer(const char* buf, int n, std::size_t cap, T& value, int& err) noexcept {
   const char* p = skip_blanks(buf, buf + n);
-  std::int64_t v = 0;
+  T v = 0;
   auto [q, ec] = std::from_chars(p, buf + n, v);
-  if (ec != std::errc{} || skip_blanks(q, buf + n) != buf + n || n == static_cast<int>(sizeof buf)) {
-    err_ = EINVAL;
+  if (ec != std::errc{} || skip_blanks(q, buf + n) != buf + n || n == static_cast<int>(cap)) {
+    err = EINVAL;
     return false;
   }
   value = v;
   return true;
 }
 
+}  // namespace
+
+bool SysfsFile::read_int64(std::int64_t& value) noexcept {
+  char buf[32];
+  const int n = read_buf(buf, sizeof buf);
+  return n >= 0 && parse_integer(buf, n, sizeof buf, value, err_);
+}
+
 bool SysfsFile::read_uint64(std::uint64_t& value) noexcept {
   char buf[32];
   const int n = read_buf(buf, sizeof buf);
-  if (n < 0) return false;
-  const char* p = skip_blanks(buf, buf + n);
-  std::uint64_t v = 0;
-  auto [q, ec] = std::from_chars(p, buf + n, v);
-  if (ec != std::errc{} || skip_blanks(q, buf + n) != buf + n || n == static_cast<int>(sizeof buf)) {
-    err_ = EINVAL;
-    return false;
-  }
-  value = v;
-  return true;
+  return n >= 0 && parse_integer(buf, n, sizeof buf, value, err_);
 }
 
 bool SysfsFile::write_text(const char* text) noexcept {
