@@ -65,7 +65,7 @@ void setup_odometry(CLI::App& root) {
           mj["rms_heading_error_rad"] = m.rms_heading_error_rad;
         }
         if (m.max_logged_difference_m >= 0.0) mj["max_difference_from_logged_m"] = m.max_logged_difference_m;
-        j["models"][odometry_model_name(models[k])] = mj;
+        j["models"][std::string(to_string(models[k]))] = mj;
       }
       std::cout << j.dump(2) << "\n";
       return;
@@ -79,7 +79,7 @@ void setup_odometry(CLI::App& root) {
                 "max_pos_m");
     for (int k = 0; k < 3; ++k) {
       const ModelReplay& m = r.models[static_cast<std::size_t>(k)];
-      std::printf("%-5s %10.4f %10.4f %10.4f", odometry_model_name(models[k]), m.final_pose.x_m, m.final_pose.y_m, m.final_pose.psi_rad);
+      std::printf("%-5s %10.4f %10.4f %10.4f", std::string(to_string(models[k])).c_str(), m.final_pose.x_m, m.final_pose.y_m, m.final_pose.psi_rad);
       if (m.has_truth)
         std::printf(" %12.5f %12.5f %12.5f %12.5f", m.drift.distance_m, m.drift.dpsi_rad, m.rms_position_error_m, m.max_position_error_m);
       std::printf("\n");

@@ -83,9 +83,9 @@ void setup_run(CLI::App& root) {
   sub->add_option("--mocap-baud", m.baud, "Serial speed for --mocap-serial")->capture_default_str()
       ->check(CLI::IsMember({9600, 19200, 38400, 57600, 115200, 230400}));
   sub->add_option("--mocap-axes", o->mocap_axes, "Axes of the frames: ned (the ROB 550 relay) or rep103 (x forward, y left, z up)")
-      ->capture_default_str()->check(CLI::IsMember({"ned", "rep103"}));
+      ->capture_default_str()->check(CLI::IsMember(live::kMocapAxesNames.all()));
   sub->add_option("--mocap-origin", o->mocap_origin, "first: truth relative to the first valid pose; world: the motion capture's frame")
-      ->capture_default_str()->check(CLI::IsMember({"first", "world"}));
+      ->capture_default_str()->check(CLI::IsMember(kMocapOriginNames.all()));
   sub->add_option("--mocap-timeout", m.timeout_s, "Truth is absent after this long without a valid frame [s]")->capture_default_str();
   sub->add_flag("--pil-watchdog", o->run.pil_watchdog,
                 "pil: the supervisor watches the loop's ticks (runtime.watchdog_periods) as on a robot; off by default on simulated devices");
@@ -108,8 +108,8 @@ void setup_run(CLI::App& root) {
     if (opts.live && opts.fast) throw UsageError("--live needs real time (the ground station drives and tunes a paced loop): drop --fast");
     if (sub->count("--mocap-udp") + sub->count("--mocap-serial") > 0) {
       MocapSourceOptions mo = o->mocap;
-      mo.axes = o->mocap_axes == "rep103" ? live::MocapAxes::rep103 : live::MocapAxes::ned;
-      mo.origin = o->mocap_origin == "world" ? MocapOrigin::world : MocapOrigin::first;
+      mo.axes = live::kMocapAxesNames.parse(o->mocap_axes).value();  // CLI::IsMember checked the name
+      mo.origin = kMocapOriginNames.parse(o->mocap_origin).value();
       opts.mocap = mo;
     } else {
       for (const char* opt : {"--mocap-baud", "--mocap-axes", "--mocap-origin", "--mocap-timeout"})

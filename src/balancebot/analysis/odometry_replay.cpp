@@ -10,15 +10,6 @@
 
 namespace bb {
 
-const char* odometry_model_name(OdometryModel m) {
-  switch (m) {
-    case OdometryModel::icr: return "icr";
-    case OdometryModel::gyro: return "gyro";
-    case OdometryModel::arc: break;
-  }
-  return "arc";
-}
-
 OdometryReplay replay_odometry(const TelemetryLog& log, const WheelGeometry& geometry, const OdometryParams& params,
                                int pol_left, int pol_right) {
   if (log.rows.empty()) throw std::invalid_argument("the log has no rows");

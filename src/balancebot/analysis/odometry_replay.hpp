@@ -46,7 +46,5 @@ inline constexpr double kMaxReplayEncoderCounts = 9007199254740992.0;
 OdometryReplay replay_odometry(const TelemetryLog& log, const WheelGeometry& geometry, const OdometryParams& params,
                                int encoder_polarity_left, int encoder_polarity_right);
 
-/// "arc", "icr", "gyro".
-const char* odometry_model_name(OdometryModel m);
 
 }  // namespace bb

@@ -4,6 +4,7 @@
 /// Table I), LQR weights (report eq. 28) and limits.
 
 #include "balancebot/control/recovery_params.hpp"
+#include "balancebot/core/enum_names.hpp"
 #include "balancebot/core/param_visitor.hpp"
 #include "balancebot/core/pid_gains.hpp"
 
@@ -17,21 +18,13 @@ enum class ControllerKind { pid, lqr };
 
 /// The controllers' names, declared once: the configuration's
 /// control.controller, --controller, summary.json's "controller".
-inline constexpr std::pair<const char*, ControllerKind> kControllerNames[] = {{"pid", ControllerKind::pid}, {"lqr", ControllerKind::lqr}};
+inline constexpr EnumNames<ControllerKind, 2> kControllerNames{{{{"pid", ControllerKind::pid}, {"lqr", ControllerKind::lqr}}}};
 
 /// "pid" or "lqr".
-inline std::string_view to_string(ControllerKind kind) {
-  for (const auto& [name, k] : kControllerNames)
-    if (k == kind) return name;
-  return "?";
-}
+inline std::string_view to_string(ControllerKind kind) { return kControllerNames.name(kind); }
 
 /// The controller of that name, or nullopt.
-inline std::optional<ControllerKind> parse_controller_kind(std::string_view name) {
-  for (const auto& [n, k] : kControllerNames)
-    if (name == n) return k;
-  return std::nullopt;
-}
+inline std::optional<ControllerKind> parse_controller_kind(std::string_view name) { return kControllerNames.parse(name); }
 
 /// `control.pid`: the cascade of report Fig. 1 and the heading loop (Table I).
 struct PidParams {
@@ -100,7 +93,7 @@ struct ControlParams {
   template <class V>
   void visit(V& v) {
     v.num("dt_s", dt_s, "s", Range::open_closed(0.0, 1.0), "Control period DT (report: 0.01 s, 100 Hz).");
-    v.choice("controller", controller, ChoiceList<ControllerKind>{kControllerNames[0], kControllerNames[1]},
+    v.choice("controller", controller, ChoiceList<ControllerKind>{kControllerNames.names[0], kControllerNames.names[1]},
              "Balance controller in use: pid (cascade D1/D2) or lqr (full-state feedback; the default: it meets the "
              "report's targets in the +-30 % mass x centre-of-mass corners, where the cascade does not).");
     v.section("pid", pid, "PID gains, designed on the corrected model (report Table I: theta 3/14/0.05, phi 0.005/0.0003/0.003, heading 0.01/0.0003/0.003).");

@@ -6,6 +6,7 @@
 /// value of the robot section" (robot.wheel_radius_m, robot.baseline_m), so a
 /// file that leaves the section out uses the measured geometry unchanged.
 
+#include "balancebot/core/enum_names.hpp"
 #include "balancebot/core/param_visitor.hpp"
 
 namespace bb {
@@ -16,6 +17,13 @@ enum class OdometryModel {
   icr,   ///< velocity model, eq. 38-43: rotation about the instantaneous centre
   gyro,  ///< gyro-fused model: travel from the wheels, turn rate from the gyro
 };
+
+/// The models' names, declared once: odometry.model, summary.json, `odometry` and `calibrate-odometry`.
+inline constexpr EnumNames<OdometryModel, 3> kOdometryModelNames{
+    {{{"arc", OdometryModel::arc}, {"icr", OdometryModel::icr}, {"gyro", OdometryModel::gyro}}}};
+
+/// "arc", "icr" or "gyro".
+inline std::string_view to_string(OdometryModel m) { return kOdometryModelNames.name(m); }
 
 struct OdometryParams {
   OdometryModel model = OdometryModel::arc;  ///< the model whose pose the controller uses
@@ -28,7 +36,7 @@ struct OdometryParams {
   template <class V>
   void visit(V& v) {
     v.choice("model", model,
-             ChoiceList<OdometryModel>{{"arc", OdometryModel::arc}, {"icr", OdometryModel::icr}, {"gyro", OdometryModel::gyro}},
+             ChoiceList<OdometryModel>{kOdometryModelNames.names[0], kOdometryModelNames.names[1], kOdometryModelNames.names[2]},
              "Odometry model whose pose (x, y, psi) feeds the controller: arc (motion model, eq. 33-37), icr (velocity model, "
              "eq. 38-43) or gyro (turn rate from the gyro). All three are computed and logged.");
     v.num("left_wheel_radius_m", left_wheel_radius_m, "m", Range::non_negative(),

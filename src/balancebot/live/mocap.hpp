@@ -27,6 +27,7 @@
 /// lost (trackingValid = 0), and when no valid frame arrived for `timeout_s`
 /// (a stalled stream; the ROB 550 robot code used 0.1 s).
 
+#include "balancebot/core/enum_names.hpp"
 #include "balancebot/hal/backend.hpp"
 
 #include <array>
@@ -119,6 +120,9 @@ class MocapParser {
 };
 
 enum class MocapAxes { ned, rep103 };
+
+/// --mocap-axes: ned (the ROB 550 relay's frames) or rep103 (x forward, y left, z up).
+inline constexpr EnumNames<MocapAxes, 2> kMocapAxesNames{{{{"ned", MocapAxes::ned}, {"rep103", MocapAxes::rep103}}}};
 
 struct MocapPose {
   double x_m = 0, y_m = 0, z_m = 0;  ///< world frame after the axes conversion

@@ -19,14 +19,6 @@ nlohmann::json pose_error_json(const PoseError& e) {
   return {{"x_m", e.dx_m}, {"y_m", e.dy_m}, {"distance_m", e.distance_m}, {"heading_rad", e.dpsi_rad}};
 }
 
-const char* model_name(OdometryModel m) {
-  switch (m) {
-    case OdometryModel::icr: return "icr";
-    case OdometryModel::gyro: return "gyro";
-    case OdometryModel::arc: break;
-  }
-  return "arc";
-}
 
 }  // namespace
 
@@ -67,7 +59,7 @@ nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& 
                  {"direction", direction},
                  {"completed", mission.completed()},
                  {"follow_time_s", mission.follow_time_s()}};
-  m["odometry_model"] = model_name(config.odometry.model);
+  m["odometry_model"] = to_string(config.odometry.model);
   if (!truth_samples.empty()) m["path"] = path_json(path_error(reference, truth_samples));
   if (g) m["end_error"] = pose_error_json(end_error(goal, truth));
   const OdometryTracker& odo = run.final_state.odo;
@@ -81,7 +73,7 @@ nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& 
     j["end_error"] = pose_error_json(end_error(goal, p));
     if (g) j["drift"] = pose_error_json(odometry_drift(p, truth));
     j["final_pose"] = {{"x_m", p.x_m}, {"y_m", p.y_m}, {"psi_rad", p.psi_rad}};
-    per_model[model_name(models[i])] = j;
+    per_model[std::string(to_string(models[i]))] = j;
   }
   m["odometry"] = per_model;
   return m;
@@ -102,7 +94,7 @@ nlohmann::json waypoints_metrics(const TelemetryRows& rows, const WaypointMissio
                     {"count", waypoints.size()},
                     {"completed", mission.completed()},
                     {"follow_time_s", std::isfinite(mission.follow_time_s()) ? nlohmann::json(mission.follow_time_s()) : nlohmann::json(nullptr)}};
-  m["odometry_model"] = model_name(config.odometry.model);
+  m["odometry_model"] = to_string(config.odometry.model);
   if (truth_samples.size() >= 2) m["path"] = path_json(path_error(reference, truth_samples));
   if (run.final_truth) {
     const Waypoint& last = waypoints.back();

@@ -32,6 +32,9 @@ namespace bb {
 
 enum class MocapOrigin { first, world };
 
+/// --mocap-origin and summary.json's mocap.origin: first (truth relative to the first valid pose) or world.
+inline constexpr EnumNames<MocapOrigin, 2> kMocapOriginNames{{{{"first", MocapOrigin::first}, {"world", MocapOrigin::world}}}};
+
 /// Where the poses come from and how they are read (the run's --mocap-* options).
 struct MocapSourceOptions {
   std::string udp;              ///< ADDR:PORT to bind (port 0: the kernel picks); or empty

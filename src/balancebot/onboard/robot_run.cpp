@@ -509,7 +509,7 @@ class ControlProcess {
                         {"read_errors", ms.read_errors},
                         {"ticks_with_truth", ms.ticks_with_truth},
                         {"ticks_without_truth", ms.ticks_without_truth},
-                        {"origin", o_.mocap->origin == MocapOrigin::first ? "first" : "world"}};
+                        {"origin", kMocapOriginNames.name(o_.mocap->origin)}};
     if (!ms.first_error.empty()) j["first_error"] = ms.first_error;
     if (ms.origin) j["origin_pose"] = {{"x", ms.origin->x_m}, {"y", ms.origin->y_m}, {"psi", ms.origin->psi_rad}};
     if (relay_) j["relay_frames_sent"] = relay_->sent();
