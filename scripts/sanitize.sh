@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer build (docs/testing.md): builds
-# the program and the unit tests into build-asan/ with clang (-DBB_SANITIZE=ON,
+# the program, the unit tests and the benchmarks (bench.each_runs runs each
+# once) into build-asan/ with clang (-DBB_SANITIZE=ON,
 # -O2 -g, cmake/sanitizers.cmake), then runs the unit tests (balancebot_tests)
 # and the command-line tests (tests/*_test.sh) with every sanitizer report
 # fatal: a report, a leak or a failed test makes this script exit non-zero.
@@ -30,7 +31,7 @@ JOBS=$(nproc)
 start=$SECONDS
 command -v clang++ >/dev/null || { echo "sanitize.sh: clang++ is missing: run scripts/install-deps.sh" >&2; exit 1; }
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ -DBB_SANITIZE=ON -DBB_FUZZ=ON >/dev/null
-cmake --build "$BUILD" -j"$JOBS" --target balancebot_tests balancebot
+cmake --build "$BUILD" -j"$JOBS" --target balancebot_tests balancebot balancebot_bench
 echo "sanitize: built $BUILD/ in $((SECONDS - start)) s"
 [[ ${1:-} == --build ]] && exit 0
 
