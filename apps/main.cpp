@@ -68,7 +68,7 @@ void add_common_options(CLI::App* sub, CommonOptions& opts) {
 std::optional<ControllerKind> parse_controller_option(const std::string& value) {
   if (value.empty()) return std::nullopt;
   const std::optional<ControllerKind> kind = parse_controller_kind(value);
-  if (!kind) throw UsageError("--controller must be pid or lqr, got '" + value + "'");
+  if (!kind) throw UsageError("--controller must be " + kControllerNames.alternatives() + ", got '" + value + "'");
   return kind;
 }
 

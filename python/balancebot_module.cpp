@@ -340,7 +340,7 @@ py::dict sim(const SimArgs& a) {
   o.scenario = a.scenario;
   if (a.controller) {
     o.controller = bb::parse_controller_kind(*a.controller);
-    if (!o.controller) throw bb::ScenarioOptionError("--controller must be pid or lqr, got '" + *a.controller + "'");
+    if (!o.controller) throw bb::ScenarioOptionError("--controller must be " + bb::kControllerNames.alternatives() + ", got '" + *a.controller + "'");
   }
   o.seed = a.seed;
   o.duration_s = a.duration;

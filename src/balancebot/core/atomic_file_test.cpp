@@ -23,10 +23,16 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-TEST(AtomicFile, ReplacesTheFileWholeAndLeavesNoTemporary) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "atomic_file_replace";
+/// An empty folder of the test's own.
+fs::path fresh_dir(const char* name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
+  return dir;
+}
+
+TEST(AtomicFile, ReplacesTheFileWholeAndLeavesNoTemporary) {
+  const fs::path dir = fresh_dir("atomic_file_replace");
   const fs::path p = dir / "summary.json";
   write_file_atomically(p.string(), "old\n");
   write_file_atomically(p.string(), std::string(100000, 'x'));
@@ -35,9 +41,7 @@ TEST(AtomicFile, ReplacesTheFileWholeAndLeavesNoTemporary) {
 }
 
 TEST(AtomicFile, AFailedWriteLeavesTheOldFileAsItWas) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "atomic_file_fail";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("atomic_file_fail");
   const fs::path p = dir / "report.html";
   write_file_atomically(p.string(), "the old report");
   // The target is a folder: the rename fails after the temporary file is written.

@@ -15,17 +15,13 @@ std::string ConfigIssue::str() const {
   return os.str();
 }
 
-namespace {
-
-std::string join_issues(const std::vector<ConfigIssue>& issues) {
-  std::string out = "invalid configuration:";
+std::string issues_text(const std::string& heading, const std::vector<ConfigIssue>& issues) {
+  std::string out = heading + ":";
   for (const auto& i : issues) out += "\n  " + i.str();
   return out;
 }
 
-}  // namespace
-
 ConfigError::ConfigError(std::vector<ConfigIssue> issues)
-    : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
+    : std::runtime_error(issues_text("invalid configuration", issues)), issues_(std::move(issues)) {}
 
 }  // namespace bb

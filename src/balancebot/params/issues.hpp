@@ -21,6 +21,10 @@ struct ConfigIssue {
   [[nodiscard]] std::string str() const;  ///< "file:line:col: key: reason"
 };
 
+/// "HEADING:" and every issue on a line of its own, indented: the text of
+/// ConfigError (heading "invalid configuration") and of the board file's error.
+std::string issues_text(const std::string& heading, const std::vector<ConfigIssue>& issues);
+
 /// Thrown for any bad configuration; what() lists every issue, one per line.
 class ConfigError : public std::runtime_error {
  public:

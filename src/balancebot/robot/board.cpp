@@ -18,12 +18,6 @@ using yaml_visit::Loader;
 using yaml_visit::Reporter;
 using yaml_visit::short_number;
 
-std::string join_issues(const std::vector<ConfigIssue>& issues) {
-  std::string out = "invalid board file:";
-  for (const auto& i : issues) out += "\n  " + i.str();
-  return out;
-}
-
 bool one_of(int x, std::initializer_list<int> allowed) {
   for (int a : allowed)
     if (a == x) return true;
@@ -115,7 +109,7 @@ Board load_from_text(const std::string& text, const std::string& source) {
 
 }  // namespace
 
-BoardError::BoardError(std::vector<ConfigIssue> issues) : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
+BoardError::BoardError(std::vector<ConfigIssue> issues) : std::runtime_error(issues_text("invalid board file", issues)), issues_(std::move(issues)) {}
 
 Board load_board_text(const std::string& yaml_text, const std::string& source_name) {
   return load_from_text(yaml_text, source_name);
