@@ -67,7 +67,7 @@ bb_layer(io        DEPS core LIBS nlohmann_json::nlohmann_json Threads::Threads 
 bb_layer(analysis  DEPS core model estimation io)
 bb_layer(sim       DEPS core hal model)
 bb_layer(runtime   DEPS core hal control planning estimation io LIBS nlohmann_json::nlohmann_json)
-bb_layer(missions  DEPS core hal model estimation planning control io analysis runtime LIBS yaml-cpp nlohmann_json::nlohmann_json)
+bb_layer(missions  DEPS core hal params model estimation planning control io analysis runtime LIBS yaml-cpp nlohmann_json::nlohmann_json)
 bb_layer(config    DEPS core params model control estimation planning runtime sim LIBS yaml-cpp)
 bb_layer(report    DEPS core io config control analysis LIBS yaml-cpp)
 bb_layer(live      DEPS core hal io LIBS Boost::headers Threads::Threads nlohmann_json::nlohmann_json)

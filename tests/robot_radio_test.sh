@@ -55,6 +55,6 @@ PY
 set -e
 [[ $c1 == 2 ]] && grep -q "/nonexistent/ttyS4: open: No such file or directory" "$DIR/e1.txt" || { cat "$DIR/e1.txt"; fail "missing device: exit $c1"; }
 [[ $c2 == 1 ]] && grep -q "no valid DSM frames on /dev/pts/.* within 0.5 s" "$DIR/e2.txt" || { cat "$DIR/e2.txt"; fail "silent port: exit $c2"; }
-[[ $c3 == 2 ]] && grep -q "nonexistent.yaml: cannot open" "$DIR/e3.txt" || { cat "$DIR/e3.txt"; fail "bad --from: exit $c3"; }
+[[ $c3 == 2 ]] && grep -q "nonexistent.yaml: the RC calibration file cannot be opened (No such file or directory)" "$DIR/e3.txt" || { cat "$DIR/e3.txt"; fail "bad --from: exit $c3"; }
 [[ ! -e "$DIR/x.yaml" && ! -e "$DIR/y.yaml" ]] || fail "a failed run wrote a file"
 echo "robot_radio_test: ok"

@@ -50,7 +50,7 @@ refuse() {  # refuse WHAT EXPECTED_TEXT ARGS...
 }
 printf '1,0\n2,x\n' > "$T/bad.csv"
 refuse "bad line" "balancebot: --waypoints $T/bad.csv:2: expected numbers" sim --scenario waypoints --waypoints "$T/bad.csv" --out "$T/x"
-refuse "missing file" "--waypoints $T/none.csv: cannot open the waypoint file" sim --scenario waypoints --waypoints "$T/none.csv" --out "$T/x"
+refuse "missing file" "--waypoints $T/none.csv: the waypoint file cannot be opened (No such file or directory)" sim --scenario waypoints --waypoints "$T/none.csv" --out "$T/x"
 refuse "no file" "--waypoints FILE is required" sim --scenario waypoints --out "$T/x"
 refuse "wrong scenario" "--waypoints: scenario square does not use it (used by waypoints)" sim --scenario square --waypoints "$T/bad.csv" --out "$T/x"
 refuse "run, bad line" "--waypoints $T/bad.csv:2: expected numbers" run --board pil --mission waypoints --waypoints "$T/bad.csv" --out "$T/y"

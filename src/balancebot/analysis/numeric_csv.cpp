@@ -1,4 +1,6 @@
 #include "balancebot/analysis/numeric_csv.hpp"
+#include "balancebot/core/input_file.hpp"
+#include "balancebot/core/text.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -51,6 +53,8 @@ NumericColumns parse_numeric_csv(const std::string& text, const std::string& sou
     break;
   }
   if (header.empty()) throw MeasurementError(source_name + ": empty file (expected a header row naming the columns)");
+  if (const std::string twice = repeated_column(header); !twice.empty())
+    throw MeasurementError(source_name + ":" + std::to_string(header_line) + ": " + twice);
 
   std::vector<std::size_t> index(required.size());
   std::string missing;
@@ -97,11 +101,9 @@ NumericColumns parse_numeric_csv(const std::string& text, const std::string& sou
 }
 
 NumericColumns read_numeric_csv(const std::string& path, const std::vector<std::string>& required) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw MeasurementError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_numeric_csv(ss.str(), path, required);
+  const InputFile f = read_input_file(path);
+  if (!f.ok()) throw MeasurementError(path + ": the file " + f.error);
+  return parse_numeric_csv(f.text, path, required);
 }
 
 std::string measurement_number_text(double v) {

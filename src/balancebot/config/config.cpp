@@ -1,4 +1,6 @@
 #include "balancebot/config/config.hpp"
+#include "balancebot/core/input_file.hpp"
+#include "balancebot/params/yaml_text.hpp"
 #include "balancebot/params/yaml_visitors.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -180,6 +182,7 @@ Config load_from_text(const std::string& text, const std::string& source, const 
 
 Config load_from_text_uncached(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   std::vector<ConfigIssue> issues;
+  if (tab_issue(text, source, issues)) throw ConfigError(std::move(issues));
   YAML::Node root;
   try {
     root = load_yaml_cached(text);
@@ -187,11 +190,16 @@ Config load_from_text_uncached(const std::string& text, const std::string& sourc
     issues.push_back({source, e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg});
     throw ConfigError(std::move(issues));
   }
-  Config c = load_tree(root, source, overrides, issues);
-  if (!issues.empty()) {
+  const bool repeats = !duplicate_keys(root).empty();
+  Config c;
+  if (!repeats) c = load_tree(root, source, overrides, issues);
+  if (repeats || !issues.empty()) {
     // A clone has no line numbers: the messages come from the text parsed anew.
     issues.clear();
-    c = load_tree(YAML::Load(text), source, overrides, issues);
+    const YAML::Node fresh = YAML::Load(text);
+    duplicate_key_issues(fresh, source, issues);
+    if (!issues.empty()) throw ConfigError(std::move(issues));
+    c = load_tree(fresh, source, overrides, issues);
     if (!issues.empty()) throw ConfigError(std::move(issues));
   }
   return c;
@@ -209,14 +217,9 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
     static const std::string seed_text = dump_config_yaml(Config{});
     return load_from_text(seed_text, "<built-in seed robot>", overrides);
   }
-  std::ifstream in(path);
-  if (!in) {
-    const int err = errno;
-    throw ConfigError({{path, 0, 0, "", std::string("cannot open the configuration file: ") + std::strerror(err)}});
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_from_text(ss.str(), path, overrides);
+  const InputFile f = read_input_file(path);
+  if (!f.ok()) throw ConfigError({{path, 0, 0, "", "the configuration file " + f.error}});
+  return load_from_text(f.text, path, overrides);
 }
 
 std::string dump_config_yaml(const Config& config) {

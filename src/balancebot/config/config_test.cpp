@@ -84,6 +84,35 @@ TEST(ConfigErrors, UnknownKeyInAFileNamesFileLineAndKey) {
   EXPECT_NE(issues[0].str().find("robot.yaml:" + std::to_string(line + 1) + ":"), std::string::npos) << issues[0].str();
 }
 
+TEST(ConfigErrors, AKeyGivenTwiceIsRefusedWithBothLines) {
+  int line = 0;
+  const std::string yaml = seed_with("body_mass_kg:", "  body_mass_kg: 1.062\n  body_mass_kg: 2.0", &line);
+  const auto issues = text_issues(yaml);
+  expect_one(issues, "robot.body_mass_kg", "given twice (first at line " + std::to_string(line) + ")");
+  EXPECT_EQ(issues[0].line, line + 1);
+}
+
+TEST(ConfigErrors, ATabInTheIndentationIsNamed) {
+  int line = 0;
+  const std::string yaml = seed_with("body_mass_kg:", "\tbody_mass_kg: 1.062", &line);
+  const auto issues = text_issues(yaml);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].line, line);
+  EXPECT_EQ(issues[0].column, 1);
+  EXPECT_NE(issues[0].reason.find("a tab in the indentation"), std::string::npos) << issues[0].str();
+}
+
+TEST(ConfigErrors, ADirectoryGivenAsTheFileIsNamedAsADirectory) {
+  const auto issues = issues_of([] { (void)load_config(testing::TempDir(), {}); });
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_NE(issues[0].reason.find("is a directory, not a file"), std::string::npos) << issues[0].str();
+}
+
+TEST(ConfigErrors, AMisspeltKeyGetsTheClosestKnownOne) {
+  const auto issues = set_issues("robot.body_mas_kg=1");
+  expect_one(issues, "robot.body_mas_kg", "did you mean 'body_mass_kg'?");
+}
+
 TEST(ConfigErrors, UnknownKeyWithSet) {
   const auto issues = set_issues("robot.foo=1");
   expect_one(issues, "robot.foo", "unknown key");
@@ -176,7 +205,7 @@ TEST(ConfigErrors, MissingFile) {
   const auto issues = issues_of([&] { (void)load_config(path); });
   ASSERT_EQ(issues.size(), 1u);
   EXPECT_EQ(issues[0].source, path);
-  EXPECT_NE(issues[0].reason.find("cannot open"), std::string::npos) << issues[0].str();
+  EXPECT_NE(issues[0].reason.find("cannot be opened (No such file or directory)"), std::string::npos) << issues[0].str();
   EXPECT_NE(issues[0].str().find(path), std::string::npos);
 }
 

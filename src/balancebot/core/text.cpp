@@ -35,3 +35,16 @@ std::string fixed_text(double v, int decimals) {
 }
 
 }  // namespace bb
+
+namespace bb {
+
+std::string repeated_column(const std::vector<std::string>& header) {
+  for (std::size_t j = 1; j < header.size(); ++j)
+    for (std::size_t i = 0; i < j; ++i)
+      if (header[i] == header[j])
+        return "column '" + header[j] + "' appears twice in the header (columns " + std::to_string(i + 1) + " and " +
+               std::to_string(j + 1) + ")";
+  return "";
+}
+
+}  // namespace bb

@@ -6,6 +6,7 @@
 /// std::to_string would print "2.000000". (GCC 12 has no <format>.)
 
 #include <string>
+#include <vector>
 
 namespace bb {
 
@@ -22,5 +23,15 @@ std::string short_number(double x);
 
 /// `v` with exactly `decimals` digits after the point (%.*f), e.g. for a column of times.
 std::string fixed_text(double v, int decimals);
+
+}  // namespace bb
+
+namespace bb {
+
+/// A CSV header's columns checked for a name given twice (a reader would
+/// otherwise take one of them without a word): "" when every name is
+/// unique, else "column 'NAME' appears twice in the header (columns I and J)",
+/// counted from 1.
+std::string repeated_column(const std::vector<std::string>& header);
 
 }  // namespace bb

@@ -1,4 +1,5 @@
 #include "balancebot/io/telemetry_csv.hpp"
+#include "balancebot/core/text.hpp"
 
 #include <array>
 #include <cerrno>
@@ -91,6 +92,7 @@ TelemetryLog read_telemetry_csv(const std::string& path) {
       start = comma + 1;
     }
   }
+  if (const std::string twice = repeated_column(log.columns); !twice.empty()) throw std::runtime_error(path + ":1: " + twice);
   if (!log.has_column("t")) throw std::runtime_error(path + ": header has no 't' column");
   std::size_t line_no = 1;
   while (true) {

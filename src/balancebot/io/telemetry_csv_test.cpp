@@ -50,6 +50,18 @@ TEST(TelemetryCsv, TruncatedFileReadsUpToTheLastCompleteRow) {
   EXPECT_NE(log.problem.find(":4:"), std::string::npos) << log.problem;
 }
 
+TEST(TelemetryCsv, AColumnGivenTwiceIsRefusedNamingBoth) {
+  const std::string path = temp_path("twice.csv");
+  { std::ofstream(path) << "t,theta,phi,theta\n0,1,2,3\n"; }
+  try {
+    (void)read_telemetry_csv(path);
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":1: column 'theta' appears twice in the header (columns 2 and 4)"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TelemetryCsv, CorruptedFieldStopsWithLineAndColumn) {
   const std::string path = temp_path("bad.csv");
   { std::ofstream(path) << "t,theta\n0,1\n0.01,zz\n0.02,3\n"; }

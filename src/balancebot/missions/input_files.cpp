@@ -1,6 +1,8 @@
 #include "balancebot/missions/input_files.hpp"
 
 #include "balancebot/core/text.hpp"
+#include "balancebot/core/input_file.hpp"
+#include "balancebot/params/yaml_text.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -13,8 +15,9 @@
 namespace bb {
 
 std::vector<RcScriptLine> load_rc_script(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputFileError(path + ": cannot open the file");
+  const InputFile f = read_input_file(path);
+  if (!f.ok()) throw InputFileError(path + ": the RC script " + f.error);
+  std::istringstream in(f.text);
   std::vector<RcScriptLine> out;
   std::string line;
   int no = 0;
@@ -94,14 +97,18 @@ bool parse_number(const std::string& text, double& out) {
 }
 
 std::vector<Waypoint> load_yaml_waypoints(const std::string& path) {
+  const InputFile f = read_input_file(path);
+  if (!f.ok()) throw file_error(path, 0, "the waypoint file " + f.error);
+  std::vector<ConfigIssue> issues;
+  if (tab_issue(f.text, path, issues)) throw InputFileError(issues.front().str());
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw file_error(path, 0, "cannot open the waypoint file");
+    root = YAML::Load(f.text);
   } catch (const YAML::ParserException& e) {
     throw file_error(path, e.mark.line + 1, "malformed YAML: " + e.msg);
   }
+  duplicate_key_issues(root, path, issues);
+  if (!issues.empty()) throw InputFileError(issues.front().str());
   if (!root.IsSequence()) throw file_error(path, root.Mark().line + 1, "expected a list of waypoints");
   std::vector<Waypoint> out;
   for (const YAML::Node& item : root) {
@@ -145,8 +152,9 @@ std::vector<Waypoint> load_waypoints(const std::string& path) {
     return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
   };
   if (ends_with(".yaml") || ends_with(".yml")) return load_yaml_waypoints(path);
-  std::ifstream in(path);
-  if (!in) throw file_error(path, 0, "cannot open the waypoint file");
+  const InputFile file = read_input_file(path);
+  if (!file.ok()) throw file_error(path, 0, "the waypoint file " + file.error);
+  std::istringstream in(file.text);
   std::vector<Waypoint> out;
   std::string line;
   int n = 0;

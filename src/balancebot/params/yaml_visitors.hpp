@@ -15,6 +15,7 @@
 /// Only .cpp files include this header (it brings in yaml-cpp).
 
 #include "balancebot/core/param_visitor.hpp"
+#include "balancebot/core/suggest.hpp"
 #include "balancebot/core/text.hpp"
 #include "balancebot/params/issues.hpp"
 
@@ -271,7 +272,9 @@ class Loader {
       const std::string k = it->first.IsScalar() ? it->first.Scalar() : "?";
       if (!f.seen.count(k)) {
         const std::string full = f.path.empty() ? k : f.path + "." + k;
-        rep_.add(full, it->first.Mark(), "unknown key" + std::string(f.path.empty() ? "" : " in section " + f.path));
+        const std::vector<std::string> known(f.seen.begin(), f.seen.end());
+        rep_.add(full, it->first.Mark(),
+                 "unknown key" + std::string(f.path.empty() ? "" : " in section " + f.path) + did_you_mean(k, known));
       }
     }
   }

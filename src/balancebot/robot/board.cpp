@@ -1,5 +1,7 @@
 #include "balancebot/robot/board.hpp"
 
+#include "balancebot/core/input_file.hpp"
+#include "balancebot/params/yaml_text.hpp"
 #include "balancebot/params/yaml_visitors.hpp"
 
 #include <Eigen/LU>
@@ -86,6 +88,7 @@ void check_rules(const Board& b, Reporter& rep) {
 
 Board load_from_text(const std::string& text, const std::string& source) {
   std::vector<ConfigIssue> issues;
+  if (tab_issue(text, source, issues)) throw BoardError(std::move(issues));
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -93,6 +96,8 @@ Board load_from_text(const std::string& text, const std::string& source) {
     issues.push_back({source, e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg});
     throw BoardError(std::move(issues));
   }
+  duplicate_key_issues(root, source, issues);
+  if (!issues.empty()) throw BoardError(std::move(issues));
   Reporter rep(source, {}, issues);
   Board b;
   if (!root.IsMap()) {
@@ -118,17 +123,13 @@ Board load_board_text(const std::string& yaml_text, const std::string& source_na
 Board load_board(const std::string& file_or_name) {
   const std::string builtin = builtin_board_yaml(file_or_name);
   if (!builtin.empty()) return load_from_text(builtin, "<built-in board " + file_or_name + ">");
-  std::ifstream in(file_or_name);
-  if (!in) {
-    const int err = errno;
+  const InputFile f = read_input_file(file_or_name);
+  if (!f.ok()) {
     std::string names;
     for (const auto& n : builtin_board_names()) names += (names.empty() ? "" : ", ") + n;
-    throw BoardError({{file_or_name, 0, 0, "",
-                       std::string("cannot open the board file: ") + std::strerror(err) + " (built-in boards: " + names + ")"}});
+    throw BoardError({{file_or_name, 0, 0, "", "the board file " + f.error + " (built-in boards: " + names + ")"}});
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_from_text(ss.str(), file_or_name);
+  return load_from_text(f.text, file_or_name);
 }
 
 std::string board_reference_markdown() {

@@ -1,5 +1,7 @@
 #include "balancebot/robot/dsm_calibration_file.hpp"
 #include "balancebot/core/atomic_file.hpp"
+#include "balancebot/core/input_file.hpp"
+#include "balancebot/params/yaml_text.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -58,12 +60,16 @@ int integer(const std::string& src, const YAML::Node& n, const std::string& key)
 }  // namespace
 
 DsmCalibration parse_dsm_calibration(const std::string& text, const std::string& source) {
+  std::vector<ConfigIssue> issues;
+  if (tab_issue(text, source, issues)) throw DsmCalibrationError(issues.front().str());
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     fail(source, e.mark, "", "not valid YAML: " + e.msg);
   }
+  duplicate_key_issues(root, source, issues);
+  if (!issues.empty()) throw DsmCalibrationError(issues.front().str());
   DsmCalibration cal;
   if (!root.IsMap()) fail(source, root.Mark(), "", "expected a mapping with 'channels', got " + text_of(root));
   for (const auto& kv : root) {
@@ -124,11 +130,9 @@ DsmCalibration parse_dsm_calibration(const std::string& text, const std::string&
 }
 
 DsmCalibration load_dsm_calibration(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DsmCalibrationError(path + ": cannot open: " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_dsm_calibration(ss.str(), path);
+  const InputFile f = read_input_file(path);
+  if (!f.ok()) throw DsmCalibrationError(path + ": the RC calibration file " + f.error);
+  return parse_dsm_calibration(f.text, path);
 }
 
 std::string format_dsm_calibration(const DsmCalibration& cal, std::uint16_t seen_mask, DsmResolution resolution) {
