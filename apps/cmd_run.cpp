@@ -69,7 +69,7 @@ void setup_run(CLI::App& root) {
   sub->add_option("--direction", r.direction, "square: ccw or cw")->capture_default_str();
   sub->add_option("--rc-calibration", r.rc_calibration, "DSM calibration file written by rc-calibrate (default: nominal stick travel)");
   sub->add_option("--rc-script", r.rc_script, "pil: the radio's sticks (RC script lines t,throttle,turn[,arm]), sent as DSM frames");
-  sub->add_option("--seed", r.seed, "pil: seed of the simulated sensors' noise")->capture_default_str();
+  add_seed_option(sub, r.seed, "pil: seed of the simulated sensors' noise");
   sub->add_flag("--fast", r.fast, "pil: do not pace the ticks to the wall clock");
   sub->add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority of the control loop, 0 for none (default: runtime.rt_priority)");
   sub->add_option("--root", r.root, "Root directory the board's /sys and /dev paths are under (default /)")->type_name("DIR");

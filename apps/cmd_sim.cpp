@@ -11,6 +11,8 @@
 #include "balancebot/core/text.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
+#include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -32,6 +34,7 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
      << s["seed"].get<std::uint64_t>() << "\n";
   os << "simulated " << s["duration_s"].get<double>() << " s in " << s["ticks"].get<std::int64_t>() << " ticks";
   if (s["fell"].get<bool>()) os << "; the body touched the ground at t = " << s["fall_time_s"].get<double>() << " s";
+  if (s.value("stopped_by_signal", false)) os << "; stopped by a signal";
   os << "\n";
   const auto& t = s["final_truth"];
   os << "final pose: x = " << t["x"].get<double>() << " m, y = " << t["y"].get<double>() << " m, psi = " << t["psi"].get<double>()
@@ -62,6 +65,33 @@ std::function<void(const TelemetryRow&, double)> progress_display(ProgressLine& 
   };
 }
 
+std::atomic<bool> g_sim_stop{false};
+extern "C" void on_sim_stop_signal(int) { g_sim_stop.store(true, std::memory_order_relaxed); }
+
+/// While alive, Ctrl-C (SIGINT) and SIGTERM end the run at its next tick
+/// (ScenarioOptions::stop) instead of killing the program mid-write; the
+/// previous handlers come back after.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_sim_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopOnSignals() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
 void setup_sim(CLI::App& root) {
   auto o = std::make_shared<SimCliOptions>();
   CLI::App* sub = root.add_subcommand("sim", "Run a scenario on the simulated robot: DIR/telemetry.csv and DIR/summary.json");
@@ -90,7 +120,9 @@ void setup_sim(CLI::App& root) {
     if (const std::optional<StationOptions> live = live_station_options(sub, o->live))
       opts.live = [so = *live](const Config& config, const std::string& out_dir) { return attach_station(so, config, out_dir); };
     nlohmann::json summary;
+    opts.stop = &g_sim_stop;
     {
+      const StopOnSignals signals;
       ProgressLine line(ProgressLine::on_terminal(o->run.common.quiet));
       opts.progress = progress_display(line, opts);
       try {
@@ -105,6 +137,10 @@ void setup_sim(CLI::App& root) {
     } else {
       print_text(std::cout, summary);
     }
+    if (summary.contains("physics_diverged"))
+      throw std::runtime_error("the simulated physics broke down at t = " + num_text(summary["duration_s"].get<double>()) +
+                               " s (a state not finite, or faster than the robot can move): the run ended there as a failure; its rows so far, summary and report are in " +
+                               opts.out_dir);
   });
 }
 

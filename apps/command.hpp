@@ -43,6 +43,11 @@ const std::vector<std::pair<std::string, CommandSetup>>& registered_commands();
 const std::string& command_line();
 void set_command_line(int argc, char** argv);
 
+/// Adds `--seed N` to `sub`, bound to `seed`: a whole number in [0, 2^64)
+/// written in decimal digits only (CLI11 alone read -1 and 2^64 both as
+/// 2^64 - 1).
+void add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::string& help);
+
 /// Adds --mcap-compression zstd|none (default: `value`'s) to `sub`.
 void add_mcap_compression_option(CLI::App* sub, std::string& value);
 

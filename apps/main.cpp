@@ -4,6 +4,8 @@
 #include "balancebot/core/suggest.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cstdint>
 #include <cstring>
 #include <iostream>
 
@@ -49,6 +51,20 @@ void set_command_line(int argc, char** argv) {
 }
 
 const std::string& command_line() { return invocation(); }
+
+void add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::string& help) {
+  const CLI::Validator whole_number(
+      [](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        const char* end = text.data() + text.size();
+        const auto [p, ec] = std::from_chars(text.data(), end, v);
+        if (ec == std::errc::result_out_of_range) return "a seed is at most 2^64 - 1 = 18446744073709551615, got " + text;
+        if (ec != std::errc{} || p != end) return "a seed is a whole number in [0, 2^64), got " + text;
+        return "";
+      },
+      "UINT");
+  sub->add_option("--seed", seed, help)->check(whole_number)->capture_default_str();
+}
 
 void add_mcap_compression_option(CLI::App* sub, std::string& value) {
   sub->add_option("--mcap-compression", value, "Compression of the MCAP file's chunks: zstd or none")

@@ -7,7 +7,7 @@ void add_scenario_options(CLI::App* sub, ScenarioCliOptions& o) {
   auto& s = o.scenario;
   sub->add_option("--scenario", s.scenario, "Scenario to run (sim --list shows them)")->capture_default_str();
   sub->add_option("--controller", o.controller, "Balance controller: pid or lqr (default: control.controller)");
-  sub->add_option("--seed", s.seed, "Seed of every random draw (same seed, same telemetry.csv)")->capture_default_str();
+  add_seed_option(sub, s.seed, "Seed of every random draw (same seed, same telemetry.csv)");
   sub->add_option("--duration", o.duration, "Simulated seconds (default: until the scenario's task is done)");
   sub->add_option("--initial-tilt", s.initial_tilt_rad, "Initial body angle [rad]")->capture_default_str();
   sub->add_option("--initial-rate", s.initial_rate_radps, "fall, tilt-recovery: body rate at the release [rad/s]")->capture_default_str();
@@ -28,6 +28,7 @@ void add_scenario_options(CLI::App* sub, ScenarioCliOptions& o) {
       ->allow_extra_args(false);
   sub->add_option("--duty", s.duty, "open-loop: duty on both wheels, forward + (in [-1, 1])")->capture_default_str();
   sub->add_option("--turn-duty", s.turn_duty, "open-loop: added to the right wheel, taken from the left")->capture_default_str();
+  sub->add_flag("--force", s.force, "Run even if the telemetry would pass the size limit (2 GB of CSV, about 6 simulated hours)");
   sub->add_option("--after-fall", s.after_fall_s, "Keep running this many seconds after the body touches the ground (it lies, the wheels spin free)")
       ->capture_default_str();
 }

@@ -9,6 +9,7 @@ namespace {
 using T = RunTarget::Test;
 
 constexpr RunTarget kFell{"fell", "fell", "", T::is_false, 0.0, "false"};
+constexpr RunTarget kDiverged{"physics_diverged", "physics became non-finite", "", T::is_false, 0.0, "no"};
 constexpr RunTarget kArmed{"safety.armed_at_end", "armed at the end", "", T::is_true, 0.0, "yes"};
 constexpr RunTarget kRecovered{"recovered", "recovered", "", T::is_true, 0.0, "yes"};
 constexpr RunTarget kSquareCompleted{"square.completed", "completed", "", T::is_true, 0.0, "yes"};
@@ -65,7 +66,7 @@ bool passes(const RunTarget& t, const nlohmann::json& v) {
 }  // namespace
 
 std::vector<RunTarget> run_targets(std::string_view scenario) {
-  std::vector<RunTarget> all = {kFell, kArmed};
+  std::vector<RunTarget> all = {kFell, kDiverged, kArmed};
   auto add = [&all](const RunTarget& t) {
     for (const auto& a : all)
       if (a.key == t.key) return;

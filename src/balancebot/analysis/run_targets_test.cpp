@@ -92,6 +92,13 @@ TEST(RunVerdict, TheReasonsOfEveryRun) {
   EXPECT_EQ(run_verdict(s).failed_targets(), (Keys{"fell", "path.max_cross_track_m"}));
 }
 
+TEST(RunVerdict, PhysicsThatBrokeDownFailsEveryScenario) {
+  nlohmann::json s = {{"scenario", "push"}, {"fell", false}, {"recovered", true}, {"max_displacement_m", 0.1}};
+  EXPECT_TRUE(run_verdict(s).pass);
+  s["physics_diverged"] = true;
+  EXPECT_EQ(run_verdict(s).failed_targets(), Keys{"physics_diverged"});
+}
+
 TEST(RunVerdict, ScenarioTargets) {
   const nlohmann::json balance = {{"scenario", "balance"}, {"fell", false}, {"max_displacement_m", 0.04}, {"max_abs_theta_rad", 0.051}};
   EXPECT_EQ(run_verdict(balance).failed_targets(), Keys{"max_abs_theta_rad"});

@@ -63,6 +63,9 @@ struct GroundTruth {
   double v_mps = 0.0;          ///< forward speed of the axle midpoint
   double psi_dot_radps = 0.0;
   bool fallen = false;         ///< the body lies on the ground
+  /// The simulated state is no longer finite (the physics broke down, e.g.
+  /// after an absurd push): the run ends there, as a failure.
+  bool diverged = false;
   /// Only t_s, x_m, y_m and psi_rad are known (motion capture); the other
   /// fields are zero and are logged as absent (NaN).
   bool pose_only = false;

@@ -203,6 +203,10 @@ class TickLoop {
     const bool fallen = truth && truth->fallen;
     if (fallen && fallen_since_s_ < 0.0) fallen_since_s_ = res_.end_time_s;
     if (fallen && o_.stop_on_fall && res_.end_time_s - fallen_since_s_ >= o_.after_fall_s - 1e-9) return true;
+    if (truth && truth->diverged) {
+      res_.diverged = true;
+      return true;
+    }
     if ((mission_running_ || !gate_) && mission_.done()) return true;
     if (o_.stop && o_.stop->load(std::memory_order_relaxed)) {
       res_.stopped = true;

@@ -77,6 +77,7 @@ struct RunResult {
   std::int64_t overruns = 0;      ///< ticks whose duration exceeded the period
   double max_tick_duration_s = 0.0;
   bool stopped = false;           ///< ended by RuntimeOptions::stop
+  bool diverged = false;          ///< ended because the simulated state became non-finite (GroundTruth::diverged)
   ControlState final_state;       ///< the controller after the last tick
 };
 

@@ -49,6 +49,7 @@ RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<Tele
   ro.dt_s = ctx.dt_s();
   ro.duration_s = ctx.duration_s();
   ro.stop_on_fall = true;
+  ro.stop = ctx.options.stop;
   ro.after_fall_s = ctx.options.after_fall_s;
   ro.params = ctx.config.runtime;
   ro.sink = ctx.sink;
@@ -164,6 +165,8 @@ nlohmann::json base_summary(const ScenarioContext& ctx, const ScenarioOutcome& o
   j["control_dt_s"] = ctx.dt_s();
   j["physics_rate_hz"] = ctx.plant.sim.physics_rate_hz;
   j["fell"] = r.fell;
+  if (r.diverged) j["physics_diverged"] = true;  // only then: a run's summary otherwise has no such key
+  if (r.stopped) j["stopped_by_signal"] = true;  // Ctrl-C or SIGTERM (ScenarioOptions::stop)
   j["fall_time_s"] = std::isfinite(out.fall_time_s) ? nlohmann::json(out.fall_time_s) : nlohmann::json(nullptr);
   j["final_truth"] = {{"x", g.x_m}, {"y", g.y_m}, {"psi", g.psi_rad}, {"theta", g.theta_rad}, {"phi", g.phi_rad}};
   nlohmann::json faults = nlohmann::json::array();
@@ -204,6 +207,17 @@ Config load_plant(const ScenarioOptions& o) {
   }
 }
 
+/// "2 GB", "87.6 TB": a size for a message, 3 significant digits.
+std::string byte_text(double bytes) {
+  const char* units[] = {"B", "kB", "MB", "GB", "TB", "PB"};
+  int u = 0;
+  while (bytes >= 1000.0 && u < 5) {
+    bytes /= 1000.0;
+    ++u;
+  }
+  return num_text(bytes, 3) + " " + units[u];
+}
+
 void check_number(double x, const char* option, bool positive) {
   if (!std::isfinite(x)) throw ScenarioOptionError(std::string(option) + " must be a finite number");
   if (positive && !(x > 0.0)) throw ScenarioOptionError(std::string(option) + " must be > 0, got " + num_text(x));
@@ -221,6 +235,13 @@ bool reads_option(const ScenarioInfo& s, std::string_view option) {
 }
 
 }  // namespace
+
+RunSize estimate_run_size(double duration_s, double dt_s) {
+  RunSize s;
+  s.rows = std::floor(duration_s / dt_s) + 1.0;
+  s.bytes = s.rows * static_cast<double>(kTelemetryColumnCount) * kTelemetryBytesPerField;
+  return s;
+}
 
 void check_scenario_options(const ScenarioInfo& scenario, const std::vector<std::string>& given) {
   for (const auto& option : given) {
@@ -257,10 +278,24 @@ ScenarioContext make_context(const ScenarioOptions& o) {
     throw ScenarioOptionError("--initial-tilt must be a finite angle with |tilt| < 1.5 rad, got " + num_text(o.initial_tilt_rad));
   if (!std::isfinite(o.initial_rate_radps) || std::abs(o.initial_rate_radps) > 50.0)
     throw ScenarioOptionError("--initial-rate must be a finite rate with |rate| <= 50 rad/s, got " + num_text(o.initial_rate_radps));
-  if (o.impulse_ns) check_number(*o.impulse_ns, "--impulse", false);
-  if (o.step) check_number(*o.step, "--step", false);
+  if (o.impulse_ns) {
+    check_number(*o.impulse_ns, "--impulse", false);
+    if (std::abs(*o.impulse_ns) > kMaxImpulseNs)
+      throw ScenarioOptionError("--impulse " + num_text(*o.impulse_ns) + ": must be at most " + num_text(kMaxImpulseNs) +
+                                " N s in size (a push of 0.2 N s is firm; 10 N s throws a 1 kg robot at 10 m/s)");
+  }
+  if (o.step) {
+    check_number(*o.step, "--step", false);
+    if (info->step_limit > 0.0 && std::abs(*o.step) > info->step_limit)
+      throw ScenarioOptionError("--step " + num_text(*o.step) + ": scenario " + o.scenario + " takes a step of at most " +
+                                num_text(info->step_limit) + " " + std::string(info->step_unit) + " in size");
+  }
   check_number(o.side_m, "--side", true);
-  if (o.laps < 1) throw ScenarioOptionError("--laps must be >= 1, got " + std::to_string(o.laps));
+  if (o.side_m > kMaxSideM)
+    throw ScenarioOptionError("--side " + num_text(o.side_m) + ": must be at most " + num_text(kMaxSideM) +
+                              " m (the side is in metres: --side 1 is a 1 m square)");
+  if (o.laps < 1 || o.laps > kMaxLaps)
+    throw ScenarioOptionError("--laps must be in [1, " + std::to_string(kMaxLaps) + "], got " + std::to_string(o.laps));
   if (o.direction != "ccw" && o.direction != "cw")
     throw ScenarioOptionError("--direction must be ccw or cw, got '" + o.direction + "'");
   if (!std::isfinite(o.duty) || std::abs(o.duty) > 1.0) throw ScenarioOptionError("--duty must be in [-1, 1]");
@@ -275,6 +310,11 @@ ScenarioContext make_context(const ScenarioOptions& o) {
 
   ScenarioContext ctx{o, std::move(cfg), std::move(plant), {}, nullptr, info->default_duration_s, {}};
   const double run_end = ctx.duration_s();
+  const RunSize size = estimate_run_size(run_end + o.after_fall_s, ctx.dt_s());
+  if (size.bytes > kRunTelemetryLimitBytes && !o.force)
+    throw ScenarioOptionError("--duration " + num_text(run_end) + ": the run would write about " + byte_text(size.bytes) +
+                              " of telemetry (" + num_text(size.rows, 3) + " rows), over the limit of " +
+                              byte_text(kRunTelemetryLimitBytes) + "; give a shorter --duration, or --force");
   for (const auto& text : o.faults) {
     FaultEvent e;
     try {
@@ -294,6 +334,15 @@ ScenarioContext make_context(const ScenarioOptions& o) {
       throw ScenarioOptionError(std::string("--rc-script ") + e.what());
     }
   }
+  if (info->name == "waypoints") {
+    if (o.waypoints_path.empty())
+      throw ScenarioOptionError("--waypoints FILE is required (CSV lines x_m,y_m[,heading_rad] or a YAML list)");
+    try {
+      ctx.waypoints = load_waypoints(o.waypoints_path);
+    } catch (const InputFileError& e) {
+      throw ScenarioOptionError(std::string("--waypoints ") + e.what());
+    }
+  }
   return ctx;
 }
 
@@ -307,10 +356,28 @@ nlohmann::json run_scenario(const ScenarioOptions& options, TelemetrySink* sink)
   return summary;
 }
 
+namespace {
+
+/// Refuses a run whose telemetry would not fit on the disk of `dir` (or of
+/// its nearest existing parent).
+void check_free_space(const std::string& dir, double bytes) {
+  std::filesystem::path at = std::filesystem::absolute(dir);
+  std::error_code ec;
+  while (!std::filesystem::exists(at, ec) && at.has_parent_path() && at != at.parent_path()) at = at.parent_path();
+  const std::filesystem::space_info s = std::filesystem::space(at, ec);
+  if (ec) return;  // unknown: the writer reports a full disk when it meets one
+  if (bytes > static_cast<double>(s.available))
+    throw std::runtime_error("the run would write about " + byte_text(bytes) + " of telemetry to " + dir + ", and only " +
+                             byte_text(static_cast<double>(s.available)) + " are free there");
+}
+
+}  // namespace
+
 nlohmann::json run_scenario(const ScenarioOptions& options) {
   ScenarioContext ctx = make_context(options);
   const ScenarioInfo* info = find_scenario(options.scenario);
   std::error_code ec;
+  check_free_space(options.out_dir, estimate_run_size(ctx.duration_s() + options.after_fall_s, ctx.dt_s()).bytes);
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) throw std::runtime_error("cannot create the output directory " + options.out_dir + ": " + ec.message());
   const std::string csv_path = (std::filesystem::path(options.out_dir) / "telemetry.csv").string();

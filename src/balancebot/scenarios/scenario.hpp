@@ -47,6 +47,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -72,6 +73,10 @@ struct ScenarioOptions {
   int laps = 1;                               ///< --laps N (square)
   std::string direction = "ccw";              ///< --direction ccw|cw (square)
   std::string waypoints_path;                 ///< --waypoints FILE (waypoints)
+  bool force = false;                         ///< --force: run past the telemetry size limit (kRunTelemetryLimitBytes)
+  /// Set (by a signal handler) to end the run at the next tick, as `run` does
+  /// on Ctrl-C: the rows so far, a summary with "stopped_by_signal", the report.
+  const std::atomic<bool>* stop = nullptr;
   bool mcap = false;                          ///< --mcap
   bool realtime = false;                      ///< --realtime: pace the loop to the wall clock (one tick per control period)
   std::string config_path;                    ///< --config FILE (controller's belief; empty = seed robot)
@@ -99,6 +104,25 @@ struct ScenarioOptions {
 inline constexpr std::string_view kScenarioSpecificOptions[] = {"--initial-tilt", "--initial-rate", "--step", "--impulse",  "--duty",
                                                                 "--turn-duty",    "--side",         "--laps", "--direction", "--waypoints"};
 
+/// Physical ranges of the scenario options: a value outside is a typing
+/// slip (centimetres for metres) or a runaway, refused before the run.
+inline constexpr double kMaxSideM = 10.0;        ///< --side: a square on a floor
+inline constexpr int kMaxLaps = 100;             ///< --laps
+inline constexpr double kMaxImpulseNs = 10.0;    ///< --impulse: ~10 m/s of a 1 kg body, far past any fall
+/// The most telemetry a run may write without --force (2 GB of CSV: about
+/// 6.4 simulated hours at 100 Hz) and the estimate behind it: 14 bytes per
+/// column and row (13.4 measured on the seed robot's square).
+inline constexpr double kRunTelemetryLimitBytes = 2e9;
+inline constexpr double kTelemetryBytesPerField = 14.0;
+
+/// The telemetry a run of `duration_s` at control period `dt_s` writes: rows
+/// and estimated CSV bytes.
+struct RunSize {
+  double rows = 0.0;
+  double bytes = 0.0;
+};
+RunSize estimate_run_size(double duration_s, double dt_s);
+
 /// Thrown for options that are well-formed for the parser but wrong (exit 2).
 struct ScenarioOptionError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
@@ -116,6 +140,9 @@ struct ScenarioContext {
   TelemetrySink* sink = nullptr;  ///< where rows go; nullptr = nowhere (tests, benchmarks)
   double default_duration_s = 10.0;
   std::vector<RcScriptLine> rc_script;  ///< --rc-script, loaded
+  /// --waypoints, loaded and checked with the other options (scenario
+  /// waypoints), so a bad file is refused before the output folder is touched.
+  std::vector<Waypoint> waypoints{};
   ArmRequests* requests = nullptr;      ///< arm/disarm from a ground station (--live), else null
   LiveControl* live = nullptr;          ///< mission, driving and tuning from a ground station (--live), else null
   /// --duration if given, else the scenario's default.
@@ -187,6 +214,8 @@ struct ScenarioInfo {
   double default_duration_s = 10.0;  ///< length without --duration (the longest a task may take)
   ScenarioFn run = nullptr;
   std::string_view options;          ///< the kScenarioSpecificOptions it reads, space-separated ("" = none)
+  double step_limit = 0.0;           ///< with --step: the largest |step| that is physical, in step_unit
+  std::string_view step_unit;        ///< --step's unit ("rad", "m", "m/s")
 };
 
 /// The registry (table in scenarios/scenarios.cpp).

@@ -102,6 +102,61 @@ TEST(Scenario, BadOptionsAreRefusedWithAClearMessage) {
   EXPECT_EQ(option_error(o), "");
 }
 
+TEST(Scenario, ARunWhoseTelemetryWouldPassTheSizeLimitIsRefusedUnlessForced) {
+  ScenarioOptions o;
+  o.scenario = "balance";
+  o.duration_s = 1e9;  // 1e11 rows: the run that wrote 28.7 GB and died of bad_alloc
+  EXPECT_THAT(option_error(o), HasSubstr("--duration 1e+09: the run would write about 91 TB of telemetry"));
+  o.duration_s = 1e17;  // once 0 ticks and exit 0 (the tick count overflowed)
+  EXPECT_THAT(option_error(o), HasSubstr("over the limit of 2 GB"));
+  o.duration_s = 3600.0;  // an hour: 360,001 rows, about 330 MB
+  EXPECT_EQ(option_error(o), "");
+  o.duration_s = 1e5;  // 28 hours, about 9 GB: allowed with --force
+  EXPECT_THAT(option_error(o), HasSubstr("or --force"));
+  o.force = true;
+  EXPECT_EQ(option_error(o), "");
+}
+
+TEST(Scenario, RunSizeIsRowsTimesColumnsTimesBytesPerField) {
+  const RunSize s = estimate_run_size(10.0, 0.01);
+  EXPECT_EQ(s.rows, 1001.0);
+  EXPECT_EQ(s.bytes, 1001.0 * static_cast<double>(kTelemetryColumnCount) * kTelemetryBytesPerField);
+}
+
+TEST(Scenario, OptionsOutsideTheirPhysicalRangeAreRefused) {
+  ScenarioOptions o;
+  o.scenario = "square";
+  o.side_m = 100.0;  // centimetres typed as metres: once ran to the 300 s cap with exit 0
+  EXPECT_THAT(option_error(o), HasSubstr("--side 100: must be at most 10 m"));
+  o.side_m = 1.0;
+  o.laps = 100000000;  // once hung at 3 GB
+  EXPECT_THAT(option_error(o), HasSubstr("--laps must be in [1, 100]"));
+  o = {};
+  o.scenario = "tilt-recovery";
+  o.impulse_ns = 1e300;  // once 10 s of NaN physics reported as "fell": false
+  EXPECT_THAT(option_error(o), HasSubstr("--impulse 1e+300: must be at most 10 N s"));
+  o = {};
+  o.scenario = "step-position";
+  o.step = 30.0;
+  EXPECT_THAT(option_error(o), HasSubstr("scenario step-position takes a step of at most 10 m"));
+  o.step = 0.3;
+  EXPECT_EQ(option_error(o), "");
+}
+
+TEST(Scenario, PhysicsThatBreaksDownEndsTheRunAsAFailure) {
+  ScenarioOptions o;
+  o.scenario = "push";
+  o.impulse_ns = 5.0;  // the tyre-slip model then breaks down (once a pose of -1.8e14 m, "fell" and exit 0)
+  MemorySink sink;
+  const nlohmann::json s = run_scenario(o, &sink);
+  ASSERT_TRUE(s.contains("physics_diverged")) << s.dump();
+  EXPECT_EQ(s["physics_diverged"], true);
+  EXPECT_LT(s["duration_s"].get<double>(), 4.0);
+  for (const auto& r : sink.rows) EXPECT_LT(std::abs(r.true_x), 100.0) << "t = " << r.t;
+  o.impulse_ns = 0.2;
+  EXPECT_FALSE(run_scenario(o, &sink).contains("physics_diverged"));
+}
+
 TEST(Scenario, PlantOverridesChangeOnlyTheSimulatedRobot) {
   ScenarioOptions o;
   o.plant_sets = {"robot.body_mass_kg=1.5"};

@@ -9,18 +9,9 @@
 namespace bb {
 
 
-std::vector<Waypoint> load_waypoints_option(const std::string& path) {
-  if (path.empty()) throw ScenarioOptionError("--waypoints FILE is required (CSV lines x_m,y_m[,heading_rad] or a YAML list)");
-  try {
-    return load_waypoints(path);
-  } catch (const InputFileError& e) {
-    throw ScenarioOptionError(std::string("--waypoints ") + e.what());
-  }
-}
-
 ScenarioOutcome run_waypoints(ScenarioContext& ctx) {
   const ScenarioOptions& o = ctx.options;
-  const std::vector<Waypoint> waypoints = load_waypoints_option(o.waypoints_path);
+  const std::vector<Waypoint>& waypoints = ctx.waypoints;
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});
   SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
@@ -37,9 +28,6 @@ ScenarioOutcome run_waypoints(ScenarioContext& ctx) {
 
 ScenarioOutcome run_square(ScenarioContext& ctx) {
   const ScenarioOptions& o = ctx.options;
-  if (!(o.side_m > 0.0) || !std::isfinite(o.side_m)) throw ScenarioOptionError("--side must be > 0 (m)");
-  if (o.laps < 1) throw ScenarioOptionError("--laps must be >= 1");
-  if (o.direction != "ccw" && o.direction != "cw") throw ScenarioOptionError("--direction must be ccw or cw, got '" + o.direction + "'");
   const bool ccw = o.direction == "ccw";
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});

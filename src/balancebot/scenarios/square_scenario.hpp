@@ -33,8 +33,5 @@ ScenarioOutcome run_square(ScenarioContext& ctx);
 /// (true final pose against the last waypoint).
 ScenarioOutcome run_waypoints(ScenarioContext& ctx);
 
-/// The waypoints of sim's --waypoints FILE option.
-/// @throws ScenarioOptionError "--waypoints FILE:LINE: reason" (or "needs FILE" if empty).
-std::vector<Waypoint> load_waypoints_option(const std::string& path);
 
 }  // namespace bb

@@ -135,6 +135,7 @@ void Simulator::advance(double dt_s) {
   const double contact = sp_.ground_contact_angle_rad;
   for (int i = 0; i < n; ++i) {
     const double t0 = t_ + h * i;
+    if (diverged_) break;  // the state means nothing any more: held as it is, the run ends
     if (fallen_) {
       lying_wheels_step(base, h);
       continue;
@@ -149,8 +150,14 @@ void Simulator::advance(double dt_s) {
       trig_ = Plant::trig_of(state_);
       trig_age_ = 0;
     }
+    const PlantState before = state_;
     plant_.rk4_step(state_, prepared, h, trig_);
     ++trig_age_;
+    if (breaks_down(before, state_, h)) {
+      diverged_ = true;
+      diverged_at_s_ = t0 + h;
+      break;
+    }
     // Battery current (PWM: duty times motor current), for the next sub-step.
     if (battery_dynamics) {
       const PlantRates r = plant_.rates(state_, in);
@@ -197,6 +204,19 @@ void Simulator::lying_wheels_step(const DriveInput& in, double h) {
   }
 }
 
+bool Simulator::breaks_down(const PlantState& before, const PlantState& after, double h) {
+  const double v[] = {after.x_m,          after.y_m,          after.psi_rad,           after.theta_rad,
+                      after.phi_left_rad, after.phi_right_rad, after.theta_dot_radps, after.phi_left_dot_radps,
+                      after.phi_right_dot_radps, after.gear_left_rad, after.gear_right_rad, after.gear_left_dot_radps,
+                      after.gear_right_dot_radps, after.slip_left_mps, after.slip_right_mps};
+  for (const double x : v)
+    if (!std::isfinite(x)) return true;
+  const double moved = std::hypot(after.x_m - before.x_m, after.y_m - before.y_m);
+  return std::abs(after.theta_dot_radps) > kBreakdownBodyRateRadps ||
+         std::abs(after.phi_left_dot_radps) > kBreakdownWheelRateRadps ||
+         std::abs(after.phi_right_dot_radps) > kBreakdownWheelRateRadps || moved > kBreakdownSpeedMps * h;
+}
+
 GroundTruth Simulator::truth() const {
   GroundTruth g;
   const double b = plant_.baseline();
@@ -213,6 +233,7 @@ GroundTruth Simulator::truth() const {
   g.v_mps = fallen_ ? 0.0 : 0.5 * (rl * state_.phi_left_dot_radps + rr * state_.phi_right_dot_radps);
   g.psi_dot_radps = fallen_ ? 0.0 : (rr * state_.phi_right_dot_radps - rl * state_.phi_left_dot_radps) / b;
   g.fallen = fallen_;
+  g.diverged = diverged_;
   g.faults = active_faults();
   return g;
 }

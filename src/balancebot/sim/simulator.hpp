@@ -113,6 +113,18 @@ class Simulator {
   void set_rc(const std::array<double, kRcChannels>& channels, bool link_valid);
 
   [[nodiscard]] bool fallen() const { return fallen_; }
+  /// The integration broke down (a state not finite, or moving faster than
+  /// any robot of this class can: see kBreakdown*): from then on the state is
+  /// held and truth().diverged is set, so the run ends as a failure.
+  [[nodiscard]] bool diverged() const { return diverged_; }
+  [[nodiscard]] double diverged_at_s() const { return diverged_at_s_; }
+
+  /// Rates past which a sub-step's result is a numerical breakdown, not
+  /// motion: the seed motors spin a free wheel at about 40 rad/s, a body
+  /// falling from upright reaches about 12 rad/s.
+  static constexpr double kBreakdownBodyRateRadps = 1000.0;
+  static constexpr double kBreakdownWheelRateRadps = 10000.0;
+  static constexpr double kBreakdownSpeedMps = 1000.0;
   /// Time at which the body touched the ground (NaN if it has not).
   [[nodiscard]] double fall_time_s() const { return fall_time_s_; }
   /// Battery voltage the motors see now (open circuit minus internal drop).
@@ -150,6 +162,9 @@ class Simulator {
   double last_sample_t_ = 0.0;
   bool sampled_ = false;
   bool fallen_ = false;
+  bool diverged_ = false;
+  double diverged_at_s_ = 0.0;
+  static bool breaks_down(const PlantState& before, const PlantState& after, double h);
   double fall_time_s_ = __builtin_nan("");
   std::array<double, 2> enc_zero_rad_{};
   std::array<std::int64_t, 2> enc_jump_{};

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Bad input from the command line: each case is named after the behaviour
+# that holds it; each failed before (see docs/commands.md#bad-input).
+#   - a refused run leaves the output folder as it was (nothing created, an
+#     existing run untouched);
+#   - Ctrl-C (SIGINT) and SIGTERM end `sim` like `run`: the rows so far, a
+#     summary saying it was stopped, and the report;
+#   - a run whose physics breaks down exits 1 and says so;
+#   - a seed outside [0, 2^64) is refused.
+set -uo pipefail
+BIN=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail=0
+check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
+
+# A refused run never creates its folder.
+"$BIN" sim --scenario balance --duration 1e9 --out "$T/huge" > "$T/huge.txt" 2>&1
+check "a run over the size limit exits 2" "[ $? -eq 2 ]"
+check "a run over the size limit creates no folder" "[ ! -e $T/huge ]"
+check "a run over the size limit names --force" "grep -q 'or --force' $T/huge.txt"
+
+# A bad waypoint file into an existing run leaves that run as it was.
+"$BIN" sim --scenario balance --duration 1 --out "$T/run" -q > /dev/null || fail=1
+(cd "$T/run" && md5sum telemetry.csv config.yaml summary.json report.html) > "$T/before.md5"
+printf 'x,y\n1,zz\n' > "$T/bad.csv"
+"$BIN" sim --scenario waypoints --waypoints "$T/bad.csv" --out "$T/run" > "$T/wp.txt" 2>&1
+check "a bad waypoint file exits 2" "[ $? -eq 2 ]"
+check "a bad waypoint file names its line" "grep -q 'bad.csv:2:' $T/wp.txt"
+check "a bad waypoint file leaves the existing run untouched" "(cd $T/run && md5sum -c --quiet $T/before.md5)"
+"$BIN" sweep --scenario waypoints --runs 4 --out "$T/sweep" > "$T/sw.txt" 2>&1
+check "a waypoint sweep without --waypoints is refused before any run" "[ $? -eq 2 ] && [ ! -e $T/sweep ] && grep -q -- '--waypoints FILE is required' $T/sw.txt"
+
+# Ctrl-C and SIGTERM end a paced sim like run: rows, summary, report.
+for sig in INT TERM; do
+  "$BIN" sim --scenario balance --realtime --out "$T/rt-$sig" > "$T/rt-$sig.txt" 2>&1 &
+  pid=$!
+  for _ in $(seq 50); do [ -s "$T/rt-$sig/telemetry.csv" ] && break; sleep 0.1; done
+  sleep 1
+  kill -$sig $pid
+  wait $pid
+  rc=$?
+  check "SIG$sig ends sim --realtime with exit 0 (rc $rc)" "[ $rc -eq 0 ]"
+  check "SIG$sig: the summary says the run was stopped" "grep -q '\"stopped_by_signal\": true' $T/rt-$sig/summary.json"
+  check "SIG$sig: the report is written" "[ -s $T/rt-$sig/report.html ]"
+  check "SIG$sig: the rows so far are kept" "[ \$(wc -l < $T/rt-$sig/telemetry.csv) -gt 50 ]"
+  check "SIG$sig: the text says stopped by a signal" "grep -q 'stopped by a signal' $T/rt-$sig.txt"
+done
+
+# Physics that breaks down is a failure, not a fall.
+"$BIN" sim --scenario push --impulse 5 --out "$T/push" > "$T/push.txt" 2>&1
+check "a run whose physics breaks down exits 1" "[ $? -eq 1 ]"
+check "a run whose physics breaks down says so" "grep -q 'the simulated physics broke down at t = ' $T/push.txt"
+check "a run whose physics breaks down keeps its outputs" "[ -s $T/push/summary.json ] && grep -q '\"physics_diverged\": true' $T/push/summary.json"
+check "a run whose physics breaks down fails its report" "grep -q 'physics_diverged' $T/push/report.html"
+
+# Seeds: [0, 2^64) only.
+for s in -1 18446744073709551616 1e3 0x10; do
+  "$BIN" sim --scenario balance --duration 0.1 --seed "$s" --out "$T/seed" > "$T/seed.txt" 2>&1
+  check "seed $s is refused" "[ $? -eq 2 ] && grep -q 'a seed is' $T/seed.txt"
+done
+"$BIN" sim --scenario balance --duration 0.1 --seed 18446744073709551615 --out "$T/seed" -q > /dev/null
+check "seed 2^64 - 1 is accepted" "[ $? -eq 0 ]"
+
+exit $fail
