@@ -84,7 +84,7 @@ void setup_report(CLI::App& root) {
       throw UsageError("report: --mcap writes telemetry.mcap from telemetry.csv, but the run is read from " + source);
     if (sub->count("--mcap-compression") > 0 && !o->mcap) throw UsageError("report: --mcap-compression needs --mcap");
     const Config fallback = o->common.load();
-    ReportRun run = load_run_for_report(o->dir, fallback, fallback_source(o->common));
+    ReportRun run = load_checked_run_for_report(o->dir, fallback, fallback_source(o->common));
     const std::string out = o->out.empty() ? default_report_path(o->dir) : o->out;
     write_report_html(out, {run}, o->title.empty() ? report_title(run) : o->title);
     nlohmann::json j = {{"report_html", out}, {"source", source}, {"run", run_json(run)}};
@@ -128,7 +128,7 @@ void setup_compare(CLI::App& root) {
     std::vector<ReportRun> runs;
     for (std::size_t i = 0; i < o->dirs.size(); ++i) {
       require_run("compare", o->dirs[i]);
-      runs.push_back(load_run_for_report(o->dirs[i], fallback, fallback_source(o->common)));
+      runs.push_back(load_checked_run_for_report(o->dirs[i], fallback, fallback_source(o->common)));
       if (!o->labels.empty()) runs.back().label = o->labels[i];
       if (runs.back().log.stopped_early) std::cerr << "balancebot: warning: " << runs.back().log.problem << "\n";
     }

@@ -3,12 +3,15 @@
 
 #include "balancebot/control/design.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
+#include "balancebot/report/report_input.hpp"
 #include "balancebot/report/run_mcap.hpp"
+#include "balancebot/analysis/numeric_csv.hpp"
 #include "command.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -33,8 +36,16 @@ double number_or(const nlohmann::json& j, const char* key, double fallback) {
 // planar model predicts body-angle and wheel-position steps; x = r phi for a
 // position step in metres. Velocity and heading steps have no linear
 // prediction (the model has no velocity reference and no yaw). A CSV without
-// the reference column gets the response to the raw step, labelled so.
-void add_linear_prediction(ReportRun& run) {
+// the reference column gets the response to the raw step, labelled so. A
+// checked run (`report`, `compare`: `checked.source` set) with the column but
+// a non-finite value in it from the event on is refused (UsageError naming the
+// row); the simulator's own outputs then get the raw step.
+struct CheckedSource {
+  std::optional<std::string> source;  ///< the file the rows were read from, for messages
+  bool mcap = false;
+};
+
+void add_linear_prediction(ReportRun& run, const CheckedSource& checked) {
   const auto& s = run.summary;
   if (!s.is_object() || !s.contains("signal") || !s["signal"].is_string() || !s.contains("step") || !s["step"].is_number()) return;
   const std::string signal = s["signal"].get<std::string>();
@@ -73,22 +84,31 @@ void add_linear_prediction(ReportRun& run) {
   const double y0 = number_or(info, "initial_value", 0.0);
   const ControllerKind kind = *parsed;
 
-  // The run's reference from the event on, one sample per row (rows are ticks).
+  // The run's reference from the event on, one sample per row (rows are
+  // ticks): the model's length comes from the rows, never from the times, so
+  // an absurd time cannot make it large. Without the reference column, the raw
+  // step at every row from the event on.
   std::size_t k0 = 0;
   while (k0 < rows.size() && rows[k0].t < t0 - 1e-9) ++k0;
+  if (k0 == rows.size()) return;
+  const bool has_reference = run.log.has_column(ref_name);
   std::vector<double> reference, times;
-  if (k0 < rows.size()) {
-    const double before = rows[k0 > 0 ? k0 - 1 : k0].*ref_column;
-    for (std::size_t k = k0; k < rows.size(); ++k) {
-      const double v = rows[k].*ref_column - before;
-      if (!std::isfinite(v)) {
-        reference.clear();
-        break;
-      }
-      reference.push_back(v);
-      times.push_back(rows[k].t);
+  const double before = rows[k0 > 0 ? k0 - 1 : k0].*ref_column;
+  for (std::size_t k = k0; k < rows.size() && has_reference; ++k) {
+    const double v = rows[k].*ref_column - before;
+    if (!std::isfinite(v)) {
+      const std::size_t bad = std::isfinite(before) ? k : (k0 > 0 ? k0 - 1 : k0);
+      if (checked.source)
+        throw UsageError(report_row_place(*checked.source, checked.mcap, bad) + ", column " + ref_name + ": " +
+                         (std::isnan(rows[bad].*ref_column) ? std::string("empty (NaN)") : "not finite") +
+                         ", but the linear model's prediction needs the run's reference from the event (t = " +
+                         measurement_number_text(t0) + " s) on");
+      reference.clear();  // sim's own outputs: the raw step instead
+      break;
     }
+    reference.push_back(v);
   }
+  for (std::size_t k = k0; k < rows.size(); ++k) times.push_back(rows[k].t);
   ReportPrediction p;
   p.column = signal;
   std::vector<LinearStepSample> samples;
@@ -97,10 +117,7 @@ void add_linear_prediction(ReportRun& run) {
     const std::string ref_words = std::string_view(ref_name) == "ref_phi" ? "wheel-angle reference" : std::string_view(ref_name) == "ref_theta" ? "body-angle reference" : std::string(ref_name);
     p.label = "linear model (" + controller + ", the run's " + ref_words + (kind == ControllerKind::lqr ? ", filtered rates)" : ")");
   } else {
-    samples = linear_response(run.config, kind, target,
-                              std::vector<double>(static_cast<std::size_t>((end - t0) / run.config.control.dt_s + 1.0), amplitude),
-                              options);
-    for (std::size_t k = 0; k < samples.size(); ++k) times.push_back(t0 + samples[k].t_s);
+    samples = linear_response(run.config, kind, target, std::vector<double>(times.size(), amplitude), options);
     p.label = "linear model (" + controller + ", raw step)";
   }
   for (std::size_t k = 0; k < samples.size(); ++k) {
@@ -120,24 +137,47 @@ std::string run_source(const std::string& path) {
   return (fs::path(path) / "telemetry.csv").string();
 }
 
-ReportRun load_run_for_report(const std::string& path, const Config& fallback_config, const std::string& fallback_source) {
+namespace {
+
+ReportRun load_run(const std::string& path, const Config& fallback_config, const std::string& fallback_source, bool checked) {
   const std::string source = run_source(path);
+  const bool mcap = is_mcap_file(source);
   ReportRun run;
-  if (is_mcap_file(source)) {
-    try {
-      run = load_report_run_mcap(source, fallback_config, fallback_source);
-    } catch (const McapError& e) {
-      throw UsageError(e.what());
-    }
-  } else {
-    run = load_report_run(path, fallback_config, fallback_source);
-  }
   try {
-    add_linear_prediction(run);
+    run = mcap ? load_report_run_mcap(source, fallback_config, fallback_source) : load_report_run(path, fallback_config, fallback_source);
+    if (checked)
+      check_report_run(run, source, mcap,
+                       mcap ? source + " (its summary.json attachment)" : (std::filesystem::path(path) / "summary.json").string());
+  } catch (const McapError& e) {
+    throw UsageError(e.what());
+  } catch (const ReportInputError& e) {
+    throw UsageError(e.what());
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::runtime_error& e) {  // a file the report is made from that is not what it should be
+    if (!checked) throw;
+    throw UsageError(e.what());
+  }
+  CheckedSource where;
+  if (checked) where = {source, mcap};
+  try {
+    add_linear_prediction(run, where);
+  } catch (const UsageError&) {
+    throw;
   } catch (const std::exception& e) {  // no prediction (e.g. a design that fails): the report says so
     run.summary["report_note"] = std::string("no linear model prediction: ") + e.what();
   }
   return run;
+}
+
+}  // namespace
+
+ReportRun load_run_for_report(const std::string& path, const Config& fallback_config, const std::string& fallback_source) {
+  return load_run(path, fallback_config, fallback_source, false);
+}
+
+ReportRun load_checked_run_for_report(const std::string& path, const Config& fallback_config, const std::string& fallback_source) {
+  return load_run(path, fallback_config, fallback_source, true);
 }
 
 std::string report_title(const ReportRun& run) {

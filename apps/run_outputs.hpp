@@ -23,6 +23,15 @@ std::string run_source(const std::string& path);
 /// available). @throws UsageError for an MCAP file that cannot be read.
 ReportRun load_run_for_report(const std::string& path, const Config& fallback_config, const std::string& fallback_source);
 
+/// load_run_for_report for `balancebot report` and `balancebot compare`: the
+/// run is refused, before anything is written, when it cannot make a report
+/// (report/report_input.hpp: no rows, times not finite, absurd or out of
+/// order, a bad event_time_s; a non-finite reference from a step's event on,
+/// which the linear prediction needs; a telemetry.csv without a header or a t
+/// column, a summary.json that is not JSON).
+/// @throws UsageError naming the file, the line, the column and the reason.
+ReportRun load_checked_run_for_report(const std::string& path, const Config& fallback_config, const std::string& fallback_source);
+
 /// A title for the report of `run`: "balancebot: SCENARIO (CONTROLLER)" or the label.
 std::string report_title(const ReportRun& run);
 
