@@ -366,7 +366,6 @@
       return decimate(full.x, full.ys, i0, i1, MAX_BUCKETS());
     };
     const x0 = x[0], x1 = x[x.length - 1];
-    let busy = false;
     const u = new uPlot({
       title,
       width: plotWidth(container),
@@ -390,15 +389,23 @@
         value: (self, v) => (v == null ? "–" : fmt(v)),
       }))],
       hooks: {
+        // A new x range (a drag, a double click, setScale): the data decimated
+        // for it. uPlot calls this hook from inside its commit, which drops a
+        // scale set here and then draws the new data with the old range's
+        // indices (a blank plot); so the data and the scale are set after the
+        // commit, in a batch of their own, which draws them.
         setScale: [(self, key) => {
-          if (key !== "x" || busy) return;
+          if (key !== "x") return;
           const { min, max } = self.scales.x;
           if (min === shown[0] && max === shown[1]) return;
-          busy = true;
           shown = [min, max];
-          self.setData(dataFor(min, max), false);
-          self.setScale("x", { min, max });
-          busy = false;
+          queueMicrotask(() => {
+            if (shown[0] !== min || shown[1] !== max) return;  // a later range came first
+            self.batch(() => {
+              self.setData(dataFor(min, max), false);
+              self.setScale("x", { min, max });
+            });
+          });
         }],
         drawAxes: [drawBands],
         draw: (opts.draw ? [opts.draw] : []),
@@ -406,11 +413,9 @@
     }, dataFor(x0, x1), wrap);
     shown = [x0, x1];
     function resetZoom(self) {
-      busy = true;
       shown = [x0, x1];
       self.setData(dataFor(x0, x1), false);
       self.setScale("x", { min: x0, max: x1 });
-      busy = false;
     }
     let finite = 0;
     for (const y of full.ys) for (let i = 0; i < y.length; i++) if (Number.isFinite(y[i])) finite++;

@@ -200,6 +200,43 @@ async function checkDesignPage(page_, json, shot) {
   }
 }
 
+// The pixels of the plotting area of the first time plot (#timeseries):
+// how many are coloured like a series (saturated, opaque), and the RGBA bytes.
+function plotPixels(page) {
+  return page.evaluate(() => {
+    const u = window.__bb.uplots.find((q) => q.root.closest("#timeseries"));
+    const { left, top, width, height } = u.bbox;
+    const d = u.ctx.getImageData(left, top, width, height).data;
+    let ink = 0;
+    for (let i = 0; i < d.length; i += 4)
+      if (d[i + 3] > 128 && Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) > 60) ink++;
+    return { ink, bytes: Array.from(d), title: u.root.querySelector(".u-title").textContent, min: u.scales.x.min, max: u.scales.x.max };
+  });
+}
+
+async function checkDragZoom(page) {
+  const over = await page.$("#timeseries .plot .u-over");
+  if (!over) { fail("no time plot to zoom"); return; }
+  await over.scrollIntoViewIfNeeded();
+  const before = await plotPixels(page);
+  const box = await over.boundingBox();
+  await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.5, box.y + box.height / 2, { steps: 5 });
+  await page.mouse.up();
+  await page.waitForTimeout(200);
+  const after = await plotPixels(page);
+  let changed = 0;
+  const n = Math.min(before.bytes.length, after.bytes.length);
+  for (let i = 0; i < n; i += 4) if (before.bytes[i] !== after.bytes[i] || before.bytes[i + 1] !== after.bytes[i + 1] || before.bytes[i + 2] !== after.bytes[i + 2]) changed++;
+  const share = changed / (n / 4);
+  console.log(`drag zoom of "${after.title}": x [${before.min}, ${before.max}] -> [${after.min.toFixed(3)}, ${after.max.toFixed(3)}], ` +
+    `series pixels ${before.ink} -> ${after.ink}, ${(100 * share).toFixed(1)} % of the pixels changed`);
+  if (!(after.max - after.min < 0.5 * (before.max - before.min))) fail(`dragging across "${after.title}" did not zoom it: x [${after.min}, ${after.max}]`);
+  if (!(share > 0.01)) fail(`the zoom of "${after.title}" did not redraw it (${(100 * share).toFixed(2)} % of the pixels changed)`);
+  if (!(after.ink >= Math.max(50, 0.25 * before.ink))) fail(`the zoom blanked "${after.title}": ${before.ink} series pixels before, ${after.ink} after`);
+}
+
 async function checkReport(report, shot, flags) {
   const page = await context.newPage();
   try {
@@ -362,16 +399,11 @@ async function checkReport(report, shot, flags) {
     const max = await page.evaluate(() => Number(document.getElementById("slider").max));
     if (mid !== Math.floor(max / 2)) fail(`slider set index ${Math.floor(max / 2)}, replay shows ${mid}`);
 
-    // Zoom one time plot: drag across it; it must still show data.
-    const u = await page.$(".plot .u-over");
-    if (u) {
-      const box = await u.boundingBox();
-      await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
-      await page.mouse.down();
-      await page.mouse.move(box.x + box.width * 0.5, box.y + box.height / 2, { steps: 5 });
-      await page.mouse.up();
-      await page.waitForTimeout(200);
-    }
+    // Zoom the first time plot by dragging across it: its lines are drawn
+    // again for the new range. Compared by the pixels of the plotting area
+    // before and after: the picture changed, and the series' coloured pixels
+    // (grid, axes and bands are grey or pale) are still there.
+    await checkDragZoom(page);
     // Responsiveness: zoom every time plot in to a tenth of the run and out
     // again; each redraw decimates the full-rate data anew.
     const zoomMs = await page.evaluate(async () => {
