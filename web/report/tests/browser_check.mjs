@@ -200,36 +200,42 @@ async function checkDesignPage(page_, json, shot) {
   }
 }
 
-// The pixels of the plotting area of the first time plot (#timeseries):
-// how many are coloured like a series (saturated, opaque), and the RGBA bytes.
-function plotPixels(page) {
-  return page.evaluate(() => {
+// The first time plot (#timeseries): how many pixels of its plotting area are
+// coloured like a series (saturated, opaque), and how many of the whole
+// canvas (the axes' tick labels are on it too) differ from those kept by the
+// last call with `keep` (the canvas is kept in the page, not copied out).
+function plotPixels(page, keep) {
+  return page.evaluate((keep) => {
     const u = window.__bb.uplots.find((q) => q.root.closest("#timeseries"));
     const { left, top, width, height } = u.bbox;
     const d = u.ctx.getImageData(left, top, width, height).data;
     let ink = 0;
     for (let i = 0; i < d.length; i += 4)
       if (d[i + 3] > 128 && Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) > 60) ink++;
-    return { ink, bytes: Array.from(d), title: u.root.querySelector(".u-title").textContent, min: u.scales.x.min, max: u.scales.x.max };
-  });
+    const all = u.ctx.getImageData(0, 0, u.ctx.canvas.width, u.ctx.canvas.height).data;
+    const kept = window.__bbKeptPixels;
+    let changed = 0;
+    if (kept && kept.length === all.length)
+      for (let i = 0; i < all.length; i += 4)
+        if (all[i] !== kept[i] || all[i + 1] !== kept[i + 1] || all[i + 2] !== kept[i + 2] || all[i + 3] !== kept[i + 3]) changed++;
+    if (keep) window.__bbKeptPixels = all;
+    return { ink, changed: changed / (all.length / 4), title: u.root.querySelector(".u-title").textContent, min: u.scales.x.min, max: u.scales.x.max };
+  }, keep);
 }
 
 async function checkDragZoom(page) {
   const over = await page.$("#timeseries .plot .u-over");
   if (!over) { fail("no time plot to zoom"); return; }
   await over.scrollIntoViewIfNeeded();
-  const before = await plotPixels(page);
+  const before = await plotPixels(page, true);
   const box = await over.boundingBox();
   await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
   await page.mouse.down();
   await page.mouse.move(box.x + box.width * 0.5, box.y + box.height / 2, { steps: 5 });
   await page.mouse.up();
   await page.waitForTimeout(200);
-  const after = await plotPixels(page);
-  let changed = 0;
-  const n = Math.min(before.bytes.length, after.bytes.length);
-  for (let i = 0; i < n; i += 4) if (before.bytes[i] !== after.bytes[i] || before.bytes[i + 1] !== after.bytes[i + 1] || before.bytes[i + 2] !== after.bytes[i + 2]) changed++;
-  const share = changed / (n / 4);
+  const after = await plotPixels(page, false);
+  const share = after.changed;
   console.log(`drag zoom of "${after.title}": x [${before.min}, ${before.max}] -> [${after.min.toFixed(3)}, ${after.max.toFixed(3)}], ` +
     `series pixels ${before.ink} -> ${after.ink}, ${(100 * share).toFixed(1)} % of the pixels changed`);
   if (!(after.max - after.min < 0.5 * (before.max - before.min))) fail(`dragging across "${after.title}" did not zoom it: x [${after.min}, ${after.max}]`);
@@ -399,10 +405,11 @@ async function checkReport(report, shot, flags) {
     const max = await page.evaluate(() => Number(document.getElementById("slider").max));
     if (mid !== Math.floor(max / 2)) fail(`slider set index ${Math.floor(max / 2)}, replay shows ${mid}`);
 
-    // Zoom the first time plot by dragging across it: its lines are drawn
-    // again for the new range. Compared by the pixels of the plotting area
-    // before and after: the picture changed, and the series' coloured pixels
-    // (grid, axes and bands are grey or pale) are still there.
+    // Zoom the first time plot by dragging across it: it is drawn again for
+    // the new range with its lines. Compared by the pixels before and after:
+    // the picture changed (the time axis at least), and the plotting area
+    // still has the series' coloured pixels (grid, axes and bands are grey or
+    // pale), as many as a quarter of those before.
     await checkDragZoom(page);
     // Responsiveness: zoom every time plot in to a tenth of the run and out
     // again; each redraw decimates the full-rate data anew.
