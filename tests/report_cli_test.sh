@@ -53,7 +53,7 @@ case_fail() { echo "FAIL: $1: $2"; failures=$((failures + 1)); }
 # changed by PYTHON (lines: telemetry.csv's lines, col(name): a column's index,
 # summary: summary.json, all written back afterwards).
 corrupt() {
-  rm -rf "$TMP/$1"; cp -r "$TMP/step" "$TMP/$1"; rm -f "$TMP/$1/report.html"
+  rm -rf "${TMP:?}/${1:?}"; cp -r "$TMP/step" "$TMP/$1"; rm -f "$TMP/$1/report.html"
   python3 - "$TMP/$1" "$2" <<'PY'
 import json, sys
 d, code = sys.argv[1], sys.argv[2]
