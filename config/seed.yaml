@@ -83,7 +83,7 @@ control:
       ki: 40.0
       # Derivative gain K_D. [s] (any finite value)
       kd: 0.37
-      # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+      # Derivative filter time constant T_f; must be at least dt/2. [s] (in (0, 3600])
       tf_s: 0.02
     # D2, outer loop: wheel-position error (rad) to body-angle reference (rad).
     phi:
@@ -93,7 +93,7 @@ control:
       ki: 0.00029
       # Derivative gain K_D. [s] (any finite value)
       kd: 0.0078
-      # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+      # Derivative filter time constant T_f; must be at least dt/2. [s] (in (0, 3600])
       tf_s: 0.05
     # D3: heading error (rad) to differential duty u3 (report eq. 31-32).
     heading:
@@ -103,7 +103,7 @@ control:
       ki: 0.0
       # Derivative gain K_D. [s] (any finite value)
       kd: 0.03
-      # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+      # Derivative filter time constant T_f; must be at least dt/2. [s] (in (0, 3600])
       tf_s: 0.02
     # Body-angle trim added to the reference (the report used 0.03 on its robot). [rad] (in [-0.3, 0.3])
     theta_trim_rad: 0.0
@@ -150,7 +150,7 @@ estimation:
   heading_source: fused
   # Fused heading: encoders trusted below this frequency, gyro above. [Hz] (> 0)
   heading_crossover_hz: 0.1
-  # Still time averaged into the gyro bias; arming waits until this much still time has been seen. [s] (> 0)
+  # Still time averaged into the gyro bias; arming waits until this much still time has been seen. [s] (in (0, 3600])
   bias_time_s: 1.0
   # The robot counts as still while every gyro axis reads less than this. [rad/s] (> 0)
   still_gyro_radps: 0.2
@@ -185,7 +185,7 @@ safety:
   battery_low_v: 10.5
   # Armed, the low-passed battery reading below this: disarm (the battery is spent). [V] (> 0)
   battery_stop_v: 9.6
-  # Time constant of the low-pass on the battery reading for battery_low_v and battery_stop_v (a 2 V step crosses a 0.5 V margin after 1.4 of it). [s] (> 0)
+  # Time constant of the low-pass on the battery reading for battery_low_v and battery_stop_v (a 2 V step crosses a 0.5 V margin after 1.4 of it). [s] (in (0, 3600])
   battery_filter_s: 0.1
   # Battery readings below this are implausible: a sensor fault (disarm). [V] (> 0)
   battery_min_v: 5.0
@@ -197,11 +197,11 @@ safety:
   encoder_speed_margin: 1.5
   # Encoder stuck: while one wheel's count stays still, the yaw disagreement between the encoders and the gyro summed beyond this. [rad] (> 0)
   encoder_stuck_yaw_rad: 0.02
-  # Leak time constant of the encoder-stuck sum (forgets old gyro drift). [s] (> 0)
+  # Leak time constant of the encoder-stuck sum (forgets old gyro drift). [s] (in (0, 3600])
   encoder_stuck_leak_s: 2.0
   # Bandwidth of the generalised-momentum observer whose residual is the torque the motors did not give. [1/s] (> 0)
   motor_observer_gain: 10.0
-  # Forgetting time of the least-squares fit of each motor's strength. [s] (> 0)
+  # Forgetting time of the least-squares fit of each motor's strength. [s] (in (0, 3600])
   motor_window_s: 1.0
   # Excitation (sum of squared filtered motor-torque regressors, as axle force) before a motor's strength estimate is trusted. [N^2] (> 0)
   motor_min_information: 20.0
@@ -209,7 +209,7 @@ safety:
   motor_weak_strength: 0.6
   # Estimated motor strength below this: dead motor (hold balancing on the other wheel; a fall disarms). (in (0, 1])
   motor_dead_strength: 0.25
-  # A motor's strength estimate must stay below the threshold this long. [s] (> 0)
+  # A motor's strength estimate must stay below the threshold this long. [s] (in (0, 3600])
   motor_persist_s: 0.2
   # Controlled stop of a hold: the forward speed reference falls to 0 at this rate, then the position is held. [m/s^2] (> 0)
   stop_decel_mps2: 0.5
@@ -258,9 +258,9 @@ planning:
   position_tolerance_m: 0.005
   # Heading error under which a rotation counts as arrived. [rad] (> 0)
   heading_tolerance_rad: 0.005
-  # Time a segment's error must stay within tolerance before the next segment starts. [s] (>= 0)
+  # Time a segment's error must stay within tolerance before the next segment starts. [s] (in [0, 3600])
   settle_time_s: 0.5
-  # Time after a profile ends after which the next segment starts even if not within tolerance. [s] (> 0)
+  # Time after a profile ends after which the next segment starts even if not within tolerance. [s] (in (0, 3600])
   segment_timeout_s: 5.0
   # While translating, the heading reference turns back toward the line by this much per metre of lateral offset (odometry); 0 = pure rotate-translate-rotate. [rad/m] (>= 0)
   cross_track_gain_radpm: 2.0
@@ -274,7 +274,7 @@ planning:
     ki: 0.3
     # Derivative gain K_D. [s] (any finite value)
     kd: 0.01
-    # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+    # Derivative filter time constant T_f; must be at least dt/2. [s] (in (0, 3600])
     tf_s: 0.02
   # PID cascade only: wheel-travel error (travelled-distance error / r, rad) to body-angle reference (rad) used while following a path, in place of control.pid.phi. (optional section: keys left out keep these defaults)
   distance:
@@ -284,7 +284,7 @@ planning:
     ki: 3e-04
     # Derivative gain K_D. [s] (any finite value)
     kd: 0.01
-    # Derivative filter time constant T_f; must be at least dt/2. [s] (> 0)
+    # Derivative filter time constant T_f; must be at least dt/2. [s] (in (0, 3600])
     tf_s: 0.02
   # While following a path, add to u3 the duty that holds the planned yaw rate against the motors' back-EMF. (true or false)
   yaw_rate_feedforward: true
@@ -377,9 +377,9 @@ bench:
     levels: 4
     # Largest |duty| of the bench run. (in (0, 1])
     max_duty: 1.0
-    # How long each duty level is held (long levels average the current noise down). [s] (> 0)
+    # How long each duty level is held (long levels average the current noise down). [s] (in (0, 3600])
     hold_s: 15.0
-    # Duty 0 (brake) at the start, between the two directions and at the end. [s] (>= 0)
+    # Duty 0 (brake) at the start, between the two directions and at the end. [s] (in [0, 3600])
     rest_s: 1.0
     # Coil inductance of the simulated motor (0 = none). [H] (>= 0)
     inductance_h: 5e-04

@@ -113,6 +113,51 @@ TEST(ConfigErrors, AMisspeltKeyGetsTheClosestKnownOne) {
   expect_one(issues, "robot.body_mas_kg", "did you mean 'body_mass_kg'?");
 }
 
+/// Every numeric key of the configuration with its unit and range.
+class RangeCollector {
+ public:
+  struct Key {
+    std::string name, unit;
+    Range range;
+  };
+  void num(const char* key, const double&, const char* unit, Range r, const char*) { keys.push_back({prefix_ + key, unit, r}); }
+  void integer(const char* key, const int&, const char* unit, Range r, const char*) { keys.push_back({prefix_ + key, unit, r}); }
+  void flag(const char*, const bool&, const char*) {}
+  void text(const char*, const std::string&, const char*) {}
+  template <class E>
+  void choice(const char*, const E&, ChoiceList<E>, const char*) {}
+  template <int N>
+  void matrix(const char*, const Eigen::Matrix<double, N, N>&, const char*, const char*) {}
+  template <class S>
+  void section(const char* key, S& s, const char*, Presence = Presence::required) {
+    const std::string saved = prefix_;
+    prefix_ += std::string(key) + ".";
+    s.visit(*this);
+    prefix_ = saved;
+  }
+  std::vector<Key> keys;
+
+ private:
+  std::string prefix_;
+};
+
+TEST(ConfigRanges, EveryTimeKeyIsBoundedSoItsTickCountFitsAnInt) {
+  RangeCollector c;
+  Config cfg;
+  cfg.visit(c);
+  int times = 0;
+  for (const auto& k : c.keys) {
+    // A derivative gain kd is in seconds too, but it is a gain: design's verdict checks it.
+    if (k.unit != "s" || k.name.ends_with(".kd")) continue;
+    ++times;
+    EXPECT_LE(k.range.hi, kMaxConfiguredTimeS) << k.name << " is " << k.range.describe();
+  }
+  EXPECT_GT(times, 20);
+  // 1e9 s at 100 Hz is 1e11 ticks: an int cast made it a few, a timeout that fired at once.
+  expect_one(set_issues("safety.motor_persist_s=1e9"), "safety.motor_persist_s", "must be in (0, 3600]");
+  expect_one(set_issues("estimation.bias_time_s=1e300"), "estimation.bias_time_s", "must be in (0, 3600]");
+}
+
 TEST(ConfigErrors, UnknownKeyWithSet) {
   const auto issues = set_issues("robot.foo=1");
   expect_one(issues, "robot.foo", "unknown key");

@@ -1,6 +1,7 @@
 #include "balancebot/control/fault_detect.hpp"
 
 #include "balancebot/control/safety_params.hpp"
+#include "balancebot/hal/backend.hpp"
 #include "balancebot/model/robot_params.hpp"
 
 #include <algorithm>
@@ -52,7 +53,7 @@ FaultDetectConstants make_fault_detect_constants(const SafetyParams& p, const Ro
   c.min_information = p.motor_min_information;
   c.weak_strength = p.motor_weak_strength;
   c.dead_strength = p.motor_dead_strength;
-  c.motor_persist_ticks = std::max(1, static_cast<int>(std::lround(p.motor_persist_s / dt)));
+  c.motor_persist_ticks = seconds_to_ticks(p.motor_persist_s, dt, "safety.motor_persist_s");
   c.battery_keep = std::exp(-dt / p.battery_filter_s);
   return c;
 }

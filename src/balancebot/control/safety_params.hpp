@@ -43,21 +43,21 @@ struct SafetyParams {
   void visit(V& v) {
     v.num("pickup_lying_angle_rad", pickup_lying_angle_rad, "rad", Range::open_closed(0.0, 1.6),
           "Pick-up to arm, step 1: |theta| above this counts as lying down.");
-    v.num("pickup_lying_time_s", pickup_lying_time_s, "s", Range::closed(0.0, 3600.0), "Pick-up to arm: time lying down.");
+    v.num("pickup_lying_time_s", pickup_lying_time_s, "s", Range::closed(0.0, kMaxConfiguredTimeS), "Pick-up to arm: time lying down.");
     v.num("pickup_upright_angle_rad", pickup_upright_angle_rad, "rad", Range::open_closed(0.0, 1.0),
           "Pick-up to arm, step 2 (and arm command): |theta| below this counts as upright.");
-    v.num("pickup_upright_time_s", pickup_upright_time_s, "s", Range::closed(0.0, 3600.0), "Pick-up to arm: time held upright.");
-    v.num("soft_start_s", soft_start_s, "s", Range::closed(0.0, 3600.0), "After arming, the duty limit ramps from 0 to control.limits.duty_max over this time.");
-    v.num("saturation_time_s", saturation_time_s, "s", Range::open_closed(0.0, 3600.0), "Disarm when the inner balance loop stays saturated longer than this.");
-    v.num("sensor_timeout_s", sensor_timeout_s, "s", Range::open_closed(0.0, 3600.0), "Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this.");
-    v.num("stuck_time_s", stuck_time_s, "s", Range::open_closed(0.0, 3600.0), "Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz).");
+    v.num("pickup_upright_time_s", pickup_upright_time_s, "s", Range::closed(0.0, kMaxConfiguredTimeS), "Pick-up to arm: time held upright.");
+    v.num("soft_start_s", soft_start_s, "s", Range::closed(0.0, kMaxConfiguredTimeS), "After arming, the duty limit ramps from 0 to control.limits.duty_max over this time.");
+    v.num("saturation_time_s", saturation_time_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Disarm when the inner balance loop stays saturated longer than this.");
+    v.num("sensor_timeout_s", sensor_timeout_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this.");
+    v.num("stuck_time_s", stuck_time_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz).");
     v.num("disagree_angle_rad", disagree_angle_rad, "rad", Range::positive(),
           "Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ...");
-    v.num("disagree_time_s", disagree_time_s, "s", Range::open_closed(0.0, 3600.0), "... for longer than this.");
-    v.num("rc_timeout_s", rc_timeout_s, "s", Range::open_closed(0.0, 3600.0), "RC link lost while driving by RC: controlled stop and hold, balancing; after this time the reason becomes rc_timeout (still holding, never disarmed).");
+    v.num("disagree_time_s", disagree_time_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "... for longer than this.");
+    v.num("rc_timeout_s", rc_timeout_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "RC link lost while driving by RC: controlled stop and hold, balancing; after this time the reason becomes rc_timeout (still holding, never disarmed).");
     v.num("battery_low_v", battery_low_v, "V", Range::positive(), "Battery below this: warning flag; arming is refused; armed, the low-passed reading below it: controlled stop and hold.");
     v.num("battery_stop_v", battery_stop_v, "V", Range::positive(), "Armed, the low-passed battery reading below this: disarm (the battery is spent).");
-    v.num("battery_filter_s", battery_filter_s, "s", Range::positive(), "Time constant of the low-pass on the battery reading for battery_low_v and battery_stop_v (a 2 V step crosses a 0.5 V margin after 1.4 of it).");
+    v.num("battery_filter_s", battery_filter_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Time constant of the low-pass on the battery reading for battery_low_v and battery_stop_v (a 2 V step crosses a 0.5 V margin after 1.4 of it).");
     v.num("battery_min_v", battery_min_v, "V", Range::positive(), "Battery readings below this are implausible: a sensor fault (disarm).");
     v.num("battery_max_v", battery_max_v, "V", Range::positive(), "Battery readings above this are implausible: a sensor fault (disarm).");
     v.num("encoder_jump_counts", encoder_jump_counts, "counts", Range::positive(),
@@ -66,16 +66,16 @@ struct SafetyParams {
           "Encoder jump: a count change faster than this times the motor's no-load speed (at the battery's voltage) plus the pitch rate.");
     v.num("encoder_stuck_yaw_rad", encoder_stuck_yaw_rad, "rad", Range::positive(),
           "Encoder stuck: while one wheel's count stays still, the yaw disagreement between the encoders and the gyro summed beyond this.");
-    v.num("encoder_stuck_leak_s", encoder_stuck_leak_s, "s", Range::positive(), "Leak time constant of the encoder-stuck sum (forgets old gyro drift).");
+    v.num("encoder_stuck_leak_s", encoder_stuck_leak_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Leak time constant of the encoder-stuck sum (forgets old gyro drift).");
     v.num("motor_observer_gain", motor_observer_gain, "1/s", Range::positive(),
           "Bandwidth of the generalised-momentum observer whose residual is the torque the motors did not give.");
-    v.num("motor_window_s", motor_window_s, "s", Range::positive(), "Forgetting time of the least-squares fit of each motor's strength.");
+    v.num("motor_window_s", motor_window_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Forgetting time of the least-squares fit of each motor's strength.");
     v.num("motor_min_information", motor_min_information, "N^2", Range::positive(),
           "Excitation (sum of squared filtered motor-torque regressors, as axle force) before a motor's strength estimate is trusted.");
     v.num("motor_weak_strength", motor_weak_strength, "", Range::open_closed(0.0, 1.0), "Estimated motor strength (1 healthy) below this: weak motor (hold).");
     v.num("motor_dead_strength", motor_dead_strength, "", Range::open_closed(0.0, 1.0),
           "Estimated motor strength below this: dead motor (hold balancing on the other wheel; a fall disarms).");
-    v.num("motor_persist_s", motor_persist_s, "s", Range::positive(), "A motor's strength estimate must stay below the threshold this long.");
+    v.num("motor_persist_s", motor_persist_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "A motor's strength estimate must stay below the threshold this long.");
     v.num("stop_decel_mps2", stop_decel_mps2, "m/s^2", Range::positive(), "Controlled stop of a hold: the forward speed reference falls to 0 at this rate, then the position is held.");
     v.num("stop_yaw_decel_radps2", stop_yaw_decel_radps2, "rad/s^2", Range::positive(), "Controlled stop of a hold: the turn rate reference falls to 0 at this rate, then the heading is held.");
   }

@@ -27,6 +27,11 @@
 
 namespace bb {
 
+/// The longest time any configuration key takes (an hour): times become
+/// control-period counts (hal/backend.hpp seconds_to_ticks), and a finite,
+/// modest bound keeps every count far inside an int.
+inline constexpr double kMaxConfiguredTimeS = 3600.0;
+
 /// An interval of valid values, open or closed at each end.
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();

@@ -20,7 +20,7 @@ struct PidGains {
     v.num("kp", kp, "", Range::any(), "Proportional gain K_P.");
     v.num("ki", ki, "1/s", Range::any(), "Integral gain K_I.");
     v.num("kd", kd, "s", Range::any(), "Derivative gain K_D.");
-    v.num("tf_s", tf_s, "s", Range::positive(), "Derivative filter time constant T_f; must be at least dt/2.");
+    v.num("tf_s", tf_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Derivative filter time constant T_f; must be at least dt/2.");
   }
 };
 

@@ -33,7 +33,7 @@ struct EstimationParams {
              "Heading psi from the wheel encoders (r (phi_R - phi_L) / b), the integrated gyro, or both fused by a complementary filter.");
     v.num("heading_crossover_hz", heading_crossover_hz, "Hz", Range::positive(),
           "Fused heading: encoders trusted below this frequency, gyro above.");
-    v.num("bias_time_s", bias_time_s, "s", Range::positive(),
+    v.num("bias_time_s", bias_time_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS),
           "Still time averaged into the gyro bias; arming waits until this much still time has been seen.");
     v.num("still_gyro_radps", still_gyro_radps, "rad/s", Range::positive(),
           "The robot counts as still while every gyro axis reads less than this.");

@@ -1,5 +1,6 @@
 #include "balancebot/estimation/estimator.hpp"
 
+#include "balancebot/hal/backend.hpp"
 #include "balancebot/model/robot_params.hpp"
 
 #include <cmath>
@@ -26,7 +27,7 @@ EstimatorConstants make_estimator_constants(const EstimationParams& p, const Rob
   c.wheel_radius_m = robot.wheel_radius_m;
   c.baseline_m = robot.baseline_m;
   c.gravity_mps2 = robot.gravity_mps2;
-  c.bias_samples = std::max(1, static_cast<int>(std::lround(p.bias_time_s / c.dt_s)));
+  c.bias_samples = seconds_to_ticks(p.bias_time_s, c.dt_s, "estimation.bias_time_s");
   c.still_gyro_radps = p.still_gyro_radps;
   c.still_accel_mps2 = p.still_accel_mps2;
   c.theta_dot_lp = first_order_lowpass_cutoff(c.dt_s, p.theta_dot_cutoff_hz);

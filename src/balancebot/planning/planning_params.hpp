@@ -47,9 +47,9 @@ struct PlanningParams {
           "Travelled-distance error under which a translation counts as arrived.");
     v.num("heading_tolerance_rad", heading_tolerance_rad, "rad", Range::positive(),
           "Heading error under which a rotation counts as arrived.");
-    v.num("settle_time_s", settle_time_s, "s", Range::non_negative(),
+    v.num("settle_time_s", settle_time_s, "s", Range::closed(0.0, kMaxConfiguredTimeS),
           "Time a segment's error must stay within tolerance before the next segment starts.");
-    v.num("segment_timeout_s", segment_timeout_s, "s", Range::positive(),
+    v.num("segment_timeout_s", segment_timeout_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS),
           "Time after a profile ends after which the next segment starts even if not within tolerance.");
     v.num("cross_track_gain_radpm", cross_track_gain_radpm, "rad/m", Range::non_negative(),
           "While translating, the heading reference turns back toward the line by this much per metre of lateral offset "

@@ -28,8 +28,8 @@ struct MotorBenchParams {
     v.integer("levels", levels, "", Range::closed(1, 20),
               "Duty levels per direction, max_duty k/levels for k = 1..levels, each stepped up from the last, then one step down to max_duty/2.");
     v.num("max_duty", max_duty, "", Range::open_closed(0.0, 1.0), "Largest |duty| of the bench run.");
-    v.num("hold_s", hold_s, "s", Range::positive(), "How long each duty level is held (long levels average the current noise down).");
-    v.num("rest_s", rest_s, "s", Range::non_negative(), "Duty 0 (brake) at the start, between the two directions and at the end.");
+    v.num("hold_s", hold_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "How long each duty level is held (long levels average the current noise down).");
+    v.num("rest_s", rest_s, "s", Range::closed(0.0, kMaxConfiguredTimeS), "Duty 0 (brake) at the start, between the two directions and at the end.");
     v.num("inductance_h", inductance_h, "H", Range::non_negative(), "Coil inductance of the simulated motor (0 = none).");
     v.num("current_noise_a", current_noise_a, "A", Range::non_negative(), "White noise (standard deviation) of the motor-current reading.");
     v.num("current_resolution_a", current_resolution_a, "A", Range::non_negative(), "Quantisation step of the motor-current reading (0 = none).");
