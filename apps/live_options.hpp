@@ -1,6 +1,6 @@
 #pragma once
 /// @file live_options.hpp
-/// `--live [PORT]`, `--listen ADDR:PORT` and `--deadman S` of `sim` and `run`
+/// `--live [PORT]`, `--listen ADDR:PORT`, `--deadman S` and `--idle-timeout S` of `sim` and `run`
 /// (docs/live.md): the ground station's options.
 #include "command.hpp"
 
@@ -19,6 +19,7 @@ struct LiveCliOptions {
   std::string port;    ///< --live [PORT] (empty: a free port)
   std::string listen;  ///< --listen ADDR:PORT
   double deadman_s = 0.5;
+  double idle_timeout_s = 30.0;
 };
 
 inline void add_live_options(CLI::App* sub, LiveCliOptions& o) {
@@ -30,6 +31,9 @@ inline void add_live_options(CLI::App* sub, LiveCliOptions& o) {
       ->type_name("ADDR:PORT");
   sub->add_option("--deadman", o.deadman_s, "Ground-station driving: hold this long after the last drive command [s]")
       ->capture_default_str();
+  sub->add_option("--idle-timeout", o.idle_timeout_s,
+                  "Ground station: close a connection silent this long (a WebSocket that answers no ping) [s]")
+      ->capture_default_str();
 }
 
 /// The station options, or nothing without --live and --listen.
@@ -38,11 +42,15 @@ inline std::optional<StationOptions> live_station_options(const CLI::App* sub, c
   const bool live = sub->count("--live") > 0, listen = sub->count("--listen") > 0;
   if (!live && !listen) {
     if (sub->count("--deadman") > 0) throw UsageError("--deadman needs --live or --listen");
+    if (sub->count("--idle-timeout") > 0) throw UsageError("--idle-timeout needs --live or --listen");
     return std::nullopt;
   }
   StationOptions so;
   if (!(o.deadman_s > 0.0 && o.deadman_s <= 10.0)) throw UsageError("--deadman must be in (0, 10] s, got " + bb::num_text(o.deadman_s));
   so.deadman_s = o.deadman_s;
+  if (!(o.idle_timeout_s >= 1.0 && o.idle_timeout_s <= 3600.0))
+    throw UsageError("--idle-timeout must be in [1, 3600] s, got " + bb::num_text(o.idle_timeout_s));
+  so.idle_timeout_s = o.idle_timeout_s;
   if (listen) {
     if (live && !o.port.empty()) throw UsageError("give the port either with --live PORT or with --listen ADDR:PORT, not both");
     try {

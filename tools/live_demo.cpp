@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   std::string mocap_udp;
   std::string mocap_serial;
   std::size_t max_message_bytes = 64 * 1024;
+  double idle_timeout_s = 30.0;
   app.add_option("--live", port, "loopback port (0: any free port)")->check(CLI::Range(0, 65535));
   app.add_option("--listen", listen, "ADDR:PORT to bind instead (a non-loopback address needs the token everywhere)");
   app.add_option("--rate", rate_hz, "messages per second on /telemetry")->check(CLI::Range(1.0, 1000.0));
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-udp", mocap_udp, "read motion-capture frames from UDP ADDR:PORT");
   app.add_option("--mocap-serial", mocap_serial, "read motion-capture frames from a serial device (57600 baud)");
   app.add_option("--max-message-bytes", max_message_bytes, "largest client message answered (4x: closed)");
+  app.add_option("--idle-timeout", idle_timeout_s, "close a connection silent this long [s]");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -74,6 +76,7 @@ int main(int argc, char** argv) {
     }
     opt.name = "balancebot live demo";
     opt.max_message_bytes = max_message_bytes;
+    opt.idle_timeout_s = idle_timeout_s;
     opt.client_topics = {{"/cmd/drive", true}, {"/ui/note", false}};
 
     using bb::live::ParameterType;

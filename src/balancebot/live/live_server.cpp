@@ -76,6 +76,25 @@ const char* parameter_type_name(ParameterType t) {
 }
 
 class WsSession;
+class HttpSession;
+
+/// Counts one open connection while it lives (held by the HTTP session, then
+/// by the WebSocket session its socket moved to). The count is shared, so a
+/// slot may outlive the server's other members during teardown.
+struct ConnectionSlot {
+  explicit ConnectionSlot(std::shared_ptr<std::atomic<std::uint64_t>> c) : count(std::move(c)) { bump(*count); }
+  ~ConnectionSlot() { count->store(count->load(std::memory_order_relaxed) - 1, std::memory_order_relaxed); }
+  ConnectionSlot(const ConnectionSlot&) = delete;
+  ConnectionSlot& operator=(const ConnectionSlot&) = delete;
+  std::shared_ptr<std::atomic<std::uint64_t>> count;
+};
+
+std::string lower_ascii(std::string_view v) {
+  std::string out(v);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
+}
 
 }  // namespace
 
@@ -100,7 +119,10 @@ struct LiveServer::Impl {
 
   std::optional<tcp::acceptor> acceptor;
   std::optional<net::steady_timer> pump_timer;
+  std::optional<net::steady_timer> accept_timer;
   std::vector<std::shared_ptr<WsSession>> sessions;
+  std::deque<std::weak_ptr<HttpSession>> http_sessions;  // in the order accepted
+  std::shared_ptr<std::atomic<std::uint64_t>> connections_open = std::make_shared<std::atomic<std::uint64_t>>(0);
   std::thread thread;
   bool started = false;
   bool stopped = false;
@@ -109,7 +131,8 @@ struct LiveServer::Impl {
   std::atomic<std::uint64_t> published{0}, dropped_ring_full{0}, dropped_too_large{0};
   // Server-side counters (written by the server thread only).
   std::atomic<std::uint64_t> frames_sent{0}, frames_dropped{0}, clients_connected{0}, clients_total{0},
-      http_refused{0}, protocol_errors{0}, parameter_changes{0}, client_messages{0};
+      http_refused{0}, protocol_errors{0}, parameter_changes{0}, client_messages{0}, connections_evicted{0},
+      connections_timed_out{0};
 
   explicit Impl(LiveOptions o) : opt(std::move(o)), ring(opt.publish_slots, opt.slot_payload_bytes) {}
 
@@ -117,8 +140,16 @@ struct LiveServer::Impl {
   void pump();
   void shutdown_now();
   bool authorized(const http::request<http::string_body>& req) const;
+  bool presents_token(const http::request<http::string_body>& req) const;
   bool host_allowed(const http::request<http::string_body>& req) const;
+  bool origin_allowed(const http::request<http::string_body>& req) const;
   void remove_session(const WsSession* s);
+  void make_room();
+  /// Room for a new WebSocket client; "" or the reason it is refused.
+  std::string ws_slot(bool authorized);
+  [[nodiscard]] std::chrono::steady_clock::duration idle_timeout() const {
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(opt.idle_timeout_s));
+  }
 };
 
 namespace {
@@ -133,11 +164,18 @@ struct OutFrame {
 
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket socket, LiveServer::Impl& s, bool authorized)
-      : ws_(std::move(socket)), s_(s), authorized_(authorized), sub_of_channel_(s.channels.size() + 1) {}
+  WsSession(tcp::socket socket, LiveServer::Impl& s, bool authorized, std::shared_ptr<ConnectionSlot> slot)
+      : ws_(std::move(socket)), s_(s), authorized_(authorized), slot_(std::move(slot)), sub_of_channel_(s.channels.size() + 1) {}
 
   void start(Request req) {
-    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    // Silent for the idle timeout: closed. The ping after half of it is
+    // answered by every live client (browsers, Foxglove) by itself, so only a
+    // half-open or stalled connection times out.
+    websocket::stream_base::timeout timeout{};
+    timeout.handshake_timeout = s_.idle_timeout();
+    timeout.idle_timeout = s_.idle_timeout();
+    timeout.keep_alive_pings = true;
+    ws_.set_option(timeout);
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
       res.set(http::field::sec_websocket_protocol, std::string(kSubprotocol));
       res.set(http::field::server, "balancebot-live");
@@ -189,6 +227,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   bool parameter_subscribed(const std::string& name) const { return param_subs_.count(name) != 0; }
+  bool authorized() const { return authorized_; }
 
   /// Closes the socket now (server stop, client misbehaving).
   void close() {
@@ -226,6 +265,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void on_read(beast::error_code ec, std::size_t n) {
     if (ec) {
       // message_too_big: Beast has already failed the connection with 1009.
+      if (ec == beast::error::timeout) bump(s_.connections_timed_out);
       return detach();
     }
     const std::string data = beast::buffers_to_string(buffer_.data());
@@ -486,11 +526,13 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       s_.clients_connected.store(s_.clients_connected.load() - 1, std::memory_order_relaxed);
       s_.remove_session(this);
     }
+    slot_.reset();
   }
 
   websocket::stream<beast::tcp_stream> ws_;
   LiveServer::Impl& s_;
   bool authorized_;
+  std::shared_ptr<ConnectionSlot> slot_;
   beast::flat_buffer buffer_;
   std::map<std::uint32_t, std::uint32_t> channel_of_sub_;
   std::vector<std::optional<std::uint32_t>> sub_of_channel_;
@@ -524,22 +566,36 @@ std::optional<StaticFile> static_file(std::string_view path) {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket socket, LiveServer::Impl& s) : stream_(std::move(socket)), s_(s) {}
+  HttpSession(tcp::socket socket, LiveServer::Impl& s)
+      : stream_(std::move(socket)), s_(s), slot_(std::make_shared<ConnectionSlot>(s.connections_open)) {}
 
   void run() { read(); }
+
+  /// Still an HTTP connection holding its slot (not evicted, not a WebSocket).
+  bool holds_slot() const { return slot_ != nullptr; }
+  /// A request on it carried the token.
+  bool shown_token() const { return authorized_; }
+
+  /// Closes the connection now to make room for a new one.
+  void evict() {
+    if (!slot_) return;
+    slot_.reset();
+    stream_.close();
+  }
 
  private:
   void read() {
     parser_.emplace();
     parser_->header_limit(8 * 1024);
     parser_->body_limit(s_.opt.max_message_bytes);
-    stream_.expires_after(std::chrono::seconds(30));
+    stream_.expires_after(s_.idle_timeout());
     http::async_read(stream_, buffer_, *parser_,
                      [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
   void on_read(beast::error_code ec) {
     if (ec == http::error::end_of_stream) return shutdown();
+    if (ec == beast::error::timeout && slot_) bump(s_.connections_timed_out);
     if (ec) {
       // Malformed request line or headers, header or body too large: answer 400 once and close.
       if (ec != net::error::operation_aborted && ec != beast::error::timeout && ec != net::error::eof &&
@@ -554,7 +610,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     Request req = parser_->release();
     if (!s_.host_allowed(req))
       return refuse(req, http::status::forbidden, "Host not allowed: the server listens on loopback only\n");
+    if (!s_.origin_allowed(req))
+      return refuse(req, http::status::forbidden,
+                    "Origin not allowed: a page from another origin may not use this server (open the server's own URL)\n");
     const bool authorized = s_.authorized(req);
+    authorized_ = authorized_ || authorized;
     if (s_.exposed && !authorized)
       return refuse(req, http::status::unauthorized, "this server needs the run's token (?token=...)\n");
 
@@ -572,10 +632,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         rest = rest.substr(comma + 1);
       }
       if (!has) return refuse(req, http::status::bad_request, "WebSocket subprotocol foxglove.websocket.v1 required\n");
-      if (s_.sessions.size() >= s_.opt.max_clients)
-        return refuse(req, http::status::service_unavailable, "too many clients\n");
+      const std::string full = s_.ws_slot(authorized);
+      if (!full.empty()) return refuse(req, http::status::service_unavailable, full);
       stream_.expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), s_, authorized)->start(std::move(req));
+      std::make_shared<WsSession>(stream_.release_socket(), s_, authorized, std::move(slot_))->start(std::move(req));
       return;
     }
     if (req.method() != http::verb::get && req.method() != http::verb::head)
@@ -615,6 +675,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void write(std::shared_ptr<http::response<http::string_body>> res) {
+    stream_.expires_after(s_.idle_timeout());  // a client that does not read the answer
     http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
       if (ec || !res->keep_alive()) return self->shutdown();
       self->read();
@@ -628,6 +689,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   beast::tcp_stream stream_;
   LiveServer::Impl& s_;
+  std::shared_ptr<ConnectionSlot> slot_;  // null once evicted or handed to a WebSocket session
+  bool authorized_ = false;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
 };
@@ -635,11 +698,50 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 }  // namespace
 
 bool LiveServer::Impl::authorized(const Request& req) const {
+  if (presents_token(req)) return true;
+  const std::optional<std::string_view> cookie = cookie_value(req[http::field::cookie], kCookieName);
+  return cookie && constant_time_equal(*cookie, token);
+}
+
+bool LiveServer::Impl::presents_token(const Request& req) const {
   std::optional<std::string_view> presented = query_parameter(req.target(), "token");
   const auto auth = req[http::field::authorization];
   if (!presented && auth.size() > 7 && auth.substr(0, 7) == "Bearer ") presented = auth.substr(7);
-  if (!presented) presented = cookie_value(req[http::field::cookie], kCookieName);
   return presented && constant_time_equal(*presented, token);
+}
+
+bool LiveServer::Impl::origin_allowed(const Request& req) const {
+  // Browsers send Origin with every WebSocket upgrade and cross-origin request;
+  // curl, Foxglove's native clients and the tests send none.
+  const auto it = req.find(http::field::origin);
+  if (it == req.end()) return true;
+  const std::string origin = lower_ascii(it->value());
+  const std::string host = lower_ascii(req[http::field::host]);
+  if (!host.empty() && (origin == "http://" + host || origin == "https://" + host)) return true;
+  // A page elsewhere that was given the token (Foxglove's web app opened with
+  // the run's URL) may connect; the cookie does not count: a browser would send
+  // it for any page of the same host.
+  return presents_token(req);
+}
+
+void LiveServer::Impl::make_room() {
+  while (!http_sessions.empty() && http_sessions.front().expired()) http_sessions.pop_front();
+  if (connections_open->load(std::memory_order_relaxed) < opt.max_connections) return;
+  // The oldest connection that has not shown the token; else the oldest HTTP one.
+  std::shared_ptr<HttpSession> victim, fallback;
+  for (const auto& w : http_sessions) {
+    const auto h = w.lock();
+    if (!h || !h->holds_slot()) continue;
+    if (!h->shown_token()) {
+      victim = h;
+      break;
+    }
+    if (!fallback) fallback = h;
+  }
+  if (!victim) victim = fallback;
+  if (!victim) return;
+  victim->evict();
+  bump(connections_evicted);
 }
 
 bool LiveServer::Impl::host_allowed(const Request& req) const {
@@ -660,10 +762,37 @@ void LiveServer::Impl::remove_session(const WsSession* s) {
     }
 }
 
+std::string LiveServer::Impl::ws_slot(bool with_token) {
+  std::size_t same = 0;
+  std::shared_ptr<WsSession> oldest;
+  for (const auto& w : sessions)
+    if (w->authorized() == with_token && same++ == 0) oldest = w;
+  if (!with_token && same >= opt.max_clients)
+    return "too many clients without the run's token (" + std::to_string(opt.max_clients) +
+           "); the slots kept for the token are free (connect with ?token=...)\n";
+  if (with_token && same >= opt.token_clients && oldest) {
+    oldest->close();  // the operator's newest page always connects
+    bump(connections_evicted);
+  }
+  return {};
+}
+
 void LiveServer::Impl::accept_next() {
   acceptor->async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted || !acceptor->is_open()) return;
-    if (!ec) std::make_shared<HttpSession>(std::move(socket), *this)->run();
+    if (ec) {
+      // Out of descriptors (or another transient failure): try again shortly
+      // rather than spinning on the failing accept.
+      accept_timer->expires_after(std::chrono::milliseconds(50));
+      accept_timer->async_wait([this](beast::error_code e) {
+        if (!e && !stopped) accept_next();
+      });
+      return;
+    }
+    make_room();
+    auto session = std::make_shared<HttpSession>(std::move(socket), *this);
+    http_sessions.push_back(session);
+    session->run();
     accept_next();
   });
 }
@@ -695,6 +824,10 @@ void LiveServer::Impl::shutdown_now() {
   beast::error_code ec;
   if (acceptor) acceptor->close(ec);
   if (pump_timer) pump_timer->cancel();
+  if (accept_timer) accept_timer->cancel();
+  for (const auto& w : http_sessions)
+    if (const auto h = w.lock()) h->evict();
+  http_sessions.clear();
   const auto all = sessions;  // close() removes from `sessions`
   for (const auto& s : all) s->close();
   sessions.clear();
@@ -709,6 +842,11 @@ LiveServer::LiveServer(LiveOptions options, std::vector<ChannelSpec> channels, s
   if (options.poll_period_ms < 1 || options.poll_period_ms > 100)
     throw std::invalid_argument("live: poll_period_ms must be in [1, 100]");
   if (options.max_clients == 0) throw std::invalid_argument("live: max_clients must be >= 1");
+  if (options.token_clients == 0) throw std::invalid_argument("live: token_clients must be >= 1");
+  if (options.max_connections < options.max_clients + options.token_clients + 4)
+    throw std::invalid_argument("live: max_connections must be at least max_clients + token_clients + 4");
+  if (!(options.idle_timeout_s >= 0.05 && options.idle_timeout_s <= 86400.0))
+    throw std::invalid_argument("live: idle_timeout_s must be in [0.05, 86400] s");
   in_addr v4{};
   in6_addr v6{};
   if (inet_pton(AF_INET, options.address.c_str(), &v4) != 1 && inet_pton(AF_INET6, options.address.c_str(), &v6) != 1)
@@ -772,6 +910,7 @@ void LiveServer::start() {
                              ec.message());
   s.bound_port = s.acceptor->local_endpoint().port();
   s.pump_timer.emplace(s.ioc);
+  s.accept_timer.emplace(s.ioc);
   s.accept_next();
   s.pump();
   s.started = true;
@@ -864,6 +1003,9 @@ LiveStats LiveServer::stats() const {
   st.protocol_errors = s.protocol_errors.load();
   st.parameter_changes = s.parameter_changes.load();
   st.client_messages = s.client_messages.load();
+  st.connections_open = s.connections_open->load();
+  st.connections_evicted = s.connections_evicted.load();
+  st.connections_timed_out = s.connections_timed_out.load();
   return st;
 }
 

@@ -29,6 +29,15 @@
 /// in LiveOptions::client_topics (encoding "json"); messages on topics marked
 /// `command` need the token even on loopback. Accepted messages go to the loop
 /// through a ring it drains with poll_client_message().
+///
+/// Connections. A request whose `Origin` header is not the server's own
+/// origin (`http://` + its `Host`) is refused (403), on loopback as on an
+/// exposed server, unless it carries the token itself (query or Authorization
+/// header; the cookie, which a browser adds by itself, does not count);
+/// requests without `Origin` (not from a web page) are served as before.
+/// WebSocket slots are kept for token holders (LiveOptions::token_clients),
+/// the open connections are bounded (max_connections) and silent ones closed
+/// (idle_timeout_s).
 
 #include "balancebot/live/protocol.hpp"
 
@@ -96,7 +105,22 @@ struct LiveOptions {
   std::size_t slot_payload_bytes = 4096;      ///< largest message the loop can publish
   std::size_t client_queue_frames = 256;      ///< per client; beyond it frames are dropped
   std::size_t client_queue_bytes = 4 * 1024 * 1024;
+  /// WebSocket clients connected without the run's token (read-only viewers);
+  /// one more gets 503.
   std::size_t max_clients = 8;
+  /// WebSocket slots only connections with the token take, apart from
+  /// max_clients, so token-less clients can never lock the operator out; when
+  /// they are all taken, the oldest token holder's connection is closed for the
+  /// new one.
+  std::size_t token_clients = 8;
+  /// Open connections (HTTP and WebSocket) at most; at the limit a new
+  /// connection closes the oldest HTTP connection that has not shown the token.
+  /// Must exceed max_clients + token_clients by at least 4.
+  std::size_t max_connections = 64;
+  /// A connection silent this long is closed [s]: an HTTP connection that has
+  /// not sent a whole request (or is idle between requests), a WebSocket that
+  /// does not answer the ping sent after half of it (half-open, stalled).
+  double idle_timeout_s = 30.0;
   int poll_period_ms = 2;                     ///< how often the server thread drains the ring
   std::vector<ClientTopic> client_topics;
 };
@@ -113,7 +137,10 @@ struct LiveStats {
   std::uint64_t frames_dropped_slow_client = 0;
   std::uint64_t clients_connected = 0;         ///< now
   std::uint64_t clients_total = 0;             ///< since start
-  std::uint64_t http_refused = 0;              ///< requests refused (token, host, method, path)
+  std::uint64_t http_refused = 0;              ///< requests refused (token, host, origin, method, path, 503)
+  std::uint64_t connections_open = 0;          ///< TCP connections now (HTTP and WebSocket)
+  std::uint64_t connections_evicted = 0;       ///< closed to make room for a new one (limits above)
+  std::uint64_t connections_timed_out = 0;     ///< closed after idle_timeout_s of silence
   std::uint64_t protocol_errors = 0;           ///< client frames answered with an error status
   std::uint64_t parameter_changes = 0;         ///< accepted and queued to the loop
   std::uint64_t client_messages = 0;           ///< accepted and queued to the loop

@@ -52,6 +52,13 @@ json next_error(WsClient& c) {
   return json::parse(*t);
 }
 
+/// The body of a refused upgrade (what follows the headers, up to the close).
+std::string refusal_body(WsClient& c) {
+  std::string b = c.tcp().pending();
+  for (std::string more; !(more = c.tcp().recv_some(4096, 1000)).empty();) b += more;
+  return b;
+}
+
 /// Waits (bounded) until `pred` holds.
 template <class P>
 bool eventually(P pred, int ms = 3000) {
@@ -311,6 +318,7 @@ TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
   o.client_queue_bytes = 256 * 1024;
   o.slot_payload_bytes = 4096;
   o.publish_slots = 1024;
+  o.idle_timeout_s = 600;  // the test's clients answer no pings: keep them however slow the run
   auto s = make_server(o);
   WsClient stalled(s->port(), "/", "foxglove.websocket.v1", /*rcvbuf=*/4096);  // subscribes, then never reads
   WsClient healthy(s->port(), "/");
@@ -370,6 +378,117 @@ TEST(LiveServer, StalledClientLosesFramesAndNeverDelaysTheProducer) {
   EXPECT_LT(total_us / n, 20.0);
   std::printf("stalled client: %llu frames dropped; publish mean %.2f us, worst %.1f us\n",
               static_cast<unsigned long long>(st.frames_dropped_slow_client), total_us / n, worst_us);
+}
+
+TEST(LiveServer, APageFromAnotherOriginIsRefusedOnLoopback) {
+  auto s = make_server();
+  const std::string port = std::to_string(s->port());
+  const std::string own = "Origin: http://127.0.0.1:" + port + "\r\n";
+  // Any web page the browser shows may try the port: its requests carry its
+  // own Origin, which is not the server's.
+  for (const std::string& origin : std::vector<std::string>{"http://evil.example", "http://127.0.0.1:1", "http://localhost:" + port, "null"})
+    EXPECT_EQ(test::http_status(test::http_get(s->port(), "/", "Origin: " + origin + "\r\n")), 403) << origin;
+  EXPECT_EQ(test::http_status(test::http_get(s->port(), "/", own)), 200);
+  EXPECT_EQ(test::http_status(test::http_get(s->port(), "/", "Origin: http://LOCALHOST:" + port + "\r\n", "localhost:" + port)), 200);
+  EXPECT_EQ(test::http_status(test::http_get(s->port(), "/")), 200);  // no Origin: curl, the tests
+  // The WebSocket, which no same-origin rule protects, is where it matters.
+  WsClient evil(s->port(), "/", "foxglove.websocket.v1", 0, "Origin: http://evil.example\r\n");
+  EXPECT_EQ(evil.status(), 403);
+  EXPECT_NE(refusal_body(evil).find("Origin not allowed"), std::string::npos);
+  // The cookie a browser adds by itself does not make a foreign page the operator's.
+  WsClient cookie(s->port(), "/", "foxglove.websocket.v1", 0,
+                  "Origin: http://127.0.0.1:8000\r\nCookie: bb_live_token=" + s->token() + "\r\n");
+  EXPECT_EQ(cookie.status(), 403);
+  WsClient page(s->port(), "/", "foxglove.websocket.v1", 0, own);
+  EXPECT_EQ(page.status(), 101);
+  WsClient plain(s->port(), "/");
+  EXPECT_EQ(plain.status(), 101);
+  // A page elsewhere given the run's URL (Foxglove's web app) holds the token itself.
+  WsClient given(s->port(), tok(*s), "foxglove.websocket.v1", 0, "Origin: https://app.foxglove.dev\r\n");
+  EXPECT_EQ(given.status(), 101);
+  // Exposed, the same rule.
+  LiveOptions o;
+  o.address = "0.0.0.0";
+  auto x = make_server(o);
+  WsClient xcookie(x->port(), "/", "foxglove.websocket.v1", 0,
+                   "Origin: http://127.0.0.1:8000\r\nCookie: bb_live_token=" + x->token() + "\r\n");
+  EXPECT_EQ(xcookie.status(), 403);
+}
+
+TEST(LiveServer, TokenLessClientsCannotLockTheOperatorOut) {
+  auto s = make_server();  // max_clients 8, token_clients 8
+  std::vector<std::unique_ptr<WsClient>> anon;
+  for (int i = 0; i < 8; ++i) {
+    anon.push_back(std::make_unique<WsClient>(s->port(), "/"));
+    ASSERT_EQ(anon.back()->status(), 101) << i;
+  }
+  WsClient ninth(s->port(), "/");
+  EXPECT_EQ(ninth.status(), 503);
+  EXPECT_NE(refusal_body(ninth).find("without the run's token"), std::string::npos);
+  // The operator's own page: its files and its WebSocket.
+  EXPECT_EQ(test::http_status(test::http_get(s->port(), tok(*s))), 200);
+  WsClient op(s->port(), tok(*s));
+  ASSERT_EQ(op.status(), 101);
+  next_json(op, "advertise");
+  op.send_text(R"({"op":"setParameters","id":"s","parameters":[{"name":"gain","value":2}]})");
+  EXPECT_EQ(next_json(op, "parameterValues")["parameters"][0]["value"], 2.0);
+  // Token holders fill their own slots; when all are taken the oldest gives way.
+  std::vector<std::unique_ptr<WsClient>> more;
+  for (int i = 0; i < 7; ++i) {
+    more.push_back(std::make_unique<WsClient>(s->port(), tok(*s)));
+    ASSERT_EQ(more.back()->status(), 101) << i;
+  }
+  WsClient newest(s->port(), tok(*s));
+  EXPECT_EQ(newest.status(), 101);
+  EXPECT_TRUE(op.tcp().closed_within(3000));  // the oldest token holder
+  EXPECT_EQ(s->stats().connections_evicted, 1u);
+}
+
+TEST(LiveServer, IdleAndHalfOpenConnectionsAreClosedAfterTheTimeout) {
+  LiveOptions o;
+  o.idle_timeout_s = 0.5;
+  auto s = make_server(o);
+  test::TcpClient silent(s->port());  // connects, never sends
+  test::TcpClient slow(s->port());    // a request that never ends
+  slow.send_all("GET / HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(s->port()) + "\r\n");
+  WsClient half_open(s->port(), "/");  // upgraded, then answers nothing (not even pings)
+  WsClient alive(s->port(), "/");      // answers pings, as a browser does
+  ASSERT_EQ(half_open.status(), 101);
+  ASSERT_EQ(alive.status(), 101);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(alive.answer_pings_for(2000));
+  EXPECT_TRUE(silent.closed_within(1000));
+  EXPECT_TRUE(slow.closed_within(1000));
+  EXPECT_TRUE(half_open.tcp().closed_within(1000));
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(waited, 4.0);
+  // The live one is still served.
+  alive.send_text(R"({"op":"getParameters","parameterNames":["gain"],"id":"alive"})");
+  EXPECT_EQ(next_json(alive, "parameterValues")["id"], "alive");
+  EXPECT_GE(s->stats().connections_timed_out, 3u);
+  LiveOptions bad;
+  bad.idle_timeout_s = 0.0;
+  EXPECT_THROW(LiveServer(bad, {}), std::invalid_argument);
+}
+
+TEST(LiveServer, ConnectionsAreBoundedAndTheOperatorStillConnects) {
+  LiveOptions o;
+  o.max_connections = 24;
+  auto s = make_server(o);
+  std::vector<std::unique_ptr<test::TcpClient>> idle;
+  for (int i = 0; i < 100; ++i) idle.push_back(std::make_unique<test::TcpClient>(s->port()));
+  ASSERT_TRUE(eventually([&] { return s->stats().connections_evicted >= 76; }));
+  EXPECT_LE(s->stats().connections_open, 24u);
+  int closed = 0;
+  for (auto& c : idle) closed += c->closed_within(20) ? 1 : 0;
+  EXPECT_GE(closed, 76);
+  // The operator's page and WebSocket get through the flood.
+  EXPECT_EQ(test::http_status(test::http_get(s->port(), tok(*s))), 200);
+  WsClient op(s->port(), tok(*s));
+  EXPECT_EQ(op.status(), 101);
+  LiveOptions bad;
+  bad.max_connections = 19;  // below max_clients + token_clients + 4
+  EXPECT_THROW(LiveServer(bad, {}), std::invalid_argument);
 }
 
 TEST(LiveServer, BadOptionsAndDeclarationsAreRefused) {

@@ -12,6 +12,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <optional>
@@ -85,6 +86,21 @@ class TcpClient {
       pending_ += more;
     }
   }
+  /// True once the server has closed the connection (end of stream or reset),
+  /// reading and discarding what it sends meanwhile; false if it is still
+  /// open after timeout_ms.
+  bool closed_within(int timeout_ms) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now()).count();
+      if (left <= 0) return false;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left)) <= 0) continue;
+      char buf[4096];
+      const ssize_t r = ::recv(fd_, buf, sizeof buf, 0);
+      if (r <= 0) return true;
+    }
+  }
   std::string& pending() { return pending_; }
   int fd() const { return fd_; }
 
@@ -114,14 +130,15 @@ struct WsFrame {
 class WsClient {
  public:
   /// Connects and upgrades; `status` is the HTTP status of the answer (101 on success).
+  /// `extra_headers`: whole header lines, each ending in "\r\n" (e.g. an Origin).
   WsClient(std::uint16_t port, const std::string& target, const std::string& protocol = "foxglove.websocket.v1",
-           int rcvbuf = 0)
+           int rcvbuf = 0, const std::string& extra_headers = "")
       : tcp_(port, rcvbuf) {
     std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
                       "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
                       "Sec-WebSocket-Version: 13\r\n";
     if (!protocol.empty()) req += "Sec-WebSocket-Protocol: " + protocol + "\r\n";
-    tcp_.send_all(req + "\r\n");
+    tcp_.send_all(req + extra_headers + "\r\n");
     for (;;) {
       const auto end = tcp_.pending().find("\r\n\r\n");
       if (end != std::string::npos) {
@@ -180,6 +197,24 @@ class WsClient {
     if (!tcp_.recv_exact(f.data, static_cast<std::size_t>(n), timeout_ms)) return std::nullopt;
     return f;
   }
+  /// Reads frames for `ms`, answering each ping with its pong (as a browser
+  /// does by itself); false if the connection closed meanwhile.
+  bool answer_pings_for(int ms) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+    while (std::chrono::steady_clock::now() < end) {
+      auto f = recv(50);
+      if (!f) {
+        pollfd p{tcp_.fd(), POLLIN, 0};
+        char c = 0;
+        if (::poll(&p, 1, 0) > 0 && ::recv(tcp_.fd(), &c, 1, MSG_PEEK) <= 0) return false;
+        continue;
+      }
+      if (f->opcode == 8) return false;
+      if (f->opcode == 9) send(10, f->data);
+    }
+    return true;
+  }
+
   /// The next text frame whose JSON contains `needle`, skipping others.
   std::optional<std::string> recv_text_containing(const std::string& needle, int timeout_ms = 3000) {
     for (int i = 0; i < 10000; ++i) {

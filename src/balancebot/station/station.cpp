@@ -422,6 +422,7 @@ Station::Station(StationOptions options, const Config& config) : impl_(std::make
   lo.address = s.opt.address;
   lo.port = s.opt.port;
   lo.name = s.opt.name;
+  lo.idle_timeout_s = s.opt.idle_timeout_s;
   for (const char* t : kStationTopics) lo.client_topics.push_back({t, true});
   const std::string tschema = telemetry_json_schema(), pschema = pose_in_frame_json_schema();
   const std::string safety_schema = R"({"$schema":"https://json-schema.org/draft/2020-12/schema","title":"balancebot.Safety","description":"The safety state after each change","type":"object","properties":{"t":{"type":"number","description":"time since start [s]"},"mode":{"type":"integer"},"mode_name":{"type":"string"},"reason":{"type":"integer"},"reason_name":{"type":"string"},"warn":{"type":"integer"},"warnings":{"type":"array","items":{"type":"string"}},"armed":{"type":"boolean"}}})";

@@ -45,6 +45,7 @@ struct StationOptions {
   std::string address = "127.0.0.1";  ///< --listen ADDR:PORT binds elsewhere
   std::uint16_t port = 0;             ///< 0: a free port
   double deadman_s = 0.5;             ///< driving stops (hold) this long after the last drive command
+  double idle_timeout_s = 30.0;       ///< the server closes a connection silent this long (LiveOptions::idle_timeout_s)
   std::string save_path;              ///< where /cmd/save writes the tuned configuration (empty: refused)
   std::string name = "balancebot";
   bool gate_mission = true;           ///< LiveControl's gate_mission (run: false, it gates the inner mission)
