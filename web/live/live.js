@@ -269,7 +269,18 @@
     if (Array.isArray(old)) value = text.split(/[\s,]+/).filter((s) => s.length).map(Number);
     else if (typeof old === "boolean") value = text === "true" || text === "1";
     else value = Number(text);
-    send({ op: "setParameters", parameters: [{ name, value, type: Array.isArray(old) ? "float64_array" : undefined }], id: "set-" + name });
+    lastSet = { op: "setParameters", parameters: [{ name, value, type: Array.isArray(old) ? "float64_array" : undefined }], id: "set-" + name };
+    send(lastSet);
+  }
+
+  // A change the server refuses until confirmed (gains whose closed loop is
+  // unstable): the operator reads the reason and may apply it anyway.
+  let lastSet = null;
+  function offerConfirm(message) {
+    const request = lastSet;
+    lastSet = null;
+    if (!request || !message.includes('"confirm": true')) return;
+    if (window.confirm(message + "\n\nApply it anyway?")) send(Object.assign({}, request, { confirm: true }));
   }
 
   function connect() {
@@ -303,6 +314,7 @@
       else if (m.op === "status") {
         log(m.level, m.message);
         if (m.level >= 2) addEvent("error", m.message);
+        if (m.level >= 2 && /^setParameters: /.test(m.message)) offerConfirm(m.message);
       }
     };
   }

@@ -109,6 +109,7 @@ struct LiveServer::Impl {
   mutable std::mutex params_mutex;  // guards params (server thread writes, parameter() reads)
   std::map<std::string, ParameterValue> params;
   ParameterValidator validator;
+  ParameterConfirmCheck confirm_check;
   SlotRing ring;
   SpscRing<ParameterChange> parameter_ring{64};
   SpscRing<ClientMessage> client_ring{64};
@@ -439,6 +440,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       const ParameterSpec* spec = nullptr;
       const std::string r = check(item, spec);
       if (!r.empty()) reasons.push_back(r);
+    }
+    if (reasons.empty() && s_.confirm_check && !m.confirm) {
+      std::vector<ParameterValue> proposed;
+      for (const auto& item : m.parameters) proposed.push_back(*item.value);
+      const std::string r = s_.confirm_check(proposed);
+      if (!r.empty()) reasons.push_back(r + "; send it again with \"confirm\": true to apply it anyway");
     }
     const std::size_t room = s_.parameter_ring.capacity() - s_.parameter_ring.size();
     if (reasons.empty() && m.parameters.size() > room)
@@ -835,7 +842,7 @@ void LiveServer::Impl::shutdown_now() {
 }
 
 LiveServer::LiveServer(LiveOptions options, std::vector<ChannelSpec> channels, std::vector<ParameterSpec> parameters,
-                       ParameterValidator validator) {
+                       ParameterValidator validator, ParameterConfirmCheck confirm_check) {
   if (options.max_message_bytes < 64 || options.max_message_bytes > (std::size_t{64} << 20))
     throw std::invalid_argument("live: max_message_bytes must be in [64, 64 MiB]");
   if (options.client_queue_frames == 0) throw std::invalid_argument("live: client_queue_frames must be >= 1");
@@ -886,6 +893,7 @@ LiveServer::LiveServer(LiveOptions options, std::vector<ChannelSpec> channels, s
   }
   s.specs = std::move(parameters);
   s.validator = std::move(validator);
+  s.confirm_check = std::move(confirm_check);
   s.token = s.opt.token.empty() ? make_token() : s.opt.token;
   s.exposed = !is_loopback_address(s.opt.address);
   s.session_id = std::to_string(std::chrono::system_clock::now().time_since_epoch().count());

@@ -20,7 +20,9 @@
 /// the constructor. A set request is checked on the server thread: it must
 /// carry the token (even on loopback), every name must be declared, the type
 /// must match, each value must lie in [min, max] and the caller's validator
-/// must accept it. A request is applied whole or not at all; refusals get an
+/// must accept it; then the confirm check judges the whole request, and a
+/// reason it gives refuses it unless the request says `"confirm": true`. A
+/// request is applied whole or not at all; refusals get an
 /// error status with the reasons and, when the request had an id, a
 /// parameterValues reply with the unchanged values. Accepted changes go to the
 /// loop through a ring it drains with poll_parameter_change().
@@ -129,6 +131,13 @@ struct LiveOptions {
 /// Runs on the server thread, never on the loop.
 using ParameterValidator = std::function<std::string(const ParameterValue& proposed)>;
 
+/// Judges a whole set request whose every item the validator accepted: ""
+/// accepts it; a reason (naming the key, the value and why) refuses it unless
+/// the request carries `"confirm": true`. For changes the caller can apply but
+/// advises against, such as gains whose closed loop is unstable. Runs on the
+/// server thread.
+using ParameterConfirmCheck = std::function<std::string(const std::vector<ParameterValue>& proposed)>;
+
 struct LiveStats {
   std::uint64_t published = 0;                 ///< messages the loop handed over
   std::uint64_t dropped_ring_full = 0;         ///< loop side: ring full
@@ -154,7 +163,7 @@ class LiveServer {
   /// yet. @throws std::invalid_argument for a bad option, a duplicate topic or
   /// parameter, or an initial value out of its own range.
   LiveServer(LiveOptions options, std::vector<ChannelSpec> channels, std::vector<ParameterSpec> parameters = {},
-             ParameterValidator validator = {});
+             ParameterValidator validator = {}, ParameterConfirmCheck confirm_check = {});
   ~LiveServer();  ///< stop()
   LiveServer(const LiveServer&) = delete;
   LiveServer& operator=(const LiveServer&) = delete;

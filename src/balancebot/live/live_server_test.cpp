@@ -30,8 +30,14 @@ std::unique_ptr<LiveServer> make_server(LiveOptions opt = {}) {
     if (v.name == "gain" && v.values[0] == 7.0) return "7 is unlucky";
     return {};
   };
+  // The caller's caution: a gain above 8 is possible but to be confirmed.
+  auto caution = [](const std::vector<ParameterValue>& proposed) -> std::string {
+    for (const auto& v : proposed)
+      if (v.name == "gain" && v.values[0] > 8.0) return "gain = " + std::to_string(v.values[0]).substr(0, 3) + ": too hot";
+    return {};
+  };
   auto s = std::make_unique<LiveServer>(opt, std::vector<ChannelSpec>{{"/a", "A", kSchema}, {"/b", "B", kSchema}},
-                                        params, validator);
+                                        params, validator, caution);
   s->start();
   return s;
 }
@@ -489,6 +495,26 @@ TEST(LiveServer, ConnectionsAreBoundedAndTheOperatorStillConnects) {
   LiveOptions bad;
   bad.max_connections = 19;  // below max_clients + token_clients + 4
   EXPECT_THROW(LiveServer(bad, {}), std::invalid_argument);
+}
+
+TEST(LiveServer, AChangeTheCallerCautionsAgainstNeedsConfirm) {
+  auto s = make_server();
+  WsClient c(s->port(), tok(*s));
+  next_json(c, "advertise");
+  c.send_text(R"({"op":"setParameters","id":"r","parameters":[{"name":"gain","value":9}]})");
+  const std::string msg = next_error(c)["message"].get<std::string>();
+  EXPECT_NE(msg.find("refused, nothing changed: gain = 9.0: too hot"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("\"confirm\": true"), std::string::npos) << msg;
+  EXPECT_EQ(next_json(c, "parameterValues")["parameters"][0]["value"], 1.0);
+  ParameterChange pc;
+  EXPECT_FALSE(s->poll_parameter_change(pc));
+  c.send_text(R"({"op":"setParameters","id":"r","confirm":true,"parameters":[{"name":"gain","value":9}]})");
+  EXPECT_EQ(next_json(c, "parameterValues")["parameters"][0]["value"], 9.0);
+  ASSERT_TRUE(eventually([&] { return s->poll_parameter_change(pc); }));
+  EXPECT_EQ(pc.values[0], 9.0);
+  // confirm does not pass what the validator refuses.
+  c.send_text(R"({"op":"setParameters","id":"r","confirm":true,"parameters":[{"name":"gain","value":7}]})");
+  EXPECT_NE(next_error(c)["message"].get<std::string>().find("unlucky"), std::string::npos);
 }
 
 TEST(LiveServer, BadOptionsAndDeclarationsAreRefused) {

@@ -258,6 +258,10 @@ ClientOp parse_client_text(std::string_view text) {
   if (op == "setParameters") {
     SetParameters s;
     s.id = optional_id(j, op);
+    if (const auto c = j.find("confirm"); c != j.end() && !c->is_null()) {
+      if (!c->is_boolean()) throw ProtocolError("setParameters.confirm: must be true or false");
+      s.confirm = c->get<bool>();
+    }
     for (const auto& e : as_array(field(j, "parameters", op), "setParameters.parameters")) {
       if (!e.is_object()) throw ProtocolError("setParameters.parameters[]: must be an object");
       SetParameters::Item item;

@@ -131,6 +131,9 @@ struct SetParameters {
   };
   std::vector<Item> parameters;
   std::optional<std::string> id;
+  /// balancebot's extension `"confirm": true`: apply a change the server
+  /// advises against (e.g. gains whose closed loop is unstable); absent: false.
+  bool confirm = false;
 };
 struct SubscribeParameterUpdates {
   std::vector<std::string> names;  ///< empty: all

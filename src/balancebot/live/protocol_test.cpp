@@ -110,6 +110,9 @@ TEST(LiveProtocol, ParsesEveryClientOp) {
   EXPECT_EQ(set.parameters[2].value->values, (std::vector<double>{1, 2.5}));
   EXPECT_EQ(set.parameters[3].value->type, ParameterType::float64);
   EXPECT_FALSE(set.parameters[4].value.has_value());
+  EXPECT_FALSE(set.confirm);
+  EXPECT_TRUE(std::get<SetParameters>(parse_client_text(
+                  R"({"op":"setParameters","confirm":true,"parameters":[{"name":"a","value":-5}]})")).confirm);
   EXPECT_EQ(std::get<SubscribeParameterUpdates>(
                 parse_client_text(R"({"op":"subscribeParameterUpdates","parameterNames":["a","b"]})")).names.size(), 2u);
   EXPECT_TRUE(std::get<UnsubscribeParameterUpdates>(
@@ -131,6 +134,7 @@ TEST(LiveProtocol, MalformedClientTextThrowsWithAReason) {
       {R"({"op":"setParameters","parameters":[{"name":"a","value":[1,"x"]}]})", "a[1]: must be a number"},
       {R"({"op":"setParameters","parameters":[{"name":"a","value":1,"type":"byte_array"}]})", "not supported"},
       {R"({"op":"setParameters","parameters":[{"name":"a","value":[1],"type":"float64"}]})", "needs a number"},
+      {R"({"op":"setParameters","confirm":"yes","parameters":[{"name":"a","value":1}]})", "confirm: must be true or false"},
       {R"({"op":"callService"})", "not supported"},
       // nlohmann's parser ends its input at a NUL: without the check this was accepted.
       {std::string(R"({"op":"unsubscribe","subscriptionIds":[]})") + std::string(1, '\0') + "junk", "a NUL byte"},

@@ -1,7 +1,9 @@
 #include "balancebot/station/station.hpp"
 #include "balancebot/core/atomic_file.hpp"
 
+#include "balancebot/control/design.hpp"
 #include "balancebot/control/safety.hpp"
+#include "balancebot/core/text.hpp"
 #include "balancebot/io/spsc_ring.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
 #include "balancebot/live/live_server.hpp"
@@ -12,6 +14,7 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
+#include <complex>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -81,6 +84,40 @@ std::vector<std::string> station_parameter_names() {
   std::vector<std::string> n;
   for (const auto& t : kTunables) n.emplace_back(t.name);
   return n;
+}
+
+namespace {
+
+std::string pole_text(std::complex<double> z) {
+  std::string t = "z = " + num_text(z.real(), 4);
+  if (z.imag() != 0.0) t += (z.imag() < 0 ? " - " : " + ") + num_text(std::abs(z.imag()), 4) + "i";
+  return t + " (|z| = " + num_text(std::abs(z), 4) + ")";
+}
+
+/// The first pole with |z| >= 1 of `poles` (sorted by descending modulus), if any.
+const std::complex<double>* unstable_pole(const std::vector<std::complex<double>>& poles) {
+  for (const auto& z : poles)
+    if (!(std::abs(z) < 1.0)) return &z;
+  return nullptr;
+}
+
+}  // namespace
+
+std::string unstable_change_reason(const Config& now, const Config& next, const std::string& what) {
+  const DesignResult before = design(now), after = design(next);
+  struct Loop {
+    const char* name;
+    const std::vector<std::complex<double>>& before;
+    const std::vector<std::complex<double>>& after;
+  };
+  const Loop loops[] = {{"the PID cascade's closed loop", before.pid.closed_loop_poles, after.pid.closed_loop_poles},
+                        {"the LQR's closed loop", before.lqr.closed_loop_poles, after.lqr.closed_loop_poles}};
+  for (const Loop& l : loops) {
+    const std::complex<double>* z = unstable_pole(l.after);
+    if (z == nullptr || l.after == l.before) continue;
+    return what + ": " + l.name + " would be unstable, pole " + pole_text(*z) + " (balancebot design's verdict)";
+  }
+  return {};
 }
 
 void parse_listen(const std::string& text, StationOptions& o) {
@@ -235,6 +272,22 @@ struct Station::Impl final : TelemetrySink {
       std::string r = reason_of(e);
       if (r.rfind(v.name + ": ", 0) == 0) r.erase(0, v.name.size() + 2);
       return r;
+    }
+  }
+
+  /// Server thread: a reason to confirm the whole request (an unstable design), or "".
+  std::string caution(const std::vector<live::ParameterValue>& proposed) {
+    std::lock_guard lock(mutex);
+    std::map<std::string, std::string> extra;
+    std::string what;
+    for (const auto& v : proposed) {
+      extra[v.name] = value_text(v.values, v.type);
+      what += (what.empty() ? "" : ", ") + v.name + " = " + extra[v.name];
+    }
+    try {
+      return unstable_change_reason(candidate({}), candidate(extra), what);
+    } catch (const std::exception&) {
+      return {};  // a design that fails is the validator's refusal, already given
     }
   }
 
@@ -453,8 +506,9 @@ Station::Station(StationOptions options, const Config& config) : impl_(std::make
     if (p.initial.empty() || (t.size && p.initial.size() != t.size)) continue;  // e.g. a full 4x4 Q: not offered
     params.push_back(std::move(p));
   }
-  s.server = std::make_unique<live::LiveServer>(std::move(lo), std::move(ch), std::move(params),
-                                                [&s](const live::ParameterValue& v) { return s.validate(v); });
+  s.server = std::make_unique<live::LiveServer>(
+      std::move(lo), std::move(ch), std::move(params), [&s](const live::ParameterValue& v) { return s.validate(v); },
+      [&s](const std::vector<live::ParameterValue>& v) { return s.caution(v); });
 }
 
 Station::~Station() { stop(); }

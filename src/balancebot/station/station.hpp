@@ -90,6 +90,13 @@ StationCommand parse_station_command(std::uint32_t topic_index, std::string_view
 /// drive limits). Each is checked by the configuration's rules when set.
 std::vector<std::string> station_parameter_names();
 
+/// Why a live change from `now` to `next` (`what`: "KEY = VALUE, ...") is one
+/// to confirm: the closed loop of `next`'s design (design(): the PID cascade's
+/// and the LQR's discrete poles, the verdict of `balancebot design`) has a
+/// pole on or outside the unit circle, and the change moved the poles (a
+/// change that does not touch an already unstable loop passes). "" otherwise.
+std::string unstable_change_reason(const Config& now, const Config& next, const std::string& what);
+
 class Station final : public RunAttachment {
  public:
   /// @param config the controller's configuration of the run (the base of every change)

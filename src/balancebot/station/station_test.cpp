@@ -5,10 +5,15 @@
 // review, kept here as the regression test.
 #include "balancebot/station/station.hpp"
 
-#include <gtest/gtest.h>
+#include "balancebot/live/ws_test_client.hpp"
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
 #include <cstring>
 #include <string>
+#include <thread>
 
 namespace bb {
 namespace {
@@ -91,6 +96,55 @@ TEST(StationCommand, NotAnObjectOrAnUnknownTopic) {
   // A payload with a NUL inside is not JSON.
   const std::string nul("{\"arm\": true}\0x", 15);
   EXPECT_EQ(refusal(0, nul), "the message is not a JSON object");
+}
+
+// The station's live tuning, over loopback: a gain change whose design is
+// unstable (what `balancebot design` calls UNSTABLE) is refused with the key,
+// the value and the pole, unless the request confirms it.
+TEST(LiveStation, AnUnstableGainChangeIsRefusedUnlessConfirmed) {
+  const Config config = load_config("");
+  Station station(StationOptions{}, config);
+  station.start();
+  const std::string url = station.url();
+  live::test::WsClient c(station.port(), url.substr(url.find("/?token=")));
+  ASSERT_EQ(c.status(), 101);
+  const auto next = [&](const std::string& needle) {
+    const auto t = c.recv_text_containing(needle);
+    return t ? nlohmann::json::parse(*t) : nlohmann::json();
+  };
+  next("\"op\":\"advertise\"");
+  c.send_text(R"({"op":"setParameters","id":"s","parameters":[{"name":"control.pid.theta.kp","value":-5}]})");
+  const nlohmann::json err = next("\"level\":2");
+  ASSERT_FALSE(err.is_null());
+  const std::string msg = err["message"];
+  // As docs/live.md and docs/commands.md show it.
+  EXPECT_EQ(msg,
+            "setParameters: refused, nothing changed: control.pid.theta.kp = -5: the PID cascade's closed loop would be "
+            "unstable, pole z = 1.061 + 0.05526i (|z| = 1.062) (balancebot design's verdict); send it again with "
+            "\"confirm\": true to apply it anyway");
+  EXPECT_EQ(next("\"op\":\"parameterValues\"")["parameters"][0]["value"], config.control.pid.theta.kp);
+  // A stable change passes without confirm; the unstable one with it.
+  c.send_text(R"({"op":"setParameters","id":"s","parameters":[{"name":"control.pid.theta.kd","value":0.3}]})");
+  EXPECT_EQ(next("\"op\":\"parameterValues\"")["parameters"][0]["value"], 0.3);
+  c.send_text(R"({"op":"setParameters","id":"s","confirm":true,"parameters":[{"name":"control.pid.theta.kp","value":-5}]})");
+  EXPECT_EQ(next("\"op\":\"parameterValues\"")["parameters"][0]["value"], -5.0);
+  // The worker applies what it took together (one change or two).
+  for (int i = 0; i < 600 && (station.tuned_config().control.pid.theta.kp != -5.0 || station.changes_accepted() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(station.tuned_config().control.pid.theta.kp, -5.0);
+  EXPECT_EQ(station.tuned_config().control.pid.theta.kd, 0.3);
+  EXPECT_GE(station.changes_accepted(), 1u);
+  station.stop();
+}
+
+TEST(LiveStation, UnstableChangeReasonNamesTheLoopAndLeavesOtherChangesAlone) {
+  const Config now = load_config("");
+  EXPECT_EQ(unstable_change_reason(now, load_config("", {"control.pid.theta.kd=0.3"}), "k"), "");
+  const std::string r = unstable_change_reason(now, load_config("", {"control.pid.theta.kp=-5"}), "control.pid.theta.kp = -5");
+  EXPECT_EQ(r.rfind("control.pid.theta.kp = -5: the PID cascade's closed loop would be unstable, pole z = ", 0), 0u) << r;
+  // Already unstable, a change that does not move the poles is not held up.
+  const Config bad = load_config("", {"control.pid.theta.kp=-5"});
+  EXPECT_EQ(unstable_change_reason(bad, load_config("", {"control.pid.theta.kp=-5", "drive.max_speed_mps=0.3"}), "d"), "");
 }
 
 }  // namespace

@@ -7,8 +7,10 @@
 // Checks, in order: a wrong token is refused for commands; the plots update;
 // Start moves the robot along the square; Stop holds; keyboard driving moves
 // it and releasing the key holds (deadman); a gain change takes effect (the
-// `tune` column) and a bad one is refused; Disarm and Arm; the controller
-// switch; Save. Exits non-zero with the reason on the first failed check.
+// `tune` column) and a bad one is refused; an unstable gain is refused with
+// its reason and applied once the operator confirms; Disarm and Arm; the
+// controller switch; Save. Exits non-zero with the reason on the first failed
+// check.
 import fs from "node:fs";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -134,12 +136,27 @@ try {
   await check(true, `A turned the robot by ${(turning.last.psi - d1.psi).toFixed(2)} rad`);
 
   // 5. Tuning: a gain change reaches the loop; a bad value is refused.
+  // kd = 0.06 makes the PID cascade's closed loop unstable (balancebot
+  // design says UNSTABLE): refused with the reason; the page asks, and only
+  // the operator's yes applies it.
   const tune0 = (await live()).last.tune;
   const row = page.locator('#params tr[data-name="control.pid.theta.kd"]');
+  let asked = "";
+  page.once("dialog", (d) => { asked = d.message(); d.dismiss(); });
   await row.locator("input").fill("0.06");
   await row.locator("button").click();
-  const tuned = await until((s) => s.last.tune === tune0 + 1, "the gain change reaches the loop (tune column)");
-  await check(tuned.params["control.pid.theta.kd"] === 0.06, "the tuning panel shows kd = 0.06");
+  await until((s) => s.events.some((e) => e.kind === "error" && /theta\.kd = 0\.06: .*unstable, pole z = /.test(e.text)),
+    "kd = 0.06 refused as unstable");
+  await check(/control\.pid\.theta\.kd = 0\.06: the PID cascade's closed loop would be unstable/.test(asked),
+    "the page asks whether to apply it: " + asked.split("\n")[0]);
+  await page.waitForTimeout(300);
+  await check((await live()).last.tune === tune0, "declined: nothing changed");
+  page.once("dialog", (d) => d.accept());
+  await row.locator("input").fill("0.06");  // the panel shows the unchanged 0.37 again
+  await row.locator("button").click();
+  const tuned = await until((s) => s.last.tune === tune0 + 1, "confirmed: the gain change reaches the loop (tune column)");
+  const shown = await until((s) => s.params["control.pid.theta.kd"] === 0.06, "the tuning panel shows kd = 0.06", 3000);
+  await check(shown.params["control.pid.theta.kd"] === 0.06, "the tuning panel shows kd = 0.06");
   await check(tuned.events.some((e) => e.kind === "parameter" && /theta\.kd/.test(e.text)), "the change is in the event list");
   const bad = page.locator('#params tr[data-name="control.limits.duty_max"]');
   await bad.locator("input").fill("3");
