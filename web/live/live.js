@@ -30,7 +30,7 @@
   const COLORS = ["#1565c0", "#9e9e9e", "#e65100"];
 
   // State the page exposes for tests and the console (window.bbLive).
-  const live = { connected: false, rows: 0, last: null, events: [], params: {}, channels: {}, sent: 0, driveSent: 0 };
+  const live = { connected: false, rows: 0, last: null, events: [], params: {}, channels: {}, sent: 0, driveSent: 0, plots: [] };
   window.bbLive = live;
 
   const channels = new Map(); // id -> {topic, schemaName, count, row}
@@ -64,6 +64,32 @@
   }
 
   // ---- plots ------------------------------------------------------------
+  // Y-axis labels: as many decimals as the tick step needs (uPlot's default
+  // keeps at most 3, so -0.0005 and -0.001 both read "-0.001"), on an axis
+  // as wide as its longest label (uPlot's fixed 50 px cut the minus sign off
+  // "-0.002", which then read "0.002").
+  function stepDecimals(incr) {
+    for (let d = 0; d < 12; d++) {
+      const s = incr * 10 ** d;
+      if (Math.abs(s - Math.round(s)) < 1e-6 * Math.max(1, s)) return d;
+    }
+    return 12;
+  }
+  function axisValues(u, splits, axisIdx, space, incr) {
+    const d = stepDecimals(incr);
+    return splits.map((v) => (v == null ? "" : (Math.abs(v) < incr / 2 ? 0 : v).toFixed(d)));
+  }
+  function axisSize(u, values, axisIdx, cycleNum) {
+    const axis = u.axes[axisIdx];
+    if (cycleNum > 1) return axis._size;
+    let w = 0;
+    if (values) {
+      u.ctx.font = axis.font[0];
+      for (const v of values) w = Math.max(w, u.ctx.measureText(v).width);
+    }
+    return Math.ceil(axis.ticks.size + axis.gap + w / devicePixelRatio + 4);
+  }
+
   function makePlots() {
     const el = $("plots");
     el.textContent = "";
@@ -79,10 +105,12 @@
         width: 360,
         height: 170,
         scales: { x: { time: false } },
+        axes: [{}, { values: axisValues, size: axisSize }],
         legend: { show: true },
         series: [{ label: "t (s)" }].concat(p.fields.map((f, i) => ({ label: f, stroke: COLORS[i], width: 1.2 }))),
       }, d, div));
     }
+    live.plots = plots;
   }
 
   function onTelemetry(row) {

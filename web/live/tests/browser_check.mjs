@@ -8,9 +8,9 @@
 // Start moves the robot along the square; Stop holds; keyboard driving moves
 // it and releasing the key holds (deadman); a gain change takes effect (the
 // `tune` column) and a bad one is refused; an unstable gain is refused with
-// its reason and applied once the operator confirms; Disarm and Arm; the
-// controller switch; Save. Exits non-zero with the reason on the first failed
-// check.
+// its reason and applied once the operator confirms; the y-axis labels keep
+// their minus signs; Disarm and Arm; the controller switch; Save. Exits
+// non-zero with the reason on the first failed check.
 import fs from "node:fs";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -134,6 +134,33 @@ try {
   const turning = await until((s) => s.last.psi - d1.psi > 0.2, "A: turning left", 5000);
   await page.keyboard.up("KeyA");
   await check(true, `A turned the robot by ${(turning.last.psi - d1.psi).toFixed(2)} rad`);
+
+  // The y-axis labels, as drawn: every label whole inside its axis (the
+  // minus sign of "-0.002" was cut off), a negative tick's label negative,
+  // no two ticks with the same label (-0.0005 read "-0.001"). First as the
+  // data left them, then each plot on two small ranges (theta's when
+  // balancing quietly: ticks every 0.001, and every 0.0005), read before the
+  // next frame redraws it.
+  const axesNow = (range) => page.evaluate(async (range) => {
+    const plots = window.bbLive.plots;
+    if (range) for (const u of plots) u.setScale("y", { min: range[0], max: range[1] });
+    await null;  // uPlot redraws in a microtask, before any animation frame
+    return plots.map((u) => {
+      const a = u.axes[1];
+      u.ctx.font = a.font[0];
+      const widest = Math.max(0, ...a._values.map((v) => u.ctx.measureText(v).width)) / devicePixelRatio;
+      return { title: u.root.querySelector(".u-title").textContent + (range ? " on [" + range + "]" : ""), splits: a._splits.slice(),
+        values: a._values.slice(), need: widest + a.ticks.size + a.gap, size: a._size };
+    });
+  }, range);
+  const axes = (await axesNow(null)).concat(await axesNow([-0.0023, 0.0011]), await axesNow([-0.0013, 0.0004]));
+  const negative = axes.flatMap((a) => a.splits.map((v, i) => [v, a.values[i]]).filter(([v]) => v < 0));
+  await check(negative.length > 0, `some plots have negative ticks (${negative.map(([, t]) => t).join(" ")})`);
+  for (const a of axes) {
+    await check(a.need <= a.size, `${a.title}: the labels ${a.values.join(" ")} fit the axis (${a.need.toFixed(1)} <= ${a.size} px)`);
+    await check(a.splits.every((v, i) => (v < 0) === a.values[i].startsWith("-")), `${a.title}: negative ticks keep their minus sign`);
+    await check(new Set(a.values).size === a.values.length, `${a.title}: no two ticks share a label`);
+  }
 
   // 5. Tuning: a gain change reaches the loop; a bad value is refused.
   // kd = 0.06 makes the PID cascade's closed loop unstable (balancebot
