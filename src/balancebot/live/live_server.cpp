@@ -732,7 +732,7 @@ bool LiveServer::Impl::origin_allowed(const Request& req) const {
 }
 
 void LiveServer::Impl::make_room() {
-  while (!http_sessions.empty() && http_sessions.front().expired()) http_sessions.pop_front();
+  std::erase_if(http_sessions, [](const std::weak_ptr<HttpSession>& w) { return w.expired(); });
   if (connections_open->load(std::memory_order_relaxed) < opt.max_connections) return;
   // The oldest connection that has not shown the token; else the oldest HTTP one.
   std::shared_ptr<HttpSession> victim, fallback;
@@ -776,7 +776,7 @@ std::string LiveServer::Impl::ws_slot(bool with_token) {
     if (w->authorized() == with_token && same++ == 0) oldest = w;
   if (!with_token && same >= opt.max_clients)
     return "too many clients without the run's token (" + std::to_string(opt.max_clients) +
-           "); the slots kept for the token are free (connect with ?token=...)\n";
+           "); further slots are kept for connections with the token (?token=...)\n";
   if (with_token && same >= opt.token_clients && oldest) {
     oldest->close();  // the operator's newest page always connects
     bump(connections_evicted);
