@@ -45,6 +45,7 @@ struct StationOptions {
   std::string address = "127.0.0.1";  ///< --listen ADDR:PORT binds elsewhere
   std::uint16_t port = 0;             ///< 0: a free port
   double deadman_s = 0.5;             ///< driving stops (hold) this long after the last drive command
+  double idle_timeout_s = 30.0;       ///< the server closes a connection silent this long (LiveOptions::idle_timeout_s)
   std::string save_path;              ///< where /cmd/save writes the tuned configuration (empty: refused)
   std::string name = "balancebot";
   bool gate_mission = true;           ///< LiveControl's gate_mission (run: false, it gates the inner mission)
@@ -88,6 +89,13 @@ StationCommand parse_station_command(std::uint32_t topic_index, std::string_view
 /// (control.pid.*, control.lqr.q/r, control.limits.duty_max, estimation cut-offs,
 /// drive limits). Each is checked by the configuration's rules when set.
 std::vector<std::string> station_parameter_names();
+
+/// Why a live change from `now` to `next` (`what`: "KEY = VALUE, ...") is one
+/// to confirm: the closed loop of `next`'s design (design(): the PID cascade's
+/// and the LQR's discrete poles, the verdict of `balancebot design`) has a
+/// pole on or outside the unit circle, and the change moved the poles (a
+/// change that does not touch an already unstable loop passes). "" otherwise.
+std::string unstable_change_reason(const Config& now, const Config& next, const std::string& what);
 
 class Station final : public RunAttachment {
  public:
