@@ -3,6 +3,7 @@
 
 #include "balancebot/control/design.hpp"
 #include "balancebot/control/design_plots.hpp"
+#include "balancebot/core/text.hpp"
 #include "balancebot/report/design_page.hpp"
 
 #include <nlohmann/json.hpp>
@@ -83,6 +84,7 @@ nlohmann::json pid_json(const PidDesign& p) {
           {"D3", dtf_json(p.d3)},
           {"closed_loop_poles", complex_list_json(p.closed_loop_poles)},
           {"stable", p.stable},
+          {"poles_resolvable", p.resolvable},
           {"inner_loop_margins", loop_margins_json(p.inner)}};
 }
 
@@ -186,7 +188,11 @@ void print_design(std::ostream& os, const DesignResult& d, const DesignPlots& pl
   print_poles(os, d.pid.closed_loop_poles);
   double radius = 0.0;
   for (const auto& z : d.pid.closed_loop_poles) radius = std::max(radius, std::abs(z));
-  os << "Verdict: " << (d.pid.stable ? "stable" : "UNSTABLE") << " (largest |z| = " << std::setprecision(6) << radius << ")\n";
+  if (!d.pid.resolvable)
+    os << "Verdict: UNSTABLE (the closed loop's matrix reaches " << num_text(d.pid.closed_loop_size)
+       << ": its poles cannot be resolved in double precision; no gain that large is a design)\n";
+  else
+    os << "Verdict: " << (d.pid.stable ? "stable" : "UNSTABLE") << " (largest |z| = " << std::setprecision(6) << radius << ")\n";
   print_margins(os, "Inner loop L(z) = -D1(z) G1d(z)", d.pid.inner);
   for (const DesignLoop& l : plots.loops) {
     if (l.key == "pid_outer") print_margins(os, "Outer loop L(z) = D2(z) P(z), inner loop closed", l.margins);

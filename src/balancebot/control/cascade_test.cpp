@@ -199,6 +199,16 @@ TEST(Cascade, TableIGainsAreUnstableOnTheCorrectedModel) {
   EXPECT_TRUE(design(cfg).pid.stable);
 }
 
+TEST(Cascade, AGainTooLargeToResolveThePolesIsUnstable) {
+  ControllerConfig cfg;
+  cfg.control.pid.theta.kp = 1e308;  // the eigenvalue solver returned poles near 0: "stable"
+  const DesignResult d = design(cfg);
+  EXPECT_FALSE(d.pid.resolvable);
+  EXPECT_FALSE(d.pid.stable);
+  cfg.control.pid.theta.kp = 3.0;
+  EXPECT_TRUE(design(cfg).pid.resolvable);
+}
+
 TEST(Cascade, WrongSignInnerLoopIsUnstable) {
   ControllerConfig cfg;
   cfg.control.pid.theta.kp = -3.0;

@@ -39,7 +39,12 @@ DesignResult design(const ControllerConfig& config) {
   r.pid.d3 = pid_discrete_tf(g.heading, r.dt_s);
   const CascadeClosedLoop cl = cascade_closed_loop(r.discrete, r.pid.d1, r.pid.d2);
   r.pid.closed_loop_poles = eigenvalues_by_modulus(cl.A);
-  r.pid.stable = std::all_of(r.pid.closed_loop_poles.begin(), r.pid.closed_loop_poles.end(), [](auto z) { return std::abs(z) < 1.0; });
+  r.pid.closed_loop_size = cl.A.size() > 0 ? cl.A.cwiseAbs().maxCoeff() : 0.0;
+  r.pid.resolvable = std::isfinite(r.pid.closed_loop_size) && r.pid.closed_loop_size <= kResolvableClosedLoop &&
+                     std::all_of(r.pid.closed_loop_poles.begin(), r.pid.closed_loop_poles.end(),
+                                 [](auto z) { return std::isfinite(z.real()) && std::isfinite(z.imag()); });
+  r.pid.stable = r.pid.resolvable &&
+                 std::all_of(r.pid.closed_loop_poles.begin(), r.pid.closed_loop_poles.end(), [](auto z) { return std::abs(z) < 1.0; });
   r.pid.inner = inner_loop_margins(r.discrete, r.pid.d1);
   return r;
 }

@@ -17,12 +17,22 @@
 
 namespace bb {
 
+/// The largest closed-loop matrix entry whose eigenvalues still decide |z| < 1
+/// (an error of about 1e-16 of the entry: 1e-4 here).
+inline constexpr double kResolvableClosedLoop = 1e12;
+
 /// The PID cascade of report Fig. 1 / Table I on the discrete model (signs: cascade.hpp).
 struct PidDesign {
   PidParams gains;                 ///< the gains in use (control.pid)
   DiscreteTf d1, d2, d3;           ///< pid(Kp, Ki, Kd, Tf, Ts) of theta, phi and heading
   std::vector<std::complex<double>> closed_loop_poles;  ///< plant + D1 + D2, discrete, descending modulus
-  bool stable = false;             ///< all |z| < 1
+  bool stable = false;             ///< all |z| < 1, and resolvable
+  /// The largest |entry| of the closed loop's matrix. Double precision finds
+  /// its eigenvalues to about 1e-16 of it, so past kResolvableClosedLoop (or
+  /// not finite: a gain such as 1e308) the poles say nothing about |z| < 1
+  /// and the verdict is UNSTABLE: no such gain is a design.
+  double closed_loop_size = 0.0;
+  bool resolvable = true;
   LoopMargins inner;               ///< of L(z) = -D1(z) G1d(z)
 };
 

@@ -112,6 +112,9 @@ std::string unstable_change_reason(const Config& now, const Config& next, const 
   };
   const Loop loops[] = {{"the PID cascade's closed loop", before.pid.closed_loop_poles, after.pid.closed_loop_poles},
                         {"the LQR's closed loop", before.lqr.closed_loop_poles, after.lqr.closed_loop_poles}};
+  if (!after.pid.resolvable && before.pid.resolvable)
+    return what + ": the PID cascade's closed loop would reach " + num_text(after.pid.closed_loop_size) +
+           ", too large to resolve its poles (balancebot design's verdict: UNSTABLE)";
   for (const Loop& l : loops) {
     const std::complex<double>* z = unstable_pole(l.after);
     if (z == nullptr || l.after == l.before) continue;

@@ -147,5 +147,11 @@ TEST(LiveStation, UnstableChangeReasonNamesTheLoopAndLeavesOtherChangesAlone) {
   EXPECT_EQ(unstable_change_reason(bad, load_config("", {"control.pid.theta.kp=-5", "drive.max_speed_mps=0.3"}), "d"), "");
 }
 
+TEST(LiveStation, AGainTooLargeToResolveThePolesIsRefused) {
+  const std::string r =
+      unstable_change_reason(load_config(""), load_config("", {"control.pid.theta.kp=1e308"}), "control.pid.theta.kp = 1e308");
+  EXPECT_NE(r.find("too large to resolve its poles"), std::string::npos) << r;
+}
+
 }  // namespace
 }  // namespace bb
