@@ -1,6 +1,7 @@
 /// The `balancebot` command-line program: one binary, one subcommand per task.
 #include "command.hpp"
 
+#include "balancebot/config/plausibility.hpp"
 #include "balancebot/core/suggest.hpp"
 
 #include <algorithm>
@@ -8,6 +9,8 @@
 #include <cstdint>
 #include <cstring>
 #include <iostream>
+#include <mutex>
+#include <set>
 
 namespace bb::app {
 
@@ -130,6 +133,13 @@ int usage_error(const CLI::App& app, const CLI::ParseError& e, int argc, char** 
 
 int main(int argc, char** argv) {
   bb::app::set_command_line(argc, argv);
+  // A value far outside this class of robot (a unit slip) is said once, never refused.
+  bb::set_config_warning_handler([](const std::string& where, const std::string& text) {
+    static std::mutex m;
+    static std::set<std::string> said;  // a run reads its configuration again for the report
+    const std::lock_guard<std::mutex> lock(m);
+    if (said.insert(text).second) std::cerr << "balancebot: warning: " << where << ": " << text << '\n';
+  });
   CLI::App app{"balancebot: design, simulate, run and analyse two-wheeled self-balancing robots"};
   app.set_version_flag("--version", std::string("balancebot ") + BB_VERSION);
   app.require_subcommand(1);

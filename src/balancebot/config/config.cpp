@@ -1,4 +1,5 @@
 #include "balancebot/config/config.hpp"
+#include "balancebot/config/plausibility.hpp"
 #include "balancebot/core/input_file.hpp"
 #include "balancebot/params/yaml_text.hpp"
 #include "balancebot/params/yaml_visitors.hpp"
@@ -202,6 +203,7 @@ Config load_from_text_uncached(const std::string& text, const std::string& sourc
     c = load_tree(fresh, source, overrides, issues);
     if (!issues.empty()) throw ConfigError(std::move(issues));
   }
+  send_config_warnings(c, source, overrides);
   return c;
 }
 
