@@ -1,15 +1,26 @@
 #!/usr/bin/env bash
-# One command: install what is missing, build, run every test; then the
-# AddressSanitizer + UndefinedBehaviorSanitizer build runs the unit and
-# command-line tests again (scripts/sanitize.sh, build-asan/) and every fuzz
-# target runs for a bounded time from its seed corpus (scripts/fuzz.sh), any
-# report failing the run (docs/testing.md).
+# One command: install what is missing, build, run every test.
 #
-#   BB_FUZZ_TIME=S      seconds per fuzz target (default 10)
-#   BB_TEST_SANITIZE=0  skip the sanitizer build and the fuzz targets (they add
-#                       several minutes on two cores; default 1, as in .ci/run)
+#   bash scripts/test.sh          the Release build and the whole suite
+#   bash scripts/test.sh --full   that, then the AddressSanitizer +
+#                                 UndefinedBehaviorSanitizer build runs the unit
+#                                 and command-line tests again
+#                                 (scripts/sanitize.sh, build-asan/) and every
+#                                 fuzz target runs for a bounded time from its
+#                                 seed corpus (scripts/fuzz.sh), any report
+#                                 failing the run (docs/testing.md); .ci/run
+#                                 runs this
+#   BB_FUZZ_TIME=S                with --full: seconds per fuzz target (default 10)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+full=0
+for a in "$@"; do
+  case $a in
+    --full) full=1 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "test.sh: unknown argument '$a' (--full, --help)" >&2; exit 2 ;;
+  esac
+done
 bash scripts/install-deps.sh
 bash scripts/build.sh
 # Two CPU slots per core (build/ctest-resources.json, CMakeLists.txt): a busy
@@ -18,8 +29,8 @@ bash scripts/build.sh
 start=$SECONDS
 ctest --test-dir build --output-on-failure -j"$((2 * $(nproc)))" --resource-spec-file "$PWD/build/ctest-resources.json"
 echo "test: the suite took $((SECONDS - start)) s"
-if [[ ${BB_TEST_SANITIZE:-1} == 0 ]]; then
-  echo "test: sanitizer build and fuzz targets not run (BB_TEST_SANITIZE=0)"
+if ((!full)); then
+  echo "test: sanitizer build and fuzz targets not run (bash scripts/test.sh --full runs them)"
   exit 0
 fi
 start=$SECONDS
