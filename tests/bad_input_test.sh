@@ -5,7 +5,7 @@
 #     existing run untouched);
 #   - Ctrl-C (SIGINT) and SIGTERM end `sim` like `run`: the rows so far, a
 #     summary saying it was stopped, and the report;
-#   - a run whose physics breaks down exits 1 and says so;
+#   - a hard push throws the robot down without breaking the physics;
 #   - a seed outside [0, 2^64) is refused.
 set -uo pipefail
 BIN=$1
@@ -47,12 +47,13 @@ for sig in INT TERM; do
   check "SIG$sig: the text says stopped by a signal" "grep -q 'stopped by a signal' $T/rt-$sig.txt"
 done
 
-# Physics that breaks down is a failure, not a fall.
-"$BIN" sim --scenario push --impulse 5 --out "$T/push" > "$T/push.txt" 2>&1
-check "a run whose physics breaks down exits 1" "[ $? -eq 1 ]"
-check "a run whose physics breaks down says so" "grep -q 'the simulated physics broke down at t = ' $T/push.txt"
-check "a run whose physics breaks down keeps its outputs" "[ -s $T/push/summary.json ] && grep -q '\"physics_diverged\": true' $T/push/summary.json"
-check "a run whose physics breaks down fails its report" "grep -q 'physics_diverged' $T/push/report.html"
+# A hard push throws the robot down; the physics stays sane (it once blew up
+# within a tick: a pose of -1.8e14 m at -5 N s, reported as a fall).
+"$BIN" sim --scenario push --impulse -5 --out "$T/push" > "$T/push.txt" 2>&1
+check "a 5 N s push runs to its end (exit 0)" "[ $? -eq 0 ]"
+check "a 5 N s push makes the body fall" "grep -q '\"fell\": true' $T/push/summary.json"
+check "a 5 N s push keeps the physics finite" "! grep -q physics_diverged $T/push/summary.json"
+check "a 5 N s push moves the robot less than a metre" "python3 -c 'import json,sys; sys.exit(abs(json.load(open(\"$T/push/summary.json\"))[\"final_truth\"][\"x\"]) >= 1)'"
 
 # Seeds: [0, 2^64) only.
 for s in -1 18446744073709551616 1e3 0x10; do

@@ -42,6 +42,7 @@ class FakeBackend final : public Backend {
     if (!with_truth) return std::nullopt;
     GroundTruth g;
     g.fallen = fallen_from >= 0 && k_ - 1 >= fallen_from;
+    g.diverged = diverged_from >= 0 && k_ - 1 >= diverged_from;
     return g;
   }
 
@@ -50,6 +51,7 @@ class FakeBackend final : public Backend {
   int throw_at_ = -1;
   bool with_truth = false;
   long fallen_from = -1;
+  long diverged_from = -1;
   ActuatorCommand last;
   int writes = 0;
   int halts = 0;
@@ -90,6 +92,18 @@ TEST(Runtime, RunsOneTickPerPeriodUpToAndIncludingTheDuration) {
 
 // 1e17 s is 1e19 periods: the cast to the tick counter wrapped and the run
 // had no tick, reported as a success.
+TEST(Runtime, ATruthThatDivergedEndsTheRunThereAndSaysSo) {
+  const ControlConstants c = make_control_constants(ControllerConfig{});
+  FakeBackend b(0.01);
+  b.with_truth = true;
+  b.diverged_from = 50;
+  HoldMission m;
+  const RunResult r = run_mission(b, m, c, options(2.0));
+  EXPECT_TRUE(r.diverged);
+  EXPECT_EQ(r.ticks, 51);
+  EXPECT_EQ(b.halts, 1);
+}
+
 TEST(Runtime, ADurationPastTheTickCounterIsRefused) {
   const ControlConstants c = make_control_constants(ControllerConfig{});
   FakeBackend b(0.01);

@@ -143,18 +143,23 @@ TEST(Scenario, OptionsOutsideTheirPhysicalRangeAreRefused) {
   EXPECT_EQ(option_error(o), "");
 }
 
-TEST(Scenario, PhysicsThatBreaksDownEndsTheRunAsAFailure) {
-  ScenarioOptions o;
-  o.scenario = "push";
-  o.impulse_ns = 5.0;  // the tyre-slip model then breaks down (once a pose of -1.8e14 m, "fell" and exit 0)
-  MemorySink sink;
-  const nlohmann::json s = run_scenario(o, &sink);
-  ASSERT_TRUE(s.contains("physics_diverged")) << s.dump();
-  EXPECT_EQ(s["physics_diverged"], true);
-  EXPECT_LT(s["duration_s"].get<double>(), 4.0);
-  for (const auto& r : sink.rows) EXPECT_LT(std::abs(r.true_x), 100.0) << "t = " << r.t;
-  o.impulse_ns = 0.2;
-  EXPECT_FALSE(run_scenario(o, &sink).contains("physics_diverged"));
+TEST(Scenario, AHardPushThrowsTheRobotDownWithoutBreakingThePhysics) {
+  // A push of 2 N s or more turns the body fast enough (theta_dot^2 L > g) to
+  // lift the wheels; the tyre-slip model's Coulomb force with that negative
+  // normal force pushed along the slip, and the state blew up within one tick:
+  // a pose of -1.8e14 m at -5 N s, 35 m at 3 N s, reported as a fall.
+  for (const double j : {2.0, 3.0, -5.0, 10.0}) {
+    ScenarioOptions o;
+    o.scenario = "push";
+    o.impulse_ns = j;
+    MemorySink sink;
+    const nlohmann::json s = run_scenario(o, &sink);
+    EXPECT_FALSE(s.contains("physics_diverged")) << j;
+    EXPECT_TRUE(s["fell"].get<bool>()) << j;
+    double worst = 0.0;
+    for (const auto& r : sink.rows) worst = std::max(worst, std::abs(r.true_x));
+    EXPECT_LT(worst, 1.0) << "push " << j << " N s";
+  }
 }
 
 TEST(Scenario, PlantOverridesChangeOnlyTheSimulatedRobot) {

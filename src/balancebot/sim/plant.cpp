@@ -339,21 +339,33 @@ void Plant::slide_rates(int slide_l, int slide_r, double tl, double tr, const do
   const double n0 = (mb_ + mw_) * g_ - mbL_ * thd * thd * cs;  // N = n0 - m_b L s theta_dd
   const int slide[2] = {slide_l, slide_r};
   const double side[2] = {-hb, hb}, radius[2] = {rl_, rr_};
-  for (int i = 0; i < 2; ++i) {
-    const int row = 5 + i;
-    if (slide[i] == 0) {  // rolling: v_dot -+ b/2 psi_dd = r_i phi_i_dd
-      a(row, 0) = 1.0;
-      a(row, 1) = side[i];
-      a(row, 3 + i) = -radius[i];
-      rhs(row) = 0.0;
-    } else {  // sliding: F_i = -mu sign(sigma_i) N / 2
-      const double k = 0.5 * mu_ * slide[i];
-      a(row, 5 + i) = 1.0;
-      a(row, 2) = -k * mbL_ * sn;
-      rhs(row) = -k * n0;
+  // A sliding wheel's row: F_i = -mu sign(sigma_i) N / 2, or with `lifted`
+  // F_i = 0. The model has no flight phase: when the body's turn would lift
+  // the wheels (N < 0, e.g. theta_dot^2 L > g after a hard push) Coulomb's law
+  // with that N would push along the slip and blow the state up; there the
+  // floor gives no grip instead (docs/model.md).
+  const auto sliding_rows = [&](bool lifted) {
+    for (int i = 0; i < 2; ++i) {
+      const int row = 5 + i;
+      if (slide[i] == 0) {  // rolling: v_dot -+ b/2 psi_dd = r_i phi_i_dd
+        a(row, 0) = 1.0;
+        a(row, 1) = side[i];
+        a(row, 3 + i) = -radius[i];
+        rhs(row) = 0.0;
+      } else {
+        const double k = lifted ? 0.0 : 0.5 * mu_ * slide[i];
+        a(row, 5 + i) = 1.0;
+        a(row, 2) = -k * mbL_ * sn;
+        rhs(row) = -k * n0;
+      }
     }
+  };
+  sliding_rows(false);
+  Eigen::Matrix<double, 7, 1> q = a.partialPivLu().solve(rhs);
+  if (n0 - mbL_ * sn * q(2) < 0.0) {
+    sliding_rows(true);
+    q = a.partialPivLu().solve(rhs);
   }
-  const Eigen::Matrix<double, 7, 1> q = a.partialPivLu().solve(rhs);
   o.v_dot_mps2 = q(0);
   o.psi_ddot_radps2 = q(1);
   o.theta_ddot_radps2 = q(2);

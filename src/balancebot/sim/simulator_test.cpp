@@ -367,6 +367,31 @@ TEST(SimulatorDrive, DutyInsideTheDeadbandDoesNothing) {
   EXPECT_EQ(sim.truth().psi_rad, 0.0);
 }
 
+TEST(SimulatorBreakdown, AStateThatIsNotFiniteOrFasterThanARobotIsHeldAndFlagged) {
+  Simulator sim(PlantConfig{}, ideal());
+  PlantState init;
+  init.theta_rad = 0.05;
+  sim.reset(init);
+  sim.advance(0.01);
+  EXPECT_FALSE(sim.truth().diverged);
+  PlantState bad = sim.state();
+  bad.phi_left_dot_radps = 2.0 * Simulator::kBreakdownWheelRateRadps;  // no motor spins a wheel this fast
+  sim.set_state(bad);
+  sim.advance(0.01);
+  EXPECT_TRUE(sim.diverged());
+  EXPECT_TRUE(sim.truth().diverged);
+  const PlantState held = sim.state();
+  sim.advance(0.01);  // nothing moves any more: the run that sees the flag ends
+  EXPECT_EQ(sim.state().x_m, held.x_m);
+  Simulator nan_sim(PlantConfig{}, ideal());
+  nan_sim.reset(init);
+  PlantState n = nan_sim.state();
+  n.theta_dot_radps = std::nan("");
+  nan_sim.set_state(n);
+  nan_sim.advance(0.01);
+  EXPECT_TRUE(nan_sim.truth().diverged);
+}
+
 TEST(SimulatorBattery, InternalResistanceSagsUnderLoadAndTheChargeRunsDown) {
   Config cfg = seed_with(equal_motors());
   cfg.sim.battery.internal_resistance_ohm = 0.5;
