@@ -35,6 +35,10 @@ void print_text(std::ostream& os, const nlohmann::json& s) {
   os << "simulated " << s["duration_s"].get<double>() << " s in " << s["ticks"].get<std::int64_t>() << " ticks";
   if (s["fell"].get<bool>()) os << "; the body touched the ground at t = " << s["fall_time_s"].get<double>() << " s";
   if (s.value("stopped_by_signal", false)) os << "; stopped by a signal";
+  if (s.contains("safety_log") && s["safety_log"].contains("imu_bridged_ticks")) {
+    const auto n = s["safety_log"]["imu_bridged_ticks"].get<std::int64_t>();
+    os << "; the model bridged " << n << (n == 1 ? " IMU reading" : " IMU readings");
+  }
   os << "\n";
   const auto& t = s["final_truth"];
   os << "final pose: x = " << t["x"].get<double>() << " m, y = " << t["y"].get<double>() << " m, psi = " << t["psi"].get<double>()

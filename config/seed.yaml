@@ -173,6 +173,8 @@ safety:
   saturation_time_s: 1.0
   # Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this. [s] (in (0, 3600])
   sensor_timeout_s: 0.02
+  # Armed, a gap in the IMU readings (missing or non-finite) up to this long is bridged: the body angle and rate are predicted from the planar model with the last duty and the encoders, and the tick has warning bit 8; only a longer gap disarms (imu_stale, or sensor_nonfinite for non-finite readings; a missing reading also waits for sensor_timeout_s). 0: no bridge, a non-finite reading disarms at once. [s] (in [0, 0.2])
+  imu_bridge_s: 0.03
   # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz). [s] (in (0, 3600])
   stuck_time_s: 0.01
   # Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ... [rad] (> 0)

@@ -35,6 +35,7 @@ ControlConstants make_control_constants(const ControllerConfig& cfg) {
   c.lqr_nbar = lqr.nbar;
 
   const PlanarCoefficients pc = planar_coefficients(cfg.robot, cfg.motors);
+  c.model = pc;
   c.v_nominal = nominal_voltage(cfg.motors);
   c.velocity_ff = pc.damping / (pc.torque_gain * c.v_nominal);
   c.motor_polarity_left = cfg.motors.left.motor_polarity;
@@ -100,15 +101,19 @@ void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
 /// Toward zero by at most `step`.
 double toward_zero(double x, double step) noexcept { return x - std::clamp(x, -step, step); }
 
+/// The gyro and accelerometer values all finite.
+bool imu_finite(const SensorSample& in) noexcept {
+  bool ok = true;
+  for (double v : in.gyro_radps) ok = ok && std::isfinite(v);
+  for (double v : in.accel_mps2) ok = ok && std::isfinite(v);
+  return ok;
+}
+
 /// A reading the backend marked invalid (imu_valid false: a dropout, an I2C
 /// error; the robot backend fills it with NaN) is absent, not non-finite: it
 /// counts towards the stale timeout instead.
 bool finite_sample(const SensorSample& in) noexcept {
-  bool ok = std::isfinite(in.t_s) && std::isfinite(in.battery_v);
-  if (!in.imu_valid) return ok;
-  for (double v : in.gyro_radps) ok = ok && std::isfinite(v);
-  for (double v : in.accel_mps2) ok = ok && std::isfinite(v);
-  return ok;
+  return std::isfinite(in.t_s) && std::isfinite(in.battery_v) && (!in.imu_valid || imu_finite(in));
 }
 
 }  // namespace
@@ -160,6 +165,24 @@ void detect_faults(const ControlConstants& c, ControlState& s, const SensorSampl
   estimator_use_encoders(s.est, use);
 }
 
+/// IMU bridge (safety.imu_bridge_s): armed, on a tick without a usable IMU
+/// reading (missing or non-finite) within the bridge, the pitch rate the
+/// estimator propagates the body angle with is predicted from the planar
+/// model with last tick's duty (the wheels' mean: their summed torque) and
+/// the wheel speed from the encoders, instead of being held. True when it
+/// bridged (the tick's warning bit kWarnImuBridged).
+bool bridge_imu(const ControlConstants& c, ControlState& s, const SensorSample& in, bool was_armed) noexcept {
+  if (!was_armed || (in.imu_valid && imu_finite(in)) || !s.est.initialised) return false;
+  if (std::max(s.safety.stale, s.safety.nonfinite) >= c.safety.bridge_ticks) return false;  // past the bridge
+  const Estimate& e = s.est.est;
+  const double u = s.motors_enabled_prev ? 0.5 * (s.duty_forward_prev[0] + s.duty_forward_prev[1]) : 0.0;
+  const double v = std::isfinite(in.battery_v) ? in.battery_v : c.v_nominal;
+  const State4 x(e.theta_rad, e.theta_dot_radps, e.phi_rad, e.phi_dot_radps);
+  const double rate = e.theta_dot_radps + c.dt_s * planar_dynamics(c.model, x, u, v)[kThetaDot];
+  if (std::isfinite(rate)) estimator_predict_rate(s.est, rate);
+  return true;
+}
+
 /// Odometry: the three models of report §II.C, every tick (the estimator's gyro bias removed).
 void update_odometry(const ControlConstants& c, ControlState& s, const SensorSample& in) noexcept {
   OdometryInput oi;
@@ -169,7 +192,7 @@ void update_odometry(const ControlConstants& c, ControlState& s, const SensorSam
   oi.gyro_z_radps = in.gyro_radps[2] - s.est.bias_radps[2];
   oi.theta_rad = s.est.est.theta_rad;
   oi.dt_s = c.dt_s;
-  oi.gyro_valid = in.imu_valid;
+  oi.gyro_valid = in.imu_valid && imu_finite(in);
   s.odo.update(oi);
 }
 
@@ -212,11 +235,13 @@ void rc_reference(const ControlConstants& c, const SensorSample& in, ControlRefe
 /// Safety (uses last tick's saturation of the balance loop); on arming, the
 /// estimator and the controllers start afresh from this sample.
 SafetyDecision run_safety(const ControlConstants& c, ControlState& s, const SensorSample& in, const ControlReference& ref,
-                          const SensorHealth& health, double accel_lp, bool arm_request, bool was_armed, bool all_finite) noexcept {
+                          const SensorHealth& health, double accel_lp, bool arm_request, bool was_armed, bool bridged) noexcept {
   const Estimate& e = s.est.est;
   SafetyInputs si;
   si.imu_fresh = health.imu_fresh;
-  si.all_finite = all_finite;
+  si.all_finite = std::isfinite(in.t_s) && std::isfinite(in.battery_v);
+  si.imu_nonfinite = in.imu_valid && !imu_finite(in);
+  si.imu_bridged = bridged;
   si.imu_repeated = health.repeated;
   si.theta_rad = e.theta_rad;
   si.theta_accel_rad = accel_lp;
@@ -457,6 +482,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   const bool was_armed = is_armed(s.safety.mode);
   const bool all_finite = finite_sample(in);
   detect_faults(c, s, in, was_armed, all_finite);
+  const bool bridged = bridge_imu(c, s, in, was_armed);
   estimator_update(c.estimator, s.est, in, !was_armed);
   const double accel_lp = s.accel_angle_lp.march(s.est.est.theta_accel_rad);
   update_odometry(c, s, in);
@@ -464,7 +490,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   ControlReference ref = ref_in;
   bool arm_request = ref.arm;
   rc_reference(c, in, ref, arm_request);
-  const SafetyDecision sd = run_safety(c, s, in, ref, health, accel_lp, arm_request, was_armed, all_finite);
+  const SafetyDecision sd = run_safety(c, s, in, ref, health, accel_lp, arm_request, was_armed, bridged);
   const Estimate& e = s.est.est;
   ActuatorCommand cmd;
   std::array<double, 2> duty{0.0, 0.0};

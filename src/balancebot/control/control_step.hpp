@@ -114,6 +114,7 @@ struct ControlConstants {
   Pid d2_path;                      ///< PID outer loop on the travelled distance (planning.distance)
   double yaw_ff = 0.0;              ///< differential duty per rad/s of planned yaw rate (0 = off)
   RecoveryConstants recovery;       ///< large-angle recovery (control/recovery.hpp)
+  PlanarCoefficients model;         ///< the planar model: the IMU bridge's prediction (safety.imu_bridge_s)
 };
 
 /// Everything derived from the controller's sections of the configuration:

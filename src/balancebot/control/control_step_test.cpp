@@ -7,11 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <new>
 #include <numbers>
+#include <vector>
 
 // GCC pairs the malloc in operator new with the free in operator delete across
 // inlining and flags them; they are a matched pair here by construction.
@@ -181,14 +183,16 @@ TEST(ControlStep, StaysDisarmedWithMotorsOffUntilArmed) {
 
 TEST(ControlStep, AnInvalidImuReadingIsAbsentNotNonFinite) {
   // The robot backend marks a failed IMU read invalid and fills it with NaN:
-  // the stale timeout decides (sensor_timeout_s), not the non-finite check.
-  // A reading marked valid that is NaN disarms at once.
+  // the stale timeout decides (sensor_timeout_s, after the bridge), not the
+  // non-finite check. A reading marked valid that is NaN disarms once the
+  // bridge (safety.imu_bridge_s) is spent.
   for (const bool marked_invalid : {true, false}) {
     Loop loop(ControllerConfig{});
     loop.arm();
     for (int i = 0; i < 100; ++i) loop.tick();
     ASSERT_TRUE(is_armed(loop.row.mode));
-    const int stale_ticks = loop.c.safety.stale_ticks;
+    const int bridge = loop.c.safety.bridge_ticks;
+    const int stale_ticks = std::max(loop.c.safety.stale_ticks, bridge);
     int disarmed_at = -1;
     for (int k = 0; k < 3 * stale_ticks + 5 && disarmed_at < 0; ++k) {
       SensorSample s = loop.plant.sample();
@@ -204,10 +208,96 @@ TEST(ControlStep, AnInvalidImuReadingIsAbsentNotNonFinite) {
       EXPECT_EQ(disarmed_at, stale_ticks);
     } else {
       EXPECT_EQ(loop.row.reason, SafetyReason::sensor_nonfinite);
-      EXPECT_EQ(disarmed_at, 0);
+      EXPECT_EQ(disarmed_at, bridge);
     }
     EXPECT_FALSE(loop.row.command.motors_enabled);
   }
+}
+
+/// Balancing for a second after arming, then `gap` ticks whose IMU reading is
+/// NaN (`nan`) or missing, then `after` good ticks (or until disarmed).
+struct GapRun {
+  Loop loop;
+  std::vector<ControlOutputs> gap_rows;
+  int armed_after = 0;  ///< good ticks after the gap still armed
+  GapRun(const ControllerConfig& cfg, int gap, bool nan, int after) : loop(cfg) {
+    loop.arm();
+    for (int i = 0; i < 100; ++i) loop.tick();
+    for (int k = 0; k < gap && is_armed(loop.row.mode); ++k) {
+      SensorSample s = loop.plant.sample();
+      if (nan) s.gyro_radps[1] = std::nan("");
+      s.imu_valid = nan;  // NaN marked valid (a corrupt driver), or missing
+      loop.row = control_step(loop.c, loop.s, s, loop.ref);
+      gap_rows.push_back(loop.row);
+      const double u = loop.row.command.motors_enabled ? 0.5 * (loop.row.command.duty_left + loop.row.command.duty_right) : 0.0;
+      loop.plant.step(u, loop.c.dt_s);
+    }
+    for (int i = 0; i < after && is_armed(loop.row.mode); ++i) {
+      loop.tick();
+      ++armed_after;
+    }
+  }
+};
+
+TEST(ControlStep, OneNanImuSampleIsBridgedAndLogged) {
+  // One non-finite reading is bridged by the model, flagged in the tick's
+  // warnings, and the robot balances on.
+  GapRun r(ControllerConfig{}, 1, true, 300);
+  ASSERT_EQ(r.gap_rows.size(), 1u);
+  EXPECT_TRUE(is_armed(r.gap_rows[0].mode)) << to_string(r.gap_rows[0].reason);
+  EXPECT_TRUE(r.gap_rows[0].warnings & kWarnImuBridged);
+  EXPECT_EQ(r.armed_after, 300);
+  EXPECT_FALSE(r.loop.row.warnings & kWarnImuBridged);  // the next good reading ends it
+  EXPECT_LT(std::abs(r.loop.plant.x[kTheta]), 0.05);
+}
+
+TEST(ControlStep, AThirtyMillisecondImuGapIsBridgedAndALongerOneDisarms) {
+  // safety.imu_bridge_s = 0.03 s: three missing (or NaN) readings ride
+  // through; a fourth disarms (imu_stale, sensor_nonfinite).
+  for (const bool nan : {false, true}) {
+    GapRun three(ControllerConfig{}, 3, nan, 300);
+    EXPECT_EQ(three.armed_after, 300) << "nan " << nan;
+    for (const ControlOutputs& o : three.gap_rows) EXPECT_TRUE(o.warnings & kWarnImuBridged) << "nan " << nan;
+    GapRun four(ControllerConfig{}, 4, nan, 10);
+    ASSERT_EQ(four.gap_rows.size(), 4u);
+    EXPECT_TRUE(is_armed(four.gap_rows[2].mode));
+    EXPECT_FALSE(is_armed(four.gap_rows[3].mode));
+    EXPECT_EQ(four.gap_rows[3].reason, nan ? SafetyReason::sensor_nonfinite : SafetyReason::imu_stale);
+    EXPECT_FALSE(four.gap_rows[3].warnings & kWarnImuBridged);
+  }
+}
+
+TEST(ControlStep, ABridgeOfZeroDisarmsOnTheFirstNonFiniteReading) {
+  ControllerConfig cfg;
+  cfg.safety.imu_bridge_s = 0.0;
+  GapRun r(cfg, 1, true, 10);
+  ASSERT_EQ(r.gap_rows.size(), 1u);
+  EXPECT_EQ(r.gap_rows[0].reason, SafetyReason::sensor_nonfinite);
+  EXPECT_FALSE(r.gap_rows[0].command.motors_enabled);
+}
+
+TEST(ControlStep, ABridgedGapFollowsTheBodyFromTheModel) {
+  // The body falling forward at 0.6 rad/s when the IMU goes: over three
+  // ticks the model (with the duty that catches it) predicts the body angle
+  // and rate much closer to the truth than holding the last rate.
+  Loop loop(ControllerConfig{});
+  loop.arm();
+  for (int i = 0; i < 100; ++i) loop.tick();
+  loop.plant.x[kThetaDot] += 0.6;
+  for (int i = 0; i < 5; ++i) loop.tick();
+  const double theta0 = loop.row.estimate.theta_rad, rate0 = loop.row.estimate.theta_dot_radps;
+  State4 truth = loop.plant.x;  // the body when the last bridged reading was due
+  for (int k = 0; k < 3; ++k) {
+    truth = loop.plant.x;
+    SensorSample s = loop.plant.sample();
+    s.imu_valid = false;
+    loop.row = control_step(loop.c, loop.s, s, loop.ref);
+    ASSERT_TRUE(loop.row.warnings & kWarnImuBridged);
+    loop.plant.step(0.5 * (loop.row.command.duty_left + loop.row.command.duty_right), loop.c.dt_s);
+  }
+  const double held_theta = theta0 + 3 * loop.c.dt_s * rate0;
+  EXPECT_LT(std::abs(loop.row.estimate.theta_rad - truth[kTheta]), 0.5 * std::abs(held_theta - truth[kTheta]));
+  EXPECT_LT(std::abs(loop.row.estimate.theta_dot_radps - truth[kThetaDot]), 0.5 * std::abs(rate0 - truth[kThetaDot]));
 }
 
 TEST(LqrGain, ComesFromTheConfigurationAndNbarEqualsKphi) {

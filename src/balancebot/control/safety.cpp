@@ -73,6 +73,7 @@ SafetyConstants make_safety_constants(const SafetyParams& p, const LimitParams& 
   c.soft_start_ticks = p.soft_start_s > 0.0 ? seconds_to_ticks(p.soft_start_s, dt, "safety.soft_start_s") : 0;
   c.saturation_ticks = seconds_to_ticks(p.saturation_time_s, dt, "safety.saturation_time_s");
   c.stale_ticks = seconds_to_ticks(p.sensor_timeout_s, dt, "safety.sensor_timeout_s");
+  c.bridge_ticks = p.imu_bridge_s > 0.0 ? seconds_to_ticks(p.imu_bridge_s, dt, "safety.imu_bridge_s", 0) : 0;
   c.stuck_ticks = seconds_to_ticks(p.stuck_time_s, dt, "safety.stuck_time_s");
   c.disagree_ticks = seconds_to_ticks(p.disagree_time_s, dt, "safety.disagree_time_s");
   c.rc_timeout_ticks = seconds_to_ticks(p.rc_timeout_s, dt, "safety.rc_timeout_s");
@@ -98,6 +99,7 @@ namespace {
 /// The timers of the sensor and loop checks, and this tick's warnings.
 void count_and_warn(const SafetyConstants& c, SafetyState& s, const SafetyInputs& in, bool armed, bool battery_plausible) noexcept {
   s.stale = count(s.stale, !in.imu_fresh);
+  s.nonfinite = count(s.nonfinite, in.imu_nonfinite);
   s.stuck = count(s.stuck, in.imu_repeated);
   s.disagree = count(s.disagree, std::abs(in.theta_rad - in.theta_accel_rad) > c.disagree_angle_rad);
   s.sat = count(s.sat, armed && in.inner_saturated);
@@ -105,6 +107,7 @@ void count_and_warn(const SafetyConstants& c, SafetyState& s, const SafetyInputs
   s.warnings = 0;
   if (battery_plausible && in.battery_v < c.battery_low_v) s.warnings |= kWarnBatteryLow;
   if (!in.bias_ready) s.warnings |= kWarnBiasNotReady;
+  if (in.imu_bridged) s.warnings |= kWarnImuBridged;
 }
 
 /// Every fault present this tick (telemetry `detected`).
@@ -115,9 +118,11 @@ std::uint32_t detect(const SafetyConstants& c, const SafetyState& s, const Safet
   auto flag = [&det](bool cond, SafetyReason r) {
     if (cond) det |= reason_bit(r);
   };
-  flag(!in.all_finite, SafetyReason::sensor_nonfinite);
+  // A gap in the IMU readings up to the bridge is ridden through (the model
+  // predicts the body over it); a missing one also waits for sensor_timeout_s.
+  flag(!in.all_finite || s.nonfinite > c.bridge_ticks, SafetyReason::sensor_nonfinite);
   flag(!battery_plausible, SafetyReason::battery_implausible);
-  flag(s.stale > c.stale_ticks, SafetyReason::imu_stale);
+  flag(s.stale > std::max(c.stale_ticks, c.bridge_ticks), SafetyReason::imu_stale);
   flag(s.stuck > c.stuck_ticks, SafetyReason::imu_stuck);
   flag(th > c.tip_angle_rad || (armed && in.fall_predicted), SafetyReason::tip_over);
   flag(enc_bad[0] && enc_bad[1], SafetyReason::encoders_lost);
@@ -254,6 +259,7 @@ SafetyDecision safety_update(const SafetyConstants& c, SafetyState& s, const Saf
     d.just_armed = step_disarmed(c, s, in, f, arm_edge);
   }
   if (s.mode == SafetyMode::soft_start) s.warnings |= kWarnSoftStart;
+  if (!is_armed(s.mode)) s.warnings &= ~kWarnImuBridged;  // disarmed by it: nothing was bridged
   d.motors_enabled = is_armed(s.mode);
   d.hold_position = s.mode == SafetyMode::rc_hold || s.mode == SafetyMode::fault_hold;
   if (s.mode == SafetyMode::fault_hold) {

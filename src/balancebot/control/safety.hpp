@@ -52,8 +52,8 @@ enum class SafetyReason : std::uint8_t {
   soft_start_done = 3,     ///< soft start finished: fully armed
   tip_over = 4,            ///< |theta| > control.limits.tip_angle_rad
   saturated = 5,           ///< inner loop saturated longer than safety.saturation_time_s
-  imu_stale = 6,           ///< no fresh IMU sample for safety.sensor_timeout_s
-  sensor_nonfinite = 7,    ///< a sensor value was NaN or infinite
+  imu_stale = 6,           ///< no fresh IMU sample for safety.sensor_timeout_s and safety.imu_bridge_s
+  sensor_nonfinite = 7,    ///< a sensor value was NaN or infinite (the IMU's: longer than safety.imu_bridge_s)
   imu_stuck = 8,           ///< IMU values repeated bit for bit for safety.stuck_time_s
   estimate_disagrees = 9,  ///< |theta - accelerometer angle| > disagree_angle_rad for disagree_time_s
   rc_link_lost = 10,       ///< RC link lost while driving by RC: controlled stop, holding position
@@ -89,6 +89,7 @@ enum SafetyWarning : unsigned {
   kWarnBatteryLow = 1u,    ///< battery below safety.battery_low_v
   kWarnBiasNotReady = 2u,  ///< gyro bias not calibrated yet
   kWarnSoftStart = 4u,     ///< soft start ramp in progress
+  kWarnImuBridged = 8u,    ///< armed without a usable IMU reading: the model bridged it (safety.imu_bridge_s)
 };
 
 const char* to_string(SafetyMode m) noexcept;
@@ -109,6 +110,7 @@ struct SafetyConstants {
   int soft_start_ticks = 30;
   int saturation_ticks = 100;
   int stale_ticks = 2;
+  int bridge_ticks = 3;          ///< safety.imu_bridge_s (0: no bridge)
   int stuck_ticks = 1;
   int disagree_ticks = 50;
   int rc_timeout_ticks = 100;
@@ -119,7 +121,9 @@ SafetyConstants make_safety_constants(const SafetyParams& safety, const LimitPar
 /// What the control step observed this tick.
 struct SafetyInputs {
   bool imu_fresh = true;         ///< imu_valid and a newer time stamp than the last fresh sample
-  bool all_finite = true;        ///< every sensor value finite
+  bool all_finite = true;        ///< every sensor value finite but the IMU's (imu_nonfinite)
+  bool imu_nonfinite = false;    ///< imu_valid, yet a gyro or accelerometer value not finite
+  bool imu_bridged = false;      ///< armed last tick, and no usable IMU reading this tick (the model bridged it)
   bool imu_repeated = false;     ///< every IMU value bit-identical to the previous sample
   double theta_rad = 0.0;        ///< body-angle estimate
   double theta_accel_rad = 0.0;  ///< accelerometer angle, low-passed
@@ -148,6 +152,7 @@ struct SafetyState {
   std::uint32_t detected = 0;     ///< reason_bit of every fault detected this tick (telemetry `detected`)
   std::uint32_t hold_seen = 0;    ///< holding faults already reported since arming
   int stale = 0, stuck = 0, sat = 0, disagree = 0, rc_lost = 0;
+  int nonfinite = 0;  ///< consecutive ticks with a non-finite IMU reading
   int lying = 0, upright = 0, soft = 0;
   bool lying_seen = false;
   bool arm_prev = false;

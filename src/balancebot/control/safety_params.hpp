@@ -17,6 +17,7 @@ struct SafetyParams {
   double soft_start_s = 0.3;
   double saturation_time_s = 1.0;        ///< inner loop saturated longer than this: disarm
   double sensor_timeout_s = 0.02;        ///< no fresh IMU sample for longer than this: disarm
+  double imu_bridge_s = 0.03;            ///< a gap in the IMU readings up to this long is bridged by the model
   double stuck_time_s = 0.01;            ///< IMU values bit-identical for longer than this: disarm
   double disagree_angle_rad = 0.35;      ///< |theta - accelerometer angle (low-passed)| above this ...
   double disagree_time_s = 0.5;          ///< ... for longer than this: disarm
@@ -50,6 +51,8 @@ struct SafetyParams {
     v.num("soft_start_s", soft_start_s, "s", Range::closed(0.0, kMaxConfiguredTimeS), "After arming, the duty limit ramps from 0 to control.limits.duty_max over this time.");
     v.num("saturation_time_s", saturation_time_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Disarm when the inner balance loop stays saturated longer than this.");
     v.num("sensor_timeout_s", sensor_timeout_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this.");
+    v.num("imu_bridge_s", imu_bridge_s, "s", Range::closed(0.0, 0.2),
+          "Armed, a gap in the IMU readings (missing or non-finite) up to this long is bridged: the body angle and rate are predicted from the planar model with the last duty and the encoders, and the tick has warning bit 8; only a longer gap disarms (imu_stale, or sensor_nonfinite for non-finite readings; a missing reading also waits for sensor_timeout_s). 0: no bridge, a non-finite reading disarms at once.");
     v.num("stuck_time_s", stuck_time_s, "s", Range::open_closed(0.0, kMaxConfiguredTimeS), "Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz).");
     v.num("disagree_angle_rad", disagree_angle_rad, "rad", Range::positive(),
           "Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ...");

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -64,14 +66,15 @@ TEST(SafetyThresholds, TipOverTripsJustPastTheConfiguredAngleAndNotJustBelowIt) 
 }
 
 TEST(SafetyThresholds, ImuTimeoutFiresOnTheFirstTickPastTheTimeoutNotEarlier) {
-  // "No fresh IMU sample for longer than sensor_timeout_s": with n = timeout / dt
-  // ticks, n stale ticks are tolerated and the (n+1)-th disarms.
+  // "No fresh IMU sample for longer than sensor_timeout_s" (and than the IMU
+  // bridge, imu_bridge_s): with n = max(timeout, bridge) / dt ticks, n stale
+  // ticks are tolerated and the (n+1)-th disarms.
   for (double timeout : {SafetyParams{}.sensor_timeout_s, 0.02, 0.08}) {
     SafetyParams p;
     p.sensor_timeout_s = timeout;
     const double dt = 0.01;
     const SafetyConstants c = make_safety_constants(p, LimitParams{}, dt);
-    const int n = ticks_of(timeout, dt);
+    const int n = std::max(ticks_of(timeout, dt), c.bridge_ticks);
     ASSERT_GE(n, 1);
     SafetyState s = armed_state();
     SafetyInputs in = healthy();
@@ -278,13 +281,13 @@ TEST(SafetyThresholds, ControlStepTipsOverPastTheConfiguredAngleNotBelow) {
 }
 
 TEST(SafetyThresholds, ControlStepImuTimeoutAtItsTick) {
-  // imu_valid false from one tick on: the (n+1)-th such tick disarms, n = timeout / dt.
+  // imu_valid false from one tick on: the (n+1)-th such tick disarms, n = max(timeout, bridge) / dt.
   for (double timeout : {ControllerConfig{}.safety.sensor_timeout_s, 0.1}) {
     ControllerConfig cfg;
     cfg.safety.sensor_timeout_s = timeout;
     HeldRobot r(cfg);
     r.arm_upright();
-    const int n = ticks_of(timeout, r.c.dt_s);
+    const int n = std::max(ticks_of(timeout, r.c.dt_s), r.c.safety.bridge_ticks);
     for (int i = 1; i <= n; ++i) {
       r.tick(0.0, false);
       ASSERT_TRUE(r.out.command.motors_enabled) << "timeout " << timeout << ": disarmed after " << i << " stale ticks";
@@ -300,7 +303,7 @@ TEST(SafetyThresholds, ControlStepTreatsARepeatedTimeStampAsStale) {
   ControllerConfig cfg;
   HeldRobot r(cfg);
   r.arm_upright();
-  const int n = ticks_of(cfg.safety.sensor_timeout_s, r.c.dt_s);
+  const int n = std::max(ticks_of(cfg.safety.sensor_timeout_s, r.c.dt_s), r.c.safety.bridge_ticks);
   const double t_frozen = r.t;
   for (int i = 1; i <= n + 1; ++i) {
     r.t = t_frozen - r.c.dt_s;  // tick() adds dt back: the same stamp every tick

@@ -52,6 +52,8 @@ void estimator_use_encoders(EstimatorState& s, unsigned mask) noexcept {
   s.encoders = mask;
 }
 
+void estimator_predict_rate(EstimatorState& s, double theta_dot_radps) noexcept { s.est.theta_dot_radps = theta_dot_radps; }
+
 void estimator_restart(EstimatorState& s) noexcept {
   s.initialised = false;
   s.encoders = 3;

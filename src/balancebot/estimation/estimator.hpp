@@ -99,6 +99,11 @@ double accel_pitch_rad(const std::array<double, 3>& accel_mps2) noexcept;
 /// the same way (the safety layer reports them).
 void estimator_update(const EstimatorConstants& c, EstimatorState& s, const SensorSample& in, bool calibrate) noexcept;
 
+/// The pitch rate the next update propagates the body angle with if it has no
+/// usable IMU reading (without one it holds the last rate): a prediction over
+/// a gap, e.g. from the planar model (control_step's IMU bridge).
+void estimator_predict_rate(EstimatorState& s, double theta_dot_radps) noexcept;
+
 /// Uses only the encoders of `mask` (bit 0 left, bit 1 right) from the next
 /// update on, keeping phi continuous (a faulty encoder: control/fault_detect.hpp).
 void estimator_use_encoders(EstimatorState& s, unsigned mask) noexcept;

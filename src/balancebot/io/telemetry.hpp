@@ -49,7 +49,7 @@ namespace bb {
   X(mode, "", "safety state (numeric code, see docs/telemetry.md)")                \
   X(armed, "", "1 when the motors are armed")                                      \
   X(reason, "", "code of the last safety transition's reason")                     \
-  X(warn, "", "safety warning bits (1 battery low, 2 gyro bias not ready, 4 soft start)") \
+  X(warn, "", "safety warning bits (1 battery low, 2 gyro bias not ready, 4 soft start, 8 IMU reading bridged by the model)") \
   X(ref_theta, "rad", "body-angle reference")                                      \
   X(ref_phi, "rad", "wheel-angle reference")                                       \
   X(ref_psi, "rad", "heading reference")                                           \

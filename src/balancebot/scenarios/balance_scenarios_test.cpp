@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <cmath>
+#include <tuple>
 
 namespace bb {
 namespace {
@@ -112,22 +113,41 @@ TEST(SafetyWithSimulator, ArmCommandRefusedBeforeTheGyroBiasIsCalibrated) {
   EXPECT_FALSE(b.cmd.motors_enabled);
 }
 
-TEST(SafetyWithSimulator, ImuDropoutDisarmsWithinTheSensorTimeout) {
-  // sensor_timeout_s = 0.02 s = 2 ticks: disarmed on the 3rd stale tick.
+TEST(SafetyWithSimulator, ImuDropoutDisarmsAfterTheBridge) {
+  // imu_bridge_s = 0.03 s = 3 ticks (longer than sensor_timeout_s, 0.02 s):
+  // bridged for 3 ticks, disarmed on the 4th stale tick.
   Bench b;
   b.arm_and_balance();
   b.fault(FaultKind::imu_dropout);
   const int n = b.ticks_to_disarm(20);
-  EXPECT_EQ(n, 3);
+  EXPECT_EQ(n, 4);
   EXPECT_EQ(b.reason(), SafetyReason::imu_stale);
   b.expect_motors_off_for(50);
 }
 
-TEST(SafetyWithSimulator, NonFiniteImuDisarmsAtOnce) {
+TEST(SafetyWithSimulator, AThirtyMillisecondImuDropoutOrOneNanReadingIsRiddenThrough) {
+  // The simulator's IMU gone for 0.03 s, or one NaN reading: bridged by the
+  // model, each such tick flagged kWarnImuBridged, balancing on.
+  for (const auto& [kind, duration, ticks] : {std::tuple{FaultKind::imu_dropout, 0.03, 3}, std::tuple{FaultKind::imu_nan, 0.01, 1}}) {
+    Bench b;
+    b.arm_and_balance();
+    b.fault(kind, duration);
+    int bridged = 0;
+    for (int i = 0; i < 300; ++i) {
+      b.tick();
+      ASSERT_TRUE(b.armed()) << fault_name(kind) << " tick " << i << ": " << to_string(b.reason());
+      if (b.row.warnings & kWarnImuBridged) ++bridged;
+    }
+    EXPECT_EQ(bridged, ticks) << fault_name(kind);
+    EXPECT_LT(std::abs(b.sim.truth().theta_rad), 0.05) << fault_name(kind);
+  }
+}
+
+TEST(SafetyWithSimulator, NonFiniteImuDisarmsAfterTheBridge) {
   Bench b;
   b.arm_and_balance();
   b.fault(FaultKind::imu_nan);
-  EXPECT_EQ(b.ticks_to_disarm(3), 1);
+  EXPECT_EQ(b.ticks_to_disarm(6), 4);
   EXPECT_EQ(b.reason(), SafetyReason::sensor_nonfinite);
   b.tick();
   b.tick();

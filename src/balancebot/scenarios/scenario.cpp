@@ -101,6 +101,7 @@ void SafetyLog::observe(const TelemetryRow& row, std::int64_t tick) {
       if (!seen) detections.push_back({row.t, tick, r});
     }
   }
+  if (std::isfinite(row.warn) && (static_cast<unsigned>(row.warn) & kWarnImuBridged)) ++imu_bridged_ticks;
   if (std::isfinite(row.true_theta)) {
     max_abs_theta_rad = std::max(max_abs_theta_rad, std::abs(row.true_theta));
     if (true_tip_tick < 0 && std::abs(row.true_theta) > tip_angle_rad) true_tip_tick = tick;
@@ -133,12 +134,14 @@ nlohmann::json SafetyLog::to_json(const std::vector<FaultEvent>& faults, double 
       j["latency_ticks"] = static_cast<std::int64_t>(std::llround((d.t_s - first_fault) / dt_s));
     det.push_back(j);
   }
-  return {{"events", ev},
-          {"detections", det},
-          {"motors_driven_while_down_ticks", driven_while_down_ticks},
-          {"down_ticks", down_ticks},
-          {"max_abs_true_theta_rad", max_abs_theta_rad},
-          {"true_tip_tick", true_tip_tick}};
+  nlohmann::json j = {{"events", ev},
+                      {"detections", det},
+                      {"motors_driven_while_down_ticks", driven_while_down_ticks},
+                      {"down_ticks", down_ticks},
+                      {"max_abs_true_theta_rad", max_abs_theta_rad},
+                      {"true_tip_tick", true_tip_tick}};
+  if (imu_bridged_ticks > 0) j["imu_bridged_ticks"] = imu_bridged_ticks;  // only then: a run's log otherwise has no such key
+  return j;
 }
 
 ScenarioOutcome run_on_sim(const ScenarioContext& ctx, SimBackend& backend, Mission& mission, const RuntimeOptions& options) {

@@ -182,6 +182,7 @@ struct SafetyLog {
   double max_abs_theta_rad = 0.0;      ///< true pitch
   double tip_angle_rad = 0.85;         ///< control.limits.tip_angle_rad (set by run_on_sim)
   std::int64_t true_tip_tick = -1;     ///< first tick with |true pitch| > tip_angle_rad (-1: none)
+  std::int64_t imu_bridged_ticks = 0;  ///< ticks whose IMU reading the model bridged (warn bit kWarnImuBridged)
   /// Adds one telemetry row.
   void observe(const TelemetryRow& row, std::int64_t tick);
   [[nodiscard]] nlohmann::json to_json(const std::vector<FaultEvent>& faults, double dt_s) const;

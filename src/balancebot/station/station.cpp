@@ -371,6 +371,7 @@ struct Station::Impl final : TelemetrySink {
         if (warn & kWarnBatteryLow) w.push_back("battery_low");
         if (warn & kWarnBiasNotReady) w.push_back("bias_not_ready");
         if (warn & kWarnSoftStart) w.push_back("soft_start");
+        if (warn & kWarnImuBridged) w.push_back("imu_bridged");
         nlohmann::json j = {{"t", row.t},
                             {"mode", mode},
                             {"mode_name", to_string(static_cast<SafetyMode>(mode))},
