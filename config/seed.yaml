@@ -202,7 +202,7 @@ safety:
   # Leak time constant of the encoder-stuck sum (forgets old gyro drift). [s] (in (0, 3600])
   encoder_stuck_leak_s: 2.0
   # Bandwidth of the generalised-momentum observer whose residual is the torque the motors did not give. [1/s] (> 0)
-  motor_observer_gain: 10.0
+  motor_observer_gain: 20.0
   # Forgetting time of the least-squares fit of each motor's strength. [s] (in (0, 3600])
   motor_window_s: 1.0
   # Excitation (sum of squared filtered motor-torque regressors, as axle force) before a motor's strength estimate is trusted. [N^2] (> 0)
@@ -212,7 +212,7 @@ safety:
   # Estimated motor strength below this: dead motor (hold balancing on the other wheel; a fall disarms). (in (0, 1])
   motor_dead_strength: 0.25
   # A motor's strength estimate must stay below the threshold this long. [s] (in (0, 3600])
-  motor_persist_s: 0.2
+  motor_persist_s: 0.08
   # Controlled stop of a hold: the forward speed reference falls to 0 at this rate, then the position is held. [m/s^2] (> 0)
   stop_decel_mps2: 0.5
   # Controlled stop of a hold: the turn rate reference falls to 0 at this rate, then the heading is held. [rad/s^2] (> 0)

@@ -31,12 +31,12 @@ struct SafetyParams {
   double encoder_speed_margin = 1.5;     ///< count change faster than this x no-load speed: a jump
   double encoder_stuck_yaw_rad = 0.02;   ///< yaw disagreement summed while one count is still: stuck
   double encoder_stuck_leak_s = 2.0;     ///< leak time constant of that sum
-  double motor_observer_gain = 10.0;     ///< momentum observer bandwidth [1/s]
+  double motor_observer_gain = 20.0;     ///< momentum observer bandwidth [1/s]
   double motor_window_s = 1.0;           ///< forgetting time of the motor-strength fit
   double motor_min_information = 20.0;   ///< excitation needed before the fit is trusted [N^2]
   double motor_weak_strength = 0.6;      ///< estimated strength below: weak motor (hold)
   double motor_dead_strength = 0.25;     ///< below: dead motor (hold on one wheel; disarm if balance fails)
-  double motor_persist_s = 0.2;          ///< the estimate must stay below for this long
+  double motor_persist_s = 0.08;         ///< the estimate must stay below for this long
   double stop_decel_mps2 = 0.5;          ///< controlled stop (hold): the forward speed reference falls at this rate
   double stop_yaw_decel_radps2 = 2.0;    ///< ... and the turn rate at this rate
 

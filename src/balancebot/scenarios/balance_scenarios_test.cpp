@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cmath>
 #include <tuple>
+#include <utility>
 
 namespace bb {
 namespace {
@@ -140,6 +141,33 @@ TEST(SafetyWithSimulator, AThirtyMillisecondImuDropoutOrOneNanReadingIsRiddenThr
     }
     EXPECT_EQ(bridged, ticks) << fault_name(kind);
     EXPECT_LT(std::abs(b.sim.truth().theta_rad), 0.05) << fault_name(kind);
+  }
+}
+
+TEST(FaultDetect, ADeadMotorCommandedHardIsFoundWithinTwentyTicks) {
+  // A 0.2 N s push while balancing commands both motors hard; a motor that
+  // dies (or weakens to half) at the push is found within 20 ticks, with
+  // either controller, on either side.
+  for (const ControllerKind ctl : {ControllerKind::lqr, ControllerKind::pid}) {
+    for (const auto& [kind, reason] : {std::pair{FaultKind::motor_left_fail, SafetyReason::motor_left_dead},
+                                       std::pair{FaultKind::motor_right_fail, SafetyReason::motor_right_dead},
+                                       std::pair{FaultKind::motor_left_weak, SafetyReason::motor_left_weak},
+                                       std::pair{FaultKind::motor_right_weak, SafetyReason::motor_right_weak}}) {
+      Config cfg;
+      cfg.control.controller = ctl;
+      Bench b(cfg);
+      b.arm_and_balance();
+      b.sim.apply_impulse(0.2);
+      const bool weak = reason == SafetyReason::motor_left_weak || reason == SafetyReason::motor_right_weak;
+      b.fault(kind, 0.0, weak ? 0.5 : std::nan(""));
+      int found = -1;
+      for (int i = 0; i < 100 && found < 0; ++i) {
+        b.tick();
+        if (b.row.detected & reason_bit(reason)) found = i;
+      }
+      EXPECT_GE(found, 0) << fault_name(kind) << " " << to_string(ctl) << ": not found in 100 ticks";
+      EXPECT_LE(found, 20) << fault_name(kind) << " " << to_string(ctl);
+    }
   }
 }
 
