@@ -173,6 +173,8 @@ safety:
   saturation_time_s: 1.0
   # Disarm when no fresh IMU sample (valid, newer time stamp) arrives for longer than this. [s] (in (0, 3600])
   sensor_timeout_s: 0.02
+  # Armed, a gap in the IMU readings (missing or non-finite) up to this long is bridged: the body angle and rate are predicted from the planar model with the last duty and the encoders, and the tick has warning bit 8; only a longer gap disarms (imu_stale, or sensor_nonfinite for non-finite readings; a missing reading also waits for sensor_timeout_s). 0: no bridge, a non-finite reading disarms at once. [s] (in [0, 0.2])
+  imu_bridge_s: 0.03
   # Disarm when every IMU value repeats bit for bit for longer than this (a real IMU always has noise; 0.01 s: three identical samples at 100 Hz). [s] (in (0, 3600])
   stuck_time_s: 0.01
   # Disarm when the body-angle estimate and the low-passed accelerometer angle differ by more than this ... [rad] (> 0)
@@ -200,7 +202,7 @@ safety:
   # Leak time constant of the encoder-stuck sum (forgets old gyro drift). [s] (in (0, 3600])
   encoder_stuck_leak_s: 2.0
   # Bandwidth of the generalised-momentum observer whose residual is the torque the motors did not give. [1/s] (> 0)
-  motor_observer_gain: 10.0
+  motor_observer_gain: 20.0
   # Forgetting time of the least-squares fit of each motor's strength. [s] (in (0, 3600])
   motor_window_s: 1.0
   # Excitation (sum of squared filtered motor-torque regressors, as axle force) before a motor's strength estimate is trusted. [N^2] (> 0)
@@ -210,7 +212,7 @@ safety:
   # Estimated motor strength below this: dead motor (hold balancing on the other wheel; a fall disarms). (in (0, 1])
   motor_dead_strength: 0.25
   # A motor's strength estimate must stay below the threshold this long. [s] (in (0, 3600])
-  motor_persist_s: 0.2
+  motor_persist_s: 0.08
   # Controlled stop of a hold: the forward speed reference falls to 0 at this rate, then the position is held. [m/s^2] (> 0)
   stop_decel_mps2: 0.5
   # Controlled stop of a hold: the turn rate reference falls to 0 at this rate, then the heading is held. [rad/s^2] (> 0)

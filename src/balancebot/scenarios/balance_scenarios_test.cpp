@@ -11,6 +11,8 @@
 #include <array>
 #include <cstdint>
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 namespace bb {
 namespace {
@@ -112,22 +114,68 @@ TEST(SafetyWithSimulator, ArmCommandRefusedBeforeTheGyroBiasIsCalibrated) {
   EXPECT_FALSE(b.cmd.motors_enabled);
 }
 
-TEST(SafetyWithSimulator, ImuDropoutDisarmsWithinTheSensorTimeout) {
-  // sensor_timeout_s = 0.02 s = 2 ticks: disarmed on the 3rd stale tick.
+TEST(SafetyWithSimulator, ImuDropoutDisarmsAfterTheBridge) {
+  // imu_bridge_s = 0.03 s = 3 ticks (longer than sensor_timeout_s, 0.02 s):
+  // bridged for 3 ticks, disarmed on the 4th stale tick.
   Bench b;
   b.arm_and_balance();
   b.fault(FaultKind::imu_dropout);
   const int n = b.ticks_to_disarm(20);
-  EXPECT_EQ(n, 3);
+  EXPECT_EQ(n, 4);
   EXPECT_EQ(b.reason(), SafetyReason::imu_stale);
   b.expect_motors_off_for(50);
 }
 
-TEST(SafetyWithSimulator, NonFiniteImuDisarmsAtOnce) {
+TEST(SafetyWithSimulator, AThirtyMillisecondImuDropoutOrOneNanReadingIsRiddenThrough) {
+  // The simulator's IMU gone for 0.03 s, or one NaN reading: bridged by the
+  // model, each such tick flagged kWarnImuBridged, balancing on.
+  for (const auto& [kind, duration, ticks] : {std::tuple{FaultKind::imu_dropout, 0.03, 3}, std::tuple{FaultKind::imu_nan, 0.01, 1}}) {
+    Bench b;
+    b.arm_and_balance();
+    b.fault(kind, duration);
+    int bridged = 0;
+    for (int i = 0; i < 300; ++i) {
+      b.tick();
+      ASSERT_TRUE(b.armed()) << fault_name(kind) << " tick " << i << ": " << to_string(b.reason());
+      if (b.row.warnings & kWarnImuBridged) ++bridged;
+    }
+    EXPECT_EQ(bridged, ticks) << fault_name(kind);
+    EXPECT_LT(std::abs(b.sim.truth().theta_rad), 0.05) << fault_name(kind);
+  }
+}
+
+TEST(FaultDetect, ADeadMotorCommandedHardIsFoundWithinTwentyTicks) {
+  // A 0.2 N s push while balancing commands both motors hard; a motor that
+  // dies (or weakens to half) at the push is found within 20 ticks, with
+  // either controller, on either side.
+  for (const ControllerKind ctl : {ControllerKind::lqr, ControllerKind::pid}) {
+    for (const auto& [kind, reason] : {std::pair{FaultKind::motor_left_fail, SafetyReason::motor_left_dead},
+                                       std::pair{FaultKind::motor_right_fail, SafetyReason::motor_right_dead},
+                                       std::pair{FaultKind::motor_left_weak, SafetyReason::motor_left_weak},
+                                       std::pair{FaultKind::motor_right_weak, SafetyReason::motor_right_weak}}) {
+      Config cfg;
+      cfg.control.controller = ctl;
+      Bench b(cfg);
+      b.arm_and_balance();
+      b.sim.apply_impulse(0.2);
+      const bool weak = reason == SafetyReason::motor_left_weak || reason == SafetyReason::motor_right_weak;
+      b.fault(kind, 0.0, weak ? 0.5 : std::nan(""));
+      int found = -1;
+      for (int i = 0; i < 100 && found < 0; ++i) {
+        b.tick();
+        if (b.row.detected & reason_bit(reason)) found = i;
+      }
+      EXPECT_GE(found, 0) << fault_name(kind) << " " << to_string(ctl) << ": not found in 100 ticks";
+      EXPECT_LE(found, 20) << fault_name(kind) << " " << to_string(ctl);
+    }
+  }
+}
+
+TEST(SafetyWithSimulator, NonFiniteImuDisarmsAfterTheBridge) {
   Bench b;
   b.arm_and_balance();
   b.fault(FaultKind::imu_nan);
-  EXPECT_EQ(b.ticks_to_disarm(3), 1);
+  EXPECT_EQ(b.ticks_to_disarm(6), 4);
   EXPECT_EQ(b.reason(), SafetyReason::sensor_nonfinite);
   b.tick();
   b.tick();
