@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -139,24 +140,38 @@ Config load_tree(YAML::Node root, const std::string& source, const std::vector<s
 
 /// YAML::Load(text), from a small per-thread cache of the texts parsed last:
 /// a sweep (sweep/sweep.hpp) loads the same configuration text thousands of
-/// times, and parsing it is most of a short run's cost. The caller gets a
-/// clone (overrides are applied to it), so a cached tree never changes; per
-/// thread because yaml-cpp's nodes are not safe to share between threads.
-/// A clone carries no marks (line numbers): a configuration with issues is
-/// loaded again from a fresh parse for its messages.
+/// times, and parsing it is most of a short run's cost. A text parsed now is
+/// returned as parsed (with its marks: line numbers) and a clone of it is
+/// cached; a cached text is returned as a clone of the cached tree (overrides
+/// are applied to it), so a cached tree never changes; per thread because
+/// yaml-cpp's nodes are not safe to share between threads. A clone carries no
+/// marks: a cached configuration with issues of its own text is loaded again
+/// from a fresh parse for their line numbers. Whether the text repeats a key
+/// is kept with its tree (overrides are applied after that check).
 /// A list, never a vector: erasing from a vector move-assigns the entries
 /// after it, and assigning a YAML::Node assigns into the node it refers to and
 /// merges the two documents' memory, so every document ever cached stayed
 /// alive (180 kB per configuration file loaded, found by the `config` fuzz
 /// target's memory growth; ConfigLoad.CacheKeepsNoDocumentItEvicted).
-YAML::Node load_yaml_cached(const std::string& text) {
-  thread_local std::list<std::pair<std::string, YAML::Node>> cache;  // the most recent last
-  for (const auto& [t, n] : cache)
-    if (t == text) return YAML::Clone(n);
+struct ParsedText {
+  YAML::Node tree;
+  bool repeats = false;
+  bool marked = false;  ///< the tree has its marks (parsed now, not a clone)
+};
+ParsedText load_yaml_cached(const std::string& text) {
+  struct Entry {
+    std::string text;
+    YAML::Node tree;
+    bool repeats;
+  };
+  thread_local std::list<Entry> cache;  // the most recent last
+  for (const Entry& e : cache)
+    if (e.text == text) return {YAML::Clone(e.tree), e.repeats, false};
   YAML::Node n = YAML::Load(text);
+  const bool repeats = !duplicate_keys(n).empty();
   if (cache.size() >= 4) cache.pop_front();
-  cache.emplace_back(text, n);
-  return YAML::Clone(n);
+  cache.push_back({text, YAML::Clone(n), repeats});
+  return {n, repeats, true};
 }
 
 Config load_from_text_uncached(const std::string& text, const std::string& source, const std::vector<std::string>& overrides);
@@ -183,25 +198,30 @@ Config load_from_text(const std::string& text, const std::string& source, const 
 Config load_from_text_uncached(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   std::vector<ConfigIssue> issues;
   if (tab_issue(text, source, issues)) throw ConfigError(std::move(issues));
-  YAML::Node root;
+  ParsedText parsed;
   try {
-    root = load_yaml_cached(text);
+    parsed = load_yaml_cached(text);
   } catch (const YAML::ParserException& e) {
     issues.push_back({source, e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg});
     throw ConfigError(std::move(issues));
   }
-  const bool repeats = !duplicate_keys(root).empty();
   Config c;
-  if (!repeats) c = load_tree(root, source, overrides, issues);
-  if (repeats || !issues.empty()) {
-    // A clone has no line numbers: the messages come from the text parsed anew.
+  if (!parsed.repeats) c = load_tree(parsed.tree, source, overrides, issues);
+  else if (parsed.marked) duplicate_key_issues(parsed.tree, source, issues);
+  // Only an issue of the text itself needs a line number (one of a --set
+  // override names the override), and only a cached tree lacks them.
+  const bool lines_missing =
+      !parsed.marked && (parsed.repeats || std::any_of(issues.begin(), issues.end(),
+                                                       [&](const ConfigIssue& i) { return i.source == source; }));
+  if (lines_missing) {
+    // The messages come from the text parsed anew.
     issues.clear();
     const YAML::Node fresh = YAML::Load(text);
     duplicate_key_issues(fresh, source, issues);
     if (!issues.empty()) throw ConfigError(std::move(issues));
     c = load_tree(fresh, source, overrides, issues);
-    if (!issues.empty()) throw ConfigError(std::move(issues));
   }
+  if (!issues.empty()) throw ConfigError(std::move(issues));
   return c;
 }
 

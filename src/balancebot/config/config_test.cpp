@@ -296,6 +296,39 @@ std::size_t heap_in_use() {
 #endif
 }
 
+TEST(ConfigLoad, IssuesOfOverridesAloneAreTheSameLoadedAgain) {
+  // The issues of --set overrides name the override, not a line: they come
+  // from the cached tree without parsing the text again, and are the same
+  // whether or not the text was parsed before.
+  const std::string yaml = dump_config_yaml(Config{}) + "# a text not loaded before\n";
+  const std::vector<std::string> sets = {"robot.foo=1", "control.dt_s=-1", "control.lqr.r=[1"};
+  const auto first = issues_of([&] { (void)load_config_text(yaml, "robot.yaml", sets); });
+  const auto again = issues_of([&] { (void)load_config_text(yaml, "robot.yaml", sets); });
+  ASSERT_EQ(first.size(), 3u);
+  ASSERT_EQ(again.size(), first.size());
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    EXPECT_EQ(again[i].str(), first[i].str());
+    EXPECT_TRUE(first[i].source.starts_with("--set ")) << first[i].str();
+    EXPECT_EQ(first[i].line, 0) << first[i].str();
+  }
+}
+
+TEST(ConfigLoad, AFileIssueBesideAnOverrideIssueKeepsItsLine) {
+  // With an override's issue, an issue of the text itself still names its line.
+  int line = 0;
+  const std::string yaml = seed_with("wheel_mass_kg:", "  wheel_mass_kg: 0.022\n  wheel_colour: red", &line);
+  const auto issues = issues_of([&] { (void)load_config_text(yaml, "robot.yaml", {"control.dt_s=-1"}); });
+  ASSERT_EQ(issues.size(), 2u);
+  bool file_issue = false;
+  for (const ConfigIssue& i : issues) {
+    if (i.key != "robot.wheel_colour") continue;
+    file_issue = true;
+    EXPECT_EQ(i.source, "robot.yaml");
+    EXPECT_EQ(i.line, line + 1) << i.str();
+  }
+  EXPECT_TRUE(file_issue);
+}
+
 TEST(ConfigLoad, CacheKeepsNoDocumentItEvicted) {
   // Loading many different configuration texts must not keep their parsed
   // documents: the parse cache holds the last four. (It once kept every one,
