@@ -3,8 +3,10 @@
 // A refused override is a ConfigError (std::exception): clean. An accepted
 // configuration must design its controller (or refuse it cleanly) and run the
 // control step with finite duties in [-1, 1].
-// The seed robot is loaded from its YAML without the comments (a fifth of the
-// text, the same keys and values), which makes each input about 4x faster.
+// The seed robot's YAML (without the comments: a fifth of the text, the same
+// keys and values) is made once and parsed once: load_config_text keeps the
+// trees of the texts it parsed last, so each input costs a clone of the tree,
+// its overrides and the check of every key, as `--set` on the command line.
 #include "balancebot/config/config.hpp"
 #include "balancebot/control/control_step.hpp"
 
