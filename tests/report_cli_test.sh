@@ -100,7 +100,9 @@ refused report_refuses_a_nan_reference_after_the_step nan-ref \
 # range), the prediction has one sample per row; it once had one per control
 # period up to the last t (9e7 samples, 12 GB and more than a minute).
 corrupt no-ref-late-t 'i = col("ref_phi"); lines[:] = [",".join(f for k, f in enumerate(l.split(",")) if k != i) for l in lines]; put(len(lines), "t", "9e5")'
-msg=$( (ulimit -v 1500000; timeout 20 "$BIN" report "$TMP/no-ref-late-t" --json) 2>&1); rc=$?
+# The address-space cap cannot hold an AddressSanitizer build (its shadow
+# memory alone is terabytes of address space): there the time bound alone.
+msg=$( ([[ -n ${ASAN_OPTIONS:-} ]] || ulimit -v 1500000; timeout 20 "$BIN" report "$TMP/no-ref-late-t" --json) 2>&1); rc=$?
 [[ $rc -eq 0 ]] || case_fail report_work_is_bounded_by_the_rows "exit $rc: ${msg:0:300}"
 python3 - "$TMP/no-ref-late-t/report.html" <<'PY' || case_fail report_work_is_bounded_by_the_rows "the page lacks the raw step's prediction"
 import json, re, sys
