@@ -9,10 +9,9 @@
 
 #include "balancebot/control/safety.hpp"
 #include "balancebot/core/text.hpp"
+#include "balancebot/runtime/stop_signals.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
-#include <atomic>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -69,33 +68,6 @@ std::function<void(const TelemetryRow&, double)> progress_display(ProgressLine& 
   };
 }
 
-std::atomic<bool> g_sim_stop{false};
-extern "C" void on_sim_stop_signal(int) { g_sim_stop.store(true, std::memory_order_relaxed); }
-
-/// While alive, Ctrl-C (SIGINT) and SIGTERM end the run at its next tick
-/// (ScenarioOptions::stop) instead of killing the program mid-write; the
-/// previous handlers come back after.
-class StopOnSignals {
- public:
-  StopOnSignals() {
-    struct sigaction sa {};
-    sa.sa_handler = on_sim_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    ::sigaction(SIGINT, &sa, &old_int_);
-    ::sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopOnSignals() {
-    ::sigaction(SIGINT, &old_int_, nullptr);
-    ::sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
-};
-
 void setup_sim(CLI::App& root) {
   auto o = std::make_shared<SimCliOptions>();
   CLI::App* sub = root.add_subcommand("sim", "Run a scenario on the simulated robot: DIR/telemetry.csv and DIR/summary.json");
@@ -124,9 +96,9 @@ void setup_sim(CLI::App& root) {
     if (const std::optional<StationOptions> live = live_station_options(sub, o->live))
       opts.live = [so = *live](const Config& config, const std::string& out_dir) { return attach_station(so, config, out_dir); };
     nlohmann::json summary;
-    opts.stop = &g_sim_stop;
+    opts.stop = &signal_stop_flag();
     {
-      const StopOnSignals signals;
+      const StopOnSignals signals{SIGINT, SIGTERM};  // Ctrl-C ends the run as `run` does
       ProgressLine line(ProgressLine::on_terminal(o->run.common.quiet));
       opts.progress = progress_display(line, opts);
       try {

@@ -24,16 +24,17 @@
 #include "balancebot/robot/robot_backend.hpp"
 #include "balancebot/robot/supervisor.hpp"
 #include "balancebot/runtime/runtime.hpp"
+#include "balancebot/runtime/stop_signals.hpp"
 
 #include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
+#include <optional>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -48,11 +49,6 @@ namespace bb {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
-
-extern "C" void on_stop_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
 
 /// A long run without --duration: stopped by a signal (or PAUSE and a signal).
 constexpr double kUntilStopped_s = 1e9;
@@ -337,10 +333,7 @@ class ControlProcess {
       std::ofstream pid(pid_path_);
       pid << ::getpid() << "\n";
     }
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) ::sigaction(sig, &sa, nullptr);
+    signals_.emplace(std::initializer_list<int>{SIGINT, SIGTERM, SIGHUP, SIGQUIT});
   }
 
   /// The ground station (--live) starts before the loop thread takes SCHED_FIFO,
@@ -432,7 +425,7 @@ class ControlProcess {
     ro_.duration_s = p_.duration_s;
     ro_.stop_on_fall = p_.pil;  // in the loop, as in sim; a real robot's truth never says fallen
     ro_.params = cfg_.runtime;
-    ro_.stop = &g_stop;
+    ro_.stop = &signal_stop_flag();
     if (o_.mission == "balance") {
       mission_ = std::make_unique<HoldMission>();
       if (p_.pil) ro_.startup.arm_at_s = tl_.arm_s;
@@ -583,6 +576,7 @@ class ControlProcess {
   const std::string pid_path_;
   const BalanceTimeline tl_;
   Heartbeat* const heartbeat_;
+  std::optional<StopOnSignals> signals_;  ///< the first stage's: a signal ends the loop at its next tick
   // In the order the stages make them (destroyed in reverse).
   std::unique_ptr<RunAttachment> station_;
   std::unique_ptr<StatusThread> status_;
