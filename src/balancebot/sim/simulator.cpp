@@ -150,10 +150,10 @@ void Simulator::advance(double dt_s) {
       trig_ = Plant::trig_of(state_);
       trig_age_ = 0;
     }
-    const PlantState before = state_;
+    const double x0 = state_.x_m, y0 = state_.y_m;
     plant_.rk4_step(state_, prepared, h, trig_);
     ++trig_age_;
-    if (breaks_down(before, state_, h)) {
+    if (breaks_down(x0, y0, state_, h)) {
       diverged_ = true;
       diverged_at_s_ = t0 + h;
       break;
@@ -204,14 +204,14 @@ void Simulator::lying_wheels_step(const DriveInput& in, double h) {
   }
 }
 
-bool Simulator::breaks_down(const PlantState& before, const PlantState& after, double h) {
+bool Simulator::breaks_down(double x0_m, double y0_m, const PlantState& after, double h) {
   const double v[] = {after.x_m,          after.y_m,          after.psi_rad,           after.theta_rad,
                       after.phi_left_rad, after.phi_right_rad, after.theta_dot_radps, after.phi_left_dot_radps,
                       after.phi_right_dot_radps, after.gear_left_rad, after.gear_right_rad, after.gear_left_dot_radps,
                       after.gear_right_dot_radps, after.slip_left_mps, after.slip_right_mps};
   for (const double x : v)
     if (!std::isfinite(x)) return true;
-  const double moved = std::hypot(after.x_m - before.x_m, after.y_m - before.y_m);
+  const double moved = std::hypot(after.x_m - x0_m, after.y_m - y0_m);
   return std::abs(after.theta_dot_radps) > kBreakdownBodyRateRadps ||
          std::abs(after.phi_left_dot_radps) > kBreakdownWheelRateRadps ||
          std::abs(after.phi_right_dot_radps) > kBreakdownWheelRateRadps || moved > kBreakdownSpeedMps * h;

@@ -164,7 +164,8 @@ class Simulator {
   bool fallen_ = false;
   bool diverged_ = false;
   double diverged_at_s_ = 0.0;
-  static bool breaks_down(const PlantState& before, const PlantState& after, double h);
+  /// The sub-step from (x0_m, y0_m) to `after` over `h` s is a breakdown.
+  static bool breaks_down(double x0_m, double y0_m, const PlantState& after, double h);
   double fall_time_s_ = __builtin_nan("");
   std::array<double, 2> enc_zero_rad_{};
   std::array<std::int64_t, 2> enc_jump_{};
