@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace bb {
 
@@ -24,26 +25,41 @@ ClosestPoint closest_point_on_polyline(const std::vector<Point2>& path, const Po
   return best;
 }
 
-PathErrorMetrics path_error(const std::vector<Point2>& reference, const std::vector<Point2>& samples) {
-  if (reference.empty()) throw std::invalid_argument("path_error: the reference path has no points");
-  if (samples.empty()) throw std::invalid_argument("path_error: no ground-truth samples");
-  PathErrorMetrics m;
-  double sx = 0.0, sy = 0.0, s2 = 0.0;
-  for (const Point2& p : samples) {
-    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m)) throw std::invalid_argument("path_error: a sample is not finite");
-    const ClosestPoint c = closest_point_on_polyline(reference, p);
-    sx += p.x_m - c.point.x_m;
-    sy += p.y_m - c.point.y_m;
-    s2 += c.distance_m * c.distance_m;
-    m.max_cross_track_m = std::max(m.max_cross_track_m, c.distance_m);
+PathErrorTracker::PathErrorTracker(std::vector<Point2> reference) : reference_(std::move(reference)) {
+  if (reference_.empty()) throw std::invalid_argument("path_error: the reference path has no points");
+}
+
+void PathErrorTracker::add(const Point2& p) {
+  ++n_;
+  if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m)) {
+    non_finite_ = true;
+    return;
   }
-  const auto n = static_cast<double>(samples.size());
-  m.samples = samples.size();
-  m.process_dx_m = sx / n;
-  m.process_dy_m = sy / n;
+  const ClosestPoint c = closest_point_on_polyline(reference_, p);
+  sx_ += p.x_m - c.point.x_m;
+  sy_ += p.y_m - c.point.y_m;
+  s2_ += c.distance_m * c.distance_m;
+  max_ = std::max(max_, c.distance_m);
+}
+
+PathErrorMetrics PathErrorTracker::result() const {
+  if (n_ == 0) throw std::invalid_argument("path_error: no ground-truth samples");
+  if (non_finite_) throw std::invalid_argument("path_error: a sample is not finite");
+  PathErrorMetrics m;
+  const auto n = static_cast<double>(n_);
+  m.samples = n_;
+  m.max_cross_track_m = max_;
+  m.process_dx_m = sx_ / n;
+  m.process_dy_m = sy_ / n;
   m.process_error_m = std::hypot(m.process_dx_m, m.process_dy_m);
-  m.rms_cross_track_m = std::sqrt(s2 / n);
+  m.rms_cross_track_m = std::sqrt(s2_ / n);
   return m;
+}
+
+PathErrorMetrics path_error(const std::vector<Point2>& reference, const std::vector<Point2>& samples) {
+  PathErrorTracker tracker(reference);
+  for (const Point2& p : samples) tracker.add(p);
+  return tracker.result();
 }
 
 PoseError pose_difference(const Pose2& a, const Pose2& b) {

@@ -46,6 +46,24 @@ struct PathErrorMetrics {
   double max_cross_track_m = 0.0;
 };
 
+/// Eq. 46-47 and the cross-track statistics, taken one sample at a time (a
+/// run's path as its rows go by, nothing kept but the sums).
+class PathErrorTracker {
+ public:
+  /// @throws std::invalid_argument if `reference` is empty.
+  explicit PathErrorTracker(std::vector<Point2> reference);
+  void add(const Point2& p);
+  [[nodiscard]] std::size_t samples() const { return n_; }
+  /// @throws std::invalid_argument if no sample was added or one was not finite.
+  [[nodiscard]] PathErrorMetrics result() const;
+
+ private:
+  std::vector<Point2> reference_;
+  std::size_t n_ = 0;
+  bool non_finite_ = false;
+  double sx_ = 0.0, sy_ = 0.0, s2_ = 0.0, max_ = 0.0;
+};
+
 /// Eq. 46-47 and the cross-track statistics of `samples` against `reference`.
 /// @throws std::invalid_argument if either is empty or a sample is not finite.
 PathErrorMetrics path_error(const std::vector<Point2>& reference, const std::vector<Point2>& samples);

@@ -5,62 +5,85 @@
 
 namespace bb {
 
+void HoldTracker::add(const TelemetryRow& r) {
+  if (r.t < from_s_) return;
+  // Rows without a truth (motion capture dropped out) are left out.
+  if (std::isfinite(r.true_theta)) m_.max_abs_theta_rad = std::max(m_.max_abs_theta_rad, std::abs(r.true_theta));
+  const double d = std::hypot(r.true_x, r.true_y);
+  if (!std::isfinite(d)) return;
+  m_.max_displacement_m = std::max(m_.max_displacement_m, d);
+  sum_d2_ += d * d;
+  ++n_;
+}
+
+HoldMetrics HoldTracker::result() const {
+  HoldMetrics m = m_;
+  m.rms_displacement_m = n_ ? std::sqrt(sum_d2_ / n_) : 0.0;
+  return m;
+}
+
 HoldMetrics hold_metrics(const TelemetryRows& rows, double from_s) {
-  HoldMetrics m;
-  double sum_x2 = 0.0;
-  int n = 0;
-  for (const TelemetryRow& r : rows) {
-    if (r.t < from_s) continue;
-    // Rows without a truth (motion capture dropped out) are left out.
-    if (std::isfinite(r.true_theta)) m.max_abs_theta_rad = std::max(m.max_abs_theta_rad, std::abs(r.true_theta));
-    const double d = std::hypot(r.true_x, r.true_y);
-    if (!std::isfinite(d)) continue;
-    m.max_displacement_m = std::max(m.max_displacement_m, d);
-    sum_x2 += d * d;
-    ++n;
+  HoldTracker tracker(from_s);
+  for (const TelemetryRow& r : rows) tracker.add(r);
+  return tracker.result();
+}
+
+void PushTracker::add(const TelemetryRow& r) {
+  if (r.t < event_s_ - 1e-9) {
+    x0_ = r.true_x;
+    m_.have_x0 = true;
+    return;
   }
-  m.rms_displacement_m = n ? std::sqrt(sum_x2 / n) : 0.0;
+  m_.max_abs_theta_rad = std::max(m_.max_abs_theta_rad, std::abs(r.true_theta));
+  m_.max_displacement_m = std::max(m_.max_displacement_m, std::abs(r.true_x - x0_));
+  const bool near = std::abs(r.true_x - x0_) < 0.02 && std::abs(r.true_theta) < 0.02;
+  if (near && std::isnan(back_t_)) back_t_ = r.t - event_s_;
+  if (!near) back_t_ = std::nan("");
+}
+
+PushMetrics PushTracker::result() const {
+  PushMetrics m = m_;
+  if (std::isfinite(back_t_)) m.return_time_s = back_t_;
   return m;
 }
 
 PushMetrics push_metrics(const TelemetryRows& rows, double event_s) {
-  PushMetrics m;
-  double x0 = 0.0, back_t = std::nan("");
-  for (const TelemetryRow& r : rows) {
-    if (r.t < event_s - 1e-9) {
-      x0 = r.true_x;
-      m.have_x0 = true;
-      continue;
-    }
-    m.max_abs_theta_rad = std::max(m.max_abs_theta_rad, std::abs(r.true_theta));
-    m.max_displacement_m = std::max(m.max_displacement_m, std::abs(r.true_x - x0));
-    const bool near = std::abs(r.true_x - x0) < 0.02 && std::abs(r.true_theta) < 0.02;
-    if (near && std::isnan(back_t)) back_t = r.t - event_s;
-    if (!near) back_t = std::nan("");
-  }
-  if (std::isfinite(back_t)) m.return_time_s = back_t;
+  PushTracker tracker(event_s);
+  for (const TelemetryRow& r : rows) tracker.add(r);
+  return tracker.result();
+}
+
+void RecoveryTracker::add(const TelemetryRow& r) {
+  if (r.t < release_s_) return;
+  m_.max_abs_theta_rad = std::max(m_.max_abs_theta_rad, std::abs(r.true_theta));
+  const bool up = std::abs(r.true_theta) < 0.02 && r.armed > 0.5;
+  if (up && std::isnan(upright_t_)) upright_t_ = r.t - release_s_;
+  if (!up) upright_t_ = std::nan("");
+}
+
+RecoveryMetrics RecoveryTracker::result() const {
+  RecoveryMetrics m = m_;
+  if (std::isfinite(upright_t_)) m.upright_time_s = upright_t_;
   return m;
 }
 
 RecoveryMetrics recovery_metrics(const TelemetryRows& rows, double release_s) {
-  RecoveryMetrics m;
-  double upright_t = std::nan("");
-  for (const TelemetryRow& r : rows) {
-    if (r.t < release_s) continue;
-    m.max_abs_theta_rad = std::max(m.max_abs_theta_rad, std::abs(r.true_theta));
-    const bool up = std::abs(r.true_theta) < 0.02 && r.armed > 0.5;
-    if (up && std::isnan(upright_t)) upright_t = r.t - release_s;
-    if (!up) upright_t = std::nan("");
-  }
-  if (std::isfinite(upright_t)) m.upright_time_s = upright_t;
-  return m;
+  RecoveryTracker tracker(release_s);
+  for (const TelemetryRow& r : rows) tracker.add(r);
+  return tracker.result();
+}
+
+void DistanceTracker::add(const TelemetryRow& r) {
+  if (!first_) distance_m_ += std::hypot(r.true_x - x_, r.true_y - y_);
+  first_ = false;
+  x_ = r.true_x;
+  y_ = r.true_y;
 }
 
 double distance_travelled_m(const TelemetryRows& rows) {
-  double dist = 0.0;
-  for (std::size_t i = 1; i < rows.size(); ++i)
-    dist += std::hypot(rows[i].true_x - rows[i - 1].true_x, rows[i].true_y - rows[i - 1].true_y);
-  return dist;
+  DistanceTracker tracker;
+  for (const TelemetryRow& r : rows) tracker.add(r);
+  return tracker.result();
 }
 
 namespace {
@@ -75,14 +98,17 @@ double signal_of(const TelemetryRow& r, StepSignal s, double wheel_radius_m) {
 }
 }  // namespace
 
-StepResponse step_response(const TelemetryRows& rows, StepSignal signal, double wheel_radius_m, double step_s, double target) {
-  std::vector<double> t, y;
-  for (const TelemetryRow& r : rows) {
-    if (r.t < step_s - 1.0) continue;
-    t.push_back(r.t);
-    y.push_back(signal_of(r, signal, wheel_radius_m));
-  }
-  if (signal == StepSignal::true_v) {
+void StepTracker::add(const TelemetryRow& r) {
+  if (r.t < step_s_ - 1.0) return;
+  t_.push_back(r.t);
+  y_.push_back(signal_of(r, signal_, wheel_radius_m_));
+}
+
+StepResponse StepTracker::result(double target) const {
+  const std::vector<double>& t = t_;
+  const double step_s = step_s_;
+  std::vector<double> y = y_;
+  if (signal_ == StepSignal::true_v) {
     // Trailing mean over the rows of the last kSpeedWindowS (the first rows: what there is).
     constexpr double kSpeedWindowS = 0.1;
     std::vector<double> mean(y.size());
@@ -117,6 +143,12 @@ StepResponse step_response(const TelemetryRows& rows, StepSignal signal, double 
   out.steady_state_error = target - out.final_value;
   out.info = stepinfo(ts, ys, out.final_value, y_init);  // throws std::invalid_argument
   return out;
+}
+
+StepResponse step_response(const TelemetryRows& rows, StepSignal signal, double wheel_radius_m, double step_s, double target) {
+  StepTracker tracker(signal, wheel_radius_m, step_s);
+  for (const TelemetryRow& r : rows) tracker.add(r);
+  return tracker.result(target);
 }
 
 }  // namespace bb

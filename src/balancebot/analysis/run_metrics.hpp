@@ -1,9 +1,11 @@
 #pragma once
 /// @file run_metrics.hpp
-/// Metrics of a run computed from its telemetry rows (io/telemetry.hpp), after
-/// the run: the scenarios of `balancebot sim` report these in summary.json,
-/// and the same functions judge a recorded run of the robot (with
-/// motion-capture truth in the true_* columns).
+/// Metrics of a run computed from its telemetry rows (io/telemetry.hpp): the
+/// scenarios of `balancebot sim` report these in summary.json, and the same
+/// code judges a run of the robot (with motion-capture truth in the true_*
+/// columns). Each is a tracker fed the rows one at a time as the run makes
+/// them (`add`, in time order), so that no run keeps its telemetry in memory
+/// for its summary; the functions over a vector of rows feed a tracker.
 
 #include "balancebot/analysis/stepinfo.hpp"
 #include "balancebot/io/telemetry.hpp"
@@ -23,6 +25,18 @@ struct HoldMetrics {
   double rms_displacement_m = 0.0;
   double max_abs_theta_rad = 0.0;
 };
+class HoldTracker {
+ public:
+  explicit HoldTracker(double from_s) : from_s_(from_s) {}
+  void add(const TelemetryRow& r);
+  [[nodiscard]] HoldMetrics result() const;
+
+ private:
+  double from_s_;
+  HoldMetrics m_;
+  double sum_d2_ = 0.0;
+  int n_ = 0;
+};
 HoldMetrics hold_metrics(const TelemetryRows& rows, double from_s);
 
 /// A push at `event_s`: the largest |true_theta| and |true_x - x0| after it
@@ -34,6 +48,18 @@ struct PushMetrics {
   double max_displacement_m = 0.0;
   std::optional<double> return_time_s;
 };
+class PushTracker {
+ public:
+  explicit PushTracker(double event_s) : event_s_(event_s) {}
+  void add(const TelemetryRow& r);
+  [[nodiscard]] PushMetrics result() const;
+
+ private:
+  double event_s_;
+  PushMetrics m_;
+  double x0_ = 0.0;
+  double back_t_ = __builtin_nan("");  ///< since when the robot is back (NaN: not back)
+};
 PushMetrics push_metrics(const TelemetryRows& rows, double event_s);
 
 /// Released tilted at `release_s`: the largest |true_theta| after it and the
@@ -42,9 +68,29 @@ struct RecoveryMetrics {
   double max_abs_theta_rad = 0.0;
   std::optional<double> upright_time_s;
 };
+class RecoveryTracker {
+ public:
+  explicit RecoveryTracker(double release_s) : release_s_(release_s) {}
+  void add(const TelemetryRow& r);
+  [[nodiscard]] RecoveryMetrics result() const;
+
+ private:
+  double release_s_;
+  RecoveryMetrics m_;
+  double upright_t_ = __builtin_nan("");
+};
 RecoveryMetrics recovery_metrics(const TelemetryRows& rows, double release_s);
 
 /// Length of the true path (sum of the steps between rows).
+class DistanceTracker {
+ public:
+  void add(const TelemetryRow& r);
+  [[nodiscard]] double result() const { return distance_m_; }
+
+ private:
+  bool first_ = true;
+  double x_ = 0.0, y_ = 0.0, distance_m_ = 0.0;
+};
 double distance_travelled_m(const TelemetryRows& rows);
 
 /// A signal of the rows against the time column.
@@ -65,6 +111,20 @@ struct StepResponse {
   double initial_value = 0.0;
   double final_value = 0.0;
   double steady_state_error = 0.0;  ///< target - final_value
+};
+/// The tracker keeps the one signal from 1 s before the step on (two numbers a
+/// row), because stepinfo measures against the final value.
+class StepTracker {
+ public:
+  StepTracker(StepSignal signal, double wheel_radius_m, double step_s) : signal_(signal), wheel_radius_m_(wheel_radius_m), step_s_(step_s) {}
+  void add(const TelemetryRow& r);
+  /// @throws std::invalid_argument (from stepinfo) when the response cannot be measured.
+  [[nodiscard]] StepResponse result(double target) const;
+
+ private:
+  StepSignal signal_;
+  double wheel_radius_m_, step_s_;
+  std::vector<double> t_, y_;
 };
 /// @throws std::invalid_argument (from stepinfo) when the response cannot be measured.
 StepResponse step_response(const TelemetryRows& rows, StepSignal signal, double wheel_radius_m, double step_s, double target);

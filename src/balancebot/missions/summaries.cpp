@@ -30,26 +30,44 @@ nlohmann::json safety_summary(const RunResult& run) {
           {"transitions", s.transitions}};
 }
 
-nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& mission, double side_m, int laps,
-                              const std::string& direction, const ControllerConfig& config, const RunResult& run) {
-  const bool ccw = direction != "cw";
-  // The path metrics use the ticks from the start of the path on.
-  std::vector<Point2> truth_samples;
-  std::array<std::vector<Point2>, 3> odo_samples;
-  const double from = mission.follow_start_s();
-  for (const TelemetryRow& r : rows) {
-    if (!(r.t >= from)) continue;
-    if (std::isfinite(r.true_x) && std::isfinite(r.true_y)) truth_samples.push_back({r.true_x, r.true_y});
-    odo_samples[0].push_back({r.odo_arc_x, r.odo_arc_y});
-    odo_samples[1].push_back({r.odo_icr_x, r.odo_icr_y});
-    odo_samples[2].push_back({r.odo_gyro_x, r.odo_gyro_y});
-  }
+namespace {
+std::vector<Point2> square_reference(double side_m, const std::string& direction) {
+  std::vector<Point2> r;
+  for (const Waypoint& w : square_corners(side_m, direction != "cw")) r.push_back({w.x_m, w.y_m});
+  return r;
+}
 
-  const std::vector<Point2> reference = [&] {
-    std::vector<Point2> r;
-    for (const Waypoint& w : square_corners(side_m, ccw)) r.push_back({w.x_m, w.y_m});
-    return r;
-  }();
+std::vector<Point2> waypoints_reference(const std::vector<Waypoint>& waypoints) {
+  std::vector<Point2> r{{0.0, 0.0}};
+  for (const Waypoint& w : waypoints) r.push_back({w.x_m, w.y_m});
+  return r;
+}
+}  // namespace
+
+PathTracker::PathTracker(const WaypointMission& mission, const std::vector<Point2>& reference, bool with_odometry)
+    : truth(reference), odometry{PathErrorTracker(reference), PathErrorTracker(reference), PathErrorTracker(reference)},
+      mission_(&mission), with_odometry_(with_odometry) {}
+
+PathTracker PathTracker::square(const WaypointMission& mission, double side_m, const std::string& direction) {
+  return PathTracker(mission, square_reference(side_m, direction), true);
+}
+
+PathTracker PathTracker::waypoints(const WaypointMission& mission, const std::vector<Waypoint>& waypoints) {
+  return PathTracker(mission, waypoints_reference(waypoints), false);
+}
+
+void PathTracker::add(const TelemetryRow& r) {
+  // The start is NaN until the path starts, so rows before it compare false.
+  if (!(r.t >= mission_->follow_start_s())) return;
+  if (std::isfinite(r.true_x) && std::isfinite(r.true_y)) truth.add({r.true_x, r.true_y});
+  if (!with_odometry_) return;
+  odometry[0].add({r.odo_arc_x, r.odo_arc_y});
+  odometry[1].add({r.odo_icr_x, r.odo_icr_y});
+  odometry[2].add({r.odo_gyro_x, r.odo_gyro_y});
+}
+
+nlohmann::json square_metrics(const PathTracker& path, const WaypointMission& mission, double side_m, int laps,
+                              const std::string& direction, const ControllerConfig& config, const RunResult& run) {
   const Pose2 goal{0.0, 0.0, 0.0};
   const std::optional<GroundTruth> g = run.final_truth;
   const Pose2 truth = g ? Pose2{g->x_m, g->y_m, g->psi_rad} : Pose2{};
@@ -60,7 +78,7 @@ nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& 
                  {"completed", mission.completed()},
                  {"follow_time_s", mission.follow_time_s()}};
   m["odometry_model"] = to_string(config.odometry.model);
-  if (!truth_samples.empty()) m["path"] = path_json(path_error(reference, truth_samples));
+  if (path.truth.samples() > 0) m["path"] = path_json(path.truth.result());
   if (g) m["end_error"] = pose_error_json(end_error(goal, truth));
   const OdometryTracker& odo = run.final_state.odo;
   const OdometryModel models[3] = {OdometryModel::arc, OdometryModel::icr, OdometryModel::gyro};
@@ -68,8 +86,8 @@ nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& 
   for (int i = 0; i < 3; ++i) {
     const Pose2& p = odo.pose(models[i]);
     nlohmann::json j;
-    const auto& samples = odo_samples[static_cast<std::size_t>(i)];
-    if (!samples.empty()) j["path"] = path_json(path_error(reference, samples));
+    const PathErrorTracker& samples = path.odometry[static_cast<std::size_t>(i)];
+    if (samples.samples() > 0) j["path"] = path_json(samples.result());
     j["end_error"] = pose_error_json(end_error(goal, p));
     if (g) j["drift"] = pose_error_json(odometry_drift(p, truth));
     j["final_pose"] = {{"x_m", p.x_m}, {"y_m", p.y_m}, {"psi_rad", p.psi_rad}};
@@ -79,13 +97,8 @@ nlohmann::json square_metrics(const TelemetryRows& rows, const WaypointMission& 
   return m;
 }
 
-nlohmann::json waypoints_metrics(const TelemetryRows& rows, const WaypointMission& mission, const std::vector<Waypoint>& waypoints,
+nlohmann::json waypoints_metrics(const PathTracker& path, const WaypointMission& mission, const std::vector<Waypoint>& waypoints,
                                  const std::string& file, const ControllerConfig& config, const RunResult& run) {
-  std::vector<Point2> reference{{0.0, 0.0}}, truth_samples;
-  for (const Waypoint& w : waypoints) reference.push_back({w.x_m, w.y_m});
-  const double from = mission.follow_start_s();
-  for (const TelemetryRow& r : rows)
-    if (r.t >= from && std::isfinite(r.true_x) && std::isfinite(r.true_y)) truth_samples.push_back({r.true_x, r.true_y});
   nlohmann::json m = nlohmann::json::object();
   nlohmann::json points = nlohmann::json::array();
   for (const Waypoint& w : waypoints) points.push_back({w.x_m, w.y_m});
@@ -95,7 +108,7 @@ nlohmann::json waypoints_metrics(const TelemetryRows& rows, const WaypointMissio
                     {"completed", mission.completed()},
                     {"follow_time_s", std::isfinite(mission.follow_time_s()) ? nlohmann::json(mission.follow_time_s()) : nlohmann::json(nullptr)}};
   m["odometry_model"] = to_string(config.odometry.model);
-  if (truth_samples.size() >= 2) m["path"] = path_json(path_error(reference, truth_samples));
+  if (path.truth.samples() >= 2) m["path"] = path_json(path.truth.result());
   if (run.final_truth) {
     const Waypoint& last = waypoints.back();
     const GroundTruth& g = *run.final_truth;

@@ -442,15 +442,19 @@ class ControlProcess {
     panel_ = std::make_unique<PanelMission>(gated_ ? static_cast<Mission&>(*gated_) : *mission_, pause_.get(), red_.get(), green_.get(), dt_);
   }
 
-  /// The telemetry file, teed to the station and the status line. Rows are
-  /// kept for the metrics where there are any (a bounded run); a long run on
-  /// the robot keeps only the file.
+  /// The telemetry file, teed to the station and the status line. The
+  /// mission's metrics take each row as it goes by (none is kept), so a run
+  /// of any length has them.
   void open_telemetry() {
     csv_path_ = (dir_ / "telemetry.csv").string();
-    if (p_.pil || path_) {
-      rows_.reserve(static_cast<std::size_t>(std::min(p_.duration_s, 600.0) / dt_) + 16);
-      ro_.record = &rows_;
-    }
+    if (path_)
+      path_metrics_ = std::make_unique<PathTracker>(o_.mission == "waypoints" ? PathTracker::waypoints(*path_, p_.waypoints)
+                                                                            : PathTracker::square(*path_, o_.side_m, o_.direction));
+    ro_.observe = [this](const TelemetryRow& r) {
+      hold_.add(r);
+      distance_.add(r);
+      if (path_metrics_) path_metrics_->add(r);
+    };
     AsyncTelemetryOptions wopt;
     wopt.overflow = o_.fast ? AsyncTelemetryOptions::Overflow::wait : AsyncTelemetryOptions::Overflow::drop;
     writer_ = std::make_unique<AsyncTelemetryWriter>(csv_path_, wopt);
@@ -512,17 +516,18 @@ class ControlProcess {
   /// The mission's own keys: the hold's displacement, the rc drive's distance, the path's metrics.
   void mission_metrics(nlohmann::json& s) const {
     if (o_.mission == "balance" && r_.final_truth) {
-      const HoldMetrics m = hold_metrics(rows_, tl_.release_s);
+      const HoldMetrics m = hold_.result();
       s["release_time_s"] = tl_.release_s;
       s["max_displacement_m"] = m.max_displacement_m;
       s["rms_displacement_m"] = m.rms_displacement_m;
       if (!r_.final_truth->pose_only) s["max_abs_theta_rad"] = m.max_abs_theta_rad;
     }
-    if (o_.mission == "rc" && ro_.record) s["distance_m"] = distance_travelled_m(rows_);
-    if (path_) {
-      const nlohmann::json m = square_metrics(rows_, *path_, o_.side_m, o_.laps, o_.direction, cfg_, r_);
+    if (o_.mission == "rc") s["distance_m"] = distance_.result();
+    if (path_metrics_) {
+      const nlohmann::json m = o_.mission == "waypoints"
+                                   ? waypoints_metrics(*path_metrics_, *path_, p_.waypoints, o_.waypoints_path, cfg_, r_)
+                                   : square_metrics(*path_metrics_, *path_, o_.side_m, o_.laps, o_.direction, cfg_, r_);
       for (const auto& [k, v] : m.items()) s[k] = v;
-      if (o_.mission == "waypoints") s.erase("square");
     }
   }
 
@@ -599,7 +604,9 @@ class ControlProcess {
   std::unique_ptr<LiveGatedMission> gated_;
   std::unique_ptr<PanelMission> panel_;
   std::string csv_path_;
-  TelemetryRows rows_;
+  HoldTracker hold_{tl_.release_s};
+  DistanceTracker distance_;
+  std::unique_ptr<PathTracker> path_metrics_;
   std::unique_ptr<AsyncTelemetryWriter> writer_;
   RealtimeStatus rt_;
   ThreadPolicies threads_;

@@ -271,7 +271,7 @@ TEST(PilWorld, RuntimeBalancesTheSimulatedRobotThroughTheDrivers) {
   ro.params = r.cfg.runtime;
   ro.startup.pulse_until_armed = true;
   std::vector<TelemetryRow> rows;
-  ro.record = &rows;
+  ro.observe = [&rows](const TelemetryRow& row) { rows.push_back(row); };
   const RunResult res = run_mission(be, mission, make_control_constants(r.cfg), ro);
   EXPECT_FALSE(res.fell);
   EXPECT_EQ(res.ticks, 1001);
@@ -378,7 +378,7 @@ Reaction run_with(const char* board, bool realtime, std::function<void(PilDevice
   ro.params = r.cfg.runtime;
   ro.startup.pulse_until_armed = true;
   std::vector<TelemetryRow> rows;
-  ro.record = &rows;
+  ro.observe = [&rows](const TelemetryRow& row) { rows.push_back(row); };
   (void)run_mission(be, mission, make_control_constants(r.cfg), ro);
   Reaction out;
   for (const TelemetryRow& row : rows) {

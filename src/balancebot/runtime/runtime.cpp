@@ -174,7 +174,7 @@ class TickLoop {
     return out.command;
   }
 
-  /// The tick's duration and overruns, its row to the sink, the run's record.
+  /// The tick's duration and overruns, its row to the sink, the run's metrics.
   void account(std::int64_t k, double tick_start, const ActuatorCommand& cmd, TelemetryRow& row) {
     const double duration = backend_.now_s() - tick_start;
     if (duration > o_.dt_s) {
@@ -190,7 +190,7 @@ class TickLoop {
     row.tick_duration = duration;
     row.overruns = static_cast<double>(res_.overruns);
     if (o_.sink) o_.sink->write(row);
-    if (o_.record) o_.record->push_back(row);
+    if (o_.observe) o_.observe(row);
     res_.ticks += 1;
     res_.end_time_s = tick_time(k, o_.dt_s);
   }

@@ -34,6 +34,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -58,7 +59,9 @@ struct RuntimeOptions {
   StartupPlan startup;
   ArmRequests* requests = nullptr;        ///< arm/disarm from outside the loop (may be null)
   TelemetrySink* sink = nullptr;          ///< where rows go (may be null)
-  std::vector<TelemetryRow>* record = nullptr;  ///< rows kept in memory for the analysis (may be null)
+  /// Each row after the sink has it, for the run's metrics (may be empty):
+  /// the metrics are computed as the rows go by, never from rows kept.
+  std::function<void(const TelemetryRow&)> observe;
   /// Set from outside the loop (a signal handler: the flag must be lock-free)
   /// to end the run after the current tick; the backend is halted as on every way out.
   const std::atomic<bool>* stop = nullptr;

@@ -67,7 +67,7 @@ RuntimeOptions options(double duration_s, std::vector<TelemetryRow>* rows = null
   RuntimeOptions o;
   o.dt_s = 0.01;
   o.duration_s = duration_s;
-  o.record = rows;
+  if (rows) o.observe = [rows](const TelemetryRow& r) { rows->push_back(r); };
   o.startup.arm_at_s = 1.2;  // after the 1 s gyro-bias calibration of the seed configuration
   return o;
 }

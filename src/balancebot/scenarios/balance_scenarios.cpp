@@ -11,15 +11,6 @@ namespace bb {
 
 namespace {
 
-/// Room for every row of the run (one per tick, at most 10^6 reserved), so
-/// the rows kept for the metrics are allocated once, not grown tick by tick.
-TelemetryRows reserved_rows(const ScenarioContext& ctx) {
-  TelemetryRows rows;
-  const double ticks = std::ceil(ctx.duration_s() / ctx.dt_s()) + 2.0;
-  rows.reserve(static_cast<std::size_t>(std::clamp(ticks, 0.0, 1e6)));
-  return rows;
-}
-
 using Timeline = BalanceTimeline;
 Timeline timeline(const Config& cfg) { return balance_timeline(cfg); }
 
@@ -36,12 +27,13 @@ SimBackend::Hook held_until(const ScenarioContext& ctx, const PlantState& held, 
 
 /// Runs `mission` on a simulator started upright at rest, held until the
 /// release and armed by command at the arm time.
-ScenarioOutcome run_held_mission(ScenarioContext& ctx, Mission& mission, const Timeline& tl, TelemetryRows& rows,
-                                 SimBackend::Hook extra = {}) {
+/// Each row goes to `observe`, for the metrics.
+ScenarioOutcome run_held_mission(ScenarioContext& ctx, Mission& mission, const Timeline& tl,
+                                 std::function<void(const TelemetryRow&)> observe, SimBackend::Hook extra = {}) {
   Simulator sim = make_simulator(ctx);
   sim.reset(PlantState{});
   SimBackend backend(sim, ctx.dt_s(), held_until(ctx, PlantState{}, tl.release_s, std::move(extra)), ctx.options.realtime);
-  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  RuntimeOptions ro = make_runtime_options(ctx, std::move(observe));
   ro.startup.arm_at_s = tl.arm_s;
   return run_on_sim(ctx, backend, mission, ro);
 }
@@ -63,13 +55,13 @@ ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* 
   const double step = ctx.options.step.value_or(default_step);
   const Timeline tl = timeline(ctx.config);
   StepMission mission(kind, step, tl.event_s);
-  TelemetryRows rows = reserved_rows(ctx);
-  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
+  StepTracker tracker(signal, ctx.config.robot.wheel_radius_m, tl.event_s);
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, [&tracker](const TelemetryRow& r) { tracker.add(r); });
   out.metrics["step"] = step;
   out.metrics["signal"] = signal_name;
   out.metrics["event_time_s"] = tl.event_s;
   try {
-    out.metrics["stepinfo"] = step_json(step_response(rows, signal, ctx.config.robot.wheel_radius_m, tl.event_s, step));
+    out.metrics["stepinfo"] = step_json(tracker.result(step));
   } catch (const std::invalid_argument& e) {
     out.metrics["stepinfo"] = nullptr;
     out.metrics["stepinfo_error"] = e.what();
@@ -83,9 +75,9 @@ ScenarioOutcome run_step(ScenarioContext& ctx, double default_step, const char* 
 ScenarioOutcome run_balance(ScenarioContext& ctx) {
   const Timeline tl = timeline(ctx.config);
   HoldMission mission;
-  TelemetryRows rows = reserved_rows(ctx);
-  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
-  const HoldMetrics m = hold_metrics(rows, tl.release_s);
+  HoldTracker hold(tl.release_s);
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, [&hold](const TelemetryRow& r) { hold.add(r); });
+  const HoldMetrics m = hold.result();
   out.metrics["release_time_s"] = tl.release_s;
   out.metrics["max_displacement_m"] = m.max_displacement_m;
   out.metrics["rms_displacement_m"] = m.rms_displacement_m;
@@ -114,15 +106,15 @@ ScenarioOutcome run_push(ScenarioContext& ctx) {
   const double impulse = ctx.options.impulse_ns.value_or(0.2);
   const Timeline tl = timeline(ctx.config);
   HoldMission mission;
-  TelemetryRows rows = reserved_rows(ctx);
+  PushTracker push(tl.event_s);
   bool pushed = false;
-  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows, [&pushed, tl, impulse](Simulator& s, double t) {
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, [&push](const TelemetryRow& r) { push.add(r); }, [&pushed, tl, impulse](Simulator& s, double t) {
     if (!pushed && t >= tl.event_s - 1e-9) {
       s.apply_impulse(impulse);
       pushed = true;
     }
   });
-  const PushMetrics m = push_metrics(rows, tl.event_s);
+  const PushMetrics m = push.result();
   const bool recovered = !out.run.fell && is_armed(out.run.final_state.safety.mode) && m.have_x0;
   out.metrics["impulse_ns"] = impulse;
   out.metrics["event_time_s"] = tl.event_s;
@@ -191,11 +183,11 @@ ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
       },
       ctx.options.realtime);
   HoldMission mission;
-  TelemetryRows rows = reserved_rows(ctx);
-  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  RecoveryTracker recovery(release);
+  RuntimeOptions ro = make_runtime_options(ctx, [&recovery](const TelemetryRow& r) { recovery.add(r); });
   ro.startup.force_armed_at_s = last_held;
   ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
-  const RecoveryMetrics m = recovery_metrics(rows, release);
+  const RecoveryMetrics m = recovery.result();
   const bool recovered = !out.run.fell && is_armed(out.run.final_state.safety.mode) && m.upright_time_s.has_value();
   out.metrics["initial_tilt_rad"] = tilt;
   out.metrics["initial_rate_radps"] = rate;
@@ -212,9 +204,9 @@ ScenarioOutcome run_rc(ScenarioContext& ctx) {
   if (ctx.rc_script.empty()) throw ScenarioOptionError("scenario rc needs --rc-script FILE (lines t,throttle,turn[,arm])");
   const Timeline tl = timeline(ctx.config);
   RcMission mission(tl.release_s);
-  TelemetryRows rows = reserved_rows(ctx);
-  ScenarioOutcome out = run_held_mission(ctx, mission, tl, rows);
-  out.metrics["distance_m"] = distance_travelled_m(rows);
+  DistanceTracker distance;
+  ScenarioOutcome out = run_held_mission(ctx, mission, tl, [&distance](const TelemetryRow& r) { distance.add(r); });
+  out.metrics["distance_m"] = distance.result();
   out.metrics["release_time_s"] = tl.release_s;
   out.metrics["safety"] = safety_summary(out.run);
   return out;

@@ -44,7 +44,7 @@ Simulator make_simulator(const ScenarioContext& ctx) {
   return sim;
 }
 
-RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<TelemetryRow>* record) {
+RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::function<void(const TelemetryRow&)> observe) {
   RuntimeOptions ro;
   ro.dt_s = ctx.dt_s();
   ro.duration_s = ctx.duration_s();
@@ -53,7 +53,7 @@ RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<Tele
   ro.after_fall_s = ctx.options.after_fall_s;
   ro.params = ctx.config.runtime;
   ro.sink = ctx.sink;
-  ro.record = record;
+  ro.observe = std::move(observe);
   ro.requests = ctx.requests;
   ro.live = ctx.live;
   return ro;

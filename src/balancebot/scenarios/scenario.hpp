@@ -16,11 +16,11 @@
 ///          sim.reset(bb::PlantState{});                   // upright at rest
 ///          bb::SimBackend backend(sim, ctx.dt_s(), bb::rc_script_hook(ctx.rc_script), ctx.options.realtime);
 ///          bb::HoldMission mission;                       // or a step, RC, waypoints
-///          std::vector<bb::TelemetryRow> rows;
-///          bb::RuntimeOptions ro = bb::make_runtime_options(ctx, &rows);
+///          bb::HoldTracker hold(1.0);                     // a metric, fed each row
+///          bb::RuntimeOptions ro = bb::make_runtime_options(ctx, [&](const bb::TelemetryRow& r) { hold.add(r); });
 ///          ro.startup.arm_at_s = 1.0;
 ///          bb::ScenarioOutcome out = bb::run_on_sim(ctx, backend, mission, ro);
-///          out.metrics["my_metric"] = ...;                // from rows, merged into summary.json
+///          out.metrics["my_metric"] = hold.result().max_displacement_m;  // merged into summary.json
 ///          return out;
 ///        }
 ///
@@ -154,8 +154,8 @@ struct ScenarioContext {
 /// ctx.faults scheduled.
 Simulator make_simulator(const ScenarioContext& ctx);
 /// RuntimeOptions of the run: control period, ctx.duration_s(), stop on fall (after --after-fall),
-/// the `runtime` section, ctx.sink and `record` (rows kept for the metrics; may be null).
-RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::vector<TelemetryRow>* record);
+/// the `runtime` section, ctx.sink and `observe` (each row, for the metrics; may be empty).
+RuntimeOptions make_runtime_options(const ScenarioContext& ctx, std::function<void(const TelemetryRow&)> observe);
 
 /// |true pitch| beyond which no fall can be stopped: the body counts as down
 /// (as when it lies on the ground) for the "motors driven while down" count.

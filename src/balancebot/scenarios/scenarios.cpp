@@ -31,7 +31,7 @@ ScenarioOutcome run_fall(ScenarioContext& ctx) {
   schedule_impulse_at_start(ctx, sim);
   SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
   OpenLoopMission mission(ActuatorCommand{0.0, 0.0, false});
-  ScenarioOutcome out = run_on_sim(ctx, backend, mission, make_runtime_options(ctx, nullptr));
+  ScenarioOutcome out = run_on_sim(ctx, backend, mission, make_runtime_options(ctx, {}));
   out.metrics["initial_tilt_rad"] = ctx.options.initial_tilt_rad;
   out.metrics["ground_contact_angle_rad"] = ctx.plant.sim.ground_contact_angle_rad;
   out.metrics["wheel_travel_m"] = out.run.final_truth.value_or(GroundTruth{}).x_m;
@@ -55,7 +55,7 @@ ScenarioOutcome run_open_loop(ScenarioContext& ctx) {
   cmd.motors_enabled = true;
   SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
   OpenLoopMission mission(cmd);
-  ScenarioOutcome out = run_on_sim(ctx, backend, mission, make_runtime_options(ctx, nullptr));
+  ScenarioOutcome out = run_on_sim(ctx, backend, mission, make_runtime_options(ctx, {}));
   const GroundTruth g = sim.truth();
   out.metrics["duty"] = ctx.options.duty;
   out.metrics["turn_duty"] = ctx.options.turn_duty;

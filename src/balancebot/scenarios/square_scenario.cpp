@@ -16,13 +16,12 @@ ScenarioOutcome run_waypoints(ScenarioContext& ctx) {
   sim.reset(PlantState{});
   SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
   WaypointMission mission(ctx.config.planning, waypoints);
-  TelemetryRows rows;
-  rows.reserve(20000);
-  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  PathTracker path = PathTracker::waypoints(mission, waypoints);
+  RuntimeOptions ro = make_runtime_options(ctx, [&path](const TelemetryRow& r) { path.add(r); });
   ro.startup.pulse_until_armed = true;
   ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
 
-  out.metrics = waypoints_metrics(rows, mission, waypoints, o.waypoints_path, ctx.config, out.run);
+  out.metrics = waypoints_metrics(path, mission, waypoints, o.waypoints_path, ctx.config, out.run);
   return out;
 }
 
@@ -33,13 +32,12 @@ ScenarioOutcome run_square(ScenarioContext& ctx) {
   sim.reset(PlantState{});
   SimBackend backend(sim, ctx.dt_s(), rc_script_hook(ctx.rc_script), ctx.options.realtime);
   WaypointMission mission(ctx.config.planning, square_waypoints(o.side_m, o.laps, ccw));
-  TelemetryRows rows;
-  rows.reserve(20000);
-  RuntimeOptions ro = make_runtime_options(ctx, &rows);
+  PathTracker path = PathTracker::square(mission, o.side_m, o.direction);
+  RuntimeOptions ro = make_runtime_options(ctx, [&path](const TelemetryRow& r) { path.add(r); });
   ro.startup.pulse_until_armed = true;
   ScenarioOutcome out = run_on_sim(ctx, backend, mission, ro);
 
-  out.metrics = square_metrics(rows, mission, o.side_m, o.laps, o.direction, ctx.config, out.run);
+  out.metrics = square_metrics(path, mission, o.side_m, o.laps, o.direction, ctx.config, out.run);
   return out;
 }
 
