@@ -53,7 +53,8 @@ nlohmann::json run_json(const ReportRun& r) {
   // The verdict the headline shows (and a sweep counts a success by): PASS when every target is met.
   const RunVerdict v = run_verdict(r.summary, r.label);
   return {{"label", r.label},
-          {"rows", r.log.rows.size()},
+          {"rows", r.file_rows},
+          {"rows_shown", r.log.rows.size()},
           {"stopped_early", r.log.stopped_early},
           {"problem", r.log.problem},
           {"config_source", r.config_source},
@@ -93,7 +94,9 @@ void setup_report(CLI::App& root) {
     if (o->common.json) {
       std::cout << j.dump(2) << "\n";
     } else {
-      std::cout << "wrote " << out << " (" << run.log.rows.size() << " rows)\n";
+      std::cout << "wrote " << out << " (" << run.file_rows << " rows";
+      if (run.thinned_every > 1) std::cout << ", shown as " << run.log.rows.size();
+      std::cout << ")\n";
       if (o->mcap) std::cout << "wrote " << j["telemetry_mcap"]["path"].get<std::string>() << "\n";
     }
   });

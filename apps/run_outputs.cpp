@@ -160,6 +160,10 @@ ReportRun load_run(const std::string& path, const Config& fallback_config, const
   }
   CheckedSource where;
   if (checked) where = {source, mcap};
+  if (run.thinned_every > 1) {  // the model runs tick by tick, and the rows shown are not ticks
+    run.summary["report_note"] = "no linear model prediction: the log is thinned for the page (" + std::to_string(run.file_rows) + " rows)";
+    return run;
+  }
   try {
     add_linear_prediction(run, where);
   } catch (const UsageError&) {
@@ -202,8 +206,15 @@ std::string text_if_exists(const std::filesystem::path& p) {
 }
 }  // namespace
 
-nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& run, const std::string& compression) {
+nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& shown, const std::string& compression) {
   const std::filesystem::path d(dir);
+  // The MCAP file holds every row: a log thinned for the page is read again, whole.
+  ReportRun whole;
+  if (shown.thinned_every > 1) {
+    whole = shown;
+    whole.log = read_telemetry_csv((d / "telemetry.csv").string());
+  }
+  const ReportRun& run = shown.thinned_every > 1 ? whole : shown;
   const std::string path = (d / "telemetry.mcap").string();
   const McapExportOptions options = run_mcap_options(run, text_if_exists(d / "config.yaml"), text_if_exists(d / "summary.json"),
                                                      command_line(), parse_mcap_compression(compression));

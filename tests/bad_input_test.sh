@@ -5,6 +5,8 @@
 #     existing run untouched);
 #   - Ctrl-C (SIGINT) and SIGTERM end `sim` like `run`: the rows so far, a
 #     summary saying it was stopped, and the report;
+#   - a run killed outright into an existing run's folder leaves its own rows,
+#     never beside the old run's summary and report;
 #   - a hard push throws the robot down without breaking the physics;
 #   - a seed outside [0, 2^64) is refused.
 set -uo pipefail
@@ -46,6 +48,19 @@ for sig in INT TERM; do
   check "SIG$sig: the rows so far are kept" "[ \$(wc -l < $T/rt-$sig/telemetry.csv) -gt 50 ]"
   check "SIG$sig: the text says stopped by a signal" "grep -q 'stopped by a signal' $T/rt-$sig.txt"
 done
+
+# A run killed outright (SIGKILL) into an existing run's folder leaves its own
+# rows and configuration, never beside the old run's summary or report.
+"$BIN" sim --scenario balance --duration 60 --realtime --out "$T/run" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 100); do [ ! -e "$T/run/summary.json" ] && break; sleep 0.1; done
+sleep 1
+kill -KILL $pid
+wait $pid 2> /dev/null
+check "a killed run leaves no summary of the run before it" "[ ! -e $T/run/summary.json ]"
+check "a killed run leaves no report of the run before it" "[ ! -e $T/run/report.html ]"
+check "a killed run leaves its own rows" "[ \$(wc -l < $T/run/telemetry.csv) -gt 20 ]"
+check "a killed run leaves its configuration" "[ -s $T/run/config.yaml ]"
 
 # A hard push throws the robot down; the physics stays sane (it once blew up
 # within a tick: a pose of -1.8e14 m at -5 N s, reported as a fall).

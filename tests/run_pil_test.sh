@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `balancebot run --board pil`: the robot's code path (drivers, runtime,
 # control step, supervisor) on simulated devices. Its metrics agree with
-# `balancebot sim` of the same mission within 10 %; a SIGKILL of the control
+# `balancebot sim` of the same mission within 10 % (a waypoint list's path is
+# measured against its waypoints); a SIGKILL of the control
 # process leaves every PWM `enable` at 0 within 50 ms, and a debugger holding
 # it within 100 ms (no tick for 3 periods); signals stop it cleanly;
 # bad input is refused with exit code 2. $1 = path to the balancebot binary.
@@ -53,6 +54,14 @@ for c in pid lqr; do
   jq -e '.square.completed == true and .fell == false' "$P" > /dev/null || fail "pil square $c not completed: $(jq -c '{square, fell, safety}' "$P")"
   for k in .square.follow_time_s .path.rms_cross_track_m .path.max_cross_track_m; do compare "$k" "$P" "$S"; done
 done
+
+# --- A waypoint list: the summary measures the path against the waypoints the
+# robot was given, as sim's does (not against the square).
+"$BIN" run --board pil --mission waypoints --waypoints "$(dirname "$0")/../examples/slalom.yaml" --fast --out "$T/pil-slalom" > /dev/null ||
+  fail "run --board pil --mission waypoints"
+jq -e '.waypoints.completed == true and .waypoints.count == 5 and (has("square") | not) and .end_error.distance_m < 0.05 and
+       .path.max_cross_track_m < 0.1 and .path.samples > 1000' "$T/pil-slalom/summary.json" > /dev/null ||
+  fail "run --mission waypoints: $(jq -c '{waypoints: (.waypoints | del(.points)), end_error, path}' "$T/pil-slalom/summary.json")"
 
 # --- Real time: SIGKILL the control process; the supervisor turns every PWM off.
 "$BIN" run --board pil --mission balance --duration 30 --out "$T/kill" > "$T/kill.out" 2> "$T/kill.err" &

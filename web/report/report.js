@@ -108,8 +108,10 @@
     meta.textContent = `${DATA.generator} · ${runs.length} run${multi ? "s" : ""} · ` +
       runs.map((r) => `${r.label}: ${r.n} rows, ${r.n ? fmt(r.cols.t[r.n - 1] - r.cols.t[0]) : 0} s`).join(" · ");
     h.append(meta);
-    for (const r of runs)
+    for (const r of runs) {
       if (r.problem) h.append(el("p", { class: "warn", text: `${r.label}: ${r.problem}` }));
+      if (r.note) h.append(el("p", { class: "meta", text: `${r.label}: ${r.note}` }));
+    }
   }
 
   function table(headers, rows) {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
 
 namespace bb {
 
@@ -72,7 +73,7 @@ bool TelemetryLog::has_column(const std::string& name) const {
   return false;
 }
 
-TelemetryLog read_telemetry_csv(const std::string& path) {
+TelemetryLog read_telemetry_csv(const std::string& path, const std::function<void(const TelemetryRow&)>& each, std::size_t* rows_read) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   TelemetryLog log;
@@ -94,7 +95,7 @@ TelemetryLog read_telemetry_csv(const std::string& path) {
   }
   if (const std::string twice = repeated_column(log.columns); !twice.empty()) throw std::runtime_error(path + ":1: " + twice);
   if (!log.has_column("t")) throw std::runtime_error(path + ": header has no 't' column");
-  std::size_t line_no = 1;
+  std::size_t line_no = 1, n = 0;
   while (true) {
     const bool got = static_cast<bool>(std::getline(in, line));
     if (!got) break;
@@ -102,7 +103,7 @@ TelemetryLog read_telemetry_csv(const std::string& path) {
     if (in.eof()) {  // last line without a newline: cut off mid-write
       log.stopped_early = true;
       log.problem = path + ":" + std::to_string(line_no) + ": last row is incomplete (no end of line); read " +
-                    std::to_string(log.rows.size()) + " rows before it";
+                    std::to_string(n) + " rows before it";
       break;
     }
     TelemetryRow row;
@@ -131,12 +132,34 @@ TelemetryLog read_telemetry_csv(const std::string& path) {
     if (bad.empty() && field != members.size()) bad = "has " + std::to_string(field) + " fields, the header " + std::to_string(members.size());
     if (!bad.empty()) {
       log.stopped_early = true;
-      log.problem = path + ":" + std::to_string(line_no) + ": " + bad + "; read " + std::to_string(log.rows.size()) + " rows before it";
+      log.problem = path + ":" + std::to_string(line_no) + ": " + bad + "; read " + std::to_string(n) + " rows before it";
       break;
     }
-    log.rows.push_back(row);
+    each(row);
+    ++n;
   }
+  if (rows_read) *rows_read = n;
   return log;
+}
+
+TelemetryLog read_telemetry_csv(const std::string& path) {
+  std::vector<TelemetryRow> rows;
+  TelemetryLog log = read_telemetry_csv(path, [&rows](const TelemetryRow& r) { rows.push_back(r); }, nullptr);
+  log.rows = std::move(rows);
+  return log;
+}
+
+std::size_t count_lines(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  std::array<char, 1 << 16> buf{};
+  std::size_t n = 0;
+  while (in) {
+    in.read(buf.data(), buf.size());
+    const auto got = static_cast<std::size_t>(in.gcount());
+    for (std::size_t i = 0; i < got; ++i) n += buf[i] == '\n';
+  }
+  return n;
 }
 
 }  // namespace bb

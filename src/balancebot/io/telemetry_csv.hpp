@@ -6,7 +6,9 @@
 
 #include "balancebot/io/telemetry.hpp"
 
+#include <cstddef>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -59,5 +61,16 @@ struct TelemetryLog {
 
 /// @throws std::runtime_error if the file cannot be opened or has no valid header.
 TelemetryLog read_telemetry_csv(const std::string& path);
+
+/// The same file read row by row: each good row goes to `each` (in file
+/// order) and none is kept, so `rows` of the result stays empty; the number
+/// read is `*rows_read`.
+/// @throws std::runtime_error if the file cannot be opened or has no valid header.
+TelemetryLog read_telemetry_csv(const std::string& path, const std::function<void(const TelemetryRow&)>& each, std::size_t* rows_read);
+
+/// The number of lines in a file (its newlines), counted without parsing:
+/// the size of the work before it is done.
+/// @throws std::runtime_error if the file cannot be opened.
+std::size_t count_lines(const std::string& path);
 
 }  // namespace bb

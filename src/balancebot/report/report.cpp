@@ -4,6 +4,7 @@
 #include "balancebot/analysis/run_targets.hpp"
 #include "balancebot/control/safety.hpp"
 #include "balancebot/report/design_page.hpp"
+#include "balancebot/report/report_input.hpp"
 #include "balancebot/io/embedded_files.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -16,6 +17,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 namespace bb {
 
@@ -56,6 +59,41 @@ std::string encode_column(const std::vector<TelemetryRow>& rows, double Telemetr
   return base64_encode(bytes);
 }
 
+/// A long log's rows thinned for the page (kReportMaxRows): each bucket of
+/// `every` rows becomes its least and its greatest value of every column (NaN
+/// where the bucket has none), at the bucket's first and last time.
+class RowThinner {
+ public:
+  explicit RowThinner(std::size_t every) : every_(every) {}
+  void add(const TelemetryRow& r) {
+    if (n_ == 0) {
+      lo_ = hi_ = r;
+    } else {
+      for (const auto& c : kTelemetryColumns) {
+        if (c.member == &TelemetryRow::t) continue;
+        lo_.*(c.member) = std::fmin(lo_.*(c.member), r.*(c.member));
+        hi_.*(c.member) = std::fmax(hi_.*(c.member), r.*(c.member));
+      }
+      hi_.t = r.t;
+    }
+    if (++n_ == every_) flush();
+  }
+  std::vector<TelemetryRow> finish() {
+    if (n_ > 0) flush();
+    return std::move(rows_);
+  }
+
+ private:
+  void flush() {
+    rows_.push_back(lo_);
+    if (n_ > 1) rows_.push_back(hi_);
+    n_ = 0;
+  }
+  std::size_t every_, n_ = 0;
+  TelemetryRow lo_, hi_;
+  std::vector<TelemetryRow> rows_;
+};
+
 }  // namespace
 
 std::string base64_encode(std::string_view in) {
@@ -81,7 +119,7 @@ std::string base64_encode(std::string_view in) {
   return out;
 }
 
-ReportRun load_report_run(const std::string& dir, const Config& fallback_config, const std::string& fallback_source) {
+ReportRun load_report_run(const std::string& dir, const Config& fallback_config, const std::string& fallback_source, std::size_t max_rows) {
   namespace fs = std::filesystem;
   ReportRun run;
   const fs::path d(dir);
@@ -89,7 +127,25 @@ ReportRun load_report_run(const std::string& dir, const Config& fallback_config,
   if (run.label.empty() || run.label == ".") run.label = fs::absolute(d).lexically_normal().parent_path().filename().string();
   const fs::path csv = d / "telemetry.csv";
   if (!fs::exists(csv)) throw std::runtime_error(csv.string() + ": no such file (is " + dir + " a run directory?)");
-  run.log = read_telemetry_csv(csv.string());
+  // The size of the work first: a log too long for the page is thinned as it is read.
+  const std::size_t lines = count_lines(csv.string());
+  const std::size_t file_rows = lines > 0 ? lines - 1 : 0;
+  if (max_rows >= 2 && file_rows > max_rows) {
+    run.thinned_every = (2 * file_rows + max_rows - 1) / max_rows;
+    RowThinner thin(run.thinned_every);
+    ReportTimeCheck times(csv.string(), false);
+    run.log = read_telemetry_csv(
+        csv.string(),
+        [&](const TelemetryRow& r) {
+          times.add(r.t);
+          thin.add(r);
+        },
+        &run.file_rows);
+    run.log.rows = thin.finish();
+  } else {
+    run.log = read_telemetry_csv(csv.string());
+    run.file_rows = run.log.rows.size();
+  }
   const fs::path summary = d / "summary.json";
   if (fs::exists(summary)) {
     try {
@@ -143,6 +199,10 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
                      {"com_height_m", run.config.robot.com_height_m},
                      {"baseline_m", run.config.robot.baseline_m}};
     r["problem"] = run.log.stopped_early ? run.log.problem : "";
+    if (run.thinned_every > 1)
+      r["note"] = std::to_string(run.file_rows) + " rows of telemetry shown as " + std::to_string(run.log.rows.size()) +
+                  ": the least and the greatest value of each column over every " + std::to_string(run.thinned_every) +
+                  " rows (the telemetry file has them all)";
     r["t"] = encode_column<double>(run.log.rows, &TelemetryRow::t);
     nlohmann::json data = nlohmann::json::object();
     for (const auto& name : run.log.columns) {

@@ -36,15 +36,29 @@ struct ReportRun {
   std::string config_source;                          ///< where `config` came from, shown in the report
   TelemetryLog log;
   std::vector<ReportPrediction> predictions;
+  std::size_t file_rows = 0;     ///< rows in the telemetry file
+  std::size_t thinned_every = 1; ///< rows of the file per pair of rows in `log` (1: `log` holds every row)
 };
+
+/// The most rows a report holds of a run (1000 s at 100 Hz). A longer log is
+/// read as a stream and thinned: each bucket of `ReportRun::thinned_every`
+/// rows becomes two, the least and the greatest value of every column over the
+/// bucket (at its first and its last time), so each excursion stays on the
+/// plots, and neither the memory the report takes nor the page grows with the
+/// length of the run.
+inline constexpr std::size_t kReportMaxRows = 100000;
 
 /// Reads a run directory: DIR/telemetry.csv (required), DIR/summary.json and
 /// DIR/config.yaml when present; without config.yaml, `fallback_config` is used
 /// (and named as such in the report). A truncated CSV is read up to its last
-/// good row and the report says where it stopped.
+/// good row and the report says where it stopped. A log of more than
+/// `max_rows` rows is thinned to at most that many (kReportMaxRows), its times
+/// checked row by row as it is read (report_input.hpp).
 /// @throws std::runtime_error if telemetry.csv is missing or unreadable or summary.json is not JSON.
+/// @throws ReportInputError (report_input.hpp) for a thinned log's bad time.
 /// @throws ConfigError if DIR/config.yaml is invalid.
-ReportRun load_report_run(const std::string& dir, const Config& fallback_config, const std::string& fallback_source);
+ReportRun load_report_run(const std::string& dir, const Config& fallback_config, const std::string& fallback_source,
+                          std::size_t max_rows = kReportMaxRows);
 
 /// The whole page.
 std::string render_report_html(const std::vector<ReportRun>& runs, const std::string& title);

@@ -16,18 +16,8 @@ namespace {
 std::string seconds_text(double v) { return std::isnan(v) ? std::string("empty (NaN)") : measurement_number_text(v) + " s"; }
 
 void check_times(const TelemetryLog& log, const std::string& source, bool mcap) {
-  const std::string limit = measurement_number_text(kMaxReportTime_s) + " s";
-  for (std::size_t i = 0; i < log.rows.size(); ++i) {
-    const double t = log.rows[i].t;
-    const auto refuse = [&](const std::string& why) {
-      throw ReportInputError(report_row_place(source, mcap, i) + ", column t: " + why);
-    };
-    if (!std::isfinite(t)) refuse(seconds_text(t) + " is not a time (every row needs a finite t)");
-    if (!(std::abs(t) <= kMaxReportTime_s)) refuse(seconds_text(t) + " is absurd (beyond " + limit + ")");
-    if (i > 0 && !(t > log.rows[i - 1].t))
-      refuse(seconds_text(t) + " is not after the previous row's " + seconds_text(log.rows[i - 1].t) +
-             " (times must increase from row to row)");
-  }
+  ReportTimeCheck check(source, mcap);
+  for (const TelemetryRow& r : log.rows) check.add(r.t);
 }
 
 void check_event_time(const nlohmann::json& summary, double first_t, const std::string& summary_source) {
@@ -43,6 +33,19 @@ void check_event_time(const nlohmann::json& summary, double first_t, const std::
 }
 
 }  // namespace
+
+void ReportTimeCheck::add(double t) {
+  const auto refuse = [&](const std::string& why) {
+    throw ReportInputError(report_row_place(source_, mcap_, i_) + ", column t: " + why);
+  };
+  if (!std::isfinite(t)) refuse(seconds_text(t) + " is not a time (every row needs a finite t)");
+  if (!(std::abs(t) <= kMaxReportTime_s))
+    refuse(seconds_text(t) + " is absurd (beyond " + measurement_number_text(kMaxReportTime_s) + " s)");
+  if (i_ > 0 && !(t > previous_))
+    refuse(seconds_text(t) + " is not after the previous row's " + seconds_text(previous_) + " (times must increase from row to row)");
+  previous_ = t;
+  ++i_;
+}
 
 void check_report_run(const ReportRun& run, const std::string& source, bool mcap, const std::string& summary_source) {
   if (run.log.rows.empty())

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace bb {
 
@@ -28,6 +29,21 @@ inline constexpr double kMaxReportTime_s = 1e6;
 /// "FILE:LINE: row N" for a CSV (the header is line 1), "FILE: /telemetry
 /// message N" for an MCAP file (`mcap`).
 std::string report_row_place(const std::string& source, bool mcap, std::size_t i);
+
+/// The checks of the `t` column, one row at a time (as a long log is read):
+/// finite, within kMaxReportTime_s, after the previous row's.
+class ReportTimeCheck {
+ public:
+  ReportTimeCheck(std::string source, bool mcap) : source_(std::move(source)), mcap_(mcap) {}
+  /// @throws ReportInputError naming the row's place and the reason.
+  void add(double t);
+
+ private:
+  std::string source_;
+  bool mcap_;
+  std::size_t i_ = 0;
+  double previous_ = 0.0;
+};
 
 /// Refuses `run`, read from `source` (its summary from `summary_source`):
 /// - no rows: "SOURCE: the log has no rows" (as `balancebot odometry` says),

@@ -4,8 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include "balancebot/report/report_input.hpp"
+
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <regex>
 
 namespace bb {
@@ -114,4 +119,66 @@ TEST(Report, TheHeadlinesVerdictIsTheRunsVerdict) {
 }
 
 }  // namespace
+
+/// A run folder holding a telemetry.csv of `rows` rows: theta 0 but for one
+/// spike of 0.5 at row `spike`; t of row `bad_row` is `bad_t` when given.
+struct LongRunDir {
+  std::filesystem::path dir;
+  LongRunDir(int rows, int spike, int bad_row = -1, const char* bad_t = "") {
+    dir = std::filesystem::path(::testing::TempDir()) / ("report_thin_" + std::to_string(rows) + "_" + std::to_string(bad_row));
+    std::filesystem::create_directories(dir);
+    std::ofstream out(dir / "telemetry.csv");
+    out << "t,theta,armed\n";
+    for (int i = 0; i < rows; ++i) {
+      if (i == bad_row) {
+        out << bad_t;
+      } else {
+        out << 0.01 * i;
+      }
+      out << "," << (i == spike ? 0.5 : 0.0) << ",1\n";
+    }
+  }
+  ~LongRunDir() { std::filesystem::remove_all(dir); }
+  LongRunDir(const LongRunDir&) = delete;
+  LongRunDir& operator=(const LongRunDir&) = delete;
+};
+
+TEST(Report, ALongLogIsThinnedToTheLimitKeepingEveryExcursion) {
+  const LongRunDir d(1001, 777);
+  const ReportRun run = load_report_run(d.dir.string(), Config{}, "seed", 100);
+  EXPECT_EQ(run.file_rows, 1001u);
+  EXPECT_EQ(run.thinned_every, 21u);  // ceil(2 * 1001 / 100)
+  EXPECT_LE(run.log.rows.size(), 100u);
+  EXPECT_EQ(run.log.rows.size(), 96u);  // 47 whole buckets, two rows each, and the last 14 rows as two
+  double peak = 0.0;
+  for (std::size_t i = 0; i < run.log.rows.size(); ++i) {
+    peak = std::max(peak, run.log.rows[i].theta);
+    if (i > 0) {
+      EXPECT_GT(run.log.rows[i].t, run.log.rows[i - 1].t) << i;
+    }
+  }
+  EXPECT_EQ(peak, 0.5);  // the one-row spike survives thinning 21:2
+  EXPECT_DOUBLE_EQ(run.log.rows.front().t, 0.0);
+  EXPECT_DOUBLE_EQ(run.log.rows.back().t, 10.0);  // the last row's time
+  EXPECT_NE(render_report_html({run}, "thin").find("1001 rows of telemetry shown as 96"), std::string::npos);
+}
+
+TEST(Report, ALogWithinTheLimitIsReadWhole) {
+  const LongRunDir d(100, 50);
+  const ReportRun run = load_report_run(d.dir.string(), Config{}, "seed", 100);
+  EXPECT_EQ(run.file_rows, 100u);
+  EXPECT_EQ(run.thinned_every, 1u);
+  EXPECT_EQ(run.log.rows.size(), 100u);
+}
+
+TEST(Report, AThinnedLogsBadTimeIsRefusedAtItsLineInTheFile) {
+  const LongRunDir d(1001, 5, 600, "1e300");
+  try {
+    (void)load_report_run(d.dir.string(), Config{}, "seed", 100);
+    FAIL() << "accepted";
+  } catch (const ReportInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("telemetry.csv:602: row 601, column t: 1e+300 s is absurd"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace bb

@@ -76,6 +76,7 @@ ReportRun load_report_run_mcap(const std::string& path, const Config& fallback_c
     if (!dir.empty()) run.label = dir;
   }
   run.log = telemetry_from_mcap(mcap, path);
+  run.file_rows = run.log.rows.size();
   if (const auto* a = mcap.attachment("summary.json")) {
     try {
       run.summary = nlohmann::json::parse(a->data);

@@ -383,6 +383,15 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
   check_free_space(options.out_dir, estimate_run_size(ctx.duration_s() + options.after_fall_s, ctx.dt_s()).bytes);
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) throw std::runtime_error("cannot create the output directory " + options.out_dir + ": " + ec.message());
+  // Every check has passed: the new run replaces the old one from here on. The
+  // old run's summary, report and MCAP file go first, so that a run killed
+  // before its end (SIGKILL, a crash) leaves its own telemetry and
+  // configuration alone in the folder, as in a new one, never beside another
+  // run's summary.
+  for (const char* stale : {"summary.json", "report.html", "telemetry.mcap"}) {
+    std::filesystem::remove(std::filesystem::path(options.out_dir) / stale, ec);
+    if (ec) throw std::runtime_error("cannot replace the previous run in " + options.out_dir + ": " + ec.message());
+  }
   const std::string csv_path = (std::filesystem::path(options.out_dir) / "telemetry.csv").string();
   // The configuration beside the telemetry, so the run can be re-reported.
   const std::string config_path = (std::filesystem::path(options.out_dir) / "config.yaml").string();
