@@ -193,6 +193,25 @@ set(BB_TEST_COSTS script.run_mocap_test=53 script.live_browser_test=52 script.re
     script.robot_radio_test=10)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
+# The unit tests' temporary files go to build/unit-tmp/ (their TMPDIR, and
+# TEST_TMPDIR, which GoogleTest's TempDir() reads), which is emptied before
+# them and must be empty after the last of them (tests/temp_dir_empty.cmake): a
+# test that leaves a file behind fails the suite. Set on the discovered tests
+# (balancebot_tests_TESTS, their names) by a file ctest reads after the
+# discovery's: PROPERTIES above cannot carry a list such as two variables.
+set(BB_UNIT_TMP ${CMAKE_BINARY_DIR}/unit-tmp)
+file(WRITE ${CMAKE_BINARY_DIR}/unit_tmp_properties.cmake
+     "if(balancebot_tests_TESTS)\n"
+     "  set_tests_properties(\${balancebot_tests_TESTS} PROPERTIES FIXTURES_REQUIRED unit_tmp\n"
+     "                       ENVIRONMENT \"TMPDIR=${BB_UNIT_TMP};TEST_TMPDIR=${BB_UNIT_TMP}\")\n"
+     "endif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_BINARY_DIR}/unit_tmp_properties.cmake)
+add_test(NAME unit_tmp.fresh COMMAND ${CMAKE_COMMAND} -DDIR=${BB_UNIT_TMP} -DMODE=fresh
+                                     -P ${CMAKE_SOURCE_DIR}/tests/temp_dir_empty.cmake)
+add_test(NAME unit_tmp.left_empty COMMAND ${CMAKE_COMMAND} -DDIR=${BB_UNIT_TMP} -DMODE=check
+                                          -P ${CMAKE_SOURCE_DIR}/tests/temp_dir_empty.cmake)
+set_tests_properties(unit_tmp.fresh PROPERTIES FIXTURES_SETUP unit_tmp)
+set_tests_properties(unit_tmp.left_empty PROPERTIES FIXTURES_CLEANUP unit_tmp)
 
 # The simulated plant checked against MuJoCo, a physics engine written
 # elsewhere (src/balancebot/sim/mujoco_compare_test.cpp, docs/mujoco.md): a

@@ -3,6 +3,8 @@
 set -uo pipefail
 BIN=$1
 fail=0
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
 json=$("$BIN" design --json) || { echo "design --json failed"; exit 1; }
 /usr/bin/env python3 - "$json" <<'PY' || fail=1
 import json, math, sys
@@ -29,19 +31,18 @@ for word in "K    =" "Nbar" "Verdict: stable" "phase margin"; do
   grep -qF "$word" <<<"$text" || { echo "text output lacks '$word'"; fail=1; }
 done
 # A design with no stabilising LQR: exit 1, reason and keys on stderr, nothing on stdout.
-out=$("$BIN" design --json --set 'control.lqr.q=[0,0,0,0]' 2>/tmp/design_cli_err.$$); rc=$?
+out=$("$BIN" design --json --set 'control.lqr.q=[0,0,0,0]' 2>"$T/err"); rc=$?
 [ "$rc" -eq 1 ] || { echo "expected exit 1, got $rc"; fail=1; }
 [ -z "$out" ] || { echo "stdout not empty on failure"; fail=1; }
-grep -q "control.lqr.q" /tmp/design_cli_err.$$ && grep -q "not weighted by Q" /tmp/design_cli_err.$$ || { cat /tmp/design_cli_err.$$; fail=1; }
+grep -q "control.lqr.q" "$T/err" && grep -q "not weighted by Q" "$T/err" || { cat "$T/err"; fail=1; }
 # Bad input: exit 2.
 "$BIN" design --set control.lqr.r=-1 >/dev/null 2>&1; rc=$?
 [ "$rc" -eq 2 ] || { echo "expected exit 2 for R <= 0, got $rc"; fail=1; }
 # --html FILE: the design page, and stdout stays JSON with --json; an unwritable path: exit 1 naming it.
-html_dir=$(mktemp -d)
+html_dir=$T/html
+mkdir "$html_dir"
 "$BIN" design --json --html "$html_dir/design.html" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert "outer_loop_margins" in d["pid"] and "loop_margins" in d["lqr"]' || { echo "design --json --html: stdout is not the JSON"; fail=1; }
 grep -q 'data-page="design"' "$html_dir/design.html" && grep -q '"pid_outer"' "$html_dir/design.html" || { echo "design --html wrote no design page"; fail=1; }
-"$BIN" design --html "$html_dir/missing/design.html" >/dev/null 2>/tmp/design_cli_err.$$; rc=$?
-[ "$rc" -eq 1 ] && grep -q "cannot create $html_dir/missing/design.html" /tmp/design_cli_err.$$ || { echo "unwritable --html: exit $rc, $(cat /tmp/design_cli_err.$$)"; fail=1; }
-rm -rf "$html_dir"
-rm -f /tmp/design_cli_err.$$
+"$BIN" design --html "$html_dir/missing/design.html" >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" -eq 1 ] && grep -q "cannot create $html_dir/missing/design.html" "$T/err" || { echo "unwritable --html: exit $rc, $(cat "$T/err")"; fail=1; }
 exit $fail

@@ -15,13 +15,13 @@ if ! diff -u docs/telemetry.md <(cat docs/telemetry.md.in; "$BIN" config --telem
 fi
 # Every column of the program is in the document, each exactly once.
 out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
 "$BIN" sim --scenario fall --initial-tilt 0.3 --out "$out" >/dev/null
 IFS=, read -ra header < "$out/telemetry.csv"
 for c in "${header[@]}"; do
   n=$(sed -n '/^## Columns/,$p' docs/telemetry.md | grep -c "^| [0-9]* | \`$c\` |" || true)
   if [[ "$n" != 1 ]]; then echo "telemetry column $c appears $n times in docs/telemetry.md"; fail=1; fi
 done
-rm -rf "$out"
 # The shipped file loads and equals the built-in default.
 diff -u <("$BIN" config) <("$BIN" config --config config/seed.yaml) || fail=1
 # --json gives the same configuration as JSON, with --set applied.

@@ -1,4 +1,5 @@
 #include "balancebot/analysis/motor_id.hpp"
+#include "balancebot/core/test_temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -213,7 +214,7 @@ TEST(MotorId, BadInputIsNamed) {
 }
 
 TEST(MotorLogCsv, MissingColumnsAndBadNumbersAreNamed) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = test_temp_dir();
   {
     std::ofstream(dir + "/m1.csv") << "t,duty,voltage\n0,0,12\n";
   }

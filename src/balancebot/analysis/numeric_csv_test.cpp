@@ -1,4 +1,5 @@
 #include "balancebot/analysis/numeric_csv.hpp"
+#include "balancebot/core/test_temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,7 +30,7 @@ TEST(NumericCsv, UniqueColumnsAreRead) {
 
 TEST(NumericCsv, ADirectoryGivenAsTheLogIsNamedAsADirectory) {
   try {
-    (void)read_numeric_csv(testing::TempDir(), {"t"});
+    (void)read_numeric_csv(test_temp_dir(), {"t"});
     FAIL() << "accepted";
   } catch (const MeasurementError& e) {
     EXPECT_NE(std::string(e.what()).find("is a directory, not a file"), std::string::npos) << e.what();

@@ -1,6 +1,7 @@
 /// One test per kind of bad configuration (issue 2, item 2): each checks that the message
 /// names the key and the reason, and the file and line where a file is involved.
 #include "balancebot/config/config.hpp"
+#include "balancebot/core/test_temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -103,7 +104,7 @@ TEST(ConfigErrors, ATabInTheIndentationIsNamed) {
 }
 
 TEST(ConfigErrors, ADirectoryGivenAsTheFileIsNamedAsADirectory) {
-  const auto issues = issues_of([] { (void)load_config(testing::TempDir(), {}); });
+  const auto issues = issues_of([] { (void)load_config(test_temp_dir(), {}); });
   ASSERT_EQ(issues.size(), 1u);
   EXPECT_NE(issues[0].reason.find("is a directory, not a file"), std::string::npos) << issues[0].str();
 }

@@ -1,6 +1,7 @@
 // write_file_atomically: the new text whole, the old file left as it was when
 // the write cannot happen, and no temporary file left behind.
 #include "balancebot/core/atomic_file.hpp"
+#include "balancebot/core/test_temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,7 +26,7 @@ std::string slurp(const fs::path& p) {
 
 /// An empty folder of the test's own.
 fs::path fresh_dir(const char* name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / name;
+  const fs::path dir = fs::path(test_temp_dir()) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

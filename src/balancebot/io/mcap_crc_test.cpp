@@ -4,6 +4,7 @@
 // every byte before it, the summary CRC in the footer, the statistics, chunk
 // indexes and message indexes; then the telemetry export's JSON messages
 // against the rows they came from (worst-case doubles included).
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/io/mcap_writer.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
 
@@ -32,7 +33,7 @@ namespace {
 /// and two of them writing one path could race.
 std::string own_path(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
 }
 
 

@@ -3,6 +3,7 @@
 // read back into the same rows bit for bit; and damaged files (every
 // truncation, every flipped byte of the data section, a foreign compression)
 // refused with McapError naming the file, never a crash.
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/io/mcap_reader.hpp"
 #include "balancebot/io/mcap_writer.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
@@ -31,7 +32,7 @@ std::string slurp(const std::string& path) {
 /// and two of them writing one path raced (one read the other's half-written file).
 std::string own_path(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
 }
 
 std::string write_sample(McapCompression compression, std::size_t chunk_bytes = 300) {

@@ -1,3 +1,4 @@
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/io/mcap_writer.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
 
@@ -20,7 +21,7 @@ namespace {
 /// and two of them writing one path could race.
 std::string own_path(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
 }
 
 

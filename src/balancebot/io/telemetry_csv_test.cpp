@@ -1,3 +1,4 @@
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 
 #include <gtest/gtest.h>
@@ -9,7 +10,7 @@
 namespace bb {
 namespace {
 
-std::string temp_path(const char* name) { return ::testing::TempDir() + name; }
+std::string temp_path(const char* name) { return test_temp_dir() + name; }
 
 TEST(TelemetryCsv, RoundTripsEveryColumnAndNaN) {
   const std::string path = temp_path("rt.csv");

@@ -2,6 +2,7 @@
 // all 17 significant digits (checked here: printed with 16 they read back as a
 // different double), the extremes of the range, subnormals and signed zero, in
 // every column. The CSV writer and reader must give back every bit.
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 
 #include <gtest/gtest.h>
@@ -27,7 +28,7 @@ namespace {
 /// and two of them writing one path could race.
 std::string own_path(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name() + "_" + name;
+  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
 }
 
 

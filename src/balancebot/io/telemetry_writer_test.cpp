@@ -1,3 +1,4 @@
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/io/telemetry_writer.hpp"
 
 #include <gtest/gtest.h>
@@ -14,7 +15,7 @@
 namespace bb {
 namespace {
 
-std::string temp_path(const char* name) { return ::testing::TempDir() + name; }
+std::string temp_path(const char* name) { return test_temp_dir() + name; }
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

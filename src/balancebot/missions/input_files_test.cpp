@@ -1,5 +1,6 @@
 // The mission input files of missions/input_files.hpp: the waypoint list and
 // the RC script, read whole, their errors naming the file and the line.
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/missions/input_files.hpp"
 
 #include <gtest/gtest.h>
@@ -12,7 +13,7 @@ namespace bb {
 namespace {
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string path = test_temp_dir() + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -80,9 +81,9 @@ TEST(RcScript, ErrorsNameTheFileAndLine) {
     }
     return std::string("no error");
   };
-  EXPECT_EQ(what("0 0 0\n1 x 0\n"), ::testing::TempDir() + "bad_rc.txt:2: 'x' is not a number");
-  EXPECT_EQ(what("0 0 0\n0 0 0\n"), ::testing::TempDir() + "bad_rc.txt:2: times must increase");
-  EXPECT_EQ(what("0 1.5 0\n"), ::testing::TempDir() + "bad_rc.txt:1: channel value 1.5 outside [-1, 1]");
+  EXPECT_EQ(what("0 0 0\n1 x 0\n"), test_temp_dir() + "bad_rc.txt:2: 'x' is not a number");
+  EXPECT_EQ(what("0 0 0\n0 0 0\n"), test_temp_dir() + "bad_rc.txt:2: times must increase");
+  EXPECT_EQ(what("0 1.5 0\n"), test_temp_dir() + "bad_rc.txt:1: channel value 1.5 outside [-1, 1]");
   EXPECT_THROW((void)load_rc_script("/nonexistent/rc.txt"), InputFileError);
 }
 

@@ -2,6 +2,7 @@
 /// its 180-degree twin and an upside-down board; small, skewed and
 /// inconsistent poses refused with the reason; the whole step driven through a
 /// pipe against the fake MPU; the board file written whole or not at all.
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/robot/orient.hpp"
 
 #include <Eigen/Geometry>
@@ -208,9 +209,8 @@ TEST(Orient, BoardFileGetsOnlyTheRotationReplaced) {
 }
 
 TEST(Orient, BoardFileIsNotOverwrittenUnlessAsked) {
-  std::random_device rd;
-  const auto dir = std::filesystem::temp_directory_path() / ("bb-orient-" + std::to_string(rd()));
-  std::filesystem::create_directories(dir);
+  const ScopedTempDir tmp("bb-orient-");
+  const std::filesystem::path& dir = tmp.path();
   const std::string path = (dir / "board.yaml").string();
   write_file_replacing(path, "first\n", false);
   EXPECT_THROW(write_file_replacing(path, "second\n", false), std::runtime_error);
@@ -226,7 +226,6 @@ TEST(Orient, BoardFileIsNotOverwrittenUnlessAsked) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(files, 1) << "a temporary file was left behind";
   EXPECT_THROW(write_file_replacing((dir / "no/such/dir/b.yaml").string(), "x", false), std::runtime_error);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "balancebot/robot/supervisor.hpp"
 
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/robot/realtime.hpp"
 
 #include <gtest/gtest.h>
@@ -436,7 +437,7 @@ TEST(MotorCutoff, RefusesAMissingFileAtPrepareTime) {
 }
 
 TEST(MotorCutoff, ExecuteOverwritesLongerValuesAndCountsFailures) {
-  const fs::path p = fs::temp_directory_path() / ("bb_cutoff_" + std::to_string(::getpid()));
+  const fs::path p = fs::path(test_temp_dir()) / "bb_cutoff";
   write_file(p, "1000000");
   MotorCutoff plan;
   plan.add_write(p.string(), "0");

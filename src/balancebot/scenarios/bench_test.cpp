@@ -1,3 +1,4 @@
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/scenarios/bench.hpp"
 
 #include "balancebot/analysis/bifilar.hpp"
@@ -11,7 +12,7 @@ namespace bb {
 namespace {
 
 std::string temp_dir(const std::string& name) {
-  const auto p = std::filesystem::path(::testing::TempDir()) / name;
+  const auto p = std::filesystem::path(test_temp_dir()) / name;
   std::filesystem::remove_all(p);
   return p.string();
 }

@@ -1,6 +1,7 @@
 // A recorded run replayed through the runtime on the scripted backend, with
 // the same mission, reproduces the actuator commands of the recording bit
 // for bit: the runtime holds no state a backend could hide.
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/hal/scripted_backend.hpp"
 #include "balancebot/planning/rtr.hpp"
 #include "balancebot/runtime/replay.hpp"
@@ -16,7 +17,7 @@ namespace bb {
 namespace {
 
 std::string temp_dir(const char* name) {
-  const auto d = std::filesystem::temp_directory_path() / (std::string("bb_replay_") + name + "_" + std::to_string(::getpid()));
+  const auto d = std::filesystem::path(test_temp_dir()) / (std::string("bb_replay_") + name);
   std::filesystem::remove_all(d);
   return d.string();
 }

@@ -1,3 +1,4 @@
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
 #include <gmock/gmock.h>
@@ -224,7 +225,7 @@ TEST(Scenario, ModelMismatchChangesTheSimulatedFallOnly) {
 }
 
 TEST(Scenario, RcScriptIsHeldFromEachLineToTheNext) {
-  const std::string path = ::testing::TempDir() + "rc_script_test.txt";
+  const std::string path = test_temp_dir() + "rc_script_test.txt";
   {
     std::ofstream f(path);
     f << "# t throttle turn arm mode aux1 aux2 valid\n0 0 0 1 0 0 0\n0.05, 0.5, -0.25, 1, 0, 0, 0\n0.1 0 0 0 0 0 0 0\n";

@@ -1,5 +1,6 @@
 // The square task end to end in the simulator (issue "Done when"), and UMBmark
 // calibration of a robot whose wheels differ.
+#include "balancebot/core/test_temp_dir.hpp"
 #include "balancebot/scenarios/square_scenario.hpp"
 
 #include "balancebot/analysis/umbmark.hpp"
@@ -53,7 +54,7 @@ TEST(SquareScenario, PidDrivesTheMetreSquareWithModelMismatchAndNoise) { expect_
 TEST(SquareScenario, LqrDrivesTheMetreSquareWithModelMismatchAndNoise) { expect_done(ControllerKind::lqr); }
 
 TEST(SquareScenario, WaypointsCompletedOnlyWhenTheLastIsReached) {
-  const std::string path = ::testing::TempDir() + "one_waypoint.csv";
+  const std::string path = test_temp_dir() + "one_waypoint.csv";
   std::ofstream(path) << "0.3,0\n";
   ScenarioOptions o;
   o.scenario = "waypoints";

@@ -23,6 +23,9 @@ const { chromium } = await import(pathToFileURL(join(here, "../../report/node_mo
 const [url, shot] = process.argv.slice(2);
 const executablePath = process.env.BB_CHROMIUM || "/usr/bin/chromium";
 const userDataDir = mkdtempSync(join(tmpdir(), "bb-chromium-"));
+// Removed however the check ends: passed, failed (process.exit), or thrown
+// before its try block (a browser that does not start).
+process.on("exit", () => rmSync(userDataDir, { recursive: true, force: true }));
 let checks = 0;
 let context;
 

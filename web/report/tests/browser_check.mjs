@@ -20,6 +20,9 @@ if (groups.some((g) => g.length < 2)) {
 }
 const executablePath = process.env.BB_CHROMIUM || "/usr/bin/chromium";
 const userDataDir = mkdtempSync(join(tmpdir(), "bb-chromium-"));
+// Removed however the check ends: passed, failed (process.exit), or thrown
+// before its try block (a browser that does not start).
+process.on("exit", () => rmSync(userDataDir, { recursive: true, force: true }));
 const failures = [];
 const fail = (m) => { failures.push(m); console.error("FAIL: " + m); };
 

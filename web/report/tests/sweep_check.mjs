@@ -13,6 +13,9 @@ const [page_path, shot, ...flags] = process.argv.slice(2);
 const mi = flags.indexOf("--maps");
 const wantMaps = mi >= 0 ? Number(flags[mi + 1]) : 1;
 const userDataDir = mkdtempSync(join(tmpdir(), "bb-chromium-"));
+// Removed however the check ends: passed, failed (process.exit), or thrown
+// before its try block (a browser that does not start).
+process.on("exit", () => rmSync(userDataDir, { recursive: true, force: true }));
 const failures = [];
 const fail = (m) => { failures.push(m); console.error("FAIL: " + m); };
 const context = await chromium.launchPersistentContext(userDataDir, {
