@@ -25,9 +25,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace bb {
@@ -100,17 +102,18 @@ inline bool overflows_double(const std::string& text) {
 /// Reads a YAML tree into a declared struct, checking types, presence, ranges and unknown keys.
 class Loader {
  public:
-  Loader(const YAML::Node& root, Reporter& rep) : rep_(rep) { frames_.push_back({root, "", true, {}}); }
+  Loader(const YAML::Node& root, Reporter& rep) : rep_(rep) { frames_.push_back(frame(root, "", true)); }
 
   void num(const char* key, double& x, const char*, Range r, const char*) {
     YAML::Node n = child(key);
     if (!n) return;
     double v = 0.0;
-    if (n.IsScalar() && !is_bool_text(n.Scalar()) && overflows_double(n.Scalar())) {
+    const bool boolean = n.IsScalar() && is_bool_text(n);
+    if (n.IsScalar() && !boolean && overflows_double(n.Scalar())) {
       rep_.add(path(key), n.Mark(), "must be a finite number (out of the range of a double), got " + scalar_text(n));
       return;
     }
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || is_bool_text(n.Scalar())) {
+    if (!n.IsScalar() || boolean || !YAML::convert<double>::decode(n, v)) {
       rep_.add(path(key), n.Mark(), "expected a number, got " + scalar_text(n));
       return;
     }
@@ -221,7 +224,7 @@ class Loader {
       rep_.add(path(key), n.Mark(), "expected a section (a map of keys), got " + scalar_text(n));
       return;
     }
-    frames_.push_back({n, path(key), required, {}});
+    frames_.push_back(frame(n, path(key), required));
     s.visit(*this);
     finish_frame();
     frames_.pop_back();
@@ -236,11 +239,26 @@ class Loader {
     std::string path;
     bool required;
     std::set<std::string> seen;
+    /// The map's values by key, the first of a repeated key (as node[key]
+    /// finds it). node[key] compares the key with each of the map's keys in
+    /// turn, converting each to a std::string: for a section of k keys, k^2/2
+    /// conversions, most of the loading time of a configuration.
+    std::map<std::string, YAML::Node, std::less<>> values;
   };
+  static Frame frame(const YAML::Node& node, std::string path, bool required) {
+    Frame f{node, std::move(path), required, {}, {}};
+    if (node.IsMap())
+      for (auto it = node.begin(); it != node.end(); ++it)
+        if (it->first.IsScalar()) f.values.emplace(it->first.Scalar(), it->second);
+    return f;
+  }
 
-  static bool is_bool_text(const std::string& s) {
+  /// A scalar YAML reads as a boolean (true, no, On...): not a number, though
+  /// a double's decoding may take it. Decoded from the node itself, not from a
+  /// new node made of its text (an allocation of a YAML document per number).
+  static bool is_bool_text(const YAML::Node& n) {
     bool b = false;
-    return YAML::convert<bool>::decode(YAML::Node(s), b);
+    return YAML::convert<bool>::decode(n, b);
   }
 
   std::string path(const char* key) const {
@@ -252,7 +270,8 @@ class Loader {
     Frame& f = frames_.back();
     f.seen.insert(key);
     const YAML::Node& parent = f.node;
-    YAML::Node n = parent[key];
+    const auto found = f.values.find(std::string_view(key));
+    YAML::Node n = found == f.values.end() ? YAML::Node(YAML::NodeType::Undefined) : found->second;
     if (!n.IsDefined() || n.IsNull()) {
       if (n.IsDefined() && n.IsNull()) {
         rep_.add(path(key), n.Mark(), "has no value");
