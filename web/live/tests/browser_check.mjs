@@ -34,6 +34,11 @@ async function fail(what) {
   try {
     if (context) await context.pages()[0].screenshot({ path: shot.replace(/\.png$/, "_fail.png") });
   } catch (e) { /* best effort */ }
+  // Closed, not killed by the exit: Chromium then removes its own temporary
+  // files (org.chromium.Chromium.*) too.
+  try {
+    if (context) await context.close();
+  } catch (e) { /* best effort */ }
   process.exit(1);
 }
 async function check(cond, what) {
