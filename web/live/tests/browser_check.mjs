@@ -23,6 +23,9 @@ const { chromium } = await import(pathToFileURL(join(here, "../../report/node_mo
 const [url, shot] = process.argv.slice(2);
 const executablePath = process.env.BB_CHROMIUM || "/usr/bin/chromium";
 const userDataDir = mkdtempSync(join(tmpdir(), "bb-chromium-"));
+// Removed however the check ends: passed, failed (process.exit), or thrown
+// before its try block (a browser that does not start).
+process.on("exit", () => rmSync(userDataDir, { recursive: true, force: true }));
 let checks = 0;
 let context;
 
@@ -30,6 +33,11 @@ async function fail(what) {
   console.error(`FAIL: ${what}`);
   try {
     if (context) await context.pages()[0].screenshot({ path: shot.replace(/\.png$/, "_fail.png") });
+  } catch (e) { /* best effort */ }
+  // Closed, not killed by the exit: Chromium then removes its own temporary
+  // files (org.chromium.Chromium.*) too.
+  try {
+    if (context) await context.close();
   } catch (e) { /* best effort */ }
   process.exit(1);
 }
