@@ -94,6 +94,7 @@ void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
   s.stopping = false;
   s.recovering = false;
   s.settle_v_radps = 0.0;
+  s.one_wheel = false;
   fault_detect_reset(s.detect);
   (void)c;
 }
@@ -133,6 +134,7 @@ void force_armed(const ControlConstants& c, ControlState& s) noexcept {
   s.psi_ref_rad = 0.0;
   s.recovering = false;
   s.settle_v_radps = 0.0;
+  s.one_wheel = false;
   fault_detect_reset(s.detect);
 }
 
@@ -298,6 +300,27 @@ void controlled_stop(const ControlConstants& c, ControlState& s, const Estimate&
   s.last_turn = TurnRef::hold;
 }
 
+/// A motor just declared dead (the LQR): its references start where the robot
+/// is, rolling on at the wheels' speed, which the controlled stop brings to 0
+/// at stop_decel_mps2 (as after a recovery). The LQR's full-state error from a
+/// reference left behind (the robot pushed on before the detection) asks the
+/// one wheel for a return at full duty, faster than it can brake. On one wheel
+/// the robot turns as it rolls: linearised about upright, the wheels'
+/// difference D = (phi_R - phi_L) / 2 obeys J_D D_dd = tau_R - tau_L with
+/// J_D = 4 r^2 J_zz / b^2 + m_w r^2 + I_w, and the forward equations see the
+/// same tau, so J_D D_d = +-(a phi_d + (c - e) theta_d) from rest: the driven
+/// wheel turns (1 + a / J_D) phi_d, 2.6 phi_d for the seed robot, and at its
+/// no-load speed (42.8 rad/s) the robot rolls at only about 16 rad/s with no
+/// torque left to brake or balance. The PID's outer loop is bounded by
+/// drive.max_lean_rad; the LQR's position error is not.
+void one_wheel_references(const ControlConstants& c, ControlState& s, const Estimate& e, const SafetyDecision& sd) noexcept {
+  if (c.controller != ControllerKind::lqr || sd.dead_motor < 0 || s.one_wheel) return;
+  s.one_wheel = true;
+  s.phi_ref_rad = e.phi_rad;
+  s.ref_speed_radps = e.phi_dot_radps;
+  s.stop_v_radps = e.phi_dot_radps;
+}
+
 /// Reference shaping: the mission's references -> phi_ref, phi_dot_ref, psi_ref.
 void shape_references(const ControlConstants& c, ControlState& s, const Estimate& e, const ControlReference& ref) noexcept {
   const double r = c.wheel_radius_m;
@@ -442,6 +465,7 @@ std::array<double, 2> mix(const ControlConstants& c, ControlState& s, const Esti
 void rest_disarmed(ControlState& s, const Estimate& e) noexcept {
   s.u1 = s.u3 = 0.0;
   s.recovering = false;
+  s.one_wheel = false;
   s.settle_v_radps = 0.0;
   s.phi_ref_rad = e.phi_rad;
   s.psi_ref_rad = e.psi_rad;
@@ -495,6 +519,7 @@ ControlOutputs control_step(const ControlConstants& c, ControlState& s, const Se
   ActuatorCommand cmd;
   std::array<double, 2> duty{0.0, 0.0};
   if (sd.motors_enabled) {
+    one_wheel_references(c, s, e, sd);
     if (sd.hold_position) {
       controlled_stop(c, s, e, ref);
     } else {

@@ -152,6 +152,7 @@ struct ControlState {
   bool stopping = false;            ///< a hold's controlled stop is under way (or done)
   double stop_v_radps = 0.0, stop_w_radps = 0.0;
   bool recovering = false;          ///< the recovery law has the balance channel (control/recovery.hpp)
+  bool one_wheel = false;           ///< the LQR balances on one wheel (a dead motor): its references were moved to the robot
   double settle_v_radps = 0.0;      ///< after a recovery: wheel-speed reference falling to 0 (hold)
 };
 

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <cmath>
+#include <string>
 #include <tuple>
 #include <utility>
 
@@ -27,7 +28,7 @@ struct StepLoop {
 };
 
 struct Bench {
-  explicit Bench(Config cfg = Config{}) : config(std::move(cfg)), sim(plant_config(config), SimOptions{7, 0.01, true}),
+  explicit Bench(Config cfg = Config{}, std::uint64_t seed = 7) : config(std::move(cfg)), sim(plant_config(config), SimOptions{seed, 0.01, true}),
         loop(config) {
     sim.reset(PlantState{});
   }
@@ -471,6 +472,37 @@ TEST(SafetyWithSimulator, DeadMotorIsFoundAndTheOtherWheelBalancesAlone) {
   b.tick();
   EXPECT_EQ(b.cmd.duty_left, 0.0);
   EXPECT_LT(stays_up(b, 500), 0.3);
+}
+
+TEST(FaultReaction, LqrStaysUprightOnOneWheelWherePidDoes) {
+  // A 0.3 N s push with a motor dying at it: the robot rolls on (about
+  // 0.6 m/s) before the motor is found dead, then balances on the other wheel
+  // alone.
+  // The PID holds it; so must the LQR, on either side, over seeds 1-3 (before
+  // its references were moved to the robot at the detection, it drove back to
+  // where it was pushed from at full duty and tipped over in 4 of these 6 runs).
+  for (const ControllerKind ctl : {ControllerKind::pid, ControllerKind::lqr}) {
+    for (const auto& [kind, reason] : {std::pair{FaultKind::motor_left_fail, SafetyReason::motor_left_dead},
+                                       std::pair{FaultKind::motor_right_fail, SafetyReason::motor_right_dead}}) {
+      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        Config cfg;
+        cfg.control.controller = ctl;
+        Bench b(cfg, seed);
+        b.arm_and_balance();
+        b.sim.apply_impulse(0.3);
+        b.fault(kind);
+        const std::string what = std::string(fault_name(kind)) + " " + std::string(to_string(ctl)) + " seed " + std::to_string(seed);
+        ASSERT_GT(ticks_to_reason(b, reason, 100), 0) << what;
+        double worst = 0.0;
+        for (int i = 0; i < 400 && b.armed(); ++i) {
+          b.tick();
+          worst = std::max(worst, std::abs(b.sim.truth().theta_rad));
+        }
+        EXPECT_TRUE(b.armed()) << what << ": " << to_string(b.reason());
+        EXPECT_LT(worst, 0.5) << what;
+      }
+    }
+  }
 }
 
 TEST(SafetyWithSimulator, WeakMotorIsFoundWhileDrivingAndHolds) {
