@@ -269,6 +269,11 @@ if(BB_PYTHON_MODULE)
   add_subdirectory(${CMAKE_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-build)
 endif()
 
+# Install rules and the Debian package (scripts/package.sh, docs/install.md).
+if(NOT BB_SANITIZE AND NOT BB_FUZZ)
+  include(cmake/packaging.cmake)
+endif()
+
 if(BB_BENCH_OBJECTS)
   add_executable(balancebot_bench ${BB_BENCH_OBJECTS})
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)

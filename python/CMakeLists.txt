@@ -10,6 +10,9 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
+# The Python version the module is built for, for the package's dependencies (cmake/packaging.cmake).
+set(BB_PYTHON3_VERSION_MAJOR ${Python3_VERSION_MAJOR} PARENT_SCOPE)
+set(BB_PYTHON3_VERSION_MINOR ${Python3_VERSION_MINOR} PARENT_SCOPE)
 
 # NO_EXTRAS: no link-time optimisation or stripping (a cheaper build); the
 # symbols stay hidden but for the module's entry point.

@@ -6,6 +6,7 @@
 #   bash scripts/cross-test.sh --no-install   # only build and test
 #   BB_CROSS_JOBS=2 BB_CROSS_FILTER='Dsm*:Supervisor*' bash scripts/cross-test.sh
 #   bash scripts/cross-test.sh --no-install --bench   # also the per-tick benchmarks under qemu
+#   BB_CROSS_SETUP_ONLY=1 bash scripts/cross-test.sh  # install and configure only (scripts/package.sh armhf)
 #
 # Installs (apt-get, only what is missing, safe to run again) Debian's
 # crossbuild-essential-armhf, qemu-user-static and the :armhf development
@@ -102,6 +103,11 @@ export CCACHE_BASEDIR="$ROOT"
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_TOOLCHAIN_FILE="$ROOT/cmake/armhf-toolchain.cmake" \
   -Dyaml-cpp_DIR="$BUILD/cross-packages/yaml-cpp" >/dev/null
+# scripts/package.sh armhf: the packages and the configuration only.
+if [[ -n "${BB_CROSS_SETUP_ONLY:-}" ]]; then
+  echo "cross-test: $BUILD configured (BB_CROSS_SETUP_ONLY: not built, not tested)"
+  exit 0
+fi
 cmake --build "$BUILD" -j"$JOBS" --target balancebot_tests balancebot
 file "$BUILD/balancebot_tests" | grep -q "ARM" || { echo "cross-test: balancebot_tests is not an ARM binary" >&2; exit 1; }
 t2=$(date +%s)

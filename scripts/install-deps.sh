@@ -22,6 +22,7 @@ PACKAGES=(
   python3-numpy python3-pytest  # the module's arrays and its tests (run with /usr/bin/python3)
   chromium               # headless browser for the report's end-to-end test
   clang libclang-rt-14-dev  # libFuzzer and clang's sanitizer runtimes (scripts/fuzz.sh)
+  help2man lintian       # the Debian packages' man pages, and their check (scripts/package.sh, docs/install.md)
 )
 # Node.js and npm build and test the HTML report (web/report/). The machine may
 # already have them from another source (e.g. nodesource's nodejs, which bundles

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Builds the Debian package of balancebot (docs/install.md):
+#
+#   bash scripts/package.sh amd64   the native Release build (build/):
+#                                   build/packages/balancebot_VERSION_amd64.deb
+#   bash scripts/package.sh armhf   the cross-build (build-armhf/, as
+#                                   scripts/cross-test.sh makes it):
+#                                   build-armhf/packages/balancebot_VERSION_armhf.deb
+#   bash scripts/package.sh         both, amd64 first
+#
+# VERSION is the project's version and Debian revision (0.1.0-1). Each builds
+# the program (and, for amd64, the Python module), generates the man pages
+# and bash completion from the program (the package-files target: help2man,
+# `balancebot bash-completion`; under qemu for armhf) and runs CPack's DEB
+# generator, which computes the dependencies with dpkg-shlibdeps. Then it
+# prints the package's fields and files (dpkg-deb) and, when lintian is
+# installed, its lintian tags. Prints the wall time of each stage; exits
+# non-zero on any failure.
+#   BB_PACKAGE_JOBS=N   parallel build jobs (default: nproc)
+#   BB_BUILD=DIR        the native build directory (default build/)
+#   BB_CROSS_BUILD=DIR  the cross-build directory (default build-armhf/)
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+JOBS="${BB_PACKAGE_JOBS:-$(nproc)}"
+archs=("$@")
+((${#archs[@]})) || archs=(amd64 armhf)
+for a in "${archs[@]}"; do
+  case $a in
+    amd64|armhf) ;;
+    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "package.sh: unknown architecture '$a' (amd64, armhf)" >&2; exit 2 ;;
+  esac
+done
+command -v help2man >/dev/null || { echo "package.sh: help2man missing (bash scripts/install-deps.sh installs it)" >&2; exit 2; }
+command -v dpkg-shlibdeps >/dev/null || { echo "package.sh: dpkg-shlibdeps missing (apt-get install dpkg-dev)" >&2; exit 2; }
+export CCACHE_BASEDIR="$ROOT"
+# The man pages' date: the last commit's, so a rebuild of one commit is the same.
+SOURCE_DATE_EPOCH=$(git -C "$ROOT" log -1 --format=%ct 2>/dev/null || date +%s)
+export SOURCE_DATE_EPOCH
+
+package() {  # package ARCH BUILD_DIR TARGET...
+  local arch=$1 build=$2
+  shift 2
+  local t0 t1 t2
+  t0=$(date +%s)
+  cmake --build "$build" -j"$JOBS" --target "$@" package-files
+  t1=$(date +%s)
+  rm -rf "$build/packages"
+  (cd "$build" && cpack -G DEB -B "$build/packages" >/dev/null) ||
+    { echo "package.sh: cpack failed for $arch (see $build/packages/_CPack_Packages/)" >&2; return 1; }
+  rm -rf "$build/packages/_CPack_Packages"
+  local deb
+  deb=$(ls "$build"/packages/balancebot_*_"$arch".deb 2>/dev/null) ||
+    { echo "package.sh: no balancebot_*_$arch.deb in $build/packages" >&2; return 1; }
+  t2=$(date +%s)
+  dpkg-deb --field "$deb" Package Version Architecture Installed-Size Depends
+  echo "files: $(dpkg-deb --contents "$deb" | grep -vc '/$')"
+  if command -v lintian >/dev/null; then
+    echo "lintian:"
+    lintian -I "$deb" 2>&1 | grep -v "running with root privileges" || true
+  else
+    echo "lintian not installed: not checked"
+  fi
+  echo "package.sh: $arch: build $((t1 - t0)) s, package $((t2 - t1)) s, $(stat -c %s "$deb") bytes: $deb"
+}
+
+for arch in "${archs[@]}"; do
+  if [[ $arch == amd64 ]]; then
+    [[ $(dpkg --print-architecture) == amd64 ]] ||
+      { echo "package.sh: amd64 is built natively, and this machine is $(dpkg --print-architecture)" >&2; exit 2; }
+    BUILD="${BB_BUILD:-$ROOT/build}"
+    cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+    targets=(balancebot)
+    grep -q '^BB_PYTHON:BOOL=ON' "$BUILD/CMakeCache.txt" && targets+=(balancebot_python)
+    package amd64 "$BUILD" "${targets[@]}"
+  else
+    # The cross-build's configuration (the armhf yaml-cpp package, the
+    # toolchain), as scripts/cross-test.sh sets it up; it installs the :armhf
+    # packages and qemu if they are missing.
+    BUILD="${BB_CROSS_BUILD:-$ROOT/build-armhf}"
+    if [[ ! -f "$BUILD/cross-packages/yaml-cpp/yaml-cpp-config.cmake" ]] || ! command -v arm-linux-gnueabihf-g++ >/dev/null; then
+      echo "package.sh: setting up the cross-build (scripts/cross-test.sh's install and configure; no tests)"
+      BB_CROSS_SETUP_ONLY=1 bash "$ROOT/scripts/cross-test.sh"
+    fi
+    cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
+      -DCMAKE_TOOLCHAIN_FILE="$ROOT/cmake/armhf-toolchain.cmake" \
+      -Dyaml-cpp_DIR="$BUILD/cross-packages/yaml-cpp" >/dev/null
+    package armhf "$BUILD" balancebot
+    deb=$(ls "$BUILD"/packages/balancebot_*_armhf.deb)
+    dpkg-deb --fsys-tarfile "$deb" | tar -xO ./usr/bin/balancebot | file - | grep -q "ARM" ||
+      { echo "package.sh: /usr/bin/balancebot in $deb is not an ARM binary" >&2; exit 1; }
+  fi
+done
