@@ -257,6 +257,9 @@ foreach(doc ${CMAKE_SOURCE_DIR}/README.md ${BB_DOCS})
   get_filename_component(name ${doc} NAME_WE)
   bb_script_test(docs.${name} "${BB_FULL_CPU}" ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh ${rel})
 endforeach()
+# Slow tests (label slow): scripts/test.sh runs them only with --full; a plain
+# ctest runs them too. The package test builds and unpacks the Debian package.
+set_tests_properties(script.package_test PROPERTIES LABELS slow)
 foreach(entry ${BB_TEST_COSTS})
   string(REPLACE "=" ";" pair ${entry})
   list(GET pair 0 test)

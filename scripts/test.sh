@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # One command: install what is missing, build, run every test.
 #
-#   bash scripts/test.sh          the Release build and the whole suite
-#   bash scripts/test.sh --full   that, then the AddressSanitizer +
+#   bash scripts/test.sh          the Release build and the suite but its slow tests
+#   bash scripts/test.sh --full   that with the slow tests (ctest label slow:
+#                                 the Debian package, tests/package_test.sh),
+#                                 then the AddressSanitizer +
 #                                 UndefinedBehaviorSanitizer build runs the unit
 #                                 and command-line tests again
 #                                 (scripts/sanitize.sh, build-asan/) and every
@@ -17,7 +19,7 @@ full=0
 for a in "$@"; do
   case $a in
     --full) full=1 ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "test.sh: unknown argument '$a' (--full, --help)" >&2; exit 2 ;;
   esac
 done
@@ -27,10 +29,14 @@ bash scripts/build.sh
 # test holds two; a half of the report's browser test, or a test that mostly
 # waits on the wall clock, one; at most 2 x cores tests at a time.
 start=$SECONDS
-ctest --test-dir build --output-on-failure -j"$((2 * $(nproc)))" --resource-spec-file "$PWD/build/ctest-resources.json"
+# The slow tests (ctest label slow: the Debian package's build and check)
+# run only with --full.
+slow=(-LE slow)
+((full)) && slow=()
+ctest --test-dir build --output-on-failure -j"$((2 * $(nproc)))" --resource-spec-file "$PWD/build/ctest-resources.json" "${slow[@]}"
 echo "test: the suite took $((SECONDS - start)) s"
 if ((!full)); then
-  echo "test: sanitizer build and fuzz targets not run (bash scripts/test.sh --full runs them)"
+  echo "test: slow tests (label slow), sanitizer build and fuzz targets not run (bash scripts/test.sh --full runs them)"
   exit 0
 fi
 start=$SECONDS

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# The amd64 Debian package as a user meets it (docs/install.md): builds it
+# with scripts/package.sh in the tree of the given program, checks its fields
+# and files with dpkg-deb (dependencies computed by dpkg-shlibdeps, a man page
+# per subcommand, the bash completion, the Python module, the DEP-5
+# copyright), runs lintian, unpacks it into a scratch root with `dpkg -x` and
+# runs the unpacked program there: --version, design, sim (with the seed
+# configuration it ships), man -l of a page, and completion of `balancebot s`
+# with the completion script sourced. Labelled slow (a package build): in the
+# suite of `scripts/test.sh --full`, and of plain ctest.
+# $1 = path to the balancebot binary (its build directory is packaged).
+set -euo pipefail
+BIN=$(realpath "${1:-build/balancebot}")
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+BB_BUILD=$(dirname "$BIN") bash "$ROOT/scripts/package.sh" amd64 > "$T/package.log" 2>&1 ||
+  { cat "$T/package.log" >&2; fail "scripts/package.sh amd64"; }
+version=$("$BIN" --version | awk '{print $2}')
+DEB=$(dirname "$BIN")/packages/balancebot_${version}-1_amd64.deb
+[[ -f $DEB ]] || fail "no $DEB"
+
+# Fields: the dependencies come from the binary's libraries (dpkg-shlibdeps),
+# so each library it links appears with a version.
+[[ $(dpkg-deb --field "$DEB" Package) == balancebot ]] || fail "Package field"
+[[ $(dpkg-deb --field "$DEB" Architecture) == amd64 ]] || fail "Architecture field"
+depends=$(dpkg-deb --field "$DEB" Depends)
+for lib in libc6 libstdc++6 libyaml-cpp0.7 libgpiod2 libzstd1; do
+  [[ ", $depends" == *", $lib (>= "[0-9]* ]] || fail "Depends lacks $lib (>= ...): $depends"
+done
+grep -q "python3-numpy" <<< "$depends" || fail "Depends lacks python3-numpy (the module's arrays): $depends"
+
+# Files.
+dpkg-deb --contents "$DEB" | awk '{print $6}' | sed 's|^\./|/|' > "$T/files"
+mapfile -t subs < <("$BIN" --help | awk '/^Subcommands:/ {on = 1; next} on && /^  [a-z]/ {print $1}')
+(( ${#subs[@]} >= 13 )) || fail "found ${#subs[@]} subcommands in balancebot --help"
+want=(/usr/bin/balancebot /usr/share/balancebot/config/seed.yaml
+      /usr/share/balancebot/boards/bbblue-4x-ti.yaml /usr/share/balancebot/boards/bbblue-5x.yaml
+      /usr/share/doc/balancebot/copyright /usr/share/doc/balancebot/changelog.Debian.gz
+      /usr/share/doc/balancebot/README.md /usr/share/doc/balancebot/docs/install.md
+      /usr/share/bash-completion/completions/balancebot /usr/share/man/man1/balancebot.1.gz)
+for sub in "${subs[@]}"; do want+=("/usr/share/man/man1/balancebot-$sub.1.gz"); done
+for f in "${want[@]}"; do grep -qx "$f" "$T/files" || fail "$DEB has no $f"; done
+grep -Eq '^/usr/lib/python3/dist-packages/balancebot\.cpython-[0-9]+-x86_64-linux-gnu\.so$' "$T/files" ||
+  fail "$DEB has no Python module in /usr/lib/python3/dist-packages"
+grep -E '^/(etc|opt|usr/local)/' "$T/files" && fail "$DEB installs outside /usr"
+
+# lintian: no error or warning (the remaining informational tags are
+# explained in docs/install.md).
+if command -v lintian >/dev/null; then
+  lintian "$DEB" > "$T/lintian" 2>&1 || true
+  grep -v "running with root privileges" "$T/lintian" > "$T/lintian.tags" || true
+  grep -E '^[EW]: ' "$T/lintian.tags" && fail "lintian errors or warnings on $DEB"
+  grep -vE '^I: balancebot: hardening-no-fortify-functions ' "$T/lintian.tags" &&
+    fail "lintian tag not explained in docs/install.md"
+else
+  fail "lintian missing (scripts/install-deps.sh installs it)"
+fi
+
+# Unpacked into a scratch root and run from there.
+dpkg -x "$DEB" "$T/root"
+R=$T/root
+B=$R/usr/bin/balancebot
+[[ $("$B" --version) == "balancebot $version" ]] || fail "unpacked --version: $("$B" --version)"
+"$B" design > "$T/design.txt" || fail "unpacked design"
+grep -q "LQR" "$T/design.txt" || fail "unpacked design printed no LQR"
+# The built-in boards and robot are the files it ships.
+for f in "$R"/usr/share/balancebot/boards/*.yaml; do
+  diff -u "$f" <("$B" board --show "$(basename "$f" .yaml)") || fail "$f differs from the unpacked board --show"
+done
+diff -u "$R/usr/share/balancebot/config/seed.yaml" <("$B" config) || fail "seed.yaml differs from the unpacked config"
+(cd "$T" && "$B" sim --scenario balance --duration 2 --config "$R/usr/share/balancebot/config/seed.yaml" --out "$T/balance" --quiet > "$T/balance.log") ||
+  fail "unpacked sim --scenario balance"
+(cd "$T" && "$B" sim --scenario square --out "$T/square" --quiet > "$T/square.log") || fail "unpacked sim --scenario square"
+for f in telemetry.csv summary.json report.html; do [[ -s $T/square/$f ]] || fail "unpacked sim wrote no $f"; done
+[[ $(jq -r .fell "$T/square/summary.json") == false ]] || fail "the unpacked square run fell"
+
+# A man page reads, and says what --help says.
+MANWIDTH=1000 man -P cat -l "$R/usr/share/man/man1/balancebot-sim.1.gz" > "$T/man.txt" 2>/dev/null || fail "man -l balancebot-sim.1.gz"
+grep -Eq "balancebot-sim +- +Run +a +scenario" "$T/man.txt" || fail "man page NAME: $(head -5 "$T/man.txt")"
+for opt in $("$B" sim --help | grep -oE '^  (-[a-z],)?--[a-z-]+' | sed 's/.*--/--/'); do
+  grep -q -- "$opt" "$T/man.txt" || fail "balancebot-sim(1) lacks $opt"
+done
+
+# Bash completion from the unpacked script: subcommands, scenario names.
+complete_words() {  # complete_words WORD... : what <TAB> after them offers
+  bash --norc --noprofile -c 'source "$1"; shift; COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1)); _balancebot; printf "%s\n" "${COMPREPLY[@]}"' \
+    _ "$R/usr/share/bash-completion/completions/balancebot" "$@"
+}
+[[ $(complete_words balancebot s | tr '\n' ' ') == "sim sweep " ]] || fail "balancebot s<TAB>: $(complete_words balancebot s)"
+[[ $(complete_words balancebot sim --scenario sq) == square ]] || fail "sim --scenario sq<TAB>: $(complete_words balancebot sim --scenario sq)"
+[[ $(complete_words balancebot run --mission ba) == balance ]] || fail "run --mission ba<TAB>"
+complete_words balancebot run --board '' | grep -qx bbblue-5x || fail "run --board <TAB> lacks bbblue-5x"
+complete_words balancebot sim --rea | grep -qx -- --realtime || fail "sim --rea<TAB>"
+
+# The Python module imports from the unpacked tree with Debian's python3.
+if [[ -x /usr/bin/python3 ]]; then
+  PYTHONPATH=$R/usr/lib/python3/dist-packages /usr/bin/python3 -c \
+    'import balancebot, sys; sys.exit(0 if balancebot.__version__ == sys.argv[1] else 1)' "$version" ||
+    fail "the unpacked Python module does not import"
+fi
+echo "package_test: $(basename "$DEB"), $(stat -c %s "$DEB") bytes, $(grep -vc '/$' "$T/files") files; Depends: $depends"
