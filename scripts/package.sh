@@ -46,7 +46,9 @@ package() {  # package ARCH BUILD_DIR TARGET...
   cmake --build "$build" -j"$JOBS" --target "$@" package-files
   t1=$(date +%s)
   rm -rf "$build/packages"
-  (cd "$build" && cpack -G DEB -B "$build/packages" >/dev/null) ||
+  # DEB_HOST_ARCH: dpkg-shlibdeps (run by CPack) reads the binary with that
+  # architecture's objdump and finds its libraries in its multiarch directories.
+  (cd "$build" && DEB_HOST_ARCH=$arch cpack -G DEB -B "$build/packages" >/dev/null) ||
     { echo "package.sh: cpack failed for $arch (see $build/packages/_CPack_Packages/)" >&2; return 1; }
   rm -rf "$build/packages/_CPack_Packages"
   local deb
