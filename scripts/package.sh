@@ -14,8 +14,10 @@
 # `balancebot bash-completion`; under qemu for armhf) and runs CPack's DEB
 # generator, which computes the dependencies with dpkg-shlibdeps. Then it
 # prints the package's fields and files (dpkg-deb) and, when lintian is
-# installed, its lintian tags. Prints the wall time of each stage; exits
-# non-zero on any failure.
+# installed, its lintian tags; for armhf it checks that the packaged
+# program is an ARM binary and runs it, unpacked, under qemu-user
+# (--version, design). Prints the wall time of each stage; exits non-zero on
+# any failure.
 #   BB_PACKAGE_JOBS=N   parallel build jobs (default: nproc)
 #   BB_BUILD=DIR        the native build directory (default build/)
 #   BB_CROSS_BUILD=DIR  the cross-build directory (default build-armhf/)
@@ -27,7 +29,7 @@ archs=("$@")
 for a in "${archs[@]}"; do
   case $a in
     amd64|armhf) ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "package.sh: unknown architecture '$a' (amd64, armhf)" >&2; exit 2 ;;
   esac
 done
@@ -91,5 +93,17 @@ for arch in "${archs[@]}"; do
     deb=$(ls "$BUILD"/packages/balancebot_*_armhf.deb)
     dpkg-deb --fsys-tarfile "$deb" | tar -xO ./usr/bin/balancebot | file - | grep -q "ARM" ||
       { echo "package.sh: /usr/bin/balancebot in $deb is not an ARM binary" >&2; exit 1; }
+    # The packaged program runs: unpacked and started under qemu-user, with
+    # the :armhf libraries the package depends on (the same -L as the tests').
+    unpacked=$(mktemp -d)
+    dpkg -x "$deb" "$unpacked"
+    qemu_root=/usr/arm-linux-gnueabihf
+    [[ -e /lib/ld-linux-armhf.so.3 ]] && qemu_root=/
+    qemu-arm-static -L "$qemu_root" "$unpacked/usr/bin/balancebot" --version &&
+      qemu-arm-static -L "$qemu_root" "$unpacked/usr/bin/balancebot" design > "$unpacked/design.txt" &&
+      grep -q LQR "$unpacked/design.txt" ||
+      { echo "package.sh: the unpacked armhf program does not run under qemu ($unpacked)" >&2; exit 1; }
+    echo "package.sh: armhf: the unpacked program runs under qemu (--version, design)"
+    rm -r "$unpacked"
   fi
 done
