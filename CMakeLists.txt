@@ -276,6 +276,9 @@ foreach(doc ${CMAKE_SOURCE_DIR}/README.md ${BB_DOCS})
   get_filename_component(name ${doc} NAME_WE)
   bb_script_test(docs.${name} "${BB_FULL_CPU}" ${CMAKE_SOURCE_DIR}/tests/docs_examples_test.sh ${rel})
 endforeach()
+# Slow tests (label slow): scripts/test.sh runs them only with --full; a plain
+# ctest runs them too. The package test builds and unpacks the Debian package.
+set_tests_properties(script.package_test PROPERTIES LABELS slow)
 foreach(entry ${BB_TEST_COSTS})
   string(REPLACE "=" ";" pair ${entry})
   list(GET pair 0 test)
@@ -286,6 +289,11 @@ endforeach()
 # The Python module: build/python/balancebot*.so and its pytest tests (docs/python.md).
 if(BB_PYTHON_MODULE)
   add_subdirectory(${CMAKE_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-build)
+endif()
+
+# Install rules and the Debian package (scripts/package.sh, docs/install.md).
+if(NOT BB_SANITIZE AND NOT BB_FUZZ)
+  include(cmake/packaging.cmake)
 endif()
 
 if(BB_BENCH_OBJECTS)
