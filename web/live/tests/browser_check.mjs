@@ -106,10 +106,19 @@ try {
 
   // 3. Armed by the scenario's start-up; Start drives the square.
   await until((s) => s.last && s.last.mode === 2, "armed", 8000);
-  // Disarm, and Arm again 30 ms later, while it stands still (before it tips past the upright angle).
-  await page.click("#disarm");
-  await page.waitForTimeout(30);
-  await page.click("#arm");
+  // Disarm, and Arm again 30 ms later, while it stands still (before it tips
+  // past the upright angle). Both clicks are made by the page itself, 30 ms
+  // apart on its own clock: two clicks driven from here each wait for the
+  // browser's round trips, which on a loaded machine stretched the gap past
+  // the time the disarmed body takes to tip (arming then refused, rightly, as
+  // not upright).
+  await page.evaluate(() => new Promise((done) => {
+    document.getElementById("disarm").click();
+    setTimeout(() => {
+      document.getElementById("arm").click();
+      done();
+    }, 30);
+  }));
   const ss = await until((s) => s.events.some((e) => e.kind === "safety" && /\(disarm_command\)/.test(e.text)) &&
     s.events.some((e) => e.kind === "safety" && /\(arm_command\)/.test(e.text)) && s.last.mode === 2,
     "Disarm then Arm: disarm_command, arm_command, armed", 5000);
