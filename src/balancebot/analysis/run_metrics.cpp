@@ -5,6 +5,15 @@
 
 namespace bb {
 
+namespace {
+/// `tracker` after every row of `rows`.
+template <class Tracker>
+Tracker fed(const TelemetryRows& rows, Tracker tracker) {
+  for (const TelemetryRow& r : rows) tracker.add(r);
+  return tracker;
+}
+}  // namespace
+
 void HoldTracker::add(const TelemetryRow& r) {
   if (r.t < from_s_) return;
   // Rows without a truth (motion capture dropped out) are left out.
@@ -22,11 +31,7 @@ HoldMetrics HoldTracker::result() const {
   return m;
 }
 
-HoldMetrics hold_metrics(const TelemetryRows& rows, double from_s) {
-  HoldTracker tracker(from_s);
-  for (const TelemetryRow& r : rows) tracker.add(r);
-  return tracker.result();
-}
+HoldMetrics hold_metrics(const TelemetryRows& rows, double from_s) { return fed(rows, HoldTracker(from_s)).result(); }
 
 void PushTracker::add(const TelemetryRow& r) {
   if (r.t < event_s_ - 1e-9) {
@@ -37,41 +42,31 @@ void PushTracker::add(const TelemetryRow& r) {
   m_.max_abs_theta_rad = std::max(m_.max_abs_theta_rad, std::abs(r.true_theta));
   m_.max_displacement_m = std::max(m_.max_displacement_m, std::abs(r.true_x - x0_));
   const bool near = std::abs(r.true_x - x0_) < 0.02 && std::abs(r.true_theta) < 0.02;
-  if (near && std::isnan(back_t_)) back_t_ = r.t - event_s_;
-  if (!near) back_t_ = std::nan("");
+  back_.update(near, r.t - event_s_);
 }
 
 PushMetrics PushTracker::result() const {
   PushMetrics m = m_;
-  if (std::isfinite(back_t_)) m.return_time_s = back_t_;
+  m.return_time_s = back_.since();
   return m;
 }
 
-PushMetrics push_metrics(const TelemetryRows& rows, double event_s) {
-  PushTracker tracker(event_s);
-  for (const TelemetryRow& r : rows) tracker.add(r);
-  return tracker.result();
-}
+PushMetrics push_metrics(const TelemetryRows& rows, double event_s) { return fed(rows, PushTracker(event_s)).result(); }
 
 void RecoveryTracker::add(const TelemetryRow& r) {
   if (r.t < release_s_) return;
   m_.max_abs_theta_rad = std::max(m_.max_abs_theta_rad, std::abs(r.true_theta));
   const bool up = std::abs(r.true_theta) < 0.02 && r.armed > 0.5;
-  if (up && std::isnan(upright_t_)) upright_t_ = r.t - release_s_;
-  if (!up) upright_t_ = std::nan("");
+  upright_.update(up, r.t - release_s_);
 }
 
 RecoveryMetrics RecoveryTracker::result() const {
   RecoveryMetrics m = m_;
-  if (std::isfinite(upright_t_)) m.upright_time_s = upright_t_;
+  m.upright_time_s = upright_.since();
   return m;
 }
 
-RecoveryMetrics recovery_metrics(const TelemetryRows& rows, double release_s) {
-  RecoveryTracker tracker(release_s);
-  for (const TelemetryRow& r : rows) tracker.add(r);
-  return tracker.result();
-}
+RecoveryMetrics recovery_metrics(const TelemetryRows& rows, double release_s) { return fed(rows, RecoveryTracker(release_s)).result(); }
 
 void DistanceTracker::add(const TelemetryRow& r) {
   if (!first_) distance_m_ += std::hypot(r.true_x - x_, r.true_y - y_);
@@ -80,11 +75,7 @@ void DistanceTracker::add(const TelemetryRow& r) {
   y_ = r.true_y;
 }
 
-double distance_travelled_m(const TelemetryRows& rows) {
-  DistanceTracker tracker;
-  for (const TelemetryRow& r : rows) tracker.add(r);
-  return tracker.result();
-}
+double distance_travelled_m(const TelemetryRows& rows) { return fed(rows, DistanceTracker()).result(); }
 
 namespace {
 double signal_of(const TelemetryRow& r, StepSignal s, double wheel_radius_m) {
@@ -146,9 +137,7 @@ StepResponse StepTracker::result(double target) const {
 }
 
 StepResponse step_response(const TelemetryRows& rows, StepSignal signal, double wheel_radius_m, double step_s, double target) {
-  StepTracker tracker(signal, wheel_radius_m, step_s);
-  for (const TelemetryRow& r : rows) tracker.add(r);
-  return tracker.result(target);
+  return fed(rows, StepTracker(signal, wheel_radius_m, step_s)).result(target);
 }
 
 }  // namespace bb

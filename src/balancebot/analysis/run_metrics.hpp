@@ -10,6 +10,7 @@
 #include "balancebot/analysis/stepinfo.hpp"
 #include "balancebot/io/telemetry.hpp"
 
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -25,6 +26,23 @@ struct HoldMetrics {
   double rms_displacement_m = 0.0;
   double max_abs_theta_rad = 0.0;
 };
+/// The time from which a condition has held, row after row, up to the last
+/// row (none while it does not hold).
+class HeldSince {
+ public:
+  void update(bool holds, double t) {
+    if (!holds) {
+      since_ = std::nan("");
+    } else if (std::isnan(since_)) {
+      since_ = t;
+    }
+  }
+  [[nodiscard]] std::optional<double> since() const { return std::isnan(since_) ? std::nullopt : std::optional<double>(since_); }
+
+ private:
+  double since_ = std::nan("");
+};
+
 class HoldTracker {
  public:
   explicit HoldTracker(double from_s) : from_s_(from_s) {}
@@ -58,7 +76,7 @@ class PushTracker {
   double event_s_;
   PushMetrics m_;
   double x0_ = 0.0;
-  double back_t_ = __builtin_nan("");  ///< since when the robot is back (NaN: not back)
+  HeldSince back_;  ///< since when the robot is back, from the push
 };
 PushMetrics push_metrics(const TelemetryRows& rows, double event_s);
 
@@ -77,7 +95,7 @@ class RecoveryTracker {
  private:
   double release_s_;
   RecoveryMetrics m_;
-  double upright_t_ = __builtin_nan("");
+  HeldSince upright_;  ///< since when the robot is upright and armed, from the release
 };
 RecoveryMetrics recovery_metrics(const TelemetryRows& rows, double release_s);
 
