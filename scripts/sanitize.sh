@@ -14,8 +14,11 @@
 #
 # Skipped in this build: tests/report_browser_test.sh (headless Chromium on the
 # reports; it exercises the web page, not the C++ code, and the sanitized
-# program only makes its input files). Set BB_SANITIZE_SKIP to a ctest regular
-# expression to skip other tests, or to '' to skip none.
+# program only makes its input files) and the slow tests (ctest label slow: the
+# Debian package, which is built from the Release build and would otherwise
+# compile its Python module and man pages here a second time, under the
+# sanitizers). Set BB_SANITIZE_SKIP to a ctest regular expression to skip other
+# tests, or to '' to skip none of those.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CCACHE_BASEDIR="$PWD"
@@ -45,5 +48,5 @@ skip=${BB_SANITIZE_SKIP-script\.report_browser_test}
 start=$SECONDS
 # CPU slots as in scripts/test.sh: the tests that wait on the wall clock run beside the others.
 ctest --test-dir "$BUILD" --output-on-failure -j"$((2 * JOBS))" --resource-spec-file "$PWD/$BUILD/ctest-resources.json" \
-  --timeout 1500 ${skip:+-E "$skip"}
-echo "sanitize: tests passed under ASan+UBSan in $((SECONDS - start)) s${skip:+ (skipped: $skip)}"
+  --timeout 1500 -LE slow ${skip:+-E "$skip"}
+echo "sanitize: tests passed under ASan+UBSan in $((SECONDS - start)) s (skipped: label slow${skip:+, $skip})"
