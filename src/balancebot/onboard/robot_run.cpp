@@ -450,11 +450,14 @@ class ControlProcess {
     if (path_)
       path_metrics_ = std::make_unique<PathTracker>(o_.mission == "waypoints" ? PathTracker::waypoints(*path_, p_.waypoints)
                                                                             : PathTracker::square(*path_, o_.side_m, o_.direction));
-    ro_.observe = [this](const TelemetryRow& r) {
-      hold_.add(r);
-      distance_.add(r);
-      if (path_metrics_) path_metrics_->add(r);
-    };
+    // Only the mission's own metric is fed, on the robot's tick.
+    if (path_metrics_) {
+      ro_.observe = [this](const TelemetryRow& r) { path_metrics_->add(r); };
+    } else if (o_.mission == "rc") {
+      ro_.observe = [this](const TelemetryRow& r) { distance_.add(r); };
+    } else {
+      ro_.observe = [this](const TelemetryRow& r) { hold_.add(r); };
+    }
     AsyncTelemetryOptions wopt;
     wopt.overflow = o_.fast ? AsyncTelemetryOptions::Overflow::wait : AsyncTelemetryOptions::Overflow::drop;
     writer_ = std::make_unique<AsyncTelemetryWriter>(csv_path_, wopt);
