@@ -91,12 +91,14 @@ for arch in "${archs[@]}"; do
       -Dyaml-cpp_DIR="$BUILD/cross-packages/yaml-cpp" >/dev/null
     package armhf "$BUILD" balancebot
     deb=$(ls "$BUILD"/packages/balancebot_*_armhf.deb)
-    dpkg-deb --fsys-tarfile "$deb" | tar -xO ./usr/bin/balancebot | file - | grep -q "ARM" ||
-      { echo "package.sh: /usr/bin/balancebot in $deb is not an ARM binary" >&2; exit 1; }
-    # The packaged program runs: unpacked and started under qemu-user, with
-    # the :armhf libraries the package depends on (the same -L as the tests').
+    # The packaged program is an ARM binary and runs: unpacked and started
+    # under qemu-user, with the :armhf libraries the package depends on (the
+    # same -L as the tests'). file(1) reads the unpacked file, not a pipe: it
+    # stops reading early, and pipefail would take the writer's SIGPIPE.
     unpacked=$(mktemp -d)
     dpkg -x "$deb" "$unpacked"
+    [[ $(file -b "$unpacked/usr/bin/balancebot") == *ARM* ]] ||
+      { echo "package.sh: /usr/bin/balancebot in $deb is not an ARM binary" >&2; exit 1; }
     qemu_root=/usr/arm-linux-gnueabihf
     [[ -e /lib/ld-linux-armhf.so.3 ]] && qemu_root=/
     qemu-arm-static -L "$qemu_root" "$unpacked/usr/bin/balancebot" --version &&

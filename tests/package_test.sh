@@ -92,8 +92,15 @@ complete_words() {  # complete_words WORD... : what <TAB> after them offers
 [[ $(complete_words balancebot s | tr '\n' ' ') == "sim sweep " ]] || fail "balancebot s<TAB>: $(complete_words balancebot s)"
 [[ $(complete_words balancebot sim --scenario sq) == square ]] || fail "sim --scenario sq<TAB>: $(complete_words balancebot sim --scenario sq)"
 [[ $(complete_words balancebot run --mission ba) == balance ]] || fail "run --mission ba<TAB>"
-complete_words balancebot run --board '' | grep -qx bbblue-5x || fail "run --board <TAB> lacks bbblue-5x"
-complete_words balancebot sim --rea | grep -qx -- --realtime || fail "sim --rea<TAB>"
+# Captured before grep: grep -q stops at its match, and a long reply (--board
+# also offers the files in the working directory) would then die of SIGPIPE,
+# which pipefail reports as a failure.
+mkdir "$T/cwd" && touch "$T/cwd/my-board.yaml" "$T/cwd/f"{1..3000}
+boards=$(cd "$T/cwd" && complete_words balancebot run --board '')
+grep -qx my-board.yaml <<< "$boards" || fail "run --board <TAB> lacks the board file in the working directory"
+grep -qx bbblue-5x <<< "$boards" || fail "run --board <TAB> lacks bbblue-5x: $boards"
+grep -qx pil:bbblue-5x <<< "$boards" || fail "run --board <TAB> lacks pil:bbblue-5x"
+grep -qx -- --realtime <<< "$(complete_words balancebot sim --rea)" || fail "sim --rea<TAB>"
 
 # The Python module imports from the unpacked tree with Debian's python3.
 if [[ -x /usr/bin/python3 ]]; then
