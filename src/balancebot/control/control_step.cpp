@@ -421,9 +421,15 @@ double balance_law(const ControlConstants& c, ControlState& s, const Estimate& e
     if (ref.linear == LinearRef::path) u1 += c.velocity_ff * s.phi_dot_ref_radps;
   } else {
     s.theta_ref_rad = ref.theta_offset_rad;
-    const bool pos = ref.linear != LinearRef::none;
+    // On one wheel (a dead motor) the LQR holds the speed, not the position:
+    // every correction of position there turns the robot (one_wheel_references),
+    // and a push's position error, pulled back at the two-wheel gain, swings it
+    // in a growing limit cycle of full-duty reversals (yaw +-2.5 rad, then the
+    // fall). The speed error still brings it to the controlled stop.
+    const bool pos = ref.linear != LinearRef::none && !s.one_wheel;
+    const bool vel = ref.linear != LinearRef::none;
     const double x_err[4] = {e.theta_rad - s.theta_ref_rad, e.theta_dot_radps, pos ? e.phi_rad - s.phi_ref_rad : 0.0,
-                             pos ? e.phi_dot_radps - s.phi_dot_ref_radps : 0.0};
+                             vel ? e.phi_dot_radps - s.phi_dot_ref_radps : 0.0};
     for (std::size_t i = 0; i < 4; ++i) u1 -= c.lqr_k[i] * x_err[i];
     u1 += c.velocity_ff * s.phi_dot_ref_radps;
   }

@@ -505,6 +505,38 @@ TEST(FaultReaction, LqrStaysUprightOnOneWheelWherePidDoes) {
   }
 }
 
+TEST(FaultReaction, LqrRidesOutAPushOnOneWheelLongAfterTheMotorDied) {
+  // The motor dies while the robot stands, is found, and seconds later a
+  // 0.4 N s push comes. On one wheel the LQR holds the speed, not the position:
+  // pulling the push's position error back at the two-wheel gain swung the robot
+  // in a growing limit cycle of full-duty reversals (yaw +-2.5 rad) until it
+  // fell, with the left motor dead in 4 of 6 seeds of
+  // `sim --fault motor-left-fail@1 --fault push@5::0.4`, where the PID held.
+  for (const ControllerKind ctl : {ControllerKind::pid, ControllerKind::lqr}) {
+    for (const auto& [kind, reason] : {std::pair{FaultKind::motor_left_fail, SafetyReason::motor_left_dead},
+                                       std::pair{FaultKind::motor_right_fail, SafetyReason::motor_right_dead}}) {
+      for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+        Config cfg;
+        cfg.control.controller = ctl;
+        Bench b(cfg, seed);
+        b.arm_and_balance();
+        b.fault(kind);
+        const std::string what = std::string(fault_name(kind)) + " " + std::string(to_string(ctl)) + " seed " + std::to_string(seed);
+        ASSERT_GT(ticks_to_reason(b, reason, 400), 0) << what;
+        for (int i = 0; i < 200; ++i) b.tick();
+        b.sim.apply_impulse(0.4);
+        double worst = 0.0;
+        for (int i = 0; i < 400 && b.armed(); ++i) {
+          b.tick();
+          worst = std::max(worst, std::abs(b.sim.truth().theta_rad));
+        }
+        EXPECT_TRUE(b.armed()) << what << ": " << to_string(b.reason());
+        EXPECT_LT(worst, 0.5) << what;
+      }
+    }
+  }
+}
+
 TEST(SafetyWithSimulator, WeakMotorIsFoundWhileDrivingAndHolds) {
   Bench b;
   b.arm_and_balance();
