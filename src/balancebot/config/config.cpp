@@ -16,6 +16,7 @@
 #include <fstream>
 #include <list>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -79,9 +80,11 @@ void check_rules(const Config& c, Reporter& rep) {
   }
 }
 
-/// Applies "a.b.c=value" to the tree; returns false (with an issue) when malformed.
+/// Applies "a.b.c=value" to the tree; returns false (with an issue) when
+/// malformed. `map_value` (if given) is set when the value is a map (a
+/// section given whole).
 bool apply_override(YAML::Node& root, const std::string& text, std::vector<ConfigIssue>& issues,
-                    std::map<std::string, std::string>& overridden) {
+                    std::map<std::string, std::string>& overridden, bool* map_value = nullptr) {
   const auto eq = text.find('=');
   auto bad = [&](const std::string& key, const std::string& reason) {
     issues.push_back({"--set " + text, 0, 0, key, reason});
@@ -106,6 +109,7 @@ bool apply_override(YAML::Node& root, const std::string& text, std::vector<Confi
     return bad(key, "value is not valid YAML: " + e.msg);
   }
   if (value.empty() || parsed.IsNull()) return bad(key, "no value given");
+  if (map_value && parsed.IsMap()) *map_value = true;
   YAML::Node cur = root;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node next = cur[parts[i]];
@@ -196,7 +200,68 @@ Config load_from_text(const std::string& text, const std::string& source, const 
   return c;
 }
 
+Config load_checked(const std::string& text, const std::string& source, const std::vector<std::string>& overrides);
+
+/// The configuration of `text` alone (no overrides), from this thread's last
+/// few, or nullptr when the text has issues of its own.
+const Config* base_config(const std::string& text, const std::string& source) {
+  struct Entry {
+    std::string text, source;
+    std::optional<Config> config;
+  };
+  thread_local std::list<Entry> cache;  // the most recent last
+  for (const Entry& e : cache)
+    if (e.source == source && e.text == text) return e.config ? &*e.config : nullptr;
+  std::optional<Config> c;
+  try {
+    c = load_checked(text, source, {});
+  } catch (const ConfigError&) {
+  }
+  if (cache.size() >= 4) cache.pop_front();
+  cache.push_back({text, source, std::move(c)});
+  return cache.back().config ? &*cache.back().config : nullptr;
+}
+
+/// The overrides applied to the loaded configuration of the text, not to its
+/// tree: a tree of the overridden keys alone, read by a Loader whose keys are
+/// all optional into a copy of the text's configuration, then the cross-key
+/// rules. A key the overrides do not name keeps the value the text gave it,
+/// and one they name is decoded from the same node the full load would read,
+/// so an accepted result is the full load's. Anything else gives nullopt and
+/// the full load, for its exact messages: a text with issues of its own, an
+/// override refused or giving a section whole (a map: the full load drops
+/// the keys it leaves out), or any issue the patch or the rules find.
+/// A `--set` or a fuzz input then costs its own keys, not a clone and a
+/// visit of the whole tree.
+std::optional<Config> load_patched(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
+  const Config* base = base_config(text, source);
+  if (!base) return std::nullopt;
+  YAML::Node tree(YAML::NodeType::Map);
+  std::vector<ConfigIssue> issues;
+  std::map<std::string, std::string> overridden;
+  bool map_value = false;
+  for (const auto& o : overrides)
+    if (!apply_override(tree, o, issues, overridden, &map_value) || map_value) return std::nullopt;
+  Reporter rep(source, overridden, issues);
+  Config c = *base;
+  Loader loader(tree, rep, false);
+  c.visit(loader);
+  loader.finish();
+  if (issues.empty()) check_rules(c, rep);
+  if (!issues.empty()) return std::nullopt;
+  return c;
+}
+
 Config load_from_text_uncached(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
+  std::optional<Config> c = overrides.empty() ? std::nullopt : load_patched(text, source, overrides);
+  if (!c) c = load_checked(text, source, overrides);
+  send_config_warnings(*c, source, overrides);
+  return *c;
+}
+
+/// The full load: the text's tree (from the cache), the overrides applied to
+/// it, every key visited and checked; throws ConfigError with every issue.
+Config load_checked(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   std::vector<ConfigIssue> issues;
   if (tab_issue(text, source, issues)) throw ConfigError(std::move(issues));
   ParsedText parsed;
@@ -223,11 +288,15 @@ Config load_from_text_uncached(const std::string& text, const std::string& sourc
     c = load_tree(fresh, source, overrides, issues);
   }
   if (!issues.empty()) throw ConfigError(std::move(issues));
-  send_config_warnings(c, source, overrides);
   return c;
 }
 
 }  // namespace
+
+Config detail::load_config_text_whole(const std::string& yaml_text, const std::string& source_name,
+                                      const std::vector<std::string>& overrides) {
+  return load_checked(yaml_text, source_name, overrides);
+}
 
 Config load_config_text(const std::string& yaml_text, const std::string& source_name,
                         const std::vector<std::string>& overrides) {

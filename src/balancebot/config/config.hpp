@@ -60,6 +60,14 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
 Config load_config_text(const std::string& yaml_text, const std::string& source_name,
                         const std::vector<std::string>& overrides = {});
 
+namespace detail {
+/// load_config_text() without its fast path for overrides (they are applied
+/// to the text's tree and every key is read again) and without warnings:
+/// the reference the fast path is tested against.
+Config load_config_text_whole(const std::string& yaml_text, const std::string& source_name,
+                              const std::vector<std::string>& overrides);
+}  // namespace detail
+
 /// The configuration as YAML, each key commented with unit and meaning.
 std::string dump_config_yaml(const Config& config);
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -346,5 +347,84 @@ TEST(ConfigLoad, CacheKeepsNoDocumentItEvicted) {
 }
 
 }  // namespace
-}  // namespace bb
 
+
+namespace {
+
+/// What loading gives: the configuration as YAML, or the error's text.
+std::string outcome(const std::function<Config()>& load) {
+  try {
+    return "ok\n" + dump_config_yaml(load());
+  } catch (const ConfigError& e) {
+    return std::string("error\n") + e.what();
+  }
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+}  // namespace
+
+TEST(ConfigOverrides, AppliedToTheLoadedConfigurationTheyGiveWhatTheWholeLoadGives) {
+  // --set overrides are applied to the text's loaded configuration (the fast
+  // path: their own keys only), falling back to the whole load for anything it
+  // cannot take exactly. Every case must come out as the whole load's: the same
+  // configuration, or the same error, word for word. The cases: the tricky
+  // ones by hand, and every input of the `set` fuzz target's corpus (one
+  // override a line, as the target reads them).
+  std::vector<std::vector<std::string>> cases = {
+      {"control.controller=lqr"},
+      {"robot.body_mass_kg=1.2", "robot.body_mass_kg=1.3"},
+      {"robot={body_mass_kg: 1}"},
+      {"odometry={}"},
+      {"robot.body_mass_kg.x=1"},
+      {"robot.body_mas_kg=1"},
+      {"nosuchsection.x=1"},
+      {"robot=5"},
+      {"control.lqr.q=[1,2,3,4]"},
+      {"control.lqr.q=[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,-1]]"},
+      {"control.lqr.q=[1,2,3]"},
+      {"safety.battery_min_v=20"},
+      {"safety.battery_min_v=9", "safety.battery_low_v=9.5"},
+      {"motors.left.motor_polarity=0"},
+      {"control.pid.theta.kp=1e400"},
+      {"robot.body_mass_kg=yes"},
+      {"control.controller=[lqr]"},
+      {"control.controller=lqr", "=3"},
+      {"robot."},
+      {"robot.body_mass_kg="},
+      {"robot.body_mass_kg=[1"},
+      {"robot.wheel_inertia_kgm2=1"},
+      {"control.pid.theta.tf_s=0.0001"},
+  };
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(BB_SOURCE_DIR) + "/fuzz/corpus/set")) {
+    std::ifstream in(entry.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    cases.push_back(lines_of(text.str()));
+  }
+  ASSERT_GT(cases.size(), 25u);
+  const std::string seed = dump_config_yaml(Config{});
+  std::ifstream seed_file(std::string(BB_SOURCE_DIR) + "/config/seed.yaml");
+  std::stringstream seed_yaml;
+  seed_yaml << seed_file.rdbuf();
+  int accepted = 0, refused = 0;
+  for (const auto& [text, source] : {std::pair{seed, std::string("<seed>")}, std::pair{seed_yaml.str(), std::string("seed.yaml")}}) {
+    for (const auto& overrides : cases) {
+      std::string what;
+      for (const auto& o : overrides) what += " --set " + o;
+      const std::string fast = outcome([&] { return load_config_text(text, source, overrides); });
+      const std::string whole = outcome([&] { return detail::load_config_text_whole(text, source, overrides); });
+      EXPECT_EQ(fast, whole) << source << what;
+      ++(fast.rfind("ok", 0) == 0 ? accepted : refused);
+    }
+  }
+  EXPECT_GT(accepted, 10);
+  EXPECT_GT(refused, 10);
+}
+
+}  // namespace bb

@@ -102,7 +102,11 @@ inline bool overflows_double(const std::string& text) {
 /// Reads a YAML tree into a declared struct, checking types, presence, ranges and unknown keys.
 class Loader {
  public:
-  Loader(const YAML::Node& root, Reporter& rep) : rep_(rep) { frames_.push_back(frame(root, "", true)); }
+  /// `required` false: every key and section optional, the keys absent from
+  /// `root` left as they are (a patch of a few keys onto a loaded struct).
+  Loader(const YAML::Node& root, Reporter& rep, bool required = true) : rep_(rep) {
+    frames_.push_back(frame(root, "", required));
+  }
 
   void num(const char* key, double& x, const char*, Range r, const char*) {
     YAML::Node n = child(key);
