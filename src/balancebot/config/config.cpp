@@ -247,7 +247,8 @@ std::optional<Config> load_patched(const std::string& text, const std::string& s
   Loader loader(tree, rep, false);
   c.visit(loader);
   loader.finish();
-  if (issues.empty()) check_rules(c, rep);
+  if (!issues.empty()) return std::nullopt;
+  check_rules(c, rep);  // on the whole patched configuration
   if (!issues.empty()) return std::nullopt;
   return c;
 }
