@@ -222,17 +222,32 @@ const Config* base_config(const std::string& text, const std::string& source) {
   return cache.back().config ? &*cache.back().config : nullptr;
 }
 
+/// Whether the patch's issues are the whole load's, word for word: each names
+/// an override (the text's own keys are not read by the patch, so an issue
+/// of theirs would lack its line), and none is at a key the overrides pass
+/// through (the whole load refuses "a.b.c=..." through a value a.b of the
+/// text as "'b' is a value", where the patch tree made a.b a section).
+bool patch_issues_exact(const std::vector<ConfigIssue>& issues, const std::map<std::string, std::string>& overridden) {
+  for (const ConfigIssue& i : issues) {
+    if (i.source.rfind("--set ", 0) != 0) return false;
+    for (const auto& entry : overridden)
+      if (entry.first.size() > i.key.size() && entry.first.compare(0, i.key.size(), i.key) == 0 && entry.first[i.key.size()] == '.')
+        return false;
+  }
+  return true;
+}
+
 /// The overrides applied to the loaded configuration of the text, not to its
 /// tree: a tree of the overridden keys alone, read by a Loader whose keys are
 /// all optional into a copy of the text's configuration, then the cross-key
 /// rules. A key the overrides do not name keeps the value the text gave it,
-/// and one they name is decoded from the same node the full load would read,
-/// so an accepted result is the full load's. Anything else gives nullopt and
-/// the full load, for its exact messages: a text with issues of its own, an
-/// override refused or giving a section whole (a map: the full load drops
-/// the keys it leaves out), or any issue the patch or the rules find.
-/// A `--set` or a fuzz input then costs its own keys, not a clone and a
-/// visit of the whole tree.
+/// and one they name is decoded from the same node the whole load would
+/// read, in the same order, so the result is the whole load's: the same
+/// configuration, or the same issues (thrown). Where it might not be, nullopt
+/// and the whole load: a text with issues of its own, an override giving a
+/// section whole (a map: the whole load drops the keys it leaves out), or
+/// issues patch_issues_exact() does not vouch for. A `--set` or a fuzz input
+/// then costs its own keys, not a clone and a visit of the whole tree.
 std::optional<Config> load_patched(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   const Config* base = base_config(text, source);
   if (!base) return std::nullopt;
@@ -240,17 +255,17 @@ std::optional<Config> load_patched(const std::string& text, const std::string& s
   std::vector<ConfigIssue> issues;
   std::map<std::string, std::string> overridden;
   bool map_value = false;
-  for (const auto& o : overrides)
-    if (!apply_override(tree, o, issues, overridden, &map_value) || map_value) return std::nullopt;
+  for (const auto& o : overrides) apply_override(tree, o, issues, overridden, &map_value);
+  if (map_value) return std::nullopt;
   Reporter rep(source, overridden, issues);
   Config c = *base;
   Loader loader(tree, rep, false);
   c.visit(loader);
   loader.finish();
-  if (!issues.empty()) return std::nullopt;
-  check_rules(c, rep);  // on the whole patched configuration
-  if (!issues.empty()) return std::nullopt;
-  return c;
+  if (issues.empty()) check_rules(c, rep);  // on the whole patched configuration
+  if (issues.empty()) return c;
+  if (!patch_issues_exact(issues, overridden)) return std::nullopt;
+  throw ConfigError(std::move(issues));
 }
 
 Config load_from_text_uncached(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
