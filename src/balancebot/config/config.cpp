@@ -224,12 +224,18 @@ const Config* base_config(const std::string& text, const std::string& source) {
 
 /// Whether the patch's issues are the whole load's, word for word: each names
 /// an override (the text's own keys are not read by the patch, so an issue
-/// of theirs would lack its line), and none is at a key the overrides pass
-/// through (the whole load refuses "a.b.c=..." through a value a.b of the
-/// text as "'b' is a value", where the patch tree made a.b a section).
-bool patch_issues_exact(const std::vector<ConfigIssue>& issues, const std::map<std::string, std::string>& overridden) {
-  for (const ConfigIssue& i : issues) {
+/// of theirs would lack its line), and none read from the patch tree lies at
+/// a key an override passes through, unless that key is unknown: the whole
+/// load refuses "a.b.c=..." through a value a.b of the text as "'b' is a
+/// value", where the patch tree made a.b a section and the Loader finds a
+/// section for a value. The first `parsed` issues are the overrides' own
+/// (malformed, not YAML, no value), the same on either tree.
+bool patch_issues_exact(const std::vector<ConfigIssue>& issues, std::size_t parsed,
+                        const std::map<std::string, std::string>& overridden) {
+  for (std::size_t n = 0; n < issues.size(); ++n) {
+    const ConfigIssue& i = issues[n];
     if (i.source.rfind("--set ", 0) != 0) return false;
+    if (n < parsed || i.reason.rfind("unknown key", 0) == 0) continue;
     for (const auto& entry : overridden)
       if (entry.first.size() > i.key.size() && entry.first.compare(0, i.key.size(), i.key) == 0 && entry.first[i.key.size()] == '.')
         return false;
@@ -257,6 +263,7 @@ std::optional<Config> load_patched(const std::string& text, const std::string& s
   bool map_value = false;
   for (const auto& o : overrides) apply_override(tree, o, issues, overridden, &map_value);
   if (map_value) return std::nullopt;
+  const std::size_t parsed = issues.size();
   Reporter rep(source, overridden, issues);
   Config c = *base;
   Loader loader(tree, rep, false);
@@ -264,7 +271,7 @@ std::optional<Config> load_patched(const std::string& text, const std::string& s
   loader.finish();
   if (issues.empty()) check_rules(c, rep);  // on the whole patched configuration
   if (issues.empty()) return c;
-  if (!patch_issues_exact(issues, overridden)) return std::nullopt;
+  if (!patch_issues_exact(issues, parsed, overridden)) return std::nullopt;
   throw ConfigError(std::move(issues));
 }
 
