@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -474,25 +475,21 @@ TEST(SafetyWithSimulator, DeadMotorIsFoundAndTheOtherWheelBalancesAlone) {
   EXPECT_LT(stays_up(b, 500), 0.3);
 }
 
-TEST(FaultReaction, LqrStaysUprightOnOneWheelWherePidDoes) {
-  // A 0.3 N s push with a motor dying at it: the robot rolls on (about
-  // 0.6 m/s) before the motor is found dead, then balances on the other wheel
-  // alone.
-  // The PID holds it; so must the LQR, on either side, over seeds 1-3 (before
-  // its references were moved to the robot at the detection, it drove back to
-  // where it was pushed from at full duty and tipped over in 4 of these 6 runs).
+/// Each controller, each motor dying, seeds 1..`seeds`: `before` (the push,
+/// the motor's death and its detection, in an order of its own) on a balancing
+/// robot, then 4 s on one wheel: still armed, the body within 0.5 rad.
+void expect_upright_on_one_wheel(std::uint64_t seeds, const std::function<void(Bench&, FaultKind, SafetyReason, const std::string&)>& before) {
   for (const ControllerKind ctl : {ControllerKind::pid, ControllerKind::lqr}) {
     for (const auto& [kind, reason] : {std::pair{FaultKind::motor_left_fail, SafetyReason::motor_left_dead},
                                        std::pair{FaultKind::motor_right_fail, SafetyReason::motor_right_dead}}) {
-      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
         Config cfg;
         cfg.control.controller = ctl;
         Bench b(cfg, seed);
         b.arm_and_balance();
-        b.sim.apply_impulse(0.3);
-        b.fault(kind);
         const std::string what = std::string(fault_name(kind)) + " " + std::string(to_string(ctl)) + " seed " + std::to_string(seed);
-        ASSERT_GT(ticks_to_reason(b, reason, 100), 0) << what;
+        before(b, kind, reason, what);
+        if (::testing::Test::HasFatalFailure()) return;
         double worst = 0.0;
         for (int i = 0; i < 400 && b.armed(); ++i) {
           b.tick();
@@ -505,6 +502,20 @@ TEST(FaultReaction, LqrStaysUprightOnOneWheelWherePidDoes) {
   }
 }
 
+TEST(FaultReaction, LqrStaysUprightOnOneWheelWherePidDoes) {
+  // A 0.3 N s push with a motor dying at it: the robot rolls on (about
+  // 0.6 m/s) before the motor is found dead, then balances on the other wheel
+  // alone.
+  // The PID holds it; so must the LQR, on either side, over seeds 1-3 (before
+  // its references were moved to the robot at the detection, it drove back to
+  // where it was pushed from at full duty and tipped over in 4 of these 6 runs).
+  expect_upright_on_one_wheel(3, [](Bench& b, FaultKind kind, SafetyReason reason, const std::string& what) {
+    b.sim.apply_impulse(0.3);
+    b.fault(kind);
+    ASSERT_GT(ticks_to_reason(b, reason, 100), 0) << what;
+  });
+}
+
 TEST(FaultReaction, LqrRidesOutAPushOnOneWheelLongAfterTheMotorDied) {
   // The motor dies while the robot stands, is found, and seconds later a
   // 0.4 N s push comes. On one wheel the LQR holds the speed, not the position:
@@ -512,29 +523,12 @@ TEST(FaultReaction, LqrRidesOutAPushOnOneWheelLongAfterTheMotorDied) {
   // in a growing limit cycle of full-duty reversals (yaw +-2.5 rad) until it
   // fell, with the left motor dead in 4 of 6 seeds of
   // `sim --fault motor-left-fail@1 --fault push@5::0.4`, where the PID held.
-  for (const ControllerKind ctl : {ControllerKind::pid, ControllerKind::lqr}) {
-    for (const auto& [kind, reason] : {std::pair{FaultKind::motor_left_fail, SafetyReason::motor_left_dead},
-                                       std::pair{FaultKind::motor_right_fail, SafetyReason::motor_right_dead}}) {
-      for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-        Config cfg;
-        cfg.control.controller = ctl;
-        Bench b(cfg, seed);
-        b.arm_and_balance();
-        b.fault(kind);
-        const std::string what = std::string(fault_name(kind)) + " " + std::string(to_string(ctl)) + " seed " + std::to_string(seed);
-        ASSERT_GT(ticks_to_reason(b, reason, 400), 0) << what;
-        for (int i = 0; i < 200; ++i) b.tick();
-        b.sim.apply_impulse(0.4);
-        double worst = 0.0;
-        for (int i = 0; i < 400 && b.armed(); ++i) {
-          b.tick();
-          worst = std::max(worst, std::abs(b.sim.truth().theta_rad));
-        }
-        EXPECT_TRUE(b.armed()) << what << ": " << to_string(b.reason());
-        EXPECT_LT(worst, 0.5) << what;
-      }
-    }
-  }
+  expect_upright_on_one_wheel(4, [](Bench& b, FaultKind kind, SafetyReason reason, const std::string& what) {
+    b.fault(kind);
+    ASSERT_GT(ticks_to_reason(b, reason, 400), 0) << what;
+    for (int i = 0; i < 200; ++i) b.tick();
+    b.sim.apply_impulse(0.4);
+  });
 }
 
 TEST(SafetyWithSimulator, WeakMotorIsFoundWhileDrivingAndHolds) {
