@@ -6,6 +6,7 @@
 #include "run_outputs.hpp"
 
 #include "balancebot/onboard/robot_run.hpp"
+#include "balancebot/onboard/service.hpp"
 #include "balancebot/robot/board.hpp"
 
 #include <algorithm>
@@ -29,7 +30,40 @@ struct RunCliOptions {
   MocapSourceOptions mocap;
   std::string mocap_axes = "ned";
   std::string mocap_origin = "first";
+  std::string service;      ///< --service FILE
+  std::string pil_buttons;  ///< --pil-buttons FILE
 };
+
+/// The options --service takes from its file, refused on the command line.
+constexpr const char* kServiceFileOptions[] = {"--config", "--set", "--mission", "--duration", "--waypoints", "--side", "--laps",
+                                               "--direction", "--rc-calibration", "--fast", "--live", "--listen", "--mocap-udp",
+                                               "--mocap-serial", "--json"};
+
+/// `run --service FILE` (docs/service.md): the service loop, its runs'
+/// folders completed as a run's are (report.html, telemetry.mcap with --mcap).
+void run_service_command(CLI::App* sub, const RunCliOptions& o) {
+  for (const char* opt : kServiceFileOptions)
+    if (sub->count(opt) > 0) throw UsageError(std::string(opt) + " is not for --service (the service file and the robot configuration it names say it)");
+  ServiceOptions so;
+  so.service_path = o.service;
+  so.base = o.run;
+  so.base.board = sub->count("--board") > 0 ? o.run.board : "";
+  if (sub->count("--rt-priority") > 0) so.base.rt_priority = o.rt_priority;
+  so.base.supervise = !o.no_supervisor;
+  if (!o.pil_buttons.empty()) {
+    try {
+      so.base.pil_buttons = load_button_script(o.pil_buttons);
+    } catch (const ButtonScriptError& e) {
+      throw UsageError(std::string("--pil-buttons ") + e.what());
+    }
+  }
+  so.base.log = [](const std::string& text) { std::cerr << text << std::endl; };
+  so.finish_run = [mcap = o.mcap, compression = o.mcap_compression](const std::string& dir, nlohmann::json& summary) {
+    write_run_outputs(dir, mcap, summary, compression);
+  };
+  const int status = run_service(so);
+  if (status != 0) throw SilentExit(status);
+}
 
 void print_text(std::ostream& os, const nlohmann::json& s) {
   os << "run " << s.value("mission", std::string("?")) << " on " << s.value("board", std::string("?")) << " ("
@@ -90,12 +124,20 @@ void setup_run(CLI::App& root) {
   sub->add_flag("--pil-watchdog", o->run.pil_watchdog,
                 "pil: the supervisor watches the loop's ticks (runtime.watchdog_periods) as on a robot; off by default on simulated devices");
   sub->add_flag("--pil-mocap", o->run.pil_mocap, "pil: send the simulated robot's pose as relay frames to the --mocap-udp port");
+  sub->add_option("--service", o->service,
+                  "Run as the robot's service with this service file (docs/service.md): wait disarmed, PAUSE arms and disarms, MODE selects the mission")
+      ->type_name("FILE");
+  sub->add_option("--pil-buttons", o->pil_buttons, "pil with --service: PAUSE and MODE over time, lines t_s,button,level (button pause or mode, level 1 or 0)")
+      ->type_name("FILE");
   sub->footer(
       "\nExamples:\n"
       "  balancebot run --board pil --mission square --fast --out pil-square  # rehearse on simulated devices\n"
       "  sudo balancebot run --mission balance --out today                    # on the robot; Ctrl-C stops (not run by the tests)\n"
-      "  sudo balancebot run --mission square --mocap-udp 0.0.0.0:5005        # judged by motion capture (not run by the tests)\n");
+      "  sudo balancebot run --mission square --mocap-udp 0.0.0.0:5005        # judged by motion capture (not run by the tests)\n"
+      "  balancebot run --service /etc/balancebot/service.yaml                # the robot's service (systemd starts it; not run by the tests)\n");
   sub->callback([o, sub] {
+    if (!o->service.empty()) return run_service_command(sub, *o);
+    if (!o->pil_buttons.empty()) throw UsageError("--pil-buttons needs --service (a run without it is armed by its start-up)");
     if (sub->count("--mcap-compression") > 0 && !o->mcap) throw UsageError("--mcap-compression needs --mcap");
     RobotRunOptions opts = o->run;
     opts.config_path = o->common.config_path;

@@ -56,6 +56,12 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Thrown by a command that has said all there is to say on stderr: exit code `code`, nothing more printed.
+struct SilentExit : std::runtime_error {
+  explicit SilentExit(int exit_code) : std::runtime_error("exit " + std::to_string(exit_code)), code(exit_code) {}
+  int code;
+};
+
 }  // namespace bb::app
 
 #define BB_REGISTER_COMMAND(name, fn) \

@@ -165,6 +165,8 @@ int main(int argc, char** argv) {
   } catch (const bb::ConfigError& e) {
     std::cerr << "balancebot: " << e.what() << '\n';
     return 2;
+  } catch (const bb::app::SilentExit& e) {
+    return e.code;
   } catch (const bb::app::UsageError& e) {
     std::cerr << "balancebot: " << e.what() << '\n';
     return 2;

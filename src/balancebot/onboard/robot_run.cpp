@@ -200,6 +200,8 @@ Plan make_plan(const RobotRunOptions& o) {
   if (o.pil_mocap && (!o.mocap || o.mocap->udp.empty())) throw RobotRunError("--pil-mocap needs --mocap-udp ADDR:PORT (the relay sends there)");
   if (o.pil_mocap && o.fast) throw RobotRunError("--pil-mocap needs real time (pose time stamps are on the wall clock): drop --fast");
   if (!o.rc_calibration.empty()) p.rc_calibration = load_dsm_calibration(o.rc_calibration);
+  if (!o.pil_buttons.empty() && !p.pil) throw RobotRunError("--pil-buttons needs --board pil (on the robot the buttons are pressed by hand)");
+  if (o.service && o.fast) throw RobotRunError("--service needs real time (the buttons are pressed on the wall clock): drop --fast");
   // With the data-ready edges gone the loop still ticks, once a data-ready
   // timeout, and sees a stale IMU (its safety reaction): the watchdog must
   // not take that for a hung loop.
@@ -211,10 +213,10 @@ Plan make_plan(const RobotRunOptions& o) {
        << "or a missing data-ready edge is taken for a hung loop; raise runtime.watchdog_periods or lower imu.data_ready.timeout_s";
     throw RobotRunError(os.str());
   }
-  p.root = p.pil ? (fs::path(o.out_dir) / "devices").string() : o.root;
+  p.root = p.pil ? (o.pil_devices_dir.empty() ? (fs::path(o.out_dir) / "devices").string() : o.pil_devices_dir) : o.root;
   if (o.duration_s) {
     p.duration_s = *o.duration_s;
-  } else if (p.pil) {
+  } else if (p.pil && !o.service) {
     // In the loop, the simulator scenario's length (a path ends sooner, when done);
     // on the robot, until done or stopped.
     p.duration_s = mission_default_duration_s(o.mission);
@@ -222,12 +224,25 @@ Plan make_plan(const RobotRunOptions& o) {
   return p;
 }
 
+/// The service's part of the panel (RobotRunOptions::service): MODE, the
+/// selected mission's blink code and why the run ends.
+struct PanelService {
+  bool on = false;
+  Button* mode = nullptr;
+  int blinks = 1;  ///< the green LED's blinks while disarmed: the mission's number in the list
+};
+
 /// PAUSE arms and disarms; the LEDs show the safety mode. Wraps the mission,
-/// so the loop polls them once per tick without a thread of its own.
+/// so the loop polls them once per tick without a thread of its own. In the
+/// service, MODE before arming ends the run ("mode"), so does the first
+/// disarm after arming ("disarmed: REASON"); the mission's own end does not
+/// (it keeps holding until PAUSE disarms), and while disarmed the green LED
+/// blinks the mission's number: N blinks of 0.25 s on, 0.25 s off, then 1 s off.
 class PanelMission final : public Mission {
  public:
-  PanelMission(Mission& inner, Button* pause, Led* red, Led* green, double dt_s)
-      : inner_(inner), pause_(pause), red_(red), green_(green), blink_ticks_(std::max(1, static_cast<int>(std::lround(0.25 / dt_s)))) {}
+  PanelMission(Mission& inner, Button* pause, Led* red, Led* green, double dt_s, PanelService service = {})
+      : inner_(inner), pause_(pause), red_(red), green_(green), blink_ticks_(std::max(1, static_cast<int>(std::lround(0.25 / dt_s)))),
+        service_(service) {}
 
   MissionOutput update(const MissionInput& in) override {
     MissionOutput out = inner_.update(in);
@@ -245,14 +260,17 @@ class PanelMission final : public Mission {
       }
       if (p >= 0) last_ = p;
     }
+    if (service_.on) service_update(in, armed, s);
     const bool tripped = s && !armed && s->reason != SafetyReason::startup && s->reason != SafetyReason::disarm_command;
     const bool blink_on = (in.tick / blink_ticks_) % 2 == 0;
-    if (green_) (void)green_->set(armed);
+    if (green_) (void)green_->set(armed || (service_.on && blink_code_on(in.tick)));
     if (red_) (void)red_->set(!armed && (!tripped || blink_on));
     return out;
   }
-  [[nodiscard]] bool done() const override { return inner_.done(); }
+  [[nodiscard]] bool done() const override { return service_.on ? !end_reason_.empty() : inner_.done(); }
   [[nodiscard]] int presses() const { return presses_; }
+  [[nodiscard]] double armed_at_s() const { return armed_at_s_; }  ///< the first armed tick's time; < 0: never armed
+  [[nodiscard]] const std::string& end_reason() const { return end_reason_; }
   void lights_off() {
     if (green_) (void)green_->set(false);
     if (red_) (void)red_->set(false);
@@ -263,9 +281,31 @@ class PanelMission final : public Mission {
   Button* pause_;
   Led* red_;
   Led* green_;
+  /// The run's first arming, its end at the disarm after it, MODE before it.
+  void service_update(const MissionInput& in, bool armed, const SafetyState* s) {
+    if (armed && armed_at_s_ < 0.0) armed_at_s_ = in.t_s;
+    if (!armed && armed_at_s_ >= 0.0 && end_reason_.empty())
+      end_reason_ = std::string("disarmed: ") + (s ? to_string(s->reason) : "no state");
+    if (!service_.mode) return;
+    const int m = service_.mode->state(in.t_s);
+    if (m == 1 && last_mode_ == 0 && !armed && armed_at_s_ < 0.0 && end_reason_.empty()) end_reason_ = "mode";
+    if (m >= 0) last_mode_ = m;
+  }
+
+  /// While disarmed: service_.blinks blinks, then a pause of four blink periods.
+  [[nodiscard]] bool blink_code_on(std::int64_t tick) const {
+    const std::int64_t slots = 2 * service_.blinks + 4;
+    const std::int64_t slot = (tick / blink_ticks_) % slots;
+    return slot < 2 * service_.blinks && slot % 2 == 0;
+  }
+
   int blink_ticks_;
   int last_ = -1;
   int presses_ = 0;
+  PanelService service_;
+  int last_mode_ = -1;
+  double armed_at_s_ = -1.0;
+  std::string end_reason_;
 };
 
 /// The radio's sticks from an RC script, for the simulated DSM receiver.
@@ -364,11 +404,14 @@ class ControlProcess {
       wo.rc = script_rc(p_.rc_script);
       wo.rc_calibration = p_.rc_calibration;
       const bool hold = o_.mission == "balance" || o_.mission == "rc";
-      if (hold || o_.pil_mocap)
+      if (o_.service)
+        wo.hook = [this](Simulator& s, double t) { service_hook(s, t); };
+      else if (hold || o_.pil_mocap)
         wo.hook = [tl = tl_, hold, &relay = relay_](Simulator& s, double t) {
           if (hold) hold_before_release(s, t, tl.release_s);
           if (relay) relay->send(s.truth(), t);
         };
+      fake_gpio_ = fake.get();
       world_ = std::make_unique<PilWorld>(p_.board, p_.root, *sim_, *fake, *mpu, std::move(wo));
       gpio_ = std::move(fake);
       bus = std::move(mpu);
@@ -383,8 +426,27 @@ class ControlProcess {
     }
   }
 
-  /// The radio (required for mission rc, optional otherwise), PAUSE and the
-  /// LEDs (useful, not required).
+  /// The service in the loop: the hand holds the robot upright until just
+  /// after PAUSE armed it (as long after the arming as the scenario's release
+  /// follows its arm command), and the button script drives PAUSE and MODE.
+  void service_hook(Simulator& s, double t) {
+    const double armed_at = panel_ ? panel_->armed_at_s() : -1.0;
+    if (armed_at < 0.0 || t < armed_at + (tl_.release_s - tl_.arm_s)) s.hold(PlantState{}, 0.0);
+    if (relay_) relay_->send(s.truth(), t);
+    const double ts = t + o_.pil_buttons_offset_s;
+    drive_button(p_.board.buttons.pause, button_pressed_at(o_.pil_buttons, PanelButton::pause, ts), pause_level_);
+    drive_button(p_.board.buttons.mode, button_pressed_at(o_.pil_buttons, PanelButton::mode, ts), mode_level_);
+  }
+
+  /// A simulated button's line held at its pressed or released level (changed only when it changes).
+  void drive_button(const GpioRef& ref, bool pressed, int& last) {
+    if (last == static_cast<int>(pressed)) return;
+    last = static_cast<int>(pressed);
+    fake_gpio_->drive(ref.chip, ref.line, pressed != ref.active_low);
+  }
+
+  /// The radio (required for mission rc, optional otherwise), PAUSE, MODE
+  /// in the service, and the LEDs (useful, not required).
   void open_radio_and_panel() {
     const std::string uart = world_ ? world_->dsm_device() : rooted(p_.root, p_.board.dsm.uart);
     auto open_radio = [&] {
@@ -400,6 +462,9 @@ class ControlProcess {
     }
     pause_ = try_open<std::unique_ptr<Button>>(
         o_, "PAUSE button", [&] { return std::make_unique<Button>(*gpio_, p_.board.buttons.pause, "PAUSE", cfg_.runtime.pause_debounce_s); });
+    if (o_.service)
+      mode_ = try_open<std::unique_ptr<Button>>(
+          o_, "MODE button", [&] { return std::make_unique<Button>(*gpio_, p_.board.buttons.mode, "MODE", cfg_.runtime.pause_debounce_s); });
     red_ = try_open<std::unique_ptr<Led>>(o_, "red LED",
                                           [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p_.root, p_.board.leds.red, "red LED")); });
     green_ = try_open<std::unique_ptr<Led>>(
@@ -426,20 +491,23 @@ class ControlProcess {
     ro_.stop_on_fall = p_.pil;  // in the loop, as in sim; a real robot's truth never says fallen
     ro_.params = cfg_.runtime;
     ro_.stop = &signal_stop_flag();
+    const bool startup_arms = p_.pil && !o_.service;  // the service waits for PAUSE, in the loop too
     if (o_.mission == "balance") {
       mission_ = std::make_unique<HoldMission>();
-      if (p_.pil) ro_.startup.arm_at_s = tl_.arm_s;
+      if (startup_arms) ro_.startup.arm_at_s = tl_.arm_s;
     } else if (o_.mission == "rc") {
-      mission_ = std::make_unique<RcMission>(p_.pil ? tl_.release_s : 0.0);
-      if (p_.pil) ro_.startup.arm_at_s = tl_.arm_s;
+      mission_ = std::make_unique<RcMission>(startup_arms ? tl_.release_s : 0.0);
+      if (startup_arms) ro_.startup.arm_at_s = tl_.arm_s;
     } else {
       auto w = std::make_unique<WaypointMission>(cfg_.planning, p_.waypoints);
       path_ = w.get();
       mission_ = std::move(w);
-      if (p_.pil) ro_.startup.pulse_until_armed = true;
+      if (startup_arms) ro_.startup.pulse_until_armed = true;
     }
     if (station_) gated_ = std::make_unique<LiveGatedMission>(*mission_, station_->control());
-    panel_ = std::make_unique<PanelMission>(gated_ ? static_cast<Mission&>(*gated_) : *mission_, pause_.get(), red_.get(), green_.get(), dt_);
+    const PanelService service{o_.service, mode_.get(), o_.service_mission + 1};
+    panel_ = std::make_unique<PanelMission>(gated_ ? static_cast<Mission&>(*gated_) : *mission_, pause_.get(), red_.get(), green_.get(), dt_,
+                                            service);
   }
 
   /// The telemetry file, teed to the station and the status line. The
@@ -479,7 +547,8 @@ class ControlProcess {
   /// inherit SCHED_FIFO. Then the loop, and everything stopped after it.
   void loop() {
     const ControlConstants constants = make_control_constants(cfg_);
-    say(o_, "run: " + o_.mission + " on " + p_.board.name + (p_.pil ? " (processor in the loop, devices under " + p_.root + ")" : "") +
+    if (!o_.service)
+      say(o_, "run: " + o_.mission + " on " + p_.board.name + (p_.pil ? " (processor in the loop, devices under " + p_.root + ")" : "") +
                 ", controller " + std::string(to_string(cfg_.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path_);
     std::unique_ptr<SupervisorHeartbeat> beats;
     if (heartbeat_) beats = std::make_unique<SupervisorHeartbeat>(*heartbeat_);
@@ -534,6 +603,15 @@ class ControlProcess {
     }
   }
 
+  /// Why a service run ended: the panel's reason, else a signal, the loop's failure, a fall or the duration.
+  std::string service_end_reason() const {
+    if (!panel_->end_reason().empty()) return panel_->end_reason();
+    if (r_.stopped) return "signal";
+    if (!failure_.empty()) return "failure";
+    if (r_.fell) return "fell";
+    return "duration";
+  }
+
   /// summary.json.
   nlohmann::json summary() const {
     nlohmann::json s;
@@ -566,6 +644,13 @@ class ControlProcess {
     s["devices"] = stats_json(robot_->stats());
     if (world_) s["devices"]["dsm_frames_sent"] = world_->dsm_frames_sent();
     s["pause_presses"] = panel_->presses();
+    if (o_.service) {
+      const double armed_at = panel_->armed_at_s();
+      s["service"] = {{"mission_index", o_.service_mission},
+                      {"armed", armed_at >= 0.0},
+                      {"armed_at_s", armed_at >= 0.0 ? nlohmann::json(armed_at) : nlohmann::json()},
+                      {"end_reason", service_end_reason()}};
+    }
     s["safety"] = safety_summary(r_);
     mission_metrics(s);
     s["telemetry_dropped_rows"] = writer_->dropped_rows();
@@ -596,6 +681,9 @@ class ControlProcess {
   PilDataReady* pil_ready_ = nullptr;
   std::unique_ptr<DsmReceiver> radio_;
   std::unique_ptr<Button> pause_;
+  std::unique_ptr<Button> mode_;  ///< the service's
+  FakeGpio* fake_gpio_ = nullptr;  ///< pil: gpio_'s simulated lines (the button script drives PAUSE and MODE)
+  int pause_level_ = -1, mode_level_ = -1;  ///< pil: the levels the script drives now (-1: not yet driven)
   std::unique_ptr<Led> red_, green_;
   std::unique_ptr<RobotBackend> robot_;
   std::unique_ptr<PilBackend> pil_backend_;
@@ -629,6 +717,8 @@ const std::vector<std::string>& robot_missions() {
   }();
   return m;
 }
+
+void check_robot_run(const RobotRunOptions& o) { (void)make_plan(o); }
 
 nlohmann::json run_robot(const RobotRunOptions& o) {
   const Plan p = make_plan(o);
@@ -678,6 +768,7 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
   nlohmann::json sup = {{"supervised", o.supervise},
                         {"exit_status", ex.status()},
                         {"signal", ex.signal},
+                        {"signal_forwarded", ex.forwarded},
                         {"cutoff_failed_actions", ex.failed_actions}};
   if (o.supervise) {
     sup["cutoff_ms"] = static_cast<double>(ex.cut_ns - ex.reaped_ns) * 1e-6;

@@ -32,6 +32,7 @@
 #include "balancebot/config/config.hpp"
 #include "balancebot/control/controller_config.hpp"
 #include "balancebot/io/telemetry.hpp"
+#include "balancebot/onboard/button_script.hpp"
 #include "balancebot/onboard/mocap_truth.hpp"
 #include "balancebot/station/station.hpp"
 
@@ -79,6 +80,18 @@ struct RobotRunOptions {
   /// would end the run)
   bool pil_watchdog = false;
   bool pil_mocap = false;        ///< pil: the simulated robot's pose is sent as relay frames to the --mocap-udp port
+  /// One run of the service (onboard/service.hpp, docs/service.md): the run
+  /// waits disarmed for PAUSE (in pil too: no start-up arming; the simulated
+  /// robot is held upright until just after it is armed), MODE while not yet
+  /// armed ends it (summary "service.end_reason" "mode"), the first disarm
+  /// after arming ends it ("disarmed: REASON"), a finished mission keeps
+  /// balancing until PAUSE disarms; while disarmed the green LED blinks
+  /// service_mission + 1 times, then pauses.
+  bool service = false;
+  int service_mission = 0;       ///< the selected mission's index in the service's list (the blink code)
+  std::vector<ButtonScriptLine> pil_buttons;  ///< pil: PAUSE and MODE over time (--pil-buttons)
+  double pil_buttons_offset_s = 0.0;          ///< pil: the script's time at the run's tick 0
+  std::string pil_devices_dir;   ///< pil: where the simulated devices go (default DIR/devices)
 };
 
 /// A bad option or option combination (exit code 2).
@@ -91,6 +104,11 @@ struct RobotRunError : std::invalid_argument {
 ///         std::runtime_error when the control process failed (its message is
 ///         on stderr; the summary, if written, says how it ended).
 nlohmann::json run_robot(const RobotRunOptions& options);
+
+/// The checks run_robot() makes before anything is written (options, board,
+/// configuration, the mission's files), and nothing else.
+/// @throws as run_robot().
+void check_robot_run(const RobotRunOptions& options);
 
 /// The missions run knows, for help text and errors.
 const std::vector<std::string>& robot_missions();
