@@ -63,7 +63,7 @@ FAST_SCRIPTS = [
 LAYER_SCRIPTS = {
     "robot": ["tests/run_pil_test.sh", "tests/board_cli_test.sh"],
     "pil": ["tests/run_pil_test.sh"],
-    "onboard": ["tests/run_pil_test.sh"],
+    "onboard": ["tests/run_pil_test.sh", "tests/service_pil_test.sh"],
     # A killed run's folder (SIGKILL in the middle of a run).
     "scenarios": ["tests/bad_input_test.sh"],
     # The Debian package: its dependencies, files and lintian (about 20-100 s).
