@@ -65,7 +65,7 @@ if [[ \${1:-} == --version ]]; then echo "balancebot-$sub $version"; exit 0; fi
 $launch $sub "\$@"
 SH
   chmod +x "$w"
-  name=$(run "$sub" --help | head -1)
+  name=$(run "$sub" --help | sed -n 1p)  # read to the end: head would close the pipe on a help longer than a pipe write (SIGPIPE, exit 141 under pipefail)
   help2man --no-info --no-discard-stderr --section=1 --name="$name" \
     --include="$OUT/wrappers/sub.h2m" --output="$OUT/man/balancebot-$sub.1" "$w"
 done
