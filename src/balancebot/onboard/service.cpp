@@ -70,6 +70,15 @@ Prepared prepare(const ServiceOptions& o) {
   return p;
 }
 
+/// The runs folder, and what an earlier process left half-written in it removed.
+void open_runs_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw std::runtime_error("runs_dir " + dir + " cannot be made: " + (ec ? ec.message() : "not a directory"));
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind(".incoming-", 0) == 0) fs::remove_all(e.path(), ec);
+}
+
 /// The board whose red LED tells of a bad configuration: the one the service
 /// would run if it loads, else the built-in board `board --detect` finds.
 std::optional<Board> board_for_refusal(const ServiceOptions& o) {
@@ -166,7 +175,6 @@ class Service {
   }
 
   int run() {
-    open_runs_dir();
     say(o_, "service: ready, disarmed; missions " + joined(p_.file.missions) + " (MODE selects, PAUSE arms and disarms); " +
                 selected_text() + "; config " + p_.file.config + "; runs in " + p_.file.runs_dir + ", newest " +
                 std::to_string(p_.file.keep_runs) + " kept");
@@ -183,15 +191,6 @@ class Service {
   std::string selected_text() const {
     return "mission " + std::to_string(index_ + 1) + " of " + std::to_string(p_.file.missions.size()) + " selected: " +
            p_.file.missions[static_cast<std::size_t>(index_)];
-  }
-
-  /// The runs folder, and what an earlier process left half-written in it removed.
-  void open_runs_dir() {
-    std::error_code ec;
-    fs::create_directories(p_.file.runs_dir, ec);
-    if (ec) throw std::runtime_error("cannot create runs_dir " + p_.file.runs_dir + ": " + ec.message());
-    for (const auto& e : fs::directory_iterator(p_.file.runs_dir))
-      if (e.path().filename().string().rfind(".incoming-", 0) == 0) fs::remove_all(e.path(), ec);
   }
 
   /// One run; nullopt when the service must end (the button script is over, or the run failed).
@@ -309,6 +308,7 @@ int run_service(const ServiceOptions& o) {
   std::optional<Prepared> p;
   try {
     p = prepare(o);
+    open_runs_dir(p->file.runs_dir);
   } catch (const std::exception& e) {
     return refuse(o, e.what());
   }
