@@ -10,6 +10,10 @@
 #   /usr/share/man/man1/balancebot.1.gz, balancebot-SUB.1.gz   (help2man, from --help)
 #   /usr/share/bash-completion/completions/balancebot          (balancebot bash-completion)
 #   /usr/lib/python3/dist-packages/balancebot.*.so             (native builds: the Python module)
+#   /lib/systemd/system/balancebot.service   the service (docs/service.md), installed
+#                         disabled: the package never enables or starts it
+#   /etc/balancebot/service.yaml, robot.yaml   the service's file and the seed
+#                         robot, conffiles: an upgrade keeps the user's edits
 #
 # CPack rather than debhelper: the build is CMake's already, and CPack packages
 # its install rules as they are, in the same tree, for the native and the
@@ -76,6 +80,19 @@ install(CODE [[
     execute_process(COMMAND "${bb_objcopy}" --remove-section=.comment "${f}" COMMAND_ERROR_IS_FATAL ANY)
   endforeach()
 ]])
+# The service: the unit where Debian 12's packages put theirs (its systemd
+# package's systemdsystemunitdir: /lib, not /usr/lib, before the /usr merge
+# of Debian 13), and its configuration in /etc/balancebot as conffiles
+# (listed in the control archive: CPack marks none by itself). No
+# maintainer script enables or starts the unit.
+set(BB_SYSTEMD_UNIT_DIR /lib/systemd/system CACHE STRING "Where the package installs balancebot.service")
+install(FILES ${CMAKE_SOURCE_DIR}/packaging/balancebot.service DESTINATION ${BB_SYSTEMD_UNIT_DIR})
+install(FILES ${CMAKE_SOURCE_DIR}/packaging/service.yaml DESTINATION /etc/balancebot)
+install(FILES ${CMAKE_SOURCE_DIR}/config/seed.yaml DESTINATION /etc/balancebot RENAME robot.yaml)
+set(BB_CONFFILES ${CMAKE_BINARY_DIR}/package-files/control/conffiles)
+file(WRITE ${BB_CONFFILES} "/etc/balancebot/robot.yaml\n/etc/balancebot/service.yaml\n")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${BB_CONFFILES})
+
 install(FILES ${CMAKE_SOURCE_DIR}/packaging/lintian-overrides DESTINATION ${CMAKE_INSTALL_DATADIR}/lintian/overrides
         RENAME balancebot)
 

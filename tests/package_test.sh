@@ -6,7 +6,11 @@
 # copyright), runs lintian, unpacks it into a scratch root with `dpkg -x` and
 # runs the unpacked program there: --version, design, sim (with the seed
 # configuration it ships), man -l of a page, and completion of `balancebot s`
-# with the completion script sourced. Labelled slow (a package build): in the
+# with the completion script sourced; the service: its unit (ExecStart,
+# Restart, the hardening that must and must not be there, accepted by
+# `systemd-analyze verify`), enabled or started by no maintainer script, and
+# /etc/balancebot/{service,robot}.yaml as conffiles, the shipped service file
+# accepted by the unpacked program (run --board pil --service). Labelled slow (a package build): in the
 # suite of `scripts/test.sh --full`, and of plain ctest.
 # $1 = path to the balancebot binary (its build directory is packaged).
 set -euo pipefail
@@ -40,12 +44,21 @@ want=(/usr/bin/balancebot /usr/share/balancebot/config/seed.yaml
       /usr/share/balancebot/boards/bbblue-4x-ti.yaml /usr/share/balancebot/boards/bbblue-5x.yaml
       /usr/share/doc/balancebot/copyright /usr/share/doc/balancebot/changelog.Debian.gz
       /usr/share/doc/balancebot/README.md /usr/share/doc/balancebot/docs/install.md
-      /usr/share/bash-completion/completions/balancebot /usr/share/man/man1/balancebot.1.gz)
+      /usr/share/bash-completion/completions/balancebot /usr/share/man/man1/balancebot.1.gz
+      /lib/systemd/system/balancebot.service /etc/balancebot/service.yaml /etc/balancebot/robot.yaml)
 for sub in "${subs[@]}"; do want+=("/usr/share/man/man1/balancebot-$sub.1.gz"); done
 for f in "${want[@]}"; do grep -qx "$f" "$T/files" || fail "$DEB has no $f"; done
 grep -Eq '^/usr/lib/python3/dist-packages/balancebot\.cpython-[0-9]+-x86_64-linux-gnu\.so$' "$T/files" ||
   fail "$DEB has no Python module in /usr/lib/python3/dist-packages"
-grep -E '^/(etc|opt|usr/local)/' "$T/files" && fail "$DEB installs outside /usr"
+grep -E '^/(opt|usr/local)/' "$T/files" && fail "$DEB installs in /opt or /usr/local"
+grep -E '^/etc/.' "$T/files" | grep -vxE '/etc/balancebot/|/etc/balancebot/(service|robot)\.yaml' && fail "$DEB installs other files in /etc"
+
+# The configuration in /etc is conffiles (an upgrade keeps the user's edits);
+# no maintainer script (nothing enables or starts the service).
+dpkg-deb --control "$DEB" "$T/control"
+[[ $(cat "$T/control/conffiles") == $'/etc/balancebot/robot.yaml\n/etc/balancebot/service.yaml' ]] ||
+  fail "conffiles: $(cat "$T/control/conffiles")"
+for script in preinst postinst prerm postrm; do [[ ! -e $T/control/$script ]] || fail "$DEB has a $script"; done
 
 # lintian: no error or warning (the remaining informational tags are
 # explained in docs/install.md).
@@ -53,7 +66,7 @@ if command -v lintian >/dev/null; then
   lintian "$DEB" > "$T/lintian" 2>&1 || true
   grep -v "running with root privileges" "$T/lintian" > "$T/lintian.tags" || true
   grep -E '^[EW]: ' "$T/lintian.tags" && fail "lintian errors or warnings on $DEB"
-  grep -vE '^I: balancebot: hardening-no-fortify-functions ' "$T/lintian.tags" &&
+  grep -vE '^I: balancebot: (hardening-no-fortify-functions|package-supports-alternative-init-but-no-init.d-script) ' "$T/lintian.tags" &&
     fail "lintian tag not explained in docs/install.md"
 else
   fail "lintian missing (scripts/install-deps.sh installs it)"
@@ -71,6 +84,34 @@ for f in "$R"/usr/share/balancebot/boards/*.yaml; do
   diff -u "$f" <("$B" board --show "$(basename "$f" .yaml)") || fail "$f differs from the unpacked board --show"
 done
 diff -u "$R/usr/share/balancebot/config/seed.yaml" <("$B" config) || fail "seed.yaml differs from the unpacked config"
+diff -u "$R/etc/balancebot/robot.yaml" <("$B" config) || fail "/etc/balancebot/robot.yaml differs from the unpacked config"
+
+# The unit: what it runs, how it restarts, the hardening it must have and the
+# ones it must not (a read-only /sys, hidden devices, no SCHED_FIFO), accepted
+# by systemd; verified as a copy whose ExecStart is the unpacked program
+# (verify needs it to exist; the man page it names is checked above, not
+# through man's path).
+U=$R/lib/systemd/system/balancebot.service
+for line in "ExecStart=/usr/bin/balancebot run --service /etc/balancebot/service.yaml" Restart=on-failure ProtectSystem=strict \
+            StateDirectory=balancebot ProtectHome=yes NoNewPrivileges=yes LimitRTPRIO=99 LimitMEMLOCK=infinity \
+            "RestrictAddressFamilies=AF_UNIX AF_INET AF_INET6" LockPersonality=yes WantedBy=multi-user.target; do
+  grep -qx "$line" "$U" || fail "balancebot.service lacks $line"
+done
+grep -E '^(ProtectKernelTunables|PrivateDevices|ProtectClock|RestrictRealtime)=' "$U" && fail "balancebot.service hides or freezes what the loop needs"
+if command -v systemd-analyze >/dev/null; then
+  mkdir "$T/unit" && sed "s|^ExecStart=/usr/bin/balancebot |ExecStart=$B |" "$U" > "$T/unit/balancebot.service"
+  systemd-analyze verify --man=no "$T/unit/balancebot.service" > "$T/verify" 2>&1 || { cat "$T/verify"; fail "systemd-analyze verify"; }
+  [[ ! -s $T/verify ]] || { cat "$T/verify"; fail "systemd-analyze verify has findings"; }
+else
+  fail "systemd-analyze missing"
+fi
+# The shipped service file, with its runs and the robot it names here, is accepted and waits disarmed.
+sed -e "s|^config: .*|config: $R/etc/balancebot/robot.yaml|" -e "s|^runs_dir: .*|runs_dir: $T/runs|" -e "s|^missions: .*|missions: [balance, square]|" \
+  "$R/etc/balancebot/service.yaml" > "$T/service.yaml"
+printf '0.5,mode,0\n' > "$T/idle.csv"
+(cd "$T" && "$B" run --board pil --service "$T/service.yaml" --pil-buttons "$T/idle.csv" --out "$T/pil" 2> "$T/service.err") ||
+  { cat "$T/service.err"; fail "the shipped service file with run --board pil --service"; }
+grep -q "^service: ready, disarmed; missions balance, square" "$T/service.err" || fail "service start-up: $(cat "$T/service.err")"
 (cd "$T" && "$B" sim --scenario balance --duration 2 --config "$R/usr/share/balancebot/config/seed.yaml" --out "$T/balance" --quiet > "$T/balance.log") ||
   fail "unpacked sim --scenario balance"
 (cd "$T" && "$B" sim --scenario square --out "$T/square" --quiet > "$T/square.log") || fail "unpacked sim --scenario square"
