@@ -134,7 +134,7 @@ void setup_run(CLI::App& root) {
       "  balancebot run --board pil --mission square --fast --out pil-square  # rehearse on simulated devices\n"
       "  sudo balancebot run --mission balance --out today                    # on the robot; Ctrl-C stops (not run by the tests)\n"
       "  sudo balancebot run --mission square --mocap-udp 0.0.0.0:5005        # judged by motion capture (not run by the tests)\n"
-      "  balancebot run --service /etc/balancebot/service.yaml                # the robot's service (systemd starts it; not run by the tests)\n");
+      "  sudo balancebot run --service /etc/balancebot/service.yaml           # the robot's service, as systemd starts it (not run by the tests)\n");
   sub->callback([o, sub] {
     if (!o->service.empty()) return run_service_command(sub, *o);
     if (!o->pil_buttons.empty()) throw UsageError("--pil-buttons needs --service (a run without it is armed by its start-up)");
