@@ -85,6 +85,16 @@ rm -rf runs
 "$BIN" run --board pil --service service.yaml --pil-buttons idle.csv --out pil 2> idle.err || { cat idle.err; fail "idle service"; }
 [[ -z $(ls runs) ]] || fail "the service armed by itself: $(ls runs)"
 
+# --- SIGTERM while waiting disarmed: exit 0, nothing kept.
+rm -rf runs
+"$BIN" run --board pil --service service.yaml --out pil 2> wait.err &
+pid=$!
+sleep 2.5
+kill -TERM $pid
+wait $pid || fail "SIGTERM while disarmed: exit status $? ($(cat wait.err))"
+grep -q "^service: stopped by a signal$" wait.err || fail "SIGTERM while disarmed: $(cat wait.err)"
+[[ -z $(ls -A runs) ]] || fail "SIGTERM while disarmed left $(ls -A runs)"
+
 # --- SIGTERM while armed: motors off, the run kept, exit 0.
 printf 't_s,button,level\n1.5,pause,1\n1.8,pause,0\n60,pause,0\n' > arm.csv
 "$BIN" run --board pil --service service.yaml --pil-buttons arm.csv --out pil 2> term.err &
