@@ -172,7 +172,7 @@ add_dependencies(balancebot_tests balancebot balancebot_live_demo balancebot_fau
 # test, whose processes use about half a core (measured with `perf stat -e
 # task-clock`: 27 s of CPU in 44 s), and the command-line tests that mostly
 # wait on the wall clock (paced loops, pseudo-terminals, motion-capture
-# streams; run_mocap_test: 3.3 s of CPU in 53 s) hold one, so they run beside
+# streams, the service's button script; run_mocap_test: 3.3 s of CPU in 53 s) hold one, so they run beside
 # the others instead of taking a core's turn. They hold one, not none: with
 # none, up to eight tests at a time, the paced ones missed their timing bounds
 # (live_browser_test, robot_radio_test, run_mocap_test). live_browser_test
@@ -184,13 +184,13 @@ file(WRITE ${CMAKE_BINARY_DIR}/ctest-resources.json
      "{\"version\": {\"major\": 1, \"minor\": 0}, \"local\": [{\"cpus\": [{\"id\": \"0\", \"slots\": ${BB_SLOTS}}]}]}\n")
 set(BB_FULL_CPU "cpus:2")
 set(BB_WALL_CLOCK_TESTS run_mocap_test live_protocol_test mocap_replay_test robot_radio_test
-    progress_pty_test telemetry_crash_test)
+    progress_pty_test telemetry_crash_test service_pil_test)
 # Seconds each of the longest tests takes (a fresh clone has no timing
 # history): ctest starts the costliest first, so the longest do not start last.
 set(BB_TEST_COSTS script.run_mocap_test=53 script.live_browser_test=52 script.report_browser_test.1=44
     script.report_browser_test.2=40 script.mcap_test=16 script.live_protocol_test=15 script.help_examples_test=14
     docs.model=16 script.run_pil_test=13 docs.commands=12 script.recovery_bound_test=12 script.mocap_replay_test=10
-    script.robot_radio_test=10)
+    script.robot_radio_test=10 script.service_pil_test=29)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
 # The unit tests' temporary files go to build/unit-tmp/ (their TMPDIR, and
