@@ -49,16 +49,10 @@ t_s,button,level
 10.8,pause,0
 CSV
 t0=$(date +%s.%N)
-"$BIN" run --board pil --service service.yaml --pil-buttons buttons.csv --out pil > out.txt 2> err.txt &
-pid=$!
-sleep 0.3
-leds=$(samples pil/devices/sys/class/leds/green/brightness 12)
-red=$(samples pil/devices/sys/class/leds/red/brightness 3)
-wait $pid || { cat err.txt; fail "the service exited with $?"; }
+"$BIN" run --board pil --service service.yaml --pil-buttons buttons.csv --out pil > out.txt 2> err.txt ||
+  { cat err.txt; fail "the service exited with $?"; }
 echo "service rehearsal: $(python3 -c "import sys,time; print(round(time.time() - float(sys.argv[1]), 1))" "$t0") s"
 cat err.txt
-[[ $leds == *1* && $leds == *0* ]] || fail "the green LED does not blink while disarmed: $leds"
-[[ $red == 111 ]] || fail "the red LED is not on while disarmed: $red"
 grep -q "^service: ready, disarmed; missions balance, square (MODE selects, PAUSE arms and disarms); mission 1 of 2 selected: balance;" err.txt ||
   fail "no start-up line"
 [[ $(grep -c "^service: MODE: " err.txt) == 1 ]] || fail "MODE switched other than once (MODE while armed must do nothing)"
@@ -79,11 +73,19 @@ done
 [[ -z $(ls -A runs | grep -v '^[0-9]') ]] || fail "something half-written left in runs: $(ls -A runs)"
 [[ ! -s out.txt ]] || fail "the service wrote on stdout: $(cat out.txt)"
 
-# --- Without PAUSE it never arms: no run folder.
-printf 't_s,button,level\n2.5,mode,0\n' > idle.csv
-rm -rf runs
-"$BIN" run --board pil --service service.yaml --pil-buttons idle.csv --out pil 2> idle.err || { cat idle.err; fail "idle service"; }
+# --- Without PAUSE it never arms: no run folder. Meanwhile, disarmed, the red
+# LED is on and the green one blinks once (mission 1) every 1.5 s: sampled for 2 s.
+printf 't_s,button,level\n3.5,mode,0\n' > idle.csv
+rm -rf runs pil
+"$BIN" run --board pil --service service.yaml --pil-buttons idle.csv --out pil 2> idle.err &
+pid=$!
+for ((i = 0; i < 100; i++)); do [[ -s pil/devices/sys/class/leds/green/brightness ]] && break; sleep 0.05; done
+green=$(samples pil/devices/sys/class/leds/green/brightness 40)
+red=$(samples pil/devices/sys/class/leds/red/brightness 3)
+wait $pid || { cat idle.err; fail "idle service"; }
 [[ -z $(ls runs) ]] || fail "the service armed by itself: $(ls runs)"
+[[ $green == *1* && $green == *0* ]] || fail "the green LED does not blink while disarmed: $green"
+[[ $red == *1* && $red != *0* ]] || fail "the red LED is not on while disarmed: $red"
 
 # --- SIGTERM while waiting disarmed: exit 0, nothing kept.
 rm -rf runs
