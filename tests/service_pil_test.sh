@@ -141,4 +141,11 @@ code=0
 "$BIN" run --board pil --service service.yaml --pil-buttons badbuttons.csv --out pil 2> bb.err || code=$?
 [[ $code == 2 ]] || fail "bad button script: exit $code"
 grep -q "badbuttons.csv:2: button must be pause or mode, got 'start'" bb.err || fail "bad button script: $(cat bb.err)"
+# --- Options the service file says, and --pil-buttons without --service: exit 2.
+code=0
+"$BIN" run --board pil --service service.yaml --mission square 2> opt.err || code=$?
+[[ $code == 2 ]] && grep -q "^balancebot: --mission is not for --service" opt.err || fail "--service --mission: exit $code, $(cat opt.err)"
+code=0
+"$BIN" run --board pil --pil-buttons buttons.csv 2> opt.err || code=$?
+[[ $code == 2 ]] && grep -q "^balancebot: --pil-buttons needs --service" opt.err || fail "--pil-buttons alone: exit $code, $(cat opt.err)"
 echo "service_pil_test: OK"
