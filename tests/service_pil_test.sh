@@ -110,6 +110,26 @@ r=$(ls runs | head -1)
 jq -e '.service.end_reason == "signal" and .stopped_by_signal == true' "runs/$r/summary.json" > /dev/null || fail "SIGTERM run summary"
 grep -q '"cutoff_failed_actions": 0' "runs/$r/summary.json" || fail "motor cut-off"
 
+# --- The control process killed mid-run: the supervisor cuts the motors, the
+# run's files are kept, the service says so, blinks red until SIGTERM, exit 1
+# (it never re-arms by itself; systemd's restart is for the service's own crash).
+rm -rf runs
+"$BIN" run --board pil --service service.yaml --pil-buttons arm.csv --out pil 2> kill.err &
+pid=$!
+sleep 3
+kill -9 "$(cat runs/.incoming-*/run.pid)"
+sleep 1.5
+kill -0 $pid 2>/dev/null || fail "the service exited after its control process was killed: $(cat kill.err)"
+kill -TERM $pid
+code=0
+wait $pid || code=$?
+[[ $code == 1 ]] || fail "killed control process: exit status $code"
+grep -q "^service: not arming: the run failed: run: the control process was ended by signal 9 (Killed); motors cut off; its files are in runs/[0-9]\{8\}-[0-9]\{6\}$" kill.err ||
+  { cat kill.err; fail "killed control process: the line"; }
+grep -q "^service: stopped by a signal; exit status 1 (a run failed)$" kill.err || fail "killed control process: the stop line"
+r=$(ls runs)
+jq -e '.supervisor.signal == 9 and .supervisor.cutoff_failed_actions == 0' "runs/$r/summary.json" > /dev/null || fail "killed run's summary"
+
 # refused NAME SERVICE_FILE PATTERN: not armed, the red LED blinking until SIGTERM, then exit 1.
 refused() {
   "$BIN" run --board pil --service "$2" --out "pil-$1" 2> "$1.err" &

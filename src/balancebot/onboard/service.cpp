@@ -125,8 +125,9 @@ std::unique_ptr<Led> refusal_led(const ServiceOptions& o, std::string& where) {
   }
 }
 
-/// A bad configuration: says why, blinks the red LED (2 Hz) until a signal, returns 1.
-int refuse(const ServiceOptions& o, const std::string& why) {
+/// A bad configuration (or a failed run, `cause`): says why, blinks the red
+/// LED (0.25 s on, 0.25 s off) until a signal, returns 1.
+int refuse(const ServiceOptions& o, const std::string& why, const std::string& cause = "the configuration is bad") {
   say(o, "service: not arming: " + why);
   std::string where;
   std::unique_ptr<Led> led = refusal_led(o, where);
@@ -138,7 +139,7 @@ int refuse(const ServiceOptions& o, const std::string& why) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   if (led) (void)led->set(false);
-  say(o, "service: stopped by a signal; exit status 1 (the configuration is bad)");
+  say(o, "service: stopped by a signal; exit status 1 (" + cause + ")");
   return 1;
 }
 
@@ -180,7 +181,7 @@ class Service {
                 std::to_string(p_.file.keep_runs) + " kept");
     while (!signal_stop_flag().load()) {
       const std::optional<nlohmann::json> s = one_run();
-      if (!s) return failed_ ? refuse(o_, failure_) : 0;
+      if (!s) return failed_ ? refuse(o_, failure_, "a run failed") : 0;
       if (!next(*s)) break;
     }
     say(o_, "service: stopped" + std::string(signal_stop_flag().load() || stopped_by_signal_ ? " by a signal" : ""));
@@ -215,9 +216,24 @@ class Service {
       return run_robot(r);
     } catch (const std::exception& e) {
       failed_ = true;
-      failure_ = std::string("the run failed: ") + e.what();
+      failure_ = std::string("the run failed: ") + e.what() + keep_failed();
       return std::nullopt;
     }
+  }
+
+  /// A failed run's files, if its telemetry was started, kept as a run folder
+  /// (the summary run_robot() wrote says how it ended); else dropped.
+  std::string keep_failed() {
+    std::error_code ec;
+    if (!fs::exists(fs::path(incoming_) / "telemetry.csv", ec)) {
+      fs::remove_all(incoming_, ec);
+      return "";
+    }
+    const std::string dir = unique_run_folder(p_.file.runs_dir, local_stamp(std::chrono::system_clock::now()));
+    fs::rename(incoming_, dir, ec);
+    if (ec) return "; its files are in " + incoming_;
+    (void)rotate_runs(p_.file.runs_dir, p_.file.keep_runs);
+    return "; its files are in " + dir;
   }
 
   /// After a run: its folder kept (armed) or dropped, the next mission after
