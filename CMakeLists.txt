@@ -190,7 +190,7 @@ set(BB_WALL_CLOCK_TESTS run_mocap_test live_protocol_test mocap_replay_test robo
 set(BB_TEST_COSTS script.run_mocap_test=53 script.live_browser_test=52 script.report_browser_test.1=44
     script.report_browser_test.2=40 script.mcap_test=16 script.live_protocol_test=15 script.help_examples_test=14
     docs.model=16 script.run_pil_test=13 docs.commands=12 script.recovery_bound_test=12 script.mocap_replay_test=10
-    script.robot_radio_test=10 script.service_pil_test=29)
+    script.robot_radio_test=10 script.service_pil_test=35)
 gtest_discover_tests(balancebot_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
 # The unit tests' temporary files go to build/unit-tmp/ (their TMPDIR, and

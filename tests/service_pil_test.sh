@@ -5,6 +5,7 @@
 # session becomes one run folder under runs_dir with its outputs, the newest
 # keep_runs kept; the green LED blinks the mission's number while disarmed;
 # without PAUSE it never arms; SIGTERM ends it cleanly (the armed run kept);
+# a control process killed mid-run is kept, said, and the service waits;
 # a bad service file, robot configuration or button script is refused with
 # file:line and key, the first two blinking the red LED until SIGTERM (exit 1).
 # $1 = path to the balancebot binary.
