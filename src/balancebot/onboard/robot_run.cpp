@@ -1,4 +1,5 @@
 #include "balancebot/onboard/robot_run.hpp"
+#include "balancebot/onboard/panel_mission.hpp"
 #include "balancebot/core/atomic_file.hpp"
 
 #include "balancebot/analysis/run_metrics.hpp"
@@ -200,6 +201,8 @@ Plan make_plan(const RobotRunOptions& o) {
   if (o.pil_mocap && (!o.mocap || o.mocap->udp.empty())) throw RobotRunError("--pil-mocap needs --mocap-udp ADDR:PORT (the relay sends there)");
   if (o.pil_mocap && o.fast) throw RobotRunError("--pil-mocap needs real time (pose time stamps are on the wall clock): drop --fast");
   if (!o.rc_calibration.empty()) p.rc_calibration = load_dsm_calibration(o.rc_calibration);
+  if (!o.pil_buttons.empty() && !p.pil) throw RobotRunError("--pil-buttons needs --board pil (on the robot the buttons are pressed by hand)");
+  if (o.service && o.fast) throw RobotRunError("--service needs real time (the buttons are pressed on the wall clock): drop --fast");
   // With the data-ready edges gone the loop still ticks, once a data-ready
   // timeout, and sees a stale IMU (its safety reaction): the watchdog must
   // not take that for a hung loop.
@@ -211,62 +214,16 @@ Plan make_plan(const RobotRunOptions& o) {
        << "or a missing data-ready edge is taken for a hung loop; raise runtime.watchdog_periods or lower imu.data_ready.timeout_s";
     throw RobotRunError(os.str());
   }
-  p.root = p.pil ? (fs::path(o.out_dir) / "devices").string() : o.root;
+  p.root = p.pil ? (o.pil_devices_dir.empty() ? (fs::path(o.out_dir) / "devices").string() : o.pil_devices_dir) : o.root;
   if (o.duration_s) {
     p.duration_s = *o.duration_s;
-  } else if (p.pil) {
+  } else if (p.pil && !o.service) {
     // In the loop, the simulator scenario's length (a path ends sooner, when done);
     // on the robot, until done or stopped.
     p.duration_s = mission_default_duration_s(o.mission);
   }
   return p;
 }
-
-/// PAUSE arms and disarms; the LEDs show the safety mode. Wraps the mission,
-/// so the loop polls them once per tick without a thread of its own.
-class PanelMission final : public Mission {
- public:
-  PanelMission(Mission& inner, Button* pause, Led* red, Led* green, double dt_s)
-      : inner_(inner), pause_(pause), red_(red), green_(green), blink_ticks_(std::max(1, static_cast<int>(std::lround(0.25 / dt_s)))) {}
-
-  MissionOutput update(const MissionInput& in) override {
-    MissionOutput out = inner_.update(in);
-    const SafetyState* s = in.state ? &in.state->safety : nullptr;
-    const bool armed = s && s->mode != SafetyMode::disarmed;
-    if (pause_) {
-      const int p = pause_->state(in.t_s);  // debounced: runtime.pause_debounce_s
-      if (p == 1 && last_ == 0) {
-        if (armed) {
-          out.ref.disarm = true;
-        } else {
-          out.ref.arm = true;
-        }
-        ++presses_;
-      }
-      if (p >= 0) last_ = p;
-    }
-    const bool tripped = s && !armed && s->reason != SafetyReason::startup && s->reason != SafetyReason::disarm_command;
-    const bool blink_on = (in.tick / blink_ticks_) % 2 == 0;
-    if (green_) (void)green_->set(armed);
-    if (red_) (void)red_->set(!armed && (!tripped || blink_on));
-    return out;
-  }
-  [[nodiscard]] bool done() const override { return inner_.done(); }
-  [[nodiscard]] int presses() const { return presses_; }
-  void lights_off() {
-    if (green_) (void)green_->set(false);
-    if (red_) (void)red_->set(false);
-  }
-
- private:
-  Mission& inner_;
-  Button* pause_;
-  Led* red_;
-  Led* green_;
-  int blink_ticks_;
-  int last_ = -1;
-  int presses_ = 0;
-};
 
 /// The radio's sticks from an RC script, for the simulated DSM receiver.
 PilRcFn script_rc(const std::vector<RcScriptLine>& script) {
@@ -364,11 +321,14 @@ class ControlProcess {
       wo.rc = script_rc(p_.rc_script);
       wo.rc_calibration = p_.rc_calibration;
       const bool hold = o_.mission == "balance" || o_.mission == "rc";
-      if (hold || o_.pil_mocap)
+      if (o_.service)
+        wo.hook = [this](Simulator& s, double t) { service_hook(s, t); };
+      else if (hold || o_.pil_mocap)
         wo.hook = [tl = tl_, hold, &relay = relay_](Simulator& s, double t) {
           if (hold) hold_before_release(s, t, tl.release_s);
           if (relay) relay->send(s.truth(), t);
         };
+      fake_gpio_ = fake.get();
       world_ = std::make_unique<PilWorld>(p_.board, p_.root, *sim_, *fake, *mpu, std::move(wo));
       gpio_ = std::move(fake);
       bus = std::move(mpu);
@@ -383,8 +343,27 @@ class ControlProcess {
     }
   }
 
-  /// The radio (required for mission rc, optional otherwise), PAUSE and the
-  /// LEDs (useful, not required).
+  /// The service in the loop: the hand holds the robot upright until just
+  /// after PAUSE armed it (as long after the arming as the scenario's release
+  /// follows its arm command), and the button script drives PAUSE and MODE.
+  void service_hook(Simulator& s, double t) {
+    const double armed_at = panel_ ? panel_->armed_at_s() : -1.0;
+    if (armed_at < 0.0 || t < armed_at + (tl_.release_s - tl_.arm_s)) s.hold(PlantState{}, 0.0);
+    if (relay_) relay_->send(s.truth(), t);
+    const double ts = t + o_.pil_buttons_offset_s;
+    drive_button(p_.board.buttons.pause, button_pressed_at(o_.pil_buttons, PanelButton::pause, ts), pause_level_);
+    drive_button(p_.board.buttons.mode, button_pressed_at(o_.pil_buttons, PanelButton::mode, ts), mode_level_);
+  }
+
+  /// A simulated button's line held at its pressed or released level (changed only when it changes).
+  void drive_button(const GpioRef& ref, bool pressed, int& last) {
+    if (last == static_cast<int>(pressed)) return;
+    last = static_cast<int>(pressed);
+    fake_gpio_->drive(ref.chip, ref.line, pressed != ref.active_low);
+  }
+
+  /// The radio (required for mission rc, optional otherwise), PAUSE, MODE
+  /// in the service, and the LEDs (useful, not required).
   void open_radio_and_panel() {
     const std::string uart = world_ ? world_->dsm_device() : rooted(p_.root, p_.board.dsm.uart);
     auto open_radio = [&] {
@@ -400,6 +379,9 @@ class ControlProcess {
     }
     pause_ = try_open<std::unique_ptr<Button>>(
         o_, "PAUSE button", [&] { return std::make_unique<Button>(*gpio_, p_.board.buttons.pause, "PAUSE", cfg_.runtime.pause_debounce_s); });
+    if (o_.service)
+      mode_ = try_open<std::unique_ptr<Button>>(
+          o_, "MODE button", [&] { return std::make_unique<Button>(*gpio_, p_.board.buttons.mode, "MODE", cfg_.runtime.pause_debounce_s); });
     red_ = try_open<std::unique_ptr<Led>>(o_, "red LED",
                                           [&] { return std::unique_ptr<Led>(std::make_unique<SysfsLed>(p_.root, p_.board.leds.red, "red LED")); });
     green_ = try_open<std::unique_ptr<Led>>(
@@ -426,20 +408,23 @@ class ControlProcess {
     ro_.stop_on_fall = p_.pil;  // in the loop, as in sim; a real robot's truth never says fallen
     ro_.params = cfg_.runtime;
     ro_.stop = &signal_stop_flag();
+    const bool startup_arms = p_.pil && !o_.service;  // the service waits for PAUSE, in the loop too
     if (o_.mission == "balance") {
       mission_ = std::make_unique<HoldMission>();
-      if (p_.pil) ro_.startup.arm_at_s = tl_.arm_s;
+      if (startup_arms) ro_.startup.arm_at_s = tl_.arm_s;
     } else if (o_.mission == "rc") {
-      mission_ = std::make_unique<RcMission>(p_.pil ? tl_.release_s : 0.0);
-      if (p_.pil) ro_.startup.arm_at_s = tl_.arm_s;
+      mission_ = std::make_unique<RcMission>(startup_arms ? tl_.release_s : 0.0);
+      if (startup_arms) ro_.startup.arm_at_s = tl_.arm_s;
     } else {
       auto w = std::make_unique<WaypointMission>(cfg_.planning, p_.waypoints);
       path_ = w.get();
       mission_ = std::move(w);
-      if (p_.pil) ro_.startup.pulse_until_armed = true;
+      if (startup_arms) ro_.startup.pulse_until_armed = true;
     }
     if (station_) gated_ = std::make_unique<LiveGatedMission>(*mission_, station_->control());
-    panel_ = std::make_unique<PanelMission>(gated_ ? static_cast<Mission&>(*gated_) : *mission_, pause_.get(), red_.get(), green_.get(), dt_);
+    const PanelService service{o_.service, mode_.get(), o_.service_mission + 1};
+    panel_ = std::make_unique<PanelMission>(gated_ ? static_cast<Mission&>(*gated_) : *mission_, pause_.get(), red_.get(), green_.get(), dt_,
+                                            service);
   }
 
   /// The telemetry file, teed to the station and the status line. The
@@ -479,7 +464,8 @@ class ControlProcess {
   /// inherit SCHED_FIFO. Then the loop, and everything stopped after it.
   void loop() {
     const ControlConstants constants = make_control_constants(cfg_);
-    say(o_, "run: " + o_.mission + " on " + p_.board.name + (p_.pil ? " (processor in the loop, devices under " + p_.root + ")" : "") +
+    if (!o_.service)
+      say(o_, "run: " + o_.mission + " on " + p_.board.name + (p_.pil ? " (processor in the loop, devices under " + p_.root + ")" : "") +
                 ", controller " + std::string(to_string(cfg_.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path_);
     std::unique_ptr<SupervisorHeartbeat> beats;
     if (heartbeat_) beats = std::make_unique<SupervisorHeartbeat>(*heartbeat_);
@@ -534,6 +520,15 @@ class ControlProcess {
     }
   }
 
+  /// Why a service run ended: the panel's reason, else a signal, the loop's failure, a fall or the duration.
+  std::string service_end_reason() const {
+    if (!panel_->end_reason().empty()) return panel_->end_reason();
+    if (r_.stopped) return "signal";
+    if (!failure_.empty()) return "failure";
+    if (r_.fell) return "fell";
+    return "duration";
+  }
+
   /// summary.json.
   nlohmann::json summary() const {
     nlohmann::json s;
@@ -566,6 +561,13 @@ class ControlProcess {
     s["devices"] = stats_json(robot_->stats());
     if (world_) s["devices"]["dsm_frames_sent"] = world_->dsm_frames_sent();
     s["pause_presses"] = panel_->presses();
+    if (o_.service) {
+      const double armed_at = panel_->armed_at_s();
+      s["service"] = {{"mission_index", o_.service_mission},
+                      {"armed", armed_at >= 0.0},
+                      {"armed_at_s", armed_at >= 0.0 ? nlohmann::json(armed_at) : nlohmann::json()},
+                      {"end_reason", service_end_reason()}};
+    }
     s["safety"] = safety_summary(r_);
     mission_metrics(s);
     s["telemetry_dropped_rows"] = writer_->dropped_rows();
@@ -596,6 +598,9 @@ class ControlProcess {
   PilDataReady* pil_ready_ = nullptr;
   std::unique_ptr<DsmReceiver> radio_;
   std::unique_ptr<Button> pause_;
+  std::unique_ptr<Button> mode_;  ///< the service's
+  FakeGpio* fake_gpio_ = nullptr;  ///< pil: gpio_'s simulated lines (the button script drives PAUSE and MODE)
+  int pause_level_ = -1, mode_level_ = -1;  ///< pil: the levels the script drives now (-1: not yet driven)
   std::unique_ptr<Led> red_, green_;
   std::unique_ptr<RobotBackend> robot_;
   std::unique_ptr<PilBackend> pil_backend_;
@@ -629,6 +634,8 @@ const std::vector<std::string>& robot_missions() {
   }();
   return m;
 }
+
+void check_robot_run(const RobotRunOptions& o) { (void)make_plan(o); }
 
 nlohmann::json run_robot(const RobotRunOptions& o) {
   const Plan p = make_plan(o);
@@ -678,6 +685,7 @@ nlohmann::json run_robot(const RobotRunOptions& o) {
   nlohmann::json sup = {{"supervised", o.supervise},
                         {"exit_status", ex.status()},
                         {"signal", ex.signal},
+                        {"signal_forwarded", ex.forwarded},
                         {"cutoff_failed_actions", ex.failed_actions}};
   if (o.supervise) {
     sup["cutoff_ms"] = static_cast<double>(ex.cut_ns - ex.reaped_ns) * 1e-6;
