@@ -12,6 +12,8 @@
 # /etc/balancebot/{service,robot}.yaml as conffiles, the shipped service file
 # accepted by the unpacked program (run --board pil --service). Labelled slow (a package build): in the
 # suite of `scripts/test.sh --full`, and of plain ctest.
+# Then installed by dpkg into a throw-away root, reinstalled over a user's
+# edit of a conffile (kept), removed (the conffiles stay) and purged.
 # $1 = path to the balancebot binary (its build directory is packaged).
 set -euo pipefail
 BIN=$(realpath "${1:-build/balancebot}")
@@ -149,4 +151,29 @@ if [[ -x /usr/bin/python3 ]]; then
     'import balancebot, sys; sys.exit(0 if balancebot.__version__ == sys.argv[1] else 1)' "$version" ||
     fail "the unpacked Python module does not import"
 fi
+# Installed, upgraded and removed by dpkg in a throw-away root with a dpkg
+# database of its own (the libraries it depends on are this machine's, not
+# the root's: --force-depends). No maintainer scripts run (it has none).
+D=$T/dpkg-root
+mkdir -p "$D/var/lib/dpkg/info" "$D/var/lib/dpkg/updates" "$D/var/lib/dpkg/triggers"
+touch "$D/var/lib/dpkg/status" "$D/var/lib/dpkg/available"
+dpkg_root() { dpkg --root="$D" --force-depends --force-not-root --log=/dev/null "$@" > "$T/dpkg.log" 2>&1 || { cat "$T/dpkg.log" >&2; fail "dpkg $*"; }; }
+dpkg_root -i "$DEB"
+[[ $(dpkg --root="$D" -s balancebot | awk '/^Status:/ {print $2, $3, $4}') == "install ok installed" ]] || fail "dpkg -i: not installed"
+[[ $("$D/usr/bin/balancebot" --version) == "balancebot $version" ]] || fail "installed --version"
+"$D/usr/bin/balancebot" sim --scenario balance --duration 2 --config "$D/etc/balancebot/robot.yaml" --out "$T/installed-run" --quiet > /dev/null ||
+  fail "installed sim with the installed /etc/balancebot/robot.yaml"
+# An upgrade (the same package again) keeps the user's edit of a conffile.
+echo "# edited by the user" >> "$D/etc/balancebot/robot.yaml"
+dpkg_root -i "$DEB"
+tail -1 "$D/etc/balancebot/robot.yaml" | grep -qx "# edited by the user" || fail "reinstalling overwrote the user's /etc/balancebot/robot.yaml"
+# Removed: the program goes, the configuration stays; purged: it goes too,
+# and nothing of the package is left.
+dpkg_root -r balancebot
+[[ ! -e $D/usr/bin/balancebot && ! -e $D/lib/systemd/system/balancebot.service ]] || fail "dpkg -r left the program or the unit"
+[[ -f $D/etc/balancebot/robot.yaml && -f $D/etc/balancebot/service.yaml ]] || fail "dpkg -r removed the conffiles"
+dpkg_root -P balancebot
+left=$(cd "$D" && find . -path ./var/lib/dpkg -prune -o -type f -print)
+[[ -z $left ]] || fail "dpkg -P left files: $left"
+
 echo "package_test: $(basename "$DEB"), $(stat -c %s "$DEB") bytes, $(grep -vc '/$' "$T/files") files; Depends: $depends"
