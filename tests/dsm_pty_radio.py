@@ -75,13 +75,16 @@ def main():
             confirm()
         elif "step 2/2" in line:
             steps = 40
-            for i in range(steps + 1):  # end to end and back, about 1 s
+            for i in range(steps + 1):  # end to end and back, about 1.6 s
                 x = i / steps
                 with lock:
                     for cid, (lo, hi) in SWEEP_ENDS.items():
                         t = 2 * x if x <= 0.5 else 2 - 2 * x
                         state[cid] = round(lo + (hi - lo) * t) if cid != 4 else (hi if 0.25 < x < 0.75 else lo)
-                time.sleep(0.025)
+                # Each end held for a fifth of a second: a 25 ms step may see
+                # no frame sent when the machine is loaded (the sender thread
+                # then missed the top of the sweep: max 1588 for 1650).
+                time.sleep(0.2 if i in (0, steps // 2, steps) else 0.025)
             with lock:
                 state.update(CENTRE)
             confirm()
