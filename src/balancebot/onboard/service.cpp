@@ -295,7 +295,9 @@ bool is_run_folder_name(const std::string& n) {
   };
   if (n.size() < 15 || !digits(0, 8) || n[8] != '-' || !digits(9, 6)) return false;
   if (n.size() == 15) return true;
-  return n[15] == '-' && n.size() > 16 && digits(16, n.size() - 16);
+  // The -N of runs armed in the same second: at most 9 digits, so that it
+  // reads as a number (a stray folder with a longer one is not a run's).
+  return n[15] == '-' && n.size() > 16 && n.size() <= 25 && digits(16, n.size() - 16);
 }
 
 std::vector<std::string> rotate_runs(const std::string& dir, int keep) {

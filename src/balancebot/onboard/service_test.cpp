@@ -39,6 +39,8 @@ TEST(ServiceRuns, FolderNames) {
   EXPECT_FALSE(is_run_folder_name("2026122-0930121"));
   EXPECT_FALSE(is_run_folder_name(".incoming-12"));
   EXPECT_FALSE(is_run_folder_name("20261225-093012-x"));
+  EXPECT_TRUE(is_run_folder_name("20261225-093012-123456789"));
+  EXPECT_FALSE(is_run_folder_name("20261225-093012-99999999999999999999"));  // std::stol would throw
 }
 
 TEST(ServiceRuns, UniqueInTheSameSecond) {
@@ -55,9 +57,11 @@ TEST(ServiceRuns, RotationKeepsTheNewestN) {
   for (const char* n : {"20261224-235959", "20261225-093012", "20261225-093012-2", "20261225-093012-10", "20261225-100000"}) d.make(n);
   d.make(".incoming-42");
   d.make("notes");
+  d.make("20261225-093012-99999999999999999999");  // not a run's: left alone, and no std::stol overflow
   const std::vector<std::string> removed = rotate_runs(d.dir.string(), 3);
   EXPECT_EQ(removed, (std::vector<std::string>{"20261224-235959", "20261225-093012"}));
-  EXPECT_EQ(d.names(), (std::vector<std::string>{".incoming-42", "20261225-093012-10", "20261225-093012-2", "20261225-100000", "notes"}));
+  EXPECT_EQ(d.names(), (std::vector<std::string>{".incoming-42", "20261225-093012-10", "20261225-093012-2", "20261225-093012-99999999999999999999",
+                                                 "20261225-100000", "notes"}));
   EXPECT_TRUE(rotate_runs(d.dir.string(), 3).empty());
   EXPECT_EQ(rotate_runs(d.dir.string(), 1), (std::vector<std::string>{"20261225-093012-2", "20261225-093012-10"}));
 }
