@@ -418,7 +418,9 @@ TEST(ConfigOverrides, AppliedToTheLoadedConfigurationTheyGiveWhatTheWholeLoadGiv
   std::stringstream seed_yaml;
   seed_yaml << seed_file.rdbuf();
   int accepted = 0, refused = 0;
-  for (const auto& [text, source] : {std::pair{seed, std::string("<seed>")}, std::pair{seed_yaml.str(), std::string("seed.yaml")}}) {
+  for (const auto& named : {std::pair{seed, std::string("<seed>")}, std::pair{seed_yaml.str(), std::string("seed.yaml")}}) {
+    const std::string& text = named.first;  // not a structured binding: clang's lambdas cannot capture one
+    const std::string& source = named.second;
     for (const auto& overrides : cases) {
       std::string what;
       for (const auto& o : overrides) what += " --set " + o;
