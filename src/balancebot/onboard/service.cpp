@@ -26,7 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 void say(const ServiceOptions& o, const std::string& line) {
   if (o.base.log) o.base.log(line);
@@ -171,7 +170,7 @@ void retarget_outputs(nlohmann::json& s, const std::string& from, const std::str
 /// The service's loop: one run_robot() per turn.
 class Service {
  public:
-  Service(const ServiceOptions& o, Prepared p) : o_(o), p_(std::move(p)), start_(Clock::now()) {
+  Service(const ServiceOptions& o, Prepared p) : o_(o), p_(std::move(p)) {
     incoming_ = (fs::path(p_.file.runs_dir) / (".incoming-" + std::to_string(::getpid()))).string();
   }
 
@@ -200,20 +199,25 @@ class Service {
     r.mission = p_.file.missions[static_cast<std::size_t>(index_)];
     r.service_mission = index_;
     r.out_dir = incoming_;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     if (p_.pil && !r.pil_buttons.empty()) {
-      const double left = button_script_end_s(r.pil_buttons) + 1.0 - elapsed;
+      // The script's clock is the runs' loop time, summed: the set-up between
+      // runs (a few tenths of a second, more on a slow or loaded machine or
+      // under the sanitizers) does not count, so a press lands at the same
+      // point of a run wherever the rehearsal runs.
+      const double left = button_script_end_s(r.pil_buttons) + 1.0 - loop_s_;
       if (left <= 0.0) {
         say(o_, "service: the button script has ended");
         return std::nullopt;
       }
-      r.pil_buttons_offset_s = elapsed;
+      r.pil_buttons_offset_s = loop_s_;
       r.duration_s = left;
     }
     std::error_code ec;
     fs::remove_all(incoming_, ec);
     try {
-      return run_robot(r);
+      nlohmann::json s = run_robot(r);
+      loop_s_ += s.value("duration_s", 0.0);
+      return s;
     } catch (const std::exception& e) {
       failed_ = true;
       failure_ = std::string("the run failed: ") + e.what() + keep_failed();
@@ -279,7 +283,7 @@ class Service {
 
   const ServiceOptions& o_;
   const Prepared p_;
-  const Clock::time_point start_;
+  double loop_s_ = 0.0;  ///< the runs' loop time so far: the button script's clock (pil)
   std::string incoming_;
   int index_ = 0;
   bool failed_ = false;
