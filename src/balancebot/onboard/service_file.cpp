@@ -58,22 +58,10 @@ ServiceFileError::ServiceFileError(std::vector<ConfigIssue> issues)
 
 ServiceFile parse_service_file(const std::string& text, const std::string& source) {
   std::vector<ConfigIssue> issues;
-  if (tab_issue(text, source, issues)) throw ServiceFileError(std::move(issues));
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    issues.push_back({source, e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg});
-    throw ServiceFileError(std::move(issues));
-  }
-  duplicate_key_issues(root, source, issues);
+  YAML::Node root = load_yaml_map(text, source, "keys", issues);
   if (!issues.empty()) throw ServiceFileError(std::move(issues));
   Reporter rep(source, {}, issues);
   ServiceFile s;
-  if (!root.IsMap()) {
-    rep.add("", root.Mark(), root.IsDefined() && !root.IsNull() ? "expected a map of keys at the top level" : "the file is empty");
-    throw ServiceFileError(std::move(issues));
-  }
   const bool has_config = static_cast<bool>(root["config"]);
   if (const YAML::Node m = root["missions"]) {
     read_missions(m, rep, s);

@@ -60,4 +60,28 @@ void duplicate_key_issues(const YAML::Node& root, const std::string& source, std
                    "given twice (first at line " + std::to_string(d.first.line + 1) + "); give each key once"});
 }
 
+YAML::Node load_yaml_map(const std::string& text, const std::string& source, const std::string& top, std::vector<ConfigIssue>& out) {
+  const std::size_t before = out.size();
+  if (tab_issue(text, source, out)) return YAML::Node(YAML::NodeType::Undefined);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    out.push_back({source, e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg});
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  duplicate_key_issues(root, source, out);
+  if (out.size() > before) return YAML::Node(YAML::NodeType::Undefined);
+  if (!root.IsMap()) {
+    ConfigIssue i{source, 0, 0, "", root.IsDefined() && !root.IsNull() ? "expected a map of " + top + " at the top level" : "the file is empty"};
+    if (root.Mark().line >= 0) {
+      i.line = root.Mark().line + 1;
+      i.column = root.Mark().column + 1;
+    }
+    out.push_back(std::move(i));
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  return root;
+}
+
 }  // namespace bb

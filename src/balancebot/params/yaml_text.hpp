@@ -42,4 +42,10 @@ bool tab_issue(const std::string& text, const std::string& source, std::vector<C
 /// occurrence, "given twice (first at line L); give each key once".
 void duplicate_key_issues(const YAML::Node& root, const std::string& source, std::vector<ConfigIssue>& out);
 
+/// A YAML file's text checked as the board and service readers take it: no
+/// tab in the indentation, well-formed YAML, no key given twice, a map at the
+/// top (`top` names what it holds: "sections", "keys"). Returns the root, or
+/// an undefined node with the issues (file, line, column) added to `out`.
+YAML::Node load_yaml_map(const std::string& text, const std::string& source, const std::string& top, std::vector<ConfigIssue>& out);
+
 }  // namespace bb

@@ -88,22 +88,10 @@ void check_rules(const Board& b, Reporter& rep) {
 
 Board load_from_text(const std::string& text, const std::string& source) {
   std::vector<ConfigIssue> issues;
-  if (tab_issue(text, source, issues)) throw BoardError(std::move(issues));
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    issues.push_back({source, e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg});
-    throw BoardError(std::move(issues));
-  }
-  duplicate_key_issues(root, source, issues);
+  YAML::Node root = load_yaml_map(text, source, "sections", issues);
   if (!issues.empty()) throw BoardError(std::move(issues));
   Reporter rep(source, {}, issues);
   Board b;
-  if (!root.IsMap()) {
-    rep.add("", root.Mark(), root.IsDefined() && !root.IsNull() ? "expected a map of sections at the top level" : "the file is empty");
-    throw BoardError(std::move(issues));
-  }
   Loader loader(root, rep);
   b.visit(loader);
   loader.finish();
