@@ -79,7 +79,7 @@ bb_layer(pil       DEPS core hal model sim robot config)
 bb_layer(sweep     DEPS core hal model estimation planning control io analysis sim runtime missions config scenarios)
 bb_layer(onboard   DEPS core hal model estimation planning control io analysis sim runtime missions config robot pil station live)
 # Tests and benchmarks of a layer may use the layers above it only where said here.
-bb_layer_tests(sim EXTRA config SEPARATE mujoco_compare_test.cpp)
+bb_layer_tests(sim EXTRA config SEPARATE mujoco_compare_test.cpp mujoco_model.hpp mujoco_bench.cpp)
 bb_layer_tests(control EXTRA io)
 bb_layer_checks()
 add_library(balancebot_core INTERFACE)
@@ -228,6 +228,15 @@ if(NOT CMAKE_CROSSCOMPILING AND NOT BB_SANITIZE AND NOT BB_FUZZ)
   target_link_libraries(mujoco_compare_tests PRIVATE bb_sim bb_config ${MUJOCO_LIBRARY} GTest::gtest_main)
   gtest_discover_tests(mujoco_compare_tests TEST_PREFIX mujoco. WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
+  # MuJoCo's bare loop over 300 simulated seconds (src/balancebot/sim/mujoco_bench.cpp):
+  # the yardstick of a run's end-to-end cost (docs/simulator.md); the bench
+  # target runs it after balancebot_bench, and ctest once (bench.mujoco_runs).
+  add_executable(mujoco_bench ${CMAKE_SOURCE_DIR}/src/balancebot/sim/mujoco_bench.cpp)
+  target_compile_options(mujoco_bench PRIVATE ${BB_WARNINGS})
+  target_include_directories(mujoco_bench SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(mujoco_bench PRIVATE bb_sim bb_config ${MUJOCO_LIBRARY} benchmark::benchmark_main)
+  target_compile_definitions(mujoco_bench PRIVATE BB_BINARY="$<TARGET_FILE:balancebot>")
+  add_dependencies(mujoco_bench balancebot)
 endif()
 
 # Extra test scripts (command-line, browser, npm) live in tests/*.sh and are
@@ -299,8 +308,16 @@ endif()
 if(BB_BENCH_OBJECTS)
   add_executable(balancebot_bench ${BB_BENCH_OBJECTS})
   target_link_libraries(balancebot_bench PRIVATE balancebot_core benchmark::benchmark_main)
-  add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2
-                    DEPENDS balancebot_bench USES_TERMINAL)
+  if(TARGET mujoco_bench)
+    add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2 COMMAND mujoco_bench
+                      DEPENDS balancebot_bench mujoco_bench USES_TERMINAL)
+    # The end-to-end run and (for its ratio) the lightest bare loop, once each.
+    add_test(NAME bench.mujoco_runs COMMAND mujoco_bench --benchmark_filter=EndToEnd --benchmark_min_time=0)
+    set_tests_properties(bench.mujoco_runs PROPERTIES RESOURCE_GROUPS "${BB_FULL_CPU}")
+  else()
+    add_custom_target(bench COMMAND balancebot_bench --benchmark_min_time=0.2
+                      DEPENDS balancebot_bench USES_TERMINAL)
+  endif()
   # Every benchmark once (one iteration each, about 3 s): one that throws or
   # aborts fails the suite. The figures come from the bench target, not here.
   add_test(NAME bench.each_runs COMMAND balancebot_bench --benchmark_min_time=0)
