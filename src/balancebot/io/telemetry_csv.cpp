@@ -2,6 +2,7 @@
 #include "balancebot/core/text.hpp"
 
 #include <array>
+#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -36,6 +37,23 @@ void format_telemetry_csv_row(const TelemetryRow& row, std::string& out) {
   }
 }
 
+void TelemetryCsvFormatter::append(const TelemetryRow& row, std::string& out) {
+  for (std::size_t i = 0; i < kTelemetryColumnCount; ++i) {
+    if (i > 0) out += ',';
+    const double v = row.*(kTelemetryColumns[i].member);
+    if (std::isnan(v)) continue;
+    Cell& c = cells_[i];
+    const auto bits = std::bit_cast<std::uint64_t>(v);
+    if (!c.valid || c.bits != bits) {
+      const auto [end, ec] = std::to_chars(c.text.data(), c.text.data() + c.text.size(), v);
+      c.length = ec == std::errc{} ? static_cast<std::uint8_t>(end - c.text.data()) : 0;
+      c.bits = bits;
+      c.valid = true;
+    }
+    out.append(c.text.data(), c.length);
+  }
+}
+
 CsvTelemetryWriter::CsvTelemetryWriter(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
@@ -49,7 +67,8 @@ CsvTelemetryWriter::~CsvTelemetryWriter() {
 }
 
 void CsvTelemetryWriter::write(const TelemetryRow& row) {
-  format_telemetry_csv_row(row, line_);
+  line_.clear();
+  format_.append(row, line_);
   line_ += '\n';
   if (std::fwrite(line_.data(), 1, line_.size(), file_) != line_.size())
     throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));

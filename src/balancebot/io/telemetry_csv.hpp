@@ -6,7 +6,9 @@
 
 #include "balancebot/io/telemetry.hpp"
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -26,6 +28,25 @@ class TelemetrySink {
 
 /// Formats one row (no newline) into `out`, replacing its contents.
 void format_telemetry_csv_row(const TelemetryRow& row, std::string& out);
+
+/// The same text as format_telemetry_csv_row, row after row: each column's
+/// last value and its text are kept, so a value the column held in the row
+/// before (a mode, a flag, a held reference, a sensor between updates) is
+/// copied instead of formatted again. The writers' formatter.
+class TelemetryCsvFormatter {
+ public:
+  /// Formats `row` (no newline) and appends it to `out`.
+  void append(const TelemetryRow& row, std::string& out);
+
+ private:
+  struct Cell {
+    std::uint64_t bits = 0;  ///< the value's bit pattern (so -0 and 0, and NaNs, stay apart)
+    std::uint8_t length = 0;
+    bool valid = false;
+    std::array<char, 32> text{};
+  };
+  std::array<Cell, kTelemetryColumnCount> cells_{};
+};
 /// The header line (no newline).
 std::string telemetry_csv_header();
 
@@ -45,6 +66,7 @@ class CsvTelemetryWriter final : public TelemetrySink {
   std::string path_;
   std::FILE* file_ = nullptr;
   std::string line_;
+  TelemetryCsvFormatter format_;
 };
 
 /// A telemetry file read back. Columns the file lacks stay NaN; columns this

@@ -34,6 +34,29 @@ TEST(TelemetryCsv, RoundTripsEveryColumnAndNaN) {
   EXPECT_TRUE(std::isnan(log.rows[0].psi));
 }
 
+// The writers' formatter keeps each column's last text: a row must read the
+// same as the plain formatter's, whatever it repeats, changes or leaves NaN,
+// and -0 and 0 (equal, but printed apart) must not share a text.
+TEST(TelemetryCsv, TheCachingFormatterWritesWhatThePlainOneDoes) {
+  const double values[] = {0.0, -0.0, 0.0, 1.5, 1.5, NAN, 1.5, -1e-300, 7.0, 7.0, NAN, NAN, 0.1 + 0.2};
+  TelemetryCsvFormatter cached;
+  std::string plain, out;
+  std::size_t k = 0;
+  for (const double v : values) {
+    TelemetryRow r;
+    r.t = 0.01 * static_cast<double>(k);  // a column that changes every row
+    r.theta = v;                           // one that repeats, flips sign of zero, goes NaN
+    r.mode = k < 6 ? 2.0 : 3.0;            // one that holds, then changes once
+    r.psi = static_cast<double>(k % 2);    // one that alternates
+    format_telemetry_csv_row(r, plain);
+    out.clear();
+    cached.append(r, out);
+    EXPECT_EQ(out, plain) << "row " << k;
+    ++k;
+  }
+  EXPECT_NE(plain.find(",0.30000000000000004,"), std::string::npos) << plain;  // the last row's theta, shortest form
+}
+
 TEST(TelemetryCsv, TruncatedFileReadsUpToTheLastCompleteRow) {
   const std::string path = temp_path("cut.csv");
   {

@@ -11,6 +11,7 @@ namespace bb {
 
 namespace {
 constexpr auto kPoll = std::chrono::milliseconds(2);  // writer's sleep when the ring is empty
+constexpr std::size_t kFileBufferBytes = std::size_t{1} << 18;
 }
 
 AsyncTelemetryWriter::AsyncTelemetryWriter(const std::string& path, AsyncTelemetryOptions options)
@@ -20,6 +21,12 @@ AsyncTelemetryWriter::AsyncTelemetryWriter(const std::string& path, AsyncTelemet
                                 std::to_string(options.flush_period_s));
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
+  // A larger buffer than stdio's 4 KiB: fewer write calls. What survives a
+  // crash is bounded by the periodic flush (flush_period_s), not by it.
+  // (glibc sizes a buffer it allocates itself by the file's block size: so
+  // the buffer is ours.)
+  file_buffer_ = std::make_unique<char[]>(kFileBufferBytes);
+  std::setvbuf(file_, file_buffer_.get(), _IOFBF, kFileBufferBytes);
   const std::string h = telemetry_csv_header() + "\n";
   if (std::fwrite(h.data(), 1, h.size(), file_) != h.size() || std::fflush(file_) != 0) {
     std::fclose(file_);
@@ -75,6 +82,7 @@ void AsyncTelemetryWriter::run() {
   auto next_flush = Clock::now() + period;
   std::string line;
   line.reserve(1024);
+  TelemetryCsvFormatter format;
   TelemetryRow row;
   bool failed = false;
   while (true) {
@@ -86,7 +94,8 @@ void AsyncTelemetryWriter::run() {
     while (ring_.try_pop(row)) {
       any = true;
       if (failed) continue;
-      format_telemetry_csv_row(row, line);
+      line.clear();
+      format.append(row, line);
       line += '\n';
       if (std::fwrite(line.data(), 1, line.size(), file_) != line.size()) {
         failed = true;

@@ -27,6 +27,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -71,6 +72,7 @@ class AsyncTelemetryWriter final : public TelemetrySink {
   std::string path_;
   AsyncTelemetryOptions options_;
   std::FILE* file_ = nullptr;
+  std::unique_ptr<char[]> file_buffer_;  ///< the file's stdio buffer (setvbuf), freed after fclose
   SpscRing<TelemetryRow> ring_;
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> written_{0};
