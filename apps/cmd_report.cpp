@@ -87,7 +87,7 @@ void setup_report(CLI::App& root) {
     const Config fallback = o->common.load();
     ReportRun run = load_checked_run_for_report(o->dir, fallback, fallback_source(o->common));
     const std::string out = o->out.empty() ? default_report_path(o->dir) : o->out;
-    write_report_html(out, {run}, o->title.empty() ? report_title(run) : o->title);
+    write_report_html(out, std::span(&run, 1), o->title.empty() ? report_title(run) : o->title);
     nlohmann::json j = {{"report_html", out}, {"source", source}, {"run", run_json(run)}};
     if (o->mcap) j["telemetry_mcap"] = write_run_mcap(o->dir, run, o->mcap_compression);
     if (run.log.stopped_early) std::cerr << "balancebot: warning: " << run.log.problem << "\n";

@@ -96,18 +96,20 @@ void setup_sim(CLI::App& root) {
     if (const std::optional<StationOptions> live = live_station_options(sub, o->live))
       opts.live = [so = *live](const Config& config, const std::string& out_dir) { return attach_station(so, config, out_dir); };
     nlohmann::json summary;
+    KeptTelemetry kept;  // the rows, for the report, so it need not read telemetry.csv back
+    kept.max_rows = kReportMaxRows;
     opts.stop = &signal_stop_flag();
     {
       const StopOnSignals signals{SIGINT, SIGTERM};  // Ctrl-C ends the run as `run` does
       ProgressLine line(ProgressLine::on_terminal(o->run.common.quiet));
       opts.progress = progress_display(line, opts);
       try {
-        summary = run_scenario(opts);
+        summary = run_scenario(opts, kept);
       } catch (const ScenarioOptionError& e) {
         throw UsageError(e.what());
       }
     }
-    write_run_outputs(opts.out_dir, opts.mcap, summary, o->mcap_compression);
+    write_run_outputs(opts.out_dir, opts.mcap, summary, o->mcap_compression, std::move(kept.log));
     if (o->run.common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {

@@ -139,12 +139,16 @@ std::string run_source(const std::string& path) {
 
 namespace {
 
-ReportRun load_run(const std::string& path, const Config& fallback_config, const std::string& fallback_source, bool checked) {
+ReportRun load_run(const std::string& path, const Config& fallback_config, const std::string& fallback_source, bool checked,
+                   std::optional<TelemetryLog> written = std::nullopt) {
   const std::string source = run_source(path);
   const bool mcap = is_mcap_file(source);
   ReportRun run;
   try {
-    run = mcap ? load_report_run_mcap(source, fallback_config, fallback_source) : load_report_run(path, fallback_config, fallback_source);
+    if (written)
+      run = load_report_run(path, std::move(*written), fallback_config, fallback_source);
+    else
+      run = mcap ? load_report_run_mcap(source, fallback_config, fallback_source) : load_report_run(path, fallback_config, fallback_source);
     if (checked)
       check_report_run(run, source, mcap,
                        mcap ? source + " (its summary.json attachment)" : (std::filesystem::path(path) / "summary.json").string());
@@ -230,7 +234,8 @@ nlohmann::json write_run_mcap(const std::string& dir, const ReportRun& shown, co
           {"attachments", attachments}};
 }
 
-void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& summary, const std::string& mcap_compression) {
+void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& summary, const std::string& mcap_compression,
+                       std::optional<TelemetryLog> written) {
   const std::filesystem::path dir(out_dir);
   const std::string report = (dir / "report.html").string();
   summary["outputs"]["report_html"] = report;
@@ -239,8 +244,8 @@ void write_run_outputs(const std::string& out_dir, bool mcap, nlohmann::json& su
   const std::string path = (dir / "summary.json").string();
   summary["outputs"]["summary_json"] = path;
   write_file_atomically(path, summary.dump(2) + "\n");
-  const ReportRun run = load_run_for_report(out_dir, Config{}, "built-in seed robot");
-  write_report_html(report, {run}, report_title(run));
+  const ReportRun run = load_run(out_dir, Config{}, "built-in seed robot", false, std::move(written));
+  write_report_html(report, std::span(&run, 1), report_title(run));
   if (mcap) write_run_mcap(out_dir, run, mcap_compression);
 }
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <ostream>
+#include <optional>
 #include <string>
 
 namespace bb::app {
@@ -38,8 +39,11 @@ std::string report_title(const ReportRun& run);
 /// The end of every run (`sim`, `run`): rewrites `dir`/summary.json with the
 /// report's path (and telemetry.mcap's with `mcap`) added to its "outputs",
 /// then writes report.html (and telemetry.mcap) from the run's files.
-/// `mcap_compression` is "zstd" or "none".
-void write_run_outputs(const std::string& dir, bool mcap, nlohmann::json& summary, const std::string& mcap_compression = "zstd");
+/// `mcap_compression` is "zstd" or "none". With `written` (the rows the run
+/// wrote to DIR/telemetry.csv, KeptTelemetry) the report is made from those
+/// instead of reading the file back: the same report.
+void write_run_outputs(const std::string& dir, bool mcap, nlohmann::json& summary, const std::string& mcap_compression = "zstd",
+                       std::optional<TelemetryLog> written = std::nullopt);
 
 /// The "wrote FILE ..." line of a run's summary and, when the telemetry writer
 /// fell behind, the warning with the dropped rows.

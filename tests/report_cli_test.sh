@@ -18,6 +18,15 @@ grep -q '"rows": 201' <<<"$out" || fail "report --json: $out"
 "$BIN" report "$TMP/a" --out "$TMP/elsewhere.html" --title "My run" >/dev/null
 grep -q '"title":"My run"' "$TMP/elsewhere.html" || fail "--title not in the page"
 
+# sim makes its report from the rows it wrote, not from the file read back:
+# the same page as `balancebot report` of the folder, byte for byte (a
+# closed-loop run, whose columns change every row, and the open-loop one)
+"$BIN" sim --scenario square --out "$TMP/sq" >/dev/null
+for d in sq a; do
+  "$BIN" report "$TMP/$d" --out "$TMP/$d-again.html" >/dev/null
+  cmp -s "$TMP/$d/report.html" "$TMP/$d-again.html" || fail "sim's report of $d is not the one report makes from the folder"
+done
+
 # a damaged log: read up to the damage, the warning names the line
 sed -i '51s/^[^,]*,/xx,/' "$TMP/a/telemetry.csv"
 err=$("$BIN" report "$TMP/a" 2>&1 >/dev/null)

@@ -119,13 +119,45 @@ std::string base64_encode(std::string_view in) {
   return out;
 }
 
+namespace {
+
+/// The run's label (its folder's name) and its DIR/summary.json and
+/// DIR/config.yaml (or the fallback) into `run`.
+void load_run_files(ReportRun& run, const std::string& dir, const Config& fallback_config, const std::string& fallback_source) {
+  namespace fs = std::filesystem;
+  const fs::path d(dir);
+  const fs::path summary = d / "summary.json";
+  if (fs::exists(summary)) {
+    try {
+      run.summary = nlohmann::json::parse(read_text(summary.string()));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw std::runtime_error(summary.string() + ": not valid JSON: " + e.what());
+    }
+  }
+  const fs::path cfg = d / "config.yaml";
+  if (fs::exists(cfg)) {
+    run.config = load_config(cfg.string());
+    run.config_source = cfg.string();
+  } else {
+    run.config = fallback_config;
+    run.config_source = fallback_source + " (no config.yaml in " + dir + ")";
+  }
+}
+
+std::string run_label(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::string label = fs::path(dir).lexically_normal().filename().string();
+  if (label.empty() || label == ".") label = fs::absolute(fs::path(dir)).lexically_normal().parent_path().filename().string();
+  return label;
+}
+
+}  // namespace
+
 ReportRun load_report_run(const std::string& dir, const Config& fallback_config, const std::string& fallback_source, std::size_t max_rows) {
   namespace fs = std::filesystem;
   ReportRun run;
-  const fs::path d(dir);
-  run.label = fs::path(dir).lexically_normal().filename().string();
-  if (run.label.empty() || run.label == ".") run.label = fs::absolute(d).lexically_normal().parent_path().filename().string();
-  const fs::path csv = d / "telemetry.csv";
+  run.label = run_label(dir);
+  const fs::path csv = fs::path(dir) / "telemetry.csv";
   if (!fs::exists(csv)) throw std::runtime_error(csv.string() + ": no such file (is " + dir + " a run directory?)");
   // The size of the work first: a log too long for the page is thinned as it is read.
   const std::size_t lines = count_lines(csv.string());
@@ -146,26 +178,20 @@ ReportRun load_report_run(const std::string& dir, const Config& fallback_config,
     run.log = read_telemetry_csv(csv.string());
     run.file_rows = run.log.rows.size();
   }
-  const fs::path summary = d / "summary.json";
-  if (fs::exists(summary)) {
-    try {
-      run.summary = nlohmann::json::parse(read_text(summary.string()));
-    } catch (const nlohmann::json::parse_error& e) {
-      throw std::runtime_error(summary.string() + ": not valid JSON: " + e.what());
-    }
-  }
-  const fs::path cfg = d / "config.yaml";
-  if (fs::exists(cfg)) {
-    run.config = load_config(cfg.string());
-    run.config_source = cfg.string();
-  } else {
-    run.config = fallback_config;
-    run.config_source = fallback_source + " (no config.yaml in " + dir + ")";
-  }
+  load_run_files(run, dir, fallback_config, fallback_source);
   return run;
 }
 
-std::string render_report_html(const std::vector<ReportRun>& runs, const std::string& title) {
+ReportRun load_report_run(const std::string& dir, TelemetryLog written, const Config& fallback_config, const std::string& fallback_source) {
+  ReportRun run;
+  run.label = run_label(dir);
+  run.log = std::move(written);
+  run.file_rows = run.log.rows.size();
+  load_run_files(run, dir, fallback_config, fallback_source);
+  return run;
+}
+
+std::string render_report_html(std::span<const ReportRun> runs, const std::string& title) {
   nlohmann::json doc;
   doc["title"] = title;
   doc["generator"] = std::string("balancebot ") + BB_VERSION;
@@ -238,7 +264,7 @@ std::string render_report_html(const std::vector<ReportRun>& runs, const std::st
                        doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
-void write_report_html(const std::string& path, const std::vector<ReportRun>& runs, const std::string& title) {
+void write_report_html(const std::string& path, std::span<const ReportRun> runs, const std::string& title) {
   write_file_atomically(path, render_report_html(runs, title));
 }
 

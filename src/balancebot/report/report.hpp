@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -60,12 +61,24 @@ inline constexpr std::size_t kReportMaxRows = 100000;
 ReportRun load_report_run(const std::string& dir, const Config& fallback_config, const std::string& fallback_source,
                           std::size_t max_rows = kReportMaxRows);
 
+/// The same for a run that has just written DIR/telemetry.csv, from the rows
+/// it wrote (`written`: every row, at most kReportMaxRows, as the file reads
+/// back: io/telemetry_keeper.hpp) instead of the file; the same report.
+/// @throws as above, for summary.json and config.yaml.
+ReportRun load_report_run(const std::string& dir, TelemetryLog written, const Config& fallback_config, const std::string& fallback_source);
+
 /// The whole page.
-std::string render_report_html(const std::vector<ReportRun>& runs, const std::string& title);
+std::string render_report_html(std::span<const ReportRun> runs, const std::string& title);
+inline std::string render_report_html(const std::vector<ReportRun>& runs, const std::string& title) {
+  return render_report_html(std::span<const ReportRun>(runs), title);
+}
 
 /// Writes render_report_html() to `path`.
 /// @throws std::runtime_error if the file cannot be written.
-void write_report_html(const std::string& path, const std::vector<ReportRun>& runs, const std::string& title);
+void write_report_html(const std::string& path, std::span<const ReportRun> runs, const std::string& title);
+inline void write_report_html(const std::string& path, const std::vector<ReportRun>& runs, const std::string& title) {
+  write_report_html(path, std::span<const ReportRun>(runs), title);
+}
 
 /// Standard base64 (RFC 4648, with padding) of `bytes`.
 std::string base64_encode(std::string_view bytes);

@@ -4,6 +4,7 @@
 #include "balancebot/core/suggest.hpp"
 #include "balancebot/core/text.hpp"
 
+#include "balancebot/io/telemetry_keeper.hpp"
 #include "balancebot/io/telemetry_writer.hpp"
 
 #include <algorithm>
@@ -377,6 +378,12 @@ void check_free_space(const std::string& dir, double bytes) {
 }  // namespace
 
 nlohmann::json run_scenario(const ScenarioOptions& options) {
+  KeptTelemetry none;
+  return run_scenario(options, none);
+}
+
+nlohmann::json run_scenario(const ScenarioOptions& options, KeptTelemetry& keep) {
+  keep.log.reset();
   ScenarioContext ctx = make_context(options);
   const ScenarioInfo* info = find_scenario(options.scenario);
   std::error_code ec;
@@ -405,12 +412,14 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
     AsyncTelemetryOptions wopt;
     wopt.overflow = options.realtime ? AsyncTelemetryOptions::Overflow::drop : AsyncTelemetryOptions::Overflow::wait;
     AsyncTelemetryWriter writer(csv_path, wopt);
-    ctx.sink = &writer;
+    const RunSize size = estimate_run_size(ctx.duration_s() + options.after_fall_s, ctx.dt_s());
+    TelemetryKeeper keeper(writer, keep.max_rows, static_cast<std::size_t>(std::min(size.rows, 1e9)) + 2);
+    ctx.sink = &keeper;
     // The ground station (--live): rows teed to it, its commands read by the loop.
     std::unique_ptr<RunAttachment> station;
     if (options.live) {
       station = options.live(ctx.config, options.out_dir);
-      ctx.sink = station->tee(&writer);
+      ctx.sink = station->tee(&keeper);
       ctx.requests = &station->arm_requests();
       ctx.live = &station->control();
     }
@@ -420,6 +429,7 @@ nlohmann::json run_scenario(const ScenarioOptions& options) {
     summary = base_summary(ctx, out, info->uses_controller);
     for (const auto& [k, v] : out.metrics.items()) summary[k] = v;
     summary["telemetry_dropped_rows"] = writer.dropped_rows();
+    if (writer.dropped_rows() == 0) keep.log = keeper.take();  // else the file has fewer rows than were kept
     if (station) summary["live"] = station->summary();
   }
   summary["outputs"] = {{"telemetry_csv", csv_path}, {"config_yaml", config_path}};

@@ -242,6 +242,16 @@ ScenarioContext make_context(const ScenarioOptions& options);
 /// @throws as make_context; std::runtime_error when the output cannot be written.
 nlohmann::json run_scenario(const ScenarioOptions& options);
 
+/// The rows a run writes to DIR/telemetry.csv, kept in memory for its report
+/// (so that the report need not read the file back: io/telemetry_keeper.hpp).
+struct KeptTelemetry {
+  std::size_t max_rows = 0;         ///< the most rows kept (the report's, kReportMaxRows)
+  std::optional<TelemetryLog> log;  ///< set by run_scenario when the run wrote at most max_rows and dropped none
+};
+
+/// run_scenario, keeping the rows in `keep` as well.
+nlohmann::json run_scenario(const ScenarioOptions& options, KeptTelemetry& keep);
+
 /// Runs a scenario into `sink` (may be nullptr) without touching files.
 nlohmann::json run_scenario(const ScenarioOptions& options, TelemetrySink* sink);
 
