@@ -14,8 +14,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -191,7 +193,61 @@ ReportRun load_report_run(const std::string& dir, TelemetryLog written, const Co
   return run;
 }
 
-std::string render_report_html(std::span<const ReportRun> runs, const std::string& title) {
+namespace {
+
+/// The page's large base64 strings (the telemetry columns, ~10 MB for a
+/// 300 s run) kept out of nlohmann's dump, which escapes a string character
+/// by character: the document holds a short marker for each, and the dumped
+/// text gets the string in its place. Base64 needs no escaping, so the text
+/// is the one the dump of the strings themselves gives. A marker the dump
+/// shows other than once (a user's text that spells one) makes splice()
+/// refuse, and the page is rendered with the strings in the document.
+class BlobSplicer {
+ public:
+  explicit BlobSplicer(bool enabled) : enabled_(enabled) {}
+  nlohmann::json hold(std::string blob) {
+    if (!enabled_) return blob;
+    blobs_.push_back(std::move(blob));
+    return std::string(kMarker) + std::to_string(blobs_.size() - 1);
+  }
+  /// `dumped` with each marker replaced by its string; nullopt if the markers do not match.
+  std::optional<std::string> splice(const std::string& dumped) const {
+    if (!enabled_) return dumped;
+    static constexpr std::string_view kDumped = "\\u0001bb-blob ";  // the marker as the dump writes it
+    std::size_t total = dumped.size();
+    for (const auto& b : blobs_) total += b.size();
+    std::string out;
+    out.reserve(total);
+    std::vector<bool> seen(blobs_.size(), false);
+    std::size_t at = 0, found = 0;
+    for (std::size_t k; (k = dumped.find(kDumped, at)) != std::string::npos;) {
+      const std::size_t digits = k + kDumped.size();
+      std::size_t end = digits, index = 0;
+      while (end < dumped.size() && dumped[end] >= '0' && dumped[end] <= '9') index = 10 * index + static_cast<std::size_t>(dumped[end++] - '0');
+      if (end == digits || end >= dumped.size() || dumped[end] != '"' || index >= blobs_.size() || seen[index]) return std::nullopt;
+      seen[index] = true;
+      ++found;
+      out.append(dumped, at, k - at);
+      out += blobs_[index];
+      at = end;
+    }
+    if (found != blobs_.size()) return std::nullopt;
+    out.append(dumped, at, std::string::npos);
+    return out;
+  }
+
+ private:
+  static constexpr const char* kMarker = "\001bb-blob ";
+  bool enabled_;
+  std::vector<std::string> blobs_;
+};
+
+}  // namespace
+
+namespace {
+
+std::string render_page(std::span<const ReportRun> runs, const std::string& title, bool splice) {
+  BlobSplicer blobs(splice);
   nlohmann::json doc;
   doc["title"] = title;
   doc["generator"] = std::string("balancebot ") + BB_VERSION;
@@ -229,7 +285,7 @@ std::string render_report_html(std::span<const ReportRun> runs, const std::strin
       r["note"] = std::to_string(run.file_rows) + " rows of telemetry shown as " + std::to_string(run.log.rows.size()) +
                   ": the least and the greatest value of each column over every " + std::to_string(run.thinned_every) +
                   " rows (the telemetry file has them all)";
-    r["t"] = encode_column<double>(run.log.rows, &TelemetryRow::t);
+    r["t"] = blobs.hold(encode_column<double>(run.log.rows, &TelemetryRow::t));
     nlohmann::json data = nlohmann::json::object();
     for (const auto& name : run.log.columns) {
       auto it = member.find(name);
@@ -240,7 +296,7 @@ std::string render_report_html(std::span<const ReportRun> runs, const std::strin
           any = true;
           break;
         }
-      if (any) data[name] = encode_column<float>(run.log.rows, it->second);
+      if (any) data[name] = blobs.hold(encode_column<float>(run.log.rows, it->second));
     }
     r["data"] = data;
     nlohmann::json preds = nlohmann::json::array();
@@ -254,6 +310,9 @@ std::string render_report_html(std::span<const ReportRun> runs, const std::strin
     }
     doc["runs"].push_back(std::move(r));
   }
+  const std::string dumped = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  std::optional<std::string> text = blobs.splice(dumped);
+  if (!text) return render_page(runs, title, false);  // a marker in the user's text: the strings go through the dump
   return embedded_page("template.html",
                        {{"/*@BB_UPLOT_CSS@*/", "node_modules/uplot/dist/uPlot.min.css"},
                         {"/*@BB_REPORT_CSS@*/", "report.css"},
@@ -261,7 +320,13 @@ std::string render_report_html(std::span<const ReportRun> runs, const std::strin
                         {"/*@BB_EXPORT_JS@*/", "plot_export.js"},
                         {"/*@BB_DESIGN_JS@*/", "design.js"},
                         {"/*@BB_REPORT_JS@*/", "report.js"}},
-                       doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+                       *text);
+}
+
+}  // namespace
+
+std::string render_report_html(std::span<const ReportRun> runs, const std::string& title) {
+  return render_page(runs, title, true);
 }
 
 void write_report_html(const std::string& path, std::span<const ReportRun> runs, const std::string& title) {

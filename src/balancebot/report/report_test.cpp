@@ -94,6 +94,29 @@ nlohmann::json page_data(const std::string& html) {
   return nlohmann::json::parse(html.substr(a + open.size(), b - a - open.size()));
 }
 
+// The columns' base64 is spliced into the page past the JSON dump (a marker
+// in the document for each): a user's text that spells a marker must neither
+// take a column's place nor lose its own text.
+TEST(Report, AUsersTextThatSpellsAColumnsMarkerLeavesThePageWhole) {
+  for (const std::string& fake : {std::string("\001bb-blob 0"), std::string("\001bb-blob 99"), std::string("\001bb-blob x")}) {
+    ReportRun run = sample_run();
+    run.label = fake;
+    run.summary["note"] = fake;
+    const nlohmann::json data = page_data(render_report_html({run}, "t"));
+    ASSERT_TRUE(data.is_object()) << "no page data";
+    EXPECT_EQ(data["runs"][0]["label"], fake);
+    EXPECT_EQ(data["runs"][0]["summary"]["note"], fake);
+    const std::string bytes = b64_decode(data["runs"][0]["data"]["theta"].get<std::string>());
+    ASSERT_EQ(bytes.size(), 100 * sizeof(float));
+    float v = 0;
+    std::memcpy(&v, bytes.data() + 37 * sizeof(float), sizeof v);
+    EXPECT_EQ(v, static_cast<float>(std::sin(3.7)));
+  }
+  // and the page of a run without one is the same whichever way it is made
+  EXPECT_EQ(page_data(render_report_html({sample_run()}, "t"))["runs"][0]["data"]["theta"].get<std::string>().size(),
+            base64_encode(std::string(100 * sizeof(float), '\0')).size());
+}
+
 TEST(Report, TheHeadlinesVerdictIsTheRunsVerdict) {
   // A square that completed but went 62 mm off its line: the headline's checks
   // are run_verdict's (the sweep's success), the cross-track one failed.
