@@ -86,7 +86,7 @@ void setup_sim(CLI::App& root) {
   sub->callback([o, sub] {
     if (o->list) {
       std::cout << "Scenarios:\n";
-      for (const auto& sc : scenarios()) std::cout << "  " << sc.name << ": " << sc.description << "\n";
+      for (const auto& sc : scenarios()) std::cout << "  " << sc.name << ": " << scenario_cli_text(sc.description) << "\n";
       std::cout << "\nFault kinds (--fault KIND@T[:DURATION[:VALUE]]):\n" << fault_table_markdown();
       return;
     }
@@ -106,7 +106,7 @@ void setup_sim(CLI::App& root) {
       try {
         summary = run_scenario(opts, kept);
       } catch (const ScenarioOptionError& e) {
-        throw UsageError(e.what());
+        throw UsageError(e.text(scenario_flag));
       }
     }
     write_run_outputs(opts.out_dir, opts.mcap, summary, o->mcap_compression, std::move(kept.log));

@@ -154,6 +154,8 @@ void setup_sweep(CLI::App& root) {
       check_sweep(spec);
     } catch (const SweepError& e) {
       throw UsageError(std::string("sweep: ") + e.what());
+    } catch (const ScenarioOptionError& e) {
+      throw UsageError(std::string("sweep: ") + e.text(scenario_flag));
     } catch (const ConfigError& e) {
       throw UsageError(std::string("sweep: ") + e.what());
     }

@@ -112,6 +112,8 @@ void setup_tune(CLI::App& root) {
       spec.jobs = o->jobs;
     } catch (const SweepError& e) {
       throw UsageError(std::string("tune: ") + e.what());
+    } catch (const ScenarioOptionError& e) {
+      throw UsageError(std::string("tune: ") + e.text(scenario_flag));
     } catch (const ConfigError& e) {
       throw UsageError(std::string("tune: ") + e.what());
     }
@@ -126,6 +128,8 @@ void setup_tune(CLI::App& root) {
       });
     } catch (const SweepError& e) {
       throw UsageError(std::string("tune: ") + e.what());
+    } catch (const ScenarioOptionError& e) {
+      throw UsageError(std::string("tune: ") + e.text(scenario_flag));
     }
     if (show) std::cerr << "\n";
 

@@ -1,5 +1,7 @@
 #include "scenario_cli.hpp"
 
+#include <utility>
+
 namespace bb::app {
 
 void add_scenario_options(CLI::App* sub, ScenarioCliOptions& o) {
@@ -41,9 +43,24 @@ ScenarioOptions scenario_options_from_cli(const CLI::App* sub, const ScenarioCli
   if (sub->count("--duration") > 0) opts.duration_s = o.duration;
   if (sub->count("--step") > 0) opts.step = o.step;
   if (sub->count("--impulse") > 0) opts.impulse_ns = o.impulse;
-  for (const std::string_view name : kScenarioSpecificOptions)
-    if (sub->count(std::string(name)) > 0) opts.given_options.emplace_back(name);
+  for (const std::string_view field : kScenarioSpecificOptions)
+    if (sub->count(scenario_flag(field)) > 0) opts.given_options.emplace_back(field);
   return opts;
+}
+
+std::string scenario_flag(std::string_view field) {
+  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
+      {"scenario", "--scenario"},     {"controller", "--controller"},         {"duration_s", "--duration"},
+      {"initial_tilt_rad", "--initial-tilt"}, {"initial_rate_radps", "--initial-rate"}, {"step", "--step"},
+      {"impulse_ns", "--impulse"},    {"rc_script", "--rc-script"},           {"side_m", "--side"},
+      {"laps", "--laps"},             {"direction", "--direction"},           {"waypoints_path", "--waypoints"},
+      {"force", "--force"},           {"live", "--live"},                     {"realtime", "--realtime"},
+      {"faults", "--fault"},          {"duty", "--duty"},                     {"turn_duty", "--turn-duty"},
+      {"after_fall_s", "--after-fall"}, {"out_dir", "--out"},
+  };
+  for (const auto& [f, flag] : kFlags)
+    if (f == field) return std::string(flag);
+  return std::string(field);  // a field without a flag keeps its name
 }
 
 }  // namespace bb::app

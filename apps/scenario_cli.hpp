@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <string_view>
 
 namespace bb::app {
 
@@ -34,5 +35,13 @@ void add_scenario_options(CLI::App* sub, ScenarioCliOptions& o);
 /// defaults otherwise; given_options lists the scenario-specific ones given).
 /// @throws UsageError for a bad --controller.
 ScenarioOptions scenario_options_from_cli(const CLI::App* sub, const ScenarioCliOptions& o);
+
+/// The command line's flag for a ScenarioOptions field ("side_m": "--side"),
+/// the one place the scenario library's words become flags: the namer of its
+/// messages (ScenarioOptionError::text) and of the scenarios' descriptions.
+std::string scenario_flag(std::string_view field);
+
+/// A scenario library message (a field template) in the command line's words.
+inline std::string scenario_cli_text(std::string_view text) { return render_field_text(text, scenario_flag); }
 
 }  // namespace bb::app

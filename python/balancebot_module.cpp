@@ -31,6 +31,8 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace py = pybind11;
@@ -65,6 +67,20 @@ void raise_with(PyObject* cls, const char* message, const char* name = nullptr, 
   PyErr_SetObject(cls, e.ptr());
 }
 
+/// sim()'s keyword for a ScenarioOptions field ("side_m": "side"): the
+/// scenario library's messages and descriptions in the words a Python user
+/// types (core/field_error.hpp).
+std::string python_name(std::string_view field) {
+  static constexpr std::pair<std::string_view, std::string_view> kNames[] = {
+      {"duration_s", "duration"},   {"initial_tilt_rad", "initial_tilt"}, {"initial_rate_radps", "initial_rate"},
+      {"impulse_ns", "impulse"},    {"side_m", "side"},                   {"waypoints_path", "waypoints"},
+      {"after_fall_s", "after_fall"}, {"out_dir", "out"},
+  };
+  for (const auto& [f, name] : kNames)
+    if (f == field) return std::string(name);
+  return std::string(field);  // the others are spelt alike (scenario, step, laps, faults, ...)
+}
+
 void translate_exceptions(std::exception_ptr p) {
   try {
     if (p) std::rethrow_exception(p);
@@ -75,7 +91,7 @@ void translate_exceptions(std::exception_ptr p) {
                              py::arg("reason") = i.reason));
     raise_with(g_config_error, e.what(), "issues", std::move(issues));
   } catch (const bb::ScenarioOptionError& e) {
-    raise_with(g_scenario_error, e.what());
+    raise_with(g_scenario_error, e.text(python_name).c_str());
   } catch (const bb::DareError& e) {
     raise_with(g_design_error, e.what(), "failure", py::str(bb::to_string(e.failure())));
   } catch (const bb::MeasurementError& e) {
@@ -340,7 +356,8 @@ py::dict sim(const SimArgs& a) {
   o.scenario = a.scenario;
   if (a.controller) {
     o.controller = bb::parse_controller_kind(*a.controller);
-    if (!o.controller) throw bb::ScenarioOptionError("--controller must be " + bb::kControllerNames.alternatives() + ", got '" + *a.controller + "'");
+    if (!o.controller)
+      throw bb::ScenarioOptionError("{controller} must be " + bb::kControllerNames.alternatives() + ", got '" + bb::field_literal(*a.controller) + "'");
   }
   o.seed = a.seed;
   o.duration_s = a.duration;
@@ -353,24 +370,24 @@ py::dict sim(const SimArgs& a) {
   o.after_fall_s = a.after_fall;
   o.step = a.step;
   o.impulse_ns = a.impulse;
-  // The scenario-specific options given, as the program's command line would name them.
+  // The scenario-specific options given, by their ScenarioOptions fields.
   auto given = [&](const char* name, const auto& value, auto& field) {
     if (!value) return;
     field = *value;
     o.given_options.emplace_back(name);
   };
-  given("--initial-tilt", a.initial_tilt, o.initial_tilt_rad);
-  given("--initial-rate", a.initial_rate, o.initial_rate_radps);
-  given("--side", a.side, o.side_m);
-  given("--laps", a.laps, o.laps);
-  given("--direction", a.direction, o.direction);
-  given("--duty", a.duty, o.duty);
-  given("--turn-duty", a.turn_duty, o.turn_duty);
-  if (a.step) o.given_options.emplace_back("--step");
-  if (a.impulse) o.given_options.emplace_back("--impulse");
+  given("initial_tilt_rad", a.initial_tilt, o.initial_tilt_rad);
+  given("initial_rate_radps", a.initial_rate, o.initial_rate_radps);
+  given("side_m", a.side, o.side_m);
+  given("laps", a.laps, o.laps);
+  given("direction", a.direction, o.direction);
+  given("duty", a.duty, o.duty);
+  given("turn_duty", a.turn_duty, o.turn_duty);
+  if (a.step) o.given_options.emplace_back("step");
+  if (a.impulse) o.given_options.emplace_back("impulse_ns");
   if (a.waypoints) {
     o.waypoints_path = a.waypoints->string();
-    o.given_options.emplace_back("--waypoints");
+    o.given_options.emplace_back("waypoints_path");
   }
   nlohmann::json summary;
   std::vector<bb::TelemetryRow> rows;
@@ -398,10 +415,18 @@ py::dict sim(const SimArgs& a) {
 
 py::list scenario_list() {
   py::list l;
-  for (const bb::ScenarioInfo& s : bb::scenarios())
-    l.append(py::dict(py::arg("name") = std::string(s.name), py::arg("description") = std::string(s.description),
+  for (const bb::ScenarioInfo& s : bb::scenarios()) {
+    std::string options;
+    for (std::string_view list = s.options; !list.empty();) {
+      const auto sp = list.find(' ');
+      if (!options.empty()) options += ' ';
+      options += python_name(list.substr(0, sp));
+      list = sp == std::string_view::npos ? std::string_view() : list.substr(sp + 1);
+    }
+    l.append(py::dict(py::arg("name") = std::string(s.name), py::arg("description") = bb::render_field_text(s.description, python_name),
                       py::arg("uses_controller") = s.uses_controller, py::arg("default_duration_s") = s.default_duration_s,
-                      py::arg("options") = std::string(s.options)));
+                      py::arg("options") = options));
+  }
   return l;
 }
 

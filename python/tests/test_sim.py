@@ -64,21 +64,43 @@ def test_scenarios_listed(bb, cli):
     for n in names:
         assert f"  {n}: " in listing
     assert "balance" in names and "square" in names
+    # in Python's words: the keywords sim() takes, not the program's flags
+    square = next(s for s in bb.scenarios() if s["name"] == "square")
+    assert square["options"] == "side laps direction"
+    assert "(side M, default 1; laps N" in square["description"]
+    values = {"direction": "cw", "laps": 1}
+    for s in bb.scenarios():
+        assert "--" not in s["description"] and "{" not in s["description"], s
+        for option in s["options"].split():  # each a keyword sim() takes for that scenario
+            if option != "waypoints":  # (needs a file)
+                bb.sim(s["name"], duration=0.0, **{option: values.get(option, 0.1)})
 
 
-def test_sim_bad_options_raise_the_program_message(bb, cli, tmp_path):
+def test_sim_bad_options_raise_the_program_message_in_python_words(bb, cli, tmp_path):
+    # The same message as the program's, each option named as the caller
+    # spells it: the keyword here, the flag there.
     cases = [
-        (dict(scenario="balanse"), ["--scenario", "balanse"]),
-        (dict(scenario="balance", side=0.5), ["--scenario", "balance", "--side", "0.5"]),
-        (dict(scenario="balance", faults=["nosuch@1"]), ["--scenario", "balance", "--fault", "nosuch@1"]),
-        (dict(scenario="balance", controller="mpc"), ["--scenario", "balance", "--controller", "mpc"]),
+        (dict(scenario="balanse"), ["--scenario", "balanse"], [("--scenario", "scenario")]),
+        (dict(scenario="balance", side=0.5), ["--scenario", "balance", "--side", "0.5"], [("--side", "side")]),
+        (dict(scenario="balance", faults=["nosuch@1"]), ["--scenario", "balance", "--fault", "nosuch@1"], [("--fault", "faults")]),
+        (dict(scenario="balance", controller="mpc"), ["--scenario", "balance", "--controller", "mpc"], [("--controller", "controller")]),
+        (dict(scenario="push", impulse=20.0), ["--scenario", "push", "--impulse", "20"], [("--impulse", "impulse")]),
+        (dict(scenario="tilt-recovery", initial_tilt=2.0), ["--scenario", "tilt-recovery", "--initial-tilt", "2"],
+         [("--initial-tilt", "initial_tilt")]),
+        (dict(scenario="balance", duration=1e9), ["--scenario", "balance", "--duration", "1e9"],
+         [("--duration", "duration"), ("--force", "force")]),
     ]
-    for kwargs, argv in cases:
+    for kwargs, argv, names in cases:
         with pytest.raises(bb.ScenarioError) as e:
             bb.sim(**kwargs)
         p = cli("sim", *argv, "--out", tmp_path / "x", check=False)
         assert p.returncode == 2, argv
-        assert p.stderr.strip() == f"balancebot: {e.value}", argv
+        program = p.stderr.strip().removeprefix("balancebot: ")
+        for flag, keyword in names:
+            assert flag in program, (argv, program)
+            program = program.replace(flag, keyword)
+        assert str(e.value) == program, argv
+        assert "--" not in str(e.value), str(e.value)
         assert isinstance(e.value, ValueError)
 
 

@@ -222,9 +222,10 @@ std::string byte_text(double bytes) {
   return num_text(bytes, 3) + " " + units[u];
 }
 
-void check_number(double x, const char* option, bool positive) {
-  if (!std::isfinite(x)) throw ScenarioOptionError(std::string(option) + " must be a finite number");
-  if (positive && !(x > 0.0)) throw ScenarioOptionError(std::string(option) + " must be > 0, got " + num_text(x));
+/// `field`: the option's ScenarioOptions field, as it stands in a message ({field}).
+void check_number(double x, const char* field, bool positive) {
+  if (!std::isfinite(x)) throw ScenarioOptionError("{" + std::string(field) + "} must be a finite number");
+  if (positive && !(x > 0.0)) throw ScenarioOptionError("{" + std::string(field) + "} must be > 0, got " + num_text(x));
 }
 
 bool reads_option(const ScenarioInfo& s, std::string_view option) {
@@ -253,7 +254,7 @@ void check_scenario_options(const ScenarioInfo& scenario, const std::vector<std:
     std::string users;
     for (const auto& s : scenarios())
       if (reads_option(s, option)) users += (users.empty() ? "" : ", ") + std::string(s.name);
-    throw ScenarioOptionError(option + ": scenario " + std::string(scenario.name) + " does not use it" +
+    throw ScenarioOptionError("{" + field_literal(option) + "}: scenario " + std::string(scenario.name) + " does not use it" +
                               (users.empty() ? std::string() : " (used by " + users + ")"));
   }
 }
@@ -267,45 +268,46 @@ ScenarioContext make_context(const ScenarioOptions& o) {
       names += (names.empty() ? "" : ", ") + std::string(s.name);
       list.emplace_back(s.name);
     }
-    throw ScenarioOptionError("--scenario " + o.scenario + ": unknown scenario" + did_you_mean(o.scenario, list) + "; known: " + names);
+    throw ScenarioOptionError("{scenario} " + field_literal(o.scenario) + ": unknown scenario" + field_literal(did_you_mean(o.scenario, list)) +
+                              "; known: " + names);
   }
   check_scenario_options(*info, o.given_options);
   if (o.live && !o.realtime)
-    throw ScenarioOptionError("--live needs --realtime (the ground station watches a loop paced to the wall clock)");
+    throw ScenarioOptionError("{live} needs {realtime} (the ground station watches a loop paced to the wall clock)");
   if (o.live && !info->uses_controller)
-    throw ScenarioOptionError("--live: scenario " + o.scenario + " runs no controller; use a controlled scenario (hold, square, ...)");
+    throw ScenarioOptionError("{live}: scenario " + field_literal(o.scenario) + " runs no controller; use a controlled scenario (hold, square, ...)");
   if (o.duration_s) {
     if (!std::isfinite(*o.duration_s) || *o.duration_s < 0.0)
-      throw ScenarioOptionError("--duration must be a non-negative number of seconds, got " + num_text(*o.duration_s));
+      throw ScenarioOptionError("{duration_s} must be a non-negative number of seconds, got " + num_text(*o.duration_s));
   }
   if (!std::isfinite(o.initial_tilt_rad) || std::abs(o.initial_tilt_rad) >= 1.5)
-    throw ScenarioOptionError("--initial-tilt must be a finite angle with |tilt| < 1.5 rad, got " + num_text(o.initial_tilt_rad));
+    throw ScenarioOptionError("{initial_tilt_rad} must be a finite angle with |tilt| < 1.5 rad, got " + num_text(o.initial_tilt_rad));
   if (!std::isfinite(o.initial_rate_radps) || std::abs(o.initial_rate_radps) > 50.0)
-    throw ScenarioOptionError("--initial-rate must be a finite rate with |rate| <= 50 rad/s, got " + num_text(o.initial_rate_radps));
+    throw ScenarioOptionError("{initial_rate_radps} must be a finite rate with |rate| <= 50 rad/s, got " + num_text(o.initial_rate_radps));
   if (o.impulse_ns) {
-    check_number(*o.impulse_ns, "--impulse", false);
+    check_number(*o.impulse_ns, "impulse_ns", false);
     if (std::abs(*o.impulse_ns) > kMaxImpulseNs)
-      throw ScenarioOptionError("--impulse " + num_text(*o.impulse_ns) + ": must be at most " + num_text(kMaxImpulseNs) +
+      throw ScenarioOptionError("{impulse_ns} " + num_text(*o.impulse_ns) + ": must be at most " + num_text(kMaxImpulseNs) +
                                 " N s in size (a push of 0.2 N s is firm; 10 N s throws a 1 kg robot at 10 m/s)");
   }
   if (o.step) {
-    check_number(*o.step, "--step", false);
+    check_number(*o.step, "step", false);
     if (info->step_limit > 0.0 && std::abs(*o.step) > info->step_limit)
-      throw ScenarioOptionError("--step " + num_text(*o.step) + ": scenario " + o.scenario + " takes a step of at most " +
+      throw ScenarioOptionError("{step} " + num_text(*o.step) + ": scenario " + field_literal(o.scenario) + " takes a step of at most " +
                                 num_text(info->step_limit) + " " + std::string(info->step_unit) + " in size");
   }
-  check_number(o.side_m, "--side", true);
+  check_number(o.side_m, "side_m", true);
   if (o.side_m > kMaxSideM)
-    throw ScenarioOptionError("--side " + num_text(o.side_m) + ": must be at most " + num_text(kMaxSideM) +
-                              " m (the side is in metres: --side 1 is a 1 m square)");
+    throw ScenarioOptionError("{side_m} " + num_text(o.side_m) + ": must be at most " + num_text(kMaxSideM) +
+                              " m (the side is in metres: {side_m} 1 is a 1 m square)");
   if (o.laps < 1 || o.laps > kMaxLaps)
-    throw ScenarioOptionError("--laps must be in [1, " + std::to_string(kMaxLaps) + "], got " + std::to_string(o.laps));
+    throw ScenarioOptionError("{laps} must be in [1, " + std::to_string(kMaxLaps) + "], got " + std::to_string(o.laps));
   if (o.direction != "ccw" && o.direction != "cw")
-    throw ScenarioOptionError("--direction must be ccw or cw, got '" + o.direction + "'");
-  if (!std::isfinite(o.duty) || std::abs(o.duty) > 1.0) throw ScenarioOptionError("--duty must be in [-1, 1]");
-  if (!std::isfinite(o.turn_duty) || std::abs(o.turn_duty) > 1.0) throw ScenarioOptionError("--turn-duty must be in [-1, 1]");
+    throw ScenarioOptionError("{direction} must be ccw or cw, got '" + field_literal(o.direction) + "'");
+  if (!std::isfinite(o.duty) || std::abs(o.duty) > 1.0) throw ScenarioOptionError("{duty} must be in [-1, 1]");
+  if (!std::isfinite(o.turn_duty) || std::abs(o.turn_duty) > 1.0) throw ScenarioOptionError("{turn_duty} must be in [-1, 1]");
   if (!std::isfinite(o.after_fall_s) || o.after_fall_s < 0.0 || o.after_fall_s > kFaultMaxTimeS)
-    throw ScenarioOptionError("--after-fall must be a number of seconds in [0, 1e6], got " + num_text(o.after_fall_s));
+    throw ScenarioOptionError("{after_fall_s} must be a number of seconds in [0, 1e6], got " + num_text(o.after_fall_s));
 
   Config cfg = load_config(o.config_path, o.sets);
   if (o.controller) cfg.control.controller = *o.controller;
@@ -316,18 +318,18 @@ ScenarioContext make_context(const ScenarioOptions& o) {
   const double run_end = ctx.duration_s();
   const RunSize size = estimate_run_size(run_end + o.after_fall_s, ctx.dt_s());
   if (size.bytes > kRunTelemetryLimitBytes && !o.force)
-    throw ScenarioOptionError("--duration " + num_text(run_end) + ": the run would write about " + byte_text(size.bytes) +
+    throw ScenarioOptionError("{duration_s} " + num_text(run_end) + ": the run would write about " + byte_text(size.bytes) +
                               " of telemetry (" + num_text(size.rows, 3) + " rows), over the limit of " +
-                              byte_text(kRunTelemetryLimitBytes) + "; give a shorter --duration, or --force");
+                              byte_text(kRunTelemetryLimitBytes) + "; give a shorter {duration_s}, or {force}");
   for (const auto& text : o.faults) {
     FaultEvent e;
     try {
       e = parse_fault(text);
     } catch (const std::invalid_argument& err) {
-      throw ScenarioOptionError(err.what());
+      throw ScenarioOptionError("{faults} " + field_literal(err.what()));
     }
     if (e.start_s > run_end)
-      throw ScenarioOptionError("--fault " + text + ": starts at " + num_text(e.start_s) + " s, after the end of the run (" +
+      throw ScenarioOptionError("{faults} " + field_literal(text) + ": starts at " + num_text(e.start_s) + " s, after the end of the run (" +
                                 num_text(run_end) + " s)");
     ctx.faults.push_back(e);
   }
@@ -335,16 +337,16 @@ ScenarioContext make_context(const ScenarioOptions& o) {
     try {
       ctx.rc_script = load_rc_script(o.rc_script);
     } catch (const InputFileError& e) {
-      throw ScenarioOptionError(std::string("--rc-script ") + e.what());
+      throw ScenarioOptionError("{rc_script} " + field_literal(e.what()));
     }
   }
   if (info->name == "waypoints") {
     if (o.waypoints_path.empty())
-      throw ScenarioOptionError("--waypoints FILE is required (CSV lines x_m,y_m[,heading_rad] or a YAML list)");
+      throw ScenarioOptionError("{waypoints_path} FILE is required (CSV lines x_m,y_m[,heading_rad] or a YAML list)");
     try {
       ctx.waypoints = load_waypoints(o.waypoints_path);
     } catch (const InputFileError& e) {
-      throw ScenarioOptionError(std::string("--waypoints ") + e.what());
+      throw ScenarioOptionError("{waypoints_path} " + field_literal(e.what()));
     }
   }
   return ctx;

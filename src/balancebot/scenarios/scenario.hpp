@@ -33,6 +33,7 @@
 /// ctx.plant is the simulated robot (--plant, --plant-set). Never give the
 /// controller ctx.plant.
 
+#include "balancebot/core/field_error.hpp"
 #include "balancebot/hal/hal.hpp"
 #include "balancebot/config/config.hpp"
 #include "balancebot/io/telemetry.hpp"
@@ -91,18 +92,20 @@ struct ScenarioOptions {
   /// controller's configuration and the output folder, composed by the command line (station/station.hpp
   /// attach_station); empty: none.
   std::function<std::unique_ptr<RunAttachment>(const Config& config, const std::string& out_dir)> live;
-  /// The scenario-specific options (kScenarioSpecificOptions) given on the command
-  /// line: each must be one the scenario uses (ScenarioInfo::options).
+  /// The scenario-specific options given (kScenarioSpecificOptions, by field):
+  /// each must be one the scenario uses (ScenarioInfo::options).
   std::vector<std::string> given_options;
   /// Called after every telemetry row with the row and the run's planned end
   /// time (the most it runs; a task may end it sooner): a progress display. Empty: none.
   std::function<void(const TelemetryRow& row, double end_s)> progress;
 };
 
-/// Options of `sim` that only some scenarios read (ScenarioInfo::options);
-/// giving one to a scenario that does not read it is an error naming the scenario.
-inline constexpr std::string_view kScenarioSpecificOptions[] = {"--initial-tilt", "--initial-rate", "--step", "--impulse",  "--duty",
-                                                                "--turn-duty",    "--side",         "--laps", "--direction", "--waypoints"};
+/// The options that only some scenarios read (ScenarioInfo::options), by
+/// their ScenarioOptions fields; giving one to a scenario that does not read
+/// it is an error naming the scenario.
+inline constexpr std::string_view kScenarioSpecificOptions[] = {"initial_tilt_rad", "initial_rate_radps", "step",      "impulse_ns",
+                                                                "duty",             "turn_duty",          "side_m",    "laps",
+                                                                "direction",        "waypoints_path"};
 
 /// Physical ranges of the scenario options: a value outside is a typing
 /// slip (centimetres for metres) or a runaway, refused before the run.
@@ -124,8 +127,12 @@ struct RunSize {
 RunSize estimate_run_size(double duration_s, double dt_s);
 
 /// Thrown for options that are well-formed for the parser but wrong (exit 2).
-struct ScenarioOptionError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
+/// The message names the options by their ScenarioOptions fields, written
+/// {field} in its template (core/field_error.hpp): what() says
+/// "side_m 20: must be at most 10 m ...", the command line renders it with its
+/// flags ("--side 20: ..."), Python with its keywords.
+struct ScenarioOptionError : FieldError {
+  using FieldError::FieldError;
 };
 
 /// A simulator hook (SimBackend::Hook) that applies an RC script (missions/input_files.hpp; empty script: no hook).
@@ -210,11 +217,11 @@ using ScenarioFn = ScenarioOutcome (*)(ScenarioContext& ctx);
 
 struct ScenarioInfo {
   std::string_view name;
-  std::string_view description;
+  std::string_view description;      ///< a field template (core/field_error.hpp): its options as {field}
   bool uses_controller = false;      ///< false: summary.json says controller "none"
   double default_duration_s = 10.0;  ///< length without --duration (the longest a task may take)
   ScenarioFn run = nullptr;
-  std::string_view options;          ///< the kScenarioSpecificOptions it reads, space-separated ("" = none)
+  std::string_view options;          ///< the kScenarioSpecificOptions fields it reads, space-separated ("" = none)
   double step_limit = 0.0;           ///< with --step: the largest |step| that is physical, in step_unit
   std::string_view step_unit;        ///< --step's unit ("rad", "m", "m/s")
 };
@@ -225,8 +232,8 @@ const std::vector<ScenarioInfo>& scenarios();
 const ScenarioInfo* find_scenario(std::string_view name);
 
 /// Every option of `scenario` that it does not read among `given` (scenario-specific
-/// options, kScenarioSpecificOptions) is an error:
-/// "--side: scenario balance does not use it (used by square)".
+/// options, kScenarioSpecificOptions fields) is an error:
+/// "side_m: scenario balance does not use it (used by square)".
 /// @throws ScenarioOptionError
 void check_scenario_options(const ScenarioInfo& scenario, const std::vector<std::string>& given);
 

@@ -44,15 +44,15 @@ std::string option_error(const ScenarioOptions& o) {
 TEST(Scenario, AnOptionTheScenarioDoesNotUseIsAnErrorNamingIt) {
   ScenarioOptions o;
   o.scenario = "balance";
-  o.given_options = {"--side"};
-  EXPECT_EQ(option_error(o), "--side: scenario balance does not use it (used by square)");
+  o.given_options = {"side_m"};
+  EXPECT_EQ(option_error(o), "side_m: scenario balance does not use it (used by square)");
   o.scenario = "hold-nothing";
-  o.given_options = {"--step"};
+  o.given_options = {"step"};
   EXPECT_THAT(option_error(o), HasSubstr("unknown scenario"));  // the name first
   o.scenario = "push";
-  o.given_options = {"--step"};
-  EXPECT_EQ(option_error(o), "--step: scenario push does not use it (used by step-theta, step-position, step-velocity, step-heading)");
-  o.given_options = {"--impulse"};
+  o.given_options = {"step"};
+  EXPECT_EQ(option_error(o), "step: scenario push does not use it (used by step-theta, step-position, step-velocity, step-heading)");
+  o.given_options = {"impulse_ns"};
   EXPECT_EQ(option_error(o), "");
   // Every option a scenario declares is one of the scenario-specific options, and each is read by some scenario.
   for (const auto& sc : scenarios()) {
@@ -76,10 +76,10 @@ TEST(Scenario, AnOptionTheScenarioDoesNotUseIsAnErrorNamingIt) {
 TEST(Scenario, BadOptionsAreRefusedWithAClearMessage) {
   ScenarioOptions o;
   o.scenario = "nosuch";
-  EXPECT_THAT(option_error(o), HasSubstr("--scenario nosuch: unknown scenario; known: fall"));
+  EXPECT_THAT(option_error(o), HasSubstr("scenario nosuch: unknown scenario; known: fall"));
   o = {};
   o.duration_s = -1.0;
-  EXPECT_THAT(option_error(o), HasSubstr("--duration must be a non-negative"));
+  EXPECT_THAT(option_error(o), HasSubstr("duration_s must be a non-negative"));
   o = {};
   o.duration_s = 2.0;
   o.faults = {"imu-dropout@3"};
@@ -107,13 +107,13 @@ TEST(Scenario, ARunWhoseTelemetryWouldPassTheSizeLimitIsRefusedUnlessForced) {
   ScenarioOptions o;
   o.scenario = "balance";
   o.duration_s = 1e9;  // 1e11 rows: the run that wrote 28.7 GB and died of bad_alloc
-  EXPECT_THAT(option_error(o), HasSubstr("--duration 1e+09: the run would write about 91 TB of telemetry"));
+  EXPECT_THAT(option_error(o), HasSubstr("duration_s 1e+09: the run would write about 91 TB of telemetry"));
   o.duration_s = 1e17;  // once 0 ticks and exit 0 (the tick count overflowed)
   EXPECT_THAT(option_error(o), HasSubstr("over the limit of 2 GB"));
   o.duration_s = 3600.0;  // an hour: 360,001 rows, about 330 MB
   EXPECT_EQ(option_error(o), "");
   o.duration_s = 1e5;  // 28 hours, about 9 GB: allowed with --force
-  EXPECT_THAT(option_error(o), HasSubstr("or --force"));
+  EXPECT_THAT(option_error(o), HasSubstr("or force"));
   o.force = true;
   EXPECT_EQ(option_error(o), "");
 }
@@ -128,14 +128,14 @@ TEST(Scenario, OptionsOutsideTheirPhysicalRangeAreRefused) {
   ScenarioOptions o;
   o.scenario = "square";
   o.side_m = 100.0;  // centimetres typed as metres: once ran to the 300 s cap with exit 0
-  EXPECT_THAT(option_error(o), HasSubstr("--side 100: must be at most 10 m"));
+  EXPECT_THAT(option_error(o), HasSubstr("side_m 100: must be at most 10 m"));
   o.side_m = 1.0;
   o.laps = 100000000;  // once hung at 3 GB
-  EXPECT_THAT(option_error(o), HasSubstr("--laps must be in [1, 100]"));
+  EXPECT_THAT(option_error(o), HasSubstr("laps must be in [1, 100]"));
   o = {};
   o.scenario = "tilt-recovery";
   o.impulse_ns = 1e300;  // once 10 s of NaN physics reported as "fell": false
-  EXPECT_THAT(option_error(o), HasSubstr("--impulse 1e+300: must be at most 10 N s"));
+  EXPECT_THAT(option_error(o), HasSubstr("impulse_ns 1e+300: must be at most 10 N s"));
   o = {};
   o.scenario = "step-position";
   o.step = 30.0;
@@ -301,7 +301,7 @@ TEST(Scenario, InitialRateStartsTheBodyTurning) {
   EXPECT_NEAR(sink.rows[k - 1].theta_dot, 2.0, 0.3);
 
   o.initial_rate_radps = 60.0;
-  EXPECT_THAT(option_error(o), HasSubstr("--initial-rate must be a finite rate with |rate| <= 50 rad/s"));
+  EXPECT_THAT(option_error(o), HasSubstr("initial_rate_radps must be a finite rate with |rate| <= 50 rad/s"));
 }
 
 TEST(Scenario, TiltRecoveryReachesNinetyFivePercentOfThePhysicalBound) {

@@ -84,7 +84,7 @@ bool fault_is_instant(FaultKind kind) { return info(kind).instant; }
 
 FaultEvent parse_fault(const std::string& text) {
   auto fail = [&](const std::string& why) {
-    return std::invalid_argument("--fault " + text + ": " + why + " (expected KIND@T[:DURATION[:VALUE]])");
+    return std::invalid_argument(text + ": " + why + " (expected KIND@T[:DURATION[:VALUE]])");
   };
   const auto at = text.find('@');
   if (at == std::string::npos) throw fail("missing '@T'");

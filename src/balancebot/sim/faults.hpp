@@ -86,7 +86,8 @@ bool fault_is_instant(FaultKind kind);
 /// Parses `KIND@T[:DURATION[:VALUE]]` and checks every number against the
 /// allowed ranges above.
 /// @throws std::invalid_argument with a message naming the text, the fault and
-///         the reason (for a number out of range: the allowed range).
+///         the reason (for a number out of range: the allowed range):
+///         "imu-nan@x: start time 'x' is not a number (expected ...)".
 FaultEvent parse_fault(const std::string& text);
 
 /// Markdown table of every kind (for --help and docs).

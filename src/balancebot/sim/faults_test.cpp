@@ -54,7 +54,7 @@ TEST(ParseFault, AcceptsTheEndsOfEveryRange) {
 // (UBSan: -1 + -9223372036854775808). It is now refused at parse time.
 TEST(ParseFault, RefusesAHugeEncoderJumpNamingTheFaultAndTheRange) {
   const std::string e = fault_error("enc-left-jump@1:0:1e300");
-  EXPECT_THAT(e, HasSubstr("--fault enc-left-jump@1:0:1e300: "));
+  EXPECT_THAT(e, StartsWith("enc-left-jump@1:0:1e300: "));
   EXPECT_THAT(e, HasSubstr("enc-left-jump value must be >= -2147483647 and <= 2147483647 counts, got 1e+300"));
   EXPECT_THAT(fault_error("enc-right-jump@0::-9223372036854775808"),
               HasSubstr("enc-right-jump value must be >= -2147483647 and <= 2147483647 counts"));
@@ -85,7 +85,7 @@ TEST(ParseFault, RefusesNonNumbersAndMeaninglessFields) {
   EXPECT_THAT(fault_error("rc-loss@1:0:0:0"), HasSubstr("too many ':' fields"));
   EXPECT_THAT(fault_error("rc-loss"), HasSubstr("missing '@T'"));
   // A NUL byte inside the text is refused (what() ends the message at it).
-  EXPECT_THAT(fault_error(std::string("imu-nan@1\0:2", 12)), StartsWith("--fault imu-nan@1"));
+  EXPECT_THAT(fault_error(std::string("imu-nan@1\0:2", 12)), StartsWith("imu-nan@1"));
 }
 
 // The same overflow for an event built in code (parse_fault bypassed): the

@@ -323,8 +323,6 @@ void check_sweep(const SweepSpec& spec) {
   }
   try {
     (void)make_context(sweep_run_options(spec, mid));
-  } catch (const ScenarioOptionError& e) {
-    throw SweepError(e.what());
   } catch (const ConfigError& e) {
     // Name the parameter as given ("--vary KEY=DIST"), not the override it became.
     std::vector<ConfigIssue> issues = e.issues();

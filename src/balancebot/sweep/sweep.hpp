@@ -120,7 +120,9 @@ std::string sim_command(const ScenarioOptions& o);
 /// Checks the whole spec before anything runs: runs >= 1, the scenario,
 /// every key (a run with every parameter at the middle of its range must be
 /// accepted by make_context), a --vary-config key that is a scenario option.
-/// @throws SweepError; ConfigError for a bad configuration key or value.
+/// @throws SweepError; ScenarioOptionError for the base run's scenario options
+///         (in its own words: a field template); ConfigError for a bad
+///         configuration key or value.
 void check_sweep(const SweepSpec& spec);
 
 /// A metric of a run taken from its summary.json (JSON pointer; booleans are

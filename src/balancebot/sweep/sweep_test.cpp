@@ -216,7 +216,7 @@ TEST(SweepCheck, RefusesBadSpecs) {
   EXPECT_THROW(check_sweep(spec), SweepError);
   spec.runs = 1;
   spec.base.scenario = "balanse";
-  EXPECT_THROW(check_sweep(spec), SweepError);
+  EXPECT_THROW(check_sweep(spec), ScenarioOptionError);  // the scenario library's own error
   spec.base.scenario = "balance";
   spec.params = {parse_sweep_param("robot.body_mass=uniform:1:2", false)};
   EXPECT_THROW(check_sweep(spec), ConfigError);
@@ -225,7 +225,7 @@ TEST(SweepCheck, RefusesBadSpecs) {
   spec.params = {parse_sweep_param("robot.body_mass_kg=uniform:1:2", false), parse_sweep_param("robot.body_mass_kg=uniform:1:2", true)};
   EXPECT_THROW(check_sweep(spec), SweepError);  // twice
   spec.params = {parse_sweep_param("initial-tilt=uniform:1.4:1.7", false)};
-  EXPECT_THROW(check_sweep(spec), SweepError);  // mid 1.55 beyond the scenario's 1.5 rad
+  EXPECT_THROW(check_sweep(spec), ScenarioOptionError);  // mid 1.55 beyond the scenario's 1.5 rad
   spec.params = {parse_sweep_param("robot.body_mass_kg=uniform:1:2", false)};
   EXPECT_NO_THROW(check_sweep(spec));
 }
