@@ -4,6 +4,7 @@
 #include "command.hpp"
 
 #include "balancebot/analysis/motor_id_output.hpp"
+#include "balancebot/core/field_error.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -12,8 +13,25 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <string_view>
+#include <utility>
 
 namespace bb::app {
+
+namespace {
+
+/// The command line's flag for a MotorIdRequest field.
+std::string motor_id_flag(std::string_view field) {
+  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
+      {"side", "--side"}, {"resistance_ohm", "--resistance"}, {"counts_per_rev", "--counts-per-rev"},
+      {"nominal_voltage_v", "--nominal-voltage"}, {"settle_s", "--settle"},
+  };
+  for (const auto& [f, flag] : kFlags)
+    if (f == field) return std::string(flag);
+  return std::string(field);
+}
+
+}  // namespace
 namespace {
 
 struct MotorIdCli {
@@ -97,8 +115,8 @@ void setup_motor_id(CLI::App& root) {
     MotorIdOptions opt;
     try {
       opt = motor_id_options(req, cfg.robot, current);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
+    } catch (const FieldError& e) {
+      throw UsageError(e.text(motor_id_flag));
     }
     MotorIdResult r;
     try {

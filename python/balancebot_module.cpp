@@ -67,14 +67,16 @@ void raise_with(PyObject* cls, const char* message, const char* name = nullptr, 
   PyErr_SetObject(cls, e.ptr());
 }
 
-/// sim()'s keyword for a ScenarioOptions field ("side_m": "side"): the
-/// scenario library's messages and descriptions in the words a Python user
-/// types (core/field_error.hpp).
+/// The keyword of sim() or motor_id() for a library's field ("side_m":
+/// "side"): the libraries' messages and the scenarios' descriptions in the
+/// words a Python user types (core/field_error.hpp).
 std::string python_name(std::string_view field) {
   static constexpr std::pair<std::string_view, std::string_view> kNames[] = {
       {"duration_s", "duration"},   {"initial_tilt_rad", "initial_tilt"}, {"initial_rate_radps", "initial_rate"},
       {"impulse_ns", "impulse"},    {"side_m", "side"},                   {"waypoints_path", "waypoints"},
       {"after_fall_s", "after_fall"}, {"out_dir", "out"},
+      // motor_id() (MotorIdRequest's fields)
+      {"resistance_ohm", "resistance"}, {"nominal_voltage_v", "nominal_voltage"}, {"settle_s", "settle"},
   };
   for (const auto& [f, name] : kNames)
     if (f == field) return std::string(name);
@@ -92,6 +94,8 @@ void translate_exceptions(std::exception_ptr p) {
     raise_with(g_config_error, e.what(), "issues", std::move(issues));
   } catch (const bb::ScenarioOptionError& e) {
     raise_with(g_scenario_error, e.text(python_name).c_str());
+  } catch (const bb::FieldError& e) {  // another library's input named by its field (motor_id)
+    PyErr_SetString(PyExc_ValueError, e.text(python_name).c_str());
   } catch (const bb::DareError& e) {
     raise_with(g_design_error, e.what(), "failure", py::str(bb::to_string(e.failure())));
   } catch (const bb::MeasurementError& e) {

@@ -40,10 +40,13 @@ def test_motor_id_bad_input_raises_the_program_message(bb, cli, bench, tmp_path)
     with pytest.raises(ValueError) as e:
         bb.motor_id(log, resistance=-6)
     p = cli("motor-id", "--input", log, "--resistance", -6, check=False)
-    assert p.returncode == 2 and p.stderr.strip() == f"balancebot: {e.value}"
-    assert str(e.value) == "--resistance: the coil resistance must be a finite number > 0, got -6"
-    with pytest.raises(ValueError, match="--side: must be left or right"):
+    # the program's message, the option named as each caller spells it
+    assert p.returncode == 2 and p.stderr.strip() == f"balancebot: {e.value}".replace("resistance:", "--resistance:", 1)
+    assert str(e.value) == "resistance: the coil resistance must be a finite number > 0, got -6"
+    with pytest.raises(ValueError, match="^side: must be left or right"):
         bb.motor_id(log, resistance=6, side="middle")
+    with pytest.raises(ValueError, match="^settle: must be a finite number >= 0"):
+        bb.motor_id(log, resistance=6, settle=-1)
     # A log with a non-finite value: file and line named.
     lines = log.read_text().splitlines()
     fields = lines[9].split(",")

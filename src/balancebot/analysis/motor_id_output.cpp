@@ -1,4 +1,5 @@
 #include "balancebot/analysis/motor_id_output.hpp"
+#include "balancebot/core/field_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -21,24 +22,25 @@ nlohmann::json est_json(const MeasuredValue& e) {
   return {{"value", e.value}, {"std_error", e.std_error}};
 }
 
-void require_positive(double v, const char* opt, const char* what) {
-  if (!std::isfinite(v) || v <= 0.0) throw std::invalid_argument(std::string(opt) + ": " + what + " must be a finite number > 0, got " + g(v));
+/// `field`: the MotorIdRequest field, as it stands in the message ({field}).
+void require_positive(double v, const char* field, const char* what) {
+  if (!std::isfinite(v) || v <= 0.0) throw FieldError("{" + std::string(field) + "}: " + what + " must be a finite number > 0, got " + g(v));
 }
 
 }  // namespace
 
 MotorIdOptions motor_id_options(const MotorIdRequest& request, const RobotParams& robot, const MotorParams& motor) {
   if (request.side != "left" && request.side != "right")
-    throw std::invalid_argument("--side: must be left or right, got '" + request.side + "'");
-  require_positive(request.resistance_ohm, "--resistance", "the coil resistance");
+    throw FieldError("{side}: must be left or right, got '" + field_literal(request.side) + "'");
+  require_positive(request.resistance_ohm, "resistance_ohm", "the coil resistance");
   MotorIdOptions opt;
   opt.resistance_ohm = request.resistance_ohm;
   opt.counts_per_rev = std::isnan(request.counts_per_rev) ? robot.encoder_counts_per_rev : request.counts_per_rev;
-  require_positive(opt.counts_per_rev, "--counts-per-rev", "the encoder resolution");
+  require_positive(opt.counts_per_rev, "counts_per_rev", "the encoder resolution");
   opt.nominal_voltage_v = std::isnan(request.nominal_voltage_v) ? motor.nominal_voltage_v : request.nominal_voltage_v;
-  require_positive(opt.nominal_voltage_v, "--nominal-voltage", "the nominal voltage");
+  require_positive(opt.nominal_voltage_v, "nominal_voltage_v", "the nominal voltage");
   if (!std::isnan(request.settle_s) && !(request.settle_s >= 0.0 && std::isfinite(request.settle_s)))
-    throw std::invalid_argument("--settle: must be a finite number >= 0, got " + g(request.settle_s));
+    throw FieldError("{settle_s}: must be a finite number >= 0, got " + g(request.settle_s));
   opt.settle_time_s = request.settle_s;
   opt.coulomb = request.coulomb;
   return opt;

@@ -28,8 +28,9 @@ struct MotorIdRequest {
 
 /// The identification options of `request`, defaults from the configuration's robot and
 /// motors.SIDE (`motor`).
-/// @throws std::invalid_argument naming the option: "--resistance: the coil resistance must be
-///   a finite number > 0, got -6", a side other than left or right, a negative --settle.
+/// @throws FieldError (a std::invalid_argument; core/field_error.hpp) naming the
+///   request's field: "{resistance_ohm}: the coil resistance must be a finite number > 0,
+///   got -6", a side other than left or right, a negative settle_s.
 MotorIdOptions motor_id_options(const MotorIdRequest& request, const RobotParams& robot, const MotorParams& motor);
 
 /// The motors.SIDE block for the robot configuration, keys as in MotorParams; what the bench

@@ -42,23 +42,25 @@ TEST(MotorIdOutput, OptionsTakeTheConfigurationsDefaults) {
   EXPECT_TRUE(o.coulomb);
 }
 
+// In the library's words (the request's fields); the command line and Python
+// render them with their own names (core/field_error.hpp).
 TEST(MotorIdOutput, BadOptionsAreNamed) {
   MotorIdRequest req;
-  EXPECT_EQ(refusal(req), "--resistance: the coil resistance must be a finite number > 0, got n/a");
+  EXPECT_EQ(refusal(req), "resistance_ohm: the coil resistance must be a finite number > 0, got n/a");
   req.resistance_ohm = -6;
-  EXPECT_EQ(refusal(req), "--resistance: the coil resistance must be a finite number > 0, got -6");
+  EXPECT_EQ(refusal(req), "resistance_ohm: the coil resistance must be a finite number > 0, got -6");
   req.resistance_ohm = 6;
   req.counts_per_rev = 0;
-  EXPECT_EQ(refusal(req), "--counts-per-rev: the encoder resolution must be a finite number > 0, got 0");
+  EXPECT_EQ(refusal(req), "counts_per_rev: the encoder resolution must be a finite number > 0, got 0");
   req.counts_per_rev = 100;
   req.nominal_voltage_v = INFINITY;
-  EXPECT_EQ(refusal(req), "--nominal-voltage: the nominal voltage must be a finite number > 0, got n/a");
+  EXPECT_EQ(refusal(req), "nominal_voltage_v: the nominal voltage must be a finite number > 0, got n/a");
   req.nominal_voltage_v = 12;
   req.settle_s = -1;
-  EXPECT_EQ(refusal(req), "--settle: must be a finite number >= 0, got -1");
+  EXPECT_EQ(refusal(req), "settle_s: must be a finite number >= 0, got -1");
   req.settle_s = 0.5;
   req.side = "middle";
-  EXPECT_EQ(refusal(req), "--side: must be left or right, got 'middle'");
+  EXPECT_EQ(refusal(req), "side: must be left or right, got 'middle'");
   req.side = "right";
   EXPECT_EQ(refusal(req), "accepted");
 }

@@ -33,7 +33,7 @@ live::MocapInput open_source(Backend& inner, const MocapSourceOptions& o) {
   mo.timeout_s = o.timeout_s;
   mo.clock = [&inner] { return inner.now_s(); };
   if (!o.udp.empty()) {
-    const auto [addr, port] = parse_udp_endpoint(o.udp, "--mocap-udp");
+    const auto [addr, port] = parse_udp_endpoint(o.udp, "mocap_udp");
     return live::MocapInput::open_udp(addr, port, mo);
   }
   return live::MocapInput::open_serial(o.serial, o.baud, mo);

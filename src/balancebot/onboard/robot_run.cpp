@@ -144,65 +144,65 @@ Board pick_board(const RobotRunOptions& o, bool& pil) {
   if (!o.board.empty()) return load_board(o.board);
   for (const auto& c : detect_builtin_boards(o.root))
     if (c.matches()) return load_board(c.board);
-  throw RobotRunError("run: no built-in board matches this machine (balancebot board --detect says why): give --board FILE|NAME, or --board pil to rehearse on simulated devices");
+  throw RobotRunError("run: no built-in board matches this machine (balancebot board --detect says why): give {board} FILE|NAME, or {board} pil to rehearse on simulated devices");
 }
 
 Plan make_plan(const RobotRunOptions& o) {
   Plan p;
   const auto& missions = robot_missions();
   if (std::find(missions.begin(), missions.end(), o.mission) == missions.end())
-    throw RobotRunError("--mission must be one of balance, square, waypoints, rc; got '" + o.mission + "'" + did_you_mean(o.mission, missions));
+    throw RobotRunError("{mission} must be one of balance, square, waypoints, rc; got '" + field_literal(o.mission) + "'" + field_literal(did_you_mean(o.mission, missions)));
   p.board = pick_board(o, p.pil);
   p.config = load_config(o.config_path, o.sets);
   if (o.controller) p.config.control.controller = *o.controller;
-  if (o.duration_s && !(*o.duration_s > 0.0 && std::isfinite(*o.duration_s))) throw RobotRunError("--duration must be > 0 (s)");
-  if (o.rt_priority && (*o.rt_priority < 0 || *o.rt_priority > 98)) throw RobotRunError("--rt-priority must be in 0..98");
-  if (!p.pil && o.fast) throw RobotRunError("--fast needs --board pil (a real robot runs at its own pace)");
-  if (!p.pil && !o.rc_script.empty()) throw RobotRunError("--rc-script needs --board pil (on the robot the radio drives)");
-  if (p.pil && o.root != "/") throw RobotRunError("--root is for a real board; --board pil puts its devices under DIR/devices/");
-  if (o.mission == "rc" && p.pil && o.rc_script.empty()) throw RobotRunError("mission rc with --board pil needs --rc-script FILE (the radio's sticks)");
-  if (o.mission == "rc" && o.fast) throw RobotRunError("mission rc needs real time (the DSM frames are timed on the wall clock): drop --fast");
-  if (o.mission == "waypoints" && o.waypoints_path.empty()) throw RobotRunError("mission waypoints needs --waypoints FILE");
-  if (o.mission != "waypoints" && !o.waypoints_path.empty()) throw RobotRunError("--waypoints is for mission waypoints");
+  if (o.duration_s && !(*o.duration_s > 0.0 && std::isfinite(*o.duration_s))) throw RobotRunError("{duration_s} must be > 0 (s)");
+  if (o.rt_priority && (*o.rt_priority < 0 || *o.rt_priority > 98)) throw RobotRunError("{rt_priority} must be in 0..98");
+  if (!p.pil && o.fast) throw RobotRunError("{fast} needs {board} pil (a real robot runs at its own pace)");
+  if (!p.pil && !o.rc_script.empty()) throw RobotRunError("{rc_script} needs {board} pil (on the robot the radio drives)");
+  if (p.pil && o.root != "/") throw RobotRunError("{root} is for a real board; {board} pil puts its devices under DIR/devices/");
+  if (o.mission == "rc" && p.pil && o.rc_script.empty()) throw RobotRunError("mission rc with {board} pil needs {rc_script} FILE (the radio's sticks)");
+  if (o.mission == "rc" && o.fast) throw RobotRunError("mission rc needs real time (the DSM frames are timed on the wall clock): drop {fast}");
+  if (o.mission == "waypoints" && o.waypoints_path.empty()) throw RobotRunError("mission waypoints needs {waypoints_path} FILE");
+  if (o.mission != "waypoints" && !o.waypoints_path.empty()) throw RobotRunError("{waypoints_path} is for mission waypoints");
   if (o.mission == "square") {
-    if (!(o.side_m > 0.0) || !std::isfinite(o.side_m)) throw RobotRunError("--side must be > 0 (m)");
-    if (o.laps < 1) throw RobotRunError("--laps must be >= 1");
-    if (o.direction != "ccw" && o.direction != "cw") throw RobotRunError("--direction must be ccw or cw, got '" + o.direction + "'");
+    if (!(o.side_m > 0.0) || !std::isfinite(o.side_m)) throw RobotRunError("{side_m} must be > 0 (m)");
+    if (o.laps < 1) throw RobotRunError("{laps} must be >= 1");
+    if (o.direction != "ccw" && o.direction != "cw") throw RobotRunError("{direction} must be ccw or cw, got '" + field_literal(o.direction) + "'");
     p.waypoints = square_waypoints(o.side_m, o.laps, o.direction == "ccw");
   }
   if (o.mission == "waypoints") {
     try {
       p.waypoints = load_waypoints(o.waypoints_path);  // the same loader and messages as sim --waypoints
     } catch (const InputFileError& e) {
-      throw RobotRunError(std::string("--waypoints ") + e.what());
+      throw RobotRunError("{waypoints_path} " + field_literal(e.what()));
     }
   }
   if (!o.rc_script.empty()) {
     try {
       p.rc_script = load_rc_script(o.rc_script);
     } catch (const InputFileError& e) {
-      throw RobotRunError(std::string("--rc-script ") + e.what());
+      throw RobotRunError("{rc_script} " + field_literal(e.what()));
     }
   }
   if (o.mocap) {
-    if (o.mocap->udp.empty() == o.mocap->serial.empty()) throw RobotRunError("give one of --mocap-udp and --mocap-serial, not both");
+    if (o.mocap->udp.empty() == o.mocap->serial.empty()) throw RobotRunError("give one of {mocap_udp} and {mocap_serial}, not both");
     if (!o.mocap->udp.empty()) {
       try {
-        (void)parse_udp_endpoint(o.mocap->udp, "--mocap-udp");
+        (void)parse_udp_endpoint(o.mocap->udp, "");
       } catch (const std::invalid_argument& e) {
-        throw RobotRunError(e.what());
+        throw RobotRunError("{mocap_udp}" + field_literal(e.what()));
       }
     }
-    if (!(o.mocap->timeout_s > 0.0) || !std::isfinite(o.mocap->timeout_s)) throw RobotRunError("--mocap-timeout must be > 0 (s)");
+    if (!(o.mocap->timeout_s > 0.0) || !std::isfinite(o.mocap->timeout_s)) throw RobotRunError("{mocap_timeout_s} must be > 0 (s)");
   }
-  if (o.pil_watchdog && !p.pil) throw RobotRunError("--pil-watchdog needs --board pil (on a robot the watchdog is on: runtime.watchdog_periods)");
-  if (o.pil_watchdog && o.fast) throw RobotRunError("--pil-watchdog needs real time (the watchdog watches the wall clock): drop --fast");
-  if (o.pil_mocap && !p.pil) throw RobotRunError("--pil-mocap needs --board pil (on the robot the motion-capture relay sends the poses)");
-  if (o.pil_mocap && (!o.mocap || o.mocap->udp.empty())) throw RobotRunError("--pil-mocap needs --mocap-udp ADDR:PORT (the relay sends there)");
-  if (o.pil_mocap && o.fast) throw RobotRunError("--pil-mocap needs real time (pose time stamps are on the wall clock): drop --fast");
+  if (o.pil_watchdog && !p.pil) throw RobotRunError("{pil_watchdog} needs {board} pil (on a robot the watchdog is on: runtime.watchdog_periods)");
+  if (o.pil_watchdog && o.fast) throw RobotRunError("{pil_watchdog} needs real time (the watchdog watches the wall clock): drop {fast}");
+  if (o.pil_mocap && !p.pil) throw RobotRunError("{pil_mocap} needs {board} pil (on the robot the motion-capture relay sends the poses)");
+  if (o.pil_mocap && (!o.mocap || o.mocap->udp.empty())) throw RobotRunError("{pil_mocap} needs {mocap_udp} ADDR:PORT (the relay sends there)");
+  if (o.pil_mocap && o.fast) throw RobotRunError("{pil_mocap} needs real time (pose time stamps are on the wall clock): drop {fast}");
   if (!o.rc_calibration.empty()) p.rc_calibration = load_dsm_calibration(o.rc_calibration);
-  if (!o.pil_buttons.empty() && !p.pil) throw RobotRunError("--pil-buttons needs --board pil (on the robot the buttons are pressed by hand)");
-  if (o.service && o.fast) throw RobotRunError("--service needs real time (the buttons are pressed on the wall clock): drop --fast");
+  if (!o.pil_buttons.empty() && !p.pil) throw RobotRunError("{pil_buttons} needs {board} pil (on the robot the buttons are pressed by hand)");
+  if (o.service && o.fast) throw RobotRunError("{service} needs real time (the buttons are pressed on the wall clock): drop {fast}");
   // With the data-ready edges gone the loop still ticks, once a data-ready
   // timeout, and sees a stale IMU (its safety reaction): the watchdog must
   // not take that for a hung loop.

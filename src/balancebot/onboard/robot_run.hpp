@@ -31,6 +31,7 @@
 
 #include "balancebot/config/config.hpp"
 #include "balancebot/control/controller_config.hpp"
+#include "balancebot/core/field_error.hpp"
 #include "balancebot/io/telemetry.hpp"
 #include "balancebot/onboard/button_script.hpp"
 #include "balancebot/onboard/mocap_truth.hpp"
@@ -94,9 +95,11 @@ struct RobotRunOptions {
   std::string pil_devices_dir;   ///< pil: where the simulated devices go (default DIR/devices)
 };
 
-/// A bad option or option combination (exit code 2).
-struct RobotRunError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
+/// A bad option or option combination (exit code 2). The message names the
+/// options by their RobotRunOptions fields, {field} in its template
+/// (core/field_error.hpp); the command line renders them with its flags.
+struct RobotRunError : FieldError {
+  using FieldError::FieldError;
 };
 
 /// Runs the command (see the file comment) and returns summary.json as written.
