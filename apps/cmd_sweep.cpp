@@ -132,7 +132,7 @@ void setup_sweep(CLI::App& root) {
     try {
       merged = merge_sweep_dirs(o->merge_dirs);
     } catch (const SweepError& e) {
-      throw UsageError(std::string("sweep ") + e.what());
+      throw UsageError(std::string("sweep ") + e.text(sweep_flag));
     }
     write_sweep_outputs(o->merge_out, merged.first, merged.second);
     print_result(merged.first, merged.second, o->merge_out, o->merge_json);
@@ -153,9 +153,9 @@ void setup_sweep(CLI::App& root) {
       if (!o->keep_telemetry.empty()) keep = parse_keep(o->keep_telemetry);
       check_sweep(spec);
     } catch (const SweepError& e) {
-      throw UsageError(std::string("sweep: ") + e.what());
+      throw UsageError(std::string("sweep: ") + e.text(sweep_flag));
     } catch (const ScenarioOptionError& e) {
-      throw UsageError(std::string("sweep: ") + e.text(scenario_flag));
+      throw UsageError(std::string("sweep: ") + e.text(sweep_flag));
     } catch (const ConfigError& e) {
       throw UsageError(std::string("sweep: ") + e.what());
     }

@@ -111,9 +111,9 @@ void setup_tune(CLI::App& root) {
       if (o->jobs < 1 || o->jobs > 1024) throw UsageError("tune: --jobs must be in [1, 1024], got " + std::to_string(o->jobs));
       spec.jobs = o->jobs;
     } catch (const SweepError& e) {
-      throw UsageError(std::string("tune: ") + e.what());
+      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
     } catch (const ScenarioOptionError& e) {
-      throw UsageError(std::string("tune: ") + e.text(scenario_flag));
+      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
     } catch (const ConfigError& e) {
       throw UsageError(std::string("tune: ") + e.what());
     }
@@ -127,9 +127,9 @@ void setup_tune(CLI::App& root) {
                   << " succeeded, worst " << primary << " " << num(r.best.worst_metric) << "   " << std::flush;
       });
     } catch (const SweepError& e) {
-      throw UsageError(std::string("tune: ") + e.what());
+      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
     } catch (const ScenarioOptionError& e) {
-      throw UsageError(std::string("tune: ") + e.text(scenario_flag));
+      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
     }
     if (show) std::cerr << "\n";
 

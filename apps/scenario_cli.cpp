@@ -63,4 +63,15 @@ std::string scenario_flag(std::string_view field) {
   return std::string(field);  // a field without a flag keeps its name
 }
 
+std::string sweep_flag(std::string_view field) {
+  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
+      {"vary", "--vary"},           {"vary_config", "--vary-config"}, {"shard", "--shard"},
+      {"runs", "--runs"},           {"iterations", "--iterations"},   {"population", "--population"},
+      {"max_overshoot_pct", "--max-overshoot"}, {"max_settling_s", "--max-settling"},
+  };
+  for (const auto& [f, flag] : kFlags)
+    if (f == field) return std::string(flag);
+  return scenario_flag(field);
+}
+
 }  // namespace bb::app

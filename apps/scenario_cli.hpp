@@ -41,6 +41,10 @@ ScenarioOptions scenario_options_from_cli(const CLI::App* sub, const ScenarioCli
 /// messages (ScenarioOptionError::text) and of the scenarios' descriptions.
 std::string scenario_flag(std::string_view field);
 
+/// The flag of a sweep or tune field (SweepError: "vary": "--vary", "runs":
+/// "--runs", ...), or else the scenario option's (scenario_flag).
+std::string sweep_flag(std::string_view field);
+
 /// A scenario library message (a field template) in the command line's words.
 inline std::string scenario_cli_text(std::string_view text) { return render_field_text(text, scenario_flag); }
 

@@ -145,4 +145,11 @@ check "merge of a non-sweep dir: exit 2" "[ $? -eq 2 ] && grep -q 'nothing is no
 "$BIN" sweep merge shard1 shard2 --out m3 > bad.out 2>&1
 check "merge with a shard missing: exit 2" "[ $? -eq 2 ] && grep -q 'runs missing' bad.out"
 
+# tune's own options: named once, by their flags
+for args in "--iterations -1|--iterations must be in [0, 10000]" "--population 0|--population must be in [1, 100]" \
+            "--max-overshoot -1|--max-overshoot must be >= 0 and --max-settling > 0"; do
+  "$BIN" tune --controller lqr ${args%%|*} --out tune-bad > bad.out 2>&1
+  check "tune ${args%%|*}: exit 2, one 'tune:' and the flag" "[ $? -eq 2 ] && [ \"\$(cat bad.out)\" = 'balancebot: tune: ${args#*|}' ]"
+done
+
 exit $fail

@@ -101,9 +101,9 @@ Distribution parse_distribution(std::string_view text) {
   const auto parts = split(text, ':');
   const std::vector<std::string> kinds = {"uniform", "normal", "grid"};
   const std::string& kind = parts[0];
-  auto bad = [&](const std::string& why) { return SweepError("distribution '" + t + "': " + why); };
+  auto bad = [&](const std::string& why) { return SweepError("distribution '" + field_literal(t) + "': " + why); };
   if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
-    throw bad("unknown kind '" + kind + "'" + did_you_mean(kind, kinds) + "; expected uniform:LO:HI, normal:MEAN:SD or grid:LO:HI:N");
+    throw bad("unknown kind '" + field_literal(kind) + "'" + field_literal(did_you_mean(kind, kinds)) + "; expected uniform:LO:HI, normal:MEAN:SD or grid:LO:HI:N");
   const std::size_t want = kind == "grid" ? 4 : 3;
   if (parts.size() != want)
     throw bad("expected " + std::string(kind == "grid" ? "grid:LO:HI:N" : kind == "normal" ? "normal:MEAN:SD" : "uniform:LO:HI") + ", got " +
@@ -111,7 +111,7 @@ Distribution parse_distribution(std::string_view text) {
   Distribution d;
   for (std::size_t i = 1; i < 3; ++i) {
     double x = 0.0;
-    if (!parse_double(parts[i], x) || !std::isfinite(x)) throw bad("'" + parts[i] + "' is not a finite number");
+    if (!parse_double(parts[i], x) || !std::isfinite(x)) throw bad("'" + field_literal(parts[i]) + "' is not a finite number");
     (i == 1 ? d.a : d.b) = x;
   }
   if (kind == "uniform") {
@@ -126,19 +126,19 @@ Distribution parse_distribution(std::string_view text) {
     int n = 0;
     const auto& s = parts[3];
     const auto r = std::from_chars(s.data(), s.data() + s.size(), n);
-    if (r.ec != std::errc{} || r.ptr != s.data() + s.size()) throw bad("N '" + s + "' is not an integer");
-    if (n < 1 || n > 100000) throw bad("N must be in [1, 100000], got " + s);
-    if (n > 1 && d.a == d.b) throw bad("LO = HI with N > 1 (the same point N times: use --runs)");
+    if (r.ec != std::errc{} || r.ptr != s.data() + s.size()) throw bad("N '" + field_literal(s) + "' is not an integer");
+    if (n < 1 || n > 100000) throw bad("N must be in [1, 100000], got " + field_literal(s));
+    if (n > 1 && d.a == d.b) throw bad("LO = HI with N > 1 (the same point N times: use {runs})");
     d.n = n;
   }
   return d;
 }
 
 SweepParam parse_sweep_param(const std::string& text, bool config) {
-  const char* opt = config ? "--vary-config" : "--vary";
+  const std::string opt = config ? "{vary_config}" : "{vary}";
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw SweepError(std::string(opt) + " " + text + ": expected KEY=DIST, e.g. robot.body_mass_kg=uniform:0.9:1.3");
+    throw SweepError(opt + " " + field_literal(text) + ": expected KEY=DIST, e.g. robot.body_mass_kg=uniform:0.9:1.3");
   SweepParam p;
   p.key = text.substr(0, eq);
   p.config = config;
@@ -148,16 +148,16 @@ SweepParam parse_sweep_param(const std::string& text, bool config) {
     if (std::find(keys.begin(), keys.end(), p.key) == keys.end()) {
       std::string known;
       for (const auto& k : keys) known += (known.empty() ? "" : ", ") + k;
-      throw SweepError(std::string(opt) + " " + text + ": unknown key '" + p.key + "'" + did_you_mean(p.key, keys) +
+      throw SweepError(opt + " " + field_literal(text) + ": unknown key '" + field_literal(p.key) + "'" + field_literal(did_you_mean(p.key, keys)) +
                        " (a key is a configuration key, section.key such as robot.body_mass_kg, or a scenario option: " + known + ")");
     }
     if (config)
-      throw SweepError("--vary-config " + text + ": '" + p.key + "' is an option of the scenario, not a configuration key: use --vary");
+      throw SweepError("{vary_config} " + field_literal(text) + ": '" + field_literal(p.key) + "' is an option of the scenario, not a configuration key: use {vary}");
   }
   try {
     p.dist = parse_distribution(std::string_view(text).substr(eq + 1));
   } catch (const SweepError& e) {
-    throw SweepError(std::string(opt) + " " + text + ": " + e.what());
+    throw SweepError(opt + " " + field_literal(text) + ": " + e.template_text());
   }
   return p;
 }
@@ -171,8 +171,8 @@ Shard parse_shard(std::string_view text) {
     return !x.empty() && r.ec == std::errc{} && r.ptr == x.data() + x.size();
   };
   if (slash == std::string::npos || !int_of(t.substr(0, slash), s.k) || !int_of(t.substr(slash + 1), s.n))
-    throw SweepError("--shard " + t + ": expected K/N (integers), e.g. 2/8");
-  if (s.n < 1 || s.k < 1 || s.k > s.n) throw SweepError("--shard " + t + ": need 1 <= K <= N");
+    throw SweepError("{shard} " + field_literal(t) + ": expected K/N (integers), e.g. 2/8");
+  if (s.n < 1 || s.k < 1 || s.k > s.n) throw SweepError("{shard} " + field_literal(t) + ": need 1 <= K <= N");
   return s;
 }
 
@@ -298,20 +298,20 @@ std::string sim_command(const ScenarioOptions& o) {
 }
 
 void check_sweep(const SweepSpec& spec) {
-  if (spec.runs < 1) throw SweepError("--runs must be >= 1, got " + std::to_string(spec.runs));
-  if (spec.base.realtime || spec.base.live) throw SweepError("a sweep runs faster than real time (no --realtime, no --live)");
+  if (spec.runs < 1) throw SweepError("{runs} must be >= 1, got " + std::to_string(spec.runs));
+  if (spec.base.realtime || spec.base.live) throw SweepError("a sweep runs faster than real time (no {realtime}, no {live})");
   std::set<std::string> seen;
   for (const auto& p : spec.params)
-    if (!seen.insert(p.key).second) throw SweepError("--vary " + p.text + ": key " + p.key + " is varied twice");
+    if (!seen.insert(p.key).second) throw SweepError("{vary} " + field_literal(p.text) + ": key " + field_literal(p.key) + " is varied twice");
   if (total_runs(spec) > 100000000) throw SweepError("more than 10^8 runs (" + std::to_string(total_runs(spec)) + ")");
   for (const auto& p : spec.params) {
     if (p.key.rfind("fault-", 0) != 0) continue;
-    if (spec.base.faults.empty()) throw SweepError("--vary " + p.text + ": no --fault to vary (give --fault KIND@T[:DURATION[:VALUE]])");
+    if (spec.base.faults.empty()) throw SweepError("{vary} " + field_literal(p.text) + ": no {faults} to vary (give {faults} KIND@T[:DURATION[:VALUE]])");
     const std::size_t field = p.key == "fault-start" ? 1 : p.key == "fault-duration" ? 2 : 3;
     for (const auto& f : spec.base.faults) {
       const auto at = f.find('@');
       if (at != std::string::npos && split(std::string_view(f).substr(at + 1), ':').size() < field)
-        throw SweepError("--vary " + p.text + ": --fault " + f + " has no " + (field == 2 ? "DURATION" : "VALUE") +
+        throw SweepError("{vary} " + field_literal(p.text) + ": {faults} " + field_literal(f) + " has no " + (field == 2 ? "DURATION" : "VALUE") +
                          " to vary (give KIND@T:DURATION" + (field == 3 ? ":VALUE" : "") + ")");
     }
   }
@@ -334,7 +334,7 @@ void check_sweep(const SweepSpec& spec) {
   }
   if (!find_scenario(spec.base.scenario)->uses_controller)
     for (const auto& p : spec.params)
-      if (p.config) throw SweepError("--vary-config " + p.text + ": scenario " + spec.base.scenario + " runs no controller; use --vary");
+      if (p.config) throw SweepError("{vary_config} " + field_literal(p.text) + ": scenario " + field_literal(spec.base.scenario) + " runs no controller; use {vary}");
 }
 
 std::vector<SweepMetric> sweep_metrics(std::string_view scenario) {
@@ -567,21 +567,21 @@ std::pair<nlohmann::json, SweepTable> merge_sweep_dirs(const std::vector<std::st
     const std::string meta_path = (fs::path(dirs[d]) / "sweep.json").string();
     const std::string csv_path = (fs::path(dirs[d]) / "runs.csv").string();
     if (!fs::exists(meta_path) || !fs::exists(csv_path))
-      throw SweepError("merge: " + dirs[d] + " is not a sweep directory (no sweep.json and runs.csv)");
+      throw SweepError("merge: " + field_literal(dirs[d]) + " is not a sweep directory (no sweep.json and runs.csv)");
     nlohmann::json m;
     {
       std::ifstream in(meta_path);
       try {
         m = nlohmann::json::parse(in);
       } catch (const nlohmann::json::exception& e) {
-        throw SweepError("merge: " + meta_path + ": not valid JSON: " + e.what());
+        throw SweepError("merge: " + field_literal(meta_path) + ": not valid JSON: " + field_literal(e.what()));
       }
     }
     SweepTable t;
     try {
       t = read_sweep_csv(csv_path);
     } catch (const std::runtime_error& e) {
-      throw SweepError(std::string("merge: ") + e.what());
+      throw SweepError("merge: " + field_literal(e.what()));
     }
     const std::string shard = m.value("shard", std::string("1/1"));
     m.erase("shard");
@@ -589,14 +589,14 @@ std::pair<nlohmann::json, SweepTable> merge_sweep_dirs(const std::vector<std::st
       meta = m;
       all.header = t.header;
     } else if (m != meta || t.header != all.header) {
-      throw SweepError("merge: " + dirs[d] + " is a shard of another sweep than " + dirs[0] + " (sweep.json or the columns differ)");
+      throw SweepError("merge: " + field_literal(dirs[d]) + " is a shard of another sweep than " + field_literal(dirs[0]) + " (sweep.json or the columns differ)");
     }
-    if (!shards.insert(shard).second) throw SweepError("merge: shard " + shard + " given twice (" + dirs[d] + ")");
+    if (!shards.insert(shard).second) throw SweepError("merge: shard " + field_literal(shard) + " given twice (" + field_literal(dirs[d]) + ")");
     for (auto& row : t.rows) {
       std::int64_t idx = -1;
       const auto r = std::from_chars(row[0].data(), row[0].data() + row[0].size(), idx);
-      if (r.ec != std::errc{} || idx < 0) throw SweepError("merge: " + csv_path + ": bad index '" + row[0] + "'");
-      if (where.count(idx)) throw SweepError("merge: run " + row[0] + " is in both " + dirs[where[idx]] + " and " + dirs[d]);
+      if (r.ec != std::errc{} || idx < 0) throw SweepError("merge: " + field_literal(csv_path) + ": bad index '" + field_literal(row[0]) + "'");
+      if (where.count(idx)) throw SweepError("merge: run " + field_literal(row[0]) + " is in both " + field_literal(dirs[where[idx]]) + " and " + field_literal(dirs[d]));
       where[idx] = d;
       all.rows.push_back(std::move(row));
     }

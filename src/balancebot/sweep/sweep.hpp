@@ -13,6 +13,7 @@
 /// on the order, the threads or the shard it runs in.
 
 #include "balancebot/analysis/run_targets.hpp"
+#include "balancebot/core/field_error.hpp"
 #include "balancebot/scenarios/scenario.hpp"
 
 #include <nlohmann/json.hpp>
@@ -28,9 +29,12 @@
 
 namespace bb {
 
-/// A bad sweep specification (a usage error: exit code 2).
-struct SweepError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
+/// A bad sweep or tune specification (a usage error: exit code 2). The message names the spec's inputs by
+/// their fields, {field} in its template (core/field_error.hpp: "vary",
+/// "vary_config", "shard", "runs", "iterations", ...); the command line renders
+/// them with its flags.
+struct SweepError : FieldError {
+  using FieldError::FieldError;
 };
 
 enum class DistributionKind { uniform, normal, grid };

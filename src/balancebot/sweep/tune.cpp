@@ -50,7 +50,7 @@ std::vector<TuneParam> tune_space(ControllerKind kind, const ScenarioOptions& ba
   }
   for (const auto& t : s)
     if (!(t.value > 0.0) || !std::isfinite(t.value))
-      throw SweepError("tune: " + t.key + " is " + num6(t.value) + " in the configuration; the search needs every tuned value > 0");
+      throw SweepError(field_literal(t.key) + " is " + num6(t.value) + " in the configuration; the search needs every tuned value > 0");
   return s;
 }
 
@@ -138,10 +138,10 @@ std::vector<SweepParam> default_mismatch(const ScenarioOptions& base) {
 }
 
 TuneResult run_tune(const TuneSpec& spec, const std::function<void(int, const TuneResult&)>& progress) {
-  if (spec.iterations < 0 || spec.iterations > 10000) throw SweepError("tune: --iterations must be in [0, 10000]");
-  if (spec.population < 1 || spec.population > 100) throw SweepError("tune: --population must be in [1, 100]");
+  if (spec.iterations < 0 || spec.iterations > 10000) throw SweepError("{iterations} must be in [0, 10000]");
+  if (spec.population < 1 || spec.population > 100) throw SweepError("{population} must be in [1, 100]");
   if (!(spec.max_overshoot_pct >= 0.0) || !(spec.max_settling_s > 0.0))
-    throw SweepError("tune: --max-overshoot must be >= 0 and --max-settling > 0");
+    throw SweepError("{max_overshoot_pct} must be >= 0 and {max_settling_s} > 0");
   {
     SweepSpec check = tune_sweep_spec(spec, {}, {});
     check_sweep(check);
