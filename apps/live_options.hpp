@@ -56,7 +56,7 @@ inline std::optional<StationOptions> live_station_options(const CLI::App* sub, c
     try {
       parse_listen(o.listen, so);
     } catch (const StationOptionError& e) {
-      throw UsageError(e.what());
+      throw UsageError(e.text([](std::string_view) { return std::string("--listen"); }));
     }
   } else if (!o.port.empty()) {
     unsigned v = 0;

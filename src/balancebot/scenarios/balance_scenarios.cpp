@@ -201,7 +201,7 @@ ScenarioOutcome run_tilt_recovery(ScenarioContext& ctx) {
 }
 
 ScenarioOutcome run_rc(ScenarioContext& ctx) {
-  if (ctx.rc_script.empty()) throw ScenarioOptionError("scenario rc needs --rc-script FILE (lines t,throttle,turn[,arm])");
+  if (ctx.rc_script.empty()) throw ScenarioOptionError("scenario rc needs {rc_script} FILE (lines t,throttle,turn[,arm])");
   const Timeline tl = timeline(ctx.config);
   RcMission mission(tl.release_s);
   DistanceTracker distance;

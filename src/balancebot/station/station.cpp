@@ -128,19 +128,19 @@ void parse_listen(const std::string& text, StationOptions& o) {
   if (!text.empty() && text.front() == '[') {
     const std::size_t close = text.find(']');
     if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':')
-      throw StationOptionError("--listen " + text + ": expected [ADDR]:PORT");
+      throw StationOptionError("{listen} " + field_literal(text) + ": expected [ADDR]:PORT");
     addr = text.substr(1, close - 1);
     port = text.substr(close + 2);
   } else {
     const std::size_t colon = text.rfind(':');
-    if (colon == std::string::npos || colon == 0) throw StationOptionError("--listen " + text + ": expected ADDR:PORT");
+    if (colon == std::string::npos || colon == 0) throw StationOptionError("{listen} " + field_literal(text) + ": expected ADDR:PORT");
     addr = text.substr(0, colon);
     port = text.substr(colon + 1);
   }
   unsigned v = 0;
   auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), v);
   if (port.empty() || ec != std::errc{} || end != port.data() + port.size() || v > 65535)
-    throw StationOptionError("--listen " + text + ": the port must be a number in [0, 65535]");
+    throw StationOptionError("{listen} " + field_literal(text) + ": the port must be a number in [0, 65535]");
   o.address = addr;
   o.port = static_cast<std::uint16_t>(v);
 }

@@ -26,6 +26,7 @@
 ///                   every deadman_s while driving; then the loop holds
 ///   /cmd/save       {} : writes the tuned configuration as YAML to save_path
 
+#include "balancebot/core/field_error.hpp"
 #include "balancebot/config/config.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 #include "balancebot/runtime/live_control.hpp"
@@ -51,12 +52,13 @@ struct StationOptions {
   bool gate_mission = true;           ///< LiveControl's gate_mission (run: false, it gates the inner mission)
 };
 
-/// A bad --live / --listen value (exit code 2).
-struct StationOptionError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
+/// A bad listening address (exit code 2): a field template
+/// (core/field_error.hpp), the address named {listen}.
+struct StationOptionError : FieldError {
+  using FieldError::FieldError;
 };
 
-/// Parses `--listen ADDR:PORT` ("[::1]:8080" for IPv6) into `o`.
+/// Parses a listening address ADDR:PORT ("[::1]:8080" for IPv6) into `o`.
 /// @throws StationOptionError with the reason.
 void parse_listen(const std::string& text, StationOptions& o);
 
