@@ -26,9 +26,7 @@ std::string motor_id_flag(std::string_view field) {
       {"side", "--side"}, {"resistance_ohm", "--resistance"}, {"counts_per_rev", "--counts-per-rev"},
       {"nominal_voltage_v", "--nominal-voltage"}, {"settle_s", "--settle"},
   };
-  for (const auto& [f, flag] : kFlags)
-    if (f == field) return std::string(flag);
-  return std::string(field);
+  return field_flag(kFlags, field);
 }
 
 }  // namespace

@@ -30,9 +30,7 @@ std::string run_flag(std::string_view field) {
       {"mocap_serial", "--mocap-serial"}, {"mocap_timeout_s", "--mocap-timeout"}, {"pil_watchdog", "--pil-watchdog"},
       {"pil_mocap", "--pil-mocap"}, {"pil_buttons", "--pil-buttons"}, {"service", "--service"},
   };
-  for (const auto& [f, flag] : kFlags)
-    if (f == field) return std::string(flag);
-  return std::string(field);
+  return field_flag(kFlags, field);
 }
 
 struct RunCliOptions {

@@ -11,7 +11,10 @@
 
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace bb::app {
@@ -61,6 +64,12 @@ struct SilentExit : std::runtime_error {
   explicit SilentExit(int exit_code) : std::runtime_error("exit " + std::to_string(exit_code)), code(exit_code) {}
   int code;
 };
+
+/// A library field's name on the command line (core/field_error.hpp): the
+/// flag `table` gives it, else `fallback`'s name for it (by default the
+/// field itself).
+using FlagTable = std::span<const std::pair<std::string_view, std::string_view>>;
+std::string field_flag(FlagTable table, std::string_view field, const std::function<std::string(std::string_view)>& fallback = {});
 
 }  // namespace bb::app
 

@@ -75,6 +75,12 @@ void add_mcap_compression_option(CLI::App* sub, std::string& value) {
       ->capture_default_str();
 }
 
+std::string field_flag(FlagTable table, std::string_view field, const std::function<std::string(std::string_view)>& fallback) {
+  for (const auto& [f, flag] : table)
+    if (f == field) return std::string(flag);
+  return fallback ? fallback(field) : std::string(field);
+}
+
 void add_common_options(CLI::App* sub, CommonOptions& opts) {
   sub->add_option("--config", opts.config_path, "Robot configuration YAML file (default: the built-in seed robot)");
   sub->add_option("--set", opts.sets, "Override a configuration key, e.g. --set control.dt_s=0.005 (repeatable)")

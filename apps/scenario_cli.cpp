@@ -58,9 +58,7 @@ std::string scenario_flag(std::string_view field) {
       {"faults", "--fault"},          {"duty", "--duty"},                     {"turn_duty", "--turn-duty"},
       {"after_fall_s", "--after-fall"}, {"out_dir", "--out"},
   };
-  for (const auto& [f, flag] : kFlags)
-    if (f == field) return std::string(flag);
-  return std::string(field);  // a field without a flag keeps its name
+  return field_flag(kFlags, field);
 }
 
 std::string sweep_flag(std::string_view field) {
@@ -69,9 +67,7 @@ std::string sweep_flag(std::string_view field) {
       {"runs", "--runs"},           {"iterations", "--iterations"},   {"population", "--population"},
       {"max_overshoot_pct", "--max-overshoot"}, {"max_settling_s", "--max-settling"},
   };
-  for (const auto& [f, flag] : kFlags)
-    if (f == field) return std::string(flag);
-  return scenario_flag(field);
+  return field_flag(kFlags, field, scenario_flag);
 }
 
 }  // namespace bb::app

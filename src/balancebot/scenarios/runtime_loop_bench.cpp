@@ -4,6 +4,7 @@
 //
 //   cmake --build build --target balancebot_bench && build/balancebot_bench --benchmark_filter=RunLoop
 #include "balancebot/config/config.hpp"
+#include "balancebot/scenarios/balance_kernel.hpp"
 #include "balancebot/runtime/runtime.hpp"
 #include "balancebot/sim/sim_backend.hpp"
 
@@ -35,17 +36,7 @@ void BM_RunLoopBalance(benchmark::State& state) {
   cfg.control.controller = bb::ControllerKind::lqr;
   const bb::ControlConstants constants = bb::make_control_constants(cfg);
   double simulated = 0.0;
-  for (auto _ : state) {
-    bb::Simulator sim(bb::plant_config(cfg), bb::SimOptions{});
-    bb::SimBackend backend(sim, cfg.control.dt_s);
-    bb::HoldMission mission;
-    bb::RuntimeOptions ro;
-    ro.dt_s = cfg.control.dt_s;
-    ro.duration_s = 10.0;
-    ro.startup.arm_at_s = 1.2;
-    const bb::RunResult r = bb::run_mission(backend, mission, constants, ro);
-    simulated += r.end_time_s;
-  }
+  for (auto _ : state) simulated += bb::run_balance_kernel(cfg, constants, 10.0).end_time_s;
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RunLoopBalance)->Unit(benchmark::kMillisecond);

@@ -3,13 +3,13 @@
 // Counter `runs_per_s`; the target is 10,000 such runs in 30 s on two
 // cores (333 runs/s with --jobs 2). With two jobs, `of_two_kernels`: the
 // throughput over twice the simulator kernel's on one core (the runtime's
-// loop alone, a 10 s balance run as BM_RunLoopBalance's, measured once here),
+// loop alone, a 10 s balance run as BM_RunLoopBalance's: run_balance_kernel,
+// measured once here),
 // which a sweep on two free cores should reach to 80 % or better.
 //
 //   cmake --build build --target balancebot_bench && build/balancebot_bench --benchmark_filter=Sweep
 #include "balancebot/config/config.hpp"
-#include "balancebot/runtime/runtime.hpp"
-#include "balancebot/sim/sim_backend.hpp"
+#include "balancebot/scenarios/balance_kernel.hpp"
 #include "balancebot/sweep/sweep.hpp"
 
 #include <benchmark/benchmark.h>
@@ -27,16 +27,7 @@ double kernel_runs_per_s() {
     const bb::ControlConstants constants = bb::make_control_constants(cfg);
     constexpr int kRuns = 100;
     const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < kRuns; ++i) {
-      bb::Simulator sim(bb::plant_config(cfg), bb::SimOptions{});
-      bb::SimBackend backend(sim, cfg.control.dt_s);
-      bb::HoldMission mission;
-      bb::RuntimeOptions ro;
-      ro.dt_s = cfg.control.dt_s;
-      ro.duration_s = 10.0;
-      ro.startup.arm_at_s = 1.2;
-      benchmark::DoNotOptimize(bb::run_mission(backend, mission, constants, ro).end_time_s);
-    }
+    for (int i = 0; i < kRuns; ++i) benchmark::DoNotOptimize(bb::run_balance_kernel(cfg, constants, 10.0).end_time_s);
     return kRuns / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }();
   return rate;
