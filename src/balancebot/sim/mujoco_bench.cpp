@@ -15,7 +15,11 @@
 //   Arg 1: the lightest model the comparison holds for: the rotors as the
 //          wheel hinges' armature (the large-ratio limit, within 1 % of the
 //          plant at the seed's ratio) and MuJoCo's default solver settings
-//          (tolerance 1e-8, no no-slip solver). The yardstick.
+//          (tolerance 1e-8, no no-slip solver). The yardstick: the same
+//          integrator (RK4) and step as the plant's.
+//   Arg 2: that model with MuJoCo's default integrator (semi-implicit Euler)
+//          in place of RK4, at the same step: a quarter of the work per step
+//          and less accurate, the fastest MuJoCo runs this robot at 1 kHz.
 // Fails (SkipWithError) if the robot is not upright at the end.
 // BM_SimBalance300sEndToEnd (below): the program's 300 s balance run against it.
 #include "balancebot/config/config.hpp"
@@ -49,10 +53,12 @@ constexpr double kInitialTiltRad = 0.05;
 // kInitialTiltRad lean: run() does one 300 s loop and returns the final pitch.
 class BareLoop {
  public:
-  explicit BareLoop(bool lightest)
+  enum class Variant { comparison, lightest, lightest_euler };
+  explicit BareLoop(Variant variant)
       : cfg_(bb::load_config("")), pc_(bb::plant_config(cfg_)), plant_(pc_),
         lqr_(bb::upright_lqr(cfg_.robot, cfg_.motors, cfg_.control)) {
     const double h = 1.0 / pc_.sim.physics_rate_hz;
+    const bool lightest = variant != Variant::comparison;
     const Model spec = model(pc_, lightest ? Rotor::kArmature : Rotor::kGeared);
     loaded_ = load_model(pc_, spec, h, error_);
     if (!loaded_.model) return;
@@ -60,6 +66,7 @@ class BareLoop {
       loaded_.model->opt.tolerance = 1e-8;
       loaded_.model->opt.noslip_iterations = 0;
     }
+    if (variant == Variant::lightest_euler) loaded_.model->opt.integrator = mjINT_EULER;
     wheels_ = wheel_indices(loaded_.model.get());
     drive_.plant = &plant_;
     drive_.dof[0] = wheels_.dof[0];
@@ -107,7 +114,7 @@ class BareLoop {
 };
 
 void BM_MujocoBareLoop300s(benchmark::State& state) {
-  BareLoop loop(state.range(0) == 1);
+  BareLoop loop(static_cast<BareLoop::Variant>(state.range(0)));
   if (!loop.error().empty()) {
     state.SkipWithError(("MuJoCo: " + loop.error()).c_str());
     return;
@@ -120,22 +127,26 @@ void BM_MujocoBareLoop300s(benchmark::State& state) {
   if (!(std::abs(last_theta) < 0.05)) state.SkipWithError("the robot did not stay upright in MuJoCo");
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MujocoBareLoop300s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_MujocoBareLoop300s)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
-// The lightest model's bare loop, timed once in this process (wall clock);
-// NaN if it cannot be built or the robot falls in it.
-double mujoco_bare_loop_s() {
-  static const double s = [] {
-    BareLoop loop(true);
-    if (!loop.error().empty()) return std::nan("");
-    const auto t0 = std::chrono::steady_clock::now();
-    const double theta = loop.run();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return std::abs(theta) < 0.05 ? wall : std::nan("");
-  }();
+// A variant's bare loop, timed once in this process (wall clock); NaN if it
+// cannot be built or the robot falls in it.
+double mujoco_bare_loop_s(BareLoop::Variant variant) {
+  BareLoop loop(variant);
+  if (!loop.error().empty()) return std::nan("");
+  const auto t0 = std::chrono::steady_clock::now();
+  const double theta = loop.run();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::abs(theta) < 0.05 ? wall : std::nan("");
+}
+double mujoco_lightest_s() {
+  static const double s = mujoco_bare_loop_s(BareLoop::Variant::lightest);
   return s;
 }
-
+double mujoco_lightest_euler_s() {
+  static const double s = mujoco_bare_loop_s(BareLoop::Variant::lightest_euler);
+  return s;
+}
 // Runs `balancebot ARGS...` (the built program), its output to /dev/null;
 // true if it exits 0.
 bool run_program(std::vector<std::string> args) {
@@ -160,8 +171,9 @@ bool run_program(std::vector<std::string> args) {
 // --scenario balance --duration 300 --out DIR`, the process started, the
 // configuration read, the run simulated and telemetry.csv, summary.json,
 // config.yaml and report.html written. of_mujoco: its wall time over the
-// lightest MuJoCo model's bare loop over the same 300 s (issue target: at
-// most 0.2).
+// lightest MuJoCo model's bare loop over the same 300 s, RK4 at the same step
+// as the plant's (target: at most 0.2); of_mujoco_euler: over that model with
+// MuJoCo's Euler integrator.
 void BM_SimBalance300sEndToEnd(benchmark::State& state) {
   char dir[] = "/tmp/bb_end_to_end_XXXXXX";
   if (mkdtemp(dir) == nullptr) {
@@ -169,8 +181,9 @@ void BM_SimBalance300sEndToEnd(benchmark::State& state) {
     return;
   }
   const std::string out = std::string(dir) + "/run";
-  const double mujoco_s = mujoco_bare_loop_s();
-  if (std::isnan(mujoco_s)) {
+  const double mujoco_s = mujoco_lightest_s();
+  const double euler_s = mujoco_lightest_euler_s();
+  if (std::isnan(mujoco_s) || std::isnan(euler_s)) {
     state.SkipWithError("MuJoCo's bare loop did not run (BM_MujocoBareLoop300s says why)");
     return;
   }
@@ -186,6 +199,7 @@ void BM_SimBalance300sEndToEnd(benchmark::State& state) {
   std::filesystem::remove_all(dir);
   const double mean = total / static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
   state.counters["of_mujoco"] = mean / mujoco_s;
+  state.counters["of_mujoco_euler"] = mean / euler_s;
   state.counters["mujoco_s"] = mujoco_s;
 }
 BENCHMARK(BM_SimBalance300sEndToEnd)->Unit(benchmark::kMillisecond)->UseRealTime();
