@@ -12,7 +12,6 @@ namespace bb {
 
 namespace {
 
-constexpr std::string_view kMagic{"\x89MCAP0\r\n", 8};
 
 std::string hex_op(std::uint8_t op) {
   static const char* digits = "0123456789abcdef";
@@ -209,14 +208,14 @@ const McapMetadataRecord* McapContents::metadata_named(std::string_view name) co
 bool is_mcap_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char head[8] = {};
-  return in.read(head, 8) && std::string_view(head, 8) == kMagic;
+  return in.read(head, 8) && std::string_view(head, 8) == kMcapMagic;
 }
 
 McapContents parse_mcap(std::string_view f, const std::string& name, const std::vector<std::string>& topics) {
   Parser p{name, topics, {}};
-  if (f.size() < kMagic.size() || f.substr(0, kMagic.size()) != kMagic) throw McapError(name + ": not an MCAP file (no MCAP magic at the start)");
+  if (f.size() < kMcapMagic.size() || f.substr(0, kMcapMagic.size()) != kMcapMagic) throw McapError(name + ": not an MCAP file (no MCAP magic at the start)");
   Fields file(f, 0, name, "file");
-  (void)file.bytes(kMagic.size(), "magic");
+  (void)file.bytes(kMcapMagic.size(), "magic");
   bool header = false, data_end = false;
   while (!data_end) {
     if (file.done()) throw McapError(name + ": the file ends at byte " + std::to_string(f.size()) + " before the DataEnd record (truncated?)");
@@ -258,11 +257,11 @@ McapContents parse_mcap(std::string_view f, const std::string& name, const std::
   // The summary is not read, but the file must end as the specification says:
   // a Footer (opcode 0x02, 20 bytes) and the magic.
   constexpr std::size_t kFooter = 1 + 8 + 20;
-  if (f.size() < file.offset() + kFooter + kMagic.size() || f.substr(f.size() - kMagic.size()) != kMagic ||
-      static_cast<std::uint8_t>(f[f.size() - kMagic.size() - kFooter]) != 0x02)
+  if (f.size() < file.offset() + kFooter + kMcapMagic.size() || f.substr(f.size() - kMcapMagic.size()) != kMcapMagic ||
+      static_cast<std::uint8_t>(f[f.size() - kMcapMagic.size() - kFooter]) != 0x02)
     throw McapError(name + ": no Footer and closing magic after the DataEnd record (truncated?)");
   // The summary section, if any, starts right after DataEnd; without one the Footer does.
-  const std::size_t footer_at = f.size() - kMagic.size() - kFooter;
+  const std::size_t footer_at = f.size() - kMcapMagic.size() - kFooter;
   Fields footer(f.substr(footer_at + 9, 20), footer_at + 9, name, "Footer record at byte " + std::to_string(footer_at));
   const auto summary_start = footer.get<std::uint64_t>("summary start");
   const auto summary_offset_start = footer.get<std::uint64_t>("summary offset start");

@@ -11,7 +11,6 @@ namespace bb {
 
 namespace {
 
-constexpr std::string_view kMagic{"\x89MCAP0\r\n", 8};
 enum Op : std::uint8_t {
   kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
   kMessageIndex = 0x07, kChunkIndex = 0x08, kAttachment = 0x09, kAttachmentIndex = 0x0A, kStatistics = 0x0B, kMetadata = 0x0C,
@@ -78,7 +77,7 @@ McapWriter::McapWriter(const std::string& path, McapWriterOptions options) : pat
     ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(zstd_));
     throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
   }
-  emit(kMagic);
+  emit(kMcapMagic);
   std::string h;
   put_str(h, options_.profile);
   put_str(h, std::string("balancebot ") + BB_VERSION);
@@ -354,7 +353,7 @@ void McapWriter::close() {
   summary_crc = crc32_update(summary_crc, footer);
   put(footer, summary_crc);
   emit(footer);
-  emit(kMagic);
+  emit(kMcapMagic);
   const bool ok = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!ok) throw std::runtime_error("cannot finish writing " + path_);

@@ -30,6 +30,9 @@
 
 namespace bb {
 
+/// The magic at both ends of an MCAP file.
+inline constexpr std::string_view kMcapMagic{"\x89MCAP0\r\n", 8};
+
 /// CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320) of `data`, continuing `crc`
 /// (start with 0).
 std::uint32_t crc32_update(std::uint32_t crc, std::string_view data);

@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void put(const fs::path& p, const std::string& text) {
+void write_tree_file(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
   std::ofstream out(p);
   out << text;
@@ -52,14 +52,14 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
   const std::string release = o.kernel_release.empty() ? fake_kernel_release(b) : o.kernel_release;
   try {
     fs::create_directories(root);
-    put(root / "proc/device-tree/model", o.model + std::string(1, '\0'));
-    put(root / "proc/sys/kernel/osrelease", release + "\n");
+    write_tree_file(root / "proc/device-tree/model", o.model + std::string(1, '\0'));
+    write_tree_file(root / "proc/sys/kernel/osrelease", release + "\n");
 
     // IMU: the i2c-dev node (a stand-in) and the kernel's device directory.
-    put(root / fs::path(b.imu.i2c_device).relative_path(), "");
+    write_tree_file(root / fs::path(b.imu.i2c_device).relative_path(), "");
     const fs::path i2c_dev = root / fs::path(b.imu.sysfs_device).relative_path();
     fs::create_directories(i2c_dev);
-    put(i2c_dev / "name", "mpu9250\n");
+    write_tree_file(i2c_dev / "name", "mpu9250\n");
     if (o.kernel_imu_driver) {
       const fs::path drv = root / "sys/bus/i2c/drivers/inv-mpu6050-i2c";
       fs::create_directories(drv);
@@ -72,7 +72,7 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
       if (chip.empty() || chip.front() == '/' || chip.rfind("gpiochip", 0) == 0) continue;
       const std::string entry = "gpiochip" + std::to_string(n++);
       linked_device(root, "/sys/bus/gpio/devices", chip, entry);
-      put(root / "dev" / entry, "");
+      write_tree_file(root / "dev" / entry, "");
     }
 
     // Encoders.
@@ -80,10 +80,10 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
     for (const EncoderBoardParams* e : {&b.encoder_left, &b.encoder_right}) {
       if (e->interface == EncoderInterface::eqep) {
         const fs::path d = root / fs::path(e->path).relative_path();
-        put(d / "enabled", "0\n");
-        put(d / "position", "0\n");
-        put(d / "mode", "0\n");
-        put(d / "period", "1000000000\n");
+        write_tree_file(d / "enabled", "0\n");
+        write_tree_file(d / "position", "0\n");
+        write_tree_file(d / "mode", "0\n");
+        write_tree_file(d / "period", "1000000000\n");
       } else {
         fs::path d;
         if (!e->path.empty() && e->path.front() == '/') {
@@ -91,11 +91,11 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
         } else {
           d = linked_device(root, "/sys/bus/counter/devices", e->path + ".counter", "counter" + std::to_string(counter++));
         }
-        put(d / "name", e->path + ".counter\n");
-        put(d / "count0/count", "0\n");
-        put(d / "count0/ceiling", "0\n");
-        put(d / "count0/enable", "0\n");
-        put(d / "count0/function", "quadrature x4\n");
+        write_tree_file(d / "name", e->path + ".counter\n");
+        write_tree_file(d / "count0/count", "0\n");
+        write_tree_file(d / "count0/ceiling", "0\n");
+        write_tree_file(d / "count0/enable", "0\n");
+        write_tree_file(d / "count0/function", "quadrature x4\n");
       }
     }
 
@@ -112,16 +112,16 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
         pwm += 2;
         d = linked_device(root, "/sys/class/pwm", m->pwm_chip + ".pwm/pwm", entry);
       }
-      put(d / "export", "");
-      put(d / "unexport", "");
-      put(d / "npwm", "2\n");
+      write_tree_file(d / "export", "");
+      write_tree_file(d / "unexport", "");
+      write_tree_file(d / "npwm", "2\n");
       chips[m->pwm_chip] = d;
     }
 
     // ADC.
     const fs::path iio = root / "sys/bus/iio/devices/iio:device0";
     // On 5.x kernels the ADC's platform device (and so its IIO name) has a suffix.
-    put(iio / "name", b.adc.iio_name + (release.rfind("4.", 0) == 0 ? "" : ".0.auto") + "\n");
+    write_tree_file(iio / "name", b.adc.iio_name + (release.rfind("4.", 0) == 0 ? "" : ".0.auto") + "\n");
     // Appended, not "literal" + std::to_string(): that trips GCC 12's
     // -Wrestrict false positive (bug 105329) on armhf.
     const auto raw_file = [&iio](int ch) {
@@ -130,14 +130,14 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
       name += "_raw";
       return iio / name;
     };
-    for (int ch = 0; ch < 8; ++ch) put(raw_file(ch), "0\n");
-    put(raw_file(b.adc.battery.channel), raw_for(o.battery_v, b.adc.battery, b.adc.raw_max));
-    put(raw_file(b.adc.dc_jack.channel), raw_for(o.dc_jack_v, b.adc.dc_jack, b.adc.raw_max));
+    for (int ch = 0; ch < 8; ++ch) write_tree_file(raw_file(ch), "0\n");
+    write_tree_file(raw_file(b.adc.battery.channel), raw_for(o.battery_v, b.adc.battery, b.adc.raw_max));
+    write_tree_file(raw_file(b.adc.dc_jack.channel), raw_for(o.dc_jack_v, b.adc.dc_jack, b.adc.raw_max));
 
     // LEDs and the DSM port.
-    put(root / fs::path(b.leds.red).relative_path() / "brightness", "0\n");
-    put(root / fs::path(b.leds.green).relative_path() / "brightness", "0\n");
-    put(root / fs::path(b.dsm.uart).relative_path(), "");
+    write_tree_file(root / fs::path(b.leds.red).relative_path() / "brightness", "0\n");
+    write_tree_file(root / fs::path(b.leds.green).relative_path() / "brightness", "0\n");
+    write_tree_file(root / fs::path(b.dsm.uart).relative_path(), "");
 
     // The pin controller's debugfs pins file, every pad the board names in its mode.
     if (o.pinmux_debugfs && !b.pinmux.pins_file.empty()) {
@@ -152,7 +152,7 @@ void write_fake_tree(const Board& b, const std::string& dir, const FakeTreeOptio
         pins += line;
         ++pin;
       });
-      put(root / fs::path(b.pinmux.pins_file).relative_path(), pins);
+      write_tree_file(root / fs::path(b.pinmux.pins_file).relative_path(), pins);
     }
   } catch (const fs::filesystem_error& e) {
     throw std::runtime_error(std::string("cannot write the fake device tree: ") + e.what());
