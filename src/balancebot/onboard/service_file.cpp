@@ -53,13 +53,9 @@ const std::vector<std::string>& service_missions() {
 
 const char* to_string(ServiceDirection d) { return d == ServiceDirection::cw ? "cw" : "ccw"; }
 
-ServiceFileError::ServiceFileError(std::vector<ConfigIssue> issues)
-    : std::runtime_error(issues_text("invalid service file", issues)), issues_(std::move(issues)) {}
-
 ServiceFile parse_service_file(const std::string& text, const std::string& source) {
+  YAML::Node root = load_yaml_map_or_throw<ServiceFileError>(text, source, "keys");
   std::vector<ConfigIssue> issues;
-  YAML::Node root = load_yaml_map(text, source, "keys", issues);
-  if (!issues.empty()) throw ServiceFileError(std::move(issues));
   Reporter rep(source, {}, issues);
   ServiceFile s;
   const bool has_config = static_cast<bool>(root["config"]);

@@ -12,6 +12,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bb {
@@ -57,13 +58,9 @@ struct ServiceFile {
 const std::vector<std::string>& service_missions();
 
 /// The service file is wrong: what() is "invalid service file:" and one line per issue.
-class ServiceFileError : public std::runtime_error {
+class ServiceFileError : public IssuesError {
  public:
-  explicit ServiceFileError(std::vector<ConfigIssue> issues);
-  [[nodiscard]] const std::vector<ConfigIssue>& issues() const { return issues_; }
-
- private:
-  std::vector<ConfigIssue> issues_;
+  explicit ServiceFileError(std::vector<ConfigIssue> issues) : IssuesError("invalid service file", std::move(issues)) {}
 };
 
 /// @throws ServiceFileError listing every problem.

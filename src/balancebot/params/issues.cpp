@@ -21,7 +21,7 @@ std::string issues_text(const std::string& heading, const std::vector<ConfigIssu
   return out;
 }
 
-ConfigError::ConfigError(std::vector<ConfigIssue> issues)
-    : std::runtime_error(issues_text("invalid configuration", issues)), issues_(std::move(issues)) {}
+IssuesError::IssuesError(const std::string& heading, std::vector<ConfigIssue> issues)
+    : std::runtime_error(issues_text(heading, issues)), issues_(std::move(issues)) {}
 
 }  // namespace bb

@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bb {
@@ -25,14 +26,21 @@ struct ConfigIssue {
 /// ConfigError (heading "invalid configuration") and of the board file's error.
 std::string issues_text(const std::string& heading, const std::vector<ConfigIssue>& issues);
 
-/// Thrown for any bad configuration; what() lists every issue, one per line.
-class ConfigError : public std::runtime_error {
+/// What ConfigError, the board file's and the service file's errors have in
+/// common: what() is issues_text(heading, issues), and the issues are kept.
+class IssuesError : public std::runtime_error {
  public:
-  explicit ConfigError(std::vector<ConfigIssue> issues);
+  IssuesError(const std::string& heading, std::vector<ConfigIssue> issues);
   [[nodiscard]] const std::vector<ConfigIssue>& issues() const { return issues_; }
 
  private:
   std::vector<ConfigIssue> issues_;
+};
+
+/// Thrown for any bad configuration; what() lists every issue, one per line.
+class ConfigError : public IssuesError {
+ public:
+  explicit ConfigError(std::vector<ConfigIssue> issues) : IssuesError("invalid configuration", std::move(issues)) {}
 };
 
 }  // namespace bb

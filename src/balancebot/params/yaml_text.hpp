@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bb {
@@ -47,5 +48,14 @@ void duplicate_key_issues(const YAML::Node& root, const std::string& source, std
 /// top (`top` names what it holds: "sections", "keys"). Returns the root, or
 /// an undefined node with the issues (file, line, column) added to `out`.
 YAML::Node load_yaml_map(const std::string& text, const std::string& source, const std::string& top, std::vector<ConfigIssue>& out);
+
+/// load_yaml_map, throwing `Error(issues)` (an IssuesError) if there are any.
+template <class Error>
+YAML::Node load_yaml_map_or_throw(const std::string& text, const std::string& source, const std::string& top) {
+  std::vector<ConfigIssue> issues;
+  YAML::Node root = load_yaml_map(text, source, top, issues);
+  if (!issues.empty()) throw Error(std::move(issues));
+  return root;
+}
 
 }  // namespace bb

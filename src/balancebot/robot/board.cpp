@@ -87,9 +87,8 @@ void check_rules(const Board& b, Reporter& rep) {
 }
 
 Board load_from_text(const std::string& text, const std::string& source) {
+  YAML::Node root = load_yaml_map_or_throw<BoardError>(text, source, "sections");
   std::vector<ConfigIssue> issues;
-  YAML::Node root = load_yaml_map(text, source, "sections", issues);
-  if (!issues.empty()) throw BoardError(std::move(issues));
   Reporter rep(source, {}, issues);
   Board b;
   Loader loader(root, rep);
@@ -101,8 +100,6 @@ Board load_from_text(const std::string& text, const std::string& source) {
 }
 
 }  // namespace
-
-BoardError::BoardError(std::vector<ConfigIssue> issues) : std::runtime_error(issues_text("invalid board file", issues)), issues_(std::move(issues)) {}
 
 Board load_board_text(const std::string& yaml_text, const std::string& source_name) {
   return load_from_text(yaml_text, source_name);

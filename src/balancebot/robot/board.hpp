@@ -319,13 +319,9 @@ struct Board {
 };
 
 /// Thrown for a bad board file; what() lists every issue, one per line.
-class BoardError : public std::runtime_error {
+class BoardError : public IssuesError {
  public:
-  explicit BoardError(std::vector<ConfigIssue> issues);
-  [[nodiscard]] const std::vector<ConfigIssue>& issues() const { return issues_; }
-
- private:
-  std::vector<ConfigIssue> issues_;
+  explicit BoardError(std::vector<ConfigIssue> issues) : IssuesError("invalid board file", std::move(issues)) {}
 };
 
 /// Loads a board: `file_or_name` is a path to a YAML file or the name of a
