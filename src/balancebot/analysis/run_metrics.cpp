@@ -45,25 +45,13 @@ void PushTracker::add(const TelemetryRow& r) {
   back_.update(near, r.t - event_s_);
 }
 
-PushMetrics PushTracker::result() const {
-  PushMetrics m = m_;
-  m.return_time_s = back_.since();
-  return m;
-}
-
 PushMetrics push_metrics(const TelemetryRows& rows, double event_s) { return fed(rows, PushTracker(event_s)).result(); }
 
 void RecoveryTracker::add(const TelemetryRow& r) {
-  if (r.t < release_s_) return;
+  if (r.t < event_s_) return;
   m_.max_abs_theta_rad = std::max(m_.max_abs_theta_rad, std::abs(r.true_theta));
-  const bool up = std::abs(r.true_theta) < 0.02 && r.armed > 0.5;
-  upright_.update(up, r.t - release_s_);
-}
-
-RecoveryMetrics RecoveryTracker::result() const {
-  RecoveryMetrics m = m_;
-  m.upright_time_s = upright_.since();
-  return m;
+  const bool up = std::abs(r.true_theta) < 0.02 && r.armed > 0.5;  // upright and armed
+  back_.update(up, r.t - event_s_);
 }
 
 RecoveryMetrics recovery_metrics(const TelemetryRows& rows, double release_s) { return fed(rows, RecoveryTracker(release_s)).result(); }

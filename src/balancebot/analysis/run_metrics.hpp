@@ -57,6 +57,25 @@ class HoldTracker {
 };
 HoldMetrics hold_metrics(const TelemetryRows& rows, double from_s);
 
+/// What the push and the release trackers share: the event's time, the
+/// metrics so far, and since when (from the event) the robot has been back in
+/// the state that ends the event: result() has that time in its `Back` member.
+template <class Metrics, std::optional<double> Metrics::*Back>
+class EventTracker {
+ public:
+  explicit EventTracker(double event_s) : event_s_(event_s) {}
+  [[nodiscard]] Metrics result() const {
+    Metrics m = m_;
+    m.*Back = back_.since();
+    return m;
+  }
+
+ protected:
+  double event_s_;
+  Metrics m_;
+  HeldSince back_;
+};
+
 /// A push at `event_s`: the largest |true_theta| and |true_x - x0| after it
 /// (x0 = true_x of the last row before it) and the time from the push until the
 /// robot is back (|x - x0| < 0.02 m and |theta| < 0.02 rad) for good.
@@ -66,17 +85,13 @@ struct PushMetrics {
   double max_displacement_m = 0.0;
   std::optional<double> return_time_s;
 };
-class PushTracker {
+class PushTracker : public EventTracker<PushMetrics, &PushMetrics::return_time_s> {
  public:
-  explicit PushTracker(double event_s) : event_s_(event_s) {}
+  using EventTracker::EventTracker;
   void add(const TelemetryRow& r);
-  [[nodiscard]] PushMetrics result() const;
 
  private:
-  double event_s_;
-  PushMetrics m_;
   double x0_ = 0.0;
-  HeldSince back_;  ///< since when the robot is back, from the push
 };
 PushMetrics push_metrics(const TelemetryRows& rows, double event_s);
 
@@ -86,16 +101,10 @@ struct RecoveryMetrics {
   double max_abs_theta_rad = 0.0;
   std::optional<double> upright_time_s;
 };
-class RecoveryTracker {
+class RecoveryTracker : public EventTracker<RecoveryMetrics, &RecoveryMetrics::upright_time_s> {
  public:
-  explicit RecoveryTracker(double release_s) : release_s_(release_s) {}
+  using EventTracker::EventTracker;
   void add(const TelemetryRow& r);
-  [[nodiscard]] RecoveryMetrics result() const;
-
- private:
-  double release_s_;
-  RecoveryMetrics m_;
-  HeldSince upright_;  ///< since when the robot is upright and armed, from the release
 };
 RecoveryMetrics recovery_metrics(const TelemetryRows& rows, double release_s);
 

@@ -5,6 +5,7 @@
 /// so a directory given as a file is named as one (an ifstream opens a
 /// directory and reads nothing, which the parsers then called "empty").
 
+#include <sstream>
 #include <string>
 
 namespace bb {
@@ -21,5 +22,21 @@ struct InputFile {
 /// "cannot be opened (REASON)" or "cannot be read (REASON)". A pipe (a
 /// shell's `<(...)`, /dev/stdin) is read like a file. Never throws.
 InputFile read_input_file(const std::string& path);
+
+/// Calls `each(number, line)` for every line of `text` that holds more than
+/// spaces, tabs and CRs once its comment (from '#' to the end) is cut off:
+/// `line` without the comment, `number` counted from 1 over every line.
+template <class Each>
+void for_each_data_line(const std::string& text, Each&& each) {
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    each(number, line);
+  }
+}
 
 }  // namespace bb

@@ -11,6 +11,7 @@
 /// `tail_` (Lamport's queue with C++11 acquire/release ordering).
 
 #include <atomic>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -30,11 +31,9 @@ class SpscRing {
   explicit SpscRing(std::size_t min_capacity) {
     if (min_capacity == 0 || min_capacity > (std::size_t{1} << 30))
       throw std::invalid_argument("SpscRing: capacity must be in [1, 2^30]");
-    std::size_t c = 1;
-    while (c < min_capacity) c <<= 1;
-    capacity_ = c;
-    mask_ = c - 1;
-    slots_ = std::make_unique<T[]>(c);
+    capacity_ = std::bit_ceil(min_capacity);
+    mask_ = capacity_ - 1;
+    slots_ = std::make_unique<T[]>(capacity_);
   }
 
   [[nodiscard]] std::size_t capacity() const { return capacity_; }

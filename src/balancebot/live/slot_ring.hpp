@@ -12,6 +12,7 @@
 /// consumer frees with a release store of tail_).
 
 #include <atomic>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -36,10 +37,8 @@ class SlotRing {
       throw std::invalid_argument("SlotRing: slot count must be in [1, 2^20]");
     if (payload_bytes == 0 || payload_bytes > (std::size_t{1} << 24))
       throw std::invalid_argument("SlotRing: slot payload must be in [1, 2^24] bytes");
-    std::size_t c = 1;
-    while (c < min_slots) c <<= 1;
-    slots_ = c;
-    mask_ = c - 1;
+    slots_ = std::bit_ceil(min_slots);
+    mask_ = slots_ - 1;
     stride_ = (sizeof(Header) + payload_bytes + 15) / 16 * 16;
     storage_ = std::make_unique<unsigned char[]>(stride_ * slots_);
   }

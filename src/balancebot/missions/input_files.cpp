@@ -154,16 +154,9 @@ std::vector<Waypoint> load_waypoints(const std::string& path) {
   if (ends_with(".yaml") || ends_with(".yml")) return load_yaml_waypoints(path);
   const InputFile file = read_input_file(path);
   if (!file.ok()) throw file_error(path, 0, "the waypoint file " + file.error);
-  std::istringstream in(file.text);
   std::vector<Waypoint> out;
-  std::string line;
-  int n = 0;
   bool seen_data = false;
-  while (std::getline(in, line)) {
-    ++n;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+  for_each_data_line(file.text, [&](int n, const std::string& line) {
     std::vector<std::string> fields;
     std::stringstream ss(line);
     std::string f;
@@ -181,7 +174,7 @@ std::vector<Waypoint> load_waypoints(const std::string& path) {
     if (!numeric) {
       if (!seen_data && out.empty()) {  // a header line of names
         seen_data = true;
-        continue;
+        return;
       }
       throw file_error(path, n, "expected numbers x_m,y_m[,heading_rad], got '" + line + "'");
     }
@@ -193,7 +186,7 @@ std::vector<Waypoint> load_waypoints(const std::string& path) {
     Waypoint w{v[0], v[1]};
     if (v.size() == 3) w.heading_rad = v[2];
     out.push_back(w);
-  }
+  });
   if (out.empty()) throw file_error(path, 0, "no waypoints");
   return out;
 }

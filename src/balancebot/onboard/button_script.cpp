@@ -46,24 +46,18 @@ ButtonScriptLine parse_line(const std::vector<std::string>& f, const std::string
 }  // namespace
 
 std::vector<ButtonScriptLine> parse_button_script(const std::string& text, const std::string& source) {
-  std::istringstream in(text);
   std::vector<ButtonScriptLine> out;
-  std::string line;
-  int no = 0;
   bool first = true;
-  while (std::getline(in, line)) {
-    ++no;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    if (trim(line).empty()) continue;
+  for_each_data_line(text, [&](int no, const std::string& line) {
     const std::vector<std::string> f = fields(line);
     const bool header = first && !f.empty() && f[0] == "t_s";
     first = false;
-    if (header) continue;
+    if (header) return;
     const std::string where = source + ":" + std::to_string(no);
     const ButtonScriptLine l = parse_line(f, where);
     if (!out.empty() && l.t_s < out.back().t_s) throw ButtonScriptError(where + ": times must not decrease");
     out.push_back(l);
-  }
+  });
   if (out.empty()) throw ButtonScriptError(source + ": no button lines (expected t_s,button,level)");
   return out;
 }

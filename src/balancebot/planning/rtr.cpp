@@ -52,10 +52,7 @@ void RtrPlanner::begin_segment(SegmentKind kind, const Pose2& pose, double dista
           kind = SegmentKind::translate;
           continue;
         }
-        heading0_ = pose.psi_rad;
-        profile_ = SmoothProfile(bearing - pose.psi_rad, p_.max_yaw_rate_radps, p_.max_yaw_accel_radps2);
-        hold_heading_ = bearing;
-        hold_distance_ = distance_m;
+        begin_turn(pose, bearing, distance_m);
       } else {
         heading0_ = pose.psi_rad + wrap_angle(std::atan2(dy, dx) - pose.psi_rad);
         x0_ = pose.x_m;
@@ -78,14 +75,18 @@ void RtrPlanner::begin_segment(SegmentKind kind, const Pose2& pose, double dista
         kind = SegmentKind::face;
         continue;
       }
-      heading0_ = pose.psi_rad;
-      profile_ = SmoothProfile(target - pose.psi_rad, p_.max_yaw_rate_radps, p_.max_yaw_accel_radps2);
-      hold_heading_ = target;
-      hold_distance_ = distance_m;
+      begin_turn(pose, target, distance_m);
       return;
     }
     return;  // finished
   }
+}
+
+void RtrPlanner::begin_turn(const Pose2& pose, double target_rad, double distance_m) {
+  heading0_ = pose.psi_rad;
+  profile_ = SmoothProfile(target_rad - pose.psi_rad, p_.max_yaw_rate_radps, p_.max_yaw_accel_radps2);
+  hold_heading_ = target_rad;
+  hold_distance_ = distance_m;
 }
 
 void RtrPlanner::advance(const Pose2& pose, double distance_m, double t_s) {

@@ -73,6 +73,8 @@ class RtrPlanner {
 
  private:
   void begin_segment(SegmentKind kind, const Pose2& pose, double distance_m, double t_s);
+  /// A turn in place from the pose's heading to `target_rad` (continuous), at `distance_m`.
+  void begin_turn(const Pose2& pose, double target_rad, double distance_m);
   void advance(const Pose2& pose, double distance_m, double t_s);
 
   PlanningParams p_{};
