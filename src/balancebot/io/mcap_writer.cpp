@@ -296,8 +296,13 @@ void McapWriter::close() {
     b += m;
     group(kStatistics, {record(kStatistics, b)});
   }
-  recs.clear();
-  for (const auto& ci : chunk_indexes_) {
+  // A group of one record per index entry, its body body(entry).
+  auto index_group = [&](Op op, const auto& entries, auto body) {
+    std::vector<std::string> records;
+    for (const auto& e : entries) records.push_back(record(op, body(e)));
+    group(op, records);
+  };
+  index_group(kChunkIndex, chunk_indexes_, [&](const auto& ci) {
     std::string b, m;
     put(b, ci.start_time);
     put(b, ci.end_time);
@@ -313,11 +318,9 @@ void McapWriter::close() {
     put_str(b, zstd_ ? std::string_view("zstd") : std::string_view());
     put(b, ci.compressed_size);
     put(b, ci.size);
-    recs.push_back(record(kChunkIndex, b));
-  }
-  group(kChunkIndex, recs);
-  recs.clear();
-  for (const auto& ai : attachment_indexes_) {
+    return b;
+  });
+  index_group(kAttachmentIndex, attachment_indexes_, [](const auto& ai) {
     std::string b;
     put(b, ai.offset);
     put(b, ai.length);
@@ -326,18 +329,15 @@ void McapWriter::close() {
     put(b, ai.data_size);
     put_str(b, ai.name);
     put_str(b, ai.media_type);
-    recs.push_back(record(kAttachmentIndex, b));
-  }
-  group(kAttachmentIndex, recs);
-  recs.clear();
-  for (const auto& mi : metadata_indexes_) {
+    return b;
+  });
+  index_group(kMetadataIndex, metadata_indexes_, [](const auto& mi) {
     std::string b;
     put(b, mi.offset);
     put(b, mi.length);
     put_str(b, mi.name);
-    recs.push_back(record(kMetadataIndex, b));
-  }
-  group(kMetadataIndex, recs);
+    return b;
+  });
   const std::uint64_t summary_offset_start = offset_;
   for (const auto& g : groups) {
     std::string b;

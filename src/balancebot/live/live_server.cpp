@@ -12,6 +12,7 @@
 #define BOOST_BEAST_USE_STD_STRING_VIEW 1
 #include "balancebot/live/live_server.hpp"
 
+#include "balancebot/core/enum_names.hpp"
 #include "balancebot/core/text.hpp"
 #include "balancebot/io/embedded_files.hpp"
 #include "balancebot/io/spsc_ring.hpp"
@@ -66,14 +67,10 @@ void bump(std::atomic<std::uint64_t>& c, std::uint64_t by = 1) noexcept {
   c.store(c.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
 }
 
-const char* parameter_type_name(ParameterType t) {
-  switch (t) {
-    case ParameterType::float64: return "float64";
-    case ParameterType::boolean: return "boolean";
-    case ParameterType::float64_array: return "float64_array";
-  }
-  return "?";
-}
+constexpr EnumNames<ParameterType, 3> kParameterTypeNames{{{
+    {"float64", ParameterType::float64}, {"boolean", ParameterType::boolean}, {"float64_array", ParameterType::float64_array}}}};
+
+std::string parameter_type_name(ParameterType t) { return std::string(kParameterTypeNames.name(t)); }
 
 class WsSession;
 class HttpSession;

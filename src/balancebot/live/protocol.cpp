@@ -65,6 +65,14 @@ std::vector<std::string> string_list(const json& obj, const char* key, std::stri
   return out;
 }
 
+/// The array at obj[key], every element a u32 ("OP.KEY" and "OP.KEY[]" in the errors).
+std::vector<std::uint32_t> u32_list(const json& obj, const char* key, std::string_view op) {
+  std::vector<std::uint32_t> out;
+  const std::string what = std::string(op) + "." + key;
+  for (const auto& e : as_array(field(obj, key, op), what)) out.push_back(as_u32(e, what + "[]"));
+  return out;
+}
+
 std::optional<std::string> optional_id(const json& obj, std::string_view op) {
   const auto it = obj.find("id");
   if (it == obj.end() || it->is_null()) return std::nullopt;
@@ -231,8 +239,7 @@ ClientOp parse_client_text(std::string_view text) {
   }
   if (op == "unsubscribe") {
     Unsubscribe u;
-    for (const auto& e : as_array(field(j, "subscriptionIds", op), "unsubscribe.subscriptionIds"))
-      u.subscription_ids.push_back(as_u32(e, "unsubscribe.subscriptionIds[]"));
+    u.subscription_ids = u32_list(j, "subscriptionIds", op);
     return u;
   }
   if (op == "advertise") {
@@ -250,8 +257,7 @@ ClientOp parse_client_text(std::string_view text) {
   }
   if (op == "unadvertise") {
     ClientUnadvertise u;
-    for (const auto& e : as_array(field(j, "channelIds", op), "unadvertise.channelIds"))
-      u.channel_ids.push_back(as_u32(e, "unadvertise.channelIds[]"));
+    u.channel_ids = u32_list(j, "channelIds", op);
     return u;
   }
   if (op == "getParameters") return GetParameters{string_list(j, "parameterNames", op, false), optional_id(j, op)};

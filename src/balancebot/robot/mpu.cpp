@@ -2,6 +2,7 @@
 
 #include "balancebot/robot/sysfs.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,15 @@ std::string hex(int v) {
   return buf;
 }
 std::int16_t be16(const std::uint8_t* p) { return static_cast<std::int16_t>(static_cast<std::uint16_t>((p[0] << 8) | p[1])); }
+
+/// The full-scale select code (bits 4:3 of GYRO_CONFIG or ACCEL_CONFIG) of
+/// `value`, the i-th of the chip's four `ranges`: i << 3.
+/// @throws std::invalid_argument "`must`, got VALUE" for any other value.
+std::uint8_t full_scale_code(int value, const std::array<int, 4>& ranges, const std::string& must) {
+  for (std::size_t i = 0; i < ranges.size(); ++i)
+    if (ranges[i] == value) return static_cast<std::uint8_t>(i << 3);
+  throw std::invalid_argument(must + ", got " + std::to_string(value));
+}
 }  // namespace
 
 std::uint8_t mpu_dlpf_code(int dlpf_hz) {
@@ -33,23 +43,11 @@ std::uint8_t mpu_dlpf_code(int dlpf_hz) {
 }
 
 std::uint8_t mpu_gyro_fs_code(int range_dps) {
-  switch (range_dps) {
-    case 250: return 0 << 3;
-    case 500: return 1 << 3;
-    case 1000: return 2 << 3;
-    case 2000: return 3 << 3;
-    default: throw std::invalid_argument("gyro range must be 250, 500, 1000 or 2000 deg/s, got " + std::to_string(range_dps));
-  }
+  return full_scale_code(range_dps, {250, 500, 1000, 2000}, "gyro range must be 250, 500, 1000 or 2000 deg/s");
 }
 
 std::uint8_t mpu_accel_fs_code(int range_g) {
-  switch (range_g) {
-    case 2: return 0 << 3;
-    case 4: return 1 << 3;
-    case 8: return 2 << 3;
-    case 16: return 3 << 3;
-    default: throw std::invalid_argument("accelerometer range must be 2, 4, 8 or 16 g, got " + std::to_string(range_g));
-  }
+  return full_scale_code(range_g, {2, 4, 8, 16}, "accelerometer range must be 2, 4, 8 or 16 g");
 }
 
 std::uint8_t mpu_rate_divider(double rate_hz) {

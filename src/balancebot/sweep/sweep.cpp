@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <set>
 #include <sstream>
@@ -343,29 +344,26 @@ std::vector<SweepMetric> sweep_metrics(std::string_view scenario) {
   std::vector<SweepMetric> m = {{"fell", "/fell"}, {"fall_time_s", "/fall_time_s"}};
   const ScenarioInfo* info = find_scenario(scenario);
   if (info && info->uses_controller) m.push_back({"max_abs_true_theta_rad", "/safety_log/max_abs_true_theta_rad"});
+  // Metrics named as their summary key, found under the JSON pointer `at`.
+  const auto keys = [&m](const std::string& at, std::initializer_list<const char*> names) {
+    for (const char* k : names) m.push_back({k, at + k});
+  };
   if (scenario == "balance") {
-    m.push_back({"max_displacement_m", "/max_displacement_m"});
-    m.push_back({"rms_displacement_m", "/rms_displacement_m"});
+    keys("/", {"max_displacement_m", "rms_displacement_m"});
   } else if (scenario == "push") {
-    m.push_back({"recovered", "/recovered"});
-    m.push_back({"max_displacement_m", "/max_displacement_m"});
-    m.push_back({"return_time_s", "/return_time_s"});
+    keys("/", {"recovered", "max_displacement_m", "return_time_s"});
   } else if (scenario == "tilt-recovery") {
-    m.push_back({"recovered", "/recovered"});
-    m.push_back({"upright_time_s", "/upright_time_s"});
+    keys("/", {"recovered", "upright_time_s"});
   } else if (scenario == "square") {
-    m.push_back({"completed", "/square/completed"});
-    m.push_back({"follow_time_s", "/square/follow_time_s"});
-    m.push_back({"rms_cross_track_m", "/path/rms_cross_track_m"});
-    m.push_back({"max_cross_track_m", "/path/max_cross_track_m"});
+    keys("/square/", {"completed", "follow_time_s"});
+    keys("/path/", {"rms_cross_track_m", "max_cross_track_m"});
     m.push_back({"end_error_m", "/end_error/distance_m"});
   } else if (scenario.rfind("step-", 0) == 0) {
-    for (const char* k : {"rise_time_s", "settling_time_s", "overshoot_pct", "steady_state_error"})
-      m.push_back({k, std::string("/stepinfo/") + k});
+    keys("/stepinfo/", {"rise_time_s", "settling_time_s", "overshoot_pct", "steady_state_error"});
   } else if (scenario == "fall") {
-    m.push_back({"wheel_travel_m", "/wheel_travel_m"});
+    keys("/", {"wheel_travel_m"});
   } else if (scenario == "open-loop" || scenario == "rc") {
-    m.push_back({"distance_m", "/distance_m"});
+    keys("/", {"distance_m"});
   }
   return m;
 }

@@ -1,10 +1,10 @@
 #include "balancebot/sweep/tune.hpp"
 
+#include "balancebot/core/text.hpp"
 #include "balancebot/sim/random.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -12,17 +12,9 @@ namespace bb {
 
 namespace {
 
-std::string num17(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
-std::string num6(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+/// A value in a --set (every digit, %.17g) and in a message or a table (%.6g).
+std::string num17(double v) { return num_text(v, 17); }
+std::string num6(double v) { return num_text(v, 6); }
 
 constexpr const char* kQ = "control.lqr.q";
 
