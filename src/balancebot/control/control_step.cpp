@@ -78,12 +78,17 @@ ControlState make_control_state(const ControlConstants& c) {
 
 namespace {
 
-void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
+/// Every PID loop (balance, position, heading and the two path loops) back to rest.
+void reset_pids(ControlState& s) noexcept {
   s.d1.reset();
   s.d2.reset();
   s.d3.reset();
   s.d3_path.reset();
   s.d2_path.reset();
+}
+
+void restart_controllers(const ControlConstants& c, ControlState& s) noexcept {
+  reset_pids(s);
   s.balance_limit.restart();
   s.phi_ref_rad = s.est.est.phi_rad;
   s.phi_dot_ref_radps = 0.0;
@@ -125,11 +130,7 @@ void force_armed(const ControlConstants& c, ControlState& s) noexcept {
   s.est.bias_count = c.estimator.bias_samples;
   s.balance_limit.restart();
   s.balance_limit.skip_soft_start();
-  s.d1.reset();
-  s.d2.reset();
-  s.d3.reset();
-  s.d3_path.reset();
-  s.d2_path.reset();
+  reset_pids(s);
   s.phi_ref_rad = 0.0;
   s.psi_ref_rad = 0.0;
   s.recovering = false;

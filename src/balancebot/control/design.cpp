@@ -19,6 +19,20 @@ std::vector<std::complex<double>> sorted_eigenvalues(const Eigen::MatrixXd& M) {
   std::sort(v.begin(), v.end(), [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
   return v;
 }
+
+/// The response's sample at tick k: the state x then, the input u and the reference r.
+template <class State>
+LinearStepSample step_sample(std::size_t k, double dt, const State& x, double u, double r) {
+  LinearStepSample s;
+  s.t_s = static_cast<double>(k) * dt;
+  s.theta_rad = x(kTheta);
+  s.theta_dot_radps = x(kThetaDot);
+  s.phi_rad = x(kPhi);
+  s.phi_dot_radps = x(kPhiDot);
+  s.u = u;
+  s.reference = r;
+  return s;
+}
 }  // namespace
 
 DesignResult design(const ControllerConfig& config) {
@@ -134,15 +148,7 @@ std::vector<LinearStepSample> linear_response(const ControllerConfig& config, Co
       phi_prev = x(kPhi);
       const double r_theta = target == StepTarget::theta ? r : 0.0, r_phi = target == StepTarget::phi ? r : 0.0;
       const double u = -(K(kTheta) * (x(kTheta) - r_theta) + K(kThetaDot) * td + K(kPhi) * (x(kPhi) - r_phi) + K(kPhiDot) * pd);
-      LinearStepSample s;
-      s.t_s = static_cast<double>(k) * dt;
-      s.theta_rad = x(kTheta);
-      s.theta_dot_radps = x(kThetaDot);
-      s.phi_rad = x(kPhi);
-      s.phi_dot_radps = x(kPhiDot);
-      s.u = u;
-      s.reference = r;
-      out.push_back(s);
+      out.push_back(step_sample(k, dt, x, u, r));
       x = d.discrete.Ad * x + d.discrete.Bd * u;
     }
     return out;
@@ -150,15 +156,7 @@ std::vector<LinearStepSample> linear_response(const ControllerConfig& config, Co
   Eigen::VectorXd X = Eigen::VectorXd::Zero(A.rows());
   for (std::size_t k = 0; k < reference.size(); ++k) {
     const double r = reference[k];
-    LinearStepSample s;
-    s.t_s = static_cast<double>(k) * dt;
-    s.theta_rad = X(kTheta);
-    s.theta_dot_radps = X(kThetaDot);
-    s.phi_rad = X(kPhi);
-    s.phi_dot_radps = X(kPhiDot);
-    s.u = c.dot(X) + du * r;
-    s.reference = r;
-    out.push_back(s);
+    out.push_back(step_sample(k, dt, X, c.dot(X) + du * r, r));
     X = A * X + b * r;
   }
   return out;
