@@ -1,4 +1,5 @@
 #include "balancebot/analysis/motor_id_output.hpp"
+#include "balancebot/core/test_thrown.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,12 +11,7 @@ namespace bb {
 namespace {
 
 std::string refusal(const MotorIdRequest& req) {
-  try {
-    (void)motor_id_options(req, RobotParams{}, MotorParams{});
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "accepted";
+  return what_thrown<std::invalid_argument>([&] { (void)motor_id_options(req, RobotParams{}, MotorParams{}); }, "accepted");
 }
 
 TEST(MotorIdOutput, OptionsTakeTheConfigurationsDefaults) {

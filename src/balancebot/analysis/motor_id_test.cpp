@@ -1,4 +1,5 @@
 #include "balancebot/analysis/motor_id.hpp"
+#include "balancebot/core/test_thrown.hpp"
 #include "balancebot/core/test_temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -172,12 +173,7 @@ TEST(MotorId, CoulombTermSeparatesConstantFriction) {
 }
 
 std::string bad(const MotorLog& log, const MotorIdOptions& o) {
-  try {
-    (void)identify_motor(log, o);
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
+  return what_thrown<std::exception>([&] { (void)identify_motor(log, o); });
 }
 
 TEST(MotorId, BadInputIsNamed) {
@@ -213,26 +209,20 @@ TEST(MotorId, BadInputIsNamed) {
             std::string::npos);
 }
 
+/// What read_motor_log says of the file `path` holding `text` ("" if it reads it).
+std::string log_error(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return what_thrown<MeasurementError>([&] { (void)read_motor_log(path); });
+}
+
 TEST(MotorLogCsv, MissingColumnsAndBadNumbersAreNamed) {
   const std::string dir = test_temp_dir();
-  {
-    std::ofstream(dir + "/m1.csv") << "t,duty,voltage\n0,0,12\n";
-  }
-  try {
-    (void)read_motor_log(dir + "/m1.csv");
-    FAIL();
-  } catch (const MeasurementError& e) {
-    EXPECT_NE(std::string(e.what()).find("m1.csv:1: missing column(s) 'current', 'encoder'"), std::string::npos) << e.what();
-  }
-  {
-    std::ofstream(dir + "/m2.csv") << "t,duty,voltage,current,encoder\n0,0,12,0,0\n0.01,0.1,12,abc,0\n";
-  }
-  try {
-    (void)read_motor_log(dir + "/m2.csv");
-    FAIL();
-  } catch (const MeasurementError& e) {
-    EXPECT_NE(std::string(e.what()).find("m2.csv:3: column 'current': not a number ('abc')"), std::string::npos) << e.what();
-  }
+  const std::string m1 = log_error(dir + "/m1.csv", "t,duty,voltage\n0,0,12\n");
+  ASSERT_FALSE(m1.empty());
+  EXPECT_NE(m1.find("m1.csv:1: missing column(s) 'current', 'encoder'"), std::string::npos) << m1;
+  const std::string m2 = log_error(dir + "/m2.csv", "t,duty,voltage,current,encoder\n0,0,12,0,0\n0.01,0.1,12,abc,0\n");
+  ASSERT_FALSE(m2.empty());
+  EXPECT_NE(m2.find("m2.csv:3: column 'current': not a number ('abc')"), std::string::npos) << m2;
   {
     std::ofstream(dir + "/m3.csv") << "# bench run\nencoder, current ,voltage,duty,t\n";
     for (int k = 0; k < 12; ++k) std::ofstream(dir + "/m3.csv", std::ios::app) << k * 3 << ",0.01,+12," << 0.5 << "," << k * 0.01 << "\n";

@@ -1,4 +1,5 @@
 #include "balancebot/analysis/numeric_csv.hpp"
+#include "balancebot/core/test_thrown.hpp"
 #include "balancebot/core/test_temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -9,12 +10,7 @@ namespace bb {
 namespace {
 
 std::string error_of(const std::string& text) {
-  try {
-    (void)parse_numeric_csv(text, "bench.csv", {"t", "duty"});
-  } catch (const MeasurementError& e) {
-    return e.what();
-  }
-  return "";
+  return what_thrown<MeasurementError>([&] { (void)parse_numeric_csv(text, "bench.csv", {"t", "duty"}); });
 }
 
 TEST(NumericCsv, AColumnGivenTwiceIsRefusedNamingBoth) {

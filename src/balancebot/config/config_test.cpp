@@ -1,6 +1,7 @@
 /// One test per kind of bad configuration (issue 2, item 2): each checks that the message
 /// names the key and the reason, and the file and line where a file is involved.
 #include "balancebot/config/config.hpp"
+#include "balancebot/core/test_line_edit.hpp"
 #include "balancebot/core/test_temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -49,22 +50,10 @@ std::vector<ConfigIssue> text_issues(const std::string& yaml) {
 
 /// The seed robot's YAML with the line holding `needle` replaced by `replacement` (or removed).
 std::string seed_with(const std::string& needle, const std::string& replacement, int* line_out = nullptr) {
-  std::istringstream in(dump_config_yaml(Config{}));
-  std::string out, line;
-  int n = 0;
-  bool found = false;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!found && line.find(needle) != std::string::npos) {
-      found = true;
-      if (line_out) *line_out = n;
-      if (!replacement.empty()) out += replacement + "\n";
-      continue;
-    }
-    out += line + "\n";
-  }
-  EXPECT_TRUE(found) << needle;
-  return out;
+  const LineEdit e = replace_line(dump_config_yaml(Config{}), needle, replacement);
+  EXPECT_TRUE(e.found) << needle;
+  if (line_out) *line_out = e.line;
+  return e.text;
 }
 
 /// Exactly one issue, on `key`, whose reason contains `reason`.

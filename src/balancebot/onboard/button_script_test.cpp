@@ -1,6 +1,7 @@
 // The PIL button script: its lines, the level at any time, and each mistake
 // named with file and line.
 #include "balancebot/onboard/button_script.hpp"
+#include "balancebot/core/test_thrown.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,12 +9,7 @@ namespace bb {
 namespace {
 
 std::string error_of(const std::string& text) {
-  try {
-    (void)parse_button_script(text, "buttons.csv");
-  } catch (const ButtonScriptError& e) {
-    return e.what();
-  }
-  return "";
+  return what_thrown<ButtonScriptError>([&] { (void)parse_button_script(text, "buttons.csv"); });
 }
 
 TEST(ButtonScript, LevelsOverTime) {

@@ -1,6 +1,7 @@
 // The service file (docs/service.md): defaults, every key read, and each
 // mistake named with file, line, key and reason before anything runs.
 #include "balancebot/onboard/service_file.hpp"
+#include "balancebot/core/test_thrown.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,12 +12,7 @@ namespace bb {
 namespace {
 
 std::string error_of(const std::string& text) {
-  try {
-    (void)parse_service_file(text, "service.yaml");
-  } catch (const ServiceFileError& e) {
-    return e.what();
-  }
-  return "";
+  return what_thrown<ServiceFileError>([&] { (void)parse_service_file(text, "service.yaml"); });
 }
 
 TEST(ServiceFile, DefaultsWithOnlyTheConfiguration) {

@@ -1,4 +1,5 @@
 #include "balancebot/report/report_input.hpp"
+#include "balancebot/core/test_thrown.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,12 +25,8 @@ ReportRun run_of(int rows) {
 
 /// check_report_run's message for `run`, or "" when it is accepted.
 std::string refusal(const ReportRun& run, bool mcap = false) {
-  try {
-    check_report_run(run, mcap ? "r.mcap" : "r/telemetry.csv", mcap, "r/summary.json");
-  } catch (const ReportInputError& e) {
-    return e.what();
-  }
-  return "";
+  return what_thrown<ReportInputError>(
+      [&] { check_report_run(run, mcap ? "r.mcap" : "r/telemetry.csv", mcap, "r/summary.json"); });
 }
 
 TEST(ReportInput, AcceptsAGoodRun) { EXPECT_EQ(refusal(run_of(100)), ""); }

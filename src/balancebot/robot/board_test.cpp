@@ -1,10 +1,9 @@
 /// Board file: the built-in boards load; every kind of bad board file is
 /// refused with file, line, key and reason.
 #include "balancebot/robot/board.hpp"
+#include "balancebot/core/test_line_edit.hpp"
 
 #include <gtest/gtest.h>
-
-#include <sstream>
 
 namespace bb {
 namespace {
@@ -19,24 +18,12 @@ std::vector<ConfigIssue> issues_of(const std::string& yaml) {
   return {};
 }
 
-/// The 5.x board with the line holding `needle` replaced; `line_out` gets its number.
+/// The 5.x board with the line holding `needle` replaced (or removed); `line_out` gets its number.
 std::string board_with(const std::string& needle, const std::string& replacement, int* line_out = nullptr) {
-  std::istringstream in(builtin_board_yaml("bbblue-5x"));
-  std::string out, line;
-  int n = 0;
-  bool found = false;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!found && line.find(needle) != std::string::npos) {
-      found = true;
-      if (line_out) *line_out = n;
-      out += replacement + "\n";
-      continue;
-    }
-    out += line + "\n";
-  }
-  EXPECT_TRUE(found) << needle;
-  return out;
+  const LineEdit e = replace_line(builtin_board_yaml("bbblue-5x"), needle, replacement);
+  EXPECT_TRUE(e.found) << needle;
+  if (line_out) *line_out = e.line;
+  return e.text;
 }
 
 TEST(Board, BuiltinBoardsLoad) {

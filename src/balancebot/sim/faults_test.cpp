@@ -1,4 +1,5 @@
 #include "balancebot/sim/faults.hpp"
+#include "balancebot/core/test_thrown.hpp"
 
 #include "balancebot/sim/simulator.hpp"
 
@@ -9,6 +10,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 namespace bb {
 namespace {
@@ -18,12 +20,7 @@ using ::testing::StartsWith;
 
 /// The message parse_fault throws for `text` ("" if it accepts it).
 std::string fault_error(const std::string& text) {
-  try {
-    parse_fault(text);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
+  return what_thrown<std::invalid_argument>([&] { parse_fault(text); });
 }
 
 TEST(ParseFault, ReadsEveryField) {
@@ -63,16 +60,20 @@ TEST(ParseFault, RefusesAHugeEncoderJumpNamingTheFaultAndTheRange) {
 }
 
 TEST(ParseFault, RefusesEveryOtherNumberOutOfRange) {
-  EXPECT_THAT(fault_error("imu-dropout@-1"), HasSubstr("imu-dropout start time must be >= 0 and <= 1000000 s, got -1"));
-  EXPECT_THAT(fault_error("imu-dropout@1e7"), HasSubstr("start time must be >= 0 and <= 1000000 s, got 10000000"));
-  EXPECT_THAT(fault_error("imu-nan@1:-0.5"), HasSubstr("imu-nan duration must be >= 0 and <= 1000000 s, got -0.5"));
-  EXPECT_THAT(fault_error("imu-nan@1:1e9"), HasSubstr("duration must be >= 0 and <= 1000000 s"));
-  EXPECT_THAT(fault_error("push@1::11"), HasSubstr("push value must be >= -10 and <= 10 N s, got 11"));
-  EXPECT_THAT(fault_error("push@1::-1e20"), HasSubstr("push value must be >= -10 and <= 10 N s"));
-  EXPECT_THAT(fault_error("motor-left-weak@1:0:1.5"), HasSubstr("motor-left-weak value must be >= 0 and <= 1, got 1.5"));
-  EXPECT_THAT(fault_error("motor-right-weak@1:0:-0.1"), HasSubstr("motor-right-weak value must be >= 0 and <= 1"));
-  EXPECT_THAT(fault_error("battery-sag@1:0:-1"), HasSubstr("battery-sag value must be >= 0 and <= 100 V, got -1"));
-  EXPECT_THAT(fault_error("battery-sag@1:0:1e6"), HasSubstr("<= 100 V"));
+  // Each fault, and what its refusal says.
+  const std::pair<const char*, const char*> cases[] = {
+      {"imu-dropout@-1", "imu-dropout start time must be >= 0 and <= 1000000 s, got -1"},
+      {"imu-dropout@1e7", "start time must be >= 0 and <= 1000000 s, got 10000000"},
+      {"imu-nan@1:-0.5", "imu-nan duration must be >= 0 and <= 1000000 s, got -0.5"},
+      {"imu-nan@1:1e9", "duration must be >= 0 and <= 1000000 s"},
+      {"push@1::11", "push value must be >= -10 and <= 10 N s, got 11"},
+      {"push@1::-1e20", "push value must be >= -10 and <= 10 N s"},
+      {"motor-left-weak@1:0:1.5", "motor-left-weak value must be >= 0 and <= 1, got 1.5"},
+      {"motor-right-weak@1:0:-0.1", "motor-right-weak value must be >= 0 and <= 1"},
+      {"battery-sag@1:0:-1", "battery-sag value must be >= 0 and <= 100 V, got -1"},
+      {"battery-sag@1:0:1e6", "<= 100 V"},
+  };
+  for (const auto& [fault, says] : cases) EXPECT_THAT(fault_error(fault), HasSubstr(says)) << fault;
 }
 
 TEST(ParseFault, RefusesNonNumbersAndMeaninglessFields) {

@@ -4,6 +4,7 @@
 // thread (std::terminate: the whole run aborted); found by fuzz/live_fuzz.cpp's
 // review, kept here as the regression test.
 #include "balancebot/station/station.hpp"
+#include "balancebot/core/test_thrown.hpp"
 
 #include "balancebot/live/ws_test_client.hpp"
 
@@ -21,12 +22,7 @@ namespace {
 using K = StationCommand::Kind;
 
 std::string refusal(std::uint32_t topic, const std::string& payload) {
-  try {
-    (void)parse_station_command(topic, payload);
-  } catch (const StationCommandError& e) {
-    return e.what();
-  }
-  return "accepted";
+  return what_thrown<StationCommandError>([&] { (void)parse_station_command(topic, payload); }, "accepted");
 }
 
 TEST(StationCommand, TopicsAreTheDocumentedOnesInOrder) {
