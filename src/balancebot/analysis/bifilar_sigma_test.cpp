@@ -3,6 +3,7 @@
 // not the formula), and the reported errors of the period and the inertia match
 // the scatter of the estimates over seeded noisy traces.
 #include "balancebot/analysis/bifilar.hpp"
+#include "balancebot/analysis/test_spread.hpp"
 
 #include "balancebot/model/bifilar_pendulum.hpp"
 
@@ -28,20 +29,12 @@ TEST(BifilarUncertainty, InertiaErrorIsThePeriodErrorPropagated) {
   }
 }
 
-struct Spread {
-  double mean = 0.0, sd = 0.0, reported = 0.0;
-};
-
+/// The spread of f(0) ... f(n - 1).
 template <class F>
 Spread spread(int n, F&& f) {
   std::vector<MeasuredValue> v;
   for (int i = 0; i < n; ++i) v.push_back(f(i));
-  Spread s;
-  for (const auto& x : v) s.mean += x.value / n, s.reported += x.std_error / n;
-  double ss = 0.0;
-  for (const auto& x : v) ss += (x.value - s.mean) * (x.value - s.mean);
-  s.sd = std::sqrt(ss / (n - 1));
-  return s;
+  return spread(v);
 }
 
 TEST(BifilarUncertainty, ReportedErrorsMatchTheScatterOverSeededTraces) {
@@ -66,9 +59,9 @@ TEST(BifilarUncertainty, ReportedErrorsMatchTheScatterOverSeededTraces) {
   const Spread exact = spread(runs, [&](int i) { return bifilar_inertia_exact(kGeo, fits[static_cast<std::size_t>(i)]); });
   // 40 runs: the sample standard deviation is known to about 11 %; accept [0.6, 1.7].
   for (const auto& [name, s] : {std::pair{"period", period}, std::pair{"inertia", inertia}, std::pair{"exact inertia", exact}}) {
-    const double ratio = s.reported / s.sd;
-    EXPECT_GT(ratio, 0.6) << name << ": reported " << s.reported << ", scatter " << s.sd;
-    EXPECT_LT(ratio, 1.7) << name << ": reported " << s.reported << ", scatter " << s.sd;
+    const double ratio = s.mean_reported / s.sd;
+    EXPECT_GT(ratio, 0.6) << name << ": reported " << s.mean_reported << ", scatter " << s.sd;
+    EXPECT_LT(ratio, 1.7) << name << ": reported " << s.mean_reported << ", scatter " << s.sd;
   }
   EXPECT_NEAR(exact.mean / p.inertia_kgm2, 1.0, 5 * exact.sd / std::sqrt(runs) / p.inertia_kgm2 + 2e-4);
 }

@@ -6,6 +6,7 @@
 // a covariance not scaled by the data's errors, reports errors thousands of
 // times too large (or small) and fails here.
 #include "balancebot/analysis/motor_id.hpp"
+#include "balancebot/analysis/test_spread.hpp"
 
 #include <gtest/gtest.h>
 
@@ -58,20 +59,6 @@ MotorLog closed_form_log(const Motor& m, const std::vector<std::pair<double, dou
     t += T;
   }
   return log;
-}
-
-struct Spread {
-  double mean = 0.0, sd = 0.0, mean_reported = 0.0;
-};
-
-Spread spread(const std::vector<MeasuredValue>& v) {
-  Spread s;
-  const double n = static_cast<double>(v.size());
-  for (const auto& x : v) s.mean += x.value / n, s.mean_reported += x.std_error / n;
-  double ss = 0.0;
-  for (const auto& x : v) ss += (x.value - s.mean) * (x.value - s.mean);
-  s.sd = std::sqrt(ss / (n - 1));
-  return s;
 }
 
 TEST(MotorIdUncertainty, ReportedStandardErrorsMatchTheScatterOverSeededRuns) {

@@ -2,6 +2,7 @@
 // a plausible channel set is ids 0..n-1 with n >= 2, so a two-channel radio is
 // detected and decoded, and a single channel is not enough to tell the resolution.
 #include "balancebot/robot/dsm.hpp"
+#include "balancebot/robot/test_dsm_frames.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,15 +11,7 @@
 namespace bb {
 namespace {
 
-using Frame = std::array<std::uint8_t, kDsmFrameBytes>;
-
-constexpr double kByteS = 10.0 / 115200.0;
-
-DsmResult feed_frame(DsmParser& p, const Frame& f, double t0) {
-  DsmResult r = DsmResult::kIncomplete;
-  for (int i = 0; i < kDsmFrameBytes; ++i) r = p.feed(f[static_cast<std::size_t>(i)], t0 + i * kByteS);
-  return r;
-}
+using namespace dsm_test;
 
 TEST(DsmChannelCount, TwoChannelsAreDetectedAndDecoded) {
   DsmParser p;

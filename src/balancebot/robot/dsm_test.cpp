@@ -1,6 +1,7 @@
 #include "balancebot/robot/dsm.hpp"
 
 #include "balancebot/robot/dsm_calibration_file.hpp"
+#include "balancebot/robot/test_dsm_frames.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,17 +10,7 @@
 namespace bb {
 namespace {
 
-using Frame = std::array<std::uint8_t, kDsmFrameBytes>;
-
-constexpr double kByteS = 10.0 / 115200.0;  // 8N1: 10 bits per byte = 86.8 us
-constexpr double kFrame11msS = 0.011;
-
-/// Feeds a frame byte by byte at wire speed starting at t0; returns the result of the last byte.
-DsmResult feed_frame(DsmParser& p, const Frame& f, double t0) {
-  DsmResult r = DsmResult::kIncomplete;
-  for (int i = 0; i < kDsmFrameBytes; ++i) r = p.feed(f[static_cast<std::size_t>(i)], t0 + i * kByteS);
-  return r;
-}
+using namespace dsm_test;
 
 std::vector<DsmChannelValue> six_channels() {
   // Counts chosen so every bit pattern differs: throttle low, sticks around centre.
@@ -94,7 +85,7 @@ TEST(DsmParser, SyncsOnTheGapAfterStartingMidFrame) {
   EXPECT_EQ(p.feed(f[0], t), DsmResult::kRejected);
   EXPECT_EQ(p.last_reject(), DsmReject::kShort);
   for (int i = 1; i < 16; ++i) p.feed(f[static_cast<std::size_t>(i)], t + i * kByteS);
-  for (int i = 0; i < 4; ++i) feed_frame(p, f, t += kFrame11msS);
+  feed_frames(p, f, 4, t);
   EXPECT_EQ(p.stats().frames, 1u);
   EXPECT_EQ(p.channels()[1], 1100);
 }
@@ -113,7 +104,7 @@ class DsmBadFrames : public ::testing::Test {
  protected:
   void SetUp() override {
     good_ = encode_dsm_frame(six_channels(), DsmResolution::k2048);
-    for (int i = 0; i < 5; ++i) feed_frame(p_, good_, t_ += kFrame11msS);
+    feed_frames(p_, good_, 5, t_);
     ASSERT_EQ(p_.stats().frames, 1u);
   }
   /// Feeds `f` and checks it is refused for `why` and changed no channel.
@@ -179,13 +170,13 @@ TEST(DsmParser, RedetectsAfterSilence) {
   DsmParser p;
   double t = 0.0;
   const Frame f2048 = encode_dsm_frame(six_channels(), DsmResolution::k2048);
-  for (int i = 0; i < 5; ++i) feed_frame(p, f2048, t += kFrame11msS);
+  feed_frames(p, f2048, 5, t);
   ASSERT_EQ(p.resolution(), DsmResolution::k2048);
   // The radio was re-bound in 1024 mode: after more than redetect_after_s of
   // silence the parser detects again instead of misreading the new frames.
   t += 2.0;
   const Frame f1024 = encode_dsm_frame(six_channels(), DsmResolution::k1024, {0, 0x01});
-  for (int i = 0; i < 5; ++i) feed_frame(p, f1024, t += 0.022);
+  feed_frames(p, f1024, 5, t, 0.022);
   EXPECT_EQ(p.resolution(), DsmResolution::k1024);
   EXPECT_EQ(p.channels()[1], 1100);
 }
@@ -196,9 +187,7 @@ TEST(DsmParser, UndetectableFramesAreRejectedAndDetectionRestarts) {
   const std::vector<DsmChannelValue> odd = {{0, 100}, {5, 100}};
   const Frame f = encode_dsm_frame(odd, DsmResolution::k2048, {0, 0x37});
   double t = 0.0;
-  DsmResult last = DsmResult::kIncomplete;
-  for (int i = 0; i < 4; ++i) last = feed_frame(p, f, t += kFrame11msS);
-  EXPECT_EQ(last, DsmResult::kRejected);
+  EXPECT_EQ(feed_frames(p, f, 4, t), DsmResult::kRejected);
   EXPECT_EQ(p.last_reject(), DsmReject::kUndetectable);
   EXPECT_EQ(p.resolution(), DsmResolution::kUnknown);
   EXPECT_EQ(p.stats().detect_failures, 1u);

@@ -4,6 +4,7 @@
 // nothing (only the back-EMF brakes), and it agrees with the torque and current
 // the plant's rates use.
 #include "balancebot/sim/plant.hpp"
+#include "balancebot/sim/test_plant_inputs.hpp"
 
 #include "balancebot/config/config.hpp"
 
@@ -13,14 +14,6 @@
 
 namespace bb {
 namespace {
-
-DriveInput driven(double duty, double volts) {
-  DriveInput in;
-  in.duty_left = in.duty_right = duty;
-  in.enabled = true;
-  in.voltage_left_v = in.voltage_right_v = volts;
-  return in;
-}
 
 TEST(PlantMotorTorque, StallTorqueAndNoLoadSpeedOfTheConfiguredMotors) {
   const Config cfg;

@@ -1,4 +1,5 @@
 #include "balancebot/sim/plant.hpp"
+#include "balancebot/sim/test_plant_inputs.hpp"
 
 #include "balancebot/model/planar_model.hpp"
 
@@ -25,14 +26,6 @@ PlantState from_planar(const State4& x) {
 State4 planar_part(const PlantState& d) {
   return {d.theta_rad, d.theta_dot_radps, 0.5 * (d.phi_left_rad + d.phi_right_rad),
           0.5 * (d.phi_left_dot_radps + d.phi_right_dot_radps)};
-}
-
-DriveInput driven(double u, double volts) {
-  DriveInput in;
-  in.duty_left = in.duty_right = u;
-  in.enabled = true;
-  in.voltage_left_v = in.voltage_right_v = volts;
-  return in;
 }
 
 TEST(Plant, EqualWheelsReduceExactlyToThePlanarModel) {
@@ -98,9 +91,7 @@ TEST(Plant, EnergyIsConservedWithMotorsDisconnectedAndNoFriction) {
 
 TEST(Plant, EqualDutyDrivesAStraightLineOppositeDutyTurnsInPlace) {
   // Identical motors on both sides.
-  Config cfg = load_config("", {"motors.right.resistance_ohm=6.1", "motors.right.torque_constant_nm_per_a=0.278",
-                                "motors.right.friction_nms_per_rad=2.82e-5", "motors.right.stall_torque_nm=0.56",
-                                "motors.right.no_load_speed_radps=42.76"});
+  Config cfg = load_config("", equal_motor_sets());
   const Plant plant(plant_config(cfg));
   {
     PlantState s;
@@ -158,9 +149,9 @@ namespace {
 
 Config with_backlash(double b) {
   // Identical motors, so that turning in place keeps the body exactly upright.
-  return load_config("", {"sim.drive.backlash_rad=" + std::to_string(b), "motors.right.resistance_ohm=6.1",
-                          "motors.right.torque_constant_nm_per_a=0.278", "motors.right.friction_nms_per_rad=2.82e-5",
-                          "motors.right.stall_torque_nm=0.56", "motors.right.no_load_speed_radps=42.76"});
+  std::vector<std::string> sets = {"sim.drive.backlash_rad=" + std::to_string(b)};
+  for (const auto& s : equal_motor_sets()) sets.push_back(s);
+  return load_config("", sets);
 }
 
 DriveInput turning(double u) {

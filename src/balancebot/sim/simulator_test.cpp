@@ -1,4 +1,5 @@
 #include "balancebot/sim/simulator.hpp"
+#include "balancebot/sim/test_plant_inputs.hpp"
 
 #include "balancebot/model/planar_model.hpp"
 #include "balancebot/sim/faults.hpp"
@@ -24,11 +25,13 @@ SimOptions ideal() {
   return o;
 }
 
-/// Identical motors on both sides (the left one of Table III).
-std::vector<std::string> equal_motors() {
-  return {"motors.right.resistance_ohm=6.1", "motors.right.torque_constant_nm_per_a=0.278",
-          "motors.right.friction_nms_per_rad=2.82e-5", "motors.right.stall_torque_nm=0.56",
-          "motors.right.no_load_speed_radps=42.76"};
+/// Released at 0.5 rad and left to fall, 2 s at the most; whether it lies on the ground.
+bool fall_over(Simulator& sim) {
+  PlantState init;
+  init.theta_rad = 0.5;
+  sim.reset(init);
+  for (int i = 0; i < 200 && !sim.fallen(); ++i) sim.advance(0.01);
+  return sim.fallen();
 }
 
 struct Stats {
@@ -59,11 +62,7 @@ TEST(SimulatorSensors, UprightAtRestReadsGravityOnZ) {
 
 TEST(SimulatorSensors, LyingOnTheGroundReadsTiltedGravity) {
   Simulator sim(PlantConfig{}, ideal());
-  PlantState init;
-  init.theta_rad = 0.5;
-  sim.reset(init);
-  for (int i = 0; i < 200 && !sim.fallen(); ++i) sim.advance(0.01);
-  ASSERT_TRUE(sim.fallen());
+  ASSERT_TRUE(fall_over(sim));
   const double th = Config{}.sim.ground_contact_angle_rad;
   const SensorSample s = sim.sample();
   // At rest, specific force is +g up; in the body frame (x forward tilted down
@@ -78,11 +77,7 @@ TEST(SimulatorFall, LyingTheWheelsSpinUpToTheMotorsSteadySpeedAndTheBodyStaysPut
   // speed where the motor torque balances its damping:
   //   (tau_s / V_nom) d V = (tau_s / omega_NL) w  ->  w = d omega_NL at V = V_nom.
   Simulator sim(PlantConfig{}, ideal());
-  PlantState init;
-  init.theta_rad = 0.5;
-  sim.reset(init);
-  for (int i = 0; i < 200 && !sim.fallen(); ++i) sim.advance(0.01);
-  ASSERT_TRUE(sim.fallen());
+  ASSERT_TRUE(fall_over(sim));
   const GroundTruth g0 = sim.truth();
   const SensorSample s0 = sim.sample();
   sim.command(ActuatorCommand{0.5, -0.25, true});
@@ -135,7 +130,7 @@ TEST(SimulatorSensors, TurningInPlaceTheImuFeelsCentripetalAcceleration) {
   // IMU 5 cm ahead of the axle: turning at yaw rate w about the axle midpoint,
   // it accelerates w^2 x 0.05 m/s^2 towards the axis (backwards in the body
   // frame); gyro z reads w.
-  Config cfg = seed_with(equal_motors());
+  Config cfg = seed_with(equal_motor_sets());
   cfg.sim.imu.offset_x_m = 0.05;
   cfg.sim.imu.offset_z_m = 0.0;
   Simulator turn(plant_config(cfg), ideal());
@@ -223,7 +218,7 @@ TEST(SimulatorSensors, QuantisationIsSixteenBitsOverTheFullScale) {
 }
 
 TEST(SimulatorSensors, ReadingsSaturateAtTheFullScale) {
-  Config cfg = seed_with(equal_motors());
+  Config cfg = seed_with(equal_motor_sets());
   cfg.sim.imu.gyro_full_scale_radps = 0.5;
   cfg.sim.imu.accel_full_scale_mps2 = 5.0;
   Simulator sim(plant_config(cfg), SimOptions{});
@@ -263,7 +258,7 @@ TEST(SimulatorSensors, BiasRandomWalkGrowsWithTheSquareRootOfTime) {
 }
 
 TEST(SimulatorFaults, EachFaultActsAndShowsItsBit) {
-  Config cfg = seed_with(equal_motors());
+  Config cfg = seed_with(equal_motor_sets());
   SimOptions o;
   o.sensor_errors = false;
   Simulator sim(plant_config(cfg), o);
@@ -312,7 +307,7 @@ TEST(SimulatorFaults, EachFaultActsAndShowsItsBit) {
 
 TEST(SimulatorFaults, AFailedMotorTurnsTheRobotAWeakOneSlowsItsWheel) {
   auto run = [](const char* fault) {
-    Simulator sim(plant_config(seed_with(equal_motors())), ideal());
+    Simulator sim(plant_config(seed_with(equal_motor_sets())), ideal());
     if (fault) sim.schedule(parse_fault(fault));
     sim.command({0.2, 0.2, true});
     for (int i = 0; i < 20; ++i) sim.advance(0.01);
@@ -346,7 +341,7 @@ TEST(SimulatorFaults, PushChangesThePitchRateAtItsTick) {
 TEST(SimulatorDrive, CoulombFrictionLowersTheSteadyTurnRate) {
   // Turning in place the wheels settle where drive balances the losses:
   // g u V - beta w - tau_c tanh(w / 0.05) = 0, with w >> 0.05: w = (g u V - tau_c) / beta.
-  Config cfg = seed_with(equal_motors());
+  Config cfg = seed_with(equal_motor_sets());
   cfg.sim.drive.coulomb_friction_nm = 0.02;
   Simulator sim(plant_config(cfg), ideal());
   sim.command({-0.5, 0.5, true});
@@ -358,7 +353,7 @@ TEST(SimulatorDrive, CoulombFrictionLowersTheSteadyTurnRate) {
 }
 
 TEST(SimulatorDrive, DutyInsideTheDeadbandDoesNothing) {
-  Config cfg = seed_with(equal_motors());
+  Config cfg = seed_with(equal_motor_sets());
   cfg.sim.drive.deadband_duty = 0.1;
   Simulator sim(plant_config(cfg), ideal());
   sim.command({0.05, -0.09, true});
@@ -393,7 +388,7 @@ TEST(SimulatorBreakdown, AStateThatIsNotFiniteOrFasterThanARobotIsHeldAndFlagged
 }
 
 TEST(SimulatorBattery, InternalResistanceSagsUnderLoadAndTheChargeRunsDown) {
-  Config cfg = seed_with(equal_motors());
+  Config cfg = seed_with(equal_motor_sets());
   cfg.sim.battery.internal_resistance_ohm = 0.5;
   cfg.sim.battery.capacity_ah = 0.0005;  // 1.8 C
   cfg.sim.battery.empty_voltage_v = 9.0;
