@@ -32,6 +32,11 @@ class Pty {
   void write_frame(const std::array<std::uint8_t, kDsmFrameBytes>& f) {
     ASSERT_EQ(::write(master_, f.data(), f.size()), static_cast<ssize_t>(f.size()));
   }
+  /// A frame, and 2 ms for it to reach the slave side before the receiver reads.
+  void deliver_frame(const std::array<std::uint8_t, kDsmFrameBytes>& f) {
+    write_frame(f);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   void close_master() {
     if (master_ >= 0) ::close(master_);
     master_ = -1;
@@ -48,6 +53,33 @@ std::array<std::uint8_t, kDsmFrameBytes> frame_with(std::uint16_t elevator, std:
   const std::vector<DsmChannelValue> ch = {{0, 338}, {1, aileron}, {2, elevator}, {3, 1024}, {4, 1710}, {5, 338}};
   return encode_dsm_frame(ch, r, {0x00, r == DsmResolution::k2048 ? std::uint8_t{0xB2} : std::uint8_t{0x01}});
 }
+
+/// A receiver on `pty` without its reader thread: poll() reads the port and stamps bytes with its now_s.
+DsmReceiverConfig polled_on(const Pty& pty) {
+  DsmReceiverConfig cfg;
+  cfg.device = pty.name();
+  cfg.reader_thread = false;
+  return cfg;
+}
+
+/// A polled receiver on a pty of its own, and the channels its polls fill.
+struct PolledReceiver {
+  Pty pty;
+  DsmReceiver rx{polled_on(pty)};
+  std::array<double, kRcChannels> ch{};
+
+  /// `n` frames `f`, 11 ms apart on the caller's clock from `t` on, each polled
+  /// for as it arrives (so each poll sees exactly one); what each poll said. `t`
+  /// ends 11 ms past the last poll.
+  std::vector<bool> deliver(const std::array<std::uint8_t, kDsmFrameBytes>& f, int n, double& t) {
+    std::vector<bool> valid;
+    for (int i = 0; i < n; ++i, t += 0.011) {
+      pty.deliver_frame(f);
+      valid.push_back(rx.poll(ch, t));
+    }
+    return valid;
+  }
+};
 
 TEST(DsmUart, ConfiguresThePortRaw115200_8N1) {
   Pty pty;
@@ -80,23 +112,15 @@ TEST(DsmUart, RefusesMissingDevicesAndNonTerminals) {
 }
 
 TEST(DsmReceiver, SynchronousPollDecodesNormalisesAndTimesOut) {
-  Pty pty;
-  DsmReceiverConfig cfg;
-  cfg.device = pty.name();
-  cfg.reader_thread = false;  // poll() reads the port and stamps bytes with its now_s
-  DsmReceiver rx(cfg);
-  std::array<double, kRcChannels> ch{};
-  // Each poll sees exactly one frame, 11 ms apart on the caller's clock.
+  PolledReceiver p;
+  auto& [pty, rx, ch] = p;
   double t = 10.0;
-  for (int i = 0; i < 4; ++i, t += 0.011) {
-    pty.write_frame(frame_with(1024, 1024));
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    EXPECT_FALSE(rx.poll(ch, t)) << "still detecting the resolution, frame " << i;
-  }
+  const std::vector<bool> detecting = p.deliver(frame_with(1024, 1024), 4, t);
+  for (std::size_t i = 0; i < detecting.size(); ++i)
+    EXPECT_FALSE(detecting[i]) << "still detecting the resolution, frame " << i;
   // Default calibration 338 / 1024 / 1710: elevator 1367 -> (1367-1024)/(1710-1024) = 0.5;
   // aileron 681 -> (681-1024)/(1024-338) = -0.5.
-  pty.write_frame(frame_with(1367, 681));
-  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  pty.deliver_frame(frame_with(1367, 681));
   ASSERT_TRUE(rx.poll(ch, t));
   EXPECT_DOUBLE_EQ(ch[kRcThrottle], 0.5);  // default map: throttle <- elevator (id 2)
   EXPECT_DOUBLE_EQ(ch[kRcTurn], -0.5);     // turn <- aileron (id 1)
@@ -107,8 +131,7 @@ TEST(DsmReceiver, SynchronousPollDecodesNormalisesAndTimesOut) {
   EXPECT_FALSE(rx.poll(ch, t + 0.31));
   for (double v : ch) EXPECT_EQ(v, 0.0);
   // Frames again: the link comes back.
-  pty.write_frame(frame_with(1024, 1024));
-  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  pty.deliver_frame(frame_with(1024, 1024));
   EXPECT_TRUE(rx.poll(ch, t + 0.4));
   EXPECT_DOUBLE_EQ(ch[kRcThrottle], 0.0);
 }
@@ -142,18 +165,10 @@ TEST(DsmReceiver, ReaderThreadSyncsRealTimeFramesOfBothResolutions) {
 }
 
 TEST(DsmReceiver, ClosedPortMeansNoLink) {
-  Pty pty;
-  DsmReceiverConfig cfg;
-  cfg.device = pty.name();
-  cfg.reader_thread = false;
-  DsmReceiver rx(cfg);
-  std::array<double, kRcChannels> ch{};
+  PolledReceiver p;
+  auto& [pty, rx, ch] = p;
   double t = 0.0;
-  for (int i = 0; i < 6; ++i, t += 0.011) {
-    pty.write_frame(frame_with(1367, 681));
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    rx.poll(ch, t);
-  }
+  (void)p.deliver(frame_with(1367, 681), 6, t);
   ASSERT_TRUE(rx.poll(ch, t));
   pty.close_master();  // the adapter went away: reads fail with EIO
   EXPECT_FALSE(rx.poll(ch, t + 0.01));
@@ -163,15 +178,11 @@ TEST(DsmReceiver, ClosedPortMeansNoLink) {
 
 TEST(DsmReceiver, TracksExtremesPerFrameForCalibration) {
   Pty pty;
-  DsmReceiverConfig cfg;
-  cfg.device = pty.name();
-  cfg.reader_thread = false;
-  DsmReceiver rx(cfg);
+  DsmReceiver rx(polled_on(pty));
   double t = 0.0;
   const std::uint16_t elevator[] = {1024, 1024, 1024, 1024, 400, 1900, 1024};
   for (std::uint16_t e : elevator) {
-    pty.write_frame(frame_with(e, 1024));
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    pty.deliver_frame(frame_with(e, 1024));
     rx.snapshot(t += 0.011);
   }
   const DsmSnapshot s = rx.snapshot(t);

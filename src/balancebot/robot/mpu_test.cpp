@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <chrono>
 #include <numbers>
+#include <optional>
 
 namespace bb {
 namespace {
@@ -21,6 +22,28 @@ Mpu9250::Options fast(double rate_hz = 100.0) {
   o.rate_hz = rate_hz;
   o.reset_wait_s = 0.015;  // the chip answers 11 ms after H_RESET (FakeMpu::kStartUp)
   return o;
+}
+
+/// What the driver's set-up on `chip` throws; nothing (and a test failure) if it sets the chip up.
+std::optional<DeviceError> set_up_error(FakeMpu& chip, const Mpu9250::Options& o = fast()) {
+  try {
+    Mpu9250 mpu(chip, ImuBoardParams{}, o);
+  } catch (const DeviceError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "set up a chip that should have been refused";
+  return std::nullopt;
+}
+
+/// What opening the IMU's i2c-dev bus under `root` throws; nothing (and a test failure) if it opens.
+std::optional<DeviceError> open_error(const std::string& root, const ImuBoardParams& imu) {
+  try {
+    (void)open_i2c_register_bus(root, imu);
+  } catch (const DeviceError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "opened a bus that should have been refused";
+  return std::nullopt;
 }
 
 TEST(Mpu, SetUpWritesRangesLowPassAndDivider) {
@@ -44,13 +67,10 @@ TEST(Mpu, ResetWaitShorterThanTheStartUpIsRefused) {
   FakeMpu chip;
   Mpu9250::Options o = fast();
   o.reset_wait_s = 0.0;
-  try {
-    Mpu9250 mpu(chip, ImuBoardParams{}, o);
-    FAIL() << "set up a chip that was not answering";
-  } catch (const DeviceError& e) {
-    EXPECT_EQ(e.error_number(), EREMOTEIO);
-    EXPECT_NE(std::string(e.what()).find("writing register 0x6b failed"), std::string::npos) << e.what();
-  }
+  const auto e = set_up_error(chip, o);
+  ASSERT_TRUE(e) << "set up a chip that was not answering";
+  EXPECT_EQ(e->error_number(), EREMOTEIO);
+  EXPECT_NE(std::string(e->what()).find("writing register 0x6b failed"), std::string::npos) << e->what();
 }
 
 TEST(Mpu, SetUpLeavesIntReleased) {
@@ -122,35 +142,26 @@ TEST(Mpu, BusErrorFailsTheRead) {
 
 TEST(Mpu, WrongWhoAmIIsRefused) {
   FakeMpu chip(0x68);  // an MPU-6050
-  try {
-    Mpu9250 mpu(chip, ImuBoardParams{}, fast());
-    FAIL();
-  } catch (const DeviceError& e) {
-    EXPECT_NE(std::string(e.what()).find("WHO_AM_I reads 0x68"), std::string::npos) << e.what();
-  }
+  const auto e = set_up_error(chip);
+  ASSERT_TRUE(e);
+  EXPECT_NE(std::string(e->what()).find("WHO_AM_I reads 0x68"), std::string::npos) << e->what();
 }
 
 TEST(Mpu, NoAnswerIsRefusedWithTheErrno) {
   FakeMpu chip;
   chip.fail_always(true, ENXIO);
-  try {
-    Mpu9250 mpu(chip, ImuBoardParams{}, fast());
-    FAIL();
-  } catch (const DeviceError& e) {
-    EXPECT_EQ(e.error_number(), ENXIO);
-    EXPECT_NE(std::string(e.what()).find(errno_text(ENXIO)), std::string::npos) << e.what();
-  }
+  const auto e = set_up_error(chip);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->error_number(), ENXIO);
+  EXPECT_NE(std::string(e->what()).find(errno_text(ENXIO)), std::string::npos) << e->what();
 }
 
 TEST(Mpu, RegisterThatDoesNotReadBackIsRefused) {
   FakeMpu chip;
   chip.make_read_only(mpu_reg::kGyroConfig);
-  try {
-    Mpu9250 mpu(chip, ImuBoardParams{}, fast());
-    FAIL();
-  } catch (const DeviceError& e) {
-    EXPECT_NE(std::string(e.what()).find("register 0x1b reads back 0x00"), std::string::npos) << e.what();
-  }
+  const auto e = set_up_error(chip);
+  ASSERT_TRUE(e);
+  EXPECT_NE(std::string(e->what()).find("register 0x1b reads back 0x00"), std::string::npos) << e->what();
 }
 
 TEST(Mpu, WrongRangeInTheDriverWouldShow) {
@@ -175,39 +186,30 @@ TEST(I2cBus, KernelDriverBoundIsRefusedNamingItAndTheUnbind) {
   const Board b = load_board("bbblue-5x");
   testing::TempTree tree(b, o);
   EXPECT_EQ(kernel_driver_of(tree.root(), b.imu.sysfs_device), "inv-mpu6050-i2c");
-  try {
-    (void)open_i2c_register_bus(tree.root(), b.imu);
-    FAIL();
-  } catch (const DeviceError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("inv-mpu6050-i2c"), std::string::npos) << m;
-    EXPECT_NE(m.find("echo 2-0068 | sudo tee /sys/bus/i2c/drivers/inv-mpu6050-i2c/unbind"), std::string::npos) << m;
-  }
+  const auto e = open_error(tree.root(), b.imu);
+  ASSERT_TRUE(e);
+  const std::string m = e->what();
+  EXPECT_NE(m.find("inv-mpu6050-i2c"), std::string::npos) << m;
+  EXPECT_NE(m.find("echo 2-0068 | sudo tee /sys/bus/i2c/drivers/inv-mpu6050-i2c/unbind"), std::string::npos) << m;
 }
 
 TEST(I2cBus, MissingDeviceNamesPathAndErrno) {
   const Board b = load_board("bbblue-5x");
   testing::TempTree tree(b);
   std::filesystem::remove(tree.path("/dev/i2c-2"));
-  try {
-    (void)open_i2c_register_bus(tree.root(), b.imu);
-    FAIL();
-  } catch (const DeviceError& e) {
-    EXPECT_EQ(e.path(), tree.path("/dev/i2c-2"));
-    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("modprobe i2c-dev"), std::string::npos) << e.what();
-  }
+  const auto e = open_error(tree.root(), b.imu);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->path(), tree.path("/dev/i2c-2"));
+  EXPECT_NE(std::string(e->what()).find("No such file or directory"), std::string::npos) << e->what();
+  EXPECT_NE(std::string(e->what()).find("modprobe i2c-dev"), std::string::npos) << e->what();
 }
 
 TEST(I2cBus, PlainFileIsNotAnI2cDevice) {
   const Board b = load_board("bbblue-5x");
   testing::TempTree tree(b);
-  try {
-    (void)open_i2c_register_bus(tree.root(), b.imu);
-    FAIL();
-  } catch (const DeviceError& e) {
-    EXPECT_EQ(e.error_number(), ENOTTY) << e.what();
-  }
+  const auto e = open_error(tree.root(), b.imu);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->error_number(), ENOTTY) << e->what();
 }
 
 }  // namespace

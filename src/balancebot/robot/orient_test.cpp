@@ -140,6 +140,20 @@ struct Keys {
   ~Keys() { ::close(fd[0]); }
 };
 
+/// The driver on a fake MPU (identity rotation), polled on a 5 ms timer, no INT line.
+struct FakeImu {
+  static Mpu9250::Options polled() {
+    Mpu9250::Options mo;
+    mo.data_ready_interrupt = false;
+    mo.reset_wait_s = 0.015;  // the chip answers 11 ms after H_RESET (FakeMpu::kStartUp)
+    return mo;
+  }
+  ImuBoardParams chip;
+  FakeMpu fake{mpu_reg::kWhoAmI9250};
+  Mpu9250 mpu{fake, chip, polled()};
+  TimerDataReady ready{0.005};
+};
+
 OrientOptions quick() {
   OrientOptions o;
   o.hold_s = 0.1;
@@ -147,17 +161,11 @@ OrientOptions quick() {
 }
 
 TEST(Orient, StepThroughAPipeAgainstTheFakeMpu) {
-  ImuBoardParams chip;
-  chip.rotation.setIdentity();
-  FakeMpu fake(mpu_reg::kWhoAmI9250);
-  Mpu9250::Options mo;
-  mo.data_ready_interrupt = false;
-  mo.reset_wait_s = 0.015;  // the chip answers 11 ms after H_RESET (FakeMpu::kStartUp)
-  Mpu9250 mpu(fake, chip, mo);
-  TimerDataReady ready(0.005);
+  FakeImu imu;
   Keys keys("\n\n\n");
   std::ostringstream prompts;
-  const OrientDerivation d = run_orient(mpu, ready, keys.fd[0], prompts, scripted_orient_user(fake, kRob550Twin, 25.0, 25.0, 0.1), quick());
+  const OrientDerivation d = run_orient(imu.mpu, imu.ready, keys.fd[0], prompts,
+                                        scripted_orient_user(imu.fake, kRob550Twin, 25.0, 25.0, 0.1), quick());
   ASSERT_TRUE(d.ok) << d.message << "\n" << prompts.str();
   EXPECT_TRUE(d.rotation.isApprox(kRob550Twin)) << d.rotation;
   EXPECT_NE(prompts.str().find("Pose 3 of 3: bring it upright, then tilt it onto its right wheel"), std::string::npos);
@@ -165,24 +173,19 @@ TEST(Orient, StepThroughAPipeAgainstTheFakeMpu) {
 }
 
 TEST(Orient, StepRefusesASmallScriptedTiltAndEndedInput) {
-  ImuBoardParams chip;
-  FakeMpu fake(mpu_reg::kWhoAmI9250);
-  Mpu9250::Options mo;
-  mo.data_ready_interrupt = false;
-  mo.reset_wait_s = 0.015;  // the chip answers 11 ms after H_RESET (FakeMpu::kStartUp)
-  Mpu9250 mpu(fake, chip, mo);
-  TimerDataReady ready(0.005);
+  FakeImu imu;
   std::ostringstream prompts;
   {
     Keys keys("\n\n\n");
-    const OrientDerivation d = run_orient(mpu, ready, keys.fd[0], prompts, scripted_orient_user(fake, kUpsideDown, 5.0, 25.0, 0.1), quick());
+    const OrientDerivation d = run_orient(imu.mpu, imu.ready, keys.fd[0], prompts,
+                                          scripted_orient_user(imu.fake, kUpsideDown, 5.0, 25.0, 0.1), quick());
     EXPECT_FALSE(d.ok);
     EXPECT_NE(d.message.find("forward tilt was 5.0 deg"), std::string::npos) << d.message;
   }
   {
     Keys keys("\n");  // only the first pose confirmed
     try {
-      (void)run_orient(mpu, ready, keys.fd[0], prompts, scripted_orient_user(fake, kUpsideDown), quick());
+      (void)run_orient(imu.mpu, imu.ready, keys.fd[0], prompts, scripted_orient_user(imu.fake, kUpsideDown), quick());
       ADD_FAILURE() << "no error for the ended input";
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find("ended before pose 2 was confirmed"), std::string::npos) << e.what();

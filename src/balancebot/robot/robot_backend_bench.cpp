@@ -11,6 +11,15 @@
 namespace bb {
 namespace {
 
+/// The benchmark's loop over one driver's read(value).
+template <class Device, class Value>
+void time_reads(benchmark::State& state, Device& device, Value& value) {
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(device.read(value));
+    benchmark::DoNotOptimize(value);
+  }
+}
+
 void BM_MpuRead(benchmark::State& state) {
   const Board b = load_board("bbblue-5x");
   auto chip = make_fake_mpu(b);
@@ -18,10 +27,7 @@ void BM_MpuRead(benchmark::State& state) {
   o.reset_wait_s = 0.02;  // the fake, like the chip, does not answer for 11 ms after H_RESET
   Mpu9250 mpu(*chip, b.imu, o);
   ImuSample s;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(mpu.read(s));
-    benchmark::DoNotOptimize(s);
-  }
+  time_reads(state, mpu, s);
 }
 BENCHMARK(BM_MpuRead);
 
@@ -30,10 +36,7 @@ void BM_EncoderRead(benchmark::State& state) {
   testing::TempTree tree(b);
   SysfsEncoder e(tree.root(), b.encoder_left, "left encoder");
   std::int64_t c = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(e.read(c));
-    benchmark::DoNotOptimize(c);
-  }
+  time_reads(state, e, c);
 }
 BENCHMARK(BM_EncoderRead);
 
@@ -42,10 +45,7 @@ void BM_BatteryRead(benchmark::State& state) {
   testing::TempTree tree(b);
   IioVoltage v(tree.root(), b.adc, b.adc.battery, "battery");
   double volts = 0.0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(v.read(volts));
-    benchmark::DoNotOptimize(volts);
-  }
+  time_reads(state, v, volts);
 }
 BENCHMARK(BM_BatteryRead);
 

@@ -73,14 +73,18 @@ struct Rig {
   }
   FakeGpio::Line& ready_line() { return gpio->line(b.imu.data_ready.gpio.chip, b.imu.data_ready.gpio.line); }
   std::string enc_file(int i) const { return "/sys/bus/counter/devices/counter" + std::to_string(i) + "/count0/count"; }
+  /// What the left (counter0) and right (counter1) count files hold, each line's text.
+  void write_encoders(const std::string& left, const std::string& right) {
+    tree.write(enc_file(0), left + "\n");
+    tree.write(enc_file(1), right + "\n");
+  }
 };
 
 TEST(RobotBackend, GoodTickReadsEveryDevice) {
   Rig r;
   r.tree.write(r.enc_file(0), "100\n");  // origin
   auto be = r.open();
-  r.tree.write(r.enc_file(0), "130\n");
-  r.tree.write(r.enc_file(1), "4294967290\n");  // right turned back 6 counts through the wrap
+  r.write_encoders("130", "4294967290");  // right turned back 6 counts through the wrap
   const SensorSample s = be->read();
   EXPECT_TRUE(s.imu_valid);
   EXPECT_NEAR(s.accel_mps2[2], 9.80665, 8 * 9.80665 / 32768.0 * 2);
@@ -142,13 +146,11 @@ TEST(RobotBackend, MissingDataReadyEdgesInARowMarkTheSampleInvalid) {
 TEST(RobotBackend, EncoderReadErrorMarksThatEncoderOnlyAndKeepsTheCount) {
   Rig r;
   auto be = r.open();
-  r.tree.write(r.enc_file(0), "7\n");
-  r.tree.write(r.enc_file(1), "25\n");
+  r.write_encoders("7", "25");
   const SensorSample good = be->read();
   EXPECT_EQ(good.enc_right, 25);
   EXPECT_TRUE(good.enc_valid[0] && good.enc_valid[1]);
-  r.tree.write(r.enc_file(1), "not a number\n");
-  r.tree.write(r.enc_file(0), "9\n");
+  r.write_encoders("9", "not a number");
   const SensorSample s = be->read();
   EXPECT_TRUE(s.imu_valid);  // the IMU's reading is good: only the right encoder is lost
   EXPECT_TRUE(std::isfinite(s.gyro_radps[1]));
@@ -167,8 +169,7 @@ TEST(RobotBackend, EncoderReadErrorMarksThatEncoderOnlyAndKeepsTheCount) {
 TEST(RobotBackend, BothEncodersUnreadableAreBothMarked) {
   Rig r;
   auto be = r.open();
-  r.tree.write(r.enc_file(0), "x\n");
-  r.tree.write(r.enc_file(1), "\n");
+  r.write_encoders("x", "");
   const SensorSample s = be->read();
   EXPECT_TRUE(s.imu_valid);
   EXPECT_FALSE(s.enc_valid[0]);
