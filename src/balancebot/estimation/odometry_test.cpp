@@ -22,6 +22,16 @@ void expect_pose(const Pose2& p, double x, double y, double psi, double tol = 1e
   EXPECT_NEAR(p.psi_rad, psi, tol);
 }
 
+/// From the origin facing +x, `ds` along an arc turning by `dpsi`: the chord
+/// ds sin(dpsi/2) / (dpsi/2) at heading dpsi/2, to 1e-15.
+void expect_arc_from_origin(const Pose2& p, double ds, double dpsi) {
+  const double half = dpsi / 2;
+  EXPECT_NEAR(p.psi_rad, dpsi, 1e-15);
+  const double chord = ds * std::sin(half) / half;
+  EXPECT_NEAR(p.x_m, chord * std::cos(half), 1e-15);
+  EXPECT_NEAR(p.y_m, chord * std::sin(half), 1e-15);
+}
+
 // ---- wheel travel (corrected eq. 37) ----
 
 TEST(Odometry, WheelTravelIncludesTheRadius) {
@@ -109,11 +119,7 @@ TEST(ArcModel, UsesEachSidesRadiusAndTheBaseline) {
   // ds_R = 0.101 m; dpsi = 0.001 / 0.2 = 0.005 rad; ds = 0.1005 m.
   WheelGeometry g = mm_per_count();
   g.right_radius_m *= 1.01;
-  const Pose2 p = arc_model_update({}, g, 100, 100);
-  EXPECT_NEAR(p.psi_rad, 0.005, 1e-15);
-  const double chord = 0.1005 * std::sin(0.0025) / 0.0025;
-  EXPECT_NEAR(p.x_m, chord * std::cos(0.0025), 1e-15);
-  EXPECT_NEAR(p.y_m, chord * std::sin(0.0025), 1e-15);
+  expect_arc_from_origin(arc_model_update({}, g, 100, 100), 0.1005, 0.005);
 }
 
 // ---- (b) velocity / instantaneous-centre model ----
@@ -172,11 +178,7 @@ TEST(GyroModel, TurnRateFromTheGyroWithItsBiasRemoved) {
   // 0.02 rad/s bias: dpsi = (0.52 - 0.02) * 0.01 = 0.005 rad; the pose moves along the
   // arc of R = ds / dpsi = 20 m: chord = 0.1 sin(0.0025)/0.0025 at heading 0.0025.
   const WheelGeometry g = mm_per_count();
-  const Pose2 p = gyro_model_update({}, g, 100, 100, 0.52, 0.02, 0.01);
-  EXPECT_NEAR(p.psi_rad, 0.005, 1e-15);
-  const double chord = 0.1 * std::sin(0.0025) / 0.0025;
-  EXPECT_NEAR(p.x_m, chord * std::cos(0.0025), 1e-15);
-  EXPECT_NEAR(p.y_m, chord * std::sin(0.0025), 1e-15);
+  expect_arc_from_origin(gyro_model_update({}, g, 100, 100, 0.52, 0.02, 0.01), 0.1, 0.005);
 }
 
 TEST(GyroModel, StraightBranchWhenTheGyroReadsItsBias) {

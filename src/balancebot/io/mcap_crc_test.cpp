@@ -119,6 +119,13 @@ Reading read_mcap(const std::string& f) {
     const auto len = c.get<std::uint64_t>();
     recs.push_back({op, off, c.bytes(len)});
   }
+  // Whether the index entry read from `b` (offset, length) points to a whole record of `op`.
+  auto points_to = [&recs](Cursor& b, std::uint8_t op) {
+    const auto off = b.get<std::uint64_t>(), len = b.get<std::uint64_t>();
+    bool found = false;
+    for (const Rec& a : recs) found = found || (a.op == op && a.offset == off && 9 + a.body.size() == len);
+    return found;
+  };
   std::map<std::uint64_t, std::uint64_t> chunk_lengths;  // offset -> record length
   std::map<std::uint64_t, std::string> chunk_records;  // uncompressed
   std::map<std::uint64_t, std::pair<std::string, std::uint64_t>> chunk_stored;  // compression, stored size
@@ -245,19 +252,13 @@ Reading read_mcap(const std::string& f) {
       }
       case 0x0A: {  // AttachmentIndex: offset and length of an Attachment record
         ++out.attachment_indexes;
-        const auto off = b.get<std::uint64_t>(), len = b.get<std::uint64_t>();
-        bool found = false;
-        for (const Rec& a : recs) found = found || (a.op == 0x09 && a.offset == off && 9 + a.body.size() == len);
-        if (!found) bad("attachment index points to no attachment");
+        if (!points_to(b, 0x09)) bad("attachment index points to no attachment");
         break;
       }
       case 0x0C: ++out.metadata; break;
       case 0x0D: {  // MetadataIndex
         ++out.metadata_indexes;
-        const auto off = b.get<std::uint64_t>(), len = b.get<std::uint64_t>();
-        bool found = false;
-        for (const Rec& a : recs) found = found || (a.op == 0x0C && a.offset == off && 9 + a.body.size() == len);
-        if (!found) bad("metadata index points to no metadata record");
+        if (!points_to(b, 0x0C)) bad("metadata index points to no metadata record");
         break;
       }
       case 0x0F: {  // DataEnd: CRC of every byte before this record

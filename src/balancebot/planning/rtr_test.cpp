@@ -25,6 +25,19 @@ struct IdealRobot {
   }
 };
 
+/// Drives `robot` on `planner`'s references, every 0.01 s from t = 0 until they
+/// are done or `t_end_s`, calling `each()` after every step; the last reference.
+template <class Each>
+MotionReference follow_until_done(RtrPlanner& planner, IdealRobot& robot, double t_end_s, Each each) {
+  MotionReference r;
+  for (double t = 0.0; t < t_end_s && !r.done; t += 0.01) {
+    r = planner.update(robot.pose, robot.d, t);
+    robot.follow(r);
+    each();
+  }
+  return r;
+}
+
 PlanningParams fast_params() {
   PlanningParams p;
   p.settle_time_s = 0.1;
@@ -115,13 +128,8 @@ TEST(RtrPlanner, FirstTurnHoldsTheStartPose) {
 TEST(RtrPlanner, ClockwiseSquareTurnsRight) {
   RtrPlanner planner(fast_params(), square_waypoints(0.5, 2, false));
   IdealRobot robot;
-  MotionReference r;
   double min_y = 0.0;
-  for (double t = 0.0; t < 1000 && !r.done; t += 0.01) {
-    r = planner.update(robot.pose, robot.d, t);
-    robot.follow(r);
-    min_y = std::min(min_y, robot.pose.y_m);
-  }
+  const MotionReference r = follow_until_done(planner, robot, 1000, [&] { min_y = std::min(min_y, robot.pose.y_m); });
   ASSERT_TRUE(r.done);
   EXPECT_NEAR(min_y, -0.5, 1e-9);
   EXPECT_NEAR(robot.pose.psi_rad, -4 * kPi, 1e-9);  // two laps of right turns
@@ -133,13 +141,9 @@ TEST(RtrPlanner, GoToPoseTurnsTheShortWayAndEndsAtTheHeading) {
   // +3pi/2), drive 1 m, turn to pi (from -pi/2 the short way is -pi/2 more: -pi).
   RtrPlanner planner(fast_params(), {{0.0, -1.0, kPi}});
   IdealRobot robot;
-  MotionReference r;
   double min_heading = 0.0;
-  for (double t = 0.0; t < 100 && !r.done; t += 0.01) {
-    r = planner.update(robot.pose, robot.d, t);
-    robot.follow(r);
-    min_heading = std::min(min_heading, robot.pose.psi_rad);
-  }
+  const MotionReference r =
+      follow_until_done(planner, robot, 100, [&] { min_heading = std::min(min_heading, robot.pose.psi_rad); });
   ASSERT_TRUE(r.done);
   EXPECT_NEAR(robot.pose.x_m, 0.0, 1e-9);
   EXPECT_NEAR(robot.pose.y_m, -1.0, 1e-9);

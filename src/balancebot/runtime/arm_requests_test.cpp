@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <initializer_list>
 #include <thread>
+#include <vector>
 
 namespace bb {
 namespace {
@@ -15,30 +17,32 @@ TEST(ArmRequests, NothingPendingIsNone) {
   EXPECT_EQ(r.take(), R::none);
 }
 
-TEST(ArmRequests, DisarmThenArmInOnePeriodDisarmsThenArms) {
+/// What the loop takes, tick after tick up to the first none (8 at the most),
+/// after `requests` (arm or disarm) were made in one period, in that order.
+std::vector<R> taken_after(std::initializer_list<R> requests) {
   ArmRequests r;
-  r.request_disarm();
-  r.request_arm();
-  EXPECT_EQ(r.take(), R::disarm);  // the older first
-  EXPECT_EQ(r.take(), R::arm);     // the newer at the next tick
-  EXPECT_EQ(r.take(), R::none);
+  for (const R q : requests) {
+    if (q == R::arm) r.request_arm();
+    if (q == R::disarm) r.request_disarm();
+  }
+  std::vector<R> taken;
+  do {
+    taken.push_back(r.take());
+  } while (taken.back() != R::none && taken.size() < 8);
+  return taken;
+}
+
+TEST(ArmRequests, DisarmThenArmInOnePeriodDisarmsThenArms) {
+  // The older first, the newer at the next tick.
+  EXPECT_EQ(taken_after({R::disarm, R::arm}), (std::vector<R>{R::disarm, R::arm, R::none}));
 }
 
 TEST(ArmRequests, ArmThenDisarmInOnePeriodEndsDisarmed) {
-  ArmRequests r;
-  r.request_arm();
-  r.request_disarm();
-  EXPECT_EQ(r.take(), R::arm);
-  EXPECT_EQ(r.take(), R::disarm);
-  EXPECT_EQ(r.take(), R::none);
+  EXPECT_EQ(taken_after({R::arm, R::disarm}), (std::vector<R>{R::arm, R::disarm, R::none}));
 }
 
 TEST(ArmRequests, ARepeatedRequestCountsOnce) {
-  ArmRequests r;
-  r.request_arm();
-  r.request_arm();
-  EXPECT_EQ(r.take(), R::arm);
-  EXPECT_EQ(r.take(), R::none);
+  EXPECT_EQ(taken_after({R::arm, R::arm}), (std::vector<R>{R::arm, R::none}));
 }
 
 TEST(ArmRequests, ARequestMadeWhileTheLoopTakesIsNeverLost) {

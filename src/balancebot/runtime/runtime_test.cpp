@@ -72,12 +72,16 @@ RuntimeOptions options(double duration_s, std::vector<TelemetryRow>* rows = null
   return o;
 }
 
-TEST(Runtime, RunsOneTickPerPeriodUpToAndIncludingTheDuration) {
-  const ControlConstants c = make_control_constants(ControllerConfig{});
-  FakeBackend b(0.01);
+/// A hold where the robot is, by the seed controller, on `b`.
+RunResult run_hold(Backend& b, const RuntimeOptions& o) {
   HoldMission m;
+  return run_mission(b, m, make_control_constants(ControllerConfig{}), o);
+}
+
+TEST(Runtime, RunsOneTickPerPeriodUpToAndIncludingTheDuration) {
+  FakeBackend b(0.01);
   std::vector<TelemetryRow> rows;
-  const RunResult r = run_mission(b, m, c, options(2.0, &rows));
+  const RunResult r = run_hold(b, options(2.0, &rows));
   // t = 0, 0.01, ..., 2.00: 201 ticks, each one write and one row.
   EXPECT_EQ(r.ticks, 201);
   EXPECT_EQ(b.writes, 201);
@@ -93,23 +97,19 @@ TEST(Runtime, RunsOneTickPerPeriodUpToAndIncludingTheDuration) {
 // 1e17 s is 1e19 periods: the cast to the tick counter wrapped and the run
 // had no tick, reported as a success.
 TEST(Runtime, ATruthThatDivergedEndsTheRunThereAndSaysSo) {
-  const ControlConstants c = make_control_constants(ControllerConfig{});
   FakeBackend b(0.01);
   b.with_truth = true;
   b.diverged_from = 50;
-  HoldMission m;
-  const RunResult r = run_mission(b, m, c, options(2.0));
+  const RunResult r = run_hold(b, options(2.0));
   EXPECT_TRUE(r.diverged);
   EXPECT_EQ(r.ticks, 51);
   EXPECT_EQ(b.halts, 1);
 }
 
 TEST(Runtime, ADurationPastTheTickCounterIsRefused) {
-  const ControlConstants c = make_control_constants(ControllerConfig{});
   FakeBackend b(0.01);
-  HoldMission m;
   try {
-    (void)run_mission(b, m, c, options(1e17));
+    (void)run_hold(b, options(1e17));
     FAIL() << "a run of 1e19 ticks started";
   } catch (const std::out_of_range& e) {
     EXPECT_NE(std::string(e.what()).find("run duration"), std::string::npos) << e.what();
@@ -117,24 +117,34 @@ TEST(Runtime, ADurationPastTheTickCounterIsRefused) {
   EXPECT_EQ(b.writes, 0);
 }
 
-TEST(Runtime, TickTimingIsMeasuredOnTheBackendClockAndOverrunsCounted) {
-  const ControlConstants c = make_control_constants(ControllerConfig{});
+/// A 0.5 s hold on a backend whose read and write take `read_cost_s` and
+/// `write_cost_s`; the telemetry rows in `rows`. `overrun_check_off`: overruns
+/// are counted, never a fault.
+RunResult run_costed(double read_cost_s, double write_cost_s, std::vector<TelemetryRow>& rows,
+                     bool overrun_check_off = false) {
   FakeBackend b(0.01);
-  b.write_cost_s = 0.004;  // within the period
-  HoldMission m;
-  std::vector<TelemetryRow> rows;
+  b.read_cost_s = read_cost_s;
+  b.write_cost_s = write_cost_s;
+  rows.clear();
   RuntimeOptions o = options(0.5, &rows);
-  RunResult r = run_mission(b, m, c, o);
+  if (overrun_check_off) o.params.max_consecutive_overruns = 0;
+  return run_hold(b, o);
+}
+
+/// Within the period: no overrun, and tick 10 starts at 0.10 s and lasts `tick_s`.
+void expect_timed_within_the_period(double read_cost_s, double write_cost_s, double tick_s) {
+  std::vector<TelemetryRow> rows;
+  const RunResult r = run_costed(read_cost_s, write_cost_s, rows);
   EXPECT_EQ(r.overruns, 0);
   EXPECT_NEAR(rows[10].tick_start, 0.10, 1e-12);
-  EXPECT_NEAR(rows[10].tick_duration, 0.004, 1e-12);
-  EXPECT_NEAR(r.max_tick_duration_s, 0.004, 1e-12);
+  EXPECT_NEAR(rows[10].tick_duration, tick_s, 1e-12);
+  EXPECT_NEAR(r.max_tick_duration_s, tick_s, 1e-12);
+}
 
-  FakeBackend slow(0.01);
-  slow.write_cost_s = 0.015;  // every tick overruns
-  rows.clear();
-  o.params.max_consecutive_overruns = 0;  // check off: counted, never a fault
-  r = run_mission(slow, m, c, o);
+TEST(Runtime, TickTimingIsMeasuredOnTheBackendClockAndOverrunsCounted) {
+  expect_timed_within_the_period(0.0, 0.004, 0.004);
+  std::vector<TelemetryRow> rows;
+  const RunResult r = run_costed(0.0, 0.015, rows, true);  // every tick overruns
   EXPECT_EQ(r.overruns, r.ticks);
   EXPECT_EQ(rows.back().overruns, static_cast<double>(r.ticks));
 }
@@ -142,25 +152,10 @@ TEST(Runtime, TickTimingIsMeasuredOnTheBackendClockAndOverrunsCounted) {
 TEST(Runtime, TickDurationIncludesTheSensorRead) {
   // The tick starts when the sample is taken, not when read() returns: a slow
   // I2C read is part of the tick, and of its overruns.
-  const ControlConstants c = make_control_constants(ControllerConfig{});
-  FakeBackend b(0.01);
-  b.read_cost_s = 0.003;
-  b.write_cost_s = 0.004;
-  HoldMission m;
+  expect_timed_within_the_period(0.003, 0.004, 0.007);
   std::vector<TelemetryRow> rows;
-  RuntimeOptions o = options(0.5, &rows);
-  RunResult r = run_mission(b, m, c, o);
-  EXPECT_EQ(r.overruns, 0);
-  EXPECT_NEAR(rows[10].tick_start, 0.10, 1e-12);
-  EXPECT_NEAR(rows[10].tick_duration, 0.007, 1e-12);
-  EXPECT_NEAR(r.max_tick_duration_s, 0.007, 1e-12);
-
-  FakeBackend slow(0.01);
-  slow.read_cost_s = 0.008;  // with the write, every tick overruns; the write alone would not
-  slow.write_cost_s = 0.004;
-  rows.clear();
-  o.params.max_consecutive_overruns = 0;
-  r = run_mission(slow, m, c, o);
+  // With the write, every tick overruns; the write alone would not.
+  const RunResult r = run_costed(0.008, 0.004, rows, true);
   EXPECT_EQ(r.overruns, r.ticks);
 }
 
@@ -183,13 +178,11 @@ class CountingHeartbeat final : public LoopHeartbeat {
 };
 
 TEST(Runtime, HeartbeatBeatsAfterEachWriteAndRestsOnceTheBackendIsHalted) {
-  const ControlConstants c = make_control_constants(ControllerConfig{});
   FakeBackend b(0.01);
   CountingHeartbeat hb(b);
-  HoldMission m;
   RuntimeOptions o = options(0.5);
   o.heartbeat = &hb;
-  const RunResult r = run_mission(b, m, c, o);
+  const RunResult r = run_hold(b, o);
   EXPECT_EQ(hb.beats, r.ticks);
   EXPECT_EQ(hb.writes_at_beat, b.writes) << "the last beat follows the last write";
   EXPECT_EQ(hb.rests, 1);
@@ -201,7 +194,7 @@ TEST(Runtime, HeartbeatBeatsAfterEachWriteAndRestsOnceTheBackendIsHalted) {
   bad.throw_at_ = 5;
   CountingHeartbeat hb2(bad);
   o.heartbeat = &hb2;
-  EXPECT_THROW(run_mission(bad, m, c, o), BackendError);
+  EXPECT_THROW(run_hold(bad, o), BackendError);
   EXPECT_EQ(hb2.beats, 5);
   EXPECT_EQ(hb2.rests, 1);
   EXPECT_EQ(hb2.halts_at_rest, 1);
@@ -214,7 +207,6 @@ TEST(Runtime, ConsecutiveOverrunsDisarmAtTheLimitNotBefore) {
   for (int limit : {1, 5, 12}) {
     const ControlConstants c = make_control_constants(ControllerConfig{});
     FakeBackend b(0.01);
-    HoldMission m;
     std::vector<TelemetryRow> rows;
     RuntimeOptions o = options(3.0, &rows);
     o.params.max_consecutive_overruns = limit;
@@ -231,7 +223,6 @@ TEST(Runtime, ConsecutiveOverrunsDisarmAtTheLimitNotBefore) {
       FakeBackend& be_;
     } slow_from(b);
     const RunResult r = run_mission(b, slow_from, c, o);
-    (void)m;
     ASSERT_GE(rows.size(), static_cast<std::size_t>(200 + limit + 1));
     EXPECT_EQ(rows[static_cast<std::size_t>(200 + limit - 1)].armed, 1.0) << "limit " << limit;
     EXPECT_EQ(rows[static_cast<std::size_t>(200 + limit)].armed, 0.0) << "limit " << limit;
@@ -242,22 +233,18 @@ TEST(Runtime, ConsecutiveOverrunsDisarmAtTheLimitNotBefore) {
 }
 
 TEST(Runtime, HaltsWhenTheBackendFailsAndPassesTheErrorOn) {
-  const ControlConstants c = make_control_constants(ControllerConfig{});
   FakeBackend b(0.01);
   b.throw_at_ = 50;
-  HoldMission m;
-  EXPECT_THROW(run_mission(b, m, c, options(2.0)), BackendError);
+  EXPECT_THROW(run_hold(b, options(2.0)), BackendError);
   EXPECT_EQ(b.halts, 1);
   EXPECT_EQ(b.writes, 50);
 }
 
 TEST(Runtime, StopsOneTickAfterTheTruthSaysFallen) {
-  const ControlConstants c = make_control_constants(ControllerConfig{});
   FakeBackend b(0.01);
   b.with_truth = true;
   b.fallen_from = 30;
-  HoldMission m;
-  RunResult r = run_mission(b, m, c, options(2.0));
+  RunResult r = run_hold(b, options(2.0));
   EXPECT_EQ(r.ticks, 31);  // ticks 0..30: the one that saw it fallen is the last
   EXPECT_TRUE(r.fell);
   RuntimeOptions keep = options(1.0);
@@ -265,7 +252,7 @@ TEST(Runtime, StopsOneTickAfterTheTruthSaysFallen) {
   FakeBackend b2(0.01);
   b2.with_truth = true;
   b2.fallen_from = 30;
-  r = run_mission(b2, m, c, keep);
+  r = run_hold(b2, keep);
   EXPECT_EQ(r.ticks, 101);
 }
 

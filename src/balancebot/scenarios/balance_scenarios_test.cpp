@@ -96,6 +96,18 @@ struct Bench {
   void fault(FaultKind k, double duration = 0.0, double value = std::nan("")) {
     sim.schedule({k, sim.time_s(), duration, value});
   }
+  /// Armed and balancing, then the fault `k` (as fault()): the ticks until
+  /// disarmed, at most `limit` (-1 if still armed).
+  int ticks_to_disarm_after(FaultKind k, int limit, double duration = 0.0, double value = std::nan("")) {
+    arm_and_balance();
+    fault(k, duration, value);
+    return ticks_to_disarm(limit);
+  }
+  /// Disarmed for `why`; the motors then stay off for `n` ticks.
+  void expect_disarmed_for(SafetyReason why, int n) {
+    EXPECT_EQ(reason(), why);
+    expect_motors_off_for(n);
+  }
 };
 
 TEST(SafetyWithSimulator, ArmsOnCommandAfterBiasCalibrationAndBalances) {
@@ -120,12 +132,8 @@ TEST(SafetyWithSimulator, ImuDropoutDisarmsAfterTheBridge) {
   // imu_bridge_s = 0.03 s = 3 ticks (longer than sensor_timeout_s, 0.02 s):
   // bridged for 3 ticks, disarmed on the 4th stale tick.
   Bench b;
-  b.arm_and_balance();
-  b.fault(FaultKind::imu_dropout);
-  const int n = b.ticks_to_disarm(20);
-  EXPECT_EQ(n, 4);
-  EXPECT_EQ(b.reason(), SafetyReason::imu_stale);
-  b.expect_motors_off_for(50);
+  EXPECT_EQ(b.ticks_to_disarm_after(FaultKind::imu_dropout, 20), 4);
+  b.expect_disarmed_for(SafetyReason::imu_stale, 50);
 }
 
 TEST(SafetyWithSimulator, AThirtyMillisecondImuDropoutOrOneNanReadingIsRiddenThrough) {
@@ -175,9 +183,7 @@ TEST(FaultDetect, ADeadMotorCommandedHardIsFoundWithinTwentyTicks) {
 
 TEST(SafetyWithSimulator, NonFiniteImuDisarmsAfterTheBridge) {
   Bench b;
-  b.arm_and_balance();
-  b.fault(FaultKind::imu_nan);
-  EXPECT_EQ(b.ticks_to_disarm(6), 4);
+  EXPECT_EQ(b.ticks_to_disarm_after(FaultKind::imu_nan, 6), 4);
   EXPECT_EQ(b.reason(), SafetyReason::sensor_nonfinite);
   b.tick();
   b.tick();
@@ -190,12 +196,8 @@ TEST(SafetyWithSimulator, StuckImuDisarmsAfterTheStuckTime) {
   // stuck_time_s = 0.01 s: three bit-identical samples. The fault's first
   // sample repeats the last good one, the second repeats it again: disarmed then.
   Bench b;
-  b.arm_and_balance();
-  b.fault(FaultKind::imu_stuck);
-  const int n = b.ticks_to_disarm(40);
-  EXPECT_EQ(n, 2);
-  EXPECT_EQ(b.reason(), SafetyReason::imu_stuck);
-  b.expect_motors_off_for(50);
+  EXPECT_EQ(b.ticks_to_disarm_after(FaultKind::imu_stuck, 40), 2);
+  b.expect_disarmed_for(SafetyReason::imu_stuck, 50);
 }
 
 TEST(SafetyWithSimulator, TipOverDisarmsAndMotorsStayOffUntilPickedUpAgain) {
@@ -203,10 +205,8 @@ TEST(SafetyWithSimulator, TipOverDisarmsAndMotorsStayOffUntilPickedUpAgain) {
   Bench b;
   b.arm_and_balance();
   b.sim.apply_impulse(1.5);
-  const int n = b.ticks_to_disarm(200);
-  ASSERT_GT(n, 0);
-  EXPECT_EQ(b.reason(), SafetyReason::tip_over);
-  b.expect_motors_off_for(100);  // no LQR at full duty forever (report §IV.A.2)
+  ASSERT_GT(b.ticks_to_disarm(200), 0);
+  b.expect_disarmed_for(SafetyReason::tip_over, 100);  // no LQR at full duty forever (report §IV.A.2)
   // Re-arm by picking it up: it lies where it fell (|theta| > 0.6 rad) for 0.6 s, is
   // lifted smoothly to upright over 0.5 s (the gyro sees the rotation), then held.
   for (int i = 0; i < 60; ++i) b.tick();
@@ -241,11 +241,8 @@ TEST(SafetyWithSimulator, TipOverDisarmsAndMotorsStayOffUntilPickedUpAgain) {
 TEST(SafetyWithSimulator, ImplausibleBatteryReadingDisarms) {
   // battery-sag of 9 V leaves ~3 V, under safety.battery_min_v = 5 V: a fault, not a constant.
   Bench b;
-  b.arm_and_balance();
-  b.fault(FaultKind::battery_sag, 0.0, 9.0);
-  EXPECT_LE(b.ticks_to_disarm(3), 2);
-  EXPECT_EQ(b.reason(), SafetyReason::battery_implausible);
-  b.expect_motors_off_for(20);
+  EXPECT_LE(b.ticks_to_disarm_after(FaultKind::battery_sag, 3, 0.0, 9.0), 2);
+  b.expect_disarmed_for(SafetyReason::battery_implausible, 20);
 }
 
 TEST(SafetyWithSimulator, LowBatteryWarnsAndRefusesToArm) {
@@ -440,11 +437,10 @@ TEST(SafetyWithSimulator, BothEncodersUnreadableDisarmInTheSameTick) {
   EXPECT_TRUE(b.armed());
   b.unreadable[0] = true;
   EXPECT_EQ(b.ticks_to_disarm(3), 1);
-  EXPECT_EQ(b.reason(), SafetyReason::encoders_lost);
   EXPECT_FALSE(b.cmd.motors_enabled);
   EXPECT_EQ(b.cmd.duty_left, 0.0);
   EXPECT_EQ(b.cmd.duty_right, 0.0);
-  b.expect_motors_off_for(10);
+  b.expect_disarmed_for(SafetyReason::encoders_lost, 10);
 }
 
 TEST(SafetyWithSimulator, BothEncodersFaultyDisarm) {
@@ -456,8 +452,7 @@ TEST(SafetyWithSimulator, BothEncodersFaultyDisarm) {
   // The right encoder then jumps by more than its motor can turn in a tick.
   b.fault(FaultKind::enc_right_jump, 0.0, 5000.0);
   EXPECT_EQ(b.ticks_to_disarm(3), 1);
-  EXPECT_EQ(b.reason(), SafetyReason::encoders_lost);
-  b.expect_motors_off_for(10);
+  b.expect_disarmed_for(SafetyReason::encoders_lost, 10);
 }
 
 TEST(SafetyWithSimulator, DeadMotorIsFoundAndTheOtherWheelBalancesAlone) {
@@ -560,8 +555,7 @@ TEST(SafetyWithSimulator, LowBatteryHoldsThenASpentOneDisarms) {
   const int stop = b.ticks_to_disarm(50);
   EXPECT_GE(hold + stop, 25);
   EXPECT_LE(hold + stop, 27);
-  EXPECT_EQ(b.reason(), SafetyReason::battery_empty);
-  b.expect_motors_off_for(10);
+  b.expect_disarmed_for(SafetyReason::battery_empty, 10);
 }
 
 // The state machine alone, for the transitions no simulator fault produces directly.

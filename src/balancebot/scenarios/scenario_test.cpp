@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bb {
@@ -74,33 +75,24 @@ TEST(Scenario, AnOptionTheScenarioDoesNotUseIsAnErrorNamingIt) {
 }
 
 TEST(Scenario, BadOptionsAreRefusedWithAClearMessage) {
-  ScenarioOptions o;
-  o.scenario = "nosuch";
-  EXPECT_THAT(option_error(o), HasSubstr("--scenario nosuch: unknown scenario; known: fall"));
-  o = {};
-  o.duration_s = -1.0;
-  EXPECT_THAT(option_error(o), HasSubstr("--duration must be a non-negative"));
-  o = {};
-  o.duration_s = 2.0;
-  o.faults = {"imu-dropout@3"};
-  EXPECT_THAT(option_error(o), HasSubstr("after the end of the run"));
-  o = {};
-  o.faults = {"imu-dropout@-1"};
-  EXPECT_THAT(option_error(o), HasSubstr("start time must be >= 0"));
-  o = {};
-  o.faults = {"wobble@1"};
-  EXPECT_THAT(option_error(o), HasSubstr("unknown fault kind 'wobble'"));
-  o = {};
-  o.plant_sets = {"robot.body_mass_kg"};
-  EXPECT_THAT(option_error(o), HasSubstr("--plant-set robot.body_mass_kg"));
-  o = {};
-  o.plant_sets = {"robot.body_mass_kg=-2"};
-  EXPECT_THAT(option_error(o), HasSubstr("--plant-set robot.body_mass_kg=-2: robot.body_mass_kg: must be > 0"));
-  o = {};
-  o.plant_sets = {"robot.nosuch=1"};
-  EXPECT_THAT(option_error(o), HasSubstr("unknown key"));
-  o = {};
-  EXPECT_EQ(option_error(o), "");
+  // Each: the default options with one change, and what the refusal says.
+  using O = ScenarioOptions;
+  const std::pair<void (*)(O&), const char*> cases[] = {
+      {[](O& o) { o.scenario = "nosuch"; }, "--scenario nosuch: unknown scenario; known: fall"},
+      {[](O& o) { o.duration_s = -1.0; }, "--duration must be a non-negative"},
+      {[](O& o) { o.duration_s = 2.0; o.faults = {"imu-dropout@3"}; }, "after the end of the run"},
+      {[](O& o) { o.faults = {"imu-dropout@-1"}; }, "start time must be >= 0"},
+      {[](O& o) { o.faults = {"wobble@1"}; }, "unknown fault kind 'wobble'"},
+      {[](O& o) { o.plant_sets = {"robot.body_mass_kg"}; }, "--plant-set robot.body_mass_kg"},
+      {[](O& o) { o.plant_sets = {"robot.body_mass_kg=-2"}; }, "--plant-set robot.body_mass_kg=-2: robot.body_mass_kg: must be > 0"},
+      {[](O& o) { o.plant_sets = {"robot.nosuch=1"}; }, "unknown key"},
+  };
+  for (const auto& c : cases) {
+    ScenarioOptions o;
+    c.first(o);
+    EXPECT_THAT(option_error(o), HasSubstr(c.second));
+  }
+  EXPECT_EQ(option_error(ScenarioOptions{}), "");
 }
 
 TEST(Scenario, ARunWhoseTelemetryWouldPassTheSizeLimitIsRefusedUnlessForced) {
@@ -212,12 +204,18 @@ TEST(Scenario, SameSeedSameBytesOtherSeedOtherBytes) {
 namespace bb {
 namespace {
 
+/// The fall scenario's fall_time_s with the options `o` (its scenario set to fall).
+double fall_time(ScenarioOptions o) {
+  o.scenario = "fall";
+  return run_scenario(o, nullptr)["fall_time_s"].get<double>();
+}
+
 TEST(Scenario, ModelMismatchChangesTheSimulatedFallOnly) {
   // A taller centre of mass falls more slowly (the pendulum's time constant
   // grows with L); the controller's configuration is untouched.
+  const double base = fall_time({});
   ScenarioOptions o;
   o.scenario = "fall";
-  const double base = run_scenario(o, nullptr)["fall_time_s"].get<double>();
   o.plant_sets = {"robot.com_height_m=0.3"};
   const nlohmann::json s = run_scenario(o, nullptr);
   EXPECT_GT(s["fall_time_s"].get<double>(), base * 1.2);
@@ -262,12 +260,11 @@ TEST(Scenario, InitialRateStartsTheBodyTurning) {
   // fall: a body released turning forward lands sooner than one released at
   // rest, one turning back towards upright later (it first rises).
   ScenarioOptions o;
-  o.scenario = "fall";
-  const double rest = run_scenario(o, nullptr)["fall_time_s"].get<double>();
+  const double rest = fall_time(o);
   o.initial_rate_radps = 1.0;
-  const double forward = run_scenario(o, nullptr)["fall_time_s"].get<double>();
+  const double forward = fall_time(o);
   o.initial_rate_radps = -0.3;
-  const double back = run_scenario(o, nullptr)["fall_time_s"].get<double>();
+  const double back = fall_time(o);
   EXPECT_LT(forward, rest);
   EXPECT_GT(back, rest);
 
