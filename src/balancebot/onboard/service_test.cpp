@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
 namespace bb {
 namespace {
@@ -32,15 +33,19 @@ struct RunsDir {
 };
 
 TEST(ServiceRuns, FolderNames) {
-  EXPECT_TRUE(is_run_folder_name("20261225-093012"));
-  EXPECT_TRUE(is_run_folder_name("20261225-093012-2"));
-  EXPECT_FALSE(is_run_folder_name("20261225-093012-"));
-  EXPECT_FALSE(is_run_folder_name("20261225_093012"));
-  EXPECT_FALSE(is_run_folder_name("2026122-0930121"));
-  EXPECT_FALSE(is_run_folder_name(".incoming-12"));
-  EXPECT_FALSE(is_run_folder_name("20261225-093012-x"));
-  EXPECT_TRUE(is_run_folder_name("20261225-093012-123456789"));
-  EXPECT_FALSE(is_run_folder_name("20261225-093012-99999999999999999999"));  // std::stol would throw
+  // Each name, and whether it is a run's folder.
+  const std::pair<const char*, bool> names[] = {
+      {"20261225-093012", true},
+      {"20261225-093012-2", true},
+      {"20261225-093012-", false},
+      {"20261225_093012", false},
+      {"2026122-0930121", false},
+      {".incoming-12", false},
+      {"20261225-093012-x", false},
+      {"20261225-093012-123456789", true},
+      {"20261225-093012-99999999999999999999", false},  // std::stol would throw
+  };
+  for (const auto& [name, is_run] : names) EXPECT_EQ(is_run_folder_name(name), is_run) << name;
 }
 
 TEST(ServiceRuns, UniqueInTheSameSecond) {
