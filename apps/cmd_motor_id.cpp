@@ -20,18 +20,6 @@ namespace bb::app {
 
 namespace {
 
-/// The command line's flag for a MotorIdRequest field.
-std::string motor_id_flag(std::string_view field) {
-  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
-      {"side", "--side"}, {"resistance_ohm", "--resistance"}, {"counts_per_rev", "--counts-per-rev"},
-      {"nominal_voltage_v", "--nominal-voltage"}, {"settle_s", "--settle"},
-  };
-  return field_flag(kFlags, field);
-}
-
-}  // namespace
-namespace {
-
 struct MotorIdCli {
   CommonOptions common;
   MotorIdRequest request;
@@ -114,7 +102,7 @@ void setup_motor_id(CLI::App& root) {
     try {
       opt = motor_id_options(req, cfg.robot, current);
     } catch (const FieldError& e) {
-      throw UsageError(e.text(motor_id_flag));
+      throw UsageError(e.text(cli_flag));
     }
     MotorIdResult r;
     try {

@@ -19,20 +19,6 @@
 namespace bb::app {
 namespace {
 
-/// The command line's flag for a RobotRunOptions field: the robot run's
-/// messages (RobotRunError, field templates) in `run`'s words.
-std::string run_flag(std::string_view field) {
-  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
-      {"board", "--board"},         {"mission", "--mission"},         {"duration_s", "--duration"},
-      {"rt_priority", "--rt-priority"}, {"fast", "--fast"},           {"rc_script", "--rc-script"},
-      {"root", "--root"},           {"waypoints_path", "--waypoints"}, {"side_m", "--side"},
-      {"laps", "--laps"},           {"direction", "--direction"},     {"mocap_udp", "--mocap-udp"},
-      {"mocap_serial", "--mocap-serial"}, {"mocap_timeout_s", "--mocap-timeout"}, {"pil_watchdog", "--pil-watchdog"},
-      {"pil_mocap", "--pil-mocap"}, {"pil_buttons", "--pil-buttons"}, {"service", "--service"},
-  };
-  return field_flag(kFlags, field);
-}
-
 struct RunCliOptions {
   CommonOptions common;
   RobotRunOptions run;
@@ -201,7 +187,7 @@ void setup_run(CLI::App& root) {
       try {
         summary = run_robot(opts);
       } catch (const RobotRunError& e) {
-        throw UsageError(e.text(run_flag));
+        throw UsageError(e.text(cli_flag));
       } catch (const BoardError& e) {
         throw UsageError(e.what());
       }

@@ -106,7 +106,7 @@ void setup_sim(CLI::App& root) {
       try {
         summary = run_scenario(opts, kept);
       } catch (const ScenarioOptionError& e) {
-        throw UsageError(e.text(scenario_flag));
+        throw UsageError(e.text(cli_flag));
       }
     }
     write_run_outputs(opts.out_dir, opts.mcap, summary, o->mcap_compression, std::move(kept.log));

@@ -132,7 +132,7 @@ void setup_sweep(CLI::App& root) {
     try {
       merged = merge_sweep_dirs(o->merge_dirs);
     } catch (const SweepError& e) {
-      throw UsageError(std::string("sweep ") + e.text(sweep_flag));
+      throw UsageError(std::string("sweep ") + e.text(cli_flag));
     }
     write_sweep_outputs(o->merge_out, merged.first, merged.second);
     print_result(merged.first, merged.second, o->merge_out, o->merge_json);
@@ -152,10 +152,8 @@ void setup_sweep(CLI::App& root) {
       if (o->jobs < 1 || o->jobs > 1024) throw UsageError("--jobs must be in [1, 1024], got " + std::to_string(o->jobs));
       if (!o->keep_telemetry.empty()) keep = parse_keep(o->keep_telemetry);
       check_sweep(spec);
-    } catch (const SweepError& e) {
-      throw UsageError(std::string("sweep: ") + e.text(sweep_flag));
-    } catch (const ScenarioOptionError& e) {
-      throw UsageError(std::string("sweep: ") + e.text(sweep_flag));
+    } catch (const FieldError& e) {  // SweepError, ScenarioOptionError: in the command line's words
+      throw UsageError(std::string("sweep: ") + e.text(cli_flag));
     } catch (const ConfigError& e) {
       throw UsageError(std::string("sweep: ") + e.what());
     }

@@ -110,10 +110,8 @@ void setup_tune(CLI::App& root) {
       spec.max_settling_s = o->max_settling;
       if (o->jobs < 1 || o->jobs > 1024) throw UsageError("tune: --jobs must be in [1, 1024], got " + std::to_string(o->jobs));
       spec.jobs = o->jobs;
-    } catch (const SweepError& e) {
-      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
-    } catch (const ScenarioOptionError& e) {
-      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
+    } catch (const FieldError& e) {  // SweepError, ScenarioOptionError: in the command line's words
+      throw UsageError(std::string("tune: ") + e.text(cli_flag));
     } catch (const ConfigError& e) {
       throw UsageError(std::string("tune: ") + e.what());
     }
@@ -126,10 +124,8 @@ void setup_tune(CLI::App& root) {
         std::cerr << "\rtune: iteration " << it << "/" << spec.iterations << ", best " << r.best.succeeded << "/" << r.best.runs
                   << " succeeded, worst " << primary << " " << num(r.best.worst_metric) << "   " << std::flush;
       });
-    } catch (const SweepError& e) {
-      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
-    } catch (const ScenarioOptionError& e) {
-      throw UsageError(std::string("tune: ") + e.text(sweep_flag));
+    } catch (const FieldError& e) {  // SweepError, ScenarioOptionError: in the command line's words
+      throw UsageError(std::string("tune: ") + e.text(cli_flag));
     }
     if (show) std::cerr << "\n";
 

@@ -11,10 +11,8 @@
 
 #include <functional>
 #include <optional>
-#include <span>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace bb::app {
@@ -65,11 +63,11 @@ struct SilentExit : std::runtime_error {
   int code;
 };
 
-/// A library field's name on the command line (core/field_error.hpp): the
-/// flag `table` gives it, else `fallback`'s name for it (by default the
-/// field itself).
-using FlagTable = std::span<const std::pair<std::string_view, std::string_view>>;
-std::string field_flag(FlagTable table, std::string_view field, const std::function<std::string(std::string_view)>& fallback = {});
+/// A library field's flag on the command line ("side_m": "--side",
+/// "resistance_ohm": "--resistance"): the one table where the libraries'
+/// words (their errors' field templates, core/field_error.hpp) become the
+/// command line's, for every subcommand; a field without a flag keeps its name.
+std::string cli_flag(std::string_view field);
 
 }  // namespace bb::app
 

@@ -75,10 +75,30 @@ void add_mcap_compression_option(CLI::App* sub, std::string& value) {
       ->capture_default_str();
 }
 
-std::string field_flag(FlagTable table, std::string_view field, const std::function<std::string(std::string_view)>& fallback) {
-  for (const auto& [f, flag] : table)
+std::string cli_flag(std::string_view field) {
+  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
+      // sim and sweep (ScenarioOptions), run (RobotRunOptions): the same field, the same flag
+      {"scenario", "--scenario"}, {"controller", "--controller"}, {"duration_s", "--duration"},
+      {"initial_tilt_rad", "--initial-tilt"}, {"initial_rate_radps", "--initial-rate"}, {"step", "--step"},
+      {"impulse_ns", "--impulse"}, {"rc_script", "--rc-script"}, {"side_m", "--side"}, {"laps", "--laps"},
+      {"direction", "--direction"}, {"waypoints_path", "--waypoints"}, {"force", "--force"}, {"live", "--live"},
+      {"realtime", "--realtime"}, {"faults", "--fault"}, {"duty", "--duty"}, {"turn_duty", "--turn-duty"},
+      {"after_fall_s", "--after-fall"}, {"out_dir", "--out"}, {"listen", "--listen"},
+      {"board", "--board"}, {"mission", "--mission"}, {"rt_priority", "--rt-priority"}, {"fast", "--fast"},
+      {"root", "--root"}, {"mocap_udp", "--mocap-udp"}, {"mocap_serial", "--mocap-serial"},
+      {"mocap_timeout_s", "--mocap-timeout"}, {"pil_watchdog", "--pil-watchdog"}, {"pil_mocap", "--pil-mocap"},
+      {"pil_buttons", "--pil-buttons"}, {"service", "--service"},
+      // sweep and tune (SweepSpec, TuneSpec)
+      {"vary", "--vary"}, {"vary_config", "--vary-config"}, {"shard", "--shard"}, {"runs", "--runs"},
+      {"iterations", "--iterations"}, {"population", "--population"}, {"max_overshoot_pct", "--max-overshoot"},
+      {"max_settling_s", "--max-settling"},
+      // motor-id (MotorIdRequest)
+      {"side", "--side"}, {"resistance_ohm", "--resistance"}, {"counts_per_rev", "--counts-per-rev"},
+      {"nominal_voltage_v", "--nominal-voltage"}, {"settle_s", "--settle"},
+  };
+  for (const auto& [f, flag] : kFlags)
     if (f == field) return std::string(flag);
-  return fallback ? fallback(field) : std::string(field);
+  return std::string(field);
 }
 
 void add_common_options(CLI::App* sub, CommonOptions& opts) {

@@ -44,30 +44,8 @@ ScenarioOptions scenario_options_from_cli(const CLI::App* sub, const ScenarioCli
   if (sub->count("--step") > 0) opts.step = o.step;
   if (sub->count("--impulse") > 0) opts.impulse_ns = o.impulse;
   for (const std::string_view field : kScenarioSpecificOptions)
-    if (sub->count(scenario_flag(field)) > 0) opts.given_options.emplace_back(field);
+    if (sub->count(cli_flag(field)) > 0) opts.given_options.emplace_back(field);
   return opts;
-}
-
-std::string scenario_flag(std::string_view field) {
-  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
-      {"scenario", "--scenario"},     {"controller", "--controller"},         {"duration_s", "--duration"},
-      {"initial_tilt_rad", "--initial-tilt"}, {"initial_rate_radps", "--initial-rate"}, {"step", "--step"},
-      {"impulse_ns", "--impulse"},    {"rc_script", "--rc-script"},           {"side_m", "--side"},
-      {"laps", "--laps"},             {"direction", "--direction"},           {"waypoints_path", "--waypoints"},
-      {"force", "--force"},           {"live", "--live"},                     {"realtime", "--realtime"},
-      {"faults", "--fault"},          {"duty", "--duty"},                     {"turn_duty", "--turn-duty"},
-      {"after_fall_s", "--after-fall"}, {"out_dir", "--out"},
-  };
-  return field_flag(kFlags, field);
-}
-
-std::string sweep_flag(std::string_view field) {
-  static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
-      {"vary", "--vary"},           {"vary_config", "--vary-config"}, {"shard", "--shard"},
-      {"runs", "--runs"},           {"iterations", "--iterations"},   {"population", "--population"},
-      {"max_overshoot_pct", "--max-overshoot"}, {"max_settling_s", "--max-settling"},
-  };
-  return field_flag(kFlags, field, scenario_flag);
 }
 
 }  // namespace bb::app

@@ -36,16 +36,7 @@ void add_scenario_options(CLI::App* sub, ScenarioCliOptions& o);
 /// @throws UsageError for a bad --controller.
 ScenarioOptions scenario_options_from_cli(const CLI::App* sub, const ScenarioCliOptions& o);
 
-/// The command line's flag for a ScenarioOptions field ("side_m": "--side"),
-/// the one place the scenario library's words become flags: the namer of its
-/// messages (ScenarioOptionError::text) and of the scenarios' descriptions.
-std::string scenario_flag(std::string_view field);
-
-/// The flag of a sweep or tune field (SweepError: "vary": "--vary", "runs":
-/// "--runs", ...), or else the scenario option's (scenario_flag).
-std::string sweep_flag(std::string_view field);
-
 /// A scenario library message (a field template) in the command line's words.
-inline std::string scenario_cli_text(std::string_view text) { return render_field_text(text, scenario_flag); }
+inline std::string scenario_cli_text(std::string_view text) { return render_field_text(text, cli_flag); }
 
 }  // namespace bb::app
