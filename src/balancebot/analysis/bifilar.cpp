@@ -13,8 +13,6 @@
 namespace bb {
 namespace {
 
-std::string num(double v) { return measurement_number_text(v); }
-
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
@@ -100,7 +98,7 @@ MeasuredValue bifilar_inertia(const BifilarGeometry& g, const MeasuredValue& per
 double small_amplitude_period(double period_s, double amplitude_rad) {
   require_positive(period_s, "period");
   if (!std::isfinite(amplitude_rad) || amplitude_rad < 0.0 || amplitude_rad >= std::numbers::pi)
-    throw std::invalid_argument("amplitude must be in [0, pi) rad, got " + num(amplitude_rad));
+    throw std::invalid_argument("amplitude must be in [0, pi) rad, got " + measurement_number_text(amplitude_rad));
   return period_s * std::numbers::pi / (2.0 * ellip_k(std::sin(amplitude_rad / 2.0)));
 }
 
@@ -116,7 +114,7 @@ void check_trace(const std::vector<double>& t, const std::vector<double>& gyro, 
     if (!std::isfinite(t[k]) || !std::isfinite(gyro[k]))
       throw MeasurementError(source + ": sample " + std::to_string(k + 1) + " is not a finite number");
     if (k > 0 && !(t[k] > t[k - 1]))
-      throw MeasurementError(source + ": time does not increase at sample " + std::to_string(k + 1) + " (t = " + num(t[k]) +
+      throw MeasurementError(source + ": time does not increase at sample " + std::to_string(k + 1) + " (t = " + measurement_number_text(t[k]) +
                              " s)");
   }
 }
@@ -287,7 +285,7 @@ BifilarTraceFit fit_bifilar_trace(const std::vector<double>& t, const std::vecto
     double a0 = 0.0;
     for (double v : x) a0 = std::max(a0, std::abs(v));
     throw MeasurementError(source + ": found " + std::to_string(c.t.size()) +
-                           " usable zero crossing(s) of the rate (amplitude " + num(a0) + " rad/s, noise " + num(sigma) +
+                           " usable zero crossing(s) of the rate (amplitude " + measurement_number_text(a0) + " rad/s, noise " + measurement_number_text(sigma) +
                            " rad/s): need at least 2 full cycles of oscillation well above the noise");
   }
   const double sigma_d = std::max(decay_rate(c), 0.0);

@@ -19,8 +19,6 @@ double MeasuredValue::relative_error() const {
 
 namespace {
 
-std::string num(double v) { return measurement_number_text(v); }
-
 /// Weighted linear least squares y ~ X beta with per-row standard errors sigma.
 /// The covariance is scaled by chi^2/dof when that exceeds 1 (scatter larger
 /// than the stated errors explain).
@@ -93,8 +91,8 @@ MeasuredValue slope_estimate(const std::vector<double>& t, const std::vector<dou
 }
 
 std::string rows_text(const MotorLog& log, std::size_t a, std::size_t b) {
-  return log.source + ":" + std::to_string(log.line[a]) + "-" + std::to_string(log.line[b]) + " (t = " + num(log.t_s[a]) +
-         " to " + num(log.t_s[b]) + " s, duty " + num(log.duty[a]) + ")";
+  return log.source + ":" + std::to_string(log.line[a]) + "-" + std::to_string(log.line[b]) + " (t = " + measurement_number_text(log.t_s[a]) +
+         " to " + measurement_number_text(log.t_s[b]) + " s, duty " + measurement_number_text(log.duty[a]) + ")";
 }
 
 }  // namespace
@@ -115,12 +113,12 @@ void check_motor_log(const MotorLog& log) {
     for (int c = 0; c < 5; ++c)
       if (!std::isfinite(vals[c])) throw MeasurementError(where + "column '" + names[c] + "': not a finite number");
     if (k > 0 && !(log.t_s[k] > log.t_s[k - 1]))
-      throw MeasurementError(where + "time t = " + num(log.t_s[k]) + " s does not increase (previous row: " +
-                             num(log.t_s[k - 1]) + " s)");
+      throw MeasurementError(where + "time t = " + measurement_number_text(log.t_s[k]) + " s does not increase (previous row: " +
+                             measurement_number_text(log.t_s[k - 1]) + " s)");
     if (std::abs(log.duty[k]) > 1.0)
-      throw MeasurementError(where + "duty " + num(log.duty[k]) + " is outside [-1, 1]");
+      throw MeasurementError(where + "duty " + measurement_number_text(log.duty[k]) + " is outside [-1, 1]");
     if (!(log.voltage_v[k] > 0.0))
-      throw MeasurementError(where + "battery voltage " + num(log.voltage_v[k]) + " V must be > 0");
+      throw MeasurementError(where + "battery voltage " + measurement_number_text(log.voltage_v[k]) + " V must be > 0");
   }
 }
 
@@ -142,7 +140,7 @@ MotorDerived motor_derived(double K, double R, double b, double V) {
   require_positive(K, "K");
   require_positive(R, "R");
   require_positive(V, "V");
-  if (!std::isfinite(b) || b < 0.0) throw std::invalid_argument("b must be a finite number >= 0, got " + num(b));
+  if (!std::isfinite(b) || b < 0.0) throw std::invalid_argument("b must be a finite number >= 0, got " + measurement_number_text(b));
   MotorDerived d;
   d.stall_torque_nm = K * V / R;                // eq. 12
   d.no_load_speed_radps = K * V / (K * K + R * b);  // eq. 13
@@ -261,7 +259,7 @@ void check_motor_id_options(const MotorIdOptions& opt) {
   require_positive(opt.counts_per_rev, "counts per revolution");
   require_positive(opt.nominal_voltage_v, "nominal voltage");
   if (std::isfinite(opt.settle_time_s) && opt.settle_time_s < 0.0)
-    throw std::invalid_argument("settle time must be >= 0, got " + num(opt.settle_time_s));
+    throw std::invalid_argument("settle time must be >= 0, got " + measurement_number_text(opt.settle_time_s));
   if (!(opt.duty_tolerance >= 0.0)) throw std::invalid_argument("duty tolerance must be >= 0");
 }
 
@@ -360,7 +358,7 @@ std::vector<std::size_t> steady_levels(const MotorIdInput& in, MotorIdResult& r)
     const double dcounts = log.encoder_counts[seg.last] - log.encoder_counts[a];
     if (std::abs(dcounts) < 3.0)
       throw MeasurementError(rows_text(log, seg.first, seg.last) + ": the wheel does not turn (encoder changes by " +
-                             num(dcounts) +
+                             measurement_number_text(dcounts) +
                              " counts over the steady part); every non-zero duty level must turn the wheel: raise the "
                              "duty above the dead band, check the encoder, or remove the segment");
     seg.speed_radps = slope_estimate(log.t_s, in.theta, a, b, seg.speed_fit_rms_counts);
@@ -372,8 +370,8 @@ std::vector<std::size_t> steady_levels(const MotorIdInput& in, MotorIdResult& r)
   }
   if (level_segments.empty()) {
     std::string why = "no steady segment in " + log.source + ": " + std::to_string(r.segments.size()) +
-                      " constant-duty segment(s), the longest lasts " + num(longest) + " s; a level needs its duty held non-zero for the settle time (" +
-                      num(r.settle_time_s) + " s) plus at least " + std::to_string(opt.min_steady_samples) + " samples";
+                      " constant-duty segment(s), the longest lasts " + measurement_number_text(longest) + " s; a level needs its duty held non-zero for the settle time (" +
+                      measurement_number_text(r.settle_time_s) + " s) plus at least " + std::to_string(opt.min_steady_samples) + " samples";
     bool any_nonzero = false;
     for (const auto& seg : r.segments) any_nonzero = any_nonzero || std::abs(seg.duty) > opt.duty_tolerance;
     if (!any_nonzero) why += " (every row has duty 0)";
@@ -395,8 +393,8 @@ void orient_levels(const MotorLog& log, const std::vector<std::size_t>& levels, 
   for (std::size_t s : levels) {
     const auto& seg = r.segments[s];
     if (seg.speed_radps.value * seg.voltage_v.value <= 0.0)
-      throw MeasurementError(rows_text(log, seg.first, seg.last) + ": wheel speed " + num(seg.speed_radps.value) +
-                             " rad/s has the opposite sign to the applied voltage " + num(seg.voltage_v.value) +
+      throw MeasurementError(rows_text(log, seg.first, seg.last) + ": wheel speed " + measurement_number_text(seg.speed_radps.value) +
+                             " rad/s has the opposite sign to the applied voltage " + measurement_number_text(seg.voltage_v.value) +
                              " V, unlike the other levels");
   }
   r.levels = levels.size();
@@ -422,7 +420,7 @@ Lsq fit_back_emf(const MotorLog& log, const std::vector<std::size_t>& levels, do
   const double K = kfit.beta[0];
   r.K = {K, std::sqrt(kfit.cov(0, 0))};
   r.K_residual_rms_v = rms(kfit.residual);
-  if (!(K > 0.0)) throw MeasurementError(log.source + ": fitted K = " + num(K) + " is not positive; check the columns");
+  if (!(K > 0.0)) throw MeasurementError(log.source + ": fitted K = " + measurement_number_text(K) + " is not positive; check the columns");
   return kfit;
 }
 
@@ -471,14 +469,14 @@ void warn_about_fits(const MotorIdInput& in, const Lsq& kfit, const Lsq& ifit, M
   if (std::all_of(current.begin(), current.end(), [](double i) { return i == 0.0; }))
     r.warnings.push_back("the current column is zero throughout: b cannot be measured (reported as 0) and K assumes no R i drop");
   if (ifit.dof > 0 && ifit.chi2 / ifit.dof > 9.0)
-    r.warnings.push_back("the current fit's scatter is " + num(std::sqrt(ifit.chi2 / ifit.dof)) +
+    r.warnings.push_back("the current fit's scatter is " + measurement_number_text(std::sqrt(ifit.chi2 / ifit.dof)) +
                          "x what the current noise explains: the friction is not purely viscous" +
                          (in.opt.coulomb ? std::string() : std::string(" (try --coulomb for a constant friction torque)")));
   if (kfit.dof > 0 && kfit.chi2 / kfit.dof > 9.0)
-    r.warnings.push_back("the K fit's scatter is " + num(std::sqrt(kfit.chi2 / kfit.dof)) +
+    r.warnings.push_back("the K fit's scatter is " + measurement_number_text(std::sqrt(kfit.chi2 / kfit.dof)) +
                          "x what the noise explains: V - R i is not proportional to the speed (wrong R? a driver voltage drop?)");
   if (r.b.value < 0.0)
-    r.warnings.push_back("fitted friction b = " + num(r.b.value) +
+    r.warnings.push_back("fitted friction b = " + measurement_number_text(r.b.value) +
                          " N m s/rad is negative (current noise or offset larger than the friction current); "
                          "hold the levels longer or check the current sensor's zero");
 }
