@@ -123,8 +123,7 @@ std::string base64_encode(std::string_view in) {
 
 namespace {
 
-/// The run's label (its folder's name) and its DIR/summary.json and
-/// DIR/config.yaml (or the fallback) into `run`.
+/// The run's DIR/summary.json and DIR/config.yaml (or the fallback) into `run`.
 void load_run_files(ReportRun& run, const std::string& dir, const Config& fallback_config, const std::string& fallback_source) {
   namespace fs = std::filesystem;
   const fs::path d(dir);
@@ -241,10 +240,6 @@ class BlobSplicer {
   bool enabled_;
   std::vector<std::string> blobs_;
 };
-
-}  // namespace
-
-namespace {
 
 std::string render_page(std::span<const ReportRun> runs, const std::string& title, bool splice) {
   BlobSplicer blobs(splice);

@@ -389,7 +389,8 @@ nlohmann::json run_scenario(const ScenarioOptions& options, KeptTelemetry& keep)
   ScenarioContext ctx = make_context(options);
   const ScenarioInfo* info = find_scenario(options.scenario);
   std::error_code ec;
-  check_free_space(options.out_dir, estimate_run_size(ctx.duration_s() + options.after_fall_s, ctx.dt_s()).bytes);
+  const RunSize size = estimate_run_size(ctx.duration_s() + options.after_fall_s, ctx.dt_s());
+  check_free_space(options.out_dir, size.bytes);
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) throw std::runtime_error("cannot create the output directory " + options.out_dir + ": " + ec.message());
   // Every check has passed: the new run replaces the old one from here on. The
@@ -414,7 +415,6 @@ nlohmann::json run_scenario(const ScenarioOptions& options, KeptTelemetry& keep)
     AsyncTelemetryOptions wopt;
     wopt.overflow = options.realtime ? AsyncTelemetryOptions::Overflow::drop : AsyncTelemetryOptions::Overflow::wait;
     AsyncTelemetryWriter writer(csv_path, wopt);
-    const RunSize size = estimate_run_size(ctx.duration_s() + options.after_fall_s, ctx.dt_s());
     TelemetryKeeper keeper(writer, keep.max_rows, static_cast<std::size_t>(std::min(size.rows, 1e9)) + 2);
     ctx.sink = &keeper;
     // The ground station (--live): rows teed to it, its commands read by the loop.

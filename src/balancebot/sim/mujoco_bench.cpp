@@ -36,8 +36,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,6 +48,7 @@ using namespace bb::mujoco_model;  // NOLINT: the model's names throughout
 
 constexpr double kSimulatedS = 300.0;
 constexpr double kInitialTiltRad = 0.05;
+constexpr double kUprightRad = 0.05;  // |pitch| at the end below which the loop balanced
 
 // One model compiled and held upright by the LQR for kSimulatedS from a
 // kInitialTiltRad lean: run() does one 300 s loop and returns the final pitch.
@@ -124,7 +125,7 @@ void BM_MujocoBareLoop300s(benchmark::State& state) {
     last_theta = loop.run();
     simulated += loop.simulated_s();
   }
-  if (!(std::abs(last_theta) < 0.05)) state.SkipWithError("the robot did not stay upright in MuJoCo");
+  if (!(std::abs(last_theta) < kUprightRad)) state.SkipWithError("the robot did not stay upright in MuJoCo");
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MujocoBareLoop300s)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
@@ -137,7 +138,7 @@ double mujoco_bare_loop_s(BareLoop::Variant variant) {
   const auto t0 = std::chrono::steady_clock::now();
   const double theta = loop.run();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return std::abs(theta) < 0.05 ? wall : std::nan("");
+  return std::abs(theta) < kUprightRad ? wall : std::nan("");
 }
 double mujoco_lightest_s() {
   static const double s = mujoco_bare_loop_s(BareLoop::Variant::lightest);
