@@ -56,111 +56,142 @@ void check_sizes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen
   if (!R.allFinite()) fail(DareFailure::non_finite, "R has a non-finite entry");
 }
 
-/// The solver for compile-time sizes N x M (Eigen::Dynamic for any size): the 4-state,
-/// 1-input robot runs on fixed-size matrices (no heap allocation in the iteration).
+/// R symmetric positive definite, Q symmetric positive semi-definite.
+void check_weights(const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R) {
+  const double r_scale = std::max(R.cwiseAbs().maxCoeff(), 1e-300);
+  if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-12 * r_scale) fail(DareFailure::r_not_positive_definite, "R is not symmetric");
+  const double r_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(R, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  if (!(r_min > 0.0)) {
+    std::ostringstream os;
+    os << "R must be positive definite; its smallest eigenvalue is " << r_min;
+    fail(DareFailure::r_not_positive_definite, os.str());
+  }
+  const double q_scale = Q.cwiseAbs().maxCoeff();
+  if ((Q - Q.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(q_scale, 1e-300)) fail(DareFailure::q_not_psd, "Q is not symmetric");
+  const double q_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Q, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  if (q_min < -1e-12 * std::max(q_scale, 1.0)) {
+    std::ostringstream os;
+    os << "Q must be positive semi-definite; its smallest eigenvalue is " << q_min;
+    fail(DareFailure::q_not_psd, os.str());
+  }
+}
+
+/// Popov-Belevitch-Hautus tests on the modes that matter for a stabilising solution:
+/// every |lambda| >= 1 must be controllable (rank [A - lambda I, B] = n), and no
+/// |lambda| = 1 may be unobservable through Q (rank [A - lambda I; Q] = n).
+/// Returns whether (Q, A) is detectable (every |lambda| >= 1 observable through Q).
+bool check_pbh(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q) {
+  constexpr double kCircleBand = 1e-8;  // |lambda| this close to 1 counts as on the unit circle
+  constexpr double kRankTol = 1e-8;     // relative smallest singular value that counts as rank loss
+  const Eigen::Index n = A.rows(), m = B.cols();
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(A, true);
+  const Eigen::VectorXcd lambda = es.eigenvalues();
+  const Eigen::MatrixXcd V = es.eigenvectors();
+  const double ab_scale = std::max(1.0, std::sqrt(A.squaredNorm() + B.squaredNorm()));
+  const double aq_scale = std::max(1.0, std::sqrt(A.squaredNorm() + Q.squaredNorm()));
+  bool detectable = true;
+  Eigen::MatrixXcd W;  // rows: left eigenvectors, W = V^-1 (computed when first needed)
+  for (Eigen::Index k = 0; k < lambda.size(); ++k) {
+    const std::complex<double> l = lambda[k];
+    const double mod = std::abs(l);
+    if (mod < 1.0 - kCircleBand) continue;
+    bool simple = true;
+    for (Eigen::Index j = 0; j < lambda.size(); ++j)
+      if (j != k && std::abs(lambda[j] - l) <= 1e-6 * std::max(1.0, mod)) simple = false;
+    double s_ctrl = 0.0, s_obs = 0.0;
+    if (simple) {
+      // A simple eigenvalue: the rank tests reduce to the eigenvectors, w' B != 0 and Q v != 0
+      // (w, v the unit left and right eigenvectors of lambda).
+      if (W.size() == 0) W = V.inverse();
+      s_ctrl = (W.row(k) * B.cast<std::complex<double>>()).norm() / W.row(k).norm();
+      s_obs = (Q.cast<std::complex<double>>() * V.col(k)).norm() / V.col(k).norm();
+    } else {
+      const Eigen::MatrixXcd shifted = A.cast<std::complex<double>>() - l * Eigen::MatrixXcd::Identity(n, n);
+      Eigen::MatrixXcd ctrl(n, n + m);
+      ctrl << shifted, B.cast<std::complex<double>>();
+      s_ctrl = Eigen::JacobiSVD<Eigen::MatrixXcd>(ctrl).singularValues()(n - 1);
+      Eigen::MatrixXcd obs(2 * n, n);
+      obs << shifted, Q.cast<std::complex<double>>();
+      s_obs = Eigen::JacobiSVD<Eigen::MatrixXcd>(obs).singularValues()(n - 1);
+    }
+    if (s_ctrl <= kRankTol * ab_scale)
+      fail(DareFailure::not_stabilisable, "(A, B) is not stabilisable: the mode lambda = " + complex_text(l) +
+                                              " (|lambda| >= 1) is not controllable from B (PBH test)");
+    if (s_obs <= kRankTol * aq_scale) {
+      if (std::abs(mod - 1.0) <= kCircleBand)
+        fail(DareFailure::unit_circle_mode_unweighted,
+             "no stabilising solution: the mode lambda = " + complex_text(l) +
+                 " on the unit circle is not weighted by Q (unobservable through Q, PBH test)");
+      detectable = false;
+    }
+  }
+  return detectable;
+}
+
+/// Hewer's Newton iteration (G. A. Hewer, IEEE TAC 16(4):382-384, 1971) from a stabilising gain K:
+/// S_j = Acl' S_j Acl + Q + K_j' R K_j (Stein equation, solved by Kronecker products),
+/// K_{j+1} = (R + B'S_jB)^-1 B'S_jA. Used only when (Q, A) is not detectable, where
+/// doubling from H_0 = Q converges to a non-stabilising solution.
+Eigen::MatrixXd hewer(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                      Eigen::MatrixXd K, const DareOptions& options, int& iterations) {
+  const Eigen::Index n = A.rows();
+  const Eigen::MatrixXd In2 = Eigen::MatrixXd::Identity(n * n, n * n);
+  Eigen::MatrixXd S_prev = Eigen::MatrixXd::Zero(n, n);
+  for (int it = 1; it <= options.max_iterations; ++it) {
+    const Eigen::MatrixXd Acl = A - B * K;
+    const Eigen::MatrixXd rhs = Q + K.transpose() * R * K;
+    Eigen::MatrixXd kron(n * n, n * n);  // vec(Acl' S Acl) = (Acl' (x) Acl') vec(S)
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < n; ++j) kron.block(i * n, j * n, n, n) = Acl(j, i) * Acl.transpose();
+    const Eigen::VectorXd vs = (In2 - kron).partialPivLu().solve(Eigen::Map<const Eigen::VectorXd>(rhs.data(), n * n));
+    Eigen::MatrixXd S = Eigen::Map<const Eigen::MatrixXd>(vs.data(), n, n);
+    S = (0.5 * (S + S.transpose())).eval();
+    if (!S.allFinite()) fail(DareFailure::no_convergence, "Hewer's iteration overflowed after " + std::to_string(it) + " steps");
+    const Eigen::MatrixXd BtS = B.transpose() * S;
+    K = (R + BtS * B).llt().solve(BtS * A);
+    iterations += 1;
+    if ((S - S_prev).norm() <= options.tolerance * std::max(S.norm(), 1e-300)) return S;
+    S_prev = S;
+  }
+  fail(DareFailure::no_convergence, "Hewer's iteration did not converge in " + std::to_string(options.max_iterations) + " steps");
+}
+
+/// The eigenvalues of the closed loop A - B K, by modulus (descending; equal moduli by imaginary
+/// part, descending); fails unless every one is inside the unit circle.
+Eigen::VectorXcd stable_closed_loop(const Eigen::MatrixXd& Acl) {
+  const Eigen::VectorXcd cl = Eigen::EigenSolver<Eigen::MatrixXd>(Acl, false).eigenvalues();
+  std::vector<std::complex<double>> v(cl.data(), cl.data() + cl.size());
+  double radius = 0.0;
+  for (const auto& z : v) radius = std::max(radius, std::abs(z));
+  if (!(radius < 1.0)) {
+    std::ostringstream os;
+    os << "the computed solution does not stabilise A - B K (spectral radius " << radius << ")";
+    fail(DareFailure::no_stabilising_solution, os.str());
+  }
+  std::sort(v.begin(), v.end(), [](auto a, auto b) {
+    if (std::abs(a) != std::abs(b)) return std::abs(a) > std::abs(b);
+    return a.imag() > b.imag();
+  });
+  return Eigen::Map<Eigen::VectorXcd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+/// The iteration for compile-time sizes N x M (Eigen::Dynamic for any size): the 4-state,
+/// 1-input robot runs on fixed-size matrices (no heap allocation in the iteration). The
+/// checks made once per solve (weights, PBH tests, the closed loop's eigenvalues, Hewer's
+/// iteration when it is needed) run on dynamic matrices: instantiated once, not per size,
+/// Eigen's eigenvalue and SVD solvers being most of this file's compile time.
 template <int N, int M>
 struct Solver {
-  static constexpr int NM = (N == Eigen::Dynamic || M == Eigen::Dynamic) ? Eigen::Dynamic : N + M;
-  static constexpr int N2 = N == Eigen::Dynamic ? Eigen::Dynamic : 2 * N;
-  static constexpr int NN = N == Eigen::Dynamic ? Eigen::Dynamic : N * N;
   using MatN = Eigen::Matrix<double, N, N>;
   using MatNM = Eigen::Matrix<double, N, M>;
   using MatMN = Eigen::Matrix<double, M, N>;
   using MatM = Eigen::Matrix<double, M, M>;
-  using CMatN = Eigen::Matrix<std::complex<double>, N, N>;
 
   MatN A, Q;
   MatNM B;
   MatM R;
   Eigen::Index n, m;
   DareOptions options;
-
-  void check_weights() const {
-    const double r_scale = std::max(R.cwiseAbs().maxCoeff(), 1e-300);
-    if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-12 * r_scale) fail(DareFailure::r_not_positive_definite, "R is not symmetric");
-    const double r_min = Eigen::SelfAdjointEigenSolver<MatM>(R, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-    if (!(r_min > 0.0)) {
-      std::ostringstream os;
-      os << "R must be positive definite; its smallest eigenvalue is " << r_min;
-      fail(DareFailure::r_not_positive_definite, os.str());
-    }
-    const double q_scale = Q.cwiseAbs().maxCoeff();
-    if ((Q - Q.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(q_scale, 1e-300)) fail(DareFailure::q_not_psd, "Q is not symmetric");
-    const double q_min = Eigen::SelfAdjointEigenSolver<MatN>(Q, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-    if (q_min < -1e-12 * std::max(q_scale, 1.0)) {
-      std::ostringstream os;
-      os << "Q must be positive semi-definite; its smallest eigenvalue is " << q_min;
-      fail(DareFailure::q_not_psd, os.str());
-    }
-  }
-
-  /// Popov-Belevitch-Hautus tests on the modes that matter for a stabilising solution:
-  /// every |lambda| >= 1 must be controllable (rank [A - lambda I, B] = n), and no
-  /// |lambda| = 1 may be unobservable through Q (rank [A - lambda I; Q] = n).
-  /// Returns whether (Q, A) is detectable (every |lambda| >= 1 observable through Q).
-  bool check_pbh() const {
-    constexpr double kCircleBand = 1e-8;  // |lambda| this close to 1 counts as on the unit circle
-    constexpr double kRankTol = 1e-8;     // relative smallest singular value that counts as rank loss
-    using CVecN = Eigen::Matrix<std::complex<double>, N, 1>;
-    const Eigen::EigenSolver<MatN> es(A, true);
-    const CVecN lambda = es.eigenvalues();
-    const CMatN V = es.eigenvectors();
-    const double ab_scale = std::max(1.0, std::sqrt(A.squaredNorm() + B.squaredNorm()));
-    const double aq_scale = std::max(1.0, std::sqrt(A.squaredNorm() + Q.squaredNorm()));
-    bool detectable = true;
-    bool have_left = false;
-    CMatN W;  // rows: left eigenvectors, W = V^-1
-    for (Eigen::Index k = 0; k < lambda.size(); ++k) {
-      const std::complex<double> l = lambda[k];
-      const double mod = std::abs(l);
-      if (mod < 1.0 - kCircleBand) continue;
-      bool simple = true;
-      for (Eigen::Index j = 0; j < lambda.size(); ++j)
-        if (j != k && std::abs(lambda[j] - l) <= 1e-6 * std::max(1.0, mod)) simple = false;
-      double s_ctrl = 0.0, s_obs = 0.0;
-      if (simple) {
-        // A simple eigenvalue: the rank tests reduce to the eigenvectors, w' B != 0 and Q v != 0
-        // (w, v the unit left and right eigenvectors of lambda).
-        if (!have_left) {
-          W = V.inverse();
-          have_left = true;
-        }
-        const double wn = W.row(k).norm(), vn = V.col(k).norm();
-        double c2 = 0.0, o2 = 0.0;
-        for (Eigen::Index j = 0; j < m; ++j) {
-          std::complex<double> acc = 0.0;
-          for (Eigen::Index i = 0; i < n; ++i) acc += W(k, i) * B(i, j);
-          c2 += std::norm(acc);
-        }
-        for (Eigen::Index i = 0; i < n; ++i) {
-          std::complex<double> acc = 0.0;
-          for (Eigen::Index j = 0; j < n; ++j) acc += Q(i, j) * V(j, k);
-          o2 += std::norm(acc);
-        }
-        s_ctrl = std::sqrt(c2) / wn;
-        s_obs = std::sqrt(o2) / vn;
-      } else {
-        const CMatN shifted = A.template cast<std::complex<double>>() - l * CMatN::Identity(n, n);
-        Eigen::Matrix<std::complex<double>, N, NM> ctrl(n, n + m);
-        ctrl << shifted, B.template cast<std::complex<double>>();
-        s_ctrl = Eigen::JacobiSVD<Eigen::Matrix<std::complex<double>, N, NM>>(ctrl).singularValues()(n - 1);
-        Eigen::Matrix<std::complex<double>, N2, N> obs(2 * n, n);
-        obs << shifted, Q.template cast<std::complex<double>>();
-        s_obs = Eigen::JacobiSVD<Eigen::Matrix<std::complex<double>, N2, N>>(obs).singularValues()(n - 1);
-      }
-      if (s_ctrl <= kRankTol * ab_scale)
-        fail(DareFailure::not_stabilisable, "(A, B) is not stabilisable: the mode lambda = " + complex_text(l) +
-                                                " (|lambda| >= 1) is not controllable from B (PBH test)");
-      if (s_obs <= kRankTol * aq_scale) {
-        if (std::abs(mod - 1.0) <= kCircleBand)
-          fail(DareFailure::unit_circle_mode_unweighted,
-               "no stabilising solution: the mode lambda = " + complex_text(l) +
-                   " on the unit circle is not weighted by Q (unobservable through Q, PBH test)");
-        detectable = false;
-      }
-    }
-    return detectable;
-  }
 
   /// K = (R + B'SB)^-1 B'SA.
   MatMN gain_from(const MatN& S) const {
@@ -196,37 +227,11 @@ struct Solver {
     fail(DareFailure::no_convergence, "the doubling iteration did not converge in " + std::to_string(options.max_iterations) + " steps");
   }
 
-  /// Hewer's Newton iteration (G. A. Hewer, IEEE TAC 16(4):382-384, 1971) from a stabilising gain K:
-  /// S_j = Acl' S_j Acl + Q + K_j' R K_j (Stein equation, solved by Kronecker products),
-  /// K_{j+1} = (R + B'S_jB)^-1 B'S_jA. Used only when (Q, A) is not detectable, where
-  /// doubling from H_0 = Q converges to a non-stabilising solution.
-  MatN hewer(MatMN K, int& iterations) const {
-    using MatNN = Eigen::Matrix<double, NN, NN>;
-    const MatNN In2 = MatNN::Identity(n * n, n * n);
-    MatN S_prev = MatN::Zero(n, n);
-    for (int it = 1; it <= options.max_iterations; ++it) {
-      const MatN Acl = A - B * K;
-      const MatN rhs = Q + K.transpose() * R * K;
-      MatNN kron(n * n, n * n);  // vec(Acl' S Acl) = (Acl' (x) Acl') vec(S)
-      for (Eigen::Index i = 0; i < n; ++i)
-        for (Eigen::Index j = 0; j < n; ++j) kron.block(i * n, j * n, n, n) = Acl(j, i) * Acl.transpose();
-      const Eigen::Matrix<double, NN, 1> vs = (In2 - kron).partialPivLu().solve(Eigen::Map<const Eigen::Matrix<double, NN, 1>>(rhs.data(), n * n));
-      MatN S = Eigen::Map<const MatN>(vs.data(), n, n);
-      S = (0.5 * (S + S.transpose())).eval();
-      if (!S.allFinite()) fail(DareFailure::no_convergence, "Hewer's iteration overflowed after " + std::to_string(it) + " steps");
-      K = gain_from(S);
-      iterations += 1;
-      if ((S - S_prev).norm() <= options.tolerance * std::max(S.norm(), 1e-300)) return S;
-      S_prev = S;
-    }
-    fail(DareFailure::no_convergence, "Hewer's iteration did not converge in " + std::to_string(options.max_iterations) + " steps");
-  }
-
   DlqrResult solve() {
-    check_weights();
+    check_weights(Q, R);
     Q = (0.5 * (Q + Q.transpose())).eval();
     R = (0.5 * (R + R.transpose())).eval();
-    const bool detectable = check_pbh();
+    const bool detectable = check_pbh(A, B, Q);
     DlqrResult sol;
     MatN S;
     if (detectable) {
@@ -235,7 +240,7 @@ struct Solver {
       // A detectable problem (Q + c I) gives a stabilising starting gain for Hewer's iteration.
       const MatN Qreg = Q + MatN::Identity(n, n) * std::max(1.0, Q.norm());
       const MatN S0 = doubling(Qreg, sol.iterations);
-      S = hewer(gain_from(S0), sol.iterations);
+      S = hewer(A, B, Q, R, gain_from(S0), options, sol.iterations);
     }
     const MatMN K = gain_from(S);
     const MatN residual = A.transpose() * S * A - A.transpose() * S * B * K + Q - S;
@@ -245,20 +250,7 @@ struct Solver {
       os << "the computed solution has relative residual " << sol.relative_residual << " > " << options.residual_tolerance;
       fail(DareFailure::no_stabilising_solution, os.str());
     }
-    const Eigen::Matrix<std::complex<double>, N, 1> cl = Eigen::EigenSolver<MatN>(A - B * K, false).eigenvalues();
-    std::vector<std::complex<double>> v(cl.data(), cl.data() + cl.size());
-    double radius = 0.0;
-    for (const auto& z : v) radius = std::max(radius, std::abs(z));
-    if (!(radius < 1.0)) {
-      std::ostringstream os;
-      os << "the computed solution does not stabilise A - B K (spectral radius " << radius << ")";
-      fail(DareFailure::no_stabilising_solution, os.str());
-    }
-    std::sort(v.begin(), v.end(), [](auto a, auto b) {
-      if (std::abs(a) != std::abs(b)) return std::abs(a) > std::abs(b);
-      return a.imag() > b.imag();
-    });
-    sol.closed_loop_eigenvalues = Eigen::Map<Eigen::VectorXcd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    sol.closed_loop_eigenvalues = stable_closed_loop(A - B * K);
     sol.K = K;
     sol.S = S;
     return sol;
