@@ -29,13 +29,6 @@ struct InertiaCli {
   std::string axis = "pitch";
 };
 
-std::string g(double v, int digits = 6) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
 void setup_inertia(CLI::App& root) {
   auto o = std::make_shared<InertiaCli>();
   CLI::App* sub = root.add_subcommand(
@@ -61,7 +54,7 @@ void setup_inertia(CLI::App& root) {
     const Config cfg = o->common.load();
     if (o->input.empty() && std::isnan(o->period_s)) throw UsageError("inertia: give --input FILE (gyro trace) or --period S");
     auto positive = [](double v, const char* opt) {
-      if (!std::isfinite(v) || v <= 0.0) throw UsageError(std::string(opt) + ": must be a finite number > 0, got " + g(v));
+      if (!std::isfinite(v) || v <= 0.0) throw UsageError(std::string(opt) + ": must be a finite number > 0, got " + number_text(v));
     };
     BifilarGeometry geo{o->mass_kg, o->length_m, o->separation_m,
                         std::isnan(o->gravity) ? cfg.robot.gravity_mps2 : o->gravity};
@@ -70,7 +63,7 @@ void setup_inertia(CLI::App& root) {
     positive(geo.separation_m, "--separation");
     positive(geo.gravity_mps2, "--gravity");
     if (!(geo.separation_m < geo.string_length_m))
-      throw UsageError("--separation: " + g(geo.separation_m) + " m must be less than --length " + g(geo.string_length_m) + " m");
+      throw UsageError("--separation: " + number_text(geo.separation_m) + " m must be less than --length " + number_text(geo.string_length_m) + " m");
     const BenchAxis axis = o->axis == "pitch" ? BenchAxis::pitch : (o->axis == "roll" ? BenchAxis::roll : BenchAxis::yaw);
     const std::string key = inertia_config_key(axis);
 
@@ -100,9 +93,9 @@ void setup_inertia(CLI::App& root) {
       } else {
         positive(o->period_s, "--period");
         if (!(o->amplitude_rad >= 0.0 && o->amplitude_rad < 1.5))
-          throw UsageError("--amplitude: must be in [0, 1.5) rad, got " + g(o->amplitude_rad));
+          throw UsageError("--amplitude: must be in [0, 1.5) rad, got " + number_text(o->amplitude_rad));
         if (!(o->period_error_s >= 0.0 && std::isfinite(o->period_error_s)))
-          throw UsageError("--period-error: must be a finite number >= 0, got " + g(o->period_error_s));
+          throw UsageError("--period-error: must be a finite number >= 0, got " + number_text(o->period_error_s));
         const double T0 = small_amplitude_period(o->period_s, o->amplitude_rad);
         period = {T0, o->period_error_s * T0 / o->period_s};
         j["measured_period_s"] = o->period_s;
@@ -139,30 +132,30 @@ void setup_inertia(CLI::App& root) {
     j["uncorrected_inertia_kgm2"] = I_naive.value;
     const auto dot = key.find('.');
     const std::string yaml = "# balancebot inertia (" + o->axis + " axis)\n" + key.substr(0, dot) + ":\n  " +
-                             key.substr(dot + 1) + ": " + g(I.value) + "\n";
+                             key.substr(dot + 1) + ": " + number_text(I.value) + "\n";
     j["yaml"] = yaml;
     if (o->common.json) {
       std::cout << j.dump(2) << "\n";
       return;
     }
-    std::cout << "Bifilar pendulum, " << o->axis << " axis: m = " << g(geo.mass_kg) << " kg, L = " << g(geo.string_length_m)
-              << " m, d = " << g(geo.separation_m) << " m, g = " << g(geo.gravity_mps2) << " m/s^2\n";
+    std::cout << "Bifilar pendulum, " << o->axis << " axis: m = " << number_text(geo.mass_kg) << " kg, L = " << number_text(geo.string_length_m)
+              << " m, d = " << number_text(geo.separation_m) << " m, g = " << number_text(geo.gravity_mps2) << " m/s^2\n";
     if (trace) {
-      std::cout << "  trace " << o->input << ": " << fit.cycles << " full cycles from t = " << g(fit.t_first_s, 4) << " to "
-                << g(fit.t_last_s, 4) << " s; gyro bias " << g(fit.gyro_bias_radps, 3) << " rad/s, noise "
-                << g(fit.noise_radps, 3) << " rad/s\n";
-      std::cout << "  measured period " << g(fit.measured_period_s.value) << " +- " << g(fit.measured_period_s.std_error, 2)
-                << " s at amplitude " << g(fit.first_amplitude_rad, 3) << " -> " << g(fit.last_amplitude_rad, 3)
-                << " rad, damping ratio " << g(fit.damping_ratio, 3) << "\n";
+      std::cout << "  trace " << o->input << ": " << fit.cycles << " full cycles from t = " << number_text(fit.t_first_s, 4) << " to "
+                << number_text(fit.t_last_s, 4) << " s; gyro bias " << number_text(fit.gyro_bias_radps, 3) << " rad/s, noise "
+                << number_text(fit.noise_radps, 3) << " rad/s\n";
+      std::cout << "  measured period " << number_text(fit.measured_period_s.value) << " +- " << number_text(fit.measured_period_s.std_error, 2)
+                << " s at amplitude " << number_text(fit.first_amplitude_rad, 3) << " -> " << number_text(fit.last_amplitude_rad, 3)
+                << " rad, damping ratio " << number_text(fit.damping_ratio, 3) << "\n";
     } else {
-      std::cout << "  measured period " << g(o->period_s) << " s at amplitude " << g(o->amplitude_rad) << " rad\n";
+      std::cout << "  measured period " << number_text(o->period_s) << " s at amplitude " << number_text(o->amplitude_rad) << " rad\n";
     }
-    std::cout << "  I = " << g(I.value) << " +- " << g(I.std_error, 2) << " kg m^2";
-    if (I.value > 0) std::cout << "  (" << g(100 * I.std_error / I.value, 2) << " %)";
+    std::cout << "  I = " << number_text(I.value) << " +- " << number_text(I.std_error, 2) << " kg m^2";
+    if (I.value > 0) std::cout << "  (" << number_text(100 * I.std_error / I.value, 2) << " %)";
     std::cout << "  [exact bifilar model at the measured amplitude]\n";
-    std::cout << "  small-amplitude period T0 = " << g(period.value) << " s, I = m g d^2 T0^2 / (16 pi^2 L)\n";
-    std::cout << "  (simple-pendulum amplitude correction only: " << g(I_simple.value) << " kg m^2; no correction: "
-              << g(I_naive.value) << " kg m^2)\n";
+    std::cout << "  small-amplitude period T0 = " << number_text(period.value) << " s, I = m g d^2 T0^2 / (16 pi^2 L)\n";
+    std::cout << "  (simple-pendulum amplitude correction only: " << number_text(I_simple.value) << " kg m^2; no correction: "
+              << number_text(I_naive.value) << " kg m^2)\n";
     std::cout << "\nSet " << key << " in the robot configuration:\n\n" << yaml;
   });
 }

@@ -25,24 +25,17 @@ struct MotorIdCli {
   MotorIdRequest request;
 };
 
-std::string g(double v, int digits = 6) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
 std::string est_text(const MeasuredValue& e, const char* unit) {
   if (!e.known()) return "not determined";
-  std::string s = g(e.value) + " +- " + g(e.std_error, 2) + " " + unit;
-  if (e.value != 0.0) s += "  (" + g(100.0 * e.relative_error(), 2) + " %)";
+  std::string s = number_text(e.value) + " +- " + number_text(e.std_error, 2) + " " + unit;
+  if (e.value != 0.0) s += "  (" + number_text(100.0 * e.relative_error(), 2) + " %)";
   return s;
 }
 
 void print_text(std::ostream& os, const MotorIdResult& r, const MotorIdRequest& o, const std::string& yaml) {
   os << "Motor identification (" << o.side << " motor) from " << o.input << "\n";
-  os << "  R = " << g(r.resistance_ohm) << " ohm (given), " << g(r.counts_per_rev) << " counts per wheel revolution, settle time "
-     << g(r.settle_time_s, 3) << " s\n\n";
+  os << "  R = " << number_text(r.resistance_ohm) << " ohm (given), " << number_text(r.counts_per_rev) << " counts per wheel revolution, settle time "
+     << number_text(r.settle_time_s, 3) << " s\n\n";
   os << "Steady levels (" << r.levels << "):\n";
   os << "      duty   samples   speed rad/s          V applied          current A\n";
   for (const auto& s : r.segments) {
@@ -63,14 +56,14 @@ void print_text(std::ostream& os, const MotorIdResult& r, const MotorIdRequest& 
     os << buf;
   }
   os << "\nResults at the wheel shaft (one standard error):\n";
-  os << "  K         = " << est_text(r.K, "N m/A (V s/rad)") << "   fit residual " << g(r.K_residual_rms_v, 3)
+  os << "  K         = " << est_text(r.K, "N m/A (V s/rad)") << "   fit residual " << number_text(r.K_residual_rms_v, 3)
      << " V rms  [V - R i = K w]\n";
-  os << "  b         = " << est_text(r.b, "N m s/rad") << "   fit residual " << g(r.current_residual_rms_a, 3)
+  os << "  b         = " << est_text(r.b, "N m s/rad") << "   fit residual " << number_text(r.current_residual_rms_a, 3)
      << " A rms  [K i = b w" << (o.coulomb ? " + tau_c sgn w" : "") << "]\n";
   if (o.coulomb) os << "  tau_c     = " << est_text(r.coulomb_torque_nm, "N m") << "  (Coulomb friction)\n";
   os << "  tau_m     = " << est_text(r.tau_m_s, "s") << "\n";
   os << "  I         = " << est_text(r.inertia_kgm2, "kg m^2") << "  [tau_m (b + K^2/R)]\n";
-  os << "  tau_s     = " << est_text(r.stall_torque_nm, "N m") << "  [K V / R at V = " << g(r.nominal_voltage_v) << " V]\n";
+  os << "  tau_s     = " << est_text(r.stall_torque_nm, "N m") << "  [K V / R at V = " << number_text(r.nominal_voltage_v) << " V]\n";
   os << "  omega_NL  = " << est_text(r.no_load_speed_radps, "rad/s") << "  [K V / (K^2 + R b)]\n";
   for (const auto& w : r.warnings) os << "warning: " << w << "\n";
   os << "\nPaste into the robot configuration:\n\n" << yaml;

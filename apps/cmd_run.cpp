@@ -67,7 +67,7 @@ void run_service_command(CLI::App* sub, const RunCliOptions& o) {
   if (status != 0) throw SilentExit(status);
 }
 
-void print_text(std::ostream& os, const nlohmann::json& s) {
+void print_run_text(std::ostream& os, const nlohmann::json& s) {
   os << "run " << s.value("mission", std::string("?")) << " on " << s.value("board", std::string("?")) << " ("
      << s.value("backend", std::string("?")) << "), controller " << s.value("controller", std::string("?")) << "\n";
   os << "ran " << s.value("duration_s", 0.0) << " s in " << s.value("ticks", 0) << " ticks";
@@ -196,7 +196,7 @@ void setup_run(CLI::App& root) {
     if (o->common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {
-      print_text(std::cout, summary);
+      print_run_text(std::cout, summary);
     }
   });
 }

@@ -28,7 +28,7 @@ struct SimCliOptions {
   std::string mcap_compression = "zstd";
 };
 
-void print_text(std::ostream& os, const nlohmann::json& s) {
+void print_sim_text(std::ostream& os, const nlohmann::json& s) {
   os << "scenario " << s["scenario"].get<std::string>() << ", controller " << s["controller"].get<std::string>() << ", seed "
      << s["seed"].get<std::uint64_t>() << "\n";
   os << "simulated " << s["duration_s"].get<double>() << " s in " << s["ticks"].get<std::int64_t>() << " ticks";
@@ -113,7 +113,7 @@ void setup_sim(CLI::App& root) {
     if (o->run.common.json) {
       std::cout << summary.dump(2) << "\n";
     } else {
-      print_text(std::cout, summary);
+      print_sim_text(std::cout, summary);
     }
     if (summary.contains("physics_diverged"))
       throw std::runtime_error("the simulated physics broke down at t = " + num_text(summary["duration_s"].get<double>()) +

@@ -69,6 +69,9 @@ struct SilentExit : std::runtime_error {
 /// command line's, for every subcommand; a field without a flag keeps its name.
 std::string cli_flag(std::string_view field);
 
+/// `v` with `digits` significant digits (printf's %g), "n/a" when it is not finite.
+std::string number_text(double v, int digits = 6);
+
 }  // namespace bb::app
 
 #define BB_REGISTER_COMMAND(name, fn) \

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <iostream>
@@ -73,6 +75,13 @@ void add_mcap_compression_option(CLI::App* sub, std::string& value) {
   sub->add_option("--mcap-compression", value, "Compression of the MCAP file's chunks: zstd or none")
       ->check(CLI::IsMember({"zstd", "none"}))
       ->capture_default_str();
+}
+
+std::string number_text(double v, int digits) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
 }
 
 std::string cli_flag(std::string_view field) {

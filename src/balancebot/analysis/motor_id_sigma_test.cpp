@@ -18,7 +18,7 @@
 namespace bb {
 namespace {
 
-constexpr double kCpr = 979.62;
+constexpr double kSigmaCpr = 979.62;
 
 struct Motor {
   double R = 6.1, K = 0.278, b = 2.82e-5, I = 0.0012, V = 12.0;
@@ -49,7 +49,7 @@ MotorLog closed_form_log(const Motor& m, const std::vector<std::pair<double, dou
       log.duty.push_back(u);
       log.voltage_v.push_back(m.V + sigma_v * nd(rng));
       log.current_a.push_back((u * m.V - m.K * w) / m.R + sigma_i * nd(rng));
-      log.encoder_counts.push_back(std::floor(th * kCpr / (2 * std::numbers::pi)));
+      log.encoder_counts.push_back(std::floor(th * kSigmaCpr / (2 * std::numbers::pi)));
       log.line.push_back(line++);
     }
     const double T = n * dt;

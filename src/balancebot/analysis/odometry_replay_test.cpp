@@ -10,7 +10,6 @@
 namespace bb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 /// A log of a robot that stands still disarmed (1 s), turns in place (1 s), then drives
 /// 0.5 m (1 s), at 100 Hz, with 1 mm per count (N = 1000, r = 1/(2 pi)), b = 0.2 m.
@@ -53,7 +52,7 @@ TelemetryLog synthetic_log(double gyro_bias) {
 TEST(OdometryReplay, ReplaysAllThreeModelsAgainstTruth) {
   OdometryParams p;
   p.gyro_bias_window_s = 1.0;
-  const WheelGeometry g{1.0 / (2 * kPi), 1.0 / (2 * kPi), 0.2, 1000.0};
+  const WheelGeometry g{1.0 / (2 * std::numbers::pi), 1.0 / (2 * std::numbers::pi), 0.2, 1000.0};
   const OdometryReplay r = replay_odometry(synthetic_log(0.01), g, p, 1, 1);
   EXPECT_EQ(r.rows, 301u);
   EXPECT_TRUE(r.has_truth);
@@ -68,7 +67,7 @@ TEST(OdometryReplay, ReplaysAllThreeModelsAgainstTruth) {
 }
 
 TEST(OdometryReplay, EncoderPolarityAndMissingColumns) {
-  const WheelGeometry g{1.0 / (2 * kPi), 1.0 / (2 * kPi), 0.2, 1000.0};
+  const WheelGeometry g{1.0 / (2 * std::numbers::pi), 1.0 / (2 * std::numbers::pi), 0.2, 1000.0};
   // Both encoders wired backwards and declared so: same result.
   TelemetryLog log = synthetic_log(0.0);
   for (auto& row : log.rows) {
@@ -89,7 +88,7 @@ TEST(OdometryReplay, EncoderPolarityAndMissingColumns) {
 // 0 - -9223372036854775808). Such a count is refused, naming the row; 2^53
 // itself, the largest exact integer of a double, still replays.
 TEST(OdometryReplay, RefusesEncoderCountsNoEncoderCanHold) {
-  const WheelGeometry g{1.0 / (2 * kPi), 1.0 / (2 * kPi), 0.2, 1000.0};
+  const WheelGeometry g{1.0 / (2 * std::numbers::pi), 1.0 / (2 * std::numbers::pi), 0.2, 1000.0};
   TelemetryLog log = synthetic_log(0.0);
   log.rows[7].enc_right = -1e300;
   try {

@@ -4,6 +4,7 @@
 // displacement and pitch maxima.
 #include "balancebot/analysis/run_metrics.hpp"
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -83,15 +84,15 @@ TEST(StepMetrics, SpeedIsTheMeanOverTheLastTenthOfASecond) {
   // three whole periods in each 0.1 s, so the speed over 0.1 s is the clean
   // one's exactly; a 1 Hz wobble of the same size is a change of speed and
   // keeps the band from holding while it lasts.
-  constexpr double r = 0.04, step_s = 2.0, kPi = 3.14159265358979323846;
+  constexpr double r = 0.04, step_s = 2.0;
   auto rows_with = [&](double ripple_hz, double wobble_until_s) {
     TelemetryRows rows;
     for (int k = 0; k <= 1000; ++k) {
       TelemetryRow row;
       row.t = 0.01 * k;
       double v = row.t < step_s ? 0.0 : 0.3 * (1.0 - std::exp(-(row.t - step_s) / 0.2));
-      if (ripple_hz > 0.0) v += 0.01 * std::sin(2.0 * kPi * ripple_hz * row.t);
-      if (row.t >= 1.0 && row.t < wobble_until_s) v += 0.01 * std::sin(2.0 * kPi * 1.0 * row.t);
+      if (ripple_hz > 0.0) v += 0.01 * std::sin(2.0 * std::numbers::pi * ripple_hz * row.t);
+      if (row.t >= 1.0 && row.t < wobble_until_s) v += 0.01 * std::sin(2.0 * std::numbers::pi * 1.0 * row.t);
       row.true_phi_dot = v / r;
       rows.push_back(row);
     }

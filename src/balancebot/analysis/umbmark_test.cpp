@@ -10,7 +10,6 @@
 namespace bb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 TEST(Umbmark, WorkedExample) {
   // L = 1 m, b = 0.2 m, one run each way:
@@ -85,7 +84,7 @@ Point2 kinematic_square(const WheelGeometry& real, const WheelGeometry& odo, dou
       truth = integrate_arc(truth, 0.5 * (dl + dr), (dr - dl) / real.baseline_m);
     }
     // Turn in place by 90 deg in odometry: r_R a_R + r_L a_L = b pi/2, with a_R r_R = a_L r_L.
-    const double arc = odo.baseline_m * kPi / 4;  // each wheel's odometry travel
+    const double arc = odo.baseline_m * std::numbers::pi / 4;  // each wheel's odometry travel
     const double t_l = -turn_sign * arc / odo.left_radius_m, t_r = turn_sign * arc / odo.right_radius_m;
     for (int i = 0; i < steps; ++i) {
       const double dl = real.left_radius_m * t_l / steps, dr = real.right_radius_m * t_r / steps;

@@ -18,8 +18,8 @@ namespace {
 
 using Plant = test_support::PlanarPlant;
 
-struct Loop {
-  explicit Loop(const ControllerConfig& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
+struct EffectsLoop {
+  explicit EffectsLoop(const ControllerConfig& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
   ControlConstants c;
   ControlState s;
   Plant plant;
@@ -59,7 +59,7 @@ TEST(LqrFeedForward, CruisingOnAVelocityReferenceHasNoPositionLag) {
   // r u_ff / |K_phi| = 6 mm at 0.3 m/s for the seed robot. With it, the error goes to 0.
   ControllerConfig cfg;
   cfg.control.controller = ControllerKind::lqr;
-  Loop loop(cfg);
+  EffectsLoop loop(cfg);
   loop.arm();
   const double v = 0.3, r = cfg.robot.wheel_radius_m;
   loop.ref.linear = LinearRef::velocity;
@@ -95,7 +95,7 @@ TEST(HeadingLoop, DutyIsLimitedToHalfTheDutyRange) {
     for (double sign : {1.0, -1.0}) {
       ControllerConfig cfg;
       cfg.control.limits.duty_max = duty_max;
-      Loop loop(cfg);
+      EffectsLoop loop(cfg);
       loop.arm();
       // A large heading error saturates D3 (kp 3 rad = 1.2 before the limit).
       loop.ref.turn = TurnRef::heading;
@@ -103,7 +103,7 @@ TEST(HeadingLoop, DutyIsLimitedToHalfTheDutyRange) {
       loop.tick();
       EXPECT_DOUBLE_EQ(loop.row.u_turn, sign * 0.5 * duty_max) << "duty_max " << duty_max;
       // A small one does not reach it: the limit is a limit, not a constant.
-      Loop small(cfg);
+      EffectsLoop small(cfg);
       small.arm();
       small.ref.turn = TurnRef::heading;
       small.ref.heading_rad = sign * 0.05;
@@ -117,7 +117,7 @@ TEST(HeadingLoop, DutyIsLimitedToHalfTheDutyRange) {
 TEST(HeadingLoop, PathHeadingLoopHasTheSameLimit) {
   ControllerConfig cfg;
   cfg.control.limits.duty_max = 0.8;
-  Loop loop(cfg);
+  EffectsLoop loop(cfg);
   loop.arm();
   loop.ref.linear = LinearRef::path;
   loop.ref.turn = TurnRef::path;

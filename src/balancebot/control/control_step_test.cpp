@@ -54,8 +54,8 @@ namespace {
 
 using test_support::PlanarPlant;
 
-struct Loop {
-  explicit Loop(const ControllerConfig& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
+struct StepLoop {
+  explicit StepLoop(const ControllerConfig& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
   ControlConstants c;
   ControlState s;
   PlanarPlant plant;
@@ -91,7 +91,7 @@ ControllerConfig with_controller(ControllerKind k) {
 class BothControllers : public ::testing::TestWithParam<ControllerKind> {};
 
 TEST_P(BothControllers, BalancesAndHoldsPositionAfterASmallTilt) {
-  Loop loop(with_controller(GetParam()));
+  StepLoop loop(with_controller(GetParam()));
   loop.arm();
   ASSERT_EQ(loop.s.safety.mode, SafetyMode::soft_start);
   loop.plant.x[kTheta] = 0.05;
@@ -110,7 +110,7 @@ TEST_P(BothControllers, BalancesAndHoldsPositionAfterASmallTilt) {
 }
 
 TEST_P(BothControllers, PositionStepSettlesWithoutSteadyStateError) {
-  Loop loop(with_controller(GetParam()));
+  StepLoop loop(with_controller(GetParam()));
   loop.arm();
   loop.ref.linear = LinearRef::position;
   loop.ref.position_m = 0.3;
@@ -125,7 +125,7 @@ INSTANTIATE_TEST_SUITE_P(Control, BothControllers, ::testing::Values(ControllerK
 
 TEST(ControlStep, MakesNoHeapAllocationAcrossThousandsOfSteps) {
   for (ControllerKind kind : {ControllerKind::pid, ControllerKind::lqr}) {
-    Loop loop(with_controller(kind));
+    StepLoop loop(with_controller(kind));
     loop.arm();
     loop.ref.use_rc = false;
     SensorSample in = loop.plant.sample();
@@ -150,7 +150,7 @@ TEST(ControlStep, MakesNoHeapAllocationInLargeAngleRecoveryAndFallPrediction) {
     // engaging the recovery law near the from-rest bound (0.678 rad: docs/model.md), then a certain fall;
     // each released armed from its tilt (the estimate starting there, as after a hand tilts the body)
     for (double tilt : {0.65, -0.65, 1.1}) {
-      Loop loop(with_controller(kind));
+      StepLoop loop(with_controller(kind));
       loop.plant.x = State4(tilt, 0.0, 0.0, 0.0);
       force_armed(loop.c, loop.s);
       const long before = g_allocations.load();
@@ -168,7 +168,7 @@ TEST(ControlStep, MakesNoHeapAllocationInLargeAngleRecoveryAndFallPrediction) {
 }
 
 TEST(ControlStep, StaysDisarmedWithMotorsOffUntilArmed) {
-  Loop loop(ControllerConfig{});
+  StepLoop loop(ControllerConfig{});
   for (int i = 0; i < 300; ++i) {
     loop.row = control_step(loop.c, loop.s, loop.plant.sample(), loop.ref);
     const ActuatorCommand cmd = loop.row.command;
@@ -187,7 +187,7 @@ TEST(ControlStep, AnInvalidImuReadingIsAbsentNotNonFinite) {
   // non-finite check. A reading marked valid that is NaN disarms once the
   // bridge (safety.imu_bridge_s) is spent.
   for (const bool marked_invalid : {true, false}) {
-    Loop loop(ControllerConfig{});
+    StepLoop loop(ControllerConfig{});
     loop.arm();
     for (int i = 0; i < 100; ++i) loop.tick();
     ASSERT_TRUE(is_armed(loop.row.mode));
@@ -217,7 +217,7 @@ TEST(ControlStep, AnInvalidImuReadingIsAbsentNotNonFinite) {
 /// Balancing for a second after arming, then `gap` ticks whose IMU reading is
 /// NaN (`nan`) or missing, then `after` good ticks (or until disarmed).
 struct GapRun {
-  Loop loop;
+  StepLoop loop;
   std::vector<ControlOutputs> gap_rows;
   int armed_after = 0;  ///< good ticks after the gap still armed
   GapRun(const ControllerConfig& cfg, int gap, bool nan, int after) : loop(cfg) {
@@ -280,7 +280,7 @@ TEST(ControlStep, ABridgedGapFollowsTheBodyFromTheModel) {
   // The body falling forward at 0.6 rad/s when the IMU goes: over three
   // ticks the model (with the duty that catches it) predicts the body angle
   // and rate much closer to the truth than holding the last rate.
-  Loop loop(ControllerConfig{});
+  StepLoop loop(ControllerConfig{});
   loop.arm();
   for (int i = 0; i < 100; ++i) loop.tick();
   loop.plant.x[kThetaDot] += 0.6;
@@ -328,7 +328,7 @@ TEST(ControlStep, RcStickDeadZoneAndScaling) {
 TEST(ControlStep, MixingTurnsCounterClockwiseForPositiveHeadingErrorAndCompensatesBattery) {
   // Standing still armed, ask for heading +0.5 rad: u3 > 0, right duty above left.
   ControllerConfig cfg;
-  Loop loop(cfg);
+  StepLoop loop(cfg);
   loop.arm();
   loop.ref.turn = TurnRef::heading;
   loop.ref.heading_rad = 0.5;
@@ -345,7 +345,7 @@ TEST(ControlStep, MixingTurnsCounterClockwiseForPositiveHeadingErrorAndCompensat
 TEST(ControlStep, MotorPolarityFlipsTheCommandSent) {
   ControllerConfig cfg;
   cfg.motors.left.motor_polarity = -1;
-  Loop loop(cfg);
+  StepLoop loop(cfg);
   loop.arm();
   loop.plant.x[kTheta] = 0.05;
   loop.tick();

@@ -8,7 +8,6 @@
 namespace bb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // H(z) = (1 - a)^2 / (z - a)^2 at z = e^{j w T}: |H| = (1 - a)^2 / ((cos wT - a)^2 + sin^2 wT),
 // arg H = -2 atan2(sin wT, cos wT - a).
@@ -21,7 +20,7 @@ TEST(DesignPlots, BodeOfASecondOrderLowPassMatchesTheFormula) {
     const double c = std::cos(w[i] * T) - a, s = std::sin(w[i] * T);
     const double mag = (1 - a) * (1 - a) / (c * c + s * s);
     EXPECT_NEAR(b.magnitude_db[i], 20 * std::log10(mag), 1e-9) << w[i];
-    EXPECT_NEAR(b.phase_deg[i], -2 * std::atan2(s, c) * 180 / kPi, 1e-9) << w[i];
+    EXPECT_NEAR(b.phase_deg[i], -2 * std::atan2(s, c) * 180 / std::numbers::pi, 1e-9) << w[i];
   }
   // At w = 10 rad/s: wT = 0.1, |e^{0.1j} - 0.9|^2 = 0.095004^2 + 0.099833^2 = 0.018993,
   // |H| = 0.01 / 0.018993 = 0.52652 (-5.572 dB).
@@ -33,7 +32,7 @@ TEST(DesignPlots, BodeOfASecondOrderLowPassMatchesTheFormula) {
 TEST(DesignPlots, BodePhaseIsUnwrapped) {
   const double T = 0.01;
   const DiscreteTf h{{1.0}, {1.0, -1.5, 0.75, -0.125}, T};
-  const std::vector<double> w = log_grid(1e-2, kPi / T, 300);
+  const std::vector<double> w = log_grid(1e-2, std::numbers::pi / T, 300);
   const BodeData b = bode([&](double om) { return frequency_response(h, om); }, w);
   EXPECT_NEAR(b.phase_deg.front(), 0.0, 0.1);
   EXPECT_NEAR(b.phase_deg.back(), -540.0, 1e-6);
@@ -109,7 +108,7 @@ TEST(DesignPlots, SeedRobotBodeCrossesAtTheMargins) {
   EXPECT_EQ(p.loops[0].key, "pid_inner");
   EXPECT_EQ(p.loops[0].margins.phase_margin_deg, d.pid.inner.phase_margin_deg);
   EXPECT_EQ(p.loops[0].margins.gain_margin_db, d.pid.inner.gain_margin_db);
-  EXPECT_NEAR(p.omega_radps.back(), kPi / d.dt_s, 1e-9);
+  EXPECT_NEAR(p.omega_radps.back(), std::numbers::pi / d.dt_s, 1e-9);
   for (const DesignLoop& l : p.loops) {
     ASSERT_EQ(l.bode.magnitude_db.size(), p.omega_radps.size());
     const LoopMargins& m = l.margins;

@@ -1,7 +1,7 @@
 // write_file_atomically: the new text whole, the old file left as it was when
 // the write cannot happen, and no temporary file left behind.
 #include "balancebot/core/atomic_file.hpp"
-#include "balancebot/core/test_temp_dir.hpp"
+#include "balancebot/core/test_files.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,13 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// An empty folder of the test's own.
 fs::path fresh_dir(const char* name) {
   const fs::path dir = fs::path(test_temp_dir()) / name;
@@ -37,7 +30,7 @@ TEST(AtomicFile, ReplacesTheFileWholeAndLeavesNoTemporary) {
   const fs::path p = dir / "summary.json";
   write_file_atomically(p.string(), "old\n");
   write_file_atomically(p.string(), std::string(100000, 'x'));
-  EXPECT_EQ(slurp(p), std::string(100000, 'x'));
+  EXPECT_EQ(file_bytes(p), std::string(100000, 'x'));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
 }
 
@@ -57,7 +50,7 @@ TEST(AtomicFile, AFailedWriteLeavesTheOldFileAsItWas) {
   EXPECT_TRUE(fs::is_directory(d));
   // A folder that does not exist: nothing to create in.
   EXPECT_THROW(write_file_atomically((dir / "no" / "such" / "file").string(), "x"), std::runtime_error);
-  EXPECT_EQ(slurp(p), "the old report");
+  EXPECT_EQ(file_bytes(p), "the old report");
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
   EXPECT_EQ(files, 1u);  // no temporary left

@@ -10,11 +10,10 @@
 namespace bb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 /// Geometry with round numbers: N = 1000 counts/rev and r = 1/(2 pi) m, so one
 /// count is 2 pi r / N = 1 mm of travel; baseline b = 0.2 m.
-WheelGeometry mm_per_count() { return {1.0 / (2.0 * kPi), 1.0 / (2.0 * kPi), 0.2, 1000.0}; }
+WheelGeometry mm_per_count() { return {1.0 / (2.0 * std::numbers::pi), 1.0 / (2.0 * std::numbers::pi), 0.2, 1000.0}; }
 
 void expect_pose(const Pose2& p, double x, double y, double psi, double tol = 1e-12) {
   EXPECT_NEAR(p.x_m, x, tol);
@@ -38,8 +37,8 @@ TEST(Odometry, WheelTravelIncludesTheRadius) {
   // Seed robot: ds = 2 pi r dE / N = 2 pi * 0.04025 * 979.62 / 979.62 = 0.252898 m per revolution.
   const WheelGeometry g;
   const WheelTravel w = wheel_travel(g, 979.62, -979.62 / 2);
-  EXPECT_NEAR(w.left_m, 2 * kPi * 0.04025, 1e-12);
-  EXPECT_NEAR(w.right_m, -kPi * 0.04025, 1e-12);
+  EXPECT_NEAR(w.left_m, 2 * std::numbers::pi * 0.04025, 1e-12);
+  EXPECT_NEAR(w.right_m, -std::numbers::pi * 0.04025, 1e-12);
 }
 
 TEST(Odometry, PitchingInPlaceIsNoTravel) {
@@ -47,7 +46,7 @@ TEST(Odometry, PitchingInPlaceIsNoTravel) {
   // wheel turn back by 0.1 rad relative to the body (dE = -0.1 N / 2 pi), the world
   // wheel angle is unchanged, so ds = r (2 pi dE / N + dtheta) = r (-0.1 + 0.1) = 0.
   const WheelGeometry g = mm_per_count();
-  const double de = -0.1 * g.counts_per_rev / (2 * kPi);
+  const double de = -0.1 * g.counts_per_rev / (2 * std::numbers::pi);
   const WheelTravel w = wheel_travel(g, de, de, 0.1);
   EXPECT_NEAR(w.left_m, 0.0, 1e-15);
   EXPECT_NEAR(w.right_m, 0.0, 1e-15);
@@ -60,7 +59,7 @@ TEST(ArcModel, StraightLineBranch) {
   const WheelGeometry g = mm_per_count();
   expect_pose(arc_model_update({}, g, 100, 100), 0.1, 0.0, 0.0);
   // Facing +y (psi = pi/2) the same step moves +0.1 m in y.
-  expect_pose(arc_model_update({1.0, 2.0, kPi / 2}, g, 100, 100), 1.0, 2.1, kPi / 2);
+  expect_pose(arc_model_update({1.0, 2.0, std::numbers::pi / 2}, g, 100, 100), 1.0, 2.1, std::numbers::pi / 2);
   // Backwards: -0.05 m along -x.
   expect_pose(arc_model_update({}, g, -50, -50), -0.05, 0.0, 0.0);
 }
@@ -80,10 +79,10 @@ TEST(ArcModel, QuarterCircleOfRadiusHalfAMetre) {
   // Check: dpsi = (0.942478 - 0.628319)/0.2 = pi/2; ds = 0.785398 = R dpsi.
   // End: (R, R) = (0.5, 0.5), psi = pi/2; the chord is R sqrt(2) = 0.707107 at pi/4.
   const WheelGeometry g = mm_per_count();
-  const double l = 400 * kPi / 2, r = 600 * kPi / 2;
-  expect_pose(arc_model_update({}, g, l, r), 0.5, 0.5, kPi / 2);
+  const double l = 400 * std::numbers::pi / 2, r = 600 * std::numbers::pi / 2;
+  expect_pose(arc_model_update({}, g, l, r), 0.5, 0.5, std::numbers::pi / 2);
   // Mirror image: a right turn ends at (0.5, -0.5) facing -pi/2.
-  expect_pose(arc_model_update({}, g, r, l), 0.5, -0.5, -kPi / 2);
+  expect_pose(arc_model_update({}, g, r, l), 0.5, -0.5, -std::numbers::pi / 2);
 }
 
 TEST(ArcModel, ExactArcDoesNotDependOnTheStepSize) {
@@ -92,8 +91,8 @@ TEST(ArcModel, ExactArcDoesNotDependOnTheStepSize) {
   const WheelGeometry g = mm_per_count();
   Pose2 p;
   const int n = 1000;
-  for (int i = 0; i < n; ++i) p = arc_model_update(p, g, 400 * kPi / 2 / n, 600 * kPi / 2 / n);
-  expect_pose(p, 0.5, 0.5, kPi / 2, 1e-10);
+  for (int i = 0; i < n; ++i) p = arc_model_update(p, g, 400 * std::numbers::pi / 2 / n, 600 * std::numbers::pi / 2 / n);
+  expect_pose(p, 0.5, 0.5, std::numbers::pi / 2, 1e-10);
 }
 
 TEST(ArcModel, BranchesAgreeAtTheThreshold) {
@@ -128,7 +127,7 @@ TEST(IcrModel, StraightLineFallsBackToTheMotionModel) {
   // v_L = v_R = 0.1 m / 0.01 s = 10 m/s: R infinite -> motion model, straight line.
   const WheelGeometry g = mm_per_count();
   expect_pose(icr_model_update({}, g, 100, 100, 0.01), 0.1, 0.0, 0.0);
-  expect_pose(icr_model_update({0, 0, kPi}, g, 100, 100, 0.01), -0.1, 0.0, kPi);
+  expect_pose(icr_model_update({0, 0, std::numbers::pi}, g, 100, 100, 0.01), -0.1, 0.0, std::numbers::pi);
 }
 
 TEST(IcrModel, TurnInPlaceRotatesAboutTheRobot) {
@@ -144,12 +143,12 @@ TEST(IcrModel, QuarterCircleAboutTheCentre) {
   // C_R = (0 - 0.5 sin 0, 0 + 0.5 cos 0) = (0, 0.5) (eq. 41 with psi);
   // rotating (0, -0.5) about C_R by pi/2 gives (0.5, 0) + C_R = (0.5, 0.5).
   const WheelGeometry g = mm_per_count();
-  const double l = 400 * kPi / 2, r = 600 * kPi / 2;
-  expect_pose(icr_model_update({}, g, l, r, 1.0), 0.5, 0.5, kPi / 2);
-  expect_pose(icr_model_update({}, g, r, l, 1.0), 0.5, -0.5, -kPi / 2);
+  const double l = 400 * std::numbers::pi / 2, r = 600 * std::numbers::pi / 2;
+  expect_pose(icr_model_update({}, g, l, r, 1.0), 0.5, 0.5, std::numbers::pi / 2);
+  expect_pose(icr_model_update({}, g, r, l, 1.0), 0.5, -0.5, -std::numbers::pi / 2);
   // Starting facing +y at (1, 1): centre (1 - 0.5 sin(pi/2), 1 + 0.5 cos(pi/2)) = (0.5, 1);
   // after a quarter turn the robot is at (0.5, 1.5) facing -x.
-  expect_pose(icr_model_update({1, 1, kPi / 2}, g, l, r, 1.0), 0.5, 1.5, kPi, 1e-12);
+  expect_pose(icr_model_update({1, 1, std::numbers::pi / 2}, g, l, r, 1.0), 0.5, 1.5, std::numbers::pi, 1e-12);
 }
 
 TEST(IcrModel, AgreesWithTheArcModelOnEveryStep) {
@@ -189,8 +188,8 @@ TEST(GyroModel, StraightBranchWhenTheGyroReadsItsBias) {
 TEST(GyroModel, QuarterCircleAndTurnInPlace) {
   // Quarter circle: ds = 0.785398 m from the wheels, gyro pi/2 rad/s for 1 s -> (0.5, 0.5).
   const WheelGeometry g = mm_per_count();
-  const double l = 400 * kPi / 2, r = 600 * kPi / 2;
-  expect_pose(gyro_model_update({}, g, l, r, kPi / 2, 0.0, 1.0), 0.5, 0.5, kPi / 2);
+  const double l = 400 * std::numbers::pi / 2, r = 600 * std::numbers::pi / 2;
+  expect_pose(gyro_model_update({}, g, l, r, std::numbers::pi / 2, 0.0, 1.0), 0.5, 0.5, std::numbers::pi / 2);
   // Turn in place: ds = 0, gyro -1 rad/s for 1 s -> heading -1, no translation.
   expect_pose(gyro_model_update({0.2, 0.1, 0}, g, 100, -100, -1.0, 0.0, 1.0), 0.2, 0.1, -1.0);
 }
@@ -283,11 +282,11 @@ TEST(Odometry, GeometryFromTheConfiguration) {
 }
 
 TEST(Odometry, WrapAngle) {
-  EXPECT_NEAR(wrap_angle(3 * kPi / 2), -kPi / 2, 1e-15);
-  EXPECT_NEAR(wrap_angle(-3 * kPi / 2), kPi / 2, 1e-15);
-  EXPECT_DOUBLE_EQ(wrap_angle(kPi), kPi);
-  EXPECT_DOUBLE_EQ(wrap_angle(-kPi), kPi);
-  EXPECT_NEAR(wrap_angle(0.1 + 8 * kPi), 0.1, 1e-14);
+  EXPECT_NEAR(wrap_angle(3 * std::numbers::pi / 2), -std::numbers::pi / 2, 1e-15);
+  EXPECT_NEAR(wrap_angle(-3 * std::numbers::pi / 2), std::numbers::pi / 2, 1e-15);
+  EXPECT_DOUBLE_EQ(wrap_angle(std::numbers::pi), std::numbers::pi);
+  EXPECT_DOUBLE_EQ(wrap_angle(-std::numbers::pi), std::numbers::pi);
+  EXPECT_NEAR(wrap_angle(0.1 + 8 * std::numbers::pi), 0.1, 1e-14);
 }
 
 }  // namespace

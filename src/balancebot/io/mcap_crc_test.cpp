@@ -4,7 +4,7 @@
 // every byte before it, the summary CRC in the footer, the statistics, chunk
 // indexes and message indexes; then the telemetry export's JSON messages
 // against the rows they came from (worst-case doubles included).
-#include "balancebot/core/test_temp_dir.hpp"
+#include "balancebot/core/test_files.hpp"
 #include "balancebot/io/mcap_writer.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
 
@@ -29,13 +29,6 @@
 namespace bb {
 namespace {
 
-/// A file of this test's own: ctest runs the tests as processes in parallel,
-/// and two of them writing one path could race.
-std::string own_path(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
-}
-
 
 /// CRC-32/ISO-HDLC bit by bit: reflected polynomial 0xEDB88320, init and final xor ~0.
 std::uint32_t bitwise_crc32(std::string_view data) {
@@ -45,13 +38,6 @@ std::uint32_t bitwise_crc32(std::string_view data) {
     for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
   }
   return ~crc;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 /// Little-endian field reader over a byte string; throws on reading past the end.
@@ -87,7 +73,7 @@ struct Message {
   std::uint64_t in_chunk = 0;       ///< offset of its record within the chunk's records
 };
 
-struct Reading {
+struct RecordScan {
   std::vector<std::string> problems;
   std::vector<Message> messages;
   std::map<std::uint16_t, std::string> topics;  ///< channel id -> topic
@@ -98,8 +84,8 @@ struct Reading {
 };
 
 /// Reads a whole MCAP file and checks everything the specification lets a reader check.
-Reading read_mcap(const std::string& f) {
-  Reading out;
+RecordScan scan_mcap_records(const std::string& f) {
+  RecordScan out;
   auto bad = [&](const std::string& p) { out.problems.push_back(p); };
   const std::string_view magic("\x89MCAP0\r\n", 8);
   if (f.size() < 16 || f.substr(0, 8) != magic || f.substr(f.size() - 8) != magic) {
@@ -329,7 +315,7 @@ TEST(McapReferenceReader, BitwiseCrcHasTheStandardCheckValue) {
 }
 
 std::string write_sample(std::size_t chunk_bytes, McapCompression compression = McapCompression::none) {
-  const std::string path = own_path("crc_" + std::to_string(chunk_bytes) + to_string(compression) + ".mcap");
+  const std::string path = test_own_path("crc_" + std::to_string(chunk_bytes) + to_string(compression) + ".mcap");
   McapWriterOptions o;
   o.chunk_bytes = chunk_bytes;
   o.compression = compression;
@@ -351,8 +337,8 @@ TEST(McapReferenceReader, WriterChecksumsAndIndexesVerify) {
   for (const auto compression : {McapCompression::none, McapCompression::zstd})
     for (std::size_t chunk_bytes : {std::size_t{150}, std::size_t{1000}, std::size_t{1} << 20}) {
       SCOPED_TRACE(std::string(to_string(compression)) + " chunk_bytes " + std::to_string(chunk_bytes));
-      const std::string f = slurp(write_sample(chunk_bytes, compression));
-      const Reading r = read_mcap(f);
+      const std::string f = file_bytes(write_sample(chunk_bytes, compression));
+      const RecordScan r = scan_mcap_records(f);
       for (const auto& p : r.problems) ADD_FAILURE() << p;
       EXPECT_EQ(r.messages.size(), 120u);
       EXPECT_GE(r.chunks, chunk_bytes < 1000 ? 10 : 2);  // the attachment ends a chunk
@@ -370,14 +356,14 @@ TEST(McapReferenceReader, WriterChecksumsAndIndexesVerify) {
 TEST(McapReferenceReader, DetectsACorruptedByte) {
   // The reader is not blind: one flipped bit inside a message, in the schema
   // in an attachment and in the summary is each caught by the CRC that covers it.
-  const std::string good = slurp(write_sample(150));
-  ASSERT_TRUE(read_mcap(good).problems.empty());
+  const std::string good = file_bytes(write_sample(150));
+  ASSERT_TRUE(scan_mcap_records(good).problems.empty());
   const std::size_t msg = good.find("{\"v\":49}");
   ASSERT_NE(msg, std::string::npos);
   for (const std::size_t at : {msg + 5, good.find("\"object\""), good.find("written between") + 3, good.size() - 40}) {
     std::string bad = good;
     bad[at] = static_cast<char>(bad[at] ^ 0x01);
-    EXPECT_FALSE(read_mcap(bad).problems.empty()) << "flip at " << at << " of " << good.size();
+    EXPECT_FALSE(scan_mcap_records(bad).problems.empty()) << "flip at " << at << " of " << good.size();
   }
 }
 
@@ -393,9 +379,9 @@ TEST(McapReferenceReader, TelemetryExportCarriesEveryValueExactly) {
       if (col.member != &TelemetryRow::t) r.*(col.member) = hard[(static_cast<std::size_t>(i) + c++) % 8];
     log.rows.push_back(r);
   }
-  const std::string path = own_path("telemetry_crc.mcap");
+  const std::string path = test_own_path("telemetry_crc.mcap");
   (void)write_telemetry_mcap(log, path);
-  const Reading rd = read_mcap(slurp(path));
+  const RecordScan rd = scan_mcap_records(file_bytes(path));
   for (const auto& p : rd.problems) ADD_FAILURE() << p;
   std::uint16_t telemetry = 0xFFFF;
   for (const auto& [id, topic] : rd.topics)

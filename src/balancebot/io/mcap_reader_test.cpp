@@ -3,7 +3,7 @@
 // read back into the same rows bit for bit; and damaged files (every
 // truncation, every flipped byte of the data section, a foreign compression)
 // refused with McapError naming the file, never a crash.
-#include "balancebot/core/test_temp_dir.hpp"
+#include "balancebot/core/test_files.hpp"
 #include "balancebot/io/mcap_reader.hpp"
 #include "balancebot/io/mcap_writer.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
@@ -21,22 +21,8 @@
 namespace bb {
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// A file of this test's own: ctest runs the tests as processes in parallel,
-/// and two of them writing one path raced (one read the other's half-written file).
-std::string own_path(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
-}
-
 std::string write_sample(McapCompression compression, std::size_t chunk_bytes = 300) {
-  const std::string path = own_path(std::string("reader_") + to_string(compression) + ".mcap");
+  const std::string path = test_own_path(std::string("reader_") + to_string(compression) + ".mcap");
   McapWriterOptions o;
   o.chunk_bytes = chunk_bytes;
   o.compression = compression;
@@ -89,8 +75,8 @@ TEST(McapReader, KeepsOnlyTheTopicsAskedFor) {
 }
 
 TEST(McapReader, ZstdChunksAreSmaller) {
-  const auto none = slurp(write_sample(McapCompression::none, 1u << 20));
-  const auto zstd = slurp(write_sample(McapCompression::zstd, 1u << 20));
+  const auto none = file_bytes(write_sample(McapCompression::none, 1u << 20));
+  const auto zstd = file_bytes(write_sample(McapCompression::zstd, 1u << 20));
   EXPECT_LT(zstd.size(), none.size());
 }
 
@@ -111,7 +97,7 @@ TEST(McapReader, TelemetryReadsBackBitForBit) {
     log.rows.push_back(r);
   }
   for (const auto compression : {McapCompression::none, McapCompression::zstd}) {
-    const std::string path = own_path("telemetry_back.mcap");
+    const std::string path = test_own_path("telemetry_back.mcap");
     McapExportOptions o;
     o.compression = compression;
     (void)write_telemetry_mcap(log, path, o);
@@ -132,7 +118,7 @@ TEST(McapReader, TelemetryReadsBackBitForBit) {
 
 TEST(McapReader, EveryTruncationIsRefusedWithTheFileName) {
   for (const auto compression : {McapCompression::none, McapCompression::zstd}) {
-    const std::string good = slurp(write_sample(compression));
+    const std::string good = file_bytes(write_sample(compression));
     ASSERT_NO_THROW((void)parse_mcap(good, "good.mcap"));
     for (std::size_t n = 0; n < good.size(); ++n) {
       try {
@@ -148,7 +134,7 @@ TEST(McapReader, EveryTruncationIsRefusedWithTheFileName) {
 TEST(McapReader, EveryDamagedByteOfTheDataSectionIsRefused) {
   // DataEnd's CRC covers every byte before it; the summary after it is not read.
   for (const auto compression : {McapCompression::none, McapCompression::zstd}) {
-    const std::string good = slurp(write_sample(compression));
+    const std::string good = file_bytes(write_sample(compression));
     const McapContents c = parse_mcap(good, "good.mcap");
     (void)c;
     // The DataEnd record: the last 0x0F record before the summary (found by
@@ -196,7 +182,7 @@ TEST(McapReader, EachChecksumCatchesDamageOnItsOwn) {
   // With the data-section CRC left out (0: "not computed", as the
   // specification allows), a damaged message is caught by its chunk's CRC
   // and a damaged attachment by the attachment's.
-  std::string f = slurp(write_sample(McapCompression::none));
+  std::string f = file_bytes(write_sample(McapCompression::none));
   const std::size_t data_end = record_at(f, 0x0F);
   ASSERT_GT(data_end, 0u);
   f.replace(data_end + 9, 4, std::string(4, '\0'));
@@ -224,11 +210,11 @@ TEST(McapReader, SaysWhyItRefuses) {
     return std::string("(read)");
   };
   EXPECT_EQ(error_of("t,theta\n0,0\n"), "x.mcap: not an MCAP file (no MCAP magic at the start)");
-  const std::string good = slurp(write_sample(McapCompression::zstd));
+  const std::string good = file_bytes(write_sample(McapCompression::zstd));
   EXPECT_NE(error_of(good.substr(0, good.size() - 3)).find("no Footer and closing magic after the DataEnd record (truncated?)"), std::string::npos);
   EXPECT_NE(error_of(good.substr(0, 200)).find("(truncated?)"), std::string::npos);
   // A chunk compressed with lz4 (not supported): the compression field patched, same length.
-  std::string lz4 = slurp(write_sample(McapCompression::zstd));
+  std::string lz4 = file_bytes(write_sample(McapCompression::zstd));
   const std::size_t z = lz4.find("zstd");
   ASSERT_NE(z, std::string::npos);
   lz4.replace(z, 4, "lz4!");

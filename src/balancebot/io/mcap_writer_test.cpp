@@ -1,4 +1,4 @@
-#include "balancebot/core/test_temp_dir.hpp"
+#include "balancebot/core/test_files.hpp"
 #include "balancebot/io/mcap_writer.hpp"
 #include "balancebot/io/telemetry_mcap.hpp"
 
@@ -17,20 +17,7 @@
 namespace bb {
 namespace {
 
-/// A file of this test's own: ctest runs the tests as processes in parallel,
-/// and two of them writing one path could race.
-std::string own_path(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
-}
 
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 std::uint64_t u64(const std::string& s, std::size_t at) {
   std::uint64_t v = 0;
   for (int i = 7; i >= 0; --i) v = (v << 8) | static_cast<std::uint8_t>(s[at + static_cast<std::size_t>(i)]);
@@ -45,7 +32,7 @@ TEST(Mcap, Crc32MatchesTheStandardCheckValue) {
 // Walks the records from the start, checking each record's length lands on the
 // next opcode, the order of sections, and the footer's pointers.
 TEST(Mcap, FileIsAWellFormedSequenceOfRecords) {
-  const std::string path = own_path("t.mcap");
+  const std::string path = test_own_path("t.mcap");
   {
     McapWriter w(path, "", 200);  // tiny chunks: several chunks and indexes
     const auto s = w.add_schema("s", "jsonschema", "{}");
@@ -54,7 +41,7 @@ TEST(Mcap, FileIsAWellFormedSequenceOfRecords) {
     for (std::uint32_t i = 0; i < 50; ++i) w.write_message(i % 3 ? c0 : c1, i, 1000u * i, 1000u * i, "{\"v\":1}");
     w.close();
   }
-  const std::string f = slurp(path);
+  const std::string f = file_bytes(path);
   ASSERT_GT(f.size(), 16u);
   EXPECT_EQ(f.substr(0, 8), std::string("\x89MCAP0\r\n", 8));
   EXPECT_EQ(f.substr(f.size() - 8), std::string("\x89MCAP0\r\n", 8));
@@ -96,7 +83,7 @@ TEST(Mcap, TelemetryExportWritesOnePoseMessagePerRowWithAPose) {
     r.true_psi = i < 5 ? 0.0 : TelemetryRow::kNaN;  // half the rows without a heading
     log.rows.push_back(r);
   }
-  const auto res = write_telemetry_mcap(log, own_path("telemetry.mcap"));
+  const auto res = write_telemetry_mcap(log, test_own_path("telemetry.mcap"));
   std::map<std::string, std::uint64_t> counts(res.topic_messages.begin(), res.topic_messages.end());
   EXPECT_EQ(counts.at("/telemetry"), 10u);
   EXPECT_EQ(counts.at("/pose/truth"), 5u);

@@ -1,4 +1,4 @@
-#include "balancebot/core/test_temp_dir.hpp"
+#include "balancebot/core/test_files.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 
 #include <gtest/gtest.h>
@@ -10,10 +10,9 @@
 namespace bb {
 namespace {
 
-std::string temp_path(const char* name) { return test_temp_dir() + name; }
 
 TEST(TelemetryCsv, RoundTripsEveryColumnAndNaN) {
-  const std::string path = temp_path("rt.csv");
+  const std::string path = test_temp_file("rt.csv");
   {
     CsvTelemetryWriter w(path);
     for (int i = 0; i < 3; ++i) {
@@ -58,7 +57,7 @@ TEST(TelemetryCsv, TheCachingFormatterWritesWhatThePlainOneDoes) {
 }
 
 TEST(TelemetryCsv, TruncatedFileReadsUpToTheLastCompleteRow) {
-  const std::string path = temp_path("cut.csv");
+  const std::string path = test_temp_file("cut.csv");
   {
     CsvTelemetryWriter w(path);
     TelemetryRow r;
@@ -75,7 +74,7 @@ TEST(TelemetryCsv, TruncatedFileReadsUpToTheLastCompleteRow) {
 }
 
 TEST(TelemetryCsv, AColumnGivenTwiceIsRefusedNamingBoth) {
-  const std::string path = temp_path("twice.csv");
+  const std::string path = test_temp_file("twice.csv");
   { std::ofstream(path) << "t,theta,phi,theta\n0,1,2,3\n"; }
   try {
     (void)read_telemetry_csv(path);
@@ -87,7 +86,7 @@ TEST(TelemetryCsv, AColumnGivenTwiceIsRefusedNamingBoth) {
 }
 
 TEST(TelemetryCsv, CorruptedFieldStopsWithLineAndColumn) {
-  const std::string path = temp_path("bad.csv");
+  const std::string path = test_temp_file("bad.csv");
   { std::ofstream(path) << "t,theta\n0,1\n0.01,zz\n0.02,3\n"; }
   const TelemetryLog log = read_telemetry_csv(path);
   EXPECT_EQ(log.rows.size(), 1u);

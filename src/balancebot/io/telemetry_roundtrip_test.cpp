@@ -2,7 +2,7 @@
 // all 17 significant digits (checked here: printed with 16 they read back as a
 // different double), the extremes of the range, subnormals and signed zero, in
 // every column. The CSV writer and reader must give back every bit.
-#include "balancebot/core/test_temp_dir.hpp"
+#include "balancebot/core/test_files.hpp"
 #include "balancebot/io/telemetry_csv.hpp"
 
 #include <gtest/gtest.h>
@@ -23,13 +23,6 @@
 
 namespace bb {
 namespace {
-
-/// A file of this test's own: ctest runs the tests as processes in parallel,
-/// and two of them writing one path could race.
-std::string own_path(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return test_temp_dir() + info->test_suite_name() + "_" + info->name() + "_" + name;
-}
 
 
 /// True when printing with 16 significant digits loses the value.
@@ -71,7 +64,7 @@ TEST(TelemetryRoundTrip, EveryColumnGivesBackEveryBitOfWorstCaseDoubles) {
   ASSERT_GE(need17, 400u);  // the test really holds values 16 digits cannot carry
   ASSERT_TRUE(needs_17_digits(0.1 + 0.2));
 
-  const std::string path = own_path("roundtrip17.csv");
+  const std::string path = test_own_path("roundtrip17.csv");
   // Rows: each column takes the values in turn, shifted by one per column so
   // that every column sees every value.
   const std::size_t cols = kTelemetryColumnCount;
@@ -109,7 +102,7 @@ TEST(TelemetryRoundTrip, EveryColumnGivesBackEveryBitOfWorstCaseDoubles) {
 TEST(TelemetryRoundTrip, FieldsAreTheShortestExactForm) {
   // Round trip alone would also pass with 40 digits: the fields must be the
   // shortest text that reads back exactly (a 17-digit value takes 17 digits, 0.25 takes 4 characters).
-  const std::string path = own_path("shortest.csv");
+  const std::string path = test_own_path("shortest.csv");
   TelemetryRow r;
   r.t = 0.25;
   r.theta = 0.1 + 0.2;

@@ -1,4 +1,4 @@
-#include "balancebot/core/test_temp_dir.hpp"
+#include "balancebot/core/test_files.hpp"
 #include "balancebot/io/telemetry_writer.hpp"
 
 #include <gtest/gtest.h>
@@ -15,14 +15,6 @@
 namespace bb {
 namespace {
 
-std::string temp_path(const char* name) { return test_temp_dir() + name; }
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 TelemetryRow sample_row(int i) {
   TelemetryRow r;
@@ -34,7 +26,7 @@ TelemetryRow sample_row(int i) {
 }
 
 TEST(AsyncTelemetryWriter, WritesTheSameBytesAsTheSynchronousWriter) {
-  const std::string a = temp_path("async.csv"), s = temp_path("sync.csv");
+  const std::string a = test_temp_file("async.csv"), s = test_temp_file("sync.csv");
   {
     AsyncTelemetryWriter w(a, {.capacity_rows = 256, .overflow = AsyncTelemetryOptions::Overflow::wait});
     CsvTelemetryWriter c(s);
@@ -47,13 +39,13 @@ TEST(AsyncTelemetryWriter, WritesTheSameBytesAsTheSynchronousWriter) {
     EXPECT_EQ(w.dropped_rows(), 0u);
     EXPECT_EQ(w.rows_written(), 20000u);
   }
-  const std::string bytes = slurp(a);
-  EXPECT_EQ(bytes.size(), slurp(s).size());
-  EXPECT_TRUE(bytes == slurp(s));
+  const std::string bytes = file_bytes(a);
+  EXPECT_EQ(bytes.size(), file_bytes(s).size());
+  EXPECT_TRUE(bytes == file_bytes(s));
 }
 
 TEST(AsyncTelemetryWriter, FlushMakesEveryRowWrittenSoFarReadable) {
-  const std::string p = temp_path("flush.csv");
+  const std::string p = test_temp_file("flush.csv");
   AsyncTelemetryWriter w(p, {.sync_to_disk = false});
   for (int i = 0; i < 5; ++i) w.write(sample_row(i));
   w.flush();
@@ -65,7 +57,7 @@ TEST(AsyncTelemetryWriter, FlushMakesEveryRowWrittenSoFarReadable) {
 }
 
 TEST(AsyncTelemetryWriter, FlushesPeriodicallyWithoutBeingAsked) {
-  const std::string p = temp_path("periodic.csv");
+  const std::string p = test_temp_file("periodic.csv");
   AsyncTelemetryWriter w(p, {.flush_period_s = 0.05});
   for (int i = 0; i < 3; ++i) w.write(sample_row(i));
   // The rows must reach the file by themselves; 2 s is 40 flush periods.
@@ -81,7 +73,7 @@ TEST(AsyncTelemetryWriter, FlushesPeriodicallyWithoutBeingAsked) {
 // The writer thread is stalled on a pipe nobody reads (as on a stuck disk):
 // write() must keep returning, counting what it could not keep.
 TEST(AsyncTelemetryWriter, CountsDropsInsteadOfBlockingWhenTheRingIsFull) {
-  const std::string fifo = temp_path("stall.fifo");
+  const std::string fifo = test_temp_file("stall.fifo");
   ::unlink(fifo.c_str());
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
@@ -114,7 +106,7 @@ TEST(AsyncTelemetryWriter, CountsDropsInsteadOfBlockingWhenTheRingIsFull) {
 }
 
 TEST(AsyncTelemetryWriter, RefusesBadOptionsAndUnwritablePaths) {
-  EXPECT_THROW(AsyncTelemetryWriter(temp_path("x.csv"), {.flush_period_s = 2.0}), std::invalid_argument);
+  EXPECT_THROW(AsyncTelemetryWriter(test_temp_file("x.csv"), {.flush_period_s = 2.0}), std::invalid_argument);
   EXPECT_THROW(AsyncTelemetryWriter("/nonexistent-dir/t.csv"), std::runtime_error);
   EXPECT_THROW(AsyncTelemetryWriter("/dev/full"), std::runtime_error);  // header write fails
 }

@@ -51,7 +51,10 @@ namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
-namespace {
+// Named, not anonymous: LiveServer::Impl holds these types, and a class with a
+// member of an anonymous namespace's type is refused where this file is one part
+// of a unity build's translation unit (-Wsubobject-linkage).
+namespace server_detail {
 
 constexpr const char* kCookieName = "bb_live_token";
 
@@ -93,7 +96,8 @@ std::string lower_ascii(std::string_view v) {
   return out;
 }
 
-}  // namespace
+}  // namespace server_detail
+using namespace server_detail;
 
 struct LiveServer::Impl {
   // Declared first: destroyed last, after every socket and handler.
@@ -150,7 +154,7 @@ struct LiveServer::Impl {
   }
 };
 
-namespace {
+namespace server_detail {
 
 using Request = http::request<http::string_body>;
 
@@ -699,7 +703,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> parser_;
 };
 
-}  // namespace
+}  // namespace server_detail
 
 bool LiveServer::Impl::authorized(const Request& req) const {
   if (presents_token(req)) return true;

@@ -8,7 +8,7 @@
 namespace bb {
 namespace {
 
-std::string error_of(const std::string& text) {
+std::string button_error_of(const std::string& text) {
   return what_thrown<ButtonScriptError>([&] { (void)parse_button_script(text, "buttons.csv"); });
 }
 
@@ -25,13 +25,13 @@ TEST(ButtonScript, LevelsOverTime) {
 }
 
 TEST(ButtonScript, MistakesNamedWithTheLine) {
-  EXPECT_EQ(error_of("1,mode,1\n0.5,mode,0\n"), "buttons.csv:2: times must not decrease");
-  EXPECT_EQ(error_of("1,start,1\n"), "buttons.csv:1: button must be pause or mode, got 'start'");
-  EXPECT_EQ(error_of("1,mode,2\n"), "buttons.csv:1: level must be 1 (pressed) or 0 (released), got '2'");
-  EXPECT_EQ(error_of("x,mode,1\n"), "buttons.csv:1: t_s must be a number >= 0 [s], got 'x'");
-  EXPECT_EQ(error_of("-1,mode,1\n"), "buttons.csv:1: t_s must be a number >= 0 [s], got '-1'");
-  EXPECT_EQ(error_of("1,mode\n"), "buttons.csv:1: expected t_s,button,level, got 2 fields");
-  EXPECT_EQ(error_of("# nothing\n"), "buttons.csv: no button lines (expected t_s,button,level)");
+  EXPECT_EQ(button_error_of("1,mode,1\n0.5,mode,0\n"), "buttons.csv:2: times must not decrease");
+  EXPECT_EQ(button_error_of("1,start,1\n"), "buttons.csv:1: button must be pause or mode, got 'start'");
+  EXPECT_EQ(button_error_of("1,mode,2\n"), "buttons.csv:1: level must be 1 (pressed) or 0 (released), got '2'");
+  EXPECT_EQ(button_error_of("x,mode,1\n"), "buttons.csv:1: t_s must be a number >= 0 [s], got 'x'");
+  EXPECT_EQ(button_error_of("-1,mode,1\n"), "buttons.csv:1: t_s must be a number >= 0 [s], got '-1'");
+  EXPECT_EQ(button_error_of("1,mode\n"), "buttons.csv:1: expected t_s,button,level, got 2 fields");
+  EXPECT_EQ(button_error_of("# nothing\n"), "buttons.csv: no button lines (expected t_s,button,level)");
 }
 
 }  // namespace

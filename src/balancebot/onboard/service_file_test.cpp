@@ -11,7 +11,7 @@
 namespace bb {
 namespace {
 
-std::string error_of(const std::string& text) {
+std::string service_error_of(const std::string& text) {
   return what_thrown<ServiceFileError>([&] { (void)parse_service_file(text, "service.yaml"); });
 }
 
@@ -44,22 +44,22 @@ TEST(ServiceFile, EveryKeyRead) {
 }
 
 TEST(ServiceFile, MistakesNamedWithLineAndKey) {
-  EXPECT_NE(error_of("board: auto\n").find("service.yaml:1:1: config: missing key"), std::string::npos) << error_of("board: auto\n");
-  const std::string typo = error_of("config: r.yaml\nkeep_run: 3\n");
+  EXPECT_NE(service_error_of("board: auto\n").find("service.yaml:1:1: config: missing key"), std::string::npos) << service_error_of("board: auto\n");
+  const std::string typo = service_error_of("config: r.yaml\nkeep_run: 3\n");
   EXPECT_NE(typo.find("service.yaml:2:1: keep_run: unknown key; did you mean 'keep_runs'?"), std::string::npos) << typo;
-  const std::string range = error_of("config: r.yaml\nkeep_runs: 0\n");
+  const std::string range = service_error_of("config: r.yaml\nkeep_runs: 0\n");
   EXPECT_NE(range.find("service.yaml:2:12: keep_runs: must be in [1, 10000], got 0"), std::string::npos) << range;
-  const std::string mission = error_of("config: r.yaml\nmissions: [balance, sqare]\n");
+  const std::string mission = service_error_of("config: r.yaml\nmissions: [balance, sqare]\n");
   EXPECT_NE(mission.find("service.yaml:2:21: missions: must be balance, square or rc, got 'sqare'"), std::string::npos) << mission;
-  EXPECT_NE(error_of("config: r.yaml\nmissions: [balance, balance]\n").find("names balance twice"), std::string::npos);
-  EXPECT_NE(error_of("config: r.yaml\nmissions: []\n").find("missions: expected a list"), std::string::npos);
-  const std::string dup = error_of("config: a.yaml\nconfig: b.yaml\n");
+  EXPECT_NE(service_error_of("config: r.yaml\nmissions: [balance, balance]\n").find("names balance twice"), std::string::npos);
+  EXPECT_NE(service_error_of("config: r.yaml\nmissions: []\n").find("missions: expected a list"), std::string::npos);
+  const std::string dup = service_error_of("config: a.yaml\nconfig: b.yaml\n");
   EXPECT_NE(dup.find("service.yaml:2:1: config: given twice (first at line 1)"), std::string::npos) << dup;
-  EXPECT_NE(error_of("config: r.yaml\nsquare: {direction: up}\n").find("square.direction: must be one of ccw, cw, got 'up'"),
+  EXPECT_NE(service_error_of("config: r.yaml\nsquare: {direction: up}\n").find("square.direction: must be one of ccw, cw, got 'up'"),
             std::string::npos);
-  EXPECT_NE(error_of("config: ''\n").find("config: must not be empty"), std::string::npos) << error_of("config: ''\n");
-  EXPECT_NE(error_of("").find("the file is empty"), std::string::npos);
-  EXPECT_NE(error_of("config: [a\n").find("malformed YAML"), std::string::npos);
+  EXPECT_NE(service_error_of("config: ''\n").find("config: must not be empty"), std::string::npos) << service_error_of("config: ''\n");
+  EXPECT_NE(service_error_of("").find("the file is empty"), std::string::npos);
+  EXPECT_NE(service_error_of("config: [a\n").find("malformed YAML"), std::string::npos);
 }
 
 TEST(ServiceFile, RelativePathsBesideTheFile) {

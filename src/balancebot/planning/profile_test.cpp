@@ -8,7 +8,6 @@
 namespace bb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 TEST(SmoothProfile, LongMoveCruisesAtTheSpeedLimit) {
   // D = 1 m, v_max = 0.2 m/s, a_max = 0.2 m/s^2:
@@ -16,11 +15,11 @@ TEST(SmoothProfile, LongMoveCruisesAtTheSpeedLimit) {
   // cruise (1 - 2 * 0.15708) / 0.2 = 3.4292 s; total 2 T + 3.4292 = 6.5708 s = pi + 3.4292.
   const SmoothProfile p(1.0, 0.2, 0.2);
   EXPECT_NEAR(p.peak_velocity(), 0.2, 1e-15);
-  EXPECT_NEAR(p.duration(), kPi + (1.0 - 0.2 * kPi / 2) / 0.2, 1e-12);
-  EXPECT_NEAR(p.at(kPi / 2).position, 0.2 * kPi / 4, 1e-12);
-  EXPECT_NEAR(p.at(kPi / 2).velocity, 0.2, 1e-12);
+  EXPECT_NEAR(p.duration(), std::numbers::pi + (1.0 - 0.2 * std::numbers::pi / 2) / 0.2, 1e-12);
+  EXPECT_NEAR(p.at(std::numbers::pi / 2).position, 0.2 * std::numbers::pi / 4, 1e-12);
+  EXPECT_NEAR(p.at(std::numbers::pi / 2).velocity, 0.2, 1e-12);
   // Peak acceleration mid-ramp: (v/2)(pi/T) sin(pi/2) = 0.1 * 2 = 0.2 = a_max.
-  EXPECT_NEAR(p.at(kPi / 4).acceleration, 0.2, 1e-12);
+  EXPECT_NEAR(p.at(std::numbers::pi / 4).acceleration, 0.2, 1e-12);
   EXPECT_NEAR(p.at(p.duration()).position, 1.0, 1e-15);
   EXPECT_EQ(p.at(p.duration() + 3).velocity, 0.0);
   EXPECT_EQ(p.at(-1).position, 0.0);
@@ -29,14 +28,14 @@ TEST(SmoothProfile, LongMoveCruisesAtTheSpeedLimit) {
 TEST(SmoothProfile, ShortMoveNeverReachesCruise) {
   // D = 0.1 m < v_max T = 0.2 * pi/2 = 0.314 m: v_p = sqrt(2 a D / pi) = sqrt(0.04/pi) = 0.112838 m/s.
   const SmoothProfile p(0.1, 0.2, 0.2);
-  EXPECT_NEAR(p.peak_velocity(), std::sqrt(0.04 / kPi), 1e-15);
+  EXPECT_NEAR(p.peak_velocity(), std::sqrt(0.04 / std::numbers::pi), 1e-15);
   EXPECT_NEAR(p.at(p.duration() / 2).position, 0.05, 1e-12);
   EXPECT_NEAR(p.at(p.duration() / 2).velocity, p.peak_velocity(), 1e-12);
 }
 
 TEST(SmoothProfile, NegativeMovesAndLimitsHoldEverywhere) {
-  const SmoothProfile p(-kPi / 2, 1.0, 2.0);  // a quarter turn clockwise
-  EXPECT_NEAR(p.distance(), -kPi / 2, 1e-15);
+  const SmoothProfile p(-std::numbers::pi / 2, 1.0, 2.0);  // a quarter turn clockwise
+  EXPECT_NEAR(p.distance(), -std::numbers::pi / 2, 1e-15);
   double prev = 0.0;
   for (double t = 0; t <= p.duration() + 0.01; t += 0.001) {
     const ProfileSample s = p.at(t);
@@ -50,7 +49,7 @@ TEST(SmoothProfile, NegativeMovesAndLimitsHoldEverywhere) {
     }
     prev = s.position;
   }
-  EXPECT_NEAR(p.at(p.duration()).position, -kPi / 2, 1e-15);
+  EXPECT_NEAR(p.at(p.duration()).position, -std::numbers::pi / 2, 1e-15);
 }
 
 TEST(SmoothProfile, BadLimitsGiveNoMotion) {

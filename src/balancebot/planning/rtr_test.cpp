@@ -9,7 +9,6 @@
 namespace bb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 /// An ideal robot: its pose follows the references exactly (heading and travelled
 /// distance), moving along its heading.
@@ -63,7 +62,7 @@ TEST(RtrPlanner, IdealRobotDrivesTheSquareAndStopsAtTheStart) {
   EXPECT_NEAR(robot.pose.y_m, 0.0, 1e-9);
   // Four left turns: the continuous heading ends at 2 pi (three turns to face the
   // next corner plus the final one back to the start's heading, 0 mod 2 pi).
-  EXPECT_NEAR(robot.pose.psi_rad, 2 * kPi, 1e-9);
+  EXPECT_NEAR(robot.pose.psi_rad, 2 * std::numbers::pi, 1e-9);
   EXPECT_NEAR(wrap_angle(robot.pose.psi_rad), 0.0, 1e-9);
   EXPECT_NEAR(robot.d, 4.0, 1e-9);  // four 1 m sides
   EXPECT_LE(max_v, 0.2 + 1e-12);
@@ -71,10 +70,10 @@ TEST(RtrPlanner, IdealRobotDrivesTheSquareAndStopsAtTheStart) {
   // Time: four legs of 6.5708 s and four quarter turns (three to face the next corner, one
   // to the final heading; the start already faces the first corner), each followed by
   // 0.1 s settling; each of the 8 segment changes may cost a tick.
-  const double leg = kPi + (1.0 - 0.2 * kPi / 2) / 0.2;
-  const SmoothProfile quarter(kPi / 2, 1.0, 2.0);
+  const double leg = std::numbers::pi + (1.0 - 0.2 * std::numbers::pi / 2) / 0.2;
+  const SmoothProfile quarter(std::numbers::pi / 2, 1.0, 2.0);
   EXPECT_NEAR(t, 4 * (leg + 0.1) + 4 * (quarter.duration() + 0.1), 0.1);
-  EXPECT_GT(max_heading, 1.5 * kPi);
+  EXPECT_GT(max_heading, 1.5 * std::numbers::pi);
 }
 
 TEST(RtrPlanner, ReferencePointStaysAtTheCornerWhileTurning) {
@@ -132,14 +131,14 @@ TEST(RtrPlanner, ClockwiseSquareTurnsRight) {
   const MotionReference r = follow_until_done(planner, robot, 1000, [&] { min_y = std::min(min_y, robot.pose.y_m); });
   ASSERT_TRUE(r.done);
   EXPECT_NEAR(min_y, -0.5, 1e-9);
-  EXPECT_NEAR(robot.pose.psi_rad, -4 * kPi, 1e-9);  // two laps of right turns
+  EXPECT_NEAR(robot.pose.psi_rad, -4 * std::numbers::pi, 1e-9);  // two laps of right turns
   EXPECT_NEAR(robot.d, 4.0, 1e-9);
 }
 
 TEST(RtrPlanner, GoToPoseTurnsTheShortWayAndEndsAtTheHeading) {
   // From (0,0) facing +x to (0, -1) with final heading pi: face -pi/2 (right turn, not
   // +3pi/2), drive 1 m, turn to pi (from -pi/2 the short way is -pi/2 more: -pi).
-  RtrPlanner planner(fast_params(), {{0.0, -1.0, kPi}});
+  RtrPlanner planner(fast_params(), {{0.0, -1.0, std::numbers::pi}});
   IdealRobot robot;
   double min_heading = 0.0;
   const MotionReference r =
@@ -147,9 +146,9 @@ TEST(RtrPlanner, GoToPoseTurnsTheShortWayAndEndsAtTheHeading) {
   ASSERT_TRUE(r.done);
   EXPECT_NEAR(robot.pose.x_m, 0.0, 1e-9);
   EXPECT_NEAR(robot.pose.y_m, -1.0, 1e-9);
-  EXPECT_NEAR(robot.pose.psi_rad, -kPi, 1e-9);  // = pi, reached turning right
-  EXPECT_NEAR(wrap_angle(robot.pose.psi_rad - kPi), 0.0, 1e-9);
-  EXPECT_GE(min_heading, -kPi - 1e-9);
+  EXPECT_NEAR(robot.pose.psi_rad, -std::numbers::pi, 1e-9);  // = pi, reached turning right
+  EXPECT_NEAR(wrap_angle(robot.pose.psi_rad - std::numbers::pi), 0.0, 1e-9);
+  EXPECT_GE(min_heading, -std::numbers::pi - 1e-9);
 }
 
 TEST(RtrPlanner, SteersBackOntoTheLine) {
@@ -170,7 +169,7 @@ TEST(RtrPlanner, WaitsForTheRobotThenTimesOut) {
   // (profile + 5 s), then carries on.
   PlanningParams p = fast_params();
   RtrPlanner planner(p, {{0.0, 1.0}});
-  const SmoothProfile quarter(kPi / 2, 1.0, 2.0);
+  const SmoothProfile quarter(std::numbers::pi / 2, 1.0, 2.0);
   double t = 0.0;
   for (; t < quarter.duration() + p.segment_timeout_s - 0.02; t += 0.01) planner.update({}, 0.0, t);
   EXPECT_EQ(planner.segment(), SegmentKind::face);

@@ -14,17 +14,17 @@ namespace {
 
 using namespace std::chrono_literals;
 
-constexpr const char* kChip = "481ae000.gpio";
+constexpr const char* kMpuChip = "481ae000.gpio";
 
-struct Rig {
+struct MpuRig {
   FakeGpio gpio;
   FakeMpu mpu;
   GpioRef int_line;
   FakeMpu::Clock::time_point now = FakeMpu::Clock::time_point{} + 1h;
 
-  Rig() {
-    gpio.add_chip(kChip);
-    int_line.chip = kChip;
+  MpuRig() {
+    gpio.add_chip(kMpuChip);
+    int_line.chip = kMpuChip;
     int_line.line = 21;
     mpu.set_clock([this] { return now; });
     mpu.connect_int(gpio, int_line);
@@ -35,7 +35,7 @@ struct Rig {
     ASSERT_TRUE(mpu.write_reg(mpu_reg::kIntEnable, mpu_reg::kRawRdyEn));
   }
   void sample() { mpu.set_sample({0, 0, 9.8}, {0, 0, 0}, 25); }
-  bool level() { return gpio.line(kChip, 21).level; }
+  bool level() { return gpio.line(kMpuChip, 21).level; }
   std::uint8_t read(std::uint8_t reg) {
     std::uint8_t v = 0;
     EXPECT_TRUE(mpu.read_regs(reg, &v, 1));
@@ -44,7 +44,7 @@ struct Rig {
 };
 
 TEST(FakeMpu, LatchedIntGivesNoNewEdgeUntilIntStatusRead) {
-  Rig r;
+  MpuRig r;
   auto edge = r.gpio.edge(r.int_line, Edge::falling, "test");
   r.configure(mpu_reg::kActlLow | mpu_reg::kLatchInt);  // latched, cleared only by reading INT_STATUS
   EXPECT_TRUE(r.level()) << "active low: idle high";
@@ -70,7 +70,7 @@ TEST(FakeMpu, LatchedIntGivesNoNewEdgeUntilIntStatusRead) {
 }
 
 TEST(FakeMpu, AnyReadClearsALatchWithAnyRead2Clear) {
-  Rig r;
+  MpuRig r;
   auto edge = r.gpio.edge(r.int_line, Edge::falling, "test");
   r.configure(mpu_reg::kActlLow | mpu_reg::kLatchInt | mpu_reg::kAnyReadClear);
   r.sample();
@@ -83,7 +83,7 @@ TEST(FakeMpu, AnyReadClearsALatchWithAnyRead2Clear) {
 }
 
 TEST(FakeMpu, UnlatchedIntPulsesAnEdgePerSample) {
-  Rig r;
+  MpuRig r;
   auto edge = r.gpio.edge(r.int_line, Edge::falling, "test");
   r.configure(mpu_reg::kActlLow);  // 50 us pulses
   r.sample();
@@ -97,7 +97,7 @@ TEST(FakeMpu, UnlatchedIntPulsesAnEdgePerSample) {
 }
 
 TEST(FakeMpu, IntPolarityFollowsActl) {
-  Rig r;
+  MpuRig r;
   auto edge = r.gpio.edge(r.int_line, Edge::rising, "test");
   r.configure(mpu_reg::kLatchInt | mpu_reg::kAnyReadClear);  // active high
   EXPECT_FALSE(r.level());
@@ -107,7 +107,7 @@ TEST(FakeMpu, IntPolarityFollowsActl) {
 }
 
 TEST(FakeMpu, NoInterruptWithoutRawRdyEn) {
-  Rig r;
+  MpuRig r;
   auto edge = r.gpio.edge(r.int_line, Edge::falling, "test");
   ASSERT_TRUE(r.mpu.write_reg(mpu_reg::kIntPinCfg, mpu_reg::kActlLow | mpu_reg::kLatchInt));
   r.sample();
@@ -117,8 +117,8 @@ TEST(FakeMpu, NoInterruptWithoutRawRdyEn) {
 }
 
 TEST(FakeMpu, DisconnectedIntLeavesTheLineToItsPull) {
-  Rig r;
-  r.gpio.set_pull(kChip, 21, true);
+  MpuRig r;
+  r.gpio.set_pull(kMpuChip, 21, true);
   auto edge = r.gpio.edge(r.int_line, Edge::falling, "test");
   r.configure(mpu_reg::kActlLow | mpu_reg::kLatchInt);
   r.mpu.disconnect_int();
@@ -131,7 +131,7 @@ TEST(FakeMpu, DisconnectedIntLeavesTheLineToItsPull) {
 }
 
 TEST(FakeMpu, NoAnswerRightAfterReset) {
-  Rig r;
+  MpuRig r;
   ASSERT_TRUE(r.mpu.write_reg(mpu_reg::kSmplrtDiv, 9));
   ASSERT_TRUE(r.mpu.write_reg(mpu_reg::kPwrMgmt1, mpu_reg::kHReset));  // acknowledged, then the reset
   EXPECT_EQ(r.mpu.resets(), 1);
@@ -151,7 +151,7 @@ TEST(FakeMpu, NoAnswerRightAfterReset) {
 }
 
 TEST(FakeMpu, HeldSampleIsNewOncePerSamplePeriod) {
-  Rig r;
+  MpuRig r;
   ASSERT_TRUE(r.mpu.write_reg(mpu_reg::kSmplrtDiv, 9));  // 1 kHz / 10 = 100 Hz
   r.mpu.hold_sample({0, 0, 9.8}, {0, 0, 0}, 25);
   EXPECT_EQ(r.read(mpu_reg::kIntStatus), mpu_reg::kRawDataRdy);
@@ -171,9 +171,9 @@ TEST(FakeMpu, HeldSampleIsNewOncePerSamplePeriod) {
 TEST(FakeMpu, HeldSampleRaisesIntAtTheSampleRateWhileAnEdgeWaits) {
   // The real clock: a wait sleeps until the next sample, which asserts INT.
   FakeGpio gpio;
-  gpio.add_chip(kChip);
+  gpio.add_chip(kMpuChip);
   GpioRef line;
-  line.chip = kChip;
+  line.chip = kMpuChip;
   line.line = 21;
   FakeMpu mpu;
   mpu.connect_int(gpio, line);

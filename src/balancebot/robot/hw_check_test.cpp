@@ -30,7 +30,7 @@ const HwCheckLine* find(const HwCheckResult& r, const std::string& dev) {
   return &absent;
 }
 
-struct Rig {
+struct HwCheckRig {
   Board b = load_board("bbblue-5x");
   testing::TempTree tree{b};
   std::unique_ptr<FakeGpio> gpio = make_fake_gpio(b);
@@ -38,7 +38,7 @@ struct Rig {
 };
 
 TEST(HwCheck, EveryDeviceOkOnACompleteTree) {
-  Rig r;
+  HwCheckRig r;
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
   for (const auto& l : res.lines) EXPECT_TRUE(l.ok) << l.device << ": " << l.text;
   EXPECT_NE(find(res, "imu")->text.find("pitch 0.0 deg"), std::string::npos) << find(res, "imu")->text;
@@ -48,7 +48,7 @@ TEST(HwCheck, EveryDeviceOkOnACompleteTree) {
 }
 
 TEST(HwCheck, MissingDevicesAreEachNamed) {
-  Rig r;
+  HwCheckRig r;
   std::filesystem::remove_all(r.tree.path("/sys/bus/counter/devices/counter1"));
   std::filesystem::remove(r.tree.path("/sys/class/leds/red/brightness"));
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, nullptr, {});
@@ -110,7 +110,7 @@ HwCheckOptions motor_test() {
 }
 
 TEST(HwCheck, MotorTestForwardAndBackward) {
-  Rig r;
+  HwCheckRig r;
   // Left wheel counts up when driven (forward), right counts down (inverted wiring).
   FakeWheel left(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter0/count0/count", 3);
   FakeWheel right(r.tree, "/sys/class/pwm/pwmchip0/pwm1/duty_cycle", "/sys/bus/counter/devices/counter1/count0/count", -3);
@@ -122,7 +122,7 @@ TEST(HwCheck, MotorTestForwardAndBackward) {
 }
 
 TEST(HwCheck, MotorTestSwappedEncoders) {
-  Rig r;
+  HwCheckRig r;
   // Driving the left motor moves the right encoder's count.
   FakeWheel crossed(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter1/count0/count", 3);
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, motor_test());
@@ -131,7 +131,7 @@ TEST(HwCheck, MotorTestSwappedEncoders) {
 }
 
 TEST(HwCheck, MotorTestUsesTheRobotPolarity) {
-  Rig r;
+  HwCheckRig r;
   FakeWheel left(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter0/count0/count", -3);
   HwCheckOptions o = motor_test();
   o.encoder_polarity[0] = -1;  // the robot's left encoder counts down going forward
@@ -143,7 +143,7 @@ TEST(HwCheck, MotorTestUsesTheRobotPolarity) {
 // between -1, 0 and +1 while the wheel turns; the motor test called that
 // "did not move", which sends one to the battery and the motor wiring.
 TEST(HwCheck, MotorTestTellsCountsOnlyPlusMinusOneFromDoesNotCount) {
-  Rig r;
+  HwCheckRig r;
   FakeWheel left(r.tree, "/sys/class/pwm/pwmchip0/pwm0/duty_cycle", "/sys/bus/counter/devices/counter0/count0/count",
                  std::vector<int>{1, -1, -1, 1});
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, motor_test());
@@ -171,14 +171,14 @@ TEST(HwCheck, PinctrlPinsLinesOfOldAndNewKernels) {
 }
 
 TEST(HwCheck, PadModesOfACompleteTreeAreOk) {
-  Rig r;
+  HwCheckRig r;
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
   EXPECT_TRUE(find(res, "pinmux")->ok);
   EXPECT_NE(find(res, "pinmux")->text.find("14 pads in their modes"), std::string::npos) << find(res, "pinmux")->text;
 }
 
 TEST(HwCheck, MisMuxedPadsAreEachNamedWithTheirFix) {
-  Rig r;
+  HwCheckRig r;
   const std::string pins = "/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins";
   std::string text;
   {
@@ -212,7 +212,7 @@ TEST(HwCheck, MisMuxedPadsAreEachNamedWithTheirFix) {
 }
 
 TEST(HwCheck, NoDebugfsIsSaidAndNotAProblem) {
-  Rig r;
+  HwCheckRig r;
   std::filesystem::remove(r.tree.path("/sys/kernel/debug/pinctrl/44e10800.pinmux-pinctrl-single/pins"));
   const HwCheckResult res = run_hw_check(r.b, r.tree.root(), *r.gpio, r.bus, {});
   EXPECT_TRUE(res.all_ok());

@@ -24,8 +24,8 @@ int channel_dir_number(const std::string& dir) {
   return std::stoi(digits);
 }
 
-struct Rig {
-  explicit Rig(const FakeTreeOptions& o = {}) : tree(b, o) {}
+struct MotorRig {
+  explicit MotorRig(const FakeTreeOptions& o = {}) : tree(b, o) {}
   Board b = load_board("bbblue-5x");
   testing::TempTree tree;
   std::unique_ptr<FakeGpio> gpio = make_fake_gpio(b);
@@ -65,7 +65,7 @@ class LoggedGpio : public GpioProvider {
 };
 
 TEST(Motor, OpenForcesEverythingOff) {
-  Rig r;
+  MotorRig r;
   // Left over from a crashed run: exported, configured, enabled at duty 30000.
   ASSERT_EQ(r.user_write("/sys/class/pwm/pwmchip0/export", "0"), 0);
   ASSERT_EQ(r.user_write(r.pwm(0, "period"), "40000"), 0);
@@ -114,7 +114,7 @@ TEST(MotorsOpenAfterBoot, PeriodIsWrittenBeforeDutyOnAFreshChannel) {
 }
 
 TEST(MotorsOpenAfterBoot, ARefusedWriteNamesTheFileTheValueAndWhy) {
-  Rig r;
+  MotorRig r;
   MotorsBoardParams p = r.b.motors;
   p.right.period_ns = 20000;  // both channels of ehrpwm1 share one period
   try {
@@ -132,7 +132,7 @@ TEST(MotorsOpenAfterBoot, ARefusedWriteNamesTheFileTheValueAndWhy) {
 }
 
 TEST(MotorsOpenAfterBoot, PwmRefusalReasons) {
-  Rig r;
+  MotorRig r;
   ASSERT_EQ(r.user_write("/sys/class/pwm/pwmchip0/export", "0"), 0);
   const std::string dir = r.tree.path("/sys/class/pwm/pwmchip0/pwm0");
   EXPECT_EQ(r.user_write(r.pwm(0, "duty_cycle"), "0"), EINVAL);
@@ -147,7 +147,7 @@ TEST(MotorsOpenAfterBoot, PwmRefusalReasons) {
 }
 
 TEST(Motor, DutyAndDirectionFollowPolarity) {
-  Rig r;
+  MotorRig r;
   SysfsMotorDriver m(r.tree.root(), r.b.motors, *r.gpio);
   ASSERT_TRUE(m.set(0.25, 0.5));
   EXPECT_TRUE(r.line(r.b.motors.standby));
@@ -169,7 +169,7 @@ TEST(Motor, DutyAndDirectionFollowPolarity) {
 }
 
 TEST(Motor, BrakeAndFreeSpin) {
-  Rig r;
+  MotorRig r;
   SysfsMotorDriver m(r.tree.root(), r.b.motors, *r.gpio);
   ASSERT_TRUE(m.set(0.5, 0.5));
   ASSERT_TRUE(m.brake());
@@ -182,7 +182,7 @@ TEST(Motor, BrakeAndFreeSpin) {
 }
 
 TEST(Motor, DisableIsIdempotentAndTurnsPwmOff) {
-  Rig r;
+  MotorRig r;
   SysfsMotorDriver m(r.tree.root(), r.b.motors, *r.gpio);
   ASSERT_TRUE(m.set(0.5, -0.5));
   m.disable();
@@ -196,7 +196,7 @@ TEST(Motor, DisableIsIdempotentAndTurnsPwmOff) {
 }
 
 TEST(Motor, ExportCreatesTheChannelAndAnExportedOneIsKept) {
-  Rig r;
+  MotorRig r;
   EXPECT_FALSE(std::filesystem::exists(r.tree.path("/sys/class/pwm/pwmchip0/pwm1")));
   ASSERT_EQ(r.user_write("/sys/class/pwm/pwmchip0/export", "1"), 0);  // exported by someone before (EBUSY on the driver's export)
   SysfsMotorDriver m(r.tree.root(), r.b.motors, *r.gpio);
@@ -223,7 +223,7 @@ TEST(Motor, ExportedButNoDirectoryIsNamed) {
 }
 
 TEST(Motor, MissingPwmChipNamesItAndNothingIsEnabled) {
-  Rig r;
+  MotorRig r;
   MotorsBoardParams p = r.b.motors;
   p.right.pwm_chip = "48304200";  // ehrpwm2: not in the tree
   EXPECT_THROW(SysfsMotorDriver(r.tree.root(), p, *r.gpio), DeviceError);
@@ -231,7 +231,7 @@ TEST(Motor, MissingPwmChipNamesItAndNothingIsEnabled) {
 }
 
 TEST(Motor, MissingGpioChipIsRefused) {
-  Rig r;
+  MotorRig r;
   MotorsBoardParams p = r.b.motors;
   p.standby.chip = "nosuch.gpio";
   try {
@@ -245,7 +245,7 @@ TEST(Motor, MissingGpioChipIsRefused) {
 TEST(Motor, VendorChannelNameIsFound) {
   FakeTreeOptions o;
   o.kernel_release = "4.14.108-ti-r143";  // BeagleBoard/TI 4.11-4.19: pwm-N:M
-  Rig r(o);
+  MotorRig r(o);
   SysfsMotorDriver m(r.tree.root(), r.b.motors, *r.gpio);
   const std::string chip = r.tree.path("/sys/class/pwm/pwmchip0");
   EXPECT_EQ(pwm_channel_dir(chip, 1), chip + "/pwm-0:1");
@@ -257,7 +257,7 @@ TEST(Motor, VendorChannelNameIsFound) {
 // duty": every direction-line change of a wheel that was driven comes after
 // that wheel's duty was written 0.
 TEST(Motor, DutyIsZeroBeforeTheDirectionLinesChange) {
-  Rig r;
+  MotorRig r;
   LoggedGpio gpio(*r.gpio, r.tree.kernel());
   SysfsMotorDriver m(r.tree.root(), r.b.motors, gpio);
   r.tree.kernel().clear_events();

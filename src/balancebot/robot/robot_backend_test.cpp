@@ -55,7 +55,7 @@ class ScriptedRc : public RcSource {
   }
 };
 
-struct Rig {
+struct BackendRig {
   Board b = load_board("bbblue-5x");
   testing::TempTree tree{b};
   std::unique_ptr<FakeGpio> gpio = make_fake_gpio(b);
@@ -81,7 +81,7 @@ struct Rig {
 };
 
 TEST(RobotBackend, GoodTickReadsEveryDevice) {
-  Rig r;
+  BackendRig r;
   r.tree.write(r.enc_file(0), "100\n");  // origin
   auto be = r.open();
   r.write_encoders("130", "4294967290");  // right turned back 6 counts through the wrap
@@ -100,7 +100,7 @@ TEST(RobotBackend, GoodTickReadsEveryDevice) {
 }
 
 TEST(RobotBackend, I2cErrorMarksTheImuInvalid) {
-  Rig r;
+  BackendRig r;
   auto be = r.open();
   r.mpu->fail_next(1, EIO);
   const SensorSample s = be->read();
@@ -111,7 +111,7 @@ TEST(RobotBackend, I2cErrorMarksTheImuInvalid) {
 }
 
 TEST(RobotBackend, StaleImuMarksTheSampleInvalid) {
-  Rig r;
+  BackendRig r;
   auto be = r.open(/*streaming=*/false);
   r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);  // one sample, then nothing new
   EXPECT_TRUE(be->read().imu_valid);
@@ -122,7 +122,7 @@ TEST(RobotBackend, StaleImuMarksTheSampleInvalid) {
 }
 
 TEST(RobotBackend, MissingDataReadyEdgesInARowMarkTheSampleInvalid) {
-  Rig r;
+  BackendRig r;
   auto be = r.open(/*streaming=*/false);
   r.mpu->disconnect_int();  // the INT wire cut: every wait times out
   r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
@@ -144,7 +144,7 @@ TEST(RobotBackend, MissingDataReadyEdgesInARowMarkTheSampleInvalid) {
 }
 
 TEST(RobotBackend, EncoderReadErrorMarksThatEncoderOnlyAndKeepsTheCount) {
-  Rig r;
+  BackendRig r;
   auto be = r.open();
   r.write_encoders("7", "25");
   const SensorSample good = be->read();
@@ -167,7 +167,7 @@ TEST(RobotBackend, EncoderReadErrorMarksThatEncoderOnlyAndKeepsTheCount) {
 }
 
 TEST(RobotBackend, BothEncodersUnreadableAreBothMarked) {
-  Rig r;
+  BackendRig r;
   auto be = r.open();
   r.write_encoders("x", "");
   const SensorSample s = be->read();
@@ -179,7 +179,7 @@ TEST(RobotBackend, BothEncodersUnreadableAreBothMarked) {
 }
 
 TEST(RobotBackend, BatteryErrorGivesNaN) {
-  Rig r;
+  BackendRig r;
   auto be = r.open();
   r.tree.write("/sys/bus/iio/devices/iio:device0/in_voltage6_raw", "5000\n");  // above raw_max 4095
   const SensorSample s = be->read();
@@ -188,7 +188,7 @@ TEST(RobotBackend, BatteryErrorGivesNaN) {
 }
 
 TEST(RobotBackend, RcLinkDownIsNotValid) {
-  Rig r;
+  BackendRig r;
   auto be = r.open();
   r.rc.up = false;
   const SensorSample s = be->read();
@@ -197,7 +197,7 @@ TEST(RobotBackend, RcLinkDownIsNotValid) {
 }
 
 TEST(RobotBackend, WriteDrivesAndHaltLatchesOff) {
-  Rig r;
+  BackendRig r;
   auto be = r.open();
   const GpioRef& stby = r.b.motors.standby;
   EXPECT_FALSE(r.gpio->active(stby.chip, stby.line));
@@ -216,7 +216,7 @@ TEST(RobotBackend, WriteDrivesAndHaltLatchesOff) {
 }
 
 TEST(RobotBackend, MotorWriteFailureHaltsAndThrows) {
-  Rig r;
+  BackendRig r;
   auto be = r.open();
   r.gpio->line(r.b.motors.left.dir_a.chip, r.b.motors.left.dir_a.line).fail = true;
   EXPECT_THROW(be->write({0.5, 0.0, true}), BackendError);
@@ -224,7 +224,7 @@ TEST(RobotBackend, MotorWriteFailureHaltsAndThrows) {
 }
 
 TEST(RobotBackend, StartUpFailureNamesTheDeviceAndLeavesMotorsOff) {
-  Rig r;
+  BackendRig r;
   std::filesystem::remove_all(r.tree.path("/sys/bus/iio/devices/iio:device0"));
   try {
     (void)r.open();
@@ -238,7 +238,7 @@ TEST(RobotBackend, StartUpFailureNamesTheDeviceAndLeavesMotorsOff) {
 }
 
 TEST(RobotBackend, ADataReadyLineThatCannotBeRequestedNamesTheBoardKey) {
-  Rig r;
+  BackendRig r;
   r.b.imu.data_ready.gpio.line = 99;  // past the chip's 32 lines
   try {
     (void)r.open();
@@ -252,7 +252,7 @@ TEST(RobotBackend, ADataReadyLineThatCannotBeRequestedNamesTheBoardKey) {
 }
 
 TEST(RobotBackend, ReadAndWriteDoNotAllocate) {
-  Rig r;
+  BackendRig r;
   auto be = r.open(/*streaming=*/false);
   r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
   (void)be->read();
@@ -279,7 +279,7 @@ TEST(RobotBackend, ReadAndWriteDoNotAllocate) {
 }
 
 TEST(RobotBackend, TimerModeIsPacedByAbsoluteDeadlines) {
-  Rig r;
+  BackendRig r;
   r.b.imu.data_ready.mode = DataReadyMode::timer;
   auto be = r.open();
   const double t0 = be->read().t_s;
@@ -313,7 +313,7 @@ TEST(ImuDataReady, SampleBeforeLineRequestDoesNotStallTheRun) {
   // Requested after the chip enabled RAW_RDY, the line would come up with INT
   // already latched low: no edge then, and none for the samples after (INT
   // held), so without a read of the chip every tick would time out.
-  Rig r;
+  BackendRig r;
   auto chip = make_fake_mpu(r.b, r.gpio.get());
   chip->clear_hold();  // only the test's samples
   r.mpu = chip.get();
@@ -334,7 +334,7 @@ TEST(ImuDataReady, TimeoutReadsTheChipAndClearsTheLatch) {
   // A read that fails leaves INT latched: the next sample makes no edge and
   // the wait times out. Reading the chip then clears the latch and gives the
   // new sample; the tick after is edge-paced again.
-  Rig r;
+  BackendRig r;
   auto be = r.open(/*streaming=*/false);
   r.mpu->set_sample({0, 0, 9.8}, {0, 0, 0}, 25);
   r.mpu->fail_next(1, EIO);

@@ -26,7 +26,8 @@
 
 namespace bb {
 
-namespace {
+// Named, not anonymous: Station::Impl holds these types (-Wsubobject-linkage in a unity build).
+namespace station_detail {
 
 using live::ParameterType;
 
@@ -78,7 +79,8 @@ struct Pose {
   double TelemetryRow::*x, TelemetryRow::*y, TelemetryRow::*psi, TelemetryRow::*theta;
 };
 
-}  // namespace
+}  // namespace station_detail
+using namespace station_detail;
 
 std::vector<std::string> station_parameter_names() {
   std::vector<std::string> n;

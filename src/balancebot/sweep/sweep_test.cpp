@@ -1,4 +1,5 @@
 #include "balancebot/sweep/sweep.hpp"
+#include "balancebot/core/test_files.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,13 +13,6 @@
 
 namespace bb {
 namespace {
-
-std::string read_file(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 struct TempDir {
   std::filesystem::path path;
@@ -376,8 +370,8 @@ TEST(SweepMerge, ShardsMergeToTheUnshardedFilesByteForByte) {
   const auto [meta, table] = merge_sweep_dirs(shards);
   write_sweep_outputs((dir.path / "merged").string(), meta, table);
   for (const char* f : {"runs.csv", "sweep.json", "sweep.html"})
-    EXPECT_EQ(read_file(dir.path / "merged" / f), read_file(dir.path / "whole" / f)) << f;
-  const std::string csv = read_file(dir.path / "whole" / "runs.csv");
+    EXPECT_EQ(file_bytes(dir.path / "merged" / f), file_bytes(dir.path / "whole" / f)) << f;
+  const std::string csv = file_bytes(dir.path / "whole" / "runs.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);  // the header and 6 runs
 
   // A missing shard, a shard twice, a shard of another sweep.
