@@ -14,6 +14,10 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# A static library's objects need not wait for the libraries it links: they
+# compile in parallel with them, and only the programs' links wait.
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -156,7 +160,8 @@ set_target_properties(balancebot_fault_matrix PROPERTIES RUNTIME_OUTPUT_DIRECTOR
 
 # The command-line program: build/balancebot
 file(GLOB BB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
-add_executable(balancebot ${BB_APP_SOURCES})
+bb_unity_sources(BB_APP_BATCHES balancebot ${BB_APP_SOURCES})
+add_executable(balancebot ${BB_APP_BATCHES})
 target_compile_options(balancebot PRIVATE ${BB_WARNINGS})
 target_link_libraries(balancebot PRIVATE balancebot_core CLI11::CLI11)
 set_target_properties(balancebot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

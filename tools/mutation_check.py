@@ -368,7 +368,7 @@ def main():
     t_start = time.monotonic()
     copied = sync(tree)
     print(f"mutation check: {len(mutants)} mutants; scratch copy {tree} ({copied} files updated)", flush=True)
-    configure = ["cmake", "-S", str(tree), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release"]
+    configure = ["cmake", "-S", str(tree), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release", "-DBB_UNITY_BUILD=OFF"]
     # Every mutant relinks the test binary and the program: lld links them several times faster than bfd.
     if args.linker and shutil.which("ld." + args.linker):
         configure.append(f"-DCMAKE_EXE_LINKER_FLAGS=-fuse-ld={args.linker}")
