@@ -86,7 +86,8 @@ TEST(Dare, SeedRobotSatisfiesTheRiccatiEquationAndStabilises) {
     return j;
   };
   const double j_opt = cost(r.K);
-  EXPECT_NEAR(j_opt, x0.dot(r.S * x0), 1e-6 * j_opt);
+  const Eigen::VectorXd s_x0 = r.S * x0;  // named: GCC 12 sees a use after free in the temporary's (-Wuse-after-free, a false positive)
+  EXPECT_NEAR(j_opt, x0.dot(s_x0), 1e-6 * j_opt);
   for (int i = 0; i < 4; ++i) {
     MatrixXd Kp = r.K;
     Kp(0, i) *= 1.05;
