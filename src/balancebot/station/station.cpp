@@ -565,7 +565,7 @@ std::unique_ptr<RunAttachment> attach_station(StationOptions options, const Conf
   return station;
 }
 
-namespace {
+namespace station_detail {
 std::vector<double> current_values(const Config& c, const Tunable& t) {
   const std::string n = t.name;
   auto pid = [&](const PidGains& g, const std::string& k) -> std::vector<double> {
@@ -596,6 +596,6 @@ std::vector<double> current_values(const Config& c, const Tunable& t) {
   if (n == "drive.max_lean_rad") return {c.drive.max_lean_rad};
   return {};
 }
-}  // namespace
+}  // namespace station_detail
 
 }  // namespace bb
