@@ -31,7 +31,7 @@ TEST(BifilarUncertainty, InertiaErrorIsThePeriodErrorPropagated) {
 
 /// The spread of f(0) ... f(n - 1).
 template <class F>
-Spread spread(int n, F&& f) {
+Spread spread_over(int n, F&& f) {
   std::vector<MeasuredValue> v;
   for (int i = 0; i < n; ++i) v.push_back(f(i));
   return spread(v);
@@ -54,9 +54,9 @@ TEST(BifilarUncertainty, ReportedErrorsMatchTheScatterOverSeededTraces) {
     for (double& x : g) x += nd(rng);
     fits.push_back(fit_bifilar_trace(t, g));
   }
-  const Spread period = spread(runs, [&](int i) { return fits[static_cast<std::size_t>(i)].period_s; });
-  const Spread inertia = spread(runs, [&](int i) { return bifilar_inertia(kGeo, fits[static_cast<std::size_t>(i)].period_s); });
-  const Spread exact = spread(runs, [&](int i) { return bifilar_inertia_exact(kGeo, fits[static_cast<std::size_t>(i)]); });
+  const Spread period = spread_over(runs, [&](int i) { return fits[static_cast<std::size_t>(i)].period_s; });
+  const Spread inertia = spread_over(runs, [&](int i) { return bifilar_inertia(kGeo, fits[static_cast<std::size_t>(i)].period_s); });
+  const Spread exact = spread_over(runs, [&](int i) { return bifilar_inertia_exact(kGeo, fits[static_cast<std::size_t>(i)]); });
   // 40 runs: the sample standard deviation is known to about 11 %; accept [0.6, 1.7].
   for (const auto& [name, s] : {std::pair{"period", period}, std::pair{"inertia", inertia}, std::pair{"exact inertia", exact}}) {
     const double ratio = s.mean_reported / s.sd;

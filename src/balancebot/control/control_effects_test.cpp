@@ -16,13 +16,13 @@
 namespace bb {
 namespace {
 
-using Plant = test_support::PlanarPlant;
+using EffectsPlant = test_support::PlanarPlant;
 
 struct EffectsLoop {
   explicit EffectsLoop(const ControllerConfig& cfg) : c(make_control_constants(cfg)), s(make_control_state(c)), plant(cfg) {}
   ControlConstants c;
   ControlState s;
-  Plant plant;
+  EffectsPlant plant;
   ControlOutputs row;
   ControlReference ref;
 

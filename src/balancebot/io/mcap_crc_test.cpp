@@ -314,7 +314,7 @@ TEST(McapReferenceReader, BitwiseCrcHasTheStandardCheckValue) {
   for (int i = 0; i < 256; ++i) EXPECT_EQ(crc32_update(0, all.substr(static_cast<std::size_t>(i), 1)), bitwise_crc32(all.substr(static_cast<std::size_t>(i), 1))) << i;
 }
 
-std::string write_sample(std::size_t chunk_bytes, McapCompression compression = McapCompression::none) {
+std::string write_crc_sample(std::size_t chunk_bytes, McapCompression compression = McapCompression::none) {
   const std::string path = test_own_path("crc_" + std::to_string(chunk_bytes) + to_string(compression) + ".mcap");
   McapWriterOptions o;
   o.chunk_bytes = chunk_bytes;
@@ -337,7 +337,7 @@ TEST(McapReferenceReader, WriterChecksumsAndIndexesVerify) {
   for (const auto compression : {McapCompression::none, McapCompression::zstd})
     for (std::size_t chunk_bytes : {std::size_t{150}, std::size_t{1000}, std::size_t{1} << 20}) {
       SCOPED_TRACE(std::string(to_string(compression)) + " chunk_bytes " + std::to_string(chunk_bytes));
-      const std::string f = file_bytes(write_sample(chunk_bytes, compression));
+      const std::string f = file_bytes(write_crc_sample(chunk_bytes, compression));
       const RecordScan r = scan_mcap_records(f);
       for (const auto& p : r.problems) ADD_FAILURE() << p;
       EXPECT_EQ(r.messages.size(), 120u);
@@ -356,7 +356,7 @@ TEST(McapReferenceReader, WriterChecksumsAndIndexesVerify) {
 TEST(McapReferenceReader, DetectsACorruptedByte) {
   // The reader is not blind: one flipped bit inside a message, in the schema
   // in an attachment and in the summary is each caught by the CRC that covers it.
-  const std::string good = file_bytes(write_sample(150));
+  const std::string good = file_bytes(write_crc_sample(150));
   ASSERT_TRUE(scan_mcap_records(good).problems.empty());
   const std::size_t msg = good.find("{\"v\":49}");
   ASSERT_NE(msg, std::string::npos);

@@ -68,7 +68,7 @@ struct Plan {
   std::vector<Waypoint> waypoints;
 };
 
-void say(const RobotRunOptions& o, const std::string& line) {
+void say_run(const RobotRunOptions& o, const std::string& line) {
   if (o.log) o.log(line);
 }
 
@@ -241,7 +241,7 @@ T try_open(const RobotRunOptions& o, const std::string& what, const std::functio
   try {
     return open();
   } catch (const std::exception& e) {
-    say(o, std::string("warning: ") + what + " not available, running without it: " + e.what());
+    say_run(o, std::string("warning: ") + what + " not available, running without it: " + e.what());
     return T{};
   }
 }
@@ -395,7 +395,7 @@ class ControlProcess {
     Backend& device_backend = pil_backend_ ? static_cast<Backend&>(*pil_backend_) : *robot_;
     if (o_.mocap) {
       mocap_ = std::make_unique<MocapTruthBackend>(device_backend, *o_.mocap);
-      say(o_, o_.mocap->udp.empty() ? "mocap: serial " + o_.mocap->serial : "mocap: udp port " + std::to_string(mocap_->udp_port()));
+      say_run(o_, o_.mocap->udp.empty() ? "mocap: serial " + o_.mocap->serial : "mocap: udp port " + std::to_string(mocap_->udp_port()));
       if (o_.pil_mocap) relay_ = std::make_unique<PilMocapRelay>(mocap_->udp_port());
     }
     backend_ = mocap_ ? static_cast<Backend*>(mocap_.get()) : &device_backend;
@@ -465,13 +465,13 @@ class ControlProcess {
   void loop() {
     const ControlConstants constants = make_control_constants(cfg_);
     if (!o_.service)
-      say(o_, "run: " + o_.mission + " on " + p_.board.name + (p_.pil ? " (processor in the loop, devices under " + p_.root + ")" : "") +
+      say_run(o_, "run: " + o_.mission + " on " + p_.board.name + (p_.pil ? " (processor in the loop, devices under " + p_.root + ")" : "") +
                 ", controller " + std::string(to_string(cfg_.control.controller)) + "; pid " + std::to_string(::getpid()) + " in " + pid_path_);
     std::unique_ptr<SupervisorHeartbeat> beats;
     if (heartbeat_) beats = std::make_unique<SupervisorHeartbeat>(*heartbeat_);
     ro_.heartbeat = beats.get();
     rt_ = setup_realtime(loop_rt_priority(o_, cfg_));
-    for (const auto& w : rt_.warnings) say(o_, "warning: " + w);
+    for (const auto& w : rt_.warnings) say_run(o_, "warning: " + w);
     threads_ = thread_policies();
     try {
       r_ = run_mission(*backend_, *panel_, constants, ro_);

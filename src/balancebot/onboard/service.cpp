@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 namespace {
 
 
-void say(const ServiceOptions& o, const std::string& line) {
+void say_service(const ServiceOptions& o, const std::string& line) {
   if (o.base.log) o.base.log(line);
 }
 
@@ -127,10 +127,10 @@ std::unique_ptr<Led> refusal_led(const ServiceOptions& o, std::string& where) {
 /// A bad configuration (or a failed run, `cause`): says why, blinks the red
 /// LED (0.25 s on, 0.25 s off) until a signal, returns 1.
 int refuse(const ServiceOptions& o, const std::string& why, const std::string& cause = "the configuration is bad") {
-  say(o, "service: not arming: " + why);
+  say_service(o, "service: not arming: " + why);
   std::string where;
   std::unique_ptr<Led> led = refusal_led(o, where);
-  say(o, led ? "service: blinking the red LED (" + where + ") until stopped" : "service: " + where + "; waiting until stopped");
+  say_service(o, led ? "service: blinking the red LED (" + where + ") until stopped" : "service: " + where + "; waiting until stopped");
   bool on = true;
   while (!signal_stop_flag().load()) {
     if (led) (void)led->set(on);
@@ -138,7 +138,7 @@ int refuse(const ServiceOptions& o, const std::string& why, const std::string& c
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   if (led) (void)led->set(false);
-  say(o, "service: stopped by a signal; exit status 1 (" + cause + ")");
+  say_service(o, "service: stopped by a signal; exit status 1 (" + cause + ")");
   return 1;
 }
 
@@ -175,7 +175,7 @@ class Service {
   }
 
   int run() {
-    say(o_, "service: ready, disarmed; missions " + joined(p_.file.missions) + " (MODE selects, PAUSE arms and disarms); " +
+    say_service(o_, "service: ready, disarmed; missions " + joined(p_.file.missions) + " (MODE selects, PAUSE arms and disarms); " +
                 selected_text() + "; config " + p_.file.config + "; runs in " + p_.file.runs_dir + ", newest " +
                 std::to_string(p_.file.keep_runs) + " kept");
     while (!signal_stop_flag().load()) {
@@ -183,7 +183,7 @@ class Service {
       if (!s) return failed_ ? refuse(o_, failure_, "a run failed") : 0;
       if (!next(*s)) break;
     }
-    say(o_, "service: stopped" + std::string(signal_stop_flag().load() || stopped_by_signal_ ? " by a signal" : ""));
+    say_service(o_, "service: stopped" + std::string(signal_stop_flag().load() || stopped_by_signal_ ? " by a signal" : ""));
     return 0;
   }
 
@@ -206,7 +206,7 @@ class Service {
       // point of a run wherever the rehearsal runs.
       const double left = button_script_end_s(r.pil_buttons) + 1.0 - loop_s_;
       if (left <= 0.0) {
-        say(o_, "service: the button script has ended");
+        say_service(o_, "service: the button script has ended");
         return std::nullopt;
       }
       r.pil_buttons_offset_s = loop_s_;
@@ -254,11 +254,11 @@ class Service {
     stopped_by_signal_ = reason == "signal" || s.value("supervisor", nlohmann::json::object()).value("signal_forwarded", false);
     if (reason == "mode") {
       index_ = (index_ + 1) % static_cast<int>(p_.file.missions.size());
-      say(o_, "service: MODE: " + selected_text());
+      say_service(o_, "service: MODE: " + selected_text());
     }
     if (stopped_by_signal_) return false;
     if (reason == "duration" && p_.pil && !p_.run.pil_buttons.empty()) {
-      say(o_, "service: the button script has ended");
+      say_service(o_, "service: the button script has ended");
       return false;
     }
     return true;
@@ -275,7 +275,7 @@ class Service {
     write_file_atomically((fs::path(incoming_) / "summary.json").string(), s.dump(2) + "\n");
     fs::rename(incoming_, dir);
     const std::vector<std::string> removed = rotate_runs(p_.file.runs_dir, p_.file.keep_runs);
-    say(o_, "service: run " + fs::path(dir).filename().string() + " (" + s.value("mission", std::string("?")) + "): armed " +
+    say_service(o_, "service: run " + fs::path(dir).filename().string() + " (" + s.value("mission", std::string("?")) + "): armed " +
                 local_stamp(armed, true) + ", ended " + local_stamp(end, true) + " after " + seconds_text(armed_for) +
                 " s: " + reason + "; outputs in " + dir +
                 (removed.empty() ? "" : "; removed " + std::to_string(removed.size()) + " old run" + (removed.size() > 1 ? "s" : "")));

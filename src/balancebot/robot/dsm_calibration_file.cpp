@@ -19,7 +19,7 @@ namespace {
 
 constexpr const char* kSlotNames[kRcChannels] = {"throttle", "turn", "arm", "mode", "aux1", "aux2"};
 
-[[noreturn]] void fail(const std::string& source, const YAML::Mark& mark, const std::string& key,
+[[noreturn]] void calibration_fail(const std::string& source, const YAML::Mark& mark, const std::string& key,
                        const std::string& reason) {
   std::ostringstream os;
   os << source;
@@ -35,10 +35,10 @@ std::string text_of(const YAML::Node& n) {
   return "nothing";
 }
 
-double number(const std::string& src, const YAML::Node& n, const std::string& key) {
+double calibration_number(const std::string& src, const YAML::Node& n, const std::string& key) {
   double v = 0.0;
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v))
-    fail(src, n.Mark(), key, "expected a finite number, got " + text_of(n));
+    calibration_fail(src, n.Mark(), key, "expected a finite number, got " + text_of(n));
   return v;
 }
 
@@ -53,7 +53,7 @@ std::string shortest(double v) {
 
 int integer(const std::string& src, const YAML::Node& n, const std::string& key) {
   int v = 0;
-  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v)) fail(src, n.Mark(), key, "expected an integer, got " + text_of(n));
+  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v)) calibration_fail(src, n.Mark(), key, "expected an integer, got " + text_of(n));
   return v;
 }
 
@@ -66,63 +66,63 @@ DsmCalibration parse_dsm_calibration(const std::string& text, const std::string&
   try {
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    fail(source, e.mark, "", "not valid YAML: " + e.msg);
+    calibration_fail(source, e.mark, "", "not valid YAML: " + e.msg);
   }
   duplicate_key_issues(root, source, issues);
   if (!issues.empty()) throw DsmCalibrationError(issues.front().str());
   DsmCalibration cal;
-  if (!root.IsMap()) fail(source, root.Mark(), "", "expected a mapping with 'channels', got " + text_of(root));
+  if (!root.IsMap()) calibration_fail(source, root.Mark(), "", "expected a mapping with 'channels', got " + text_of(root));
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     if (key != "channels" && key != "map" && key != "resolution")
-      fail(source, kv.first.Mark(), key, "unknown key (expected channels, map, resolution)");
+      calibration_fail(source, kv.first.Mark(), key, "unknown key (expected channels, map, resolution)");
   }
   if (const YAML::Node r = root["resolution"]) {
     const int v = integer(source, r, "resolution");
-    if (v != 1024 && v != 2048) fail(source, r.Mark(), "resolution", "must be 1024 or 2048, got " + std::to_string(v));
+    if (v != 1024 && v != 2048) calibration_fail(source, r.Mark(), "resolution", "must be 1024 or 2048, got " + std::to_string(v));
   }
   const YAML::Node chans = root["channels"];
-  if (!chans) fail(source, root.Mark(), "channels", "missing");
-  if (!chans.IsMap()) fail(source, chans.Mark(), "channels", "expected a mapping of channel id to {min, center, max}, got " + text_of(chans));
+  if (!chans) calibration_fail(source, root.Mark(), "channels", "missing");
+  if (!chans.IsMap()) calibration_fail(source, chans.Mark(), "channels", "expected a mapping of channel id to {min, center, max}, got " + text_of(chans));
   for (const auto& kv : chans) {
     const std::string idkey = "channels." + kv.first.Scalar();
     const int id = integer(source, kv.first, idkey);
     if (id < 0 || id >= kDsmMaxChannels)
-      fail(source, kv.first.Mark(), idkey, "channel id must be 0.." + std::to_string(kDsmMaxChannels - 1));
+      calibration_fail(source, kv.first.Mark(), idkey, "channel id must be 0.." + std::to_string(kDsmMaxChannels - 1));
     const YAML::Node c = kv.second;
-    if (!c.IsMap()) fail(source, c.Mark(), idkey, "expected {min, center, max}, got " + text_of(c));
+    if (!c.IsMap()) calibration_fail(source, c.Mark(), idkey, "expected {min, center, max}, got " + text_of(c));
     DsmChannelCalibration ch;
     for (const auto& f : c) {
       const std::string fk = f.first.Scalar();
       const std::string path = idkey + "." + fk;
-      if (fk == "min") ch.min = number(source, f.second, path);
-      else if (fk == "center") ch.center = number(source, f.second, path);
-      else if (fk == "max") ch.max = number(source, f.second, path);
+      if (fk == "min") ch.min = calibration_number(source, f.second, path);
+      else if (fk == "center") ch.center = calibration_number(source, f.second, path);
+      else if (fk == "max") ch.max = calibration_number(source, f.second, path);
       else if (fk == "reverse") {
         bool b = false;
         if (!f.second.IsScalar() || !YAML::convert<bool>::decode(f.second, b))
-          fail(source, f.second.Mark(), path, "expected true or false, got " + text_of(f.second));
+          calibration_fail(source, f.second.Mark(), path, "expected true or false, got " + text_of(f.second));
         ch.reverse = b;
       } else {
-        fail(source, f.first.Mark(), path, "unknown key (expected min, center, max, reverse)");
+        calibration_fail(source, f.first.Mark(), path, "unknown key (expected min, center, max, reverse)");
       }
     }
     for (const char* need : {"min", "center", "max"})
-      if (!c[need]) fail(source, c.Mark(), idkey + "." + need, "missing");
-    if (const std::string why = check_dsm_channel_calibration(ch); !why.empty()) fail(source, c.Mark(), idkey, why);
+      if (!c[need]) calibration_fail(source, c.Mark(), idkey + "." + need, "missing");
+    if (const std::string why = check_dsm_channel_calibration(ch); !why.empty()) calibration_fail(source, c.Mark(), idkey, why);
     cal.channels[static_cast<std::size_t>(id)] = ch;
   }
   if (const YAML::Node m = root["map"]) {
-    if (!m.IsMap()) fail(source, m.Mark(), "map", "expected a mapping of slot to DSM channel id, got " + text_of(m));
+    if (!m.IsMap()) calibration_fail(source, m.Mark(), "map", "expected a mapping of slot to DSM channel id, got " + text_of(m));
     for (const auto& kv : m) {
       const std::string slot = kv.first.Scalar();
       int index = -1;
       for (int i = 0; i < kRcChannels; ++i)
         if (slot == kSlotNames[i]) index = i;
-      if (index < 0) fail(source, kv.first.Mark(), "map." + slot, "unknown slot (expected throttle, turn, arm, mode, aux1, aux2)");
+      if (index < 0) calibration_fail(source, kv.first.Mark(), "map." + slot, "unknown slot (expected throttle, turn, arm, mode, aux1, aux2)");
       const int id = integer(source, kv.second, "map." + slot);
       if (id < -1 || id >= kDsmMaxChannels)
-        fail(source, kv.second.Mark(), "map." + slot, "must be a channel id 0.." + std::to_string(kDsmMaxChannels - 1) + " or -1, got " + std::to_string(id));
+        calibration_fail(source, kv.second.Mark(), "map." + slot, "must be a channel id 0.." + std::to_string(kDsmMaxChannels - 1) + " or -1, got " + std::to_string(id));
       cal.map[static_cast<std::size_t>(index)] = id;
     }
   }

@@ -12,7 +12,7 @@ namespace bb {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& device, const char* call, int err) {
+[[noreturn]] void uart_fail(const std::string& device, const char* call, int err) {
   std::string msg = device + ": " + call + ": " + std::strerror(err);
   if (err == EACCES) msg += " (add the user to the dialout group, or run as root)";
   if (err == ENOENT) msg += " (no such device: check the board file's dsm.uart; UART4 is /dev/ttyS4 on every kernel)";
@@ -24,13 +24,13 @@ namespace {
 
 DsmUart::DsmUart(std::string device) : device_(std::move(device)) {
   fd_ = ::open(device_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd_ < 0) fail(device_, "open", errno);
+  if (fd_ < 0) uart_fail(device_, "open", errno);
   termios tio{};
   if (::tcgetattr(fd_, &tio) != 0) {
     const int err = errno;
     ::close(fd_);
     fd_ = -1;
-    fail(device_, "tcgetattr", err);
+    uart_fail(device_, "tcgetattr", err);
   }
   ::cfmakeraw(&tio);  // no echo, no canonical mode, no signals, no CR/NL mapping, 8 bits
   tio.c_cflag &= ~static_cast<tcflag_t>(PARENB | CSTOPB | CSIZE | CRTSCTS);
@@ -43,7 +43,7 @@ DsmUart::DsmUart(std::string device) : device_(std::move(device)) {
     const int err = errno;
     ::close(fd_);
     fd_ = -1;
-    fail(device_, "tcsetattr (115200 8N1 raw)", err);
+    uart_fail(device_, "tcsetattr (115200 8N1 raw)", err);
   }
   termios check{};
   if (::tcgetattr(fd_, &check) != 0 || ::cfgetispeed(&check) != B115200 || (check.c_cflag & CSIZE) != CS8) {

@@ -29,7 +29,7 @@ namespace {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
-std::string hex(std::uint64_t v) { return format_text("0x%llx", static_cast<unsigned long long>(v)); }
+std::string hex_text(std::uint64_t v) { return format_text("0x%llx", static_cast<unsigned long long>(v)); }
 
 /// The pad lines: one per pad in the wrong mode, one ok line otherwise; without
 /// the debugfs file an ok line saying why the pads were not read and how to.
@@ -58,14 +58,14 @@ void check_pads(const Board& b, const std::string& root, std::vector<HwCheckLine
     const auto it = pads.find(addr);
     if (it == pads.end()) {
       ++wrong;
-      out.push_back({dev, false, name + ": pad " + hex(addr) + " is not in " + path + " (check pinmux.base and pinmux." + key + ".offset)"});
+      out.push_back({dev, false, name + ": pad " + hex_text(addr) + " is not in " + path + " (check pinmux.base and pinmux." + key + ".offset)"});
       return;
     }
     ++checked;
     const int mode = static_cast<int>(it->second & static_cast<std::uint32_t>(pm.mode_mask));
     if (mode != pad.mode) {
       ++wrong;
-      out.push_back({dev, false, name + " mis-muxed: pad " + hex(addr) + format_text(" (value 0x%08x) is in mode %d, needs mode %d: ", it->second, mode, pad.mode) +
+      out.push_back({dev, false, name + " mis-muxed: pad " + hex_text(addr) + format_text(" (value 0x%08x) is in mode %d, needs mode %d: ", it->second, mode, pad.mode) +
                                      (pad.fix.empty() ? pm.fix : pad.fix)});
     }
   });

@@ -13,7 +13,7 @@
 namespace bb {
 
 namespace {
-std::string hex(int v) {
+std::string register_hex(int v) {
   char buf[8];
   std::snprintf(buf, sizeof buf, "0x%02x", v);
   return buf;
@@ -72,7 +72,7 @@ Mpu9250::Mpu9250(RegisterBus& bus, const ImuBoardParams& p, const Options& o) : 
                       "no answer at this address: check imu.i2c_address (0x68, or 0x69 with AD0 high) and the bus");
   if (who != mpu_reg::kWhoAmI9250 && who != mpu_reg::kWhoAmI9255 && who != mpu_reg::kWhoAmI6500)
     throw DeviceError("IMU", bus_.describe(), 0,
-                      "WHO_AM_I reads " + hex(who) + ", not an MPU-9250 (0x71), MPU-9255 (0x73) or MPU-6500 (0x70)");
+                      "WHO_AM_I reads " + register_hex(who) + ", not an MPU-9250 (0x71), MPU-9255 (0x73) or MPU-6500 (0x70)");
   who_am_i_ = who;
 
   write_checked(mpu_reg::kPwrMgmt1, mpu_reg::kHReset, false);
@@ -100,14 +100,14 @@ Mpu9250::Mpu9250(RegisterBus& bus, const ImuBoardParams& p, const Options& o) : 
 
 void Mpu9250::write_checked(std::uint8_t reg, std::uint8_t value, bool verify) {
   if (!bus_.write_reg(reg, value))
-    throw DeviceError("IMU", bus_.describe(), bus_.last_error(), "writing register " + hex(reg) + " failed");
+    throw DeviceError("IMU", bus_.describe(), bus_.last_error(), "writing register " + register_hex(reg) + " failed");
   if (!verify) return;
   std::uint8_t back = 0;
   if (!bus_.read_regs(reg, &back, 1))
-    throw DeviceError("IMU", bus_.describe(), bus_.last_error(), "reading back register " + hex(reg) + " failed");
+    throw DeviceError("IMU", bus_.describe(), bus_.last_error(), "reading back register " + register_hex(reg) + " failed");
   if (back != value)
     throw DeviceError("IMU", bus_.describe(), 0,
-                      "register " + hex(reg) + " reads back " + hex(back) + " after writing " + hex(value) + " (not an MPU-9250?)");
+                      "register " + register_hex(reg) + " reads back " + register_hex(back) + " after writing " + register_hex(value) + " (not an MPU-9250?)");
 }
 
 bool Mpu9250::read(ImuSample& out) noexcept {

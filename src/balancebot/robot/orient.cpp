@@ -49,7 +49,7 @@ Eigen::Vector3d snap(const Eigen::Vector3d& v, unsigned exclude, int* index) {
   return out;
 }
 
-std::string number(double x) {
+std::string orient_number(double x) {
   const double r = std::round(x);
   return r == 0.0 ? "0" : format_text("%.0f", r);
 }
@@ -60,7 +60,7 @@ std::string rotation_yaml(const Eigen::Matrix3d& r) {
   std::string s = "[";
   for (int i = 0; i < 3; ++i) {
     s += i ? ", [" : "[";
-    for (int j = 0; j < 3; ++j) s += (j ? ", " : "") + number(r(i, j));
+    for (int j = 0; j < 3; ++j) s += (j ? ", " : "") + orient_number(r(i, j));
     s += "]";
   }
   return s + "]";

@@ -11,7 +11,7 @@
 namespace bb {
 namespace {
 
-std::string temp_dir(const std::string& name) {
+std::string bench_temp_dir(const std::string& name) {
   const auto p = std::filesystem::path(test_temp_dir()) / name;
   std::filesystem::remove_all(p);
   return p.string();
@@ -23,7 +23,7 @@ TEST(MotorTestScenario, MotorIdRecoversTheSimulatedMotorsWithinTwoPercent) {
   ScenarioOptions o;
   o.scenario = "motor-test";
   o.seed = 11;
-  o.out_dir = temp_dir("motor-test");
+  o.out_dir = bench_temp_dir("motor-test");
   o.plant_sets = {"sim.battery.sensor_noise_v=0.02"};
   const nlohmann::json s = run_scenario(o);
   for (const char* side : {"left", "right"}) {
@@ -59,7 +59,7 @@ TEST(MotorTestScenario, MotorIdRecoversTheSimulatedMotorsWithinTwoPercent) {
 TEST(MotorTestScenario, ReversedEncoderAndInMemoryRunWritesNothing) {
   ScenarioOptions o;
   o.scenario = "motor-test";
-  o.out_dir = temp_dir("motor-test-mem");
+  o.out_dir = bench_temp_dir("motor-test-mem");
   o.plant_sets = {"motors.left.encoder_polarity=-1", "bench.motor.hold_s=3", "bench.motor.sample_period_s=0.002"};
   const nlohmann::json s = run_scenario(o, nullptr);
   EXPECT_FALSE(s["motor_test"]["motors"]["left"].contains("csv"));
@@ -81,7 +81,7 @@ TEST(BifilarScenario, InertiaRecoversTheBodyInertiaWithinTwoPercent) {
     ScenarioOptions o;
     o.scenario = "bifilar";
     o.seed = 5;
-    o.out_dir = temp_dir(std::string("bifilar-") + axis);
+    o.out_dir = bench_temp_dir(std::string("bifilar-") + axis);
     o.plant_sets = {std::string("bench.bifilar.axis=") + axis, "sim.imu.gyro_bias_radps=0.02",
                     "bench.bifilar.amplitude_rad=0.5"};
     const nlohmann::json s = run_scenario(o);

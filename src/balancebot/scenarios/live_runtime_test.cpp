@@ -27,7 +27,7 @@ struct ActionSink final : TelemetrySink {
   void close() override {}
 };
 
-std::vector<TelemetryRow> run(const std::string& scenario, double duration, LiveControl* live, ArmRequests* req,
+std::vector<TelemetryRow> run_live(const std::string& scenario, double duration, LiveControl* live, ArmRequests* req,
                               std::function<void(std::int64_t, const TelemetryRow&)> action, ScenarioOutcome* out = nullptr,
                               std::vector<std::string> sets = {}) {
   ScenarioOptions o;
@@ -54,12 +54,12 @@ std::unique_ptr<TunedController> tuned(const std::vector<std::string>& sets) {
 
 TEST(LiveRuntime, GainSwapTakesEffectOnTheNextTickAndIsCounted) {
   const std::vector<std::string> pid = {"control.controller=pid"};  // D1's gain is swapped: the cascade balances
-  const auto base = run("balance", 4.0, nullptr, nullptr, {}, nullptr, pid);
+  const auto base = run_live("balance", 4.0, nullptr, nullptr, {}, nullptr, pid);
   LiveControl live;
   const auto t = tuned({"control.controller=pid", "control.pid.theta.kp=6"});
   const std::int64_t at = 300;  // balancing, released
   ScenarioOutcome out;
-  const auto rows = run("balance", 4.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+  const auto rows = run_live("balance", 4.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
     if (k == at) {
       EXPECT_TRUE(live.offer_constants(t.get()));
       EXPECT_FALSE(live.offer_constants(t.get()));  // one offer at a time
@@ -89,7 +89,7 @@ TEST(LiveRuntime, LqrSwitchKeepsBalancing) {
   LiveControl live;
   const auto t = tuned({"control.controller=lqr"});
   ScenarioOutcome out;
-  const auto rows = run("balance", 6.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+  const auto rows = run_live("balance", 6.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
     if (k == 300) live.offer_constants(t.get());
   }, &out);
   EXPECT_FALSE(out.run.fell);
@@ -100,7 +100,7 @@ TEST(LiveRuntime, LqrSwitchKeepsBalancing) {
 TEST(LiveRuntime, DrivingMovesTheRobotAndTheDeadmanHolds) {
   LiveControl live(0.5);
   const std::int64_t from = 300, until = 500;  // drive commands after these ticks
-  const auto rows = run("balance", 14.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+  const auto rows = run_live("balance", 14.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
     if (k >= from && k <= until) live.drive(1.0, 0.0);
   });
   // The command after tick k is read at tick k + 1.
@@ -129,14 +129,14 @@ TEST(LiveRuntime, DrivingMovesTheRobotAndTheDeadmanHolds) {
 TEST(LiveRuntime, ReleasingTheKeysEndsTheDriveWithoutALinkLoss) {
   LiveControl live(0.5);
   const std::int64_t from = 300, until = 400, again = 800;
-  const auto rows = run("balance", 10.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+  const auto rows = run_live("balance", 10.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
     if (k >= from && k < until) live.drive(0.5, 0.0);
     if (k == until) live.drive(0.0, 0.0);  // the page's one zero command on release
   });
   for (std::size_t k = static_cast<std::size_t>(from); k < rows.size(); ++k) ASSERT_EQ(rows[k].mode, 2.0) << "tick " << k;
   // Silent mid-drive, then a new command: the link is back.
   LiveControl live2(0.5);
-  const auto rows2 = run("balance", 10.0, &live2, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+  const auto rows2 = run_live("balance", 10.0, &live2, nullptr, [&](std::int64_t k, const TelemetryRow&) {
     if (k >= from && k < until) live2.drive(0.5, 0.0);
     if (k == again) live2.drive(0.0, 0.0);
   });
@@ -150,7 +150,7 @@ TEST(LiveRuntime, MissionWaitsForStartAndStopHolds) {
   LiveControl live;
   const std::int64_t start = 400;
   ScenarioOutcome out;
-  const auto rows = run("square", 30.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
+  const auto rows = run_live("square", 30.0, &live, nullptr, [&](std::int64_t k, const TelemetryRow&) {
     if (k == start) live.request_mission_start();
   }, &out);
   for (std::size_t k = 0; k <= static_cast<std::size_t>(start); ++k) ASSERT_TRUE(std::isnan(rows[k].ref_x)) << "tick " << k;

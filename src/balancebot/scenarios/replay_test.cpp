@@ -16,7 +16,7 @@
 namespace bb {
 namespace {
 
-std::string temp_dir(const char* name) {
+std::string replay_temp_dir(const char* name) {
   const auto d = std::filesystem::path(test_temp_dir()) / (std::string("bb_replay_") + name);
   std::filesystem::remove_all(d);
   return d.string();
@@ -58,7 +58,7 @@ TEST(Replay, ABalanceRunReplaysToTheSameCommands) {
     o.controller = std::string(controller) == "pid" ? ControllerKind::pid : ControllerKind::lqr;
     o.duration_s = 8.0;
     o.seed = 11;
-    o.out_dir = temp_dir(controller);
+    o.out_dir = replay_temp_dir(controller);
     (void)run_scenario(o);
     Config cfg = load_config("");
     cfg.control.controller = *o.controller;
@@ -75,7 +75,7 @@ TEST(Replay, ASquareRunReplaysToTheSameCommands) {
   o.scenario = "square";
   o.controller = ControllerKind::lqr;
   o.seed = 5;
-  o.out_dir = temp_dir("square");
+  o.out_dir = replay_temp_dir("square");
   const nlohmann::json s = run_scenario(o);
   ASSERT_TRUE(s["square"]["completed"].get<bool>());
   Config cfg = load_config("");
@@ -94,7 +94,7 @@ TEST(Replay, ADifferentMissionGivesDifferentCommands) {
   ScenarioOptions o;
   o.scenario = "balance";
   o.duration_s = 6.0;
-  o.out_dir = temp_dir("other");
+  o.out_dir = replay_temp_dir("other");
   (void)run_scenario(o);
   const Config cfg = load_config("");
   const TelemetryLog log = read_telemetry_csv(o.out_dir + "/telemetry.csv");

@@ -26,7 +26,7 @@ std::vector<std::string> mismatch() {
           "sim.imu.gyro_bias_radps=0.005"};
 }
 
-nlohmann::json run(ControllerKind k, const std::vector<std::string>& plant_sets, const std::string& direction = "ccw",
+nlohmann::json run_square(ControllerKind k, const std::vector<std::string>& plant_sets, const std::string& direction = "ccw",
                    const std::vector<std::string>& sets = {}) {
   ScenarioOptions o;
   o.scenario = "square";
@@ -38,7 +38,7 @@ nlohmann::json run(ControllerKind k, const std::vector<std::string>& plant_sets,
 }
 
 void expect_done(ControllerKind k) {
-  const nlohmann::json j = run(k, mismatch());
+  const nlohmann::json j = run_square(k, mismatch());
   SCOPED_TRACE(j.dump());
   ASSERT_FALSE(j["fell"].get<bool>());
   ASSERT_TRUE(j["square"]["completed"].get<bool>());
@@ -88,8 +88,8 @@ Point2 return_error(const nlohmann::json& j, const char* model = "arc") {
 TEST(SquareScenario, UmbmarkShrinksTheReturnErrorOfUnequalWheelsFiveFold) {
   // Plant: left wheel 1 % larger, baseline 2 % wider than the controller's configuration.
   const std::vector<std::string> plant = {"sim.wheel_radius_left_m=0.0406525", "robot.baseline_m=0.21012"};
-  const auto cw = run(ControllerKind::lqr, plant, "cw");
-  const auto ccw = run(ControllerKind::lqr, plant, "ccw");
+  const auto cw = run_square(ControllerKind::lqr, plant, "cw");
+  const auto ccw = run_square(ControllerKind::lqr, plant, "ccw");
   const Point2 e_cw = return_error(cw), e_ccw = return_error(ccw);
   const UmbmarkResult u = umbmark(1.0, 0.206, {e_cw}, {e_ccw});
   const WheelGeometry fixed = apply_umbmark({0.04025, 0.04025, 0.206, 979.62}, u);
@@ -98,8 +98,8 @@ TEST(SquareScenario, UmbmarkShrinksTheReturnErrorOfUnequalWheelsFiveFold) {
   std::snprintf(buf[1], sizeof buf[1], "odometry.right_wheel_radius_m=%.10g", fixed.right_radius_m);
   std::snprintf(buf[2], sizeof buf[2], "odometry.baseline_m=%.10g", fixed.baseline_m);
   const std::vector<std::string> sets = {buf[0], buf[1], buf[2]};
-  const auto cw2 = run(ControllerKind::lqr, plant, "cw", sets);
-  const auto ccw2 = run(ControllerKind::lqr, plant, "ccw", sets);
+  const auto cw2 = run_square(ControllerKind::lqr, plant, "cw", sets);
+  const auto ccw2 = run_square(ControllerKind::lqr, plant, "ccw", sets);
   const Point2 f_cw = return_error(cw2), f_ccw = return_error(ccw2);
   const double before = std::max(std::hypot(e_cw.x_m, e_cw.y_m), std::hypot(e_ccw.x_m, e_ccw.y_m));
   const double after = std::max(std::hypot(f_cw.x_m, f_cw.y_m), std::hypot(f_ccw.x_m, f_ccw.y_m));

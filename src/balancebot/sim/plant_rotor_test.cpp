@@ -15,7 +15,7 @@
 namespace bb {
 namespace {
 
-DriveInput driven(double left, double right) {
+DriveInput driven_sides(double left, double right) {
   DriveInput in;
   in.enabled = true;
   in.duty_left = left;
@@ -30,7 +30,7 @@ std::vector<double> pitch_run(const Config& cfg, double u, int steps) {
   s.theta_rad = 0.05;
   std::vector<double> out;
   for (int i = 0; i < steps; ++i) {
-    plant.rk4_step(s, driven(u, u), 1e-3);
+    plant.rk4_step(s, driven_sides(u, u), 1e-3);
     out.push_back(s.theta_rad);
   }
   return out;
@@ -76,7 +76,7 @@ TEST(PlantRotor, LargeRatioLimitAndExactDifferByTheInverseRatio) {
     PlantState up, dn;
     up.theta_rad = h;
     dn.theta_rad = -h;
-    const double col = (plant.derivative(up, driven(0, 0)).theta_dot_radps - plant.derivative(dn, driven(0, 0)).theta_dot_radps) / (2 * h);
+    const double col = (plant.derivative(up, driven_sides(0, 0)).theta_dot_radps - plant.derivative(dn, driven_sides(0, 0)).theta_dot_radps) / (2 * h);
     EXPECT_NEAR(col, lin.A(kThetaDot, kTheta), 1e-6 * std::abs(lin.A(kThetaDot, kTheta)));
   }
 }
@@ -106,7 +106,7 @@ TEST(PlantCurrentLimit, TheCurrentIsHeldToTheLimitInAReversal) {
     const Plant plant(plant_config(cfg));
     PlantState s;
     s.phi_left_dot_radps = s.phi_right_dot_radps = -30.0;
-    const PlantRates r = plant.rates(s, driven(1.0, 1.0));
+    const PlantRates r = plant.rates(s, driven_sides(1.0, 1.0));
     const auto& m = cfg.motors.left;
     const double unlimited = (m.stall_torque_nm / m.nominal_voltage_v * 12.0 -
                               (m.stall_torque_nm / m.no_load_speed_radps - m.friction_nms_per_rad) * -30.0) /
@@ -115,7 +115,7 @@ TEST(PlantCurrentLimit, TheCurrentIsHeldToTheLimitInAReversal) {
     EXPECT_NEAR(r.current_left_a, limit > 0.0 ? limit : unlimited, 1e-12) << limit;
     // The torque on the wheel is K I less the viscous friction.
     EXPECT_NEAR(r.tau_left_nm, m.torque_constant_nm_per_a * r.current_left_a - m.friction_nms_per_rad * -30.0, 1e-12);
-    EXPECT_NEAR(plant.motor_torque(0, 1.0, -30.0, driven(1.0, 1.0)), r.tau_left_nm, 1e-12);
+    EXPECT_NEAR(plant.motor_torque(0, 1.0, -30.0, driven_sides(1.0, 1.0)), r.tau_left_nm, 1e-12);
   }
 }
 
@@ -140,7 +140,7 @@ Slide full_duty_from_rest(double mu, double duty) {
   // (held past upright, it would swing the body back so fast that the wheels
   // lift: N falls to 0 at theta_dot^2 m_b L = (m_b + m_w) g)
   Slide out;
-  const DriveInput in = driven(duty, duty);
+  const DriveInput in = driven_sides(duty, duty);
   for (int i = 0; i < 300 && s.theta_rad > 0.0; ++i) {  // until the body is upright
     plant.rk4_step(s, in, 1e-3);
     if (s.slide_left != 0) {
