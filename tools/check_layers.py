@@ -7,7 +7,7 @@ layer does not declare (cmake/layers.cmake); this checks the rest:
 
   * every third-party header a layer's code includes comes from a library it
     declares, itself or through the layers it declares (as its project headers
-    do); tests may add GoogleTest and their EXTRA layers, benchmarks Google
+    do); tests (and the test_*.hpp headers only they include) may add GoogleTest and their EXTRA layers, benchmarks Google
     Benchmark. A header this script does not know is an error, so a new
     dependency is declared here and in CMakeLists.txt at once.
   * docs/architecture.md's layer table has one row per layer whose "may use"
@@ -106,7 +106,8 @@ def check_includes(layers, extra, separate):
         for path in sorted(folder.glob("*.[ch]pp")):
             if path.name in separate.get(name, []):
                 continue  # a test program of its own, linked in CMakeLists.txt
-            is_test = path.name.endswith("_test.cpp")
+            # Tests and the headers only tests include (test_*.hpp) may use GoogleTest.
+            is_test = path.name.endswith("_test.cpp") or (path.name.startswith("test_") and path.suffix == ".hpp")
             is_bench = path.name.endswith("_bench.cpp")
             allowed = test_libs if is_test or is_bench else libs
             for no, line in enumerate(path.read_text().splitlines(), 1):
