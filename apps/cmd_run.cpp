@@ -46,6 +46,7 @@ constexpr const char* kServiceFileOptions[] = {"--config", "--set", "--mission",
 void run_service_command(CLI::App* sub, const RunCliOptions& o) {
   for (const char* opt : kServiceFileOptions)
     if (sub->count(opt) > 0) throw UsageError(std::string(opt) + " is not for --service (the service file and the robot configuration it names say it)");
+  if (sub->count("--plant-set") > 0) throw UsageError("--plant-set is not for --service (a service's runs are the robot's, on its own configuration)");
   ServiceOptions so;
   so.service_path = o.service;
   so.base = o.run;
@@ -106,6 +107,10 @@ void setup_run(CLI::App& root) {
   sub->add_option("--rc-calibration", r.rc_calibration, "DSM calibration file written by rc-calibrate (default: nominal stick travel)");
   sub->add_option("--rc-script", r.rc_script, "pil: the radio's sticks (RC script lines t,throttle,turn[,arm]), sent as DSM frames");
   add_seed_option(sub, r.seed, "pil: seed of the simulated sensors' noise");
+  sub->add_option("--plant-set", r.plant_sets,
+                  "pil: override a key of the simulated robot only, e.g. --plant-set robot.body_mass_kg=1.2 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
   sub->add_flag("--fast", r.fast, "pil: do not pace the ticks to the wall clock");
   sub->add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority of the control loop, 0 for none (default: runtime.rt_priority)");
   sub->add_option("--root", r.root, "Root directory the board's /sys and /dev paths are under (default /)")->type_name("DIR");

@@ -96,7 +96,7 @@ std::string cli_flag(std::string_view field) {
       {"board", "--board"}, {"mission", "--mission"}, {"rt_priority", "--rt-priority"}, {"fast", "--fast"},
       {"root", "--root"}, {"mocap_udp", "--mocap-udp"}, {"mocap_serial", "--mocap-serial"},
       {"mocap_timeout_s", "--mocap-timeout"}, {"pil_watchdog", "--pil-watchdog"}, {"pil_mocap", "--pil-mocap"},
-      {"pil_buttons", "--pil-buttons"}, {"service", "--service"},
+      {"pil_buttons", "--pil-buttons"}, {"service", "--service"}, {"plant_sets", "--plant-set"},
       // sweep and tune (SweepSpec, TuneSpec)
       {"vary", "--vary"}, {"vary_config", "--vary-config"}, {"shard", "--shard"}, {"runs", "--runs"},
       {"iterations", "--iterations"}, {"population", "--population"}, {"max_overshoot_pct", "--max-overshoot"},

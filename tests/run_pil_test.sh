@@ -5,6 +5,7 @@
 # measured against its waypoints); a SIGKILL of the control
 # process leaves every PWM `enable` at 0 within 50 ms, and a debugger holding
 # it within 100 ms (no tick for 3 periods); signals stop it cleanly;
+# --plant-set changes the simulated robot alone;
 # bad input is refused with exit code 2. $1 = path to the balancebot binary.
 set -euo pipefail
 BIN=${1:-build/balancebot}
@@ -172,6 +173,19 @@ else
   jq -r '"last tick -> cut-off \(.supervisor.last_tick_to_cutoff_ms) ms"' "$T/hang/summary.json"
 fi
 
+# --- --plant-set: a rehearsal on a simulated robot unlike the configuration
+# the controller has. The battery the robot reads, through its ADC driver, is
+# the plant's 11.1 V; the nominal run above read the configuration's 12 V.
+"$BIN" run --board pil --mission balance --fast --duration 3 --plant-set sim.battery.voltage_v=11.1 --out "$T/pil-plant" \
+  > /dev/null 2> "$T/pil-plant.err" || { cat "$T/pil-plant.err"; fail "run --board pil --plant-set"; }
+mean_battery() {
+  python3 -c "import csv, sys; v = [float(r['battery_v']) for r in csv.DictReader(open(sys.argv[1]))]; print(sum(v) / len(v))" "$1"
+}
+b_plant=$(mean_battery "$T/pil-plant/telemetry.csv"); b_nominal=$(mean_battery "$T/pil-bal/telemetry.csv")
+within "$b_plant" 11.1 0.005 || fail "--plant-set sim.battery.voltage_v=11.1: the robot read $b_plant V on average"
+within "$b_nominal" 12.0 0.005 || fail "the nominal pil run read $b_nominal V on average, not the configuration's 12 V"
+echo "battery read: $b_plant V with --plant-set sim.battery.voltage_v=11.1, $b_nominal V without"
+
 # --- Bad input: exit code 2 and a message naming the problem; motors never enabled.
 expect2() {  # expect2 PATTERN ARGS...
   local pat=$1; shift
@@ -190,6 +204,9 @@ expect2 "--duration must be > 0" --board pil --duration -1 --out "$T/x"
 expect2 "runtime.watchdog_periods 2 (20 ms) is too short for the board's imu.data_ready.timeout_s (20 ms)" \
   --board pil --pil-watchdog --set runtime.watchdog_periods=2 --duration 1 --out "$T/x"
 expect2 "--pil-watchdog needs real time" --board pil --pil-watchdog --fast --out "$T/x"
+expect2 "--plant-set robot.body_mass_kg=-2: robot.body_mass_kg: must be > 0" --board pil --plant-set robot.body_mass_kg=-2 --out "$T/x"
+expect2 "--plant-set needs --board pil (it sets the simulated robot's keys)" --board bbblue-5x --plant-set robot.body_mass_kg=1.2 --out "$T/x"
+expect2 "--plant-set is not for --service" --service "$T/none.yaml" --plant-set robot.body_mass_kg=1.2
 # A real board over an empty root: the first device that is missing is named, with its path and errno text.
 mkdir -p "$T/empty"
 set +e

@@ -336,6 +336,26 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   return load_from_text(f.text, path, overrides);
 }
 
+Config load_plant_config(const std::string& config_path, const std::vector<std::string>& sets, const std::string& plant_path,
+                         const std::vector<std::string>& plant_sets) {
+  std::vector<std::string> overrides;
+  if (plant_path.empty()) overrides = sets;
+  const std::size_t n_inherited = overrides.size();
+  overrides.insert(overrides.end(), plant_sets.begin(), plant_sets.end());
+  try {
+    return load_config(plant_path.empty() ? config_path : plant_path, overrides);
+  } catch (const ConfigError& e) {
+    std::vector<ConfigIssue> issues = e.issues();
+    for (auto& i : issues) {
+      for (std::size_t k = n_inherited; k < overrides.size(); ++k)
+        if (i.source == "--set " + overrides[k]) i.source = "--plant-set " + overrides[k];
+      if (i.source.rfind("--set ", 0) != 0 && i.source.rfind("--plant-set ", 0) != 0 && !plant_path.empty() && i.source == plant_path)
+        i.source = "--plant " + i.source;
+    }
+    throw ConfigError(std::move(issues));
+  }
+}
+
 std::string dump_config_yaml(const Config& config) {
   Dumper d;
   Config copy = config;

@@ -56,6 +56,14 @@ struct Config : ControllerConfig {
 /// @throws ConfigError listing every problem found.
 Config load_config(const std::string& path, const std::vector<std::string>& overrides = {});
 
+/// The simulated robot's configuration: `plant_path` (empty: `config_path`
+/// with the controller's `sets`) with `plant_sets` applied over it. Messages
+/// name an override of `plant_sets` "--plant-set KEY=VALUE" and the file
+/// `plant_path` "--plant FILE" (sim, sweep, run --board pil).
+/// @throws ConfigError as load_config.
+Config load_plant_config(const std::string& config_path, const std::vector<std::string>& sets, const std::string& plant_path,
+                         const std::vector<std::string>& plant_sets);
+
 /// Same, from YAML text; `source_name` names it in messages.
 Config load_config_text(const std::string& yaml_text, const std::string& source_name,
                         const std::vector<std::string>& overrides = {});

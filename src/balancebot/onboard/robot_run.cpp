@@ -62,6 +62,7 @@ struct Plan {
   bool pil = false;
   std::string root;        ///< devices root
   Config config;
+  Config plant;            ///< pil: the simulated robot (config with --plant-set)
   double duration_s = kUntilStopped_s;
   std::vector<RcScriptLine> rc_script;
   DsmCalibration rc_calibration;
@@ -155,6 +156,8 @@ Plan make_plan(const RobotRunOptions& o) {
   p.board = pick_board(o, p.pil);
   p.config = load_config(o.config_path, o.sets);
   if (o.controller) p.config.control.controller = *o.controller;
+  if (!p.pil && !o.plant_sets.empty()) throw RobotRunError("{plant_sets} needs {board} pil (it sets the simulated robot's keys)");
+  if (p.pil) p.plant = load_plant_config(o.config_path, o.sets, "", o.plant_sets);
   if (o.duration_s && !(*o.duration_s > 0.0 && std::isfinite(*o.duration_s))) throw RobotRunError("{duration_s} must be > 0 (s)");
   if (o.rt_priority && (*o.rt_priority < 0 || *o.rt_priority > 98)) throw RobotRunError("{rt_priority} must be in 0..98");
   if (!p.pil && o.fast) throw RobotRunError("{fast} needs {board} pil (a real robot runs at its own pace)");
@@ -313,7 +316,7 @@ class ControlProcess {
       SimOptions so;
       so.seed = o_.seed;
       so.control_dt_s = dt_;
-      sim_ = std::make_unique<Simulator>(plant_config(cfg_), so);
+      sim_ = std::make_unique<Simulator>(plant_config(p_.plant), so);
       sim_->reset(PlantState{});
       PilWorldOptions wo;
       wo.dt_s = dt_;

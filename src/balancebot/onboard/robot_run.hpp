@@ -53,6 +53,10 @@ struct RobotRunOptions {
   std::string root = "/";        ///< where the board's /sys and /dev paths are (robot only)
   std::string config_path;       ///< --config (empty: the seed robot)
   std::vector<std::string> sets; ///< --set
+  /// pil: --plant-set, keys of the simulated robot only (applied over the
+  /// configuration and `sets`): a rehearsal on a robot that differs from the
+  /// one the controller is designed for
+  std::vector<std::string> plant_sets;
   std::string mission = "balance";
   std::optional<ControllerKind> controller;
   std::optional<double> duration_s;  ///< default: until done (square, waypoints) or stopped (balance, rc on the robot)

@@ -190,26 +190,7 @@ nlohmann::json base_summary(const ScenarioContext& ctx, const ScenarioOutcome& o
 
 namespace {
 
-Config load_plant(const ScenarioOptions& o) {
-  std::vector<std::string> overrides;
-  if (o.plant_path.empty()) overrides = o.sets;
-  const std::size_t n_inherited = overrides.size();
-  overrides.insert(overrides.end(), o.plant_sets.begin(), o.plant_sets.end());
-  try {
-    return load_config(o.plant_path.empty() ? o.config_path : o.plant_path, overrides);
-  } catch (const ConfigError& e) {
-    // Name --plant-set overrides as such in the messages.
-    std::vector<ConfigIssue> issues = e.issues();
-    for (auto& i : issues) {
-      for (std::size_t k = n_inherited; k < overrides.size(); ++k)
-        if (i.source == "--set " + overrides[k]) i.source = "--plant-set " + overrides[k];
-      if (i.source.rfind("--set ", 0) != 0 && i.source.rfind("--plant-set ", 0) != 0 && !o.plant_path.empty() &&
-          i.source == o.plant_path)
-        i.source = "--plant " + i.source;
-    }
-    throw ConfigError(std::move(issues));
-  }
-}
+Config load_plant(const ScenarioOptions& o) { return load_plant_config(o.config_path, o.sets, o.plant_path, o.plant_sets); }
 
 /// "2 GB", "87.6 TB": a size for a message, 3 significant digits.
 std::string byte_text(double bytes) {
