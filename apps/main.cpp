@@ -3,11 +3,11 @@
 
 #include "balancebot/config/plausibility.hpp"
 #include "balancebot/core/suggest.hpp"
+#include "balancebot/core/text.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <iostream>
@@ -77,12 +77,7 @@ void add_mcap_compression_option(CLI::App* sub, std::string& value) {
       ->capture_default_str();
 }
 
-std::string number_text(double v, int digits) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
+std::string number_text(double v, int digits) { return std::isfinite(v) ? num_text(v, digits) : "n/a"; }
 
 std::string cli_flag(std::string_view field) {
   static constexpr std::pair<std::string_view, std::string_view> kFlags[] = {

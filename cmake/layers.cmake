@@ -7,6 +7,7 @@
 #   Lets NAME's tests and benchmarks also see EXTRA layers. SEPARATE test files
 #   (names in the layer's directory) are left out of the layer's test objects:
 #   they are built as test programs of their own (CMakeLists.txt).
+
 # Unity build (BB_UNITY_BUILD, on by default): a target's sources are compiled
 # BB_UNITY_BATCH at a time, as one translation unit that includes them
 # (build/unity/TARGET_N.cpp), so the headers they share (Eigen, GoogleTest,

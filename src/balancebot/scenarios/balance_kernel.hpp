@@ -4,7 +4,8 @@
 /// (runtime/runtime.hpp) around the simulated robot of `cfg` holding its
 /// balance (held, armed at 1.2 s, released) for `duration_s`, and nothing
 /// else: no configuration file, no design beyond `constants`, no summary, no
-/// output. `seed` seeds the simulated sensors' noise (SimOptions::seed). Header-only: only benchmarks use it (runtime_loop_bench.cpp,
+/// output. `seed` seeds the simulated sensors' noise (SimOptions::seed).
+/// Header-only: only benchmarks use it (runtime_loop_bench.cpp,
 /// sweep/sweep_bench.cpp).
 
 #include "balancebot/config/config.hpp"
